@@ -1,0 +1,44 @@
+# strikelab: impact indicators of running foot strikes.
+# Target-based build. Configurations: Release (default), Debug, and Sanitize
+# (AddressSanitizer + UndefinedBehaviorSanitizer, used by the test command).
+cmake_minimum_required(VERSION 3.18)
+project(strikelab VERSION 0.1.0 LANGUAGES C)
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SL_WERROR "Treat warnings as errors" ON)
+option(SL_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+
+add_compile_options(-Wall -Wextra -Wshadow -Wstrict-prototypes -Wmissing-prototypes)
+if(SL_WERROR)
+  add_compile_options(-Werror)
+endif()
+add_compile_definitions(_POSIX_C_SOURCE=200809L SL_VERSION="${PROJECT_VERSION}")
+
+set(CMAKE_C_FLAGS_RELEASE "-O2 -DNDEBUG")
+set(CMAKE_C_FLAGS_SANITIZE "-O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all")
+set(CMAKE_EXE_LINKER_FLAGS_SANITIZE "-fsanitize=address,undefined")
+set(CMAKE_SHARED_LINKER_FLAGS_SANITIZE "-fsanitize=address,undefined")
+
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
+pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
+pkg_check_modules(MHD IMPORTED_TARGET libmicrohttpd)
+pkg_check_modules(SQLITE IMPORTED_TARGET sqlite3)
+pkg_check_modules(CMOCKA IMPORTED_TARGET cmocka)
+
+enable_testing()
+
+add_subdirectory(core)
+foreach(dir db server tests)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()

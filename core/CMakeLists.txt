@@ -1,0 +1,23 @@
+# core/: the mechanics and statistics of strikelab (no I/O, no HTTP, no SQL).
+add_library(sl_core STATIC
+  src/error.c
+  src/linalg.c
+  src/model.c
+  src/tree.c
+  src/kinematics.c
+  src/inertia.c
+  src/sole.c
+  src/indicators.c
+  src/sweep.c
+  src/evaluate.c
+  src/trial.c)
+target_include_directories(sl_core PUBLIC include)
+target_link_libraries(sl_core PUBLIC PkgConfig::GSL m)
+
+# Readers and the trial pipeline live beside the mechanics, each with its own
+# CMakeLists (libraries sl_readers, sl_pipeline).
+foreach(dir readers pipeline)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()

@@ -1,0 +1,173 @@
+/* indicators.c: the impact indicators of model.md for one strike.
+ *
+ * Only A depends on the contact point, and A = C B with
+ *   B = [ J_P2 ; e_thetaHF ]  (3 x n: contact ankle velocity and the
+ *                              contact hindfoot's angular rate)
+ *   C = [ 1 0 -l1 sin(th - beta) ; 0 1 l1 cos(th - beta) ]   (eq. 3)
+ * so sl_ind_prepare factors M once and keeps H = B M^-1 B^T (3x3) and
+ * K = M^-1 B^T; every contact point then costs a few dozen flops:
+ *   W = C H C^T,  v_Q = C B u,  qdot+ = u - K C^T W^-1 v_Q.
+ * With the tree rooted at the contact ankle B is three unit rows and eq. 3
+ * holds literally; any other root gives the same W (tests show it). */
+#include "strikelab/model.h"
+
+#include <math.h>
+#include <string.h>
+
+/* Reduced column of each full coordinate (locked joints share a column). */
+static void reduced_columns(int col[SL_MAX_DOF], const sl_tree *t) {
+    col[0] = 0;
+    col[1] = 1;
+    for (int i = 0; i < t->nseg; i++)
+        col[2 + i] = 2 + t->group_of[i];
+}
+
+int sl_ind_prepare(sl_strike_prep *p, const sl_tree *t, const sl_model *m, const sl_state *s,
+                   int contact_segment, sl_error *err) {
+    if (contact_segment < 0 || contact_segment >= m->nseg ||
+        t->tree_of_seg[contact_segment] < 0)
+        return sl_error_set(err, SL_EINVAL, "contact_foot",
+                            "the contact hindfoot is not part of this model variant");
+    int n = t->ndof, nq = t->nq, col[SL_MAX_DOF];
+    reduced_columns(col, t);
+    p->ndof = n;
+    p->body_mass = m->body_mass;
+
+    double Mfull[SL_MAX_DOF][SL_MAX_DOF];
+    sl_inertia_mass_matrix(Mfull, t, m, s->q);
+    sl_inertia_reduce(p->M, Mfull, t);
+    memcpy(p->L, p->M, sizeof p->L);
+    if (sl_linalg_cholesky(p->L, n) != SL_OK)
+        return sl_error_set(err, SL_ESINGULAR, "anthropometrics",
+                            "the mass matrix is not positive definite: check the segment "
+                            "masses and inertias");
+
+    /* u = Mr^-1 S^T M qdot (equals qdot when nothing is locked) */
+    if (t->ngroup == t->nseg) {
+        for (int r = 0; r < n; r++)
+            p->u[r] = s->qdot[r];
+    } else {
+        double rhs[SL_MAX_DOF] = {0};
+        for (int r = 0; r < nq; r++) {
+            double v = 0.0;
+            for (int c = 0; c < nq; c++)
+                v += Mfull[r][c] * s->qdot[c];
+            rhs[col[r]] += v;
+        }
+        sl_linalg_cholesky_solve(p->L, n, rhs);
+        memcpy(p->u, rhs, sizeof(double) * (size_t)n);
+    }
+    double T = 0.0;
+    for (int r = 0; r < n; r++) {
+        double v = 0.0;
+        for (int c = 0; c < n; c++)
+            v += p->M[r][c] * p->u[c];
+        T += p->u[r] * v;
+    }
+    p->T = 0.5 * T;
+
+    /* B: the contact ankle P2 (origin of the hindfoot frame) and th_HF */
+    static const double origin[2] = {0.0, 0.0};
+    double J[2][SL_MAX_DOF], B[3][SL_MAX_DOF];
+    sl_kin_jacobian(J, t, m, s->q, contact_segment, origin);
+    int ihf = t->tree_of_seg[contact_segment];
+    memset(B, 0, sizeof B);
+    for (int c = 0; c < nq; c++) {
+        B[0][col[c]] += J[0][c];
+        B[1][col[c]] += J[1][c];
+    }
+    p->angle_col = col[2 + ihf];
+    B[2][p->angle_col] = 1.0;
+    p->theta_hf = s->q[2 + ihf];
+    double yd = 0.0;
+    for (int c = 0; c < nq; c++)
+        yd += J[1][c] * s->qdot[c];
+    p->ydot_ankle = yd;
+
+    /* K = M^-1 B^T, H = B K, Bu = B u */
+    for (int k = 0; k < 3; k++) {
+        double x[SL_MAX_DOF];
+        memcpy(x, B[k], sizeof(double) * (size_t)n);
+        sl_linalg_cholesky_solve(p->L, n, x);
+        for (int r = 0; r < n; r++)
+            p->K[r][k] = x[r];
+    }
+    for (int a = 0; a < 3; a++) {
+        double bu = 0.0;
+        for (int c = 0; c < n; c++)
+            bu += B[a][c] * p->u[c];
+        p->Bu[a] = bu;
+        for (int b = 0; b < 3; b++) {
+            double v = 0.0;
+            for (int c = 0; c < n; c++)
+                v += B[a][c] * p->K[c][b];
+            p->H[a][b] = v;
+        }
+    }
+    /* symmetrize against rounding */
+    for (int a = 0; a < 3; a++)
+        for (int b = a + 1; b < 3; b++)
+            p->H[a][b] = p->H[b][a] = 0.5 * (p->H[a][b] + p->H[b][a]);
+    return SL_OK;
+}
+
+int sl_ind_at_contact(sl_indicators *o, const sl_strike_prep *p, const sl_contact *c,
+                      int want_qdot_plus, sl_error *err) {
+    if (!isfinite(c->l1) || c->l1 < 0.0 || c->l1 > 1.0 || !isfinite(c->beta))
+        return sl_error_set(err, SL_EINVAL, "contact",
+                            "contact point needs l1 in [0, 1] m and a finite beta");
+    double ang = p->theta_hf - c->beta;
+    double a = -c->l1 * sin(ang), b = c->l1 * cos(ang);
+    const double(*H)[3] = p->H;
+    /* rows of C H: C = [1 0 a; 0 1 b] */
+    double CH0[3], CH1[3];
+    for (int k = 0; k < 3; k++) {
+        CH0[k] = H[0][k] + a * H[2][k];
+        CH1[k] = H[1][k] + b * H[2][k];
+    }
+    double W00 = CH0[0] + a * CH0[2];
+    double W01 = CH0[1] + b * CH0[2];
+    double W11 = CH1[1] + b * CH1[2];
+    double det = W00 * W11 - W01 * W01;
+    if (!(det > 0.0) || !(W00 > 0.0))
+        return sl_error_set(err, SL_ESINGULAR, "contact",
+                            "the contact point's inverse inertia is singular");
+    double vt = p->Bu[0] + a * p->Bu[2], vn = p->Bu[1] + b * p->Bu[2];
+    double E00 = W11 / det, E01 = -W01 / det, E11 = W00 / det; /* W^-1 */
+
+    o->ndof = p->ndof;
+    o->l1 = c->l1;
+    o->beta = c->beta;
+    o->W[0][0] = W00, o->W[0][1] = o->W[1][0] = W01, o->W[1][1] = W11;
+    o->M_eff_v[0][0] = E00, o->M_eff_v[0][1] = o->M_eff_v[1][0] = E01, o->M_eff_v[1][1] = E11;
+    o->v_Q[0] = vt;
+    o->v_Q[1] = vn;
+    o->impulse[0] = -(E00 * vt + E01 * vn);
+    o->impulse[1] = -(E01 * vt + E11 * vn);
+    o->T = p->T;
+    o->Tc = 0.5 * (vt * (E00 * vt + E01 * vn) + vn * (E01 * vt + E11 * vn));
+    o->xi = p->T > 0.0 ? o->Tc / p->T : 0.0;
+    o->m_eff = E11;
+    o->chi = E11 / p->body_mass;
+    o->mu_c = fabs(W01 / W00);
+    o->Tc_tilde = 0.5 * E11 * p->ydot_ankle * p->ydot_ankle;
+
+    if (!want_qdot_plus) {
+        o->T_plus = p->T - o->Tc;
+        return SL_OK;
+    }
+    /* qdot+ = u + K C^T lambda, lambda = impulse */
+    double g[3] = {o->impulse[0], o->impulse[1], a * o->impulse[0] + b * o->impulse[1]};
+    int n = p->ndof;
+    for (int r = 0; r < n; r++)
+        o->qdot_plus[r] = p->u[r] + p->K[r][0] * g[0] + p->K[r][1] * g[1] + p->K[r][2] * g[2];
+    double Tp = 0.0;
+    for (int r = 0; r < n; r++) {
+        double v = 0.0;
+        for (int k = 0; k < n; k++)
+            v += p->M[r][k] * o->qdot_plus[k];
+        Tp += o->qdot_plus[r] * v;
+    }
+    o->T_plus = 0.5 * Tp;
+    return SL_OK;
+}

@@ -1,0 +1,121 @@
+/* kinematics.c: the state of the tree from measured points, forward
+ * kinematics from q, and point Jacobians.
+ *
+ * q = (x, y of the root point, absolute angle of each tree segment). The
+ * vector from a segment's near point to its far point is e = +-L (cos th,
+ * sin th), minus when the tree walks the segment distal -> proximal. */
+#include "strikelab/model.h"
+
+#include <math.h>
+#include <stdio.h>
+
+#include "internal.h"
+
+static int check_point(const sl_model *m, int p, const double (*pts)[2], const char *what,
+                       sl_error *err) {
+    if (isfinite(pts[p][0]) && isfinite(pts[p][1]))
+        return SL_OK;
+    char field[SL_ERROR_FIELD_LEN];
+    snprintf(field, sizeof field, "%s.%s", what, m->point_name[p]);
+    return sl_error_set(err, SL_EINVAL, field, "%s of point %s must be two finite numbers",
+                        what, m->point_name[p]);
+}
+
+int sl_kin_state_from_points(sl_state *s, const sl_tree *t, const sl_model *m,
+                             const double (*points)[2], const double (*vels)[2],
+                             sl_error *err) {
+    int rc;
+    int r = t->root_point;
+    if ((rc = check_point(m, r, points, "points", err)) ||
+        (rc = check_point(m, r, vels, "velocities", err)))
+        return rc;
+    s->nq = t->nq;
+    s->q[0] = points[r][0];
+    s->q[1] = points[r][1];
+    s->qdot[0] = vels[r][0];
+    s->qdot[1] = vels[r][1];
+    for (int i = 0; i < t->nseg; i++) {
+        int seg = t->seg[i], pp = m->proximal[seg], pd = m->distal[seg];
+        if ((rc = check_point(m, pp, points, "points", err)) ||
+            (rc = check_point(m, pd, points, "points", err)) ||
+            (rc = check_point(m, pp, vels, "velocities", err)) ||
+            (rc = check_point(m, pd, vels, "velocities", err)))
+            return rc;
+        double rx = points[pd][0] - points[pp][0], ry = points[pd][1] - points[pp][1];
+        double vx = vels[pd][0] - vels[pp][0], vy = vels[pd][1] - vels[pp][1];
+        double r2 = rx * rx + ry * ry;
+        if (!(r2 > 1e-12)) {
+            char field[SL_ERROR_FIELD_LEN];
+            snprintf(field, sizeof field, "points.%s", m->point_name[pd]);
+            return sl_error_set(err, SL_EINVAL, field,
+                                "segment %s has zero length: points %s and %s coincide",
+                                m->seg_name[seg], m->point_name[pp], m->point_name[pd]);
+        }
+        s->q[2 + i] = atan2(ry, rx);
+        s->qdot[2 + i] = (rx * vy - ry * vx) / r2;
+    }
+    return SL_OK;
+}
+
+/* Vector from the near point to the far point of tree segment i. */
+static void far_vector(double e[2], const sl_tree *t, const sl_model *m, const double *q,
+                       int i) {
+    double L = m->seg[t->seg[i]].length * (t->reversed[i] ? -1.0 : 1.0);
+    e[0] = L * cos(q[2 + i]);
+    e[1] = L * sin(q[2 + i]);
+}
+
+void sl_kin_points(double (*out)[2], const sl_tree *t, const sl_model *m, const double *q) {
+    for (int p = 0; p < m->npoint; p++)
+        out[p][0] = out[p][1] = NAN;
+    out[t->root_point][0] = q[0];
+    out[t->root_point][1] = q[1];
+    for (int i = 0; i < t->nseg; i++) {
+        double e[2];
+        far_vector(e, t, m, q, i);
+        out[t->far_point[i]][0] = out[t->near_point[i]][0] + e[0];
+        out[t->far_point[i]][1] = out[t->near_point[i]][1] + e[1];
+    }
+}
+
+/* Vector from tree segment i's near point to its local point p_local. */
+static void local_from_near(double r[2], const sl_tree *t, const sl_model *m, const double *q,
+                            int i, const double p_local[2]) {
+    double x = p_local[0] - (t->reversed[i] ? m->seg[t->seg[i]].length : 0.0);
+    sl_rot(r, cos(q[2 + i]), sin(q[2 + i]), x, p_local[1]);
+}
+
+void sl_kin_point_position(double out[2], const sl_tree *t, const sl_model *m,
+                           const double *q, int s, const double p_local[2]) {
+    int i = t->tree_of_seg[s];
+    double r[2];
+    local_from_near(r, t, m, q, i, p_local);
+    out[0] = q[0] + r[0];
+    out[1] = q[1] + r[1];
+    for (int j = t->parent[i]; j >= 0; j = t->parent[j]) {
+        double e[2];
+        far_vector(e, t, m, q, j);
+        out[0] += e[0];
+        out[1] += e[1];
+    }
+}
+
+void sl_kin_jacobian(double J[2][SL_MAX_DOF], const sl_tree *t, const sl_model *m,
+                     const double *q, int s, const double p_local[2]) {
+    for (int c = 0; c < t->nq; c++)
+        J[0][c] = J[1][c] = 0.0;
+    J[0][0] = 1.0;
+    J[1][1] = 1.0;
+    int i = t->tree_of_seg[s];
+    double r[2];
+    local_from_near(r, t, m, q, i, p_local);
+    /* d/dth of R(th) r is r rotated +90 deg */
+    J[0][2 + i] = -r[1];
+    J[1][2 + i] = r[0];
+    for (int j = t->parent[i]; j >= 0; j = t->parent[j]) {
+        double e[2];
+        far_vector(e, t, m, q, j);
+        J[0][2 + j] = -e[1];
+        J[1][2 + j] = e[0];
+    }
+}

@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# test.sh: build and run every test of strikelab.
+#  1. Release build with gcc, -Werror, ctest (unit, CLI, HTTP, browser tests)
+#  2. ASan+UBSan build with clang, -Werror, ctest
+#  3. libFuzzer targets, a short run each (FUZZ_SECONDS, default 20)
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+cd "$root"
+jobs=$(nproc 2>/dev/null || echo 2)
+fuzz_seconds=${FUZZ_SECONDS:-20}
+
+echo "== Release (gcc)"
+cmake -S . -B build-release -DCMAKE_BUILD_TYPE=Release -DCMAKE_C_COMPILER=gcc >/dev/null
+cmake --build build-release -j "$jobs"
+ctest --test-dir build-release --output-on-failure -j "$jobs"
+
+echo "== ASan + UBSan (clang)"
+cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=Sanitize -DCMAKE_C_COMPILER=clang >/dev/null
+cmake --build build-sanitize -j "$jobs"
+ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+  ctest --test-dir build-sanitize --output-on-failure -j "$jobs" -LE slow
+
+echo "== fuzz targets (${fuzz_seconds}s each)"
+cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=Debug -DCMAKE_C_COMPILER=clang -DSL_FUZZ=ON >/dev/null
+cmake --build build-fuzz -j "$jobs"
+shopt -s nullglob
+for f in build-fuzz/tests/fuzz/fuzz_*; do
+  [ -x "$f" ] || continue
+  name=$(basename "$f")
+  corpus="tests/fuzz/corpus/${name#fuzz_}"
+  mkdir -p "build-fuzz/corpus-$name"
+  args=("build-fuzz/corpus-$name")
+  [ -d "$corpus" ] && args+=("$corpus")
+  echo "-- $name"
+  "$f" -max_total_time="$fuzz_seconds" -rss_limit_mb=2048 -timeout=5 -print_final_stats=1 \
+       "${args[@]}" 2>&1 | tail -n 3
+done
+echo "== all tests passed"

@@ -1,0 +1,11 @@
+/* commands.h: the subcommands of the strikelab program. Each takes the
+ * arguments after its name and returns the process exit status. One file
+ * per command (cmd_<name>.c). */
+#ifndef SL_SERVER_COMMANDS_H
+#define SL_SERVER_COMMANDS_H
+
+int sl_cmd_eval(int argc, char **argv);
+int sl_cmd_sweep(int argc, char **argv);
+int sl_cmd_bench(int argc, char **argv);
+
+#endif

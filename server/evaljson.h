@@ -1,0 +1,44 @@
+/* evaljson.h: the POST /api/v1/evaluate and /evaluate/sweep contract
+ * (shared spec api.md) as functions on JSON text, shared by the HTTP
+ * handlers and the `strikelab eval` / `sweep` commands.
+ *
+ * Ownership: *out_json is a malloc'd NUL-terminated string the caller frees
+ * (also on error: then it holds the {"error": {...}} body).
+ */
+#ifndef SL_SERVER_EVALJSON_H
+#define SL_SERVER_EVALJSON_H
+
+#include <stddef.h>
+
+#include "strikelab/model.h"
+
+/* A parsed evaluate (or sweep) request. */
+typedef struct sl_eval_request {
+    sl_model model;
+    sl_variant variant;
+    int foot;
+    double points[SL_NPOINT][2];
+    double velocities[SL_NPOINT][2];
+    int has_strike_index;
+    double strike_index;
+    sl_contact contact;     /* from strike_index via the sole, or given */
+    double si_from, si_to, si_step; /* sweep only */
+} sl_eval_request;
+
+/* Parse body[0..len) (not NUL-terminated necessarily). sweep != 0 also reads
+ * "si". On error, err->field names the JSON field. */
+int sl_evaljson_parse(sl_eval_request *req, const char *body, size_t len, int sweep,
+                      sl_error *err);
+
+/* Answer a request body. Returns the HTTP status (200, 400, 413, 422, 500)
+ * and sets *out_json (caller frees) to the response or error body. */
+int sl_evaljson_handle(const char *body, size_t len, int sweep, char **out_json);
+
+/* The JSON error body {"error": {"code", "message", "field"}} for err;
+ * caller frees. */
+char *sl_evaljson_error_body(const sl_error *err);
+
+/* Maximum number of rows a sweep may ask for. */
+#define SL_SWEEP_MAX_ROWS 10001
+
+#endif
