@@ -1,0 +1,369 @@
+/* strikelab trial pipeline: an sl_trial (strikelab/trial.h) in, analysed
+ * foot strikes out; and the synthetic runner that makes trials with known
+ * truth. Shared specs: trials.md (processing steps), model.md (indicators).
+ * Decisions and their justification: docs/pipeline.md.
+ *
+ * Frame of every result: the model's sagittal frame (model.md): X along the
+ * progression, Y up, ground at Y = 0 as the pipeline estimated it. SI units
+ * (m, s, N, kg) except where a field says BW (body weights), mm or deg.
+ * Treadmill trials are reported in the belt frame: the belt speed is added to
+ * every forward velocity.
+ *
+ * Ownership: sl_analysis owns its strikes array (release with
+ * sl_analysis_free, which accepts NULL and zeroed analyses). Every other
+ * struct here is a flat value with fixed-size arrays, so a caller (e.g. the
+ * server's database layer) can store fields one by one without following
+ * pointers. Options hold no pointers either: the marker map is copied in.
+ */
+#ifndef STRIKELAB_PIPELINE_H
+#define STRIKELAB_PIPELINE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "strikelab/error.h"
+#include "strikelab/model.h"
+#include "strikelab/trial.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ---- variants ---------------------------------------------------------- */
+
+/* The five built-in model variants every strike is evaluated with. */
+enum sl_pipe_variant { SL_PV_FULL, SL_PV_HAT, SL_PV_4SEG, SL_PV_3SEG, SL_PV_2SEG, SL_NVARIANT };
+
+/* "full", "hat", "4seg", "3seg", "2seg"; NULL out of range. */
+const char *sl_pipeline_variant_name(int v);
+
+/* ---- marker map --------------------------------------------------------- */
+
+#define SL_MAP_MAX_LABELS 4
+
+/* How one model point is made from file labels. */
+enum sl_map_kind {
+    SL_MAP_UNSET = 0,   /* not mapped: the point is missing */
+    SL_MAP_MEAN = 1,    /* mean of labels[0..nlabels-1] (one label = that marker) */
+    SL_MAP_HIP_BELL = 2 /* mid-hip joint centre from pelvis markers by the Bell et
+                           al. (1990) regression: labels = LASI, RASI, then one or
+                           two posterior markers (LPSI, RPSI, or SACR); see
+                           docs/pipeline.md */
+};
+
+typedef struct sl_map_point {
+    int kind;    /* enum sl_map_kind */
+    int nlabels; /* 0..SL_MAP_MAX_LABELS */
+    char labels[SL_MAP_MAX_LABELS][SL_LABEL_LEN];
+} sl_map_point;
+
+/* File labels -> the 13 model points (model.h point order). */
+typedef struct sl_marker_map {
+    char name[SL_NAME_LEN];          /* "joint-centres", "plug-in-gait", "user", ... */
+    sl_map_point point[SL_NPOINT];
+} sl_marker_map;
+
+/* Built-in presets: "joint-centres" (labels equal the model point names) and
+ * "plug-in-gait" (Vicon Plug-in Gait / Helen Hayes labels: LANK, LKNE, LTOE,
+ * mean(LSHO, RSHO), mean of the head markers, hip by SL_MAP_HIP_BELL ...).
+ * SL_EINVAL for an unknown name. */
+int sl_map_preset(sl_marker_map *map, const char *name, sl_error *err);
+
+/* Pick the preset that maps the most points of this trial's labels
+ * (labels are matched case-insensitively, and also after a "subject:"
+ * prefix as Vicon writes them). */
+void sl_map_auto(sl_marker_map *map, const sl_trial *trial);
+
+/* Set one point of a map from a list of labels (kind SL_MAP_MEAN), e.g. for a
+ * map parsed from the user's JSON. SL_EINVAL for an unknown point name or
+ * more than SL_MAP_MAX_LABELS labels. */
+int sl_map_set(sl_marker_map *map, const char *point_name, const char *const *labels,
+               int nlabels, sl_error *err);
+
+/* ---- options ------------------------------------------------------------ */
+
+/* How the pre-impact velocities are estimated (docs/pipeline.md measures the
+ * bias of each on the synthetic runner). */
+enum sl_velocity_method {
+    SL_VEL_PREWINDOW = 0, /* default: Butterworth over the pre-contact window only
+                             (odd-reflected at both ends), central difference at
+                             the pre-impact frame */
+    SL_VEL_POLYFIT = 1,   /* least-squares quadratic over the last vel_window_s
+                             before onset, derivative at the pre-impact frame */
+    SL_VEL_NAIVE = 2      /* for comparison only: Butterworth across the whole
+                             trial (through the impact), central difference */
+};
+
+/* Where a strike's SI came from. */
+enum sl_si_source {
+    SL_SI_NONE = 0,     /* no SI: indicators not computed */
+    SL_SI_COP = 1,      /* centre of pressure at onset (force plate) */
+    SL_SI_STATED = 2,   /* options.stated_si */
+    SL_SI_PATTERN = 3   /* options.stated_pattern: RFS 0.15, MFS 0.50, FFS 0.73 */
+};
+
+/* Which signal found a strike's onset. */
+enum sl_event_source { SL_EV_FORCE = 0, SL_EV_KINEMATIC = 1 };
+
+typedef struct sl_pipeline_options {
+    double kin_cutoff_hz;     /* 10: Butterworth cut-off for points */
+    double force_cutoff_hz;   /* 50: Butterworth cut-off for forces; 0 = no filter */
+    int filter_order;         /* 4: order of the zero-lag (forward-backward) filter */
+    int use_ssa;              /* 0; 1: singular spectrum analysis instead of
+                                 Butterworth for points (needs filter.h's SSA) */
+    int ssa_window;           /* frames, SSA embedding window (0: rate / 10) */
+    int ssa_components;       /* reconstruction components (0: 3) */
+    double force_threshold_n; /* 20: onset where Fy first exceeds it, toe-off where it
+                                 falls back below */
+    double min_stance_s;      /* 0.08: shorter contacts are rejected as noise */
+    double max_stance_s;      /* 1.5: longer ones (standing) are rejected */
+    double belt_speed;        /* m/s; NaN: the trial's metadata; 0 = overground */
+    int vertical_axis;        /* -1 auto (trial->vertical_axis), else 0 X, 1 Y, 2 Z */
+    int progression_axis;     /* -1 auto, else 0 X, 1 Y, 2 Z (not the vertical) */
+    int progression_sign;     /* 0 auto, +1 / -1: the runner moves toward +/- axis */
+    int have_map;             /* 0: sl_map_auto; 1: use map below */
+    sl_marker_map map;
+    double stated_si;         /* NaN: none. Used for strikes without a plate
+                                 (and for all strikes if force_si_override) */
+    char stated_pattern[4];   /* "" none, else "RFS"/"MFS"/"FFS" (if no stated_si) */
+    int force_si_override;    /* 0; 1: stated SI wins over the COP */
+    int velocity_method;      /* enum sl_velocity_method */
+    double vel_window_s;      /* 0.15: pre-contact window for SL_VEL_PREWINDOW;
+                                 SL_VEL_POLYFIT uses the last 0.06 s of it */
+    int kinematic_fit;        /* 1: least-squares fit per frame with the model's
+                                 segment lengths before filtering */
+    double max_gap_s;         /* 0.1: marker gaps up to this are filled by cubic
+                                 interpolation (reported); longer = missing */
+    double foot_vel_threshold; /* 0.2 m/s: kinematic onset needs the foot centre's
+                                 vertical velocity below -this */
+} sl_pipeline_options;
+
+void sl_pipeline_options_default(sl_pipeline_options *opt);
+
+/* ---- results ------------------------------------------------------------ */
+
+/* Strike status: SL_STRIKE_OK, or why it could not be (fully) analysed. */
+enum sl_strike_status {
+    SL_STRIKE_OK = 0,
+    SL_STRIKE_NO_SI = 1,        /* no plate and no stated SI / pattern */
+    SL_STRIKE_OFF_PLATE = 2,    /* kinematic strike not on any plate (indicators
+                                   computed only with a stated SI) */
+    SL_STRIKE_GAP = 3,          /* points missing around the impact */
+    SL_STRIKE_EDGE = 4,         /* too close to the start of the recording */
+    SL_STRIKE_NO_KINEMATICS = 5,/* force-only trial: force indices only */
+    SL_STRIKE_FOOT_UNKNOWN = 6, /* no foot near the centre of pressure */
+    SL_STRIKE_MODEL = 7         /* the core refused the state (see reason) */
+};
+
+#define SL_REASON_LEN 160
+
+/* One foot strike. Times are seconds from the trial's first sample. */
+typedef struct sl_strike {
+    int status;               /* enum sl_strike_status */
+    char reason[SL_REASON_LEN]; /* "" when OK */
+    int foot;                 /* SL_FOOT_LEFT / SL_FOOT_RIGHT, -1 unknown */
+    int event_source;         /* enum sl_event_source */
+    int plate;                /* 0-based plate index, -1 none */
+    double onset;             /* s, contact onset */
+    long onset_frame;         /* 0-based point frame of the pre-impact state: the
+                                 last frame before onset; -1 without kinematics */
+    double pre_impact_time;   /* s, time of onset_frame */
+    double toe_off;           /* s, NaN if not found */
+    double stance_time;       /* s, toe_off - onset, NaN if not found */
+
+    /* strike index */
+    double strike_index;      /* 0..1, NaN if none */
+    int si_source;            /* enum sl_si_source */
+    char pattern[4];          /* "RFS"/"MFS"/"FFS", "" if no SI */
+    double cop_onset;         /* m, X of the centre of pressure at onset (NaN) */
+
+    /* force indices (NaN without a plate), after Lieberman et al. 2010 */
+    int has_force;
+    double body_weight_n;     /* N, body mass * 9.81 used for BW */
+    int has_transient;        /* 1 if a transient peak was found */
+    double F_imp;             /* BW: transient peak (RFS) or F at 8% of stance (FFS
+                                 or no transient) */
+    double t_imp;             /* s from onset */
+    double loading_rate;      /* BW/s: 200 N -> 90% F_imp (transient), 200 N -> 6.3%
+                                 of stance (no transient) */
+    double avg_loading_rate;  /* BW/s: from 20% to 80% of F_imp */
+    double active_peak;       /* BW, maximum of Fy over stance */
+    double t_active;          /* s from onset */
+    double impulse_y;         /* BW s, integral of Fy over stance */
+
+    /* pre-impact state, sagittal frame, belt frame velocities */
+    unsigned points_present;  /* bit p: model point p available at this strike */
+    double points[SL_NPOINT][2];     /* m, NaN where absent */
+    double velocities[SL_NPOINT][2]; /* m/s, NaN where absent */
+    double fit_rms_mm;        /* RMS residual of the kinematic fit at onset_frame */
+
+    /* indicators per variant (enum sl_pipe_variant) at the strike's SI */
+    int variant_ok[SL_NVARIANT];
+    char variant_reason[SL_NVARIANT][SL_REASON_LEN]; /* why not computed */
+    sl_indicators ind[SL_NVARIANT];
+} sl_strike;
+
+/* Point status in the trial (quality report). */
+enum sl_point_status { SL_PT_OK = 0, SL_PT_GAPFILLED = 1, SL_PT_MISSING = 2, SL_PT_UNMAPPED = 3 };
+
+#define SL_MAX_INPUTS 4
+
+typedef struct sl_analysis {
+    char core_version[32];
+    char source[256];
+    char format[8];
+    /* inputs: recorded by sl_analysis_add_input (names and SHA-256 in hex) */
+    int ninputs;
+    char input_name[SL_MAX_INPUTS][128];
+    char input_sha256[SL_MAX_INPUTS][65];
+
+    /* trial summary */
+    double duration;          /* s */
+    double point_rate;        /* Hz, 0 without kinematics */
+    size_t nframes;
+    double force_rate;        /* Hz, 0 without plates */
+    int nplates;
+    int vertical_axis;        /* lab axis used as vertical (0 X, 1 Y, 2 Z) */
+    int progression_axis;     /* lab axis used as progression */
+    int progression_sign;     /* +1 / -1 */
+    int axes_detected;        /* 1 if found from the data, 0 given by options */
+    int treadmill;            /* 1 if belt_speed > 0 */
+    double belt_speed;        /* m/s used (0 overground) */
+    double body_mass;         /* kg, from the model */
+
+    /* quality */
+    char map_name[SL_NAME_LEN];
+    int point_status[SL_NPOINT];     /* enum sl_point_status */
+    int point_gap_frames[SL_NPOINT]; /* frames filled by interpolation */
+    char missing_labels[256];        /* comma-separated file labels that were needed
+                                        and absent, "" if none */
+    double rms_residual_mm[SL_NPOINT]; /* RMS fit residual per point over the
+                                          fitted frames, NaN if not fitted */
+    double rms_residual_total_mm;
+    int variant_available[SL_NVARIANT];  /* segments of the variant all present */
+    char variant_skipped[SL_NVARIANT][SL_REASON_LEN]; /* why a variant is skipped for
+                                                        the whole trial, "" if not */
+    char warnings[512];       /* trial-level notes, "" if none */
+
+    /* every parameter used (the map used is in options.map) */
+    sl_pipeline_options options;
+
+    int nstrikes;
+    sl_strike *strikes;       /* [nstrikes], owned, in onset order */
+} sl_analysis;
+
+/* ---- entry points -------------------------------------------------------- */
+
+/* Zero an analysis (before add_input / analyze). */
+void sl_analysis_init(sl_analysis *a);
+
+/* Record one input file's name and SHA-256 (call before or after analyze;
+ * at most SL_MAX_INPUTS, extra ones give SL_ERANGE). */
+int sl_analysis_add_input(sl_analysis *a, const char *name, const uint8_t *data, size_t n,
+                          sl_error *err);
+
+/* Analyse a trial with a model (the subject's anthropometrics; body_mass
+ * gives BW). opt NULL means defaults. out must have been sl_analysis_init'ed
+ * (its inputs are kept). A trial with no strike succeeds with nstrikes = 0
+ * and a warning; errors are for unusable input (no points and no plates,
+ * bad options). On error out holds no strikes. */
+int sl_pipeline_analyze(sl_analysis *out, const sl_trial *trial, const sl_model *model,
+                        const sl_pipeline_options *opt, sl_error *err);
+
+void sl_analysis_free(sl_analysis *a);
+
+/* Status name: "ok", "no_si", "off_plate", "gap", "edge", "no_kinematics",
+ * "foot_unknown", "model". */
+const char *sl_strike_status_name(int status);
+
+/* ---- force indices on one curve (exposed for tests) ---------------------- */
+
+/* Force indices of one stance: fy[0..n-1] vertical force (N) at rate Hz,
+ * sample 0 = onset, n = stance length. Fills the force fields of s (F_imp ...
+ * active_peak, has_transient, stance_time, body_weight_n). */
+int sl_force_indices(sl_strike *s, const double *fy, size_t n, double rate, double body_mass,
+                     sl_error *err);
+
+/* ---- SHA-256 (FIPS 180-4) ------------------------------------------------ */
+
+void sl_sha256(uint8_t digest[32], const void *data, size_t n);
+void sl_sha256_hex(char hex[65], const void *data, size_t n);
+
+/* ---- the synthetic runner ------------------------------------------------- */
+
+enum sl_synth_format {
+    SL_SYNTH_C3D = 0,       /* one C3D: POINT (13 joint-centre labels, 3D, Z up) +
+                               ANALOG (6 channels per plate) + FORCE_PLATFORM type 2 */
+    SL_SYNTH_CSV_KIN = 1,   /* the project's 2D kinematics CSV */
+    SL_SYNTH_CSV_FORCE = 2  /* the project's force CSV (plate under each contact:
+                               fy, fx, cop_x of the foot on the ground) */
+};
+
+#define SL_SYNTH_MAX_STRIKES 64
+
+typedef struct sl_synth_params {
+    char pattern[4];        /* "RFS" (default), "MFS", "FFS" */
+    double strike_index;    /* NaN: the pattern's typical value (0.15/0.5/0.73) */
+    double contact_time;    /* s, 0.25 */
+    double speed;           /* m/s, 3.3 */
+    double flight_time;     /* s, 0.10 */
+    double noise_mm;        /* SD of Gaussian marker noise, mm (0) */
+    double force_noise_n;   /* SD of Gaussian force noise, N (0) */
+    int nstrikes;           /* strikes (alternating feet), 6; ignored if duration > 0 */
+    double duration;        /* s, 0: as many as nstrikes needs */
+    int treadmill;          /* 0 overground (plates in a row under the first
+                               nplates strikes), 1 treadmill (lab frame, belt
+                               speed = speed, split belt: plate 0 left, 1 right) */
+    int nplates;            /* 2 */
+    double point_rate;      /* Hz, 100 */
+    double analog_rate;     /* Hz, 1000 */
+    int first_foot;         /* SL_FOOT_RIGHT */
+    unsigned seed;          /* noise seed (1) */
+    double body_mass;       /* kg; 0: the default model's 71.439 */
+} sl_synth_params;
+
+void sl_synth_params_default(sl_synth_params *p);
+
+/* The known truth of a synthetic trial. Pre-impact states are in the model's
+ * sagittal frame with belt-frame velocities, exactly the generated motion (no
+ * noise) at the pre-impact frame (last point frame before onset). */
+typedef struct sl_synth_strike {
+    int foot;
+    int plate;              /* -1 if off every plate */
+    double onset;           /* s, the true contact instant (force starts rising) */
+    double toe_off;         /* s */
+    long pre_frame;         /* 0-based last point frame before onset */
+    double strike_index;
+    double points[SL_NPOINT][2];
+    double velocities[SL_NPOINT][2];
+    double F_imp;           /* BW, of the noise-free curve by the definitions above */
+} sl_synth_strike;
+
+typedef struct sl_synth_truth {
+    int nstrikes;
+    sl_synth_strike strike[SL_SYNTH_MAX_STRIKES];
+    double belt_speed;      /* m/s, 0 overground */
+    double body_mass;       /* kg */
+    double duration;        /* s */
+} sl_synth_truth;
+
+/* Generate a trial in memory. */
+int sl_synth_trial(sl_trial *t, const sl_synth_params *p, sl_synth_truth *truth,
+                   sl_error *err);
+
+/* Generate a trial as file bytes (*out malloc'd, caller frees) in one of
+ * enum sl_synth_format. The same params give the same trial in every format
+ * (a kinematics CSV and a force CSV of one params make one trial). truth may
+ * be NULL. */
+int sl_synth_generate(uint8_t **out, size_t *n, const sl_synth_params *p, int format,
+                      sl_synth_truth *truth, sl_error *err);
+
+/* Write a trial as C3D (Intel, float storage, POINT + ANALOG + FORCE_PLATFORM
+ * type 2 from the plates' force and cop) / as the project's CSV. *out
+ * malloc'd, caller frees. */
+int sl_synth_write_c3d(uint8_t **out, size_t *n, const sl_trial *t, sl_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+#endif
