@@ -10,7 +10,8 @@ add_library(sl_core STATIC
   src/indicators.c
   src/sweep.c
   src/evaluate.c
-  src/trial.c)
+  src/trial.c
+  src/stats.c)
 target_include_directories(sl_core PUBLIC include)
 target_link_libraries(sl_core PUBLIC PkgConfig::GSL m)
 
