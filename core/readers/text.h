@@ -1,0 +1,86 @@
+/* text.h: internal helpers shared by the text readers (TRC, MOT/STO, CSV and
+ * the force text export): a line iterator over a byte buffer that is not
+ * NUL-terminated (LF, CRLF or CR line ends, last line without a newline),
+ * a field splitter, and a bounded number parser (strtod on a copy of at most
+ * SL_TEXT_TOKEN_MAX bytes: never reads past the buffer).
+ *
+ * Not a public header: only core/readers/ includes it.
+ */
+#ifndef STRIKELAB_READERS_TEXT_H
+#define STRIKELAB_READERS_TEXT_H
+
+#include <stddef.h>
+
+#include "strikelab/error.h"
+
+/* The longest numeric token accepted (a double printed with %.17g plus sign
+ * and exponent needs about 25 bytes; leading spaces are trimmed first). */
+#define SL_TEXT_TOKEN_MAX 64
+/* Hard caps for hostile input: columns in one line, markers in a file. */
+#define SL_TEXT_MAX_COLUMNS 65536
+/* A reader may allocate at most this many doubles per input byte plus
+ * SL_TEXT_VALUE_SLACK doubles (rows shorter than the header become NaN). */
+#define SL_TEXT_VALUES_PER_BYTE 4
+#define SL_TEXT_VALUE_SLACK ((size_t)1 << 20)
+
+typedef struct sl_text {
+    const char *data;
+    size_t n;
+    size_t pos;   /* offset of the next line */
+    size_t line;  /* 1-based number of the line last returned, 0 before */
+} sl_text;
+
+/* A field or line: a pointer into the buffer and a length (no NUL). */
+typedef struct sl_span {
+    const char *p;
+    size_t n;
+} sl_span;
+
+void sl_text_init(sl_text *t, const void *data, size_t n);
+/* Next line without its line end; returns 0 at the end of the buffer. */
+int sl_text_next_line(sl_text *t, sl_span *line);
+
+/* Field splitter. delim is the separator byte; delim == ' ' splits on runs of
+ * spaces and tabs (whitespace-separated files). Fields are returned trimmed
+ * of spaces and tabs around them. Returns 0 when the line is exhausted. */
+typedef struct sl_fields {
+    sl_span line;
+    size_t pos;
+    char delim;
+    int done;
+} sl_fields;
+void sl_fields_init(sl_fields *f, sl_span line, char delim);
+int sl_fields_next(sl_fields *f, sl_span *field);
+/* Number of fields in the line (stops counting at cap + 1). */
+size_t sl_fields_count(sl_span line, char delim, size_t cap);
+
+sl_span sl_span_trim(sl_span s);
+int sl_span_eq(sl_span s, const char *lit);      /* exact */
+int sl_span_ieq(sl_span s, const char *lit);     /* ASCII case-insensitive */
+int sl_span_istarts(sl_span s, const char *lit); /* case-insensitive prefix */
+int sl_span_blank(sl_span s);                    /* only spaces/tabs */
+/* Copy into dst (size cap, always NUL-terminated, truncated). */
+void sl_span_copy(char *dst, size_t cap, sl_span s);
+
+/* Parse a whole field as a double. Returns 0 and the value; 1 for an empty
+ * field (*out = NaN); -1 if it is not a number (trailing junk, too long).
+ * "nan", "NaN", "-nan" parse to NaN; infinities are refused (-1). */
+int sl_text_number(sl_span s, double *out);
+
+/* Quote a field for an error message: at most 24 bytes, non-printable bytes
+ * as '?'. */
+void sl_span_quote(char *dst, size_t cap, sl_span s);
+
+/* The file name for messages ("(input)" if NULL or empty). */
+const char *sl_text_name(const char *name);
+
+/* Fill err with "<name>: line L[, column C]: <message>" (line 0: no position;
+ * col 0: no column) and field "line L[, column C]"; returns code. */
+int sl_text_fail(sl_error *err, int code, const char *name, size_t line, size_t col,
+                 const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 6, 7)))
+#endif
+    ;
+
+#endif
