@@ -8,7 +8,7 @@ set -euo pipefail
 what=${1:-run}
 
 run_pkgs=(build-essential cmake pkg-config libmicrohttpd-dev libcjson-dev libsqlite3-dev
-          libgsl-dev libargon2-dev sqlite3 nodejs npm)
+          libgsl-dev libargon2-dev libssl-dev sqlite3 nodejs npm)
 test_pkgs=(libcmocka-dev clang libclang-rt-14-dev curl python3 chromium chromium-driver)
 
 pkgs=("${run_pkgs[@]}")

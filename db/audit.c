@@ -1,0 +1,62 @@
+/* audit.c: the audit log: who changed what, when. Rows are only added. */
+#include "db_internal.h"
+
+int sl_db_audit(sl_db *db, int64_t user_id, const char *action, const char *entity,
+                int64_t entity_id, const char *detail, sl_error *err) {
+    static const char sql[] =
+        "INSERT INTO audit (user_id, user_name, action, entity, entity_id, detail)"
+        " VALUES (?1, (SELECT name FROM users WHERE id = ?1), ?2, ?3, ?4, ?5)";
+    sqlite3_stmt *st = sl_db_stmt(db, sql, err);
+    if (!st)
+        return err ? err->code : SL_EIO;
+    if (sl_db_bind_id(st, 1, user_id) || sl_db_bind_text(st, 2, action) ||
+        sl_db_bind_text(st, 3, entity) || sl_db_bind_id(st, 4, entity_id) ||
+        sl_db_bind_text(st, 5, detail)) {
+        int ret = sl_db_fail(db, sqlite3_errcode(db->h), "audit", err);
+        sl_db_done(st);
+        return ret;
+    }
+    return sl_db_exec_stmt(db, st, "writing the audit log", err);
+}
+
+int sl_db_audit_list(sl_db *db, int64_t limit, int64_t offset, int64_t *total,
+                     sl_db_audit_cb cb, void *ctx, sl_error *err) {
+    static const char count[] = "SELECT count(*) FROM audit";
+    static const char sql[] =
+        "SELECT id, at, user_name, action, entity, entity_id, detail FROM audit"
+        " ORDER BY id DESC LIMIT ?1 OFFSET ?2";
+    sqlite3_stmt *st = sl_db_stmt(db, count, err);
+    if (!st)
+        return err ? err->code : SL_EIO;
+    int rc = sqlite3_step(st);
+    if (rc != SQLITE_ROW) {
+        int ret = sl_db_fail(db, rc, "counting the audit log", err);
+        sl_db_done(st);
+        return ret;
+    }
+    if (total)
+        *total = sqlite3_column_int64(st, 0);
+    sl_db_done(st);
+    if (!(st = sl_db_stmt(db, sql, err)))
+        return err ? err->code : SL_EIO;
+    sqlite3_bind_int64(st, 1, limit);
+    sqlite3_bind_int64(st, 2, offset);
+    int ret = SL_OK;
+    while ((rc = sqlite3_step(st)) == SQLITE_ROW) {
+        sl_db_audit_row r = {
+            .id = sqlite3_column_int64(st, 0),
+            .at = sl_db_col_text(st, 1),
+            .user = sqlite3_column_type(st, 2) == SQLITE_NULL ? NULL : sl_db_col_text(st, 2),
+            .action = sl_db_col_text(st, 3),
+            .entity = sl_db_col_text(st, 4),
+            .entity_id = sqlite3_column_int64(st, 5),
+            .detail = sl_db_col_text(st, 6),
+        };
+        if ((ret = cb(ctx, &r)) != 0)
+            break;
+    }
+    if (ret == SL_OK && rc != SQLITE_DONE)
+        ret = sl_db_fail(db, rc, "reading the audit log", err);
+    sl_db_done(st);
+    return ret;
+}

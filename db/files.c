@@ -1,0 +1,127 @@
+/* files.c: the original bytes of every uploaded file, kept unchanged with
+ * their size and SHA-256, so a trial can be re-analysed or downloaded. */
+#include <stdio.h>
+#include <string.h>
+
+#include "db_internal.h"
+
+int sl_db_file_add(sl_db *db, int64_t trial_id, const char *name, const void *data, size_t n,
+                   int64_t *id, char sha256_out[65], sl_error *err) {
+    static const char sql[] =
+        "INSERT INTO trial_files (trial_id, name, size, sha256, data) VALUES (?1, ?2, ?3, ?4, ?5)";
+    static const char q_exists[] = "SELECT 1 FROM trial_files WHERE trial_id = ?1 AND name = ?2";
+    if (n > (size_t)sqlite3_limit(db->h, SQLITE_LIMIT_LENGTH, -1))
+        return sl_error_set(err, SL_ERANGE, "body", "file of %zu bytes is too large", n);
+    char sha[65];
+    sl_db_sha256_hex(sha, n ? data : "", n);
+    sqlite3_stmt *st;
+    SL_STMT_OR_RETURN(st, db, q_exists, err);
+    int rc = sqlite3_bind_int64(st, 1, trial_id);
+    SL_BIND(rc, sl_db_bind_text(st, 2, name));
+    if (rc != SQLITE_OK) {
+        sl_db_done(st);
+        return sl_db_fail(db, rc, "binding", err);
+    }
+    rc = sqlite3_step(st);
+    sl_db_done(st);
+    if (rc == SQLITE_ROW)
+        return sl_error_set(err, SL_DB_ECONFLICT, "name",
+                            "trial %lld already has a file named \"%s\"", (long long)trial_id,
+                            name);
+    if (rc != SQLITE_DONE)
+        return sl_db_fail(db, rc, "checking file names", err);
+    SL_STMT_OR_RETURN(st, db, sql, err);
+    rc = sqlite3_bind_int64(st, 1, trial_id);
+    SL_BIND(rc, sl_db_bind_text(st, 2, name));
+    SL_BIND(rc, sqlite3_bind_int64(st, 3, (sqlite3_int64)n));
+    SL_BIND(rc, sl_db_bind_text(st, 4, sha));
+    /* static: the bytes outlive the statement step; zeroblob-free for n = 0 */
+    SL_BIND(rc, sqlite3_bind_blob64(st, 5, n ? data : "", n, SQLITE_STATIC));
+    if (rc != SQLITE_OK) {
+        sl_db_done(st);
+        return sl_db_fail(db, rc, "binding a file", err);
+    }
+    int ret = sl_db_exec_stmt(db, st, "storing a file", err);
+    if (ret == SL_DB_ECONFLICT)
+        return sl_error_set(err, SL_ENOTFOUND, "id", "no trial %lld", (long long)trial_id);
+    if (ret != SL_OK)
+        return ret;
+    if (id)
+        *id = sqlite3_last_insert_rowid(db->h);
+    if (sha256_out)
+        memcpy(sha256_out, sha, sizeof sha);
+    return SL_OK;
+}
+
+static int each_row(sl_db *db, sqlite3_stmt *st, int with_data, sl_db_file_cb cb, void *ctx,
+                    int *nrows, sl_error *err) {
+    int rc, ret = SL_OK;
+    *nrows = 0;
+    while ((rc = sqlite3_step(st)) == SQLITE_ROW) {
+        sl_db_file f = {
+            .id = sqlite3_column_int64(st, 0),
+            .trial_id = sqlite3_column_int64(st, 1),
+            .name = sl_db_col_text(st, 2),
+            .size = sqlite3_column_int64(st, 3),
+            .sha256 = sl_db_col_text(st, 4),
+            .created = sl_db_col_text(st, 5),
+        };
+        const void *data = NULL;
+        if (with_data) {
+            data = sqlite3_column_blob(st, 6);
+            if (!data)
+                data = "";
+            if (sqlite3_column_bytes(st, 6) != f.size) {
+                ret = sl_error_set(err, SL_EFORMAT, "file", "stored file %lld is damaged",
+                                   (long long)f.id);
+                break;
+            }
+        }
+        ++*nrows;
+        if ((ret = cb(ctx, &f, data)) != 0)
+            break;
+    }
+    if (ret == SL_OK && rc != SQLITE_DONE)
+        ret = sl_db_fail(db, rc, "reading files", err);
+    sl_db_done(st);
+    return ret;
+}
+
+int sl_db_file_list(sl_db *db, int64_t trial_id, int with_data, sl_db_file_cb cb, void *ctx,
+                    sl_error *err) {
+    static const char q_meta[] =
+        "SELECT id, trial_id, name, size, sha256, created FROM trial_files WHERE trial_id = ?1"
+        " ORDER BY id";
+    static const char q_data[] =
+        "SELECT id, trial_id, name, size, sha256, created, data FROM trial_files"
+        " WHERE trial_id = ?1 ORDER BY id";
+    sqlite3_stmt *st;
+    SL_STMT_OR_RETURN(st, db, with_data ? q_data : q_meta, err);
+    int rc = sqlite3_bind_int64(st, 1, trial_id);
+    if (rc != SQLITE_OK) {
+        sl_db_done(st);
+        return sl_db_fail(db, rc, "binding", err);
+    }
+    int n;
+    return each_row(db, st, with_data, cb, ctx, &n, err);
+}
+
+int sl_db_file_get(sl_db *db, int64_t trial_id, int64_t file_id, sl_db_file_cb cb, void *ctx,
+                   sl_error *err) {
+    static const char sql[] =
+        "SELECT id, trial_id, name, size, sha256, created, data FROM trial_files"
+        " WHERE trial_id = ?1 AND id = ?2";
+    sqlite3_stmt *st;
+    SL_STMT_OR_RETURN(st, db, sql, err);
+    int rc = sqlite3_bind_int64(st, 1, trial_id);
+    SL_BIND(rc, sqlite3_bind_int64(st, 2, file_id));
+    if (rc != SQLITE_OK) {
+        sl_db_done(st);
+        return sl_db_fail(db, rc, "binding", err);
+    }
+    int n, ret = each_row(db, st, 1, cb, ctx, &n, err);
+    if (ret == SL_OK && n == 0)
+        return sl_error_set(err, SL_ENOTFOUND, "file_id", "trial %lld has no file %lld",
+                            (long long)trial_id, (long long)file_id);
+    return ret;
+}

@@ -1,0 +1,89 @@
+/* sessions.c: browser login sessions. The cookie carries a random secret;
+ * the database keeps only its SHA-256, the user, an expiry and the CSRF
+ * token the front end must echo on writes. */
+#include <stdio.h>
+#include <string.h>
+#include <time.h>
+
+#include "db_internal.h"
+
+int sl_db_session_create(sl_db *db, int64_t user_id, int64_t ttl_s,
+                         char secret[SL_DB_SECRET_LEN], char csrf[SL_DB_SECRET_LEN],
+                         sl_error *err) {
+    static const char q_gc[] = "DELETE FROM sessions WHERE expires < ?1";
+    static const char sql[] =
+        "INSERT INTO sessions (hash, user_id, csrf, expires) VALUES (?1, ?2, ?3, ?4)";
+    int ret = sl_db_random_hex(secret, 32, err);
+    if (ret == SL_OK)
+        ret = sl_db_random_hex(csrf, 24, err);
+    if (ret != SL_OK)
+        return ret;
+    char hash[65];
+    sl_db_sha256_hex(hash, secret, strlen(secret));
+    int64_t now = (int64_t)time(NULL);
+    sqlite3_stmt *st;
+    SL_STMT_OR_RETURN(st, db, q_gc, err);
+    int rc = sqlite3_bind_int64(st, 1, now);
+    if (rc != SQLITE_OK) {
+        sl_db_done(st);
+        return sl_db_fail(db, rc, "binding", err);
+    }
+    if ((ret = sl_db_exec_stmt(db, st, "expiring sessions", err)) != SL_OK)
+        return ret;
+    SL_STMT_OR_RETURN(st, db, sql, err);
+    rc = sl_db_bind_text(st, 1, hash);
+    SL_BIND(rc, sqlite3_bind_int64(st, 2, user_id));
+    SL_BIND(rc, sl_db_bind_text(st, 3, csrf));
+    SL_BIND(rc, sqlite3_bind_int64(st, 4, now + ttl_s));
+    if (rc != SQLITE_OK) {
+        sl_db_done(st);
+        return sl_db_fail(db, rc, "binding", err);
+    }
+    return sl_db_exec_stmt(db, st, "creating a session", err);
+}
+
+int sl_db_session_lookup(sl_db *db, const char *secret, sl_db_user *user,
+                         char csrf[SL_DB_SECRET_LEN], sl_error *err) {
+    static const char sql[] =
+        "SELECT u.id, u.name, u.role, u.created, s.csrf FROM sessions s"
+        " JOIN users u ON u.id = s.user_id WHERE s.hash = ?1 AND s.expires >= ?2";
+    char hash[65];
+    sl_db_sha256_hex(hash, secret, strlen(secret));
+    sqlite3_stmt *st;
+    SL_STMT_OR_RETURN(st, db, sql, err);
+    int rc = sl_db_bind_text(st, 1, hash);
+    SL_BIND(rc, sqlite3_bind_int64(st, 2, (int64_t)time(NULL)));
+    if (rc != SQLITE_OK) {
+        sl_db_done(st);
+        return sl_db_fail(db, rc, "binding", err);
+    }
+    rc = sqlite3_step(st);
+    int ret = SL_OK;
+    if (rc == SQLITE_ROW) {
+        user->id = sqlite3_column_int64(st, 0);
+        snprintf(user->name, sizeof user->name, "%s", sl_db_col_text(st, 1));
+        snprintf(user->role, sizeof user->role, "%s", sl_db_col_text(st, 2));
+        snprintf(user->created, sizeof user->created, "%s", sl_db_col_text(st, 3));
+        snprintf(csrf, SL_DB_SECRET_LEN, "%s", sl_db_col_text(st, 4));
+    } else if (rc == SQLITE_DONE) {
+        ret = sl_error_set(err, SL_ENOTFOUND, "session", "session unknown or expired");
+    } else {
+        ret = sl_db_fail(db, rc, "reading a session", err);
+    }
+    sl_db_done(st);
+    return ret;
+}
+
+int sl_db_session_delete(sl_db *db, const char *secret, sl_error *err) {
+    static const char sql[] = "DELETE FROM sessions WHERE hash = ?1";
+    char hash[65];
+    sl_db_sha256_hex(hash, secret, strlen(secret));
+    sqlite3_stmt *st;
+    SL_STMT_OR_RETURN(st, db, sql, err);
+    int rc = sl_db_bind_text(st, 1, hash);
+    if (rc != SQLITE_OK) {
+        sl_db_done(st);
+        return sl_db_fail(db, rc, "binding", err);
+    }
+    return sl_db_exec_stmt(db, st, "ending a session", err);
+}

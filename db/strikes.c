@@ -1,0 +1,344 @@
+/* strikes.c: the analysed foot strikes of each trial (onset, strike index,
+ * force indices, pre-impact state) and their indicators per model variant;
+ * listing with filters, sorting and pages; exclusion and relabelling. */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "db_internal.h"
+
+#define NSTATE (4 * SL_NPOINT) /* points[13][2] then velocities[13][2] */
+
+void sl_db_strike_filter_init(sl_db_strike_filter *f) {
+    memset(f, 0, sizeof *f);
+    f->foot = -1;
+    f->want_indicators = 1;
+}
+
+static int add_indicators(sl_db *db, int64_t strike_id, int v, const sl_db_indicators *in,
+                          sl_error *err) {
+    static const char sql[] =
+        "INSERT INTO indicators (strike_id, variant, ok, reason, T, Tc, xi, m_eff, chi, mu_c,"
+        " Tc_tilde, vq_t, vq_n, imp_t, imp_n, meff_tt, meff_tn, meff_nt, meff_nn, T_plus, l1,"
+        " beta) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16,"
+        " ?17, ?18, ?19, ?20, ?21, ?22)";
+    sqlite3_stmt *st;
+    SL_STMT_OR_RETURN(st, db, sql, err);
+    int rc = sqlite3_bind_int64(st, 1, strike_id);
+    SL_BIND(rc, sqlite3_bind_int(st, 2, v));
+    SL_BIND(rc, sqlite3_bind_int(st, 3, in->ok ? 1 : 0));
+    SL_BIND(rc, sl_db_bind_text(st, 4, in->reason));
+    const double vals[] = {in->T,          in->Tc,         in->xi,           in->m_eff,
+                           in->chi,        in->mu_c,       in->Tc_tilde,     in->v_Q[0],
+                           in->v_Q[1],     in->impulse[0], in->impulse[1],   in->M_eff_v[0][0],
+                           in->M_eff_v[0][1], in->M_eff_v[1][0], in->M_eff_v[1][1],
+                           in->T_plus,     in->l1,         in->beta};
+    for (int i = 0; i < (int)(sizeof vals / sizeof vals[0]); i++)
+        SL_BIND(rc, in->ok ? sl_db_bind_real(st, 5 + i, vals[i]) : sqlite3_bind_null(st, 5 + i));
+    if (rc != SQLITE_OK) {
+        sl_db_done(st);
+        return sl_db_fail(db, rc, "binding indicators", err);
+    }
+    return sl_db_exec_stmt(db, st, "storing indicators", err);
+}
+
+int sl_db_strike_add(sl_db *db, int64_t trial_id, const sl_db_strike *s, int64_t *id,
+                     sl_error *err) {
+    static const char sql[] =
+        "INSERT INTO strikes (trial_id, status, reason, foot, event_source, plate, onset,"
+        " onset_frame, pre_impact_time, toe_off, stance_time, si, si_source, pattern, cop_onset,"
+        " has_force, has_transient, body_weight_n, F_imp, t_imp, loading_rate, avg_loading_rate,"
+        " active_peak, t_active, impulse_y, points_present, state, fit_rms_mm, excluded, label)"
+        " VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17,"
+        " ?18, ?19, ?20, ?21, ?22, ?23, ?24, ?25, ?26, ?27, ?28, ?29, ?30)";
+    if (!isfinite(s->onset))
+        return sl_error_set(err, SL_EINVAL, "onset", "strike onset is not a number");
+    double state[NSTATE];
+    memcpy(state, s->points, sizeof s->points);
+    memcpy(state + 2 * SL_NPOINT, s->velocities, sizeof s->velocities);
+    sqlite3_stmt *st;
+    SL_STMT_OR_RETURN(st, db, sql, err);
+    int rc = sqlite3_bind_int64(st, 1, trial_id);
+    SL_BIND(rc, sqlite3_bind_int(st, 2, s->status));
+    SL_BIND(rc, sl_db_bind_text(st, 3, s->reason));
+    SL_BIND(rc, sqlite3_bind_int(st, 4, s->foot < 0 ? -1 : s->foot ? 1 : 0));
+    SL_BIND(rc, sqlite3_bind_int(st, 5, s->event_source));
+    SL_BIND(rc, sqlite3_bind_int(st, 6, s->plate));
+    SL_BIND(rc, sqlite3_bind_double(st, 7, s->onset));
+    SL_BIND(rc, sqlite3_bind_int64(st, 8, s->onset_frame));
+    SL_BIND(rc, sl_db_bind_real(st, 9, s->pre_impact_time));
+    SL_BIND(rc, sl_db_bind_real(st, 10, s->toe_off));
+    SL_BIND(rc, sl_db_bind_real(st, 11, s->stance_time));
+    SL_BIND(rc, sl_db_bind_real(st, 12, s->si));
+    SL_BIND(rc, sqlite3_bind_int(st, 13, s->si_source));
+    SL_BIND(rc, sl_db_bind_text(st, 14, s->pattern));
+    SL_BIND(rc, sl_db_bind_real(st, 15, s->cop_onset));
+    SL_BIND(rc, sqlite3_bind_int(st, 16, s->has_force ? 1 : 0));
+    SL_BIND(rc, sqlite3_bind_int(st, 17, s->has_transient ? 1 : 0));
+    SL_BIND(rc, sl_db_bind_real(st, 18, s->body_weight_n));
+    SL_BIND(rc, sl_db_bind_real(st, 19, s->F_imp));
+    SL_BIND(rc, sl_db_bind_real(st, 20, s->t_imp));
+    SL_BIND(rc, sl_db_bind_real(st, 21, s->loading_rate));
+    SL_BIND(rc, sl_db_bind_real(st, 22, s->avg_loading_rate));
+    SL_BIND(rc, sl_db_bind_real(st, 23, s->active_peak));
+    SL_BIND(rc, sl_db_bind_real(st, 24, s->t_active));
+    SL_BIND(rc, sl_db_bind_real(st, 25, s->impulse_y));
+    SL_BIND(rc, sqlite3_bind_int64(st, 26, (sqlite3_int64)s->points_present));
+    SL_BIND(rc, sqlite3_bind_blob(st, 27, state, (int)sizeof state, SQLITE_TRANSIENT));
+    SL_BIND(rc, sl_db_bind_real(st, 28, s->fit_rms_mm));
+    SL_BIND(rc, sqlite3_bind_int(st, 29, s->excluded ? 1 : 0));
+    SL_BIND(rc, sl_db_bind_text_or_null(st, 30, s->label));
+    if (rc != SQLITE_OK) {
+        sl_db_done(st);
+        return sl_db_fail(db, rc, "binding a strike", err);
+    }
+    int ret = sl_db_exec_stmt(db, st, "storing a strike", err);
+    if (ret == SL_DB_ECONFLICT)
+        return sl_error_set(err, SL_EINVAL, "strike", "strike refused by the schema: %s",
+                            sqlite3_errmsg(db->h));
+    if (ret != SL_OK)
+        return ret;
+    int64_t sid = sqlite3_last_insert_rowid(db->h);
+    if (id)
+        *id = sid;
+    for (int v = 0; v < SL_DB_NVARIANT; v++)
+        if ((ret = add_indicators(db, sid, v, &s->ind[v], err)) != SL_OK)
+            return ret;
+    return SL_OK;
+}
+
+int sl_db_strike_delete_trial(sl_db *db, int64_t trial_id, sl_error *err) {
+    static const char sql[] = "DELETE FROM strikes WHERE trial_id = ?1";
+    sqlite3_stmt *st;
+    SL_STMT_OR_RETURN(st, db, sql, err);
+    int rc = sqlite3_bind_int64(st, 1, trial_id);
+    if (rc != SQLITE_OK) {
+        sl_db_done(st);
+        return sl_db_fail(db, rc, "binding", err);
+    }
+    return sl_db_exec_stmt(db, st, "deleting strikes", err);
+}
+
+#define STRIKE_SELECT                                                                    \
+    "SELECT k.id, k.trial_id, k.status, k.reason, k.foot, k.event_source, k.plate, k.onset," \
+    " k.onset_frame, k.pre_impact_time, k.toe_off, k.stance_time, k.si, k.si_source,"      \
+    " k.pattern, k.cop_onset, k.has_force, k.has_transient, k.body_weight_n, k.F_imp,"     \
+    " k.t_imp, k.loading_rate, k.avg_loading_rate, k.active_peak, k.t_active, k.impulse_y," \
+    " k.points_present, k.fit_rms_mm, k.excluded, k.label, t.subject_id, s.code,"          \
+    " t.condition, t.created, coalesce(k.label, k.pattern), k.state"                       \
+    " FROM strikes k JOIN trials t ON t.id = k.trial_id JOIN subjects s ON s.id = t.subject_id"
+
+#define STRIKE_FROM                                                                      \
+    " FROM strikes k JOIN trials t ON t.id = k.trial_id JOIN subjects s ON s.id = t.subject_id"
+
+#define STRIKE_WHERE                                                                     \
+    " WHERE (?1 IS NULL OR t.subject_id = ?1) AND (?2 IS NULL OR k.trial_id = ?2)"        \
+    " AND (?3 IS NULL OR coalesce(k.label, k.pattern) = ?3)"                             \
+    " AND (?4 IS NULL OR t.condition = ?4)"                                              \
+    " AND (?5 IS NULL OR EXISTS (SELECT 1 FROM trial_tags g"                              \
+    "   WHERE g.trial_id = t.id AND g.tag = ?5))"                                        \
+    " AND (?6 IS NULL OR t.created >= ?6)"                                               \
+    " AND (?7 IS NULL OR substr(t.created, 1, length(?7)) <= ?7)"                        \
+    " AND (?8 IS NULL OR k.foot = ?8) AND (?9 = 2 OR k.excluded = ?9)"
+
+#define PAGE " LIMIT ?10 OFFSET ?11"
+#define SORTED(order, rev)                                                               \
+    {STRIKE_SELECT STRIKE_WHERE " ORDER BY " order PAGE,                                 \
+     STRIKE_SELECT STRIKE_WHERE " ORDER BY " rev PAGE}
+
+static const char *const sorted[][2] = {
+    SORTED("k.id", "k.id DESC"),
+    SORTED("k.trial_id, k.onset, k.id", "k.trial_id DESC, k.onset DESC, k.id DESC"),
+    SORTED("k.si, k.id", "k.si DESC, k.id DESC"),
+    SORTED("t.created, k.id", "t.created DESC, k.id DESC"),
+    SORTED("s.code, k.id", "s.code DESC, k.id DESC"),
+    SORTED("coalesce(k.label, k.pattern), k.id", "coalesce(k.label, k.pattern) DESC, k.id DESC"),
+    SORTED("k.foot, k.id", "k.foot DESC, k.id DESC"),
+};
+static const char *const sort_names[] = {"id", "onset", "si", "created", "subject", "pattern",
+                                         "foot"};
+#define NSORT ((int)(sizeof sort_names / sizeof sort_names[0]))
+
+static int read_indicators(sl_db *db, sl_db_strike *s, char reasons[][160], sl_error *err) {
+    static const char sql[] =
+        "SELECT variant, ok, reason, T, Tc, xi, m_eff, chi, mu_c, Tc_tilde, vq_t, vq_n, imp_t,"
+        " imp_n, meff_tt, meff_tn, meff_nt, meff_nn, T_plus, l1, beta FROM indicators"
+        " WHERE strike_id = ?1";
+    sqlite3_stmt *st;
+    SL_STMT_OR_RETURN(st, db, sql, err);
+    int rc = sqlite3_bind_int64(st, 1, s->id);
+    if (rc != SQLITE_OK) {
+        sl_db_done(st);
+        return sl_db_fail(db, rc, "binding", err);
+    }
+    while ((rc = sqlite3_step(st)) == SQLITE_ROW) {
+        int v = sqlite3_column_int(st, 0);
+        if (v < 0 || v >= SL_DB_NVARIANT)
+            continue;
+        sl_db_indicators *d = &s->ind[v];
+        d->ok = sqlite3_column_int(st, 1);
+        snprintf(reasons[v], 160, "%s", sl_db_col_text(st, 2));
+        d->reason = reasons[v];
+        double *dst[] = {&d->T,          &d->Tc,           &d->xi,           &d->m_eff,
+                         &d->chi,        &d->mu_c,         &d->Tc_tilde,     &d->v_Q[0],
+                         &d->v_Q[1],     &d->impulse[0],   &d->impulse[1],   &d->M_eff_v[0][0],
+                         &d->M_eff_v[0][1], &d->M_eff_v[1][0], &d->M_eff_v[1][1],
+                         &d->T_plus,     &d->l1,           &d->beta};
+        for (int i = 0; i < (int)(sizeof dst / sizeof dst[0]); i++)
+            *dst[i] = sl_db_col_real(st, 3 + i);
+    }
+    int ret = rc == SQLITE_DONE ? SL_OK : sl_db_fail(db, rc, "reading indicators", err);
+    sl_db_done(st);
+    return ret;
+}
+
+static int each_row(sl_db *db, sqlite3_stmt *st, int want_ind, sl_db_strike_cb cb, void *ctx,
+                    int *nrows, sl_error *err) {
+    int rc, ret = SL_OK;
+    *nrows = 0;
+    while ((rc = sqlite3_step(st)) == SQLITE_ROW) {
+        sl_db_strike s;
+        char reasons[SL_DB_NVARIANT][160];
+        memset(&s, 0, sizeof s);
+        s.id = sqlite3_column_int64(st, 0);
+        s.trial_id = sqlite3_column_int64(st, 1);
+        s.status = sqlite3_column_int(st, 2);
+        s.reason = sl_db_col_text(st, 3);
+        s.foot = sqlite3_column_int(st, 4);
+        s.event_source = sqlite3_column_int(st, 5);
+        s.plate = sqlite3_column_int(st, 6);
+        s.onset = sqlite3_column_double(st, 7);
+        s.onset_frame = sqlite3_column_int64(st, 8);
+        s.pre_impact_time = sl_db_col_real(st, 9);
+        s.toe_off = sl_db_col_real(st, 10);
+        s.stance_time = sl_db_col_real(st, 11);
+        s.si = sl_db_col_real(st, 12);
+        s.si_source = sqlite3_column_int(st, 13);
+        s.pattern = sl_db_col_text(st, 14);
+        s.cop_onset = sl_db_col_real(st, 15);
+        s.has_force = sqlite3_column_int(st, 16);
+        s.has_transient = sqlite3_column_int(st, 17);
+        s.body_weight_n = sl_db_col_real(st, 18);
+        s.F_imp = sl_db_col_real(st, 19);
+        s.t_imp = sl_db_col_real(st, 20);
+        s.loading_rate = sl_db_col_real(st, 21);
+        s.avg_loading_rate = sl_db_col_real(st, 22);
+        s.active_peak = sl_db_col_real(st, 23);
+        s.t_active = sl_db_col_real(st, 24);
+        s.impulse_y = sl_db_col_real(st, 25);
+        s.points_present = (unsigned)sqlite3_column_int64(st, 26);
+        s.fit_rms_mm = sl_db_col_real(st, 27);
+        s.excluded = sqlite3_column_int(st, 28);
+        s.label = sqlite3_column_type(st, 29) == SQLITE_NULL ? NULL : sl_db_col_text(st, 29);
+        s.subject_id = sqlite3_column_int64(st, 30);
+        s.subject_code = sl_db_col_text(st, 31);
+        s.condition = sl_db_col_text(st, 32);
+        s.created = sl_db_col_text(st, 33);
+        s.effective_pattern = sl_db_col_text(st, 34);
+        const void *blob = sqlite3_column_blob(st, 35);
+        if (blob && sqlite3_column_bytes(st, 35) == (int)(NSTATE * sizeof(double))) {
+            double state[NSTATE];
+            memcpy(state, blob, sizeof state);
+            memcpy(s.points, state, sizeof s.points);
+            memcpy(s.velocities, state + 2 * SL_NPOINT, sizeof s.velocities);
+            s.has_state = 1;
+        }
+        for (int v = 0; v < SL_DB_NVARIANT; v++)
+            s.ind[v].reason = "";
+        if (want_ind && (ret = read_indicators(db, &s, reasons, err)) != SL_OK)
+            break;
+        ++*nrows;
+        if ((ret = cb(ctx, &s)) != 0)
+            break;
+    }
+    if (ret == SL_OK && rc != SQLITE_DONE)
+        ret = sl_db_fail(db, rc, "reading strikes", err);
+    sl_db_done(st);
+    return ret;
+}
+
+int sl_db_strike_get(sl_db *db, int64_t id, sl_db_strike_cb cb, void *ctx, sl_error *err) {
+    static const char sql[] = STRIKE_SELECT " WHERE k.id = ?1";
+    sqlite3_stmt *st;
+    SL_STMT_OR_RETURN(st, db, sql, err);
+    int rc = sqlite3_bind_int64(st, 1, id);
+    if (rc != SQLITE_OK) {
+        sl_db_done(st);
+        return sl_db_fail(db, rc, "binding", err);
+    }
+    int n, ret = each_row(db, st, 1, cb, ctx, &n, err);
+    if (ret == SL_OK && n == 0)
+        return sl_error_set(err, SL_ENOTFOUND, "id", "no strike %lld", (long long)id);
+    return ret;
+}
+
+static int bind_filter(sqlite3_stmt *st, const sl_db_strike_filter *f) {
+    int rc = sl_db_bind_id(st, 1, f->subject_id);
+    SL_BIND(rc, sl_db_bind_id(st, 2, f->trial_id));
+    SL_BIND(rc, sl_db_bind_text_or_null(st, 3, f->pattern));
+    SL_BIND(rc, sl_db_bind_text_or_null(st, 4, f->condition));
+    SL_BIND(rc, sl_db_bind_text_or_null(st, 5, f->tag));
+    SL_BIND(rc, sl_db_bind_text_or_null(st, 6, f->from));
+    SL_BIND(rc, sl_db_bind_text_or_null(st, 7, f->to));
+    SL_BIND(rc, f->foot < 0 ? sqlite3_bind_null(st, 8) : sqlite3_bind_int(st, 8, f->foot));
+    SL_BIND(rc, sqlite3_bind_int(st, 9, f->excluded < 0 || f->excluded > 2 ? 0 : f->excluded));
+    return rc;
+}
+
+int sl_db_strike_list(sl_db *db, const sl_db_strike_filter *f, int64_t *total,
+                      sl_db_strike_cb cb, void *ctx, sl_error *err) {
+    static const char count[] = "SELECT count(*)" STRIKE_FROM STRIKE_WHERE;
+    int sort = 0;
+    if (f->sort) {
+        for (sort = 0; sort < NSORT && strcmp(f->sort, sort_names[sort]); sort++)
+            ;
+        if (sort == NSORT)
+            return sl_error_set(err, SL_EINVAL, "sort",
+                                "sort must be id, onset, si, created, subject, pattern or foot");
+    }
+    sqlite3_stmt *st;
+    int rc;
+    if (total) {
+        SL_STMT_OR_RETURN(st, db, count, err);
+        if ((rc = bind_filter(st, f)) != SQLITE_OK) {
+            sl_db_done(st);
+            return sl_db_fail(db, rc, "binding", err);
+        }
+        int ret = sl_db_count(db, st, total, "counting strikes", err);
+        if (ret != SL_OK)
+            return ret;
+    }
+    SL_STMT_OR_RETURN(st, db, sorted[sort][f->desc ? 1 : 0], err);
+    rc = bind_filter(st, f);
+    SL_BIND(rc, sqlite3_bind_int64(st, 10, f->limit > 0 ? f->limit : -1));
+    SL_BIND(rc, sqlite3_bind_int64(st, 11, f->offset));
+    if (rc != SQLITE_OK) {
+        sl_db_done(st);
+        return sl_db_fail(db, rc, "binding", err);
+    }
+    int n;
+    return each_row(db, st, f->want_indicators, cb, ctx, &n, err);
+}
+
+int sl_db_strike_patch(sl_db *db, int64_t id, int excluded, int set_label, const char *label,
+                       sl_error *err) {
+    static const char sql[] =
+        "UPDATE strikes SET excluded = CASE WHEN ?2 < 0 THEN excluded ELSE ?2 END,"
+        " label = CASE WHEN ?3 THEN ?4 ELSE label END WHERE id = ?1";
+    sqlite3_stmt *st;
+    SL_STMT_OR_RETURN(st, db, sql, err);
+    int rc = sqlite3_bind_int64(st, 1, id);
+    SL_BIND(rc, sqlite3_bind_int(st, 2, excluded < 0 ? -1 : excluded ? 1 : 0));
+    SL_BIND(rc, sqlite3_bind_int(st, 3, set_label ? 1 : 0));
+    SL_BIND(rc, sl_db_bind_text_or_null(st, 4, label));
+    if (rc != SQLITE_OK) {
+        sl_db_done(st);
+        return sl_db_fail(db, rc, "binding", err);
+    }
+    int ret = sl_db_exec_stmt(db, st, "changing a strike", err);
+    if (ret == SL_DB_ECONFLICT)
+        return sl_error_set(err, SL_EINVAL, "label", "label must be RFS, MFS, FFS or null");
+    if (ret == SL_OK && sqlite3_changes(db->h) == 0)
+        return sl_error_set(err, SL_ENOTFOUND, "id", "no strike %lld", (long long)id);
+    return ret;
+}

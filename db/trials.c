@@ -1,0 +1,306 @@
+/* trials.c: trials (one recording of a subject running): metadata, tags,
+ * analysis status and the processing record (parameters, versions). */
+#include <stdio.h>
+#include <string.h>
+
+#include "db_internal.h"
+
+#define TRIAL_SELECT                                                                     \
+    "SELECT t.id, t.subject_id, s.code, t.condition, t.belt_speed, t.footwear, t.pattern," \
+    " t.notes, t.created, t.status, t.reason, t.pipeline_version,"                       \
+    " (SELECT json_group_array(tag) FROM (SELECT tag FROM trial_tags g"                   \
+    "   WHERE g.trial_id = t.id ORDER BY tag)),"                                         \
+    " (SELECT count(*) FROM strikes k WHERE k.trial_id = t.id),"                          \
+    " (SELECT count(*) FROM trial_files f WHERE f.trial_id = t.id)"                       \
+    " FROM trials t JOIN subjects s ON s.id = t.subject_id"
+
+#define TRIAL_WHERE                                                                      \
+    " WHERE (?1 IS NULL OR t.subject_id = ?1) AND (?2 IS NULL OR t.condition = ?2)"       \
+    " AND (?3 IS NULL OR t.pattern = ?3)"                                                \
+    " AND (?4 IS NULL OR EXISTS (SELECT 1 FROM trial_tags g"                              \
+    "   WHERE g.trial_id = t.id AND g.tag = ?4))"                                        \
+    " AND (?5 IS NULL OR t.status = ?5) AND (?6 IS NULL OR t.created >= ?6)"             \
+    " AND (?7 IS NULL OR substr(t.created, 1, length(?7)) <= ?7)"
+
+#define PAGE " LIMIT ?8 OFFSET ?9"
+
+static const char *const sorted[][2] = {
+    {TRIAL_SELECT TRIAL_WHERE " ORDER BY t.id" PAGE,
+     TRIAL_SELECT TRIAL_WHERE " ORDER BY t.id DESC" PAGE},
+    {TRIAL_SELECT TRIAL_WHERE " ORDER BY t.created, t.id" PAGE,
+     TRIAL_SELECT TRIAL_WHERE " ORDER BY t.created DESC, t.id DESC" PAGE},
+    {TRIAL_SELECT TRIAL_WHERE " ORDER BY s.code, t.id" PAGE,
+     TRIAL_SELECT TRIAL_WHERE " ORDER BY s.code DESC, t.id DESC" PAGE},
+};
+static const char *const sort_names[] = {"id", "created", "subject"};
+
+static int set_tags(sl_db *db, int64_t id, const sl_db_trial *in, sl_error *err) {
+    static const char q_del[] = "DELETE FROM trial_tags WHERE trial_id = ?1";
+    static const char q_ins[] = "INSERT OR IGNORE INTO trial_tags (trial_id, tag) VALUES (?1, ?2)";
+    sqlite3_stmt *st;
+    SL_STMT_OR_RETURN(st, db, q_del, err);
+    int rc = sqlite3_bind_int64(st, 1, id);
+    if (rc != SQLITE_OK) {
+        sl_db_done(st);
+        return sl_db_fail(db, rc, "binding", err);
+    }
+    int ret = sl_db_exec_stmt(db, st, "clearing tags", err);
+    for (int i = 0; ret == SL_OK && i < in->ntags && i < SL_DB_MAX_TAGS; i++) {
+        SL_STMT_OR_RETURN(st, db, q_ins, err);
+        rc = sqlite3_bind_int64(st, 1, id);
+        SL_BIND(rc, sl_db_bind_text(st, 2, in->tags[i]));
+        if (rc != SQLITE_OK) {
+            sl_db_done(st);
+            return sl_db_fail(db, rc, "binding", err);
+        }
+        ret = sl_db_exec_stmt(db, st, "storing a tag", err);
+        if (ret == SL_DB_ECONFLICT)
+            ret = sl_error_set(err, SL_EINVAL, "tags", "tags must be 1 to 64 bytes");
+    }
+    return ret;
+}
+
+static int bind_input(sqlite3_stmt *st, const sl_db_trial *in) {
+    int rc = SQLITE_OK;
+    SL_BIND(rc, sqlite3_bind_int64(st, 1, in->subject_id));
+    SL_BIND(rc, sl_db_bind_text(st, 2, in->condition));
+    SL_BIND(rc, sl_db_bind_real(st, 3, in->belt_speed));
+    SL_BIND(rc, sl_db_bind_text(st, 4, in->footwear));
+    SL_BIND(rc, sl_db_bind_text(st, 5, in->pattern));
+    SL_BIND(rc, sl_db_bind_text(st, 6, in->notes));
+    return rc;
+}
+
+static int subject_conflict(int ret, const sl_db_trial *in, sl_error *err) {
+    if (ret == SL_DB_ECONFLICT) /* the only reference a trial has */
+        return sl_error_set(err, SL_ENOTFOUND, "subject_id", "no subject %lld",
+                            (long long)in->subject_id);
+    return ret;
+}
+
+static int trial_create(sl_db *db, const sl_db_trial *in, int64_t *id, sl_error *err) {
+    static const char sql[] =
+        "INSERT INTO trials (subject_id, condition, belt_speed, footwear, pattern, notes)"
+        " VALUES (?1, ?2, ?3, ?4, ?5, ?6)";
+    sqlite3_stmt *st;
+    SL_STMT_OR_RETURN(st, db, sql, err);
+    int rc = bind_input(st, in);
+    if (rc != SQLITE_OK) {
+        sl_db_done(st);
+        return sl_db_fail(db, rc, "binding a trial", err);
+    }
+    int ret = subject_conflict(sl_db_exec_stmt(db, st, "creating a trial", err), in, err);
+    if (ret != SL_OK)
+        return ret;
+    int64_t tid = sqlite3_last_insert_rowid(db->h);
+    if (id)
+        *id = tid;
+    return set_tags(db, tid, in, err);
+}
+
+int sl_db_trial_create(sl_db *db, const sl_db_trial *in, int64_t *id, sl_error *err) {
+    int started, ret = sl_db_tx_begin(db, &started, err);
+    if (ret != SL_OK)
+        return ret;
+    return sl_db_tx_end(db, started, trial_create(db, in, id, err), err);
+}
+
+static int trial_update(sl_db *db, int64_t id, const sl_db_trial *in, sl_error *err) {
+    static const char sql[] =
+        "UPDATE trials SET subject_id = ?1, condition = ?2, belt_speed = ?3, footwear = ?4,"
+        " pattern = ?5, notes = ?6 WHERE id = ?7";
+    sqlite3_stmt *st;
+    SL_STMT_OR_RETURN(st, db, sql, err);
+    int rc = bind_input(st, in);
+    SL_BIND(rc, sqlite3_bind_int64(st, 7, id));
+    if (rc != SQLITE_OK) {
+        sl_db_done(st);
+        return sl_db_fail(db, rc, "binding a trial", err);
+    }
+    int ret = subject_conflict(sl_db_exec_stmt(db, st, "updating a trial", err), in, err);
+    if (ret != SL_OK)
+        return ret;
+    if (sqlite3_changes(db->h) == 0)
+        return sl_error_set(err, SL_ENOTFOUND, "id", "no trial %lld", (long long)id);
+    return set_tags(db, id, in, err);
+}
+
+int sl_db_trial_update(sl_db *db, int64_t id, const sl_db_trial *in, sl_error *err) {
+    int started, ret = sl_db_tx_begin(db, &started, err);
+    if (ret != SL_OK)
+        return ret;
+    return sl_db_tx_end(db, started, trial_update(db, id, in, err), err);
+}
+
+int sl_db_trial_delete(sl_db *db, int64_t id, sl_error *err) {
+    static const char sql[] = "DELETE FROM trials WHERE id = ?1";
+    sqlite3_stmt *st;
+    SL_STMT_OR_RETURN(st, db, sql, err);
+    int rc = sqlite3_bind_int64(st, 1, id);
+    if (rc != SQLITE_OK) {
+        sl_db_done(st);
+        return sl_db_fail(db, rc, "binding", err);
+    }
+    int ret = sl_db_exec_stmt(db, st, "deleting a trial", err);
+    if (ret == SL_OK && sqlite3_changes(db->h) == 0)
+        return sl_error_set(err, SL_ENOTFOUND, "id", "no trial %lld", (long long)id);
+    return ret;
+}
+
+static int each_row(sl_db *db, sqlite3_stmt *st, sl_db_trial_cb cb, void *ctx, int *nrows,
+                    sl_error *err) {
+    int rc, ret = SL_OK;
+    *nrows = 0;
+    while ((rc = sqlite3_step(st)) == SQLITE_ROW) {
+        sl_db_trial t;
+        memset(&t, 0, sizeof t);
+        t.id = sqlite3_column_int64(st, 0);
+        t.subject_id = sqlite3_column_int64(st, 1);
+        t.subject_code = sl_db_col_text(st, 2);
+        t.condition = sl_db_col_text(st, 3);
+        t.belt_speed = sl_db_col_real(st, 4);
+        t.footwear = sl_db_col_text(st, 5);
+        t.pattern = sl_db_col_text(st, 6);
+        t.notes = sl_db_col_text(st, 7);
+        t.created = sl_db_col_text(st, 8);
+        t.status = sl_db_col_text(st, 9);
+        t.reason = sl_db_col_text(st, 10);
+        t.pipeline_version = sl_db_col_text(st, 11);
+        t.tags_json = sl_db_col_text(st, 12);
+        t.nstrikes = sqlite3_column_int64(st, 13);
+        t.nfiles = sqlite3_column_int64(st, 14);
+        ++*nrows;
+        if ((ret = cb(ctx, &t)) != 0)
+            break;
+    }
+    if (ret == SL_OK && rc != SQLITE_DONE)
+        ret = sl_db_fail(db, rc, "reading trials", err);
+    sl_db_done(st);
+    return ret;
+}
+
+int sl_db_trial_get(sl_db *db, int64_t id, sl_db_trial_cb cb, void *ctx, sl_error *err) {
+    static const char sql[] = TRIAL_SELECT " WHERE t.id = ?1";
+    sqlite3_stmt *st;
+    SL_STMT_OR_RETURN(st, db, sql, err);
+    int rc = sqlite3_bind_int64(st, 1, id);
+    if (rc != SQLITE_OK) {
+        sl_db_done(st);
+        return sl_db_fail(db, rc, "binding", err);
+    }
+    int n, ret = each_row(db, st, cb, ctx, &n, err);
+    if (ret == SL_OK && n == 0)
+        return sl_error_set(err, SL_ENOTFOUND, "id", "no trial %lld", (long long)id);
+    return ret;
+}
+
+static int bind_filter(sqlite3_stmt *st, const sl_db_trial_filter *f) {
+    int rc = sl_db_bind_id(st, 1, f->subject_id);
+    SL_BIND(rc, sl_db_bind_text_or_null(st, 2, f->condition));
+    SL_BIND(rc, sl_db_bind_text_or_null(st, 3, f->pattern));
+    SL_BIND(rc, sl_db_bind_text_or_null(st, 4, f->tag));
+    SL_BIND(rc, sl_db_bind_text_or_null(st, 5, f->status));
+    SL_BIND(rc, sl_db_bind_text_or_null(st, 6, f->from));
+    SL_BIND(rc, sl_db_bind_text_or_null(st, 7, f->to));
+    return rc;
+}
+
+int sl_db_trial_list(sl_db *db, const sl_db_trial_filter *f, int64_t *total,
+                     sl_db_trial_cb cb, void *ctx, sl_error *err) {
+    static const char count[] =
+        "SELECT count(*) FROM trials t JOIN subjects s ON s.id = t.subject_id" TRIAL_WHERE
+        ;
+    int sort = 0;
+    if (f->sort) {
+        for (sort = 0; sort < 3 && strcmp(f->sort, sort_names[sort]); sort++)
+            ;
+        if (sort == 3)
+            return sl_error_set(err, SL_EINVAL, "sort", "sort must be id, created or subject");
+    }
+    sqlite3_stmt *st;
+    SL_STMT_OR_RETURN(st, db, count, err);
+    int rc = bind_filter(st, f);
+    if (rc != SQLITE_OK) {
+        sl_db_done(st);
+        return sl_db_fail(db, rc, "binding", err);
+    }
+    int64_t n = 0;
+    int ret = sl_db_count(db, st, &n, "counting trials", err);
+    if (ret != SL_OK)
+        return ret;
+    if (total)
+        *total = n;
+    SL_STMT_OR_RETURN(st, db, sorted[sort][f->desc ? 1 : 0], err);
+    rc = bind_filter(st, f);
+    SL_BIND(rc, sqlite3_bind_int64(st, 8, f->limit > 0 ? f->limit : -1));
+    SL_BIND(rc, sqlite3_bind_int64(st, 9, f->offset));
+    if (rc != SQLITE_OK) {
+        sl_db_done(st);
+        return sl_db_fail(db, rc, "binding", err);
+    }
+    int nrows;
+    return each_row(db, st, cb, ctx, &nrows, err);
+}
+
+int sl_db_trial_set_result(sl_db *db, int64_t id, const char *status, const char *reason,
+                           const char *pipeline_version, const char *params_json,
+                           const char *quality_json, sl_error *err) {
+    static const char q_trial[] =
+        "UPDATE trials SET status = ?2, reason = ?3, pipeline_version = ?4,"
+        " analysed = strftime('%Y-%m-%dT%H:%M:%fZ','now') WHERE id = ?1";
+    static const char q_proc[] =
+        "INSERT OR REPLACE INTO processing (trial_id, core_version, pipeline_version, params,"
+        " quality) VALUES (?1, ?2, ?3, ?4, ?5)";
+    sqlite3_stmt *st;
+    SL_STMT_OR_RETURN(st, db, q_trial, err);
+    int rc = sqlite3_bind_int64(st, 1, id);
+    SL_BIND(rc, sl_db_bind_text(st, 2, status));
+    SL_BIND(rc, sl_db_bind_text(st, 3, reason));
+    SL_BIND(rc, sl_db_bind_text_or_null(st, 4, pipeline_version));
+    if (rc != SQLITE_OK) {
+        sl_db_done(st);
+        return sl_db_fail(db, rc, "binding", err);
+    }
+    int ret = sl_db_exec_stmt(db, st, "storing the trial status", err);
+    if (ret == SL_DB_ECONFLICT)
+        return sl_error_set(err, SL_EINVAL, "status", "unknown trial status \"%s\"", status);
+    if (ret != SL_OK)
+        return ret;
+    if (sqlite3_changes(db->h) == 0)
+        return sl_error_set(err, SL_ENOTFOUND, "id", "no trial %lld", (long long)id);
+    if (!pipeline_version)
+        return SL_OK;
+    SL_STMT_OR_RETURN(st, db, q_proc, err);
+    rc = sqlite3_bind_int64(st, 1, id);
+    SL_BIND(rc, sl_db_bind_text(st, 2, sl_core_version()));
+    SL_BIND(rc, sl_db_bind_text(st, 3, pipeline_version));
+    SL_BIND(rc, sl_db_bind_text(st, 4, params_json ? params_json : "{}"));
+    SL_BIND(rc, sl_db_bind_text(st, 5, quality_json ? quality_json : "{}"));
+    if (rc != SQLITE_OK) {
+        sl_db_done(st);
+        return sl_db_fail(db, rc, "binding", err);
+    }
+    return sl_db_exec_stmt(db, st, "storing the processing record", err);
+}
+
+int sl_db_trial_outdated(sl_db *db, const char *version, int64_t *ids, int max, int *n,
+                         sl_error *err) {
+    static const char sql[] =
+        "SELECT t.id FROM trials t WHERE (t.pipeline_version IS NULL OR t.pipeline_version <> ?1)"
+        " AND EXISTS (SELECT 1 FROM trial_files f WHERE f.trial_id = t.id) ORDER BY t.id LIMIT ?2";
+    sqlite3_stmt *st;
+    SL_STMT_OR_RETURN(st, db, sql, err);
+    *n = 0;
+    int rc = sl_db_bind_text(st, 1, version);
+    SL_BIND(rc, sqlite3_bind_int(st, 2, max));
+    if (rc != SQLITE_OK) {
+        sl_db_done(st);
+        return sl_db_fail(db, rc, "binding", err);
+    }
+    while ((rc = sqlite3_step(st)) == SQLITE_ROW && *n < max)
+        ids[(*n)++] = sqlite3_column_int64(st, 0);
+    int ret = rc == SQLITE_DONE || rc == SQLITE_ROW ? SL_OK
+                                                    : sl_db_fail(db, rc, "listing trials", err);
+    sl_db_done(st);
+    return ret;
+}
