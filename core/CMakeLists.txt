@@ -11,7 +11,9 @@ add_library(sl_core STATIC
   src/sweep.c
   src/evaluate.c
   src/trial.c
-  src/stats.c)
+  src/stats.c
+  src/reference.c
+  src/posture.c)
 target_include_directories(sl_core PUBLIC include)
 target_link_libraries(sl_core PUBLIC PkgConfig::GSL m)
 

@@ -38,6 +38,9 @@ int sl_evaljson_handle(const char *body, size_t len, int sweep, char **out_json)
  * caller frees. */
 char *sl_evaljson_error_body(const sl_error *err);
 
+/* The same JSON indented for people (malloc'd, NULL on failure). */
+char *sl_evaljson_pretty(const char *json);
+
 /* Maximum number of rows a sweep may ask for. */
 #define SL_SWEEP_MAX_ROWS 10001
 

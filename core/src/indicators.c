@@ -33,17 +33,30 @@ int sl_ind_prepare(sl_strike_prep *p, const sl_tree *t, const sl_model *m, const
     p->ndof = n;
     p->body_mass = m->body_mass;
 
+    /* the reduced coordinates form a tree too: x -> y -> weld groups */
+    p->parent[0] = -1;
+    p->parent[1] = 0;
+    for (int g = 0; g < t->ngroup; g++)
+        p->parent[2 + g] = t->group_parent[g] < 0 ? 1 : 2 + t->group_parent[g];
+
+    int locked = t->ngroup != t->nseg;
     double Mfull[SL_MAX_DOF][SL_MAX_DOF];
-    sl_inertia_mass_matrix(Mfull, t, m, s->q);
-    sl_inertia_reduce(p->M, Mfull, t);
-    memcpy(p->L, p->M, sizeof p->L);
-    if (sl_linalg_cholesky(p->L, n) != SL_OK)
+    if (locked) {
+        sl_inertia_mass_matrix(Mfull, t, m, s);
+        sl_inertia_reduce(p->M, Mfull, t);
+    } else {
+        sl_inertia_mass_matrix(p->M, t, m, s);
+    }
+    for (int r = 0; r < n; r++)
+        for (int c = 0; c < n; c++)
+            p->L[r][c] = p->M[r][c];
+    if (sl_linalg_ltdl(p->L, p->parent, n) != SL_OK)
         return sl_error_set(err, SL_ESINGULAR, "anthropometrics",
                             "the mass matrix is not positive definite: check the segment "
                             "masses and inertias");
 
     /* u = Mr^-1 S^T M qdot (equals qdot when nothing is locked) */
-    if (t->ngroup == t->nseg) {
+    if (!locked) {
         for (int r = 0; r < n; r++)
             p->u[r] = s->qdot[r];
     } else {
@@ -54,7 +67,7 @@ int sl_ind_prepare(sl_strike_prep *p, const sl_tree *t, const sl_model *m, const
                 v += Mfull[r][c] * s->qdot[c];
             rhs[col[r]] += v;
         }
-        sl_linalg_cholesky_solve(p->L, n, rhs);
+        sl_linalg_ltdl_solve(p->L, p->parent, n, rhs);
         memcpy(p->u, rhs, sizeof(double) * (size_t)n);
     }
     double T = 0.0;
@@ -69,9 +82,10 @@ int sl_ind_prepare(sl_strike_prep *p, const sl_tree *t, const sl_model *m, const
     /* B: the contact ankle P2 (origin of the hindfoot frame) and th_HF */
     static const double origin[2] = {0.0, 0.0};
     double J[2][SL_MAX_DOF], B[3][SL_MAX_DOF];
-    sl_kin_jacobian(J, t, m, s->q, contact_segment, origin);
+    sl_kin_jacobian(J, t, m, s, contact_segment, origin);
     int ihf = t->tree_of_seg[contact_segment];
-    memset(B, 0, sizeof B);
+    for (int c = 0; c < n; c++)
+        B[0][c] = B[1][c] = B[2][c] = 0.0;
     for (int c = 0; c < nq; c++) {
         B[0][col[c]] += J[0][c];
         B[1][col[c]] += J[1][c];
@@ -79,29 +93,54 @@ int sl_ind_prepare(sl_strike_prep *p, const sl_tree *t, const sl_model *m, const
     p->angle_col = col[2 + ihf];
     B[2][p->angle_col] = 1.0;
     p->theta_hf = s->q[2 + ihf];
+    p->cos_hf = s->cs[ihf];
+    p->sin_hf = s->sn[ihf];
     double yd = 0.0;
     for (int c = 0; c < nq; c++)
         yd += J[1][c] * s->qdot[c];
     p->ydot_ankle = yd;
 
-    /* K = M^-1 B^T, H = B K, Bu = B u */
-    for (int k = 0; k < 3; k++) {
-        double x[SL_MAX_DOF];
-        memcpy(x, B[k], sizeof(double) * (size_t)n);
-        sl_linalg_cholesky_solve(p->L, n, x);
-        for (int r = 0; r < n; r++)
-            p->K[r][k] = x[r];
-    }
+    memcpy(p->B, B, sizeof B);
     for (int a = 0; a < 3; a++) {
         double bu = 0.0;
         for (int c = 0; c < n; c++)
             bu += B[a][c] * p->u[c];
         p->Bu[a] = bu;
-        for (int b = 0; b < 3; b++) {
-            double v = 0.0;
-            for (int c = 0; c < n; c++)
-                v += B[a][c] * p->K[c][b];
-            p->H[a][b] = v;
+    }
+    /* H = B M^-1 B^T. Rooted at the contact ankle, B is the unit rows of the
+     * coordinates 0, 1, 2, the root chain of the coordinate tree; since L is
+     * lower triangular, the top 3x3 block of M^-1 = L^-1 D^-1 L^-T is
+     * L3^-1 D3^-1 L3^-T of the top 3x3 blocks alone. Otherwise solve. */
+    int ac = p->angle_col, chain[3] = {0, 1, ac};
+    int unit = p->parent[ac] == 1;
+    for (int a = 0; unit && a < 3; a++)
+        for (int c = 0; c < n; c++)
+            unit = unit && B[a][c] == (c == chain[a] ? 1.0 : 0.0);
+    if (unit) {
+        /* (x, y, th_HF) is ancestor-closed, so that block of M^-1 is
+         * L3^-1 D3^-1 L3^-T of the block alone; Ui = L3^-1 is unit lower */
+        double l10 = p->L[1][0], l20 = p->L[ac][0], l21 = p->L[ac][1];
+        double Ui[3][3] = {{1.0, 0.0, 0.0}, {-l10, 1.0, 0.0}, {l10 * l21 - l20, -l21, 1.0}};
+        double d[3] = {1.0 / p->L[0][0], 1.0 / p->L[1][1], 1.0 / p->L[ac][ac]};
+        /* H = Ui^T D^-1 Ui: M^-1 = L^-1 D^-1 L^-T with M = L^T D L */
+        for (int a = 0; a < 3; a++)
+            for (int b = 0; b < 3; b++) {
+                double v = 0.0;
+                for (int k = 0; k < 3; k++)
+                    v += Ui[k][a] * d[k] * Ui[k][b];
+                p->H[a][b] = v;
+            }
+    } else {
+        for (int k = 0; k < 3; k++) {
+            double x[SL_MAX_DOF];
+            memcpy(x, B[k], sizeof(double) * (size_t)n);
+            sl_linalg_ltdl_solve(p->L, p->parent, n, x);
+            for (int a = 0; a < 3; a++) {
+                double v = 0.0;
+                for (int c = 0; c < n; c++)
+                    v += B[a][c] * x[c];
+                p->H[a][k] = v;
+            }
         }
     }
     /* symmetrize against rounding */
@@ -116,8 +155,19 @@ int sl_ind_at_contact(sl_indicators *o, const sl_strike_prep *p, const sl_contac
     if (!isfinite(c->l1) || c->l1 < 0.0 || c->l1 > 1.0 || !isfinite(c->beta))
         return sl_error_set(err, SL_EINVAL, "contact",
                             "contact point needs l1 in [0, 1] m and a finite beta");
-    double ang = p->theta_hf - c->beta;
-    double a = -c->l1 * sin(ang), b = c->l1 * cos(ang);
+    double local[2] = {c->l1 * cos(c->beta), -c->l1 * sin(c->beta)};
+    int rc = sl_ind_at_point(o, p, local, want_qdot_plus, err);
+    o->l1 = c->l1;
+    o->beta = c->beta;
+    return rc;
+}
+
+int sl_ind_at_point(sl_indicators *o, const sl_strike_prep *p, const double local[2],
+                    int want_qdot_plus, sl_error *err) {
+    /* Q - P2 in the world is R(th_HF) local; eq. 3's column is its perp */
+    double rx = p->cos_hf * local[0] - p->sin_hf * local[1];
+    double ry = p->sin_hf * local[0] + p->cos_hf * local[1];
+    double a = -ry, b = rx;
     const double(*H)[3] = p->H;
     /* rows of C H: C = [1 0 a; 0 1 b] */
     double CH0[3], CH1[3];
@@ -136,8 +186,8 @@ int sl_ind_at_contact(sl_indicators *o, const sl_strike_prep *p, const sl_contac
     double E00 = W11 / det, E01 = -W01 / det, E11 = W00 / det; /* W^-1 */
 
     o->ndof = p->ndof;
-    o->l1 = c->l1;
-    o->beta = c->beta;
+    o->l1 = hypot(local[0], local[1]);
+    o->beta = -atan2(local[1], local[0]);
     o->W[0][0] = W00, o->W[0][1] = o->W[1][0] = W01, o->W[1][1] = W11;
     o->M_eff_v[0][0] = E00, o->M_eff_v[0][1] = o->M_eff_v[1][0] = E01, o->M_eff_v[1][1] = E11;
     o->v_Q[0] = vt;
@@ -156,11 +206,15 @@ int sl_ind_at_contact(sl_indicators *o, const sl_strike_prep *p, const sl_contac
         o->T_plus = p->T - o->Tc;
         return SL_OK;
     }
-    /* qdot+ = u + K C^T lambda, lambda = impulse */
+    /* qdot+ = u + M^-1 B^T C^T lambda, lambda = impulse */
     double g[3] = {o->impulse[0], o->impulse[1], a * o->impulse[0] + b * o->impulse[1]};
     int n = p->ndof;
+    double dq[SL_MAX_DOF];
     for (int r = 0; r < n; r++)
-        o->qdot_plus[r] = p->u[r] + p->K[r][0] * g[0] + p->K[r][1] * g[1] + p->K[r][2] * g[2];
+        dq[r] = p->B[0][r] * g[0] + p->B[1][r] * g[1] + p->B[2][r] * g[2];
+    sl_linalg_ltdl_solve(p->L, p->parent, n, dq);
+    for (int r = 0; r < n; r++)
+        o->qdot_plus[r] = p->u[r] + dq[r];
     double Tp = 0.0;
     for (int r = 0; r < n; r++) {
         double v = 0.0;

@@ -15,14 +15,13 @@
 #include "internal.h"
 
 void sl_inertia_mass_matrix(double M[SL_MAX_DOF][SL_MAX_DOF], const sl_tree *t,
-                            const sl_model *m, const double *q) {
+                            const sl_model *m, const sl_state *st) {
     int n = t->nq;
     double sub_mass[SL_MAX_SEG]; /* mass of segment i and everything beyond it */
     double e[SL_MAX_SEG][2], h[SL_MAX_SEG][2];
     for (int r = 0; r < n; r++)
         for (int c = 0; c < n; c++)
             M[r][c] = 0.0;
-
     for (int i = 0; i < t->nseg; i++)
         sub_mass[i] = m->seg[t->seg[i]].mass;
     /* children follow parents: accumulate subtree masses leaf to root */
@@ -33,7 +32,7 @@ void sl_inertia_mass_matrix(double M[SL_MAX_DOF][SL_MAX_DOF], const sl_tree *t,
     double total = 0.0;
     for (int i = 0; i < t->nseg; i++) {
         const sl_segment_params *sp = &m->seg[t->seg[i]];
-        double cs = cos(q[2 + i]), sn = sin(q[2 + i]);
+        double cs = st->cs[i], sn = st->sn[i];
         double L = t->reversed[i] ? -sp->length : sp->length;
         double c[2];
         sl_rot(c, cs, sn, sp->com[0] - (t->reversed[i] ? sp->length : 0.0), sp->com[1]);

@@ -51,70 +51,92 @@ int sl_kin_state_from_points(sl_state *s, const sl_tree *t, const sl_model *m,
                                 "segment %s has zero length: points %s and %s coincide",
                                 m->seg_name[seg], m->point_name[pp], m->point_name[pd]);
         }
+        double inv = 1.0 / sqrt(r2);
         s->q[2 + i] = atan2(ry, rx);
+        s->cs[i] = rx * inv;
+        s->sn[i] = ry * inv;
         s->qdot[2 + i] = (rx * vy - ry * vx) / r2;
     }
     return SL_OK;
 }
 
-/* Vector from the near point to the far point of tree segment i. */
-static void far_vector(double e[2], const sl_tree *t, const sl_model *m, const double *q,
-                       int i) {
-    double L = m->seg[t->seg[i]].length * (t->reversed[i] ? -1.0 : 1.0);
-    e[0] = L * cos(q[2 + i]);
-    e[1] = L * sin(q[2 + i]);
+int sl_kin_state_from_q(sl_state *s, const sl_tree *t, const double *q, const double *qdot,
+                        sl_error *err) {
+    for (int c = 0; c < t->nq; c++)
+        if (!isfinite(q[c]) || !isfinite(qdot[c]))
+            return sl_error_set(err, SL_EINVAL, c < 2 ? "q" : "angles",
+                                "generalized coordinate %d is not a finite number", c);
+    s->nq = t->nq;
+    for (int c = 0; c < t->nq; c++) {
+        s->q[c] = q[c];
+        s->qdot[c] = qdot[c];
+    }
+    for (int i = 0; i < t->nseg; i++) {
+        s->cs[i] = cos(q[2 + i]);
+        s->sn[i] = sin(q[2 + i]);
+    }
+    return SL_OK;
 }
 
-void sl_kin_points(double (*out)[2], const sl_tree *t, const sl_model *m, const double *q) {
+/* Vector from the near point to the far point of tree segment i. */
+static void far_vector(double e[2], const sl_tree *t, const sl_model *m, const sl_state *st,
+                       int i) {
+    double L = m->seg[t->seg[i]].length * (t->reversed[i] ? -1.0 : 1.0);
+    e[0] = L * st->cs[i];
+    e[1] = L * st->sn[i];
+}
+
+void sl_kin_points(double (*out)[2], const sl_tree *t, const sl_model *m, const sl_state *st) {
+    const double *q = st->q;
     for (int p = 0; p < m->npoint; p++)
         out[p][0] = out[p][1] = NAN;
     out[t->root_point][0] = q[0];
     out[t->root_point][1] = q[1];
     for (int i = 0; i < t->nseg; i++) {
         double e[2];
-        far_vector(e, t, m, q, i);
+        far_vector(e, t, m, st, i);
         out[t->far_point[i]][0] = out[t->near_point[i]][0] + e[0];
         out[t->far_point[i]][1] = out[t->near_point[i]][1] + e[1];
     }
 }
 
 /* Vector from tree segment i's near point to its local point p_local. */
-static void local_from_near(double r[2], const sl_tree *t, const sl_model *m, const double *q,
-                            int i, const double p_local[2]) {
+static void local_from_near(double r[2], const sl_tree *t, const sl_model *m,
+                            const sl_state *st, int i, const double p_local[2]) {
     double x = p_local[0] - (t->reversed[i] ? m->seg[t->seg[i]].length : 0.0);
-    sl_rot(r, cos(q[2 + i]), sin(q[2 + i]), x, p_local[1]);
+    sl_rot(r, st->cs[i], st->sn[i], x, p_local[1]);
 }
 
 void sl_kin_point_position(double out[2], const sl_tree *t, const sl_model *m,
-                           const double *q, int s, const double p_local[2]) {
+                           const sl_state *st, int s, const double p_local[2]) {
     int i = t->tree_of_seg[s];
     double r[2];
-    local_from_near(r, t, m, q, i, p_local);
-    out[0] = q[0] + r[0];
-    out[1] = q[1] + r[1];
+    local_from_near(r, t, m, st, i, p_local);
+    out[0] = st->q[0] + r[0];
+    out[1] = st->q[1] + r[1];
     for (int j = t->parent[i]; j >= 0; j = t->parent[j]) {
         double e[2];
-        far_vector(e, t, m, q, j);
+        far_vector(e, t, m, st, j);
         out[0] += e[0];
         out[1] += e[1];
     }
 }
 
 void sl_kin_jacobian(double J[2][SL_MAX_DOF], const sl_tree *t, const sl_model *m,
-                     const double *q, int s, const double p_local[2]) {
+                     const sl_state *st, int s, const double p_local[2]) {
     for (int c = 0; c < t->nq; c++)
         J[0][c] = J[1][c] = 0.0;
     J[0][0] = 1.0;
     J[1][1] = 1.0;
     int i = t->tree_of_seg[s];
     double r[2];
-    local_from_near(r, t, m, q, i, p_local);
+    local_from_near(r, t, m, st, i, p_local);
     /* d/dth of R(th) r is r rotated +90 deg */
     J[0][2 + i] = -r[1];
     J[1][2 + i] = r[0];
     for (int j = t->parent[i]; j >= 0; j = t->parent[j]) {
         double e[2];
-        far_vector(e, t, m, q, j);
+        far_vector(e, t, m, st, j);
         J[0][2 + j] = -e[1];
         J[1][2 + j] = e[0];
     }

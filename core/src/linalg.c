@@ -42,3 +42,33 @@ void sl_linalg_cholesky_solve(const double L[SL_MAX_DOF][SL_MAX_DOF], int n, dou
         b[i] = s / L[i][i];
     }
 }
+
+int sl_linalg_ltdl(double H[SL_MAX_DOF][SL_MAX_DOF], const int *parent, int n) {
+    for (int k = n - 1; k >= 0; k--) {
+        double d = H[k][k];
+        if (!(d > 0.0))
+            return SL_ESINGULAR;
+        for (int i = parent[k]; i >= 0; i = parent[i]) {
+            double a = H[k][i] / d;
+            for (int j = i; j >= 0; j = parent[j])
+                H[i][j] -= H[k][j] * a;
+            H[k][i] = a;
+        }
+    }
+    return SL_OK;
+}
+
+void sl_linalg_ltdl_solve(const double H[SL_MAX_DOF][SL_MAX_DOF], const int *parent, int n,
+                          double *b) {
+    /* L^T y = b, leaves to root */
+    for (int k = n - 1; k >= 0; k--)
+        for (int i = parent[k]; i >= 0; i = parent[i])
+            b[i] -= H[k][i] * b[k];
+    /* D z = y */
+    for (int k = 0; k < n; k++)
+        b[k] /= H[k][k];
+    /* L x = z, root to leaves */
+    for (int k = 0; k < n; k++)
+        for (int i = parent[k]; i >= 0; i = parent[i])
+            b[k] -= H[k][i] * b[i];
+}

@@ -29,14 +29,28 @@ int sl_tree_build(sl_tree *t, const sl_model *m, const sl_variant *v, int root_p
     if (nkept == 0)
         return sl_error_set(err, SL_EINVAL, "segments", "the model variant keeps no segment");
 
-    /* breadth-first over points: queue holds tree indices whose far point
-     * has not been expanded yet; the root is expanded first */
+    /* incidence: the kept segments at each point */
+    int ninc[SL_MAX_POINT] = {0}, inc[SL_MAX_POINT][SL_MAX_SEG];
+    for (int s = 0; s < m->nseg; s++) {
+        if (!((v->kept >> s) & 1u))
+            continue;
+        int a = m->proximal[s], b = m->distal[s];
+        if (a < 0 || b < 0 || a >= m->npoint || b >= m->npoint || a == b)
+            return sl_error_set(err, SL_EINVAL, "segments",
+                                "segment %s needs two distinct points of the model",
+                                m->seg_name[s]);
+        inc[a][ninc[a]++] = s;
+        inc[b][ninc[b]++] = s;
+    }
+
+    /* breadth-first over points from the root, so parents precede children */
     int queue_point[SL_MAX_POINT], head = 0, tail = 0;
     queue_point[tail++] = root_point;
     while (head < tail) {
         int p = queue_point[head++];
-        for (int s = 0; s < m->nseg; s++) {
-            if (!((v->kept >> s) & 1u) || t->tree_of_seg[s] >= 0)
+        for (int k = 0; k < ninc[p]; k++) {
+            int s = inc[p][k];
+            if (t->tree_of_seg[s] >= 0)
                 continue;
             int near, far, rev;
             if (m->proximal[s] == p) {
@@ -83,6 +97,21 @@ int sl_tree_build(sl_tree *t, const sl_model *m, const sl_variant *v, int root_p
         if (g == t->ngroup)
             label_of_group[t->ngroup++] = label;
         t->group_of[i] = g;
+    }
+    /* a group hangs from the group of the parent of its first (topmost)
+     * segment; welds join segments sharing a point, so that is unique */
+    for (int g = 0; g < t->ngroup; g++)
+        t->group_parent[g] = -2;
+    for (int i = 0; i < t->nseg; i++) {
+        int g = t->group_of[i], pi = t->parent[i];
+        if (pi >= 0 && t->group_of[pi] == g)
+            continue;
+        int pg = pi < 0 ? -1 : t->group_of[pi];
+        if (t->group_parent[g] == -2)
+            t->group_parent[g] = pg;
+        else if (t->group_parent[g] != pg)
+            return sl_error_set(err, SL_EINVAL, "locked",
+                                "locked segments must form one connected rigid body");
     }
     t->ndof = 2 + t->ngroup;
     return SL_OK;

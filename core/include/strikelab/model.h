@@ -100,14 +100,19 @@ typedef struct sl_tree {
     /* locked-joint reduction: qdot = S u, S[i][g] = 1 if angle i is in group g */
     int ngroup;
     int group_of[SL_MAX_SEG];   /* reduced angle index of tree index i */
+    int group_parent[SL_MAX_SEG]; /* parent group of group g, -1 if on the root point */
     int ndof;                   /* 2 + ngroup */
 } sl_tree;
 
-/* A configuration and its velocities in the tree's coordinates. */
+/* A configuration and its velocities in the tree's coordinates, with the
+ * cosine and sine of every angle (filled by the constructors below, so the
+ * kernels need no trigonometry). */
 typedef struct sl_state {
     int nq;
     double q[SL_MAX_DOF];    /* x, y (m) of the root point, then angles (rad) */
     double qdot[SL_MAX_DOF]; /* m/s, rad/s */
+    double cs[SL_MAX_SEG];   /* cos(q[2 + i]) */
+    double sn[SL_MAX_SEG];   /* sin(q[2 + i]) */
 } sl_state;
 
 /* A contact point on the contact hindfoot, model.md: Q = P2 + l1 (cos(th - beta),
@@ -142,14 +147,16 @@ typedef struct sl_strike_prep {
     int ndof;
     int angle_col;               /* reduced column of the contact hindfoot angle */
     double theta_hf;             /* rad, contact hindfoot absolute angle */
+    double cos_hf, sin_hf;       /* its cosine and sine */
     double body_mass;            /* kg */
     double T;                    /* J */
     double ydot_ankle;           /* m/s, measured vertical velocity of the contact ankle */
     double u[SL_MAX_DOF];        /* pre-impact velocities of the variant */
     double Bu[3];                /* (v_P2x, v_P2y, theta_hf_dot) of u */
     double H[3][3];              /* B M^-1 B^T */
-    double K[SL_MAX_DOF][3];     /* M^-1 B^T */
-    double L[SL_MAX_DOF][SL_MAX_DOF]; /* Cholesky factor of the reduced M */
+    double B[3][SL_MAX_DOF];     /* rows: contact ankle velocity (x, y), th_HF rate */
+    int parent[SL_MAX_DOF];      /* coordinate tree of the reduced M (x -> y -> angles) */
+    double L[SL_MAX_DOF][SL_MAX_DOF]; /* LTDL factor of the reduced M */
     double M[SL_MAX_DOF][SL_MAX_DOF]; /* reduced mass matrix */
 } sl_strike_prep;
 
@@ -203,25 +210,30 @@ int sl_kin_state_from_points(sl_state *s, const sl_tree *t, const sl_model *m,
                              const double (*points)[2], const double (*vels)[2],
                              sl_error *err);
 
-/* Positions of every point reachable in the tree from q (model lengths), in
+/* State from generalized coordinates directly (q, qdot: t->nq entries).
+ * Fails on non-finite numbers. */
+int sl_kin_state_from_q(sl_state *s, const sl_tree *t, const double *q, const double *qdot,
+                        sl_error *err);
+
+/* Positions of every point reachable in the tree (model lengths), in
  * out[npoint][2]; unreachable points are set to NaN. */
-void sl_kin_points(double (*out)[2], const sl_tree *t, const sl_model *m, const double *q);
+void sl_kin_points(double (*out)[2], const sl_tree *t, const sl_model *m, const sl_state *st);
 
 /* Jacobian (2 x nq, row-major in J[2][SL_MAX_DOF]) of the point at local
- * coordinates p_local in the frame of model segment s. */
+ * coordinates p_local in the frame of model segment s (which must be kept). */
 void sl_kin_jacobian(double J[2][SL_MAX_DOF], const sl_tree *t, const sl_model *m,
-                     const double *q, int s, const double p_local[2]);
+                     const sl_state *st, int s, const double p_local[2]);
 
 /* World position of the point p_local of model segment s. */
 void sl_kin_point_position(double out[2], const sl_tree *t, const sl_model *m,
-                           const double *q, int s, const double p_local[2]);
+                           const sl_state *st, int s, const double p_local[2]);
 
 /* ---- inertia.c -------------------------------------------------------- */
 
 /* Joint-space mass matrix M (nq x nq) of the tree at q by composite rigid
  * bodies, O(n^2), no allocation. */
 void sl_inertia_mass_matrix(double M[SL_MAX_DOF][SL_MAX_DOF], const sl_tree *t,
-                            const sl_model *m, const double *q);
+                            const sl_model *m, const sl_state *st);
 
 /* Reduce to the locked variant: Mr = S^T M S (ndof x ndof). */
 void sl_inertia_reduce(double Mr[SL_MAX_DOF][SL_MAX_DOF],
@@ -253,6 +265,11 @@ int sl_ind_prepare(sl_strike_prep *p, const sl_tree *t, const sl_model *m, const
 int sl_ind_at_contact(sl_indicators *out, const sl_strike_prep *p, const sl_contact *c,
                       int want_qdot_plus, sl_error *err);
 
+/* The same at a contact point given in the hindfoot frame (m; origin at
+ * the ankle P2, x' toward P1): no trigonometry but for l1 and beta. */
+int sl_ind_at_point(sl_indicators *out, const sl_strike_prep *p, const double p_local[2],
+                    int want_qdot_plus, sl_error *err);
+
 /* ---- sweep.c ----------------------------------------------------------- */
 
 /* Indicators at n strike indices si[0..n-1] for one prepared strike (no
@@ -268,6 +285,39 @@ int sl_linalg_cholesky(double L[SL_MAX_DOF][SL_MAX_DOF], int n);
 
 /* Solve L L^T x = b in place (b has n entries). */
 void sl_linalg_cholesky_solve(const double L[SL_MAX_DOF][SL_MAX_DOF], int n, double *b);
+
+/* Tree-sparse factorization M = L^T D L (Featherstone's LTDL) in place:
+ * parent[k] < k is the coordinate k hangs from (-1 for none) and M[k][i]
+ * may be non-zero only for i an ancestor of k. No fill-in; cost is the sum
+ * of squared depths instead of n^3/6. Strict lower part becomes L, the
+ * diagonal D. Returns SL_ESINGULAR if a pivot is not positive. */
+int sl_linalg_ltdl(double H[SL_MAX_DOF][SL_MAX_DOF], const int *parent, int n);
+
+/* Solve M x = b in place with the factor of sl_linalg_ltdl. */
+void sl_linalg_ltdl_solve(const double H[SL_MAX_DOF][SL_MAX_DOF], const int *parent, int n,
+                          double *b);
+
+/* ---- posture.c --------------------------------------------------------- */
+
+/* A whole-body posture by absolute segment angles, rooted at the contact
+ * ankle: what a person thinks in (trunk lean, thigh angle, ...) and what the
+ * examples, benchmarks and the what-if view start from. */
+typedef struct sl_posture {
+    int foot;                  /* contact foot */
+    double ankle[2];           /* m, contact ankle P2 */
+    double ankle_vel[2];       /* m/s */
+    double angle_deg[SL_MAX_SEG]; /* absolute angle of each model segment, deg */
+    double rate[SL_MAX_SEG];      /* its angular rate, rad/s */
+} sl_posture;
+
+/* Realistic touchdown postures of a runner at 8 km/h in the belt frame,
+ * pattern "RFS" or "FFS" (docs/postures.md says how they were built). */
+int sl_posture_example(sl_posture *p, const char *pattern, int foot, sl_error *err);
+
+/* The 13 points and their velocities ([npoint][2]) of a posture, with the
+ * model's segment lengths. */
+int sl_posture_points(double (*points)[2], double (*vels)[2], const sl_model *m,
+                      const sl_posture *p, sl_error *err);
 
 /* ---- convenience: one state, one variant, one contact ------------------ */
 

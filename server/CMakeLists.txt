@@ -1,0 +1,23 @@
+# server/: the strikelab program (command line and HTTP server). Thin layer:
+# parse, call core or db, reply. Every .c here except the evaluate codec is
+# part of the program; the evaluate codec is a library so tests and fuzz
+# targets can link it.
+add_library(sl_evaljson STATIC evaljson.c)
+target_include_directories(sl_evaljson PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(sl_evaljson PUBLIC sl_core PkgConfig::CJSON)
+
+file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c)
+list(REMOVE_ITEM srcs ${CMAKE_CURRENT_SOURCE_DIR}/evaljson.c)
+add_executable(strikelab ${srcs})
+target_link_libraries(strikelab PRIVATE sl_evaljson)
+foreach(lib sl_db sl_pipeline sl_readers)
+  if(TARGET ${lib})
+    target_link_libraries(strikelab PRIVATE ${lib})
+  endif()
+endforeach()
+target_link_libraries(strikelab PRIVATE sl_core PkgConfig::CJSON m)
+if(MHD_FOUND)
+  target_link_libraries(strikelab PRIVATE PkgConfig::MHD)
+endif()
+find_package(Threads REQUIRED)
+target_link_libraries(strikelab PRIVATE Threads::Threads)

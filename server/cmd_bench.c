@@ -1,0 +1,199 @@
+/* cmd_bench.c: `strikelab bench [--json] [--quick]`: speed of the indicator
+ * core, measured in this run against a plain baseline measured in the same
+ * run (strikelab/reference.h: dense M as a sum over bodies, explicit
+ * inverses, everything recomputed for every contact point).
+ *   eval_ns   one evaluation from the 13 points (tree, state, M, factor,
+ *             indicators with qdot_plus), per variant
+ *   sweep_ms  101 SI x 30 strikes x 5 variants, M factored once per strike
+ * Each figure is the median of several repetitions. */
+#include <cjson/cJSON.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "commands.h"
+#include "strikelab/model.h"
+#include "strikelab/reference.h"
+
+#define NVAR 5
+#define NSTRIKE 30
+#define NSI 101
+
+static const char *const variants[NVAR] = {"full", "hat", "4seg", "3seg", "2seg"};
+static volatile double sink;
+
+static double now_ns(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec * 1e9 + (double)ts.tv_nsec;
+}
+
+static int cmp_double(const void *a, const void *b) {
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static double median(double *x, int n) {
+    qsort(x, (size_t)n, sizeof *x, cmp_double);
+    return n % 2 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
+}
+
+/* 30 strikes: the RFS and FFS example postures with seeded perturbations of
+ * every angle (+-4 deg) and rate (+-0.3 rad/s). */
+typedef struct {
+    double pts[SL_NPOINT][2], vel[SL_NPOINT][2];
+    double si;
+} strike;
+
+static unsigned long long rng = 0x9E3779B97F4A7C15ull;
+static double uniform(void) {
+    rng ^= rng << 13, rng ^= rng >> 7, rng ^= rng << 17;
+    return (double)(rng >> 11) / 9007199254740992.0;
+}
+
+static void make_strikes(strike *s, const sl_model *m) {
+    for (int k = 0; k < NSTRIKE; k++) {
+        sl_posture p;
+        sl_posture_example(&p, k % 2 ? "FFS" : "RFS", SL_FOOT_LEFT, NULL);
+        for (int g = 0; g < SL_NSEG; g++) {
+            p.angle_deg[g] += 8.0 * (uniform() - 0.5);
+            p.rate[g] += 0.6 * (uniform() - 0.5);
+        }
+        sl_posture_points(s[k].pts, s[k].vel, m, &p, NULL);
+        s[k].si = k % 2 ? 0.73 : 0.15;
+    }
+}
+
+typedef struct {
+    double eval_ns[NVAR], sweep_ms;
+} figures;
+
+static double time_eval(const sl_model *m, const sl_variant *v, const strike *s, int reps,
+                        int baseline) {
+    sl_contact c;
+    sl_sole_contact(&c, &m->sole[0], s->si, NULL);
+    double t0 = now_ns();
+    for (int r = 0; r < reps; r++) {
+        sl_indicators out;
+        if (!baseline) {
+            sl_evaluate_points(&out, m, v, SL_FOOT_LEFT, s->pts, s->vel, &c, NULL);
+        } else {
+            sl_tree t;
+            sl_state st;
+            int hf = m->foot_segment[0];
+            sl_tree_build(&t, m, v, m->proximal[hf], NULL);
+            sl_kin_state_from_points(&st, &t, m, s->pts, s->vel, NULL);
+            sl_ref_indicators(&out, NULL, NULL, &t, m, &st, hf, &c, NULL);
+        }
+        sink += out.Tc;
+    }
+    return (now_ns() - t0) / reps;
+}
+
+static double time_sweep(const sl_model *m, const sl_variant *v, const strike *s,
+                         const double *si, int baseline) {
+    static sl_indicators rows[NSI];
+    int hf = m->foot_segment[0];
+    double t0 = now_ns();
+    for (int k = 0; k < NSTRIKE; k++)
+        for (int j = 0; j < NVAR; j++) {
+            sl_tree t;
+            sl_state st;
+            sl_tree_build(&t, m, &v[j], m->proximal[hf], NULL);
+            sl_kin_state_from_points(&st, &t, m, s[k].pts, s[k].vel, NULL);
+            if (!baseline) {
+                sl_strike_prep p;
+                sl_ind_prepare(&p, &t, m, &st, hf, NULL);
+                sl_sweep_run(rows, &p, &m->sole[0], si, NSI, NULL);
+            } else {
+                for (int i = 0; i < NSI; i++) {
+                    sl_contact c;
+                    sl_sole_contact(&c, &m->sole[0], si[i], NULL);
+                    sl_ref_indicators(&rows[i], NULL, NULL, &t, m, &st, hf, &c, NULL);
+                }
+            }
+            sink += rows[NSI / 2].Tc;
+        }
+    return (now_ns() - t0) / 1e6;
+}
+
+static void measure(figures *f, const sl_model *m, const sl_variant *v, const strike *s,
+                    const double *si, int baseline, int quick) {
+    enum { REPS = 7 };
+    double x[REPS];
+    int inner = baseline ? 2000 : 20000;
+    if (quick)
+        inner /= 20;
+    for (int j = 0; j < NVAR; j++) {
+        for (int r = 0; r < REPS; r++)
+            x[r] = time_eval(m, &v[j], &s[r % 2], inner, baseline);
+        f->eval_ns[j] = median(x, REPS);
+    }
+    int sweeps = baseline || quick ? 3 : REPS;
+    for (int r = 0; r < sweeps; r++)
+        x[r] = time_sweep(m, v, s, si, baseline);
+    f->sweep_ms = median(x, sweeps);
+}
+
+int sl_cmd_bench(int argc, char **argv) {
+    int json = 0, quick = 0;
+    for (int i = 0; i < argc; i++) {
+        if (!strcmp(argv[i], "--json"))
+            json = 1;
+        else if (!strcmp(argv[i], "--quick"))
+            quick = 1;
+        else {
+            fprintf(stderr, "usage: strikelab bench [--json] [--quick]\n");
+            return 2;
+        }
+    }
+    sl_model m;
+    sl_model_default(&m);
+    sl_variant v[NVAR];
+    for (int j = 0; j < NVAR; j++)
+        sl_variant_builtin(&v[j], &m, variants[j], SL_FOOT_LEFT, NULL);
+    static strike s[NSTRIKE];
+    make_strikes(s, &m);
+    double si[NSI];
+    for (int i = 0; i < NSI; i++)
+        si[i] = i * 0.01;
+
+    figures fast, base;
+    measure(&fast, &m, v, s, si, 0, quick);
+    measure(&base, &m, v, s, si, 1, quick);
+
+    if (json) {
+        cJSON *o = cJSON_CreateObject();
+        cJSON *e = cJSON_AddObjectToObject(o, "eval_ns");
+        cJSON *b = cJSON_AddObjectToObject(o, "baseline");
+        cJSON *be = cJSON_AddObjectToObject(b, "eval_ns");
+        cJSON *ratio = cJSON_AddObjectToObject(o, "ratio");
+        cJSON *re = cJSON_AddObjectToObject(ratio, "eval");
+        for (int j = 0; j < NVAR; j++) {
+            cJSON_AddNumberToObject(e, variants[j], round(fast.eval_ns[j]));
+            cJSON_AddNumberToObject(be, variants[j], round(base.eval_ns[j]));
+            cJSON_AddNumberToObject(re, variants[j], base.eval_ns[j] / fast.eval_ns[j]);
+        }
+        cJSON_AddNumberToObject(o, "sweep_ms", fast.sweep_ms);
+        cJSON_AddNumberToObject(b, "sweep_ms", base.sweep_ms);
+        cJSON_AddNumberToObject(ratio, "sweep", base.sweep_ms / fast.sweep_ms);
+        cJSON_AddStringToObject(o, "sweep_shape", "101 SI x 30 strikes x 5 variants");
+        cJSON_AddStringToObject(o, "core_version", sl_core_version());
+        char *txt = cJSON_Print(o);
+        puts(txt ? txt : "{}");
+        free(txt);
+        cJSON_Delete(o);
+        return 0;
+    }
+    printf("strikelab %s core benchmark (one core, medians)\n\n", sl_core_version());
+    printf("%-8s %14s %14s %8s\n", "variant", "eval (ns)", "baseline (ns)", "ratio");
+    for (int j = 0; j < NVAR; j++)
+        printf("%-8s %14.0f %14.0f %7.1fx\n", variants[j], fast.eval_ns[j], base.eval_ns[j],
+               base.eval_ns[j] / fast.eval_ns[j]);
+    printf("\nsweep 101 SI x 30 strikes x 5 variants: %.3f ms (baseline %.1f ms, %.0fx)\n",
+           fast.sweep_ms, base.sweep_ms, base.sweep_ms / fast.sweep_ms);
+    printf("targets: full eval < 1000 ns, sweep < 2 ms\n");
+    return 0;
+}

@@ -1,0 +1,535 @@
+/* evaljson.c: the evaluate and sweep contract of api.md on JSON text.
+ *
+ * Parsing is strict: unknown fields, missing points, non-numbers and
+ * non-finite numbers are errors that name the field, so a typo in a script
+ * is reported rather than silently defaulted. Ownership: cJSON trees are
+ * created and deleted here; returned strings are malloc'd for the caller. */
+#include "evaljson.h"
+
+#include <cjson/cJSON.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define PI 3.14159265358979323846
+#define MAX_BODY (1u << 20)
+
+static int bad(sl_error *err, const char *field, const char *fmt, const char *arg) {
+    return sl_error_set(err, SL_EINVAL, field, fmt, arg);
+}
+
+/* A finite JSON number at item, else an error naming field. */
+static int get_number(double *out, const cJSON *item, const char *field, sl_error *err) {
+    if (!cJSON_IsNumber(item))
+        return bad(err, field, "%s must be a number", field);
+    if (!isfinite(item->valuedouble))
+        return bad(err, field, "%s must be a finite number", field);
+    *out = item->valuedouble;
+    return SL_OK;
+}
+
+static int get_pair(double out[2], const cJSON *item, const char *field, sl_error *err) {
+    if (!cJSON_IsArray(item) || cJSON_GetArraySize(item) != 2)
+        return bad(err, field, "%s must be an array of two numbers [x, y]", field);
+    int rc = get_number(&out[0], cJSON_GetArrayItem(item, 0), field, err);
+    if (!rc)
+        rc = get_number(&out[1], cJSON_GetArrayItem(item, 1), field, err);
+    return rc;
+}
+
+static int check_known(const cJSON *obj, const char *const *known, const char *where,
+                       sl_error *err) {
+    for (const cJSON *it = obj->child; it; it = it->next) {
+        int ok = 0;
+        for (const char *const *k = known; *k; k++)
+            if (it->string && !strcmp(it->string, *k))
+                ok = 1;
+        if (!ok) {
+            char field[SL_ERROR_FIELD_LEN];
+            snprintf(field, sizeof field, "%s%s%.60s", where, *where ? "." : "",
+                     it->string ? it->string : "?");
+            return bad(err, field, "unknown field %s", field);
+        }
+    }
+    return SL_OK;
+}
+
+/* points / velocities: an object of [x, y] pairs keyed by point name. Points
+ * the variant does not use may be absent; absent ones become NaN. */
+static int parse_points(double (*out)[2], const cJSON *obj, const char *what,
+                        const sl_model *m, const sl_variant *v, sl_error *err) {
+    char field[SL_ERROR_FIELD_LEN];
+    for (int p = 0; p < SL_NPOINT; p++)
+        out[p][0] = out[p][1] = NAN;
+    if (!cJSON_IsObject(obj))
+        return bad(err, what, "%s must be an object of [x, y] pairs keyed by point name", what);
+    for (const cJSON *it = obj->child; it; it = it->next) {
+        int p = it->string ? sl_model_point_index(m, it->string) : -1;
+        snprintf(field, sizeof field, "%s.%.60s", what, it->string ? it->string : "?");
+        if (p < 0)
+            return bad(err, field, "unknown point %s: use the 13 point names of the model", field);
+        int rc = get_pair(out[p], it, field, err);
+        if (rc)
+            return rc;
+    }
+    for (int s = 0; s < m->nseg; s++) {
+        if (!((v->kept >> s) & 1u))
+            continue;
+        int ends[2] = {m->proximal[s], m->distal[s]};
+        for (int k = 0; k < 2; k++)
+            if (isnan(out[ends[k]][0])) {
+                snprintf(field, sizeof field, "%s.%s", what, m->point_name[ends[k]]);
+                return bad(err, field, "%s is missing", field);
+            }
+    }
+    return SL_OK;
+}
+
+static int parse_segment(sl_segment_params *sp, const cJSON *obj, const char *name,
+                         sl_error *err) {
+    static const char *const known[] = {"length", "com", "mass", "inertia", NULL};
+    char where[SL_ERROR_FIELD_LEN], field[SL_ERROR_FIELD_LEN];
+    snprintf(where, sizeof where, "anthropometrics.%s", name);
+    if (!cJSON_IsObject(obj))
+        return bad(err, where, "%s must be an object {length, com, mass, inertia}", where);
+    int rc = check_known(obj, known, where, err);
+    if (rc)
+        return rc;
+    const cJSON *it;
+    if ((it = cJSON_GetObjectItemCaseSensitive(obj, "length"))) {
+        snprintf(field, sizeof field, "%s.length", where);
+        if ((rc = get_number(&sp->length, it, field, err)))
+            return rc;
+    }
+    if ((it = cJSON_GetObjectItemCaseSensitive(obj, "com"))) {
+        snprintf(field, sizeof field, "%s.com", where);
+        if ((rc = get_pair(sp->com, it, field, err)))
+            return rc;
+    }
+    if ((it = cJSON_GetObjectItemCaseSensitive(obj, "mass"))) {
+        snprintf(field, sizeof field, "%s.mass", where);
+        if ((rc = get_number(&sp->mass, it, field, err)))
+            return rc;
+    }
+    if ((it = cJSON_GetObjectItemCaseSensitive(obj, "inertia"))) {
+        snprintf(field, sizeof field, "%s.inertia", where);
+        if ((rc = get_number(&sp->inertia, it, field, err)))
+            return rc;
+    }
+    return SL_OK;
+}
+
+static int parse_anthropometrics(sl_model *m, const cJSON *obj, int *hindfoot_changed,
+                                 sl_error *err) {
+    if (!cJSON_IsObject(obj))
+        return bad(err, "anthropometrics", "%s must be an object keyed by segment name",
+                   "anthropometrics");
+    for (const cJSON *it = obj->child; it; it = it->next) {
+        int s = it->string ? sl_model_segment_index(m, it->string) : -1;
+        if (s < 0) {
+            char field[SL_ERROR_FIELD_LEN];
+            snprintf(field, sizeof field, "anthropometrics.%.60s", it->string ? it->string : "?");
+            return bad(err, field, "unknown segment %s", field);
+        }
+        double before = m->seg[s].length;
+        int rc = parse_segment(&m->seg[s], it, m->seg_name[s], err);
+        if (rc)
+            return rc;
+        if (m->seg[s].length != before &&
+            (s == m->foot_segment[SL_FOOT_LEFT] || s == m->foot_segment[SL_FOOT_RIGHT]))
+            hindfoot_changed[s == m->foot_segment[SL_FOOT_RIGHT]] = 1;
+    }
+    return SL_OK;
+}
+
+static int parse_sole(sl_model *m, const cJSON *obj, int *given, sl_error *err) {
+    static const char *const feet[] = {"left", "right", NULL};
+    static const char *const known[] = {"heel", "toe", NULL};
+    char field[SL_ERROR_FIELD_LEN];
+    if (!cJSON_IsObject(obj))
+        return bad(err, "sole", "%s must be an object {left: {heel, toe}, right: {...}}", "sole");
+    int rc = check_known(obj, feet, "sole", err);
+    if (rc)
+        return rc;
+    for (int f = 0; f < 2; f++) {
+        const cJSON *o = cJSON_GetObjectItemCaseSensitive(obj, feet[f]);
+        if (!o)
+            continue;
+        snprintf(field, sizeof field, "sole.%s", feet[f]);
+        if (!cJSON_IsObject(o))
+            return bad(err, field, "%s must be an object {heel: [x, y], toe: [x, y]}", field);
+        if ((rc = check_known(o, known, field, err)))
+            return rc;
+        sl_sole s = m->sole[f];
+        const cJSON *h = cJSON_GetObjectItemCaseSensitive(o, "heel");
+        const cJSON *t = cJSON_GetObjectItemCaseSensitive(o, "toe");
+        snprintf(field, sizeof field, "sole.%s.heel", feet[f]);
+        if (!h || (rc = get_pair(s.heel, h, field, err)))
+            return h ? rc : bad(err, field, "%s is missing", field);
+        snprintf(field, sizeof field, "sole.%s.toe", feet[f]);
+        if (!t || (rc = get_pair(s.toe, t, field, err)))
+            return t ? rc : bad(err, field, "%s is missing", field);
+        if (hypot(s.toe[0] - s.heel[0], s.toe[1] - s.heel[1]) < 0.01 ||
+            hypot(s.toe[0] - s.heel[0], s.toe[1] - s.heel[1]) > 1.0)
+            return bad(err, field, "%s: heel and toe must be 0.01 to 1 m apart", "sole");
+        m->sole[f] = s;
+        given[f] = 1;
+    }
+    return SL_OK;
+}
+
+/* model: a built-in name, or {"base": name, "segments": [...], "locked": [[a, b], ...]}. */
+static int parse_variant(sl_variant *v, const sl_model *m, const cJSON *item, int foot,
+                         sl_error *err) {
+    if (!item)
+        return sl_variant_builtin(v, m, "full", foot, err);
+    if (cJSON_IsString(item))
+        return sl_variant_builtin(v, m, item->valuestring, foot, err);
+    if (!cJSON_IsObject(item))
+        return bad(err, "model", "%s must be a name (full, hat, 4seg, 3seg, 2seg) or an object",
+                   "model");
+    static const char *const known[] = {"base", "segments", "locked", NULL};
+    int rc = check_known(item, known, "model", err);
+    if (rc)
+        return rc;
+    const cJSON *base = cJSON_GetObjectItemCaseSensitive(item, "base");
+    if (base && !cJSON_IsString(base))
+        return bad(err, "model.base", "%s must be a model name", "model.base");
+    if ((rc = sl_variant_builtin(v, m, base ? base->valuestring : "full", foot, err)))
+        return rc;
+    snprintf(v->name, sizeof v->name, "custom");
+    const cJSON *segs = cJSON_GetObjectItemCaseSensitive(item, "segments");
+    if (segs) {
+        if (!cJSON_IsArray(segs) || cJSON_GetArraySize(segs) == 0)
+            return bad(err, "model.segments", "%s must be a non-empty array of segment names",
+                       "model.segments");
+        v->kept = 0;
+        for (const cJSON *s = segs->child; s; s = s->next) {
+            int k = cJSON_IsString(s) ? sl_model_segment_index(m, s->valuestring) : -1;
+            if (k < 0)
+                return bad(err, "model.segments", "%s holds an unknown segment name",
+                           "model.segments");
+            v->kept |= 1u << k;
+        }
+    }
+    const cJSON *locked = cJSON_GetObjectItemCaseSensitive(item, "locked");
+    if (locked) {
+        if (!cJSON_IsArray(locked))
+            return bad(err, "model.locked", "%s must be an array of [segment, segment] pairs",
+                       "model.locked");
+        for (const cJSON *pr = locked->child; pr; pr = pr->next) {
+            const cJSON *a = cJSON_GetArrayItem(pr, 0), *b = cJSON_GetArrayItem(pr, 1);
+            if (!cJSON_IsArray(pr) || cJSON_GetArraySize(pr) != 2 || !cJSON_IsString(a) ||
+                !cJSON_IsString(b))
+                return bad(err, "model.locked", "%s must hold [segment, segment] pairs",
+                           "model.locked");
+            int ia = sl_model_segment_index(m, a->valuestring);
+            int ib = sl_model_segment_index(m, b->valuestring);
+            if ((rc = sl_variant_weld(v, m, ia, ib, err))) {
+                if (err)
+                    snprintf(err->field, sizeof err->field, "model.locked");
+                return rc;
+            }
+        }
+    }
+    if (!((v->kept >> m->foot_segment[foot]) & 1u))
+        return bad(err, "model.segments", "%s must include the contact hindfoot",
+                   "model.segments");
+    return SL_OK;
+}
+
+static int parse_si_range(sl_eval_request *req, const cJSON *si, sl_error *err) {
+    req->si_from = 0.0, req->si_to = 1.0, req->si_step = 0.01;
+    if (!si)
+        return SL_OK;
+    if (!cJSON_IsObject(si))
+        return bad(err, "si", "%s must be an object {from, to, step}", "si");
+    static const char *const known[] = {"from", "to", "step", NULL};
+    int rc = check_known(si, known, "si", err);
+    const cJSON *it;
+    if (!rc && (it = cJSON_GetObjectItemCaseSensitive(si, "from")))
+        rc = get_number(&req->si_from, it, "si.from", err);
+    if (!rc && (it = cJSON_GetObjectItemCaseSensitive(si, "to")))
+        rc = get_number(&req->si_to, it, "si.to", err);
+    if (!rc && (it = cJSON_GetObjectItemCaseSensitive(si, "step")))
+        rc = get_number(&req->si_step, it, "si.step", err);
+    if (rc)
+        return rc;
+    if (req->si_from < 0.0 || req->si_from > 1.0)
+        return bad(err, "si.from", "%s must be in [0, 1]", "si.from");
+    if (req->si_to < req->si_from || req->si_to > 1.0)
+        return bad(err, "si.to", "%s must be in [si.from, 1]", "si.to");
+    if (!(req->si_step > 0.0))
+        return bad(err, "si.step", "%s must be positive", "si.step");
+    if ((req->si_to - req->si_from) / req->si_step + 1.0 > SL_SWEEP_MAX_ROWS)
+        return sl_error_set(err, SL_ERANGE, "si.step",
+                            "the sweep would have more than %d rows: use a larger step",
+                            SL_SWEEP_MAX_ROWS);
+    return SL_OK;
+}
+
+static int parse_tree(sl_eval_request *req, const cJSON *root, int sweep, sl_error *err) {
+    static const char *const known_eval[] = {
+        "model", "contact_foot", "strike_index", "contact", "points", "velocities",
+        "anthropometrics", "body_mass", "sole", NULL};
+    static const char *const known_sweep[] = {
+        "model", "contact_foot", "strike_index", "contact", "points", "velocities",
+        "anthropometrics", "body_mass", "sole", "si", NULL};
+    if (!cJSON_IsObject(root))
+        return bad(err, "", "%s", "the request body must be a JSON object");
+    int rc = check_known(root, sweep ? known_sweep : known_eval, "", err);
+    if (rc)
+        return rc;
+
+    const cJSON *foot = cJSON_GetObjectItemCaseSensitive(root, "contact_foot");
+    if (!foot)
+        return bad(err, "contact_foot", "%s is missing: give \"left\" or \"right\"",
+                   "contact_foot");
+    if (!cJSON_IsString(foot) ||
+        (strcmp(foot->valuestring, "left") && strcmp(foot->valuestring, "right")))
+        return bad(err, "contact_foot", "%s must be \"left\" or \"right\"", "contact_foot");
+    req->foot = strcmp(foot->valuestring, "right") == 0 ? SL_FOOT_RIGHT : SL_FOOT_LEFT;
+
+    sl_model_default(&req->model);
+    const cJSON *it;
+    int hf_changed[2] = {0, 0}, sole_given[2] = {0, 0};
+    if ((it = cJSON_GetObjectItemCaseSensitive(root, "anthropometrics")) &&
+        (rc = parse_anthropometrics(&req->model, it, hf_changed, err)))
+        return rc;
+    if ((it = cJSON_GetObjectItemCaseSensitive(root, "sole")) &&
+        (rc = parse_sole(&req->model, it, sole_given, err)))
+        return rc;
+    for (int f = 0; f < 2; f++)
+        if (hf_changed[f] && !sole_given[f])
+            sl_sole_default(&req->model.sole[f],
+                            req->model.seg[req->model.foot_segment[f]].length);
+    double mass = 0.0;
+    for (int s = 0; s < req->model.nseg; s++)
+        mass += req->model.seg[s].mass;
+    req->model.body_mass = mass;
+    if ((it = cJSON_GetObjectItemCaseSensitive(root, "body_mass"))) {
+        if ((rc = get_number(&req->model.body_mass, it, "body_mass", err)))
+            return rc;
+        if (req->model.body_mass <= 0.0 || req->model.body_mass > 500.0)
+            return bad(err, "body_mass", "%s must be a positive number of kg (at most 500)",
+                       "body_mass");
+    }
+    if ((rc = sl_model_validate(&req->model, err)))
+        return rc;
+
+    if ((rc = parse_variant(&req->variant, &req->model,
+                            cJSON_GetObjectItemCaseSensitive(root, "model"), req->foot, err)))
+        return rc;
+
+    const cJSON *pts = cJSON_GetObjectItemCaseSensitive(root, "points");
+    const cJSON *vel = cJSON_GetObjectItemCaseSensitive(root, "velocities");
+    if (!pts)
+        return bad(err, "points", "%s is missing", "points");
+    if (!vel)
+        return bad(err, "velocities", "%s is missing", "velocities");
+    if ((rc = parse_points(req->points, pts, "points", &req->model, &req->variant, err)) ||
+        (rc = parse_points(req->velocities, vel, "velocities", &req->model, &req->variant, err)))
+        return rc;
+
+    const cJSON *si = cJSON_GetObjectItemCaseSensitive(root, "strike_index");
+    const cJSON *contact = cJSON_GetObjectItemCaseSensitive(root, "contact");
+    if (si && contact)
+        return bad(err, "contact", "%s", "give strike_index or contact, not both");
+    req->has_strike_index = 0;
+    if (si) {
+        if ((rc = get_number(&req->strike_index, si, "strike_index", err)))
+            return rc;
+        if ((rc = sl_sole_contact(&req->contact, &req->model.sole[req->foot], req->strike_index,
+                                  err)))
+            return rc;
+        req->has_strike_index = 1;
+    } else if (contact) {
+        static const char *const known[] = {"l1", "beta_deg", NULL};
+        if (!cJSON_IsObject(contact))
+            return bad(err, "contact", "%s must be an object {l1, beta_deg}", "contact");
+        if ((rc = check_known(contact, known, "contact", err)))
+            return rc;
+        const cJSON *l1 = cJSON_GetObjectItemCaseSensitive(contact, "l1");
+        const cJSON *beta = cJSON_GetObjectItemCaseSensitive(contact, "beta_deg");
+        if (!l1)
+            return bad(err, "contact.l1", "%s is missing", "contact.l1");
+        if (!beta)
+            return bad(err, "contact.beta_deg", "%s is missing", "contact.beta_deg");
+        double b;
+        if ((rc = get_number(&req->contact.l1, l1, "contact.l1", err)) ||
+            (rc = get_number(&b, beta, "contact.beta_deg", err)))
+            return rc;
+        if (req->contact.l1 <= 0.0 || req->contact.l1 > 0.5)
+            return bad(err, "contact.l1", "%s must be in (0, 0.5] m", "contact.l1");
+        if (b < -180.0 || b > 180.0)
+            return bad(err, "contact.beta_deg", "%s must be in [-180, 180]", "contact.beta_deg");
+        req->contact.beta = b * PI / 180.0;
+    } else if (!sweep) {
+        return bad(err, "strike_index", "%s is missing: give strike_index or contact",
+                   "strike_index");
+    }
+    if (sweep)
+        return parse_si_range(req, cJSON_GetObjectItemCaseSensitive(root, "si"), err);
+    return SL_OK;
+}
+
+int sl_evaljson_parse(sl_eval_request *req, const char *body, size_t len, int sweep,
+                      sl_error *err) {
+    memset(req, 0, sizeof *req);
+    if (len > MAX_BODY)
+        return sl_error_set(err, SL_ERANGE, "", "the request body is larger than %u bytes",
+                            MAX_BODY);
+    const char *end = NULL;
+    cJSON *root = cJSON_ParseWithLengthOpts(body, len, &end, 0);
+    if (!root) {
+        size_t at = end && end >= body ? (size_t)(end - body) : 0;
+        return sl_error_set(err, SL_EFORMAT, "", "malformed JSON near byte %zu", at);
+    }
+    int rc = parse_tree(req, root, sweep, err);
+    cJSON_Delete(root);
+    return rc;
+}
+
+static cJSON *pair_object(const char *a, double va, const char *b, double vb) {
+    cJSON *o = cJSON_CreateObject();
+    cJSON_AddNumberToObject(o, a, va);
+    cJSON_AddNumberToObject(o, b, vb);
+    return o;
+}
+
+/* The fields of one evaluate response (also one sweep row) into obj. */
+static void add_indicators(cJSON *obj, const sl_indicators *r, const sl_model *m) {
+    cJSON_AddNumberToObject(obj, "T", r->T);
+    cJSON_AddNumberToObject(obj, "Tc", r->Tc);
+    cJSON_AddNumberToObject(obj, "xi", r->xi);
+    cJSON_AddNumberToObject(obj, "m_eff", r->m_eff);
+    cJSON_AddNumberToObject(obj, "chi", r->chi);
+    cJSON_AddNumberToObject(obj, "mu_c", r->mu_c);
+    cJSON_AddNumberToObject(obj, "Tc_tilde", r->Tc_tilde);
+    cJSON_AddItemToObject(obj, "v_Q", pair_object("t", r->v_Q[0], "n", r->v_Q[1]));
+    cJSON *mv = cJSON_CreateArray();
+    for (int i = 0; i < 2; i++)
+        cJSON_AddItemToArray(mv, cJSON_CreateDoubleArray(r->M_eff_v[i], 2));
+    cJSON_AddItemToObject(obj, "M_eff_v", mv);
+    cJSON_AddItemToObject(obj, "impulse", pair_object("t", r->impulse[0], "n", r->impulse[1]));
+    cJSON_AddNumberToObject(obj, "T_plus", r->T_plus);
+    cJSON_AddNumberToObject(obj, "l1", r->l1);
+    cJSON_AddNumberToObject(obj, "beta_deg", r->beta * 180.0 / PI);
+    (void)m;
+}
+
+char *sl_evaljson_error_body(const sl_error *err) {
+    cJSON *root = cJSON_CreateObject(), *e = cJSON_AddObjectToObject(root, "error");
+    cJSON_AddStringToObject(e, "code", sl_status_name(err->code));
+    cJSON_AddStringToObject(e, "message", err->message);
+    cJSON_AddStringToObject(e, "field", err->field);
+    char *s = cJSON_PrintUnformatted(root);
+    cJSON_Delete(root);
+    return s;
+}
+
+char *sl_evaljson_pretty(const char *json) {
+    cJSON *t = cJSON_Parse(json);
+    char *s = t ? cJSON_Print(t) : NULL;
+    cJSON_Delete(t);
+    return s;
+}
+
+static int status_of(int code) {
+    switch (code) {
+    case SL_ERANGE: return 413;
+    case SL_ESINGULAR: return 422;
+    case SL_ENOMEM: return 500;
+    default: return 400;
+    }
+}
+
+/* Tree, state and prep for a parsed request. */
+static int prepare(sl_strike_prep *p, const sl_eval_request *req, sl_error *err) {
+    const sl_model *m = &req->model;
+    int hf = m->foot_segment[req->foot];
+    sl_tree t;
+    sl_state s;
+    int rc = sl_tree_build(&t, m, &req->variant, m->proximal[hf], err);
+    if (!rc)
+        rc = sl_kin_state_from_points(&s, &t, m, req->points, req->velocities, err);
+    if (!rc)
+        rc = sl_ind_prepare(p, &t, m, &s, hf, err);
+    return rc;
+}
+
+static int answer(const sl_eval_request *req, int sweep, cJSON *out, sl_error *err) {
+    sl_strike_prep p;
+    int rc = prepare(&p, req, err);
+    if (rc)
+        return rc;
+    cJSON_AddStringToObject(out, "model", req->variant.name);
+    cJSON_AddStringToObject(out, "contact_foot", req->foot == SL_FOOT_RIGHT ? "right" : "left");
+    cJSON_AddNumberToObject(out, "dof", p.ndof);
+    cJSON_AddNumberToObject(out, "body_mass", req->model.body_mass);
+    if (!sweep || req->has_strike_index || req->contact.l1 > 0.0) {
+        sl_indicators r;
+        if ((rc = sl_ind_at_contact(&r, &p, &req->contact, 1, err)))
+            return rc;
+        if (req->has_strike_index) {
+            cJSON_AddNumberToObject(out, "strike_index", req->strike_index);
+            cJSON_AddStringToObject(out, "pattern", sl_sole_pattern(req->strike_index));
+        }
+        if (!sweep) {
+            add_indicators(out, &r, &req->model);
+            return SL_OK;
+        }
+        cJSON *at = cJSON_AddObjectToObject(out, "at_contact");
+        add_indicators(at, &r, &req->model);
+    }
+    cJSON_AddNumberToObject(out, "T", p.T);
+    cJSON *si = cJSON_AddObjectToObject(out, "si");
+    cJSON_AddNumberToObject(si, "from", req->si_from);
+    cJSON_AddNumberToObject(si, "to", req->si_to);
+    cJSON_AddNumberToObject(si, "step", req->si_step);
+    cJSON *rows = cJSON_AddArrayToObject(out, "rows");
+    int n = (int)floor((req->si_to - req->si_from) / req->si_step + 1e-9) + 1;
+    for (int k = 0; k < n; k++) {
+        double x = req->si_from + k * req->si_step;
+        if (x > req->si_to)
+            x = req->si_to;
+        sl_contact c;
+        sl_indicators r;
+        if ((rc = sl_sole_contact(&c, &req->model.sole[req->foot], x, err)) ||
+            (rc = sl_ind_at_contact(&r, &p, &c, 0, err)))
+            return rc;
+        cJSON *row = cJSON_CreateObject();
+        cJSON_AddNumberToObject(row, "si", x);
+        cJSON_AddStringToObject(row, "pattern", sl_sole_pattern(x));
+        add_indicators(row, &r, &req->model);
+        cJSON_AddItemToArray(rows, row);
+    }
+    return SL_OK;
+}
+
+int sl_evaljson_handle(const char *body, size_t len, int sweep, char **out_json) {
+    sl_error err;
+    sl_error_clear(&err);
+    sl_eval_request *req = malloc(sizeof *req);
+    if (!req) {
+        sl_error_set(&err, SL_ENOMEM, "", "out of memory");
+        *out_json = sl_evaljson_error_body(&err);
+        return 500;
+    }
+    int rc = sl_evaljson_parse(req, body, len, sweep, &err);
+    cJSON *out = NULL;
+    if (!rc) {
+        out = cJSON_CreateObject();
+        rc = answer(req, sweep, out, &err);
+    }
+    free(req);
+    if (rc) {
+        cJSON_Delete(out);
+        *out_json = sl_evaljson_error_body(&err);
+        return status_of(rc);
+    }
+    *out_json = cJSON_PrintUnformatted(out);
+    cJSON_Delete(out);
+    return *out_json ? 200 : 500;
+}
