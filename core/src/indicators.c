@@ -122,12 +122,12 @@ int sl_ind_prepare(sl_strike_prep *p, const sl_tree *t, const sl_model *m, const
         double l10 = p->L[1][0], l20 = p->L[ac][0], l21 = p->L[ac][1];
         double Ui[3][3] = {{1.0, 0.0, 0.0}, {-l10, 1.0, 0.0}, {l10 * l21 - l20, -l21, 1.0}};
         double d[3] = {1.0 / p->L[0][0], 1.0 / p->L[1][1], 1.0 / p->L[ac][ac]};
-        /* H = Ui^T D^-1 Ui: M^-1 = L^-1 D^-1 L^-T with M = L^T D L */
+        /* H = Ui D^-1 Ui^T: M = L^T D L, so M^-1 = L^-1 D^-1 L^-T */
         for (int a = 0; a < 3; a++)
             for (int b = 0; b < 3; b++) {
                 double v = 0.0;
                 for (int k = 0; k < 3; k++)
-                    v += Ui[k][a] * d[k] * Ui[k][b];
+                    v += Ui[a][k] * d[k] * Ui[b][k];
                 p->H[a][b] = v;
             }
     } else {
