@@ -22,6 +22,19 @@ static void reduced_columns(int col[SL_MAX_DOF], const sl_tree *t) {
         col[2 + i] = 2 + t->group_of[i];
 }
 
+/* 1/2 v^T M v for a tree-sparse M (non-zero only between ancestors). */
+static double tree_energy(const double M[SL_MAX_DOF][SL_MAX_DOF], const int *parent, int n,
+                          const double *v) {
+    double e = 0.0;
+    for (int k = 0; k < n; k++) {
+        double off = 0.0;
+        for (int i = parent[k]; i >= 0; i = parent[i])
+            off += M[k][i] * v[i];
+        e += v[k] * (0.5 * M[k][k] * v[k] + off);
+    }
+    return e;
+}
+
 int sl_ind_prepare(sl_strike_prep *p, const sl_tree *t, const sl_model *m, const sl_state *s,
                    int contact_segment, sl_error *err) {
     if (contact_segment < 0 || contact_segment >= m->nseg ||
@@ -47,9 +60,12 @@ int sl_ind_prepare(sl_strike_prep *p, const sl_tree *t, const sl_model *m, const
     } else {
         sl_inertia_mass_matrix(p->M, t, m, s);
     }
-    for (int r = 0; r < n; r++)
-        for (int c = 0; c < n; c++)
-            p->L[r][c] = p->M[r][c];
+    /* LTDL reads and writes only the diagonal and the ancestor entries */
+    for (int k = 0; k < n; k++) {
+        p->L[k][k] = p->M[k][k];
+        for (int i = p->parent[k]; i >= 0; i = p->parent[i])
+            p->L[k][i] = p->M[k][i];
+    }
     if (sl_linalg_ltdl(p->L, p->parent, n) != SL_OK)
         return sl_error_set(err, SL_ESINGULAR, "anthropometrics",
                             "the mass matrix is not positive definite: check the segment "
@@ -70,14 +86,7 @@ int sl_ind_prepare(sl_strike_prep *p, const sl_tree *t, const sl_model *m, const
         sl_linalg_ltdl_solve(p->L, p->parent, n, rhs);
         memcpy(p->u, rhs, sizeof(double) * (size_t)n);
     }
-    double T = 0.0;
-    for (int r = 0; r < n; r++) {
-        double v = 0.0;
-        for (int c = 0; c < n; c++)
-            v += p->M[r][c] * p->u[c];
-        T += p->u[r] * v;
-    }
-    p->T = 0.5 * T;
+    p->T = tree_energy(p->M, p->parent, n, p->u);
 
     /* B: the contact ankle P2 (origin of the hindfoot frame) and th_HF */
     static const double origin[2] = {0.0, 0.0};
@@ -215,13 +224,6 @@ int sl_ind_at_point(sl_indicators *o, const sl_strike_prep *p, const double loca
     sl_linalg_ltdl_solve(p->L, p->parent, n, dq);
     for (int r = 0; r < n; r++)
         o->qdot_plus[r] = p->u[r] + dq[r];
-    double Tp = 0.0;
-    for (int r = 0; r < n; r++) {
-        double v = 0.0;
-        for (int k = 0; k < n; k++)
-            v += p->M[r][k] * o->qdot_plus[k];
-        Tp += o->qdot_plus[r] * v;
-    }
-    o->T_plus = 0.5 * Tp;
+    o->T_plus = tree_energy(p->M, p->parent, n, o->qdot_plus);
     return SL_OK;
 }

@@ -87,16 +87,17 @@ int sl_tree_build(sl_tree *t, const sl_model *m, const sl_variant *v, int root_p
     t->nq = 2 + t->nseg;
 
     /* locked joints: one reduced angle per weld group, numbered in tree order */
-    int label_of_group[SL_MAX_SEG];
+    int group_of_label[SL_MAX_SEG];
+    for (int k = 0; k < SL_MAX_SEG; k++)
+        group_of_label[k] = -1;
     t->ngroup = 0;
     for (int i = 0; i < t->nseg; i++) {
-        int label = v->group[t->seg[i]], g;
-        for (g = 0; g < t->ngroup; g++)
-            if (label_of_group[g] == label)
-                break;
-        if (g == t->ngroup)
-            label_of_group[t->ngroup++] = label;
-        t->group_of[i] = g;
+        int label = v->group[t->seg[i]];
+        if (label < 0 || label >= SL_MAX_SEG)
+            return sl_error_set(err, SL_EINVAL, "locked", "weld label %d out of range", label);
+        if (group_of_label[label] < 0)
+            group_of_label[label] = t->ngroup++;
+        t->group_of[i] = group_of_label[label];
     }
     /* a group hangs from the group of the parent of its first (topmost)
      * segment; welds join segments sharing a point, so that is unique */
