@@ -1,0 +1,7 @@
+# tests/cli/: the strikelab command line (eval, sweep, bench) as a user runs it.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_FOUND)
+  add_test(NAME cli/eval_sweep
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_eval_cli.py
+                   $<TARGET_FILE:strikelab> ${CMAKE_SOURCE_DIR})
+endif()
