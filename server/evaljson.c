@@ -47,7 +47,7 @@ static int check_known(const cJSON *obj, const char *const *known, const char *w
                 ok = 1;
         if (!ok) {
             char field[SL_ERROR_FIELD_LEN];
-            snprintf(field, sizeof field, "%s%s%.60s", where, *where ? "." : "",
+            snprintf(field, sizeof field, "%.30s%s%.60s", where, *where ? "." : "",
                      it->string ? it->string : "?");
             return bad(err, field, "unknown field %s", field);
         }
@@ -66,7 +66,7 @@ static int parse_points(double (*out)[2], const cJSON *obj, const char *what,
         return bad(err, what, "%s must be an object of [x, y] pairs keyed by point name", what);
     for (const cJSON *it = obj->child; it; it = it->next) {
         int p = it->string ? sl_model_point_index(m, it->string) : -1;
-        snprintf(field, sizeof field, "%s.%.60s", what, it->string ? it->string : "?");
+        snprintf(field, sizeof field, "%.12s.%.60s", what, it->string ? it->string : "?");
         if (p < 0)
             return bad(err, field, "unknown point %s: use the 13 point names of the model", field);
         int rc = get_pair(out[p], it, field, err);
@@ -79,7 +79,7 @@ static int parse_points(double (*out)[2], const cJSON *obj, const char *what,
         int ends[2] = {m->proximal[s], m->distal[s]};
         for (int k = 0; k < 2; k++)
             if (isnan(out[ends[k]][0])) {
-                snprintf(field, sizeof field, "%s.%s", what, m->point_name[ends[k]]);
+                snprintf(field, sizeof field, "%.12s.%.23s", what, m->point_name[ends[k]]);
                 return bad(err, field, "%s is missing", field);
             }
     }
@@ -90,7 +90,7 @@ static int parse_segment(sl_segment_params *sp, const cJSON *obj, const char *na
                          sl_error *err) {
     static const char *const known[] = {"length", "com", "mass", "inertia", NULL};
     char where[SL_ERROR_FIELD_LEN], field[SL_ERROR_FIELD_LEN];
-    snprintf(where, sizeof where, "anthropometrics.%s", name);
+    snprintf(where, sizeof where, "anthropometrics.%.23s", name);
     if (!cJSON_IsObject(obj))
         return bad(err, where, "%s must be an object {length, com, mass, inertia}", where);
     int rc = check_known(obj, known, where, err);
@@ -98,22 +98,22 @@ static int parse_segment(sl_segment_params *sp, const cJSON *obj, const char *na
         return rc;
     const cJSON *it;
     if ((it = cJSON_GetObjectItemCaseSensitive(obj, "length"))) {
-        snprintf(field, sizeof field, "%s.length", where);
+        snprintf(field, sizeof field, "%.70s.length", where);
         if ((rc = get_number(&sp->length, it, field, err)))
             return rc;
     }
     if ((it = cJSON_GetObjectItemCaseSensitive(obj, "com"))) {
-        snprintf(field, sizeof field, "%s.com", where);
+        snprintf(field, sizeof field, "%.70s.com", where);
         if ((rc = get_pair(sp->com, it, field, err)))
             return rc;
     }
     if ((it = cJSON_GetObjectItemCaseSensitive(obj, "mass"))) {
-        snprintf(field, sizeof field, "%s.mass", where);
+        snprintf(field, sizeof field, "%.70s.mass", where);
         if ((rc = get_number(&sp->mass, it, field, err)))
             return rc;
     }
     if ((it = cJSON_GetObjectItemCaseSensitive(obj, "inertia"))) {
-        snprintf(field, sizeof field, "%s.inertia", where);
+        snprintf(field, sizeof field, "%.70s.inertia", where);
         if ((rc = get_number(&sp->inertia, it, field, err)))
             return rc;
     }

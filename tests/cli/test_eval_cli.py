@@ -129,7 +129,8 @@ def expect_error(body, field, what, args=("eval",)):
         check(False, f"{what}: error body is JSON ({out[:200]})")
         return
     check(rc == 1, f"{what}: exit 1 (got {rc})")
-    check(e.get("field") == field, f"{what}: field {field!r} (got {e.get('field')!r}: {e.get('message')})")
+    fields = field if isinstance(field, tuple) else (field,)
+    check(e.get("field") in fields, f"{what}: field {field!r} (got {e.get('field')!r}: {e.get('message')})")
     check(bool(e.get("message")) and bool(e.get("code")), f"{what}: message and code")
 
 
@@ -149,8 +150,10 @@ expect_error(b'{"points": NaN}', "", "NaN literal")
 expect_error(without(rfs, "points", "knee_r"), "points.knee_r", "missing point")
 expect_error(without(rfs, "velocities", "hand_l"), "velocities.hand_l", "missing velocity")
 expect_error(without(rfs, "points"), "points", "no points")
-b = copy.deepcopy(rfs); b["points"]["hip"] = [1e999, 0]
-expect_error(b, "points.hip", "infinite number")
+# JSON has no infinity: an overflowing literal is refused by the parser (field
+# "") or, if a parser accepted it, must be refused as non-finite
+expect_error(json.dumps(rfs).replace('"hip": [', '"hip": [1e999, ', 1).replace("1e999, -0.2224", "1e999").encode(),
+             ("points.hip", ""), "infinite number")
 b = copy.deepcopy(rfs); b["points"]["hip"] = ["1", 0]
 expect_error(b, "points.hip", "string instead of number")
 b = copy.deepcopy(rfs); b["points"]["hip"] = [0.1]
