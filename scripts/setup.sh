@@ -43,4 +43,11 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 if [ -f "$root/web/package-lock.json" ] && [ ! -d "$root/web/node_modules" ]; then
   (cd "$root/web" && npm ci --no-audit --no-fund)
 fi
+# build the front end (web/dist, served by strikelab serve) when it is
+# missing or older than its sources
+if [ -d "$root/web/node_modules" ] && { [ ! -f "$root/web/dist/index.html" ] ||
+   [ -n "$(find "$root/web/src" "$root/web/index.html" "$root/web/package-lock.json" "$root/web/vite.config.js" \
+            -newer "$root/web/dist/index.html" -print -quit 2>/dev/null)" ]; }; then
+  (cd "$root/web" && npm run build --silent)
+fi
 echo "setup: ok"

@@ -1,0 +1,17 @@
+# tests/web/: browser tests of the front end (web/) in real headless
+# Chromium against the real strikelab server (run.mjs starts it on a free
+# port with a temporary database and web/dist). Needs node, Debian's
+# chromium and web/node_modules (scripts/setup.sh test installs them and
+# builds web/dist); without them the test is skipped (exit 77).
+find_program(SL_NODE node)
+if(NOT SL_NODE)
+  message(WARNING "node not found: the browser tests are not run (scripts/setup.sh test installs it)")
+  return()
+endif()
+add_test(NAME web/browser
+  COMMAND ${SL_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/run.mjs
+          --bin $<TARGET_FILE:strikelab>
+          --web ${CMAKE_SOURCE_DIR}/web/dist
+          --out ${CMAKE_BINARY_DIR}/tests/web-out
+          --shared ${SL_SHARED_DIR})
+set_tests_properties(web/browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS "web;browser")

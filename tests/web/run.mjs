@@ -1,0 +1,407 @@
+// run.mjs: browser tests of the front end in real headless Chromium
+// (Debian's /usr/bin/chromium driven by playwright-core; no browser is
+// downloaded). Starts the real strikelab server on a free port with a
+// temporary database and the built web/dist, uploads a synthetic trial and
+// (where ../shared is present) a real C3D through the Upload page, opens
+// every page, checks the marks and numbers of the plots against the API,
+// exports SVG / PNG / CSV, and saves a screenshot per page.
+//
+// usage: node tests/web/run.mjs --bin build/server/strikelab --web web/dist
+//        [--out build/tests/web-out] [--shared ../shared]
+// Prints one line per check and "N passed, N failed, N skipped" at the end;
+// exits 1 on any failure.
+import { spawn } from 'node:child_process';
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { synthTrial } from './synth.mjs';
+import { exampleState } from '../../web/src/model.js';
+
+const here = path.dirname(fileURLToPath(import.meta.url));
+const root = path.resolve(here, '../..');
+const args = Object.fromEntries(process.argv.slice(2).reduce((a, x, i, all) => (x.startsWith('--') ? [...a, [x.slice(2), all[i + 1]]] : a), []));
+const BIN = path.resolve(args.bin || path.join(root, 'build/server/strikelab'));
+const WEB = path.resolve(args.web || path.join(root, 'web/dist'));
+const OUT = path.resolve(args.out || path.join(root, 'build/tests/web-out'));
+const SHARED = path.resolve(args.shared || process.env.SL_SHARED_DIR || path.join(root, '../shared'));
+const CHROMIUM = process.env.CHROMIUM || '/usr/bin/chromium';
+
+let passed = 0, failed = 0, skipped = 0;
+function check(name, ok, detail = '') {
+  if (ok) { passed++; console.log(`ok    ${name}${detail ? ' · ' + detail : ''}`); }
+  else { failed++; console.log(`FAIL  ${name}${detail ? ' · ' + detail : ''}`); }
+  return ok;
+}
+function skip(name, why) { skipped++; console.log(`skip  ${name} · ${why}`); }
+const close = (a, b, rel = 1e-3, abs = 1e-9) => Number.isFinite(a) && Number.isFinite(b) && Math.abs(a - b) <= abs + rel * Math.max(Math.abs(a), Math.abs(b));
+
+/* ---- server -------------------------------------------------------------- */
+if (!fs.existsSync(BIN)) { console.log(`FAIL  no strikelab binary at ${BIN}`); console.log('0 passed, 1 failed'); process.exit(1); }
+if (!fs.existsSync(path.join(WEB, 'index.html'))) { console.log(`FAIL  no built front end at ${WEB} (run npm run build in web/)`); console.log('0 passed, 1 failed'); process.exit(1); }
+if (!fs.existsSync(CHROMIUM)) { console.log(`skip  browser tests: no Chromium at ${CHROMIUM} (scripts/setup.sh test installs it)`); process.exit(77); }
+if (!fs.existsSync(path.join(root, 'web/node_modules/playwright-core'))) { console.log('skip  browser tests: web/node_modules is missing (run npm ci in web/, or scripts/setup.sh)'); process.exit(77); }
+{
+  const { spawnSync } = await import('node:child_process');
+  const help = spawnSync(BIN, ['--help'], { encoding: 'utf8' });
+  if (!/strikelab serve/.test(help.stdout || '')) { console.log(`skip  browser tests: ${BIN} has no serve command (built without libmicrohttpd?)`); process.exit(77); }
+}
+fs.mkdirSync(OUT, { recursive: true });
+const tmp = fs.mkdtempSync(path.join(os.tmpdir(), 'sl-web-'));
+const server = spawn(BIN, ['serve', '--db', path.join(tmp, 'lab.db'), '--port', '0', '--bind', '127.0.0.1', '--web', WEB], { stdio: ['ignore', 'pipe', 'pipe'] });
+let serverLog = '';
+server.stderr.on('data', (d) => { serverLog += d; });
+const BASE = await new Promise((resolve, reject) => {
+  let buf = '';
+  const timer = setTimeout(() => reject(new Error('the server did not start in 20 s: ' + serverLog)), 20000);
+  server.stdout.on('data', (d) => {
+    buf += d;
+    const m = /serving (http:\/\/[^/\s]+)\//.exec(buf);
+    if (m) { clearTimeout(timer); resolve(m[1]); }
+  });
+  server.on('exit', (code) => { clearTimeout(timer); reject(new Error(`the server exited (${code}): ${serverLog}`)); });
+}).catch((e) => { console.log('FAIL  server start: ' + e.message); console.log('0 passed, 1 failed'); process.exit(1); });
+console.log(`# server at ${BASE}, database in ${tmp}, screenshots in ${OUT}`);
+
+async function api(method, p, body, headers = {}) {
+  const r = await fetch(BASE + '/api/v1' + p, {
+    method, headers: { ...(body !== undefined ? { 'Content-Type': 'application/json' } : {}), ...headers },
+    body: body !== undefined ? JSON.stringify(body) : undefined,
+  });
+  const text = await r.text();
+  let json = null;
+  try { json = JSON.parse(text); } catch { /* not JSON */ }
+  return { status: r.status, json, text };
+}
+
+/* ---- browser ------------------------------------------------------------- */
+const { chromium } = await import(path.join(root, 'web/node_modules/playwright-core/index.mjs'));
+const profile = fs.mkdtempSync(path.join(os.tmpdir(), 'sl-chromium-'));
+const ctx = await chromium.launchPersistentContext(profile, {
+  executablePath: CHROMIUM, headless: true, acceptDownloads: true,
+  args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking',
+    '--disable-component-update', '--disable-sync'],
+  viewport: { width: 1366, height: 900 },
+});
+const page = ctx.pages()[0] || await ctx.newPage();
+const consoleErrors = [];
+page.on('pageerror', (e) => consoleErrors.push('pageerror: ' + e.message));
+page.on('console', (m) => { if (m.type() === 'error' && !/Failed to load resource/.test(m.text())) consoleErrors.push(m.text()); });
+// cumulative layout shift, measured from the first paint of every load
+await page.addInitScript(() => {
+  window.__cls = 0;
+  new PerformanceObserver((l) => { for (const e of l.getEntries()) if (!e.hadRecentInput) window.__cls += e.value; }).observe({ type: 'layout-shift', buffered: true });
+});
+
+async function open(hash, ready) {
+  await page.goto(BASE + '/' + hash);
+  await page.waitForSelector(`main[data-ready="${ready}"]`, { timeout: 20000 });
+  await page.waitForLoadState('networkidle').catch(() => {});
+  await page.waitForTimeout(300);
+}
+async function shot(name) {
+  const file = path.join(OUT, name + '.png');
+  await page.screenshot({ path: file, fullPage: true });
+  return file;
+}
+async function marks(chartName, label) {
+  return page.$$eval(`[data-chart="${chartName}"] svg [aria-label="${label}"]`, (els) => els.length);
+}
+async function titles(chartName, label) {
+  return page.$$eval(`[data-chart="${chartName}"] svg [aria-label="${label}"] title`, (els) => els.map((e) => e.textContent));
+}
+async function step(name, fn) {
+  try { await fn(); } catch (e) { check(name, false, e.message.split('\n')[0]); }
+}
+
+/* ---- the tests ------------------------------------------------------------ */
+let subjectId = null, synthTrialId = null, realTrialId = null;
+const synth = synthTrial();
+
+await step('home page', async () => {
+  await open('', 'trials');
+  check('home page opens on the trial list', await page.isVisible('h1:text("Trials")'));
+  check('open mode shown', (await page.textContent('#who')).includes('open mode'));
+});
+
+await step('subjects', async () => {
+  await open('#/subjects/new', 'subjects');
+  await page.fill('#subj-code', 'S01');
+  await page.fill('#subj-name', 'Synthetic runner');
+  await page.fill('#subj-mass', '72');
+  await page.fill('#subj-height', '1.75');
+  await page.click('form.card button[type="submit"]');
+  await page.waitForSelector('#anthro', { timeout: 10000 });
+  const list = (await api('GET', '/subjects')).json.items;
+  const s = list.find((x) => x.code === 'S01');
+  subjectId = s && s.id;
+  check('subject created through the form', !!s, s ? `id ${s.id}` : 'not in GET /subjects');
+  await page.click('input[name="anthro-source"][value="scaled"]');
+  await page.click('#anthro button.primary');
+  await page.waitForSelector('#anthro .okmsg', { timeout: 10000 });
+  const a = (await api('GET', `/subjects/${subjectId}/anthropometrics`)).json;
+  check('anthropometrics saved as scaled', a.source === 'scaled', `body mass ${a.body_mass}`);
+  const shown = await page.$$eval('#anthro table.data tbody tr', (rows) => rows.map((r) => [r.cells[0].textContent, +r.cells[4].textContent]));
+  const thigh = shown.find((r) => r[0] === 'thigh_l');
+  check('anthropometric table shows the server\'s thigh_l mass', thigh && close(thigh[1], a.segments.thigh_l.mass, 1e-3), thigh ? `${thigh[1]} vs ${a.segments.thigh_l.mass}` : '');
+  const name = `model-S01`;
+  check('reference posture draws 12 segments', (await marks(name, 'segment')) === 12);
+  check('reference posture marks 12 segment COMs', (await marks(name, 'segment-com')) === 12);
+  await shot('subjects');
+});
+
+await step('upload synthetic', async () => {
+  const dir = fs.mkdtempSync(path.join(tmp, 'up-'));
+  const kin = path.join(dir, 'synthetic_kinematics.csv'), frc = path.join(dir, 'synthetic_forces.csv');
+  fs.writeFileSync(kin, synth.kinematics);
+  fs.writeFileSync(frc, synth.forces);
+  await open('#/upload', 'upload');
+  await page.selectOption('#up-subject', String(subjectId));
+  await page.fill('#up-footwear', 'racing flat');
+  await page.fill('#up-tags', 'synthetic, web-test');
+  await page.setInputFiles('#up-files', [kin, frc]);
+  check('two files listed for one trial', (await page.$$eval('#up-list li[data-file]', (l) => l.length)) === 2);
+  await page.click('#up-go');
+  await page.waitForSelector('#up-result li[data-trial]', { timeout: 60000 });
+  synthTrialId = await page.getAttribute('#up-result li[data-trial]', 'data-trial');
+  const strikes = (await api('GET', `/strikes?trial_id=${synthTrialId}&excluded=all`)).json.items;
+  const txt = await page.textContent('#up-result');
+  check('upload result names the strikes', txt.includes(`${strikes.length} strike`), txt.trim());
+  check('synthetic strikes found', strikes.length === synth.strikes.length, `${strikes.length} of ${synth.strikes.length}`);
+  const onsetErr = Math.max(...synth.strikes.map((t) => Math.min(...strikes.map((s) => Math.abs(s.onset - t.onset)))));
+  check('synthetic onsets within 5 ms', onsetErr <= 0.005, `max error ${(onsetErr * 1000).toFixed(1)} ms`);
+  await shot('upload');
+});
+
+await step('upload error', async () => {
+  const bad = path.join(tmp, 'broken.c3d');
+  fs.writeFileSync(bad, Buffer.from('this is not a C3D file at all'));
+  await open('#/upload', 'upload');
+  await page.selectOption('#up-subject', String(subjectId));
+  await page.setInputFiles('#up-files', [bad]);
+  await page.click('#up-go');
+  await page.waitForSelector('#up-list .error[role="alert"]', { timeout: 30000 });
+  const msg = await page.textContent('#up-list .error[role="alert"]');
+  check('a broken file is rejected with its name and the problem', msg.includes('broken.c3d') && msg.length > 'broken.c3d: '.length + 5, msg.trim());
+  await shot('upload-error');
+});
+
+await step('upload real C3D', async () => {
+  const c3d = path.join(SHARED, 'data/real/nimblephysics/JA1Gait35.c3d');
+  if (!fs.existsSync(c3d)) return skip('upload real C3D', `${c3d} is absent (no ../shared)`);
+  await open('#/upload', 'upload');
+  await page.selectOption('#up-subject', String(subjectId));
+  await page.fill('#up-tags', 'real');
+  await page.setInputFiles('#up-files', [c3d]);
+  await page.click('#up-go');
+  await page.waitForSelector('#up-result li[data-trial]', { timeout: 120000 });
+  realTrialId = await page.getAttribute('#up-result li[data-trial]', 'data-trial');
+  const t = (await api('GET', `/trials/${realTrialId}`)).json;
+  check('real C3D stored and analysed', !!t && ['analysed', 'no_strikes'].includes(t.status), t ? `${t.status} ${t.reason || ''}, ${t.strikes} strikes` : '');
+  await open(`#/trial/${realTrialId}`, 'trial');
+  const api_n = (await api('GET', `/strikes?trial_id=${realTrialId}&excluded=all`)).json.items.length;
+  const rows = await page.$$eval(`[data-table="trial-${realTrialId}-strikes"] tbody tr[data-strike]`, (r) => r.length);
+  check('real trial page lists every strike', rows === api_n, `${rows} rows, API ${api_n}`);
+  await shot('trial-real');
+});
+
+await step('trial page', async () => {
+  if (!synthTrialId) return skip('trial page', 'no synthetic trial');
+  await open(`#/trial/${synthTrialId}`, 'trial');
+  await page.waitForSelector(`[data-chart="trial-${synthTrialId}-grf"] svg`, { timeout: 20000 });
+  const strikes = (await api('GET', `/strikes?trial_id=${synthTrialId}`)).json.items;
+  const grf = `trial-${synthTrialId}-grf`;
+  check('GRF marks one onset per strike', (await marks(grf, 'onset')) === strikes.length, `${await marks(grf, 'onset')} vs ${strikes.length}`);
+  const fimp = (await titles(grf, 'F_imp')).map((t) => +/F_imp ([-\d.e]+) BW/.exec(t)[1]);
+  const want = strikes.map((s) => s.force && s.force.F_imp).filter(Number.isFinite);
+  check('GRF marks F_imp of every strike at the API\'s values', fimp.length === want.length && fimp.every((v, i) => close(v, want[i], 1e-9)), `${fimp.map((v) => v.toFixed(3)).join(' ')}`);
+  check('GRF F_imp near the synthetic truth', want.every((v, i) => close(v, synth.strikes[i].F_imp, 0.05)), `${want.map((v) => v.toFixed(3))} vs ${synth.strikes[0].F_imp.toFixed(3)}`);
+  check('GRF marks a loading-rate window per strike', (await marks(grf, 'loading-window')) === strikes.length);
+  check('GRF has vertical and horizontal force lines', (await marks(grf, 'Fy')) === 1 && (await marks(grf, 'Fx')) === 1);
+  await page.waitForFunction((n) => document.querySelectorAll('#sticks svg').length >= n, Math.min(strikes.length, 12), { timeout: 20000 });
+  const nStick = await page.$$eval('#sticks svg', (s) => s.length);
+  check('a stick figure per strike', nStick === Math.min(strikes.filter((s) => s.indicators && s.indicators.full).length, 12), `${nStick}`);
+  const vq = await page.$$eval('#sticks [aria-label="v_Q"] title', (t) => t.map((x) => x.textContent));
+  const wantVq = strikes.filter((s) => s.indicators && s.indicators.full).slice(0, 12).map((s) => s.indicators.full.v_Q.t);
+  check('stick figures draw v_Q with the API\'s values', vq.length === wantVq.length && vq.every((t, i) => t.includes(wantVq[i].toFixed(3))), vq[0] || '');
+  const indRows = await page.$$eval(`[data-table="trial-${synthTrialId}-indicators"] tbody tr`, (r) => r.length);
+  const nInd = strikes.reduce((a, s) => a + Object.keys(s.indicators || {}).length, 0);
+  check('indicator table: one row per strike and variant', indRows === nInd, `${indRows} vs ${nInd}`);
+  await shot('trial');
+  // exclude and relabel the last strike through the table
+  const last = strikes[strikes.length - 1];
+  await page.check(`tr[data-strike="${last.id}"] input[type="checkbox"]`);
+  await page.waitForTimeout(500);
+  const ex = (await api('GET', `/strikes/${last.id}`)).json;
+  check('exclude a strike from the trial page', ex.excluded === true);
+  await page.selectOption(`tr[data-strike="${last.id}"] select`, 'MFS');
+  await page.waitForTimeout(500);
+  const rl = (await api('GET', `/strikes/${last.id}`)).json;
+  check('relabel a strike from the trial page', rl.label === 'MFS' && rl.pattern === 'MFS', `label ${rl.label}, pattern ${rl.pattern}`);
+  await api('PATCH', `/strikes/${last.id}`, { excluded: false, label: null });
+  // SVG / PNG / CSV exports
+  const [svgDl] = await Promise.all([page.waitForEvent('download'), page.click(`[data-chart="${grf}"] button[data-export="svg"]`)]);
+  const svgText = fs.readFileSync(await svgDl.path(), 'utf8');
+  fs.writeFileSync(path.join(OUT, 'export-grf.svg'), svgText);
+  check('SVG export is a standalone SVG with the marks', svgText.startsWith('<?xml') && svgText.includes('<svg') && svgText.includes('xmlns="http://www.w3.org/2000/svg"') && (svgText.match(/aria-label="onset"/g) || []).length === strikes.length, svgDl.suggestedFilename());
+  const [pngDl] = await Promise.all([page.waitForEvent('download'), page.click(`[data-chart="${grf}"] button[data-export="png"]`)]);
+  const png = fs.readFileSync(await pngDl.path());
+  fs.writeFileSync(path.join(OUT, 'export-grf.png'), png);
+  check('PNG export is a PNG', png.subarray(1, 4).toString() === 'PNG' && png.length > 5000, `${png.length} bytes`);
+  const [csvDl] = await Promise.all([page.waitForEvent('download'), page.click(`[data-table="trial-${synthTrialId}-strikes"]`).then(() => page.click(`.tablewrap:has([data-table="trial-${synthTrialId}-strikes"]) button[data-export="csv"]`))]);
+  const csv = fs.readFileSync(await csvDl.path(), 'utf8').trim().split(/\r?\n/);
+  check('CSV export has a header and a row per strike', csv.length === strikes.length + 1 && csv[0].startsWith('#,id,foot'), csv[0]);
+});
+
+// a second synthetic trial with front-foot strikes so the analyses have two groups
+await step('second group', async () => {
+  const ffs = synthTrial({ si: 0.73 });
+  const t = (await api('POST', '/trials', { subject_id: subjectId, condition: 'overground', tags: ['synthetic'] })).json;
+  for (const [name, body] of [['ffs_kinematics.csv', ffs.kinematics], ['ffs_forces.csv', ffs.forces]]) {
+    await fetch(`${BASE}/api/v1/trials/${t.id}/files?name=${name}`, { method: 'POST', headers: { 'Content-Type': 'application/octet-stream' }, body });
+  }
+  const s = (await api('GET', `/strikes?trial_id=${t.id}`)).json.items;
+  check('second (FFS-contact) synthetic trial analysed', s.length > 0, `${s.length} strikes, patterns ${[...new Set(s.map((x) => x.pattern))]}`);
+});
+
+await step('strike-index page', async () => {
+  await open('#/si', 'si');
+  await page.waitForSelector('[data-chart="si-Tc"] svg', { timeout: 30000 });
+  const ref = (await api('POST', '/analyses/sweep', { filter: {}, group_by: 'pattern', model: 'full', si: { from: 0, to: 1, step: 0.01 } })).json;
+  for (const k of ['Tc', 'm_eff', 'mu_c', 'Tc_tilde']) {
+    const n = await marks('si-' + k, 'mean ' + ref.groups[0].key);
+    check(`SI plot ${k}: a mean curve per group`, n === 1 && (await page.$$eval(`[data-chart="si-${k}"] svg [aria-label^="mean "]`, (e) => e.length)) === ref.groups.length);
+  }
+  check('SI plot shades the valid ranges', (await marks('si-Tc', 'valid-range')) === 2);
+  const hasBoth = ref.groups.some((g) => g.key === 'RFS') && ref.groups.some((g) => g.key === 'FFS');
+  if (hasBoth) check('SI plot draws the combined curve', (await marks('si-Tc', 'combined')) >= 1);
+  else skip('SI combined curve', `groups ${ref.groups.map((g) => g.key)}`);
+  // the figure's data table against the API
+  await page.click('details summary');
+  const row = await page.$$eval('[data-table^="si-sweep"] tbody tr', (rows) => rows.map((r) => [...r.cells].map((c) => c.textContent)));
+  const g0 = ref.groups[0];
+  const i15 = ref.si.findIndex((x) => Math.abs(x - 0.15) < 1e-9);
+  const tr = row.find((r) => Math.abs(+r[0] - 0.15) < 1e-9 && r[1] === g0.key);
+  check('SI table matches the API sweep (Tc mean at SI 0.15)', tr && close(+tr[3], g0.Tc_mean[i15], 1e-3), tr ? `${tr[3]} vs ${g0.Tc_mean[i15]}` : 'row missing');
+  await shot('si');
+});
+
+await step('models page', async () => {
+  await open('#/models', 'models');
+  await page.waitForSelector('#models-charts svg', { timeout: 60000 });
+  await page.waitForSelector('[data-table="table3-mu_c"]', { timeout: 30000 });
+  const strikes = (await api('GET', '/strikes?limit=1000')).json.items;
+  const groups = [...new Set(strikes.map((s) => s.pattern || '(none)'))];
+  const nCharts = await page.$$eval('#models-charts figure', (f) => f.length);
+  check('model comparison: a chart per group and indicator', nCharts === groups.length * 2, `${nCharts} for groups ${groups}`);
+  const curves = await page.$$eval('#models-charts figure:first-child svg [aria-label^="mean "]', (e) => e.length);
+  check('model comparison: five variant curves', curves === 5);
+  const t3 = await page.$$eval('[data-table="table3-mu_c"] tbody tr', (rows) => rows.map((r) => [...r.cells].map((c) => c.textContent)));
+  const g = groups[0];
+  const vals = strikes.filter((s) => (s.pattern || '(none)') === g).map((s) => s.indicators && s.indicators['2seg'] && s.indicators['2seg'].mu_c).filter(Number.isFinite);
+  const m = vals.reduce((a, b) => a + b, 0) / vals.length;
+  check('table 3: mu_c of 2seg matches the strikes', t3.length === 5 && close(+t3[4][1], m, 1e-3), `${t3[4] && t3[4][1]} vs ${m}`);
+  await shot('models');
+});
+
+await step('statistics page', async () => {
+  await open('#/stats', 'stats');
+  await page.waitForSelector('[data-chart="scatter-Tc-F_imp"] svg', { timeout: 60000 });
+  const corr = (await api('POST', '/analyses/correlation', { filter: {}, model: 'full', x: 'F_imp', y: 'Tc' })).json;
+  check('scatter: one dot per strike of the correlation', (await marks('scatter-Tc-F_imp', 'strike')) === corr.n, `${await marks('scatter-Tc-F_imp', 'strike')} vs n ${corr.n}`);
+  check('scatter: least-squares line drawn, r shown', (await marks('scatter-Tc-F_imp', 'fit')) === 1 && (await page.textContent('[data-chart="scatter-Tc-F_imp"] .note')).includes(`r = ${Number(corr.r.toPrecision(4))}`.replace(/(\.\d*?)0+$/, '$1')));
+  const grp = (await api('POST', '/analyses/groups', { filter: {}, group_by: 'pattern', model: 'full', indicator: 'Tc' })).json;
+  check('box plot: a box per group', (await marks('box-Tc', 'box')) === grp.groups.filter((x) => x.summary && x.summary.n > 0).length);
+  const medians = (await titles('box-Tc', 'median')).map(Number);
+  check('box plot medians are the API\'s', medians.every((v, i) => close(v, grp.groups[i].summary.median, 1e-9)), medians.join(' '));
+  const trow = await page.$$eval('[data-table^="stats-"] tbody tr', (rows) => rows.map((r) => [...r.cells].map((c) => c.textContent)));
+  const tc = trow.find((r) => r[0].startsWith('Tc'));
+  if (grp.ttest) check('table: Student p of Tc matches the API', tc && close(+tc[tc.length - 2], grp.ttest.student.p, 1e-3, 1e-12), `${tc && tc[tc.length - 2]} vs ${grp.ttest.student.p}`);
+  else skip('t-test p', 'one group only');
+  await shot('stats');
+});
+
+await step('what-if page', async () => {
+  await open('#/whatif', 'whatif');
+  await page.waitForFunction(() => /evaluated/.test(document.querySelector('#whatif-status').textContent), null, { timeout: 20000 });
+  const s = exampleState('RFS');
+  const body = (si) => ({ model: 'full', contact_foot: s.contact_foot, strike_index: si, points: s.points, velocities: s.velocities });
+  const kpi = async (k) => +(await page.textContent(`[data-kpi="${k}"] .v`));
+  const r0 = (await api('POST', '/evaluate', body(0.15))).json;
+  check('what-if shows the evaluate result of the RFS example', close(await kpi('Tc'), r0.Tc, 1e-3) && close(await kpi('m_eff'), r0.m_eff, 1e-3), `Tc ${await kpi('Tc')} vs ${r0.Tc}`);
+  check('what-if stick figure: 12 segments, Q and v_Q', (await marks('whatif-stick', 'segment')) === 12 && (await marks('whatif-stick', 'Q')) === 1 && (await marks('whatif-stick', 'v_Q')) === 1);
+  // keyboard: focus the SI slider and step it up ten times
+  await page.focus('#slider-si');
+  for (let i = 0; i < 10; i++) await page.keyboard.press('ArrowRight');
+  await page.waitForFunction(() => document.querySelector('output[for="slider-si"]').textContent === '0.25');
+  await page.waitForTimeout(600);
+  const r1 = (await api('POST', '/evaluate', body(0.25))).json;
+  check('what-if follows the SI slider (keyboard)', close(await kpi('Tc'), r1.Tc, 1e-3), `Tc ${await kpi('Tc')} vs ${r1.Tc}`);
+  const t0 = Date.now();
+  for (let i = 0; i < 20; i++) await page.fill('#slider-knee_c', String(i - 10));
+  await page.waitForTimeout(400);
+  check('what-if stays live while dragging a joint slider', (await kpi('Tc')) > 0 && Date.now() - t0 < 10000, `${Date.now() - t0} ms for 20 moves`);
+  await shot('whatif');
+});
+
+await step('admin and login', async () => {
+  await open('#/admin', 'admin');
+  await page.fill('input[aria-label="token name"]', 'web-test');
+  await page.click('text=Create token');
+  await page.waitForSelector('#new-token', { timeout: 10000 });
+  const tok = (await page.textContent('#new-token')).trim();
+  const me = await fetch(BASE + '/api/v1/auth/me', { headers: { Authorization: 'Bearer ' + tok } });
+  check('a token created on the admin page works', tok.length > 10 && me.status === 200);
+  await page.fill('input[aria-label="new user name"]', 'admin1');
+  await page.fill('input[aria-label="new user password"]', 'correct horse battery');
+  await page.selectOption('select[aria-label="new user role"]', 'admin');
+  await page.click('text=Add user');
+  await page.waitForSelector('td:text("admin1")', { timeout: 10000 });
+  check('a user created on the admin page', true);
+  await shot('admin');
+  // with a user the server leaves open mode: the pages ask for a login
+  await open('#/login', 'login');
+  await page.fill('#login-name', 'admin1');
+  await page.fill('#login-password', 'correct horse battery');
+  await page.click('form.card button[type="submit"]');
+  await page.waitForFunction(() => document.querySelector('#who').textContent.includes('admin1'), null, { timeout: 10000 });
+  check('log in through the login page', true);
+  await open('#/subjects', 'subjects');
+  check('logged-in pages load', await page.isVisible('text=S01'));
+  await shot('login-after');
+});
+
+await step('tablet width and layout shift', async () => {
+  await page.setViewportSize({ width: 820, height: 1180 });
+  for (const [hash, ready, name] of [['#/si', 'si', 'si-tablet'], [`#/trial/${synthTrialId}`, 'trial', 'trial-tablet'], ['#/whatif', 'whatif', 'whatif-tablet']]) {
+    await open(hash, ready);
+    await page.waitForTimeout(1200);
+    const overflow = await page.evaluate(() => document.documentElement.scrollWidth - document.documentElement.clientWidth);
+    const cls = await page.evaluate(() => window.__cls);
+    check(`${name}: no horizontal overflow`, overflow <= 0, `${overflow}px`);
+    check(`${name}: layout shift under 0.1`, cls < 0.1, `CLS ${cls.toFixed(4)}`);
+    await shot(name);
+  }
+  await page.setViewportSize({ width: 1366, height: 900 });
+});
+
+await step('keyboard navigation', async () => {
+  await open('#/trials', 'trials');
+  await page.keyboard.press('Tab'); // skip link
+  await page.keyboard.press('Tab'); // brand
+  await page.keyboard.press('Tab'); // Subjects
+  await page.keyboard.press('Enter');
+  await page.waitForSelector('main[data-ready="subjects"]', { timeout: 10000 });
+  check('nav reachable by keyboard', true);
+});
+
+check('no script errors in the pages', consoleErrors.length === 0, consoleErrors.slice(0, 3).join(' | '));
+
+await ctx.close();
+server.kill('SIGTERM');
+await new Promise((r) => server.on('exit', r));
+fs.rmSync(profile, { recursive: true, force: true });
+fs.rmSync(tmp, { recursive: true, force: true });
+console.log(`# screenshots: ${OUT}`);
+console.log(`${passed} passed, ${failed} failed, ${skipped} skipped`);
+process.exit(failed ? 1 : 0);

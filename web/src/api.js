@@ -1,0 +1,153 @@
+// api.js: the only module that talks to the server (the only fetch caller).
+// Every route of the strikelab HTTP API (/api/v1, server/openapi.json) the
+// front end uses is a function here; views never build URLs. Errors come
+// back as ApiError carrying the server's {"error": {code, message, field}}.
+
+const BASE = '/api/v1';
+
+export class ApiError extends Error {
+  constructor(status, code, message, field) {
+    super(message || code || `HTTP ${status}`);
+    this.status = status;
+    this.code = code || 'http_' + status;
+    this.field = field || null;
+  }
+}
+
+// Auth (server/openapi.json): a session cookie set by /auth/login, with the
+// session's CSRF token sent as X-CSRF-Token on unsafe methods; in open mode
+// (no users, loopback) no auth at all. The CSRF token comes from /auth/me
+// or /auth/login and lives only in memory.
+let csrf = null;
+const UNSAFE = new Set(['POST', 'PUT', 'PATCH', 'DELETE']);
+
+function qs(params) {
+  if (!params) return '';
+  const u = new URLSearchParams();
+  for (const [k, v] of Object.entries(params)) {
+    if (v === undefined || v === null || v === '') continue;
+    u.set(k, String(v));
+  }
+  const s = u.toString();
+  return s ? '?' + s : '';
+}
+
+async function request(method, path, { body, raw, contentType, params, signal } = {}) {
+  const headers = { Accept: 'application/json' };
+  if (csrf && UNSAFE.has(method)) headers['X-CSRF-Token'] = csrf;
+  let payload;
+  if (raw !== undefined) {
+    payload = raw; // a File / Blob: the browser streams it as the raw body
+    headers['Content-Type'] = contentType || 'application/octet-stream';
+  } else if (body !== undefined) {
+    payload = JSON.stringify(body);
+    headers['Content-Type'] = 'application/json';
+  }
+  let res;
+  try {
+    res = await fetch(BASE + path + qs(params), {
+      method, headers, body: payload, signal, credentials: 'same-origin',
+    });
+  } catch (e) {
+    if (e.name === 'AbortError') throw e;
+    throw new ApiError(0, 'network', 'cannot reach the server: ' + e.message);
+  }
+  const type = res.headers.get('Content-Type') || '';
+  if (!res.ok) {
+    let code, message, field;
+    if (type.includes('json')) {
+      try {
+        const j = await res.json();
+        if (j && j.error) ({ code, message, field } = j.error);
+      } catch { /* fall through to the status text */ }
+    }
+    throw new ApiError(res.status, code, message || `${res.status} ${res.statusText}`, field);
+  }
+  if (res.status === 204) return null;
+  if (type.includes('json')) return res.json();
+  return res.text();
+}
+
+const enc = encodeURIComponent;
+// list endpoints may answer a bare array or {items: [...]}
+const items = (r) => (Array.isArray(r) ? r : (r && (r.items || r.data)) || []);
+
+/* ---- stateless evaluation (fixed contract, api.md) ---------------------- */
+export const evaluate = (body, signal) => request('POST', '/evaluate', { body, signal });
+export const evaluateSweep = (body, signal) => request('POST', '/evaluate/sweep', { body, signal });
+
+/* ---- health, sessions, users, tokens ----------------------------------- */
+export const health = () => request('GET', '/health');
+export async function me() {
+  const r = await request('GET', '/auth/me');
+  csrf = (r && r.csrf_token) || null;
+  return r;
+}
+export async function login(name, password) {
+  const r = await request('POST', '/auth/login', { body: { name, password } });
+  csrf = (r && r.csrf_token) || null;
+  return r;
+}
+export async function logout() {
+  try { await request('POST', '/auth/logout'); } finally { csrf = null; }
+}
+export const listUsers = async () => items(await request('GET', '/users'));
+export const createUser = (u) => request('POST', '/users', { body: u });
+export const updateUser = (id, u) => request('PATCH', `/users/${enc(id)}`, { body: u });
+export const deleteUser = (id) => request('DELETE', `/users/${enc(id)}`);
+export const listTokens = async () => items(await request('GET', '/tokens'));
+export const createToken = (name) => request('POST', '/tokens', { body: { name } });
+export const deleteToken = (id) => request('DELETE', `/tokens/${enc(id)}`);
+export const listAudit = async (params) => items(await request('GET', '/audit', { params }));
+
+/* ---- subjects ----------------------------------------------------------- */
+export const listSubjects = async (params) => items(await request('GET', '/subjects', { params: { limit: 1000, ...params } }));
+export const getSubject = (id) => request('GET', `/subjects/${enc(id)}`);
+export const createSubject = (s) => request('POST', '/subjects', { body: s });
+export const updateSubject = (id, s) => request('PATCH', `/subjects/${enc(id)}`, { body: s });
+export const deleteSubject = (id) => request('DELETE', `/subjects/${enc(id)}`);
+export const getAnthropometrics = (id) => request('GET', `/subjects/${enc(id)}/anthropometrics`);
+// body: {source: 'default' | 'scaled' | 'entered', segments?}
+export const putAnthropometrics = (id, a) => request('PUT', `/subjects/${enc(id)}/anthropometrics`, { body: a });
+
+/* ---- trials, files, strikes --------------------------------------------- */
+export const listTrials = async (filter) => items(await request('GET', '/trials', { params: { limit: 1000, ...filter } }));
+export const getTrial = (id) => request('GET', `/trials/${enc(id)}`);
+export const createTrial = (t) => request('POST', '/trials', { body: t });
+export const updateTrial = (id, t) => request('PATCH', `/trials/${enc(id)}`, { body: t });
+export const deleteTrial = (id) => request('DELETE', `/trials/${enc(id)}`);
+// one file per request, the raw bytes (a File) as the body, its name in the
+// URL; the server stores it and runs the pipeline before answering
+// {trial, file, strikes}
+export const uploadFile = (trialId, file, signal) =>
+  request('POST', `/trials/${enc(trialId)}/files`, {
+    raw: file, params: { name: file.name }, signal, contentType: 'application/octet-stream',
+  });
+export const reanalyseTrial = (id) => request('POST', `/trials/${enc(id)}/reanalyse`);
+export const fileUrl = (trialId, fileId) => `${BASE}/trials/${enc(trialId)}/files/${enc(fileId)}`;
+export const getFileText = (trialId, fileId) => request('GET', `/trials/${enc(trialId)}/files/${enc(fileId)}`);
+// the force series of a trial, where the server offers it (not in every
+// server version: callers fall back to parsing the project's CSV file)
+export const getForces = (id) => request('GET', `/trials/${enc(id)}/forces`);
+
+/** Every strike matching the filter (pages of 1000). */
+export async function listStrikes(filter = {}) {
+  const out = [];
+  for (let offset = 0; offset < 100000; offset += 1000) {
+    const r = await request('GET', '/strikes', { params: { ...filter, limit: 1000, offset } });
+    const list = items(r);
+    out.push(...list);
+    if (list.length < 1000 || (r && Number.isFinite(r.total) && out.length >= r.total)) break;
+  }
+  return out;
+}
+export const getStrike = (id) => request('GET', `/strikes/${enc(id)}`);
+// {excluded: bool} or {label: 'RFS' | 'MFS' | 'FFS' | null}
+export const updateStrike = (id, s) => request('PATCH', `/strikes/${enc(id)}`, { body: s });
+export const strikesCsvUrl = (filter) => `${BASE}/export/strikes.csv${qs(filter)}`;
+
+/* ---- analyses (filter: same keys as GET /strikes) ------------------------ */
+export const analysisSweep = (q) => request('POST', '/analyses/sweep', { body: q });
+export const analysisModels = (q) => request('POST', '/analyses/models', { body: q });
+export const analysisGroups = (q) => request('POST', '/analyses/groups', { body: q });
+export const analysisCorrelation = (q) => request('POST', '/analyses/correlation', { body: q });

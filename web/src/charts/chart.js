@@ -1,0 +1,92 @@
+// chart.js: the box every plot lives in: a caption with the title and the
+// SVG / PNG export buttons, a drawing area whose height is reserved by CSS
+// (no layout shift while data loads), and re-rendering on width change.
+// render(width, height) returns an <svg> (usually from Observable Plot).
+import { h } from '../dom.js';
+import { saveSvg, savePng, slug } from '../export.js';
+
+const XMLNS = 'http://www.w3.org/2000/svg';
+
+export function chart({ title, note = '', size = '', render, id, name }) {
+  const plot = h('div.plot', { role: 'img', 'aria-label': title });
+  const noteEl = h('p.note', note);
+  const svgOf = () => plot.querySelector('svg');
+  const fname = name || slug(title);
+  const btn = (label, fn) => h('button.small', {
+    type: 'button', 'aria-label': `Export ${title} as ${label}`, dataset: { export: label.toLowerCase() },
+    on: { click: () => { const s = svgOf(); if (s) fn(s, fname); } },
+  }, label);
+  const el = h('figure.chart' + (size ? '.' + size : ''), { id, dataset: { chart: fname } },
+    h('figcaption', h('span.title', title), h('span.exports', btn('SVG', saveSvg), btn('PNG', savePng))),
+    plot, noteEl);
+  let renderFn = render, lastW = 0;
+  function draw() {
+    const w = Math.floor(plot.clientWidth) || 600;
+    const hgt = Math.floor(plot.clientHeight) || 340;
+    lastW = w;
+    plot.replaceChildren();
+    if (!renderFn) return;
+    try {
+      const svg = renderFn(w, hgt);
+      if (svg) plot.append(svg);
+    } catch (e) {
+      plot.append(h('p.error', 'cannot draw: ' + e.message));
+      console.error(e);
+    }
+  }
+  const ro = new ResizeObserver(() => {
+    if (Math.abs(Math.floor(plot.clientWidth) - lastW) > 4) draw();
+  });
+  ro.observe(plot);
+  return {
+    el,
+    update(fn, newNote) {
+      if (fn) renderFn = fn;
+      if (newNote !== undefined) noteEl.textContent = newNote;
+      draw();
+    },
+    message(text, cls = 'muted') {
+      renderFn = null;
+      plot.replaceChildren(h('p.' + cls, text));
+    },
+    svg: svgOf,
+  };
+}
+
+/** Draw a legend into the top margin of a Plot SVG: items [{label, color,
+ *  dash, symbol, band}] laid out left to right from x. */
+export function addLegend(svg, items, x = 50, y = 12) {
+  const g = document.createElementNS(XMLNS, 'g');
+  g.setAttribute('class', 'legend');
+  g.setAttribute('font-size', '11');
+  let cx = x;
+  for (const it of items) {
+    const item = document.createElementNS(XMLNS, 'g');
+    item.setAttribute('transform', `translate(${cx},${y})`);
+    if (it.band) {
+      const r = document.createElementNS(XMLNS, 'rect');
+      Object.entries({ x: 0, y: -5, width: 22, height: 10, fill: it.color, 'fill-opacity': 0.18 }).forEach(([k, v]) => r.setAttribute(k, v));
+      item.append(r);
+    }
+    if (it.symbol) {
+      const c = document.createElementNS(XMLNS, 'circle');
+      Object.entries({ cx: 11, cy: 0, r: 3.5, fill: it.color }).forEach(([k, v]) => c.setAttribute(k, v));
+      item.append(c);
+    } else {
+      const l = document.createElementNS(XMLNS, 'line');
+      Object.entries({ x1: 0, x2: 22, y1: 0, y2: 0, stroke: it.color, 'stroke-width': it.width || 2 }).forEach(([k, v]) => l.setAttribute(k, v));
+      if (it.dash) l.setAttribute('stroke-dasharray', it.dash);
+      item.append(l);
+    }
+    const t = document.createElementNS(XMLNS, 'text');
+    t.setAttribute('x', 26);
+    t.setAttribute('y', 4);
+    t.setAttribute('fill', 'currentColor');
+    t.textContent = it.label;
+    item.append(t);
+    g.append(item);
+    cx += 34 + it.label.length * 6.2;
+  }
+  svg.append(g);
+  return svg;
+}

@@ -1,0 +1,32 @@
+// scatter.js: Tc against F_imp (paper fig 7), or any y against x: a dot per
+// strike with its group's colour and symbol, and the least-squares line
+// with Pearson's r (from the server's correlation analysis where given).
+import * as Plot from '@observablehq/plot';
+import { addLegend } from './chart.js';
+
+export function scatterPlot({ width, height, points, xlabel, ylabel, styles, fit }) {
+  const keys = [...new Set(points.map((p) => p.group))];
+  const marks = [Plot.ruleY([0], { stroke: '#bbb' })];
+  if (fit && Number.isFinite(fit.slope)) {
+    const xs = points.map((p) => p.x).filter(Number.isFinite);
+    const x0 = Math.min(...xs), x1 = Math.max(...xs);
+    marks.push(Plot.line([[x0, fit.intercept + fit.slope * x0], [x1, fit.intercept + fit.slope * x1]],
+      { stroke: '#000', strokeWidth: 1.5, ariaLabel: () => 'fit' }));
+  }
+  marks.push(Plot.dot(points, {
+    x: 'x', y: 'y', stroke: (p) => (styles[p.group] || {}).color || '#333', symbol: (p) => (styles[p.group] || {}).symbol || 'circle',
+    r: 3.5, strokeWidth: 1.4, ariaLabel: () => 'strike',
+    title: (p) => `${p.label || ''}\nx ${p.x}\ny ${p.y}`,
+  }));
+  const svg = Plot.plot({
+    width, height, marginTop: 30, marginLeft: 56, marginBottom: 40,
+    style: { fontSize: '12px' },
+    symbol: { type: 'identity' },
+    x: { label: xlabel, grid: true, nice: true },
+    y: { label: ylabel, grid: true, nice: true },
+    marks,
+  });
+  const legend = keys.map((k) => ({ label: k, color: (styles[k] || {}).color || '#333', symbol: true }));
+  if (fit && Number.isFinite(fit.r)) legend.push({ label: `least squares, r = ${fit.r.toFixed(3)}`, color: '#000' });
+  return addLegend(svg, legend, 56);
+}

@@ -1,0 +1,80 @@
+// main.js: the front end's entry: hash routing (#/page/arg?k=v), the
+// navigation state, who is logged in, and a view per page. Views are
+// modules exporting render(main, params, ctx); each owns only <main>.
+import './style.css';
+import * as api from './api.js';
+import { h, errorBox } from './dom.js';
+import * as subjects from './views/subjects.js';
+import * as upload from './views/upload.js';
+import * as trials from './views/trials.js';
+import * as trial from './views/trial.js';
+import * as si from './views/si.js';
+import * as models from './views/models.js';
+import * as stats from './views/stats.js';
+import * as whatif from './views/whatif.js';
+import * as admin from './views/admin.js';
+import * as login from './views/login.js';
+
+const ROUTES = {
+  '': trials, subjects, upload, trials, trial, si, models, stats, whatif, admin, login,
+};
+const ctx = { me: null, refreshWho };
+
+function parseHash() {
+  const raw = location.hash.replace(/^#\/?/, '');
+  const [path, query] = raw.split('?');
+  const parts = path.split('/').filter(Boolean);
+  const params = Object.fromEntries(new URLSearchParams(query || ''));
+  if (parts[1]) params.id = decodeURIComponent(parts[1]);
+  return { page: parts[0] || '', params };
+}
+
+let generation = 0;
+async function route() {
+  const { page, params } = parseHash();
+  const view = ROUTES[page];
+  const main = document.getElementById('main');
+  const gen = ++generation;
+  for (const a of document.querySelectorAll('#nav a')) {
+    const target = a.getAttribute('href').slice(2);
+    if (target === page || (page === 'trial' && target === 'trials') || (page === '' && target === 'trials')) a.setAttribute('aria-current', 'page');
+    else a.removeAttribute('aria-current');
+  }
+  if (!view) {
+    main.replaceChildren(h('h1', 'Not found'), h('p', `There is no page "${page}".`));
+    return;
+  }
+  main.replaceChildren(h('p.loading', 'Loading…'));
+  document.title = `strikelab · ${page || 'trials'}`;
+  try {
+    await view.render(main, params, ctx);
+  } catch (e) {
+    if (gen !== generation) return;
+    if (e.status === 401) {
+      main.replaceChildren(h('h1', 'Please log in'), h('p', 'This page needs an account. ', h('a', { href: '#/login?next=' + encodeURIComponent(location.hash) }, 'Log in')));
+    } else {
+      main.replaceChildren(h('h1', 'Something went wrong'), errorBox(e));
+    }
+    console.error(e);
+  }
+  if (gen === generation) main.dataset.ready = page || 'trials';
+}
+
+async function refreshWho() {
+  const who = document.getElementById('who');
+  try {
+    ctx.me = await api.me();
+  } catch {
+    ctx.me = null;
+  }
+  const m = ctx.me;
+  if (!m) who.replaceChildren(h('span.error', 'server not reachable'));
+  else if (m.mode === 'open') who.replaceChildren(h('span', { title: 'no accounts defined; the server listens on loopback only' }, 'open mode (no accounts)'));
+  else if (m.user) {
+    who.replaceChildren(h('span', `${m.user.name} (${m.user.role}) `),
+      h('button.small', { type: 'button', on: { click: async () => { await api.logout().catch(() => {}); await refreshWho(); location.hash = '#/login'; } } }, 'Log out'));
+  } else who.replaceChildren(h('a', { href: '#/login' }, 'Log in'));
+}
+
+window.addEventListener('hashchange', route);
+refreshWho().finally(route);

@@ -1,0 +1,99 @@
+// views/common.js: pieces several views share: the strike filter bar (the
+// keys of GET /strikes), the indicator catalogue with units, loading a
+// strike's pre-impact state for the what-if page, and the group key of a
+// strike.
+import * as api from '../api.js';
+import { h } from '../dom.js';
+
+export const IND = {
+  T: { label: 'T', unit: 'J', axis: 'T (J)' },
+  Tc: { label: 'Tc', unit: 'J', axis: 'Tc (J)' },
+  xi: { label: 'ξ', unit: '%', axis: 'ξ = Tc/T (%)', scale: 100 },
+  m_eff: { label: 'm_eff', unit: 'kg', axis: 'm_eff (kg)' },
+  chi: { label: 'χ', unit: '%', axis: 'χ = m_eff/m (%)', scale: 100 },
+  mu_c: { label: 'μ_c', unit: '–', axis: 'μ_c (–)' },
+  Tc_tilde: { label: 'T̃c', unit: 'J', axis: 'T̃c (J)' },
+  si: { label: 'SI', unit: '–', axis: 'strike index SI (–)' },
+  F_imp: { label: 'F_imp', unit: 'BW', axis: 'F_imp (BW)', force: true },
+  loading_rate: { label: 'γ', unit: 'BW/s', axis: 'loading rate γ (BW/s)', force: true },
+  avg_loading_rate: { label: 'avg γ', unit: 'BW/s', axis: 'average loading rate (BW/s)', force: true },
+  stance_time: { label: 'stance', unit: 's', axis: 'stance time (s)', force: true },
+  active_peak: { label: 'active peak', unit: 'BW', axis: 'active peak (BW)', force: true },
+};
+export const scaleOf = (k) => (IND[k] && IND[k].scale) || 1;
+
+/** The value of an indicator for one strike and model variant. */
+export function valueOf(strike, key, model = 'full') {
+  if (key === 'si') return strike.si;
+  if (IND[key] && IND[key].force) return strike.force ? strike.force[key] : null;
+  const ind = strike.indicators && strike.indicators[model];
+  return ind ? ind[key] : null;
+}
+
+export const GROUP_BY = { pattern: 'pattern', subject: 'subject', condition: 'condition', foot: 'foot', trial: 'trial', none: 'none' };
+export function groupKey(strike, by) {
+  switch (by) {
+    case 'pattern': return strike.pattern || '(none)';
+    case 'subject': return strike.subject_code || String(strike.subject_id);
+    case 'condition': return strike.condition || '(none)';
+    case 'foot': return strike.foot;
+    case 'trial': return 'trial ' + strike.trial_id;
+    default: return 'all';
+  }
+}
+
+/** The filter bar: subject, condition, foot, pattern, tag, dates, excluded;
+ *  onChange(filter) with the non-empty keys. */
+export function filterBar(onChange, { groupBy = true, model = false, extra = [] } = {}) {
+  const subj = h('select', { name: 'subject_id' }, h('option', { value: '' }, 'all'));
+  api.listSubjects().then((list) => {
+    for (const s of list) subj.append(h('option', { value: s.id }, s.code + (s.name ? ' · ' + s.name : '')));
+  }).catch(() => {});
+  const sel = (name, opts) => h('select', { name }, opts.map(([v, l]) => h('option', { value: v }, l)));
+  const fields = [
+    ['subject', subj],
+    ['condition', sel('condition', [['', 'all'], ['overground', 'overground'], ['treadmill', 'treadmill']])],
+    ['foot', sel('foot', [['', 'both'], ['left', 'left'], ['right', 'right']])],
+    ['pattern', sel('pattern', [['', 'all'], ['RFS', 'RFS'], ['MFS', 'MFS'], ['FFS', 'FFS']])],
+    ['tag', h('input', { name: 'tag', type: 'text', size: 8, placeholder: 'any' })],
+    ['from', h('input', { name: 'from', type: 'date' })],
+    ['to', h('input', { name: 'to', type: 'date' })],
+  ];
+  if (groupBy) fields.push(['group by', sel('group_by', [['pattern', 'pattern'], ['subject', 'subject'], ['condition', 'condition'], ['foot', 'foot'], ['trial', 'trial'], ['none', 'none']])]);
+  if (model) fields.push(['model', sel('model', [['full', 'full'], ['hat', 'hat'], ['4seg', '4seg'], ['3seg', '3seg'], ['2seg', '2seg']])]);
+  fields.push(...extra);
+  const form = h('form.filters', { 'aria-label': 'Filters', on: { submit: (e) => { e.preventDefault(); fire(); } } },
+    fields.map(([label, input]) => h('label', label, input)),
+    h('button.primary', { type: 'submit' }, 'Apply'));
+  function value() {
+    const f = {}, opts = {};
+    for (const el of form.elements) {
+      if (!el.name || el.value === '') continue;
+      if (['group_by', 'model', 'indicator', 'x', 'y'].includes(el.name)) opts[el.name] = el.value;
+      else f[el.name] = el.name === 'subject_id' ? +el.value : el.value;
+    }
+    return { filter: f, ...opts };
+  }
+  function fire() { onChange(value()); }
+  form.addEventListener('change', fire);
+  return { el: form, value };
+}
+
+/** A stored strike as a what-if starting state. */
+export async function strikeState(id) {
+  const s = await api.getStrike(id);
+  if (!s.state || !s.state.points) throw new Error(`strike ${id} has no pre-impact state (no kinematics)`);
+  let anthro = null, body_mass = null;
+  try {
+    const a = await api.getAnthropometrics(s.subject_id);
+    anthro = a.segments || null;
+    body_mass = a.body_mass || null;
+  } catch { /* the default table */ }
+  return {
+    points: s.state.points, velocities: s.state.velocities, contact_foot: s.foot,
+    strike_index: Number.isFinite(s.si) ? s.si : 0.15, anthropometrics: anthro, body_mass, label: 'strike ' + id,
+  };
+}
+
+/** Message for a page that needs data the filter did not find. */
+export const emptyNote = (what) => h('p.muted', what);

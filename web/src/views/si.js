@@ -1,0 +1,68 @@
+// views/si.js: the Strike-index page (paper figs 8-11): Tc, m_eff, mu_c
+// and Tc_tilde against SI; per group the mean and a band of 2 SD; the valid
+// SI range of each pattern shaded; the combined curve that uses each
+// pattern only inside its range (when grouped by pattern).
+import { h, errorBox } from '../dom.js';
+import { chart } from '../charts/chart.js';
+import { siCurvePlot } from '../charts/sicurve.js';
+import { groupStyles } from '../charts/palette.js';
+import { combinedCurve } from '../stats.js';
+import { PATTERN_RANGES } from '../model.js';
+import { dataTable } from '../table.js';
+import { filterBar, IND, scaleOf } from './common.js';
+import { sweepGroups } from './sweepdata.js';
+
+export const SI_FIGS = [
+  { key: 'Tc', fig: 'fig. 8' }, { key: 'm_eff', fig: 'fig. 9' }, { key: 'mu_c', fig: 'fig. 10' }, { key: 'Tc_tilde', fig: 'fig. 11' },
+];
+
+export async function render(main) {
+  main.replaceChildren(h('h1', 'Indicators against the strike index'));
+  const status = h('p.muted#si-status', { 'aria-live': 'polite' }, ' ');
+  const charts = SI_FIGS.map((f) => ({ ...f, c: chart({ title: `${IND[f.key].label} against SI (${f.fig})`, name: `si-${f.key}` }) }));
+  const tableBox = h('div');
+  const bar = filterBar(load, { groupBy: true, model: true });
+  main.append(bar.el, status, h('div.grid2', charts.map((c) => c.c.el)), tableBox);
+  async function load({ filter, group_by = 'pattern', model = 'full' }) {
+    status.textContent = 'computing sweeps…';
+    for (const c of charts) c.c.message('computing…');
+    let data;
+    try {
+      data = await sweepGroups({ filter, group_by, model, keys: SI_FIGS.map((f) => f.key) });
+    } catch (e) {
+      status.replaceChildren(errorBox(e, 'sweep'));
+      for (const c of charts) c.c.message(e.status === 422 ? 'too few strikes for this filter' : e.message);
+      return;
+    }
+    const styles = groupStyles(data.groups.map((g) => g.key));
+    const byPattern = group_by === 'pattern';
+    const rangeGroups = data.groups.filter((g) => PATTERN_RANGES[g.key] && g.key !== 'MFS');
+    for (const f of charts) {
+      const k = f.key, sc = scaleOf(k);
+      const series = data.groups.map((g) => ({
+        key: g.key, n: g.n, color: styles[g.key].color, dash: styles[g.key].dash,
+        si: data.si, mean: g.mean[k].map((v) => v * sc), sd: g.sd[k] ? g.sd[k].map((v) => v * sc) : null,
+      }));
+      const comb = byPattern && rangeGroups.length ? combinedCurve(rangeGroups.map((g) => ({ key: g.key, si: data.si, mean: { [k]: g.mean[k].map((v) => v * sc) } })), k, PATTERN_RANGES) : null;
+      f.c.update((w, ht) => siCurvePlot({
+        width: w, height: ht, series, combined: comb, ylabel: '↑ ' + IND[k].axis,
+        rangeColor: { RFS: styles.RFS ? styles.RFS.color : '#0072B2', FFS: styles.FFS ? styles.FFS.color : '#D55E00' },
+      }), `${model} model; ${data.groups.map((g) => `${g.key} n=${g.n}`).join(', ')}; band = mean ± 2 SD; step ${data.si.length > 1 ? (data.si[1] - data.si[0]).toFixed(2) : '–'}`);
+    }
+    status.textContent = `${data.groups.reduce((a, g) => a + g.n, 0)} strikes in ${data.groups.length} groups · source: ${data.source}`;
+    // the curves as a table (CSV export of the figure data)
+    const rows = [];
+    data.si.forEach((x, i) => {
+      for (const g of data.groups) {
+        const r = { si: x, group: g.key, n: g.n };
+        for (const f of SI_FIGS) { r[f.key + '_mean'] = g.mean[f.key][i]; r[f.key + '_sd'] = g.sd[f.key] ? g.sd[f.key][i] : null; }
+        rows.push(r);
+      }
+    });
+    const cols = [{ key: 'si', label: 'SI', num: true }, { key: 'group', label: 'group' }, { key: 'n', label: 'n', num: true, fmt: (v) => v }];
+    for (const f of SI_FIGS) cols.push({ key: f.key + '_mean', label: `${f.key} mean (${IND[f.key].unit})`, num: true }, { key: f.key + '_sd', label: `${f.key} SD`, num: true });
+    const t = dataTable({ title: 'Sweep data (SI units; xi, chi as fractions)', name: `si-sweep-${model}`, columns: cols, rows });
+    tableBox.replaceChildren(h('details', h('summary', 'Sweep data table'), t.el));
+  }
+  load(bar.value());
+}

@@ -1,0 +1,57 @@
+// views/sweepdata.js: SI-sweep curves per group for the Strike-index and
+// Model pages. Asks the server's analysis (POST /analyses/sweep); for any
+// indicator the server's answer lacks (<key>_mean / <key>_sd), falls back
+// to sweeping each strike with POST /evaluate/sweep and grouping here.
+import * as api from '../api.js';
+import { groupCurves } from '../stats.js';
+import { groupKey } from './common.js';
+
+export const SI_STEP = 0.01;
+const MAX_FALLBACK = 300;
+
+/** -> {si: [...], groups: [{key, n, mean: {k: [...]}, sd: {k: [...]}}], source} */
+export async function sweepGroups({ filter, group_by = 'pattern', model = 'full', keys }) {
+  const r = await api.analysisSweep({ filter, group_by, model, si: { from: 0, to: 1, step: SI_STEP } });
+  const si = r.si || [];
+  const groups = (r.groups || []).map((g) => ({ key: g.key, n: g.n, mean: {}, sd: {} }));
+  const missing = keys.filter((k) => !(r.groups || []).every((g) => Array.isArray(g[k + '_mean'])));
+  (r.groups || []).forEach((g, i) => {
+    for (const k of keys) {
+      if (missing.includes(k)) continue;
+      groups[i].mean[k] = g[k + '_mean'];
+      groups[i].sd[k] = Array.isArray(g[k + '_sd']) ? g[k + '_sd'].map((v) => (v === null ? NaN : v)) : null;
+    }
+  });
+  if (!missing.length || !groups.length) return { si, groups, source: 'server' };
+  const local = await clientSweep({ filter, group_by, model, keys: missing, si });
+  for (const g of groups) {
+    const l = local.find((x) => x.key === g.key);
+    for (const k of missing) {
+      g.mean[k] = l ? l.mean[k] : si.map(() => NaN);
+      g.sd[k] = l ? l.sd[k] : null;
+    }
+  }
+  return { si, groups, source: `server; ${missing.join(', ')} from per-strike sweeps` };
+}
+
+async function clientSweep({ filter, group_by, model, keys, si }) {
+  const strikes = (await api.listStrikes(filter)).filter((s) => s.indicators && s.indicators[model]).slice(0, MAX_FALLBACK);
+  const anthro = new Map();
+  const curves = [];
+  const from = si.length ? si[0] : 0, to = si.length ? si[si.length - 1] : 1;
+  const step = si.length > 1 ? si[1] - si[0] : SI_STEP;
+  for (const s of strikes) {
+    const full = await api.getStrike(s.id);
+    if (!full.state || !full.state.points) continue;
+    if (!anthro.has(s.subject_id)) anthro.set(s.subject_id, await api.getAnthropometrics(s.subject_id).catch(() => null));
+    const a = anthro.get(s.subject_id);
+    const body = { model, contact_foot: s.foot, points: full.state.points, velocities: full.state.velocities, si: { from, to, step } };
+    if (a) { body.anthropometrics = a.segments; body.body_mass = a.body_mass; }
+    const r = await api.evaluateSweep(body);
+    const rows = r.rows || [];
+    const values = {};
+    for (const k of keys) values[k] = rows.map((x) => x[k]);
+    curves.push({ group: groupKey(s, group_by), si: rows.map((x) => x.si), values });
+  }
+  return groupCurves(curves, keys);
+}

@@ -1,0 +1,185 @@
+// views/trial.js: one trial. The ground reaction force (vertical and
+// horizontal, body weights) with each strike's onset, F_imp at t_imp and
+// the loading-rate window; the stick figure at each strike's pre-impact
+// instant with the contact point Q and v_Q; the quality figures; the
+// indicators per model variant; exclude or relabel a strike.
+import * as api from '../api.js';
+import { h, fmt, errorBox, toast } from '../dom.js';
+import { dataTable } from '../table.js';
+import { chart } from '../charts/chart.js';
+import { grfPlot } from '../charts/grf.js';
+import { stickPlot } from '../charts/stick.js';
+import { VARIANTS, contactPoint } from '../model.js';
+
+const MAX_STICKS = 12;
+
+/** Parse the project's force CSV (trials.md): '# key: value' lines, then a
+ *  header with time,fx,fy,cop_x. Returns {t, fx, fy} or null. */
+export function parseForceCsv(text) {
+  const lines = text.split(/\r?\n/).filter((l) => l.trim() && !l.startsWith('#'));
+  if (!lines.length) return null;
+  const head = lines[0].split(',').map((s) => s.trim().toLowerCase());
+  const it = head.indexOf('time'), ix = head.indexOf('fx'), iy = head.indexOf('fy');
+  if (it < 0 || iy < 0) return null;
+  const t = [], fx = [], fy = [];
+  for (let i = 1; i < lines.length; i++) {
+    const c = lines[i].split(',');
+    t.push(+c[it]); fy.push(+c[iy]); fx.push(ix >= 0 ? +c[ix] : NaN);
+  }
+  return { t, fx, fy };
+}
+
+/** The loading-rate window of a strike on a force series (trials.md): from
+ *  200 N to 90 % of F_imp with a transient, else to 6.3 % of stance. */
+export function loadingWindow(forces, s, bw) {
+  const f = s.force || {};
+  if (!forces || !Number.isFinite(f.F_imp)) return [NaN, NaN];
+  const { t, fy } = forces;
+  let i = 0;
+  while (i < t.length && t[i] < s.onset) i++;
+  while (i < t.length && fy[i] < 200) i++;
+  if (i >= t.length) return [NaN, NaN];
+  const t0 = t[i];
+  const stance = f.stance_time;
+  const noTransient = Number.isFinite(stance) && Number.isFinite(f.t_imp) && Math.abs(f.t_imp - 0.08 * stance) < 2e-3;
+  if (noTransient) return [t0, s.onset + 0.063 * stance];
+  const target = 0.9 * f.F_imp * bw;
+  while (i < t.length && fy[i] < target) i++;
+  return [t0, i < t.length ? t[i] : NaN];
+}
+
+async function loadForces(trial) {
+  try {
+    const r = await api.getForces(trial.id);
+    if (r && r.t && r.fy) return { forces: r, source: 'server' };
+  } catch { /* no such route in this server: try the files */ }
+  for (const f of trial.files || []) {
+    if (!/\.csv$/i.test(f.name)) continue;
+    try {
+      const text = await api.getFileText(trial.id, f.id);
+      const forces = parseForceCsv(typeof text === 'string' ? text : '');
+      if (forces) return { forces, source: f.name };
+    } catch { /* not readable */ }
+  }
+  return { forces: null, source: null };
+}
+
+export async function render(main, params) {
+  const id = params.id;
+  const trial = await api.getTrial(id);
+  const strikes = await api.listStrikes({ trial_id: id, excluded: 'all', sort: 'onset', order: 'asc' });
+  strikes.forEach((s, i) => { s.n = i + 1; });
+  let bodyMass = null;
+  try { bodyMass = (await api.getAnthropometrics(trial.subject_id)).body_mass; } catch { /* unknown */ }
+  const bw = (bodyMass || 0) * 9.81;
+
+  main.replaceChildren(h('h1', `Trial ${trial.id} · ${trial.subject_code || 'subject ' + trial.subject_id}`));
+  const info = h('section.card', h('h2', 'Trial'), h('dl.kv',
+    h('dt', 'condition'), h('dd', trial.condition + (trial.belt_speed ? ` at ${trial.belt_speed} m/s` : '')),
+    h('dt', 'footwear'), h('dd', trial.footwear || '–'),
+    h('dt', 'labelled pattern'), h('dd', trial.pattern || '–'),
+    h('dt', 'tags'), h('dd', (trial.tags || []).join(', ') || '–'),
+    h('dt', 'status'), h('dd#trial-status', trial.status + (trial.reason ? ` (${trial.reason})` : '')),
+    h('dt', 'pipeline'), h('dd', trial.pipeline_version || '–'),
+    h('dt', 'strikes'), h('dd', `${strikes.length} (${strikes.filter((s) => s.excluded).length} excluded)`),
+    h('dt', 'files'), h('dd', (trial.files || []).map((f) => h('span', h('a', { href: api.fileUrl(trial.id, f.id), download: f.name }, f.name), ` ${(f.size / 1024).toFixed(0)} kB `))),
+    h('dt', 'notes'), h('dd', trial.notes || '–')),
+  h('div.row', h('button', { type: 'button', on: { click: async () => {
+    try { await api.reanalyseTrial(trial.id); toast('re-analysed'); render(main, params); } catch (e) { toast(e.message); }
+  } } }, 'Re-analyse'), h('a.button', { href: api.strikesCsvUrl({ trial_id: trial.id, excluded: 'all' }) }, 'Strikes CSV (server)')));
+
+  // GRF
+  const grf = chart({ title: 'Ground reaction force', name: `trial-${trial.id}-grf` });
+  const grfZoom = chart({ title: 'Ground reaction force: one strike', name: `trial-${trial.id}-grf-strike` });
+  const zoomSel = h('select#grf-strike', { 'aria-label': 'Strike to zoom into' }, strikes.map((s) => h('option', { value: s.id }, `strike ${s.n} (${s.foot}, ${fmt(s.onset, 4)} s)`)));
+  main.append(h('div.grid2', info, grf.el), h('div.row', h('label', 'Zoom to ', zoomSel)), grfZoom.el);
+  grf.message('loading forces…');
+  grfZoom.message(' ');
+  const { forces, source } = await loadForces(trial);
+  const marks = strikes.filter((s) => !s.excluded).map((s) => {
+    const f = s.force || {};
+    const [lr_t0, lr_t1] = loadingWindow(forces, s, bw);
+    return { id: s.id, onset: s.onset, t_imp: Number.isFinite(f.t_imp) ? s.onset + f.t_imp : NaN, F_imp: f.F_imp ?? NaN, lr_t0, lr_t1, label: `${s.n} ${s.foot[0].toUpperCase()}`, stance: f.stance_time };
+  });
+  if (forces && bw > 0) {
+    grf.update((w, ht) => grfPlot({ width: w, height: ht, forces, bodyWeight: bw, strikes: marks }),
+      `${marks.length} strikes; forces from ${source}; BW = ${fmt(bw, 4)} N; F_imp and t_imp from the server's strike records, loading-rate window recomputed on the series`);
+    const drawZoom = () => {
+      const s = marks.find((m) => String(m.id) === zoomSel.value) || marks[0];
+      if (!s) return grfZoom.message('no strike');
+      const span = Number.isFinite(s.stance) ? s.stance : 0.3;
+      grfZoom.update((w, ht) => grfPlot({ width: w, height: ht, forces, bodyWeight: bw, strikes: [s], domain: [s.onset - 0.03, s.onset + span * 1.1] }));
+    };
+    zoomSel.addEventListener('change', drawZoom);
+    drawZoom();
+  } else {
+    const why = !forces ? 'no force series: this server version does not serve GET /trials/{id}/forces, and the trial has no force CSV' : 'unknown body mass';
+    grf.message(why);
+    grfZoom.message(why);
+  }
+
+  // strikes table: quality, exclude, relabel
+  const strikeTable = dataTable({
+    title: 'Strikes', name: `trial-${trial.id}-strikes`, rows: strikes,
+    rowAttrs: (s) => ({ class: s.excluded ? 'excluded' : null, dataset: { strike: s.id } }),
+    columns: [
+      { key: 'n', label: '#', num: true, fmt: (v) => v },
+      { key: 'id', label: 'id', num: true, fmt: (v) => v },
+      { key: 'foot', label: 'foot' },
+      { key: 'onset', label: 'onset (s)', num: true },
+      { key: 'si', label: 'SI (–)', num: true, fmt: (v) => fmt(v, 3) },
+      { key: 'measured_pattern', label: 'measured' },
+      { key: 'pattern', label: 'pattern', cell: (s) => h('select', { 'aria-label': `label of strike ${s.n}`, on: { change: async (e) => {
+        try { await api.updateStrike(s.id, { label: e.target.value || null }); toast(`strike ${s.n} relabelled`); } catch (err) { toast(err.message); }
+      } } }, [['', `(measured ${s.measured_pattern || '–'})`], ['RFS', 'RFS'], ['MFS', 'MFS'], ['FFS', 'FFS']].map(([v, l]) => h('option', { value: v, selected: (s.label || '') === v }, l))), csv: (s) => s.pattern },
+      { key: 'F_imp', label: 'F_imp (BW)', num: true, cell: (s) => h('span', fmt(s.force && s.force.F_imp, 4)), csv: (s) => s.force && s.force.F_imp },
+      { key: 't_imp', label: 't_imp (s)', num: true, cell: (s) => h('span', fmt(s.force && s.force.t_imp, 4)), csv: (s) => s.force && s.force.t_imp },
+      { key: 'loading_rate', label: 'γ (BW/s)', num: true, cell: (s) => h('span', fmt(s.force && s.force.loading_rate, 4)), csv: (s) => s.force && s.force.loading_rate },
+      { key: 'stance_time', label: 'stance (s)', num: true, cell: (s) => h('span', fmt(s.force && s.force.stance_time, 4)), csv: (s) => s.force && s.force.stance_time },
+      { key: 'fit_rms_mm', label: 'fit RMS (mm)', num: true },
+      { key: 'reason', label: 'status', fmt: (v, s) => v || (s.indicators && Object.keys(s.indicators).length ? 'ok' : 'no indicators') },
+      { key: 'excluded', label: 'excluded', cell: (s) => h('input', { type: 'checkbox', checked: !!s.excluded, 'aria-label': `exclude strike ${s.n}`, on: { change: async (e) => {
+        try { await api.updateStrike(s.id, { excluded: e.target.checked }); s.excluded = e.target.checked; e.target.closest('tr').classList.toggle('excluded', s.excluded); } catch (err) { toast(err.message); e.target.checked = !e.target.checked; }
+      } } }), csv: (s) => (s.excluded ? 1 : 0) },
+    ],
+  });
+  main.append(h('h2', 'Strikes and quality'), strikeTable.el);
+
+  // indicators per variant
+  const indRows = [];
+  for (const s of strikes) for (const v of VARIANTS) {
+    const r = s.indicators && s.indicators[v];
+    if (r) indRows.push({ n: s.n, strike: s.id, model: v, ...r, v_t: r.v_Q && r.v_Q.t, v_n: r.v_Q && r.v_Q.n, xi_pct: r.xi * 100, chi_pct: r.chi * 100 });
+  }
+  const indTable = dataTable({
+    title: 'Indicators per model variant', name: `trial-${trial.id}-indicators`, rows: indRows, empty: 'No indicators (no SI or no kinematics).',
+    columns: [
+      { key: 'n', label: '#', num: true, fmt: (v) => v }, { key: 'model', label: 'model' },
+      { key: 'T', label: 'T (J)', num: true }, { key: 'Tc', label: 'Tc (J)', num: true }, { key: 'xi_pct', label: 'ξ (%)', num: true },
+      { key: 'm_eff', label: 'm_eff (kg)', num: true }, { key: 'chi_pct', label: 'χ (%)', num: true }, { key: 'mu_c', label: 'μ_c (–)', num: true },
+      { key: 'Tc_tilde', label: 'T̃c (J)', num: true }, { key: 'v_t', label: 'v_Q,t (m/s)', num: true }, { key: 'v_n', label: 'v_Q,n (m/s)', num: true },
+      { key: 'l1', label: 'l1 (m)', num: true }, { key: 'beta_deg', label: 'β (°)', num: true },
+    ],
+  });
+  main.append(indTable.el);
+
+  // stick figures at the pre-impact instants
+  const sticks = h('div.grid3#sticks');
+  main.append(h('h2', 'Pre-impact posture of each strike'), sticks);
+  const withState = strikes.filter((s) => s.indicators && s.indicators.full).slice(0, MAX_STICKS);
+  if (!withState.length) sticks.append(h('p.muted', 'No strike has a pre-impact state with indicators.'));
+  for (const s of withState) {
+    const c = chart({ title: `Strike ${s.n} · ${s.foot} · ${s.pattern || ''} · SI ${fmt(s.si, 2)}`, size: 'tall', name: `trial-${trial.id}-strike-${s.n}-stick` });
+    c.message('loading…');
+    sticks.append(c.el);
+    api.getStrike(s.id).then((full) => {
+      if (!full.state || !full.state.points) return c.message('no pre-impact state');
+      const ind = s.indicators.full;
+      const q = contactPoint(full.state.points, s.foot, ind.l1, ind.beta_deg);
+      c.update((w, ht) => stickPlot({ width: w, height: ht, points: full.state.points, foot: s.foot, contact: { q, v: [ind.v_Q.t, ind.v_Q.n] } }),
+        `v_Q = (${fmt(ind.v_Q.t, 3)}, ${fmt(ind.v_Q.n, 3)}) m/s; Tc ${fmt(ind.Tc, 3)} J; `);
+      c.el.querySelector('.note').append(h('a', { href: `#/whatif?strike=${s.id}` }, 'what if…'));
+    }).catch((e) => c.message(e.message, 'error'));
+  }
+  void errorBox;
+}

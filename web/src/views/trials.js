@@ -1,0 +1,34 @@
+// views/trials.js: the list of trials, with filters; each links to its page.
+import * as api from '../api.js';
+import { h, fmt } from '../dom.js';
+import { dataTable } from '../table.js';
+
+export async function render(main) {
+  main.replaceChildren(h('h1', 'Trials'));
+  const subjects = await api.listSubjects();
+  const subj = h('select', { name: 'subject_id' }, h('option', { value: '' }, 'all'), subjects.map((s) => h('option', { value: s.id }, s.code)));
+  const status = h('select', { name: 'status' }, ['', 'pending', 'analysed', 'no_strikes', 'failed'].map((s) => h('option', { value: s }, s || 'any')));
+  const condition = h('select', { name: 'condition' }, ['', 'overground', 'treadmill'].map((s) => h('option', { value: s }, s || 'any')));
+  const tag = h('input', { name: 'tag', size: 8 });
+  const table = dataTable({
+    title: 'Trials', name: 'trials', rows: [], empty: 'No trials match. Upload some on the Upload page.',
+    columns: [
+      { key: 'id', label: 'trial', cell: (t) => h('a', { href: `#/trial/${t.id}` }, `trial ${t.id}`), csv: (t) => t.id },
+      { key: 'subject_code', label: 'subject' }, { key: 'condition', label: 'condition' },
+      { key: 'belt_speed', label: 'belt (m/s)', num: true }, { key: 'footwear', label: 'footwear' },
+      { key: 'pattern', label: 'label' }, { key: 'tags', label: 'tags', fmt: (v) => (v || []).join(', '), csv: (t) => (t.tags || []).join(';') },
+      { key: 'files', label: 'files', fmt: (v) => (v || []).map((f) => f.name).join(', '), csv: (t) => (t.files || []).map((f) => f.name).join(';') },
+      { key: 'status', label: 'status' }, { key: 'strikes', label: 'strikes', num: true, fmt: (v) => v ?? 0 },
+      { key: 'reason', label: 'reason' }, { key: 'created', label: 'created' },
+    ],
+  });
+  async function load() {
+    table.update(await api.listTrials({ subject_id: subj.value, status: status.value, condition: condition.value, tag: tag.value, sort: 'id', order: 'desc' }));
+  }
+  const form = h('form.filters', { on: { submit: (e) => { e.preventDefault(); load(); }, change: load } },
+    h('label', 'subject', subj), h('label', 'condition', condition), h('label', 'status', status), h('label', 'tag', tag),
+    h('button.primary', { type: 'submit' }, 'Apply'));
+  main.append(form, table.el, h('p', h('a.button', { href: '#/upload' }, 'Upload trials')));
+  await load();
+  void fmt;
+}

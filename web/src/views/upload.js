@@ -1,0 +1,134 @@
+// views/upload.js: the Upload page. Drop one or more files (C3D, TRC + MOT,
+// CSV) with the trial's metadata. Each C3D becomes its own trial; the other
+// files of a drop form one trial together (a .trc with its .mot, a
+// kinematics CSV with its force CSV). Files go one per request as the raw
+// body (api.uploadFile); the server analyses before it answers, so each
+// file shows "sending and analysing" and then its result, and the overall
+// bar counts bytes done. Errors name the file and the server's message.
+import * as api from '../api.js';
+import { h, fmt, errorBox } from '../dom.js';
+
+const EXT = /\.(c3d|trc|mot|sto|csv|txt)$/i;
+const mb = (n) => (n / 1048576).toFixed(n < 1048576 ? 2 : 1) + ' MB';
+
+export async function render(main) {
+  main.replaceChildren(h('h1', 'Upload trials'));
+  let subjects = [];
+  try { subjects = await api.listSubjects(); } catch (e) { main.append(errorBox(e, 'subjects')); }
+  const subj = h('select#up-subject', { required: true }, subjects.map((s) => h('option', { value: s.id }, s.code + (s.name ? ' · ' + s.name : ''))));
+  const condition = h('select#up-condition', h('option', { value: 'overground' }, 'overground'), h('option', { value: 'treadmill' }, 'treadmill'));
+  const belt = h('input#up-belt', { type: 'number', step: 0.01, min: 0, max: 15, placeholder: 'm/s', disabled: true });
+  condition.addEventListener('change', () => { belt.disabled = condition.value !== 'treadmill'; });
+  const footwear = h('input#up-footwear', { placeholder: 'e.g. barefoot, racing flat' });
+  const pattern = h('select#up-pattern', [['', 'from the force plate'], ['RFS', 'RFS'], ['MFS', 'MFS'], ['FFS', 'FFS']].map(([v, l]) => h('option', { value: v }, l)));
+  const tags = h('input#up-tags', { placeholder: 'comma separated' });
+  const notes = h('textarea#up-notes', { rows: 2 });
+  const fileInput = h('input#up-files', { type: 'file', multiple: true, accept: '.c3d,.trc,.mot,.sto,.csv,.txt' });
+  const drop = h('div.drop#dropzone', { tabindex: 0, role: 'button', 'aria-label': 'Drop files here or press Enter to choose files' },
+    h('strong', 'Drop C3D, TRC + MOT or CSV files here'), h('span.muted', 'or press Enter / click to choose'), fileInput);
+  fileInput.style.display = 'none';
+  const listEl = h('ul.filelist#up-list');
+  const overall = h('progress#up-overall', { max: 1, value: 0 });
+  const overallText = h('span.muted', ' ');
+  const go = h('button.primary#up-go', { type: 'button', disabled: true }, 'Upload and analyse');
+  const result = h('div#up-result', { 'aria-live': 'polite' });
+  let files = [];
+
+  function addFiles(list) {
+    for (const f of list) {
+      if (files.some((x) => x.file.name === f.name)) continue;
+      const row = { file: f, status: h('span.muted', EXT.test(f.name) ? 'ready' : 'unknown type'), bar: h('progress', { max: 1, value: 0, 'aria-label': `progress of ${f.name}` }), msg: h('div.msg') };
+      files.push(row);
+    }
+    drawList();
+  }
+  function groups() {
+    const c3d = files.filter((f) => /\.c3d$/i.test(f.file.name)).map((f) => [f]);
+    const rest = files.filter((f) => !/\.c3d$/i.test(f.file.name));
+    return rest.length ? [...c3d, rest] : c3d;
+  }
+  function drawList() {
+    listEl.replaceChildren(...groups().flatMap((g, i) => [
+      h('li', h('strong', `trial ${i + 1}: ${g.map((f) => f.file.name).join(' + ')}`)),
+      ...g.map((f) => h('li', { dataset: { file: f.file.name } }, h('span', f.file.name + ' · ' + mb(f.file.size)), f.bar, f.status, f.msg)),
+    ]));
+    go.disabled = !files.length || !subjects.length;
+  }
+  drop.addEventListener('click', (e) => { if (e.target !== fileInput) fileInput.click(); });
+  drop.addEventListener('keydown', (e) => { if (e.key === 'Enter' || e.key === ' ') { e.preventDefault(); fileInput.click(); } });
+  fileInput.addEventListener('change', () => addFiles(fileInput.files));
+  drop.addEventListener('dragover', (e) => { e.preventDefault(); drop.classList.add('over'); });
+  drop.addEventListener('dragleave', () => drop.classList.remove('over'));
+  drop.addEventListener('drop', (e) => { e.preventDefault(); drop.classList.remove('over'); addFiles(e.dataTransfer.files); });
+  const clear = h('button', { type: 'button', on: { click: () => { files = []; drawList(); result.replaceChildren(); overall.value = 0; overallText.textContent = ' '; } } }, 'Clear');
+
+  go.addEventListener('click', async () => {
+    go.disabled = true;
+    result.replaceChildren();
+    const total = files.reduce((a, f) => a + f.file.size, 0) || 1;
+    let done = 0;
+    const meta = {
+      subject_id: +subj.value, condition: condition.value,
+      belt_speed: condition.value === 'treadmill' && belt.value !== '' ? +belt.value : null,
+      footwear: footwear.value, pattern: pattern.value,
+      tags: tags.value.split(',').map((t) => t.trim()).filter(Boolean), notes: notes.value,
+    };
+    const made = [];
+    for (const g of groups()) {
+      let trial;
+      try {
+        trial = await api.createTrial(meta);
+      } catch (e) {
+        for (const f of g) { f.status.textContent = 'not sent'; f.status.className = 'error'; f.msg.replaceChildren(errorBox(e, `${f.file.name}: the trial could not be created`)); }
+        continue;
+      }
+      let last = null, failed = false;
+      for (const f of g) {
+        f.bar.removeAttribute('value'); // indeterminate while sending and analysing
+        f.status.textContent = 'sending and analysing…';
+        f.status.className = 'muted';
+        try {
+          last = await api.uploadFile(trial.id, f.file);
+          f.bar.value = 1;
+          f.status.textContent = `stored · ${last.trial ? last.trial.status : 'ok'}`;
+          f.status.className = 'okmsg';
+          if (last.trial && last.trial.reason) f.msg.replaceChildren(h('span.muted', last.trial.reason));
+        } catch (e) {
+          failed = true;
+          f.bar.value = 0;
+          f.status.textContent = 'rejected';
+          f.status.className = 'error';
+          f.msg.replaceChildren(errorBox(e, f.file.name));
+        }
+        done += f.file.size;
+        overall.value = done / total;
+        overallText.textContent = `${mb(done)} of ${mb(total)}`;
+      }
+      made.push({ trial, last, failed });
+    }
+    result.replaceChildren(h('h2', 'Result'), h('ul', made.map(({ trial, last, failed }) => {
+      const t = (last && last.trial) || trial;
+      const n = last && last.strikes ? last.strikes.length : t.strikes || 0;
+      return h('li', { dataset: { trial: t.id } }, h('a', { href: `#/trial/${t.id}` }, `trial ${t.id}`),
+        `: ${t.status || 'pending'}, ${n} strike${n === 1 ? '' : 's'}`, t.reason ? ` (${t.reason})` : '', failed ? ' · some files were rejected' : '');
+    })));
+    go.disabled = false;
+  });
+
+  main.append(
+    subjects.length ? null : h('p.error', 'Create a subject first: ', h('a', { href: '#/subjects/new' }, 'new subject')),
+    h('div.grid2',
+      h('section.card', h('h2', 'Trial metadata'), h('div.form',
+        h('label', { for: 'up-subject' }, 'subject'), subj,
+        h('label', { for: 'up-condition' }, 'condition'), condition,
+        h('label', { for: 'up-belt' }, 'belt speed (m/s)'), belt,
+        h('label', { for: 'up-footwear' }, 'footwear'), footwear,
+        h('label', { for: 'up-pattern' }, 'pattern label'), pattern,
+        h('label', { for: 'up-tags' }, 'tags'), tags,
+        h('label', { for: 'up-notes' }, 'notes'), notes)),
+      h('section.card', h('h2', 'Files'), drop, listEl,
+        h('div', h('label', { for: 'up-overall' }, 'overall (bytes sent and analysed)'), overall, overallText),
+        h('div.row', go, clear))),
+    result);
+  void fmt;
+}
