@@ -21,7 +21,7 @@
 /* A reader may allocate at most this many doubles per input byte plus
  * SL_TEXT_VALUE_SLACK doubles (rows shorter than the header become NaN). */
 #define SL_TEXT_VALUES_PER_BYTE 4
-#define SL_TEXT_VALUE_SLACK ((size_t)1 << 20)
+#define SL_TEXT_VALUE_SLACK ((size_t)1 << 16)
 
 typedef struct sl_text {
     const char *data;
