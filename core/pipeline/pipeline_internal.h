@@ -1,0 +1,31 @@
+/* pipeline_internal.h: helpers shared by the pipeline's source files (not
+ * public API). */
+#ifndef SL_PIPELINE_INTERNAL_H
+#define SL_PIPELINE_INTERNAL_H
+
+#include "strikelab/pipeline.h"
+
+/* Index of a trial label equal to want (case-insensitive, after any
+ * "subject:" prefix), -1 if none. */
+int sl_pipe_find_label(const sl_trial *t, const char *want);
+
+/* Apply a map: P[nframes][SL_NPOINT][3] lab coordinates (NaN where a label is
+ * absent or invalid); status[SL_NPOINT] SL_PT_OK or SL_PT_UNMAPPED; the
+ * needed labels absent from the file appended to missing (comma-separated). */
+int sl_pipe_map_apply(double *P, const sl_marker_map *map, const sl_trial *t, int vaxis,
+                      int *status, char *missing, size_t nmissing);
+
+/* One contact found in a vertical force signal. */
+typedef struct sl_force_event {
+    size_t on, off;   /* sample of onset (first above threshold), of toe-off (first
+                         below after it); off = n when the signal ends loaded */
+    int complete;     /* 0 if the contact runs past the end */
+} sl_force_event;
+
+/* Contacts in fy[0..n-1] (stride in doubles): runs above threshold lasting
+ * min_len..max_len samples, not loaded at sample 0. Returns the count
+ * (at most max). */
+int sl_force_events(sl_force_event *ev, int max, const double *fy, size_t stride, size_t n,
+                    double threshold, size_t min_len, size_t max_len);
+
+#endif
