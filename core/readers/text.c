@@ -153,6 +153,65 @@ void sl_span_copy(char *dst, size_t cap, sl_span s) {
     dst[l] = '\0';
 }
 
+/* Clinger's fast path: a plain decimal whose digits fit an integer m < 2^53
+ * and whose power of ten |e| <= 22 is m * 10^e or m / 10^-e with both
+ * operands exact, so one IEEE operation gives the correctly rounded value,
+ * bit-identical to strtod. Returns 0 when the token needs strtod. */
+static int fast_decimal(const char *p, size_t n, double *out) {
+    static const double p10[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                   1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+                                   1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+    size_t i = 0;
+    int neg = 0, ndig = 0, any = 0;
+    long e10 = 0;
+    unsigned long long m = 0;
+    if (i < n && (p[i] == '+' || p[i] == '-'))
+        neg = p[i++] == '-';
+    for (; i < n && p[i] >= '0' && p[i] <= '9'; i++) {
+        any = 1;
+        if (m || p[i] != '0')
+            ndig++;
+        if (ndig > 19)
+            return 0;
+        m = m * 10 + (unsigned)(p[i] - '0');
+    }
+    if (i < n && p[i] == '.') {
+        for (i++; i < n && p[i] >= '0' && p[i] <= '9'; i++) {
+            any = 1;
+            if (m || p[i] != '0')
+                ndig++;
+            if (ndig > 19)
+                return 0;
+            m = m * 10 + (unsigned)(p[i] - '0');
+            e10--;
+        }
+    }
+    if (!any)
+        return 0;
+    if (i < n && (p[i] == 'e' || p[i] == 'E')) {
+        i++;
+        int eneg = 0;
+        long ev = 0;
+        if (i < n && (p[i] == '+' || p[i] == '-'))
+            eneg = p[i++] == '-';
+        size_t start = i;
+        for (; i < n && p[i] >= '0' && p[i] <= '9'; i++) {
+            if (i - start >= 4)
+                return 0;
+            ev = ev * 10 + (p[i] - '0');
+        }
+        if (i == start)
+            return 0;
+        e10 += eneg ? -ev : ev;
+    }
+    if (i != n || m > (1ULL << 53) || e10 < -22 || e10 > 22)
+        return 0;
+    double v = (double)m;
+    v = e10 < 0 ? v / p10[-e10] : v * p10[e10];
+    *out = neg ? -v : v;
+    return 1;
+}
+
 int sl_text_number(sl_span s, double *out) {
     s = sl_span_trim(s);
     if (s.n == 0) {
@@ -163,6 +222,8 @@ int sl_text_number(sl_span s, double *out) {
         *out = NAN;
         return -1;
     }
+    if (fast_decimal(s.p, s.n, out))
+        return 0;
     char buf[SL_TEXT_TOKEN_MAX];
     memcpy(buf, s.p, s.n);
     buf[s.n] = '\0';

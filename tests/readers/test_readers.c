@@ -13,6 +13,8 @@
 #include <sys/stat.h>
 
 #include "strikelab/readers.h"
+/* the internal number parser, tested against strtod bit for bit */
+#include "../../core/readers/text.h"
 
 static const char TRC[] = "PathFileType\t4\t(X/Y/Z)\ta.trc\n"
                           "DataRate\tUnits\n100\tmm\n"
@@ -235,8 +237,51 @@ static void test_real_dispatch_c3d_and_pairs(void **state) {
     }
 }
 
+static int same_bits(double a, double b) { return memcmp(&a, &b, sizeof a) == 0; }
+
+static void test_number_parser_matches_strtod(void **state) {
+    (void)state;
+    static const char *const edge[] = {
+        "0", "-0", "+0.0", "1e22", "1e23", "9007199254740992", "9007199254740993",
+        "123456789012345678901", "0.1", ".5", "5.", "-.5e-3", "1E+4", "2.2250738585072014e-308",
+        "4.9e-324", "1.7976931348623157e308", "0.000000000000000000001", "1234.5678e-22",
+        "3.14159265358979323846264", "00000000000000000000012", "-1e-22", "7e0"};
+    for (size_t i = 0; i < sizeof edge / sizeof edge[0]; i++) {
+        sl_span s = {edge[i], strlen(edge[i])};
+        double v;
+        assert_int_equal(sl_text_number(s, &v), 0);
+        if (!same_bits(v, strtod(edge[i], NULL)))
+            fail_msg("'%s': %.17g vs strtod %.17g", edge[i], v, strtod(edge[i], NULL));
+    }
+    static const char *const bad[] = {"", "-", ".", "e5", "1e", "1e+", "1.2.3", "0x1p3", "inf",
+                                      "-Infinity", "1,5", "12a", "--1", "1e99999"};
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        sl_span s = {bad[i], strlen(bad[i])};
+        double v;
+        if (sl_text_number(s, &v) == 0)
+            fail_msg("'%s' accepted as %g", bad[i], v);
+    }
+    /* 200000 seeded random values printed 5 ways (the lab exports' styles) */
+    static const char *const fmts[] = {"%.17g", "%.5f", "%g", "%.3e", "%.9f"};
+    unsigned long long r = 987654321;
+    char buf[64];
+    for (int i = 0; i < 200000; i++) {
+        r = r * 6364136223846793005ULL + 1442695040888963407ULL;
+        double mant = (double)(r >> 11) / 9007199254740992.0 - 0.5;
+        int ex = (int)((r >> 3) % 17) - 8;
+        double x = mant * pow(10.0, ex);
+        snprintf(buf, sizeof buf, fmts[i % 5], x);
+        sl_span s = {buf, strlen(buf)};
+        double v;
+        assert_int_equal(sl_text_number(s, &v), 0);
+        if (!same_bits(v, strtod(buf, NULL)))
+            fail_msg("'%s': %.17g vs strtod %.17g", buf, v, strtod(buf, NULL));
+    }
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_number_parser_matches_strtod),
         cmocka_unit_test(test_dispatch_text),
         cmocka_unit_test(test_rbds_fixture),
         cmocka_unit_test(test_merge),
