@@ -21,3 +21,15 @@ if(MHD_FOUND)
 endif()
 find_package(Threads REQUIRED)
 target_link_libraries(strikelab PRIVATE Threads::Threads)
+
+# the lab server (http_*.c, cmd_serve.c): its OpenAPI document is embedded so
+# the binary works from any directory; the source tree's web/ is the last
+# default for the front end.
+add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/openapi_data.c
+  COMMAND ${CMAKE_COMMAND} -DIN=${CMAKE_CURRENT_SOURCE_DIR}/openapi.json
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/openapi_data.c -DNAME=sl_http_openapi_json
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed.cmake
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/openapi.json ${CMAKE_CURRENT_SOURCE_DIR}/embed.cmake)
+target_sources(strikelab PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/openapi_data.c)
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/cmd_serve.c PROPERTIES
+  COMPILE_DEFINITIONS "SL_SOURCE_WEB=\"${CMAKE_SOURCE_DIR}/web\"")

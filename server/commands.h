@@ -7,5 +7,11 @@
 int sl_cmd_eval(int argc, char **argv);
 int sl_cmd_sweep(int argc, char **argv);
 int sl_cmd_bench(int argc, char **argv);
+int sl_cmd_serve(int argc, char **argv);
+int sl_cmd_user(int argc, char **argv);
+int sl_cmd_backup(int argc, char **argv);
+int sl_cmd_analyze(int argc, char **argv);
+int sl_cmd_synth(int argc, char **argv);
+int sl_cmd_bench_trial(int argc, char **argv);
 
 #endif

@@ -13,6 +13,12 @@ static const struct {
     {"eval", sl_cmd_eval, "eval [FILE]        indicators of one state (evaluate body, stdin if no FILE)"},
     {"sweep", sl_cmd_sweep, "sweep [FILE]       indicators along the sole (sweep body)"},
     {"bench", sl_cmd_bench, "bench [--json]     speed of the indicator core"},
+    {"analyze", sl_cmd_analyze, "analyze FILE... [--subject S.json] [--map M.json] [--belt-speed V]  analysed strikes as JSON"},
+    {"synth", sl_cmd_synth, "synth --pattern RFS --format c3d|csv|csv-force ... -o FILE  synthetic trial"},
+    {"bench-trial", sl_cmd_bench_trial, "bench-trial [--json]  speed of a 10 s trial, bytes to strikes"},
+    {"serve", sl_cmd_serve, "serve [--db PATH] [--port N] [--bind ADDR] [--web DIR]  the lab server"},
+    {"user", sl_cmd_user, "user add NAME --role R | passwd NAME | list | del NAME  accounts"},
+    {"backup", sl_cmd_backup, "backup DEST [--db PATH]  online copy of the lab database"},
 };
 
 static void usage(FILE *f) {

@@ -1,0 +1,104 @@
+/* cmd_serve.c: `strikelab serve`: the lab server (options, defaults). */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "commands.h"
+#include "http.h"
+
+#ifndef SL_SOURCE_WEB
+#define SL_SOURCE_WEB ""
+#endif
+
+static void usage(FILE *f) {
+    fprintf(f,
+            "usage: strikelab serve [--db PATH] [--port N] [--bind ADDR] [--web DIR]\n"
+            "                       [--threads N] [--workers N] [--no-demo]\n"
+            "  --db PATH     database file (default ./data/strikelab.db, created if needed)\n"
+            "  --port N      TCP port (default 8080; 0 picks a free one and prints it)\n"
+            "  --bind ADDR   address (default 127.0.0.1); other than loopback needs users\n"
+            "  --web DIR     front-end files (default web/dist or web/ if present)\n"
+            "  --threads N   HTTP threads (default: the number of CPUs)\n"
+            "  --workers N   analysis workers for long requests (default 2)\n"
+            "  --no-demo     do not load the demo data into an empty database\n");
+}
+
+static int is_dir(const char *p) {
+    struct stat sb;
+    return p && *p && stat(p, &sb) == 0 && S_ISDIR(sb.st_mode);
+}
+
+static int file_exists(const char *dir, const char *name) {
+    char p[4096];
+    snprintf(p, sizeof p, "%s/%s", dir, name);
+    return access(p, R_OK) == 0;
+}
+
+int sl_cmd_serve(int argc, char **argv) {
+    sl_http_config cfg = {
+        .db_path = "data/strikelab.db",
+        .bind = "127.0.0.1",
+        .port = 8080,
+        .web_dir = NULL,
+        .threads = 0,
+        .workers = 2,
+        .demo = 1,
+    };
+    for (int i = 0; i < argc; i++) {
+        const char *a = argv[i];
+        const char *v = i + 1 < argc ? argv[i + 1] : NULL;
+        int64_t n;
+        if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
+            usage(stdout);
+            return 0;
+        } else if (!strcmp(a, "--no-demo")) {
+            cfg.demo = 0;
+            continue;
+        } else if (!v) {
+            fprintf(stderr, "strikelab serve: %s needs a value\n", a);
+            usage(stderr);
+            return 2;
+        } else if (!strcmp(a, "--db")) {
+            cfg.db_path = v;
+        } else if (!strcmp(a, "--bind")) {
+            cfg.bind = v;
+        } else if (!strcmp(a, "--web")) {
+            cfg.web_dir = v;
+        } else if (!strcmp(a, "--port")) {
+            if (sl_http_parse_int(v, 0, 65535, &n)) {
+                fprintf(stderr, "strikelab serve: --port %s is not a port number\n", v);
+                return 2;
+            }
+            cfg.port = (int)n;
+        } else if (!strcmp(a, "--threads") || !strcmp(a, "--workers")) {
+            if (sl_http_parse_int(v, 1, 64, &n)) {
+                fprintf(stderr, "strikelab serve: %s %s: give 1 to 64\n", a, v);
+                return 2;
+            }
+            *(a[2] == 't' ? &cfg.threads : &cfg.workers) = (int)n;
+        } else {
+            fprintf(stderr, "strikelab serve: unknown option %s\n", a);
+            usage(stderr);
+            return 2;
+        }
+        i++;
+    }
+    if (cfg.threads == 0) {
+        long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
+        cfg.threads = ncpu > 0 && ncpu < 64 ? (int)ncpu : 2;
+    }
+    if (cfg.web_dir && !is_dir(cfg.web_dir)) {
+        fprintf(stderr, "strikelab serve: --web %s is not a folder\n", cfg.web_dir);
+        return 2;
+    }
+    if (!cfg.web_dir) { /* the built front end, else its sources, here or in the source tree */
+        static const char *const tries[] = {"web/dist", "web", SL_SOURCE_WEB "/dist",
+                                            SL_SOURCE_WEB};
+        for (size_t i = 0; i < sizeof tries / sizeof tries[0] && !cfg.web_dir; i++)
+            if (is_dir(tries[i]) && file_exists(tries[i], "index.html"))
+                cfg.web_dir = tries[i];
+    }
+    return sl_http_serve(&cfg);
+}

@@ -1,0 +1,271 @@
+/* http.h: the lab server's internals shared by the server/http_*.c files:
+ * the request context kept in MHD's connection context, the response a
+ * handler fills, the route table, auth and the analysis workers.
+ *
+ * Flow of one request (http_server.c): MHD calls the access handler once
+ * with the headers (we create an sl_http_req and match the route), then once
+ * per body chunk (appended, capped), then once more with no data: auth and
+ * the role are checked and the route's handler runs, inline or on a worker
+ * (MHD_suspend_connection, handler on a worker thread, resume), filling
+ * req->resp. The response is queued on that later call, never on the first
+ * (in MHD 0.9.75 that would force Connection: close).
+ *
+ * Ownership: sl_http_req is allocated on the first call and freed in the
+ * completion callback; resp.body is malloc'd and handed to MHD
+ * (MHD_RESPMEM_MUST_FREE). Handlers take a database connection with
+ * sl_http_db(req): it is returned to the pool when the request ends.
+ */
+#ifndef SL_SERVER_HTTP_H
+#define SL_SERVER_HTTP_H
+
+#include <cjson/cJSON.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "sl_db.h"
+#include "strikelab/error.h"
+
+/* ---- limits ---------------------------------------------------------- */
+#define SL_HTTP_JSON_MAX (1u << 20)          /* JSON request bodies: 1 MiB */
+#define SL_HTTP_UPLOAD_MAX (64u << 20)       /* one uploaded file: 64 MiB */
+#define SL_HTTP_SMALL_MAX (64u << 10)        /* bodies of routes taking none */
+#define SL_HTTP_SESSION_TTL (12 * 3600)      /* s */
+
+enum sl_http_role { SL_ROLE_NONE = 0, SL_ROLE_VIEWER = 1, SL_ROLE_MEMBER = 2, SL_ROLE_ADMIN = 3 };
+enum sl_http_auth { SL_AUTH_NONE = 0, SL_AUTH_OPEN, SL_AUTH_SESSION, SL_AUTH_TOKEN };
+
+/* route flags */
+#define SL_R_PUBLIC 1u   /* no auth needed */
+#define SL_R_JSON 2u     /* body is JSON (Content-Type application/json), <= JSON_MAX */
+#define SL_R_RAW 4u      /* body is a raw file, <= UPLOAD_MAX */
+#define SL_R_WORKER 8u   /* runs on an analysis worker, not on an MHD thread */
+
+typedef struct sl_http_server sl_http_server;
+typedef struct sl_http_req sl_http_req;
+
+typedef int (*sl_http_handler)(sl_http_req *req);
+
+typedef struct sl_http_route {
+    const char *method;   /* "GET", "POST", ... */
+    const char *pattern;  /* "/api/v1/trials/{id}/files/{file_id}": {x} = integer > 0 */
+    int role;             /* minimum role (ignored with SL_R_PUBLIC) */
+    unsigned flags;
+    sl_http_handler fn;
+} sl_http_route;
+
+extern const sl_http_route sl_http_routes[];
+extern const size_t sl_http_nroutes;
+
+typedef struct sl_http_resp {
+    int status;
+    char *body;           /* malloc'd, may be NULL (empty) */
+    size_t len;
+    const char *type;     /* Content-Type */
+    const char *cache;    /* Cache-Control, NULL: no-store */
+    char cookie[2][256];  /* Set-Cookie values, "" if none */
+    char disposition[320]; /* Content-Disposition, "" if none */
+    char etag[80];
+    char location[128];
+} sl_http_resp;
+
+struct sl_http_req {
+    sl_http_server *srv;
+    struct MHD_Connection *conn;
+    char method[8];
+    const char *url;      /* MHD's, valid for the request */
+    const sl_http_route *route;
+    int bad_path;         /* 404 (no route) or 405 (method) pending */
+    int64_t id[2];        /* path parameters in order */
+    /* body */
+    char *body;
+    size_t len, cap, limit;
+    int too_large, bad_type;
+    /* auth */
+    int auth;             /* enum sl_http_auth */
+    int role;             /* enum sl_http_role */
+    sl_db_user user;      /* id 0 in open mode */
+    char csrf[SL_DB_SECRET_LEN];
+    char session[SL_DB_SECRET_LEN]; /* cookie secret, "" if none */
+    char ip[64];
+    /* lifecycle */
+    int state;            /* 0 receiving, 1 queued to worker, 2 response ready */
+    sl_db *db;            /* taken from the pool on demand */
+    sl_http_resp resp;
+    double t_start;
+};
+
+/* ---- server (http_server.c) -------------------------------------------- */
+
+typedef struct sl_http_config {
+    const char *db_path;
+    const char *bind;      /* "127.0.0.1" */
+    int port;              /* 0: any free port (printed) */
+    const char *web_dir;   /* static files, NULL: none */
+    int threads;           /* MHD thread pool size */
+    int workers;           /* analysis workers */
+    int demo;              /* load demo data into an empty database */
+    int quiet;
+} sl_http_config;
+
+/* Run the server until SIGTERM / SIGINT; returns the exit status. */
+int sl_http_serve(const sl_http_config *cfg);
+
+/* The server's state a handler may read. */
+const char *sl_http_web_dir(const sl_http_server *srv);
+int sl_http_open_mode(sl_http_server *srv);
+/* Re-read whether any user exists (after creating / deleting users). */
+void sl_http_refresh_mode(sl_http_server *srv, sl_db *db);
+
+/* The request's database connection (taken from the pool on first use). */
+sl_db *sl_http_db(sl_http_req *req);
+
+/* Request headers and query arguments (NULL if absent). */
+const char *sl_http_header(sl_http_req *req, const char *name);
+const char *sl_http_query(sl_http_req *req, const char *name);
+
+/* ---- responses (http_util.c) ------------------------------------------- */
+
+/* Set a JSON response from a cJSON tree (the tree is deleted). */
+int sl_http_json(sl_http_req *req, int status, cJSON *tree);
+/* Set a response body from bytes (copied). */
+int sl_http_bytes(sl_http_req *req, int status, const char *type, const void *data, size_t n);
+/* Take a malloc'd buffer as the body (ownership passes to the response). */
+int sl_http_take(sl_http_req *req, int status, const char *type, char *data, size_t n);
+/* {"error": {"code", "message", "field"}} with a printf message. */
+int sl_http_error(sl_http_req *req, int status, const char *code, const char *field,
+                  const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 5, 6)))
+#endif
+    ;
+/* The error for a failed db / core call: status and code from err->code
+ * (SL_ENOTFOUND 404, SL_DB_ECONFLICT 409, SL_EINVAL 400, SL_EFORMAT 422,
+ * SL_ERANGE 413 for bodies else 400, SL_DB_EBUSY 503, others 500). */
+int sl_http_fail(sl_http_req *req, const sl_error *err);
+int sl_http_no_content(sl_http_req *req);
+
+/* Stable error code name of an HTTP status. */
+const char *sl_http_code_name(int status);
+
+/* ---- JSON bodies (http_body.c: no MHD, fuzzed) -------------------------- */
+
+/* Parse body[0..n) as a JSON object (*root, caller deletes). */
+int sl_http_json_parse(cJSON **root, const char *body, size_t n, sl_error *err);
+/* Fields of an object: absent = default; wrong type = SL_EINVAL naming the
+ * field. Strings are borrowed from the tree. max_len in bytes. */
+int sl_http_get_string(const cJSON *obj, const char *key, const char **out, size_t max_len,
+                       int nullable, sl_error *err);
+int sl_http_get_number(const cJSON *obj, const char *key, double *out, double lo, double hi,
+                       int nullable, sl_error *err);
+int sl_http_get_int(const cJSON *obj, const char *key, int64_t *out, int64_t lo, int64_t hi,
+                    sl_error *err);
+int sl_http_get_bool(const cJSON *obj, const char *key, int *out, sl_error *err);
+/* Reject keys not in the NULL-terminated list. */
+int sl_http_only_keys(const cJSON *obj, const char *const *keys, sl_error *err);
+
+/* A subject / trial from a JSON object (strings borrowed from obj). */
+int sl_http_body_subject(const cJSON *obj, sl_db_subject *out, sl_error *err);
+int sl_http_body_trial(const cJSON *obj, sl_db_trial *out, sl_error *err);
+/* Anthropometrics input: source and, for "entered", segments over Table 4;
+ * for "scaled" the subject's mass and height (NaN: missing -> SL_EFORMAT). */
+int sl_http_body_anthro(const cJSON *obj, double mass, double height, sl_model *m,
+                        char source[16], sl_error *err);
+/* Strike patch: *excluded -1 keep; *set_label 0 keep. */
+int sl_http_body_strike_patch(const cJSON *obj, int *excluded, int *set_label,
+                              const char **label, sl_error *err);
+/* Strike filter from a lookup of string values by key (query arguments or
+ * a JSON "filter" object); strings borrowed from what lookup returns. */
+typedef const char *(*sl_http_lookup)(void *ctx, const char *key);
+int sl_http_parse_filter(sl_db_strike_filter *f, sl_http_lookup get, void *ctx, sl_error *err);
+/* The JSON "filter" object as a lookup: ctx is a cJSON object, numbers are
+ * formatted into scratch (owned by the caller, 16 x 32 bytes). */
+typedef struct sl_http_json_lookup {
+    const cJSON *obj;
+    char scratch[16][32];
+    int used;
+} sl_http_json_lookup;
+const char *sl_http_lookup_json(void *ctx, const char *key);
+/* Integer from text: whole string, lo..hi. */
+int sl_http_parse_int(const char *s, int64_t lo, int64_t hi, int64_t *out);
+
+/* ---- JSON of db rows (http_json.c) -------------------------------------- */
+
+cJSON *sl_http_subject_json(const sl_db_subject *s);
+cJSON *sl_http_trial_json(const sl_db_trial *t);
+cJSON *sl_http_file_json(const sl_db_file *f);
+/* with_state: include the pre-impact points and velocities */
+cJSON *sl_http_strike_json(const sl_db_strike *s, int with_state);
+cJSON *sl_http_user_json(const sl_db_user *u);
+cJSON *sl_http_anthro_json(int64_t subject_id, const char *source, const sl_model *m);
+/* {"items": [...], "total", "limit", "offset"} */
+cJSON *sl_http_page_json(cJSON *items, int64_t total, int64_t limit, int64_t offset);
+/* limit / offset query arguments (default 100, max 1000). */
+int sl_http_page_args(sl_http_req *req, int64_t *limit, int64_t *offset);
+
+/* ---- auth (http_auth.c) ---------------------------------------------------- */
+
+/* Identify the caller (open mode, Bearer token, session cookie + CSRF) and
+ * check the route's role. Returns 0 if allowed, else sets the error
+ * response and returns -1. */
+int sl_http_authorize(sl_http_req *req);
+
+/* ---- the pipeline on stored files (http_ingest.c) ------------------------- */
+
+/* Analyse every stored file of trial_id with the subject's model and store
+ * status, processing record and strikes (replacing the old ones). Call
+ * inside a transaction. A file that cannot be read fails with SL_EFORMAT
+ * (the caller rolls back). */
+int sl_http_analyse_trial(sl_db *db, int64_t trial_id, sl_error *err);
+/* Version string of the pipeline stored with results. */
+const char *sl_http_pipeline_version(void);
+/* Load the demo subject and trials (synthetic runner) into an empty database. */
+int sl_http_demo_load(sl_db *db, sl_error *err);
+
+/* ---- handlers (one file per resource) ------------------------------------- */
+int sl_http_health(sl_http_req *req);
+int sl_http_openapi(sl_http_req *req);
+int sl_http_static(sl_http_req *req);
+int sl_http_login(sl_http_req *req);
+int sl_http_logout(sl_http_req *req);
+int sl_http_me(sl_http_req *req);
+int sl_http_tokens_list(sl_http_req *req);
+int sl_http_tokens_create(sl_http_req *req);
+int sl_http_tokens_delete(sl_http_req *req);
+int sl_http_users_list(sl_http_req *req);
+int sl_http_users_create(sl_http_req *req);
+int sl_http_users_patch(sl_http_req *req);
+int sl_http_users_delete(sl_http_req *req);
+int sl_http_audit_list(sl_http_req *req);
+int sl_http_subjects_list(sl_http_req *req);
+int sl_http_subjects_create(sl_http_req *req);
+int sl_http_subjects_get(sl_http_req *req);
+int sl_http_subjects_patch(sl_http_req *req);
+int sl_http_subjects_delete(sl_http_req *req);
+int sl_http_anthro_get(sl_http_req *req);
+int sl_http_anthro_put(sl_http_req *req);
+int sl_http_trials_list(sl_http_req *req);
+int sl_http_trials_create(sl_http_req *req);
+int sl_http_trials_get(sl_http_req *req);
+int sl_http_trials_patch(sl_http_req *req);
+int sl_http_trials_delete(sl_http_req *req);
+int sl_http_files_list(sl_http_req *req);
+int sl_http_files_upload(sl_http_req *req);
+int sl_http_files_download(sl_http_req *req);
+int sl_http_trials_reanalyse(sl_http_req *req);
+int sl_http_reanalyse_all(sl_http_req *req);
+int sl_http_strikes_list(sl_http_req *req);
+int sl_http_strikes_get(sl_http_req *req);
+int sl_http_strikes_patch(sl_http_req *req);
+int sl_http_export_strikes(sl_http_req *req);
+int sl_http_analysis_sweep(sl_http_req *req);
+int sl_http_analysis_models(sl_http_req *req);
+int sl_http_analysis_groups(sl_http_req *req);
+int sl_http_analysis_correlation(sl_http_req *req);
+int sl_http_evaluate(sl_http_req *req);
+int sl_http_evaluate_sweep(sl_http_req *req);
+
+/* The embedded OpenAPI document (openapi_data.c, generated at build time). */
+extern const unsigned char sl_http_openapi_json[];
+extern const size_t sl_http_openapi_json_len;
+
+#endif

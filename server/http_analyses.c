@@ -1,0 +1,720 @@
+/* http_analyses.c: analyses over any filtered set of stored strikes, run on
+ * the analysis workers: SI sweeps per group (core: sl_variant_builtin,
+ * sl_tree_build, sl_kin_state_from_points, sl_ind_prepare, sl_sweep_run),
+ * model comparisons, group statistics with t-tests and correlations
+ * (core: stats.h) of the stored indicators. ?format=csv gives CSV. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "http.h"
+#include "strikelab/stats.h"
+
+#define MAX_STRIKES 20000
+#define MAX_SI 201
+#define MAX_GROUPS 64
+
+static const char *const variants[SL_DB_NVARIANT] = {"full", "hat", "4seg", "3seg", "2seg"};
+
+/* ---- one value of a stored strike ------------------------------------------- */
+
+static const char *const quantities[] = {"T", "Tc", "xi", "m_eff", "chi", "mu_c", "Tc_tilde",
+                                         "si", "F_imp", "loading_rate", "avg_loading_rate",
+                                         "stance_time", "active_peak", NULL};
+
+static int quantity_index(const char *name) {
+    for (int i = 0; quantities[i]; i++)
+        if (!strcmp(quantities[i], name))
+            return i;
+    return -1;
+}
+
+static double quantity(const sl_db_strike *s, int variant, int q) {
+    const sl_db_indicators *d = &s->ind[variant];
+    switch (q) {
+    case 0: return d->ok ? d->T : NAN;
+    case 1: return d->ok ? d->Tc : NAN;
+    case 2: return d->ok ? d->xi : NAN;
+    case 3: return d->ok ? d->m_eff : NAN;
+    case 4: return d->ok ? d->chi : NAN;
+    case 5: return d->ok ? d->mu_c : NAN;
+    case 6: return d->ok ? d->Tc_tilde : NAN;
+    case 7: return s->si;
+    case 8: return s->has_force ? s->F_imp : NAN;
+    case 9: return s->has_force ? s->loading_rate : NAN;
+    case 10: return s->has_force ? s->avg_loading_rate : NAN;
+    case 11: return s->stance_time;
+    case 12: return s->has_force ? s->active_peak : NAN;
+    default: return NAN;
+    }
+}
+
+/* ---- the common request: filter, group_by, model --------------------------------- */
+
+typedef struct {
+    cJSON *root;
+    sl_db_strike_filter filter;
+    sl_http_json_lookup lookup;
+    int group_by; /* 0 none 1 pattern 2 subject 3 condition 4 foot 5 trial */
+    int variant;
+    int csv;
+} common;
+
+static const char *const group_names[] = {"none", "pattern", "subject", "condition", "foot",
+                                          "trial", NULL};
+
+static int parse_common(sl_http_req *req, common *c, const char *const *keys, int default_group,
+                        sl_error *err) {
+    memset(c, 0, sizeof *c);
+    const char *fmt = sl_http_query(req, "format");
+    if (fmt && strcmp(fmt, "csv") && strcmp(fmt, "json"))
+        return sl_error_set(err, SL_EINVAL, "format", "format must be json or csv");
+    c->csv = fmt && !strcmp(fmt, "csv");
+    if (req->len) {
+        if (sl_http_json_parse(&c->root, req->body, req->len, err) != SL_OK)
+            return SL_EINVAL;
+    } else {
+        c->root = cJSON_CreateObject();
+    }
+    if (sl_http_only_keys(c->root, keys, err) != SL_OK)
+        return SL_EINVAL;
+    const cJSON *f = cJSON_GetObjectItemCaseSensitive(c->root, "filter");
+    if (f && !cJSON_IsObject(f))
+        return sl_error_set(err, SL_EINVAL, "filter", "filter must be an object");
+    static const char *const fkeys[] = {"subject_id", "trial_id", "pattern", "condition", "foot",
+                                        "tag", "from", "to", "excluded", NULL};
+    if (f && sl_http_only_keys(f, fkeys, err) != SL_OK) {
+        char field[SL_ERROR_FIELD_LEN];
+        snprintf(field, sizeof field, "filter.%.80s", err ? err->field : "");
+        if (err)
+            snprintf(err->field, sizeof err->field, "%s", field);
+        return SL_EINVAL;
+    }
+    c->lookup.obj = f;
+    if (sl_http_parse_filter(&c->filter, sl_http_lookup_json, &c->lookup, err) != SL_OK)
+        return SL_EINVAL;
+    c->filter.sort = "id";
+    c->filter.limit = MAX_STRIKES;
+    const char *g = NULL, *m = NULL;
+    if (sl_http_get_string(c->root, "group_by", &g, 16, 0, err) ||
+        sl_http_get_string(c->root, "model", &m, 16, 0, err))
+        return SL_EINVAL;
+    c->group_by = default_group;
+    if (g) {
+        int k;
+        for (k = 0; group_names[k] && strcmp(group_names[k], g); k++)
+            ;
+        if (!group_names[k])
+            return sl_error_set(err, SL_EINVAL, "group_by",
+                                "group_by must be none, pattern, subject, condition, foot or trial");
+        c->group_by = k;
+    }
+    c->variant = 0;
+    if (m) {
+        int k;
+        for (k = 0; k < SL_DB_NVARIANT && strcmp(variants[k], m); k++)
+            ;
+        if (k == SL_DB_NVARIANT)
+            return sl_error_set(err, SL_EINVAL, "model", "model must be full, hat, 4seg, 3seg or 2seg");
+        c->variant = k;
+    }
+    return SL_OK;
+}
+
+static void group_key(char key[72], const sl_db_strike *s, int group_by) {
+    switch (group_by) {
+    case 1: snprintf(key, 72, "%s", s->effective_pattern[0] ? s->effective_pattern : "none"); break;
+    case 2: snprintf(key, 72, "%s", s->subject_code); break;
+    case 3: snprintf(key, 72, "%s", s->condition); break;
+    case 4: snprintf(key, 72, "%s", s->foot == 0 ? "left" : s->foot == 1 ? "right" : "unknown"); break;
+    case 5: snprintf(key, 72, "trial %lld", (long long)s->trial_id); break;
+    default: snprintf(key, 72, "all"); break;
+    }
+}
+
+/* ---- collected values per group ------------------------------------------------- */
+
+typedef struct {
+    char key[72];
+    size_t n, cap;
+    double *x, *y;
+} group;
+
+typedef struct {
+    const common *c;
+    int qx, qy;      /* quantities collected (qy < 0: x only) */
+    int variant;
+    group g[MAX_GROUPS];
+    int ng;
+    int oom, too_many;
+} collect;
+
+static group *group_for(collect *col, const char *key) {
+    for (int i = 0; i < col->ng; i++)
+        if (!strcmp(col->g[i].key, key))
+            return &col->g[i];
+    if (col->ng == MAX_GROUPS) {
+        col->too_many = 1;
+        return NULL;
+    }
+    group *g = &col->g[col->ng++];
+    memset(g, 0, sizeof *g);
+    snprintf(g->key, sizeof g->key, "%s", key);
+    return g;
+}
+
+static int push(group *g, double x, double y) {
+    if (g->n == g->cap) {
+        size_t cap = g->cap ? 2 * g->cap : 64;
+        double *nx = realloc(g->x, cap * sizeof *nx);
+        if (!nx)
+            return -1;
+        g->x = nx;
+        double *ny = realloc(g->y, cap * sizeof *ny);
+        if (!ny)
+            return -1;
+        g->y = ny;
+        g->cap = cap;
+    }
+    g->x[g->n] = x;
+    g->y[g->n] = y;
+    g->n++;
+    return 0;
+}
+
+static int collect_row(void *ctx, const sl_db_strike *s) {
+    collect *col = ctx;
+    double x = quantity(s, col->variant, col->qx);
+    double y = col->qy >= 0 ? quantity(s, col->variant, col->qy) : 0.0;
+    if (!isfinite(x) || !isfinite(y))
+        return 0; /* strikes without the quantity are left out (counted as skipped) */
+    char key[72];
+    group_key(key, s, col->c->group_by);
+    group *g = group_for(col, key);
+    if (!g)
+        return 0;
+    if (push(g, x, y) != 0) {
+        col->oom = 1;
+        return SL_ENOMEM;
+    }
+    return 0;
+}
+
+static void collect_free(collect *col) {
+    for (int i = 0; i < col->ng; i++) {
+        free(col->g[i].x);
+        free(col->g[i].y);
+    }
+}
+
+static cJSON *summary_json(const double *x, size_t n) {
+    cJSON *o = cJSON_CreateObject();
+    cJSON_AddNumberToObject(o, "n", (double)n);
+    sl_stats_summary s;
+    double *scratch = n ? malloc(n * sizeof *scratch) : NULL;
+    if (n && scratch && sl_stats_summarize(&s, x, n, scratch, NULL) == SL_OK) {
+        cJSON_AddNumberToObject(o, "mean", s.mean);
+        if (isfinite(s.sd))
+            cJSON_AddNumberToObject(o, "sd", s.sd);
+        else
+            cJSON_AddNullToObject(o, "sd");
+        cJSON_AddNumberToObject(o, "min", s.min);
+        cJSON_AddNumberToObject(o, "q1", s.q1);
+        cJSON_AddNumberToObject(o, "median", s.median);
+        cJSON_AddNumberToObject(o, "q3", s.q3);
+        cJSON_AddNumberToObject(o, "max", s.max);
+    } else {
+        static const char *const k[] = {"mean", "sd", "min", "q1", "median", "q3", "max"};
+        for (int i = 0; i < 7; i++)
+            cJSON_AddNullToObject(o, k[i]);
+    }
+    free(scratch);
+    return o;
+}
+
+static int finish(sl_http_req *req, common *c, cJSON *json, char *csv, size_t csv_len) {
+    cJSON_Delete(c->root);
+    if (c->csv) {
+        cJSON_Delete(json);
+        return sl_http_take(req, 200, "text/csv; charset=utf-8", csv, csv_len);
+    }
+    free(csv);
+    return sl_http_json(req, 200, json);
+}
+
+static int fail(sl_http_req *req, common *c, const sl_error *err) {
+    cJSON_Delete(c->root);
+    return sl_http_fail(req, err);
+}
+
+/* A growing CSV text. */
+typedef struct {
+    char *s;
+    size_t len, cap;
+} text;
+
+static void tput(text *t, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+
+#include <stdarg.h>
+static void tput(text *t, const char *fmt, ...) {
+    for (;;) {
+        size_t room = t->cap - t->len;
+        va_list ap;
+        va_start(ap, fmt);
+        int n = t->s ? vsnprintf(t->s + t->len, room, fmt, ap) : -2;
+        va_end(ap);
+        if (n >= 0 && (size_t)n < room) {
+            t->len += (size_t)n;
+            return;
+        }
+        size_t cap = t->cap ? 2 * t->cap : 4096;
+        while (n >= 0 && cap < t->len + (size_t)n + 1)
+            cap *= 2;
+        char *ns = realloc(t->s, cap);
+        if (!ns)
+            return;
+        t->s = ns;
+        t->cap = cap;
+    }
+}
+
+/* CSV cells: group keys come from stored text; quote them and neutralise
+ * formula prefixes. */
+static void tput_cell(text *t, const char *s) {
+    tput(t, "\"%s", (*s == '=' || *s == '+' || *s == '-' || *s == '@') ? "'" : "");
+    for (; *s; s++)
+        tput(t, *s == '"' ? "\"\"" : "%c", *s);
+    tput(t, "\"");
+}
+
+/* ---- model comparison -------------------------------------------------------------- */
+
+int sl_http_analysis_models(sl_http_req *req) {
+    static const char *const keys[] = {"filter", "models", NULL};
+    common c;
+    sl_error err;
+    if (parse_common(req, &c, keys, 0, &err) != SL_OK)
+        return fail(req, &c, &err);
+    int want[SL_DB_NVARIANT] = {1, 1, 1, 1, 1};
+    const cJSON *ms = cJSON_GetObjectItemCaseSensitive(c.root, "models");
+    if (ms) {
+        if (!cJSON_IsArray(ms) || cJSON_GetArraySize(ms) < 1)
+            return sl_error_set(&err, SL_EINVAL, "models", "models must be a non-empty array"),
+                   fail(req, &c, &err);
+        memset(want, 0, sizeof want);
+        const cJSON *m;
+        cJSON_ArrayForEach(m, ms) {
+            int k;
+            for (k = 0; k < SL_DB_NVARIANT && !(cJSON_IsString(m) && !strcmp(m->valuestring, variants[k])); k++)
+                ;
+            if (k == SL_DB_NVARIANT)
+                return sl_error_set(&err, SL_EINVAL, "models",
+                                    "models are full, hat, 4seg, 3seg, 2seg"),
+                       fail(req, &c, &err);
+            want[k] = 1;
+        }
+    }
+    static const int q[] = {1, 2, 4, 3}; /* Tc xi chi m_eff */
+    static const char *const qn[] = {"Tc", "xi", "chi", "m_eff"};
+    cJSON *o = cJSON_CreateObject();
+    cJSON *arr = cJSON_AddArrayToObject(o, "models");
+    text csv = {0};
+    tput(&csv, "model,quantity,n,mean,sd,median\n");
+    size_t nmax = 0;
+    for (int v = 0; v < SL_DB_NVARIANT; v++) {
+        if (!want[v])
+            continue;
+        cJSON *mo = cJSON_CreateObject();
+        cJSON_AddStringToObject(mo, "model", variants[v]);
+        for (int k = 0; k < 4; k++) {
+            collect col;
+            memset(&col, 0, sizeof col);
+            col.c = &c;
+            col.qx = q[k];
+            col.qy = -1;
+            col.variant = v;
+            common flat = c;
+            flat.group_by = 0;
+            col.c = &flat;
+            int ret = sl_db_strike_list(sl_http_db(req), &c.filter, NULL, collect_row, &col, &err);
+            if (ret != SL_OK || col.oom) {
+                collect_free(&col);
+                cJSON_Delete(o);
+                cJSON_Delete(mo);
+                free(csv.s);
+                if (col.oom)
+                    sl_error_set(&err, SL_ENOMEM, "", "out of memory");
+                return fail(req, &c, &err);
+            }
+            size_t n = col.ng ? col.g[0].n : 0;
+            const double *x = col.ng ? col.g[0].x : NULL;
+            cJSON *s = summary_json(x, n);
+            if (n > nmax)
+                nmax = n;
+            cJSON *mean = cJSON_GetObjectItem(s, "mean"), *sd = cJSON_GetObjectItem(s, "sd"),
+                  *med = cJSON_GetObjectItem(s, "median");
+            tput(&csv, "%s,%s,%zu,%.9g,%.9g,%.9g\n", variants[v], qn[k], n,
+                 cJSON_IsNumber(mean) ? mean->valuedouble : NAN,
+                 cJSON_IsNumber(sd) ? sd->valuedouble : NAN,
+                 cJSON_IsNumber(med) ? med->valuedouble : NAN);
+            cJSON_AddItemToObject(mo, qn[k], s);
+            collect_free(&col);
+        }
+        cJSON_AddItemToArray(arr, mo);
+    }
+    cJSON_AddNumberToObject(o, "n", (double)nmax);
+    return finish(req, &c, o, csv.s, csv.len);
+}
+
+/* ---- group statistics -------------------------------------------------------------- */
+
+static cJSON *ttest_json(const sl_stats_ttest *t) {
+    cJSON *o = cJSON_CreateObject();
+    cJSON_AddNumberToObject(o, "t", t->t);
+    cJSON_AddNumberToObject(o, "df", t->df);
+    cJSON_AddNumberToObject(o, "p", t->p);
+    cJSON_AddNumberToObject(o, "mean_diff", t->mean_diff);
+    return o;
+}
+
+int sl_http_analysis_groups(sl_http_req *req) {
+    static const char *const keys[] = {"filter", "group_by", "model", "indicator", "a", "b", NULL};
+    common c;
+    sl_error err;
+    if (parse_common(req, &c, keys, 1, &err) != SL_OK)
+        return fail(req, &c, &err);
+    const char *ind = "Tc", *a = NULL, *b = NULL;
+    if (sl_http_get_string(c.root, "indicator", &ind, 32, 0, &err) ||
+        sl_http_get_string(c.root, "a", &a, 72, 0, &err) ||
+        sl_http_get_string(c.root, "b", &b, 72, 0, &err))
+        return fail(req, &c, &err);
+    int q = quantity_index(ind);
+    if (q < 0)
+        return sl_error_set(&err, SL_EINVAL, "indicator", "unknown indicator \"%.32s\"", ind),
+               fail(req, &c, &err);
+    collect col;
+    memset(&col, 0, sizeof col);
+    col.c = &c;
+    col.qx = q;
+    col.qy = -1;
+    col.variant = c.variant;
+    if (sl_db_strike_list(sl_http_db(req), &c.filter, NULL, collect_row, &col, &err) != SL_OK ||
+        col.oom) {
+        collect_free(&col);
+        if (col.oom)
+            sl_error_set(&err, SL_ENOMEM, "", "out of memory");
+        return fail(req, &c, &err);
+    }
+    cJSON *o = cJSON_CreateObject();
+    cJSON_AddStringToObject(o, "indicator", ind);
+    cJSON_AddStringToObject(o, "model", variants[c.variant]);
+    cJSON_AddStringToObject(o, "group_by", group_names[c.group_by]);
+    cJSON *gs = cJSON_AddArrayToObject(o, "groups");
+    text csv = {0};
+    tput(&csv, "group,n,mean,sd,min,q1,median,q3,max\n");
+    for (int i = 0; i < col.ng; i++) {
+        cJSON *g = cJSON_CreateObject();
+        cJSON_AddStringToObject(g, "key", col.g[i].key);
+        cJSON *s = summary_json(col.g[i].x, col.g[i].n);
+        static const char *const k[] = {"mean", "sd", "min", "q1", "median", "q3", "max"};
+        tput_cell(&csv, col.g[i].key);
+        tput(&csv, ",%zu", col.g[i].n);
+        for (int j = 0; j < 7; j++) {
+            cJSON *x = cJSON_GetObjectItem(s, k[j]);
+            if (cJSON_IsNumber(x))
+                tput(&csv, ",%.9g", x->valuedouble);
+            else
+                tput(&csv, ",");
+        }
+        tput(&csv, "\n");
+        cJSON_AddItemToObject(g, "summary", s);
+        cJSON_AddItemToArray(gs, g);
+    }
+    /* t-test between a and b (default: the first two groups) */
+    group *ga = NULL, *gb = NULL;
+    for (int i = 0; i < col.ng; i++) {
+        if (a ? !strcmp(col.g[i].key, a) : !ga)
+            ga = ga ? ga : &col.g[i];
+        else if (b ? !strcmp(col.g[i].key, b) : !gb)
+            gb = gb ? gb : &col.g[i];
+    }
+    if ((a && !ga) || (b && !gb)) {
+        collect_free(&col);
+        cJSON_Delete(o);
+        free(csv.s);
+        sl_error_set(&err, SL_ENODATA, a && !ga ? "a" : "b", "no strikes in group \"%s\"",
+                     a && !ga ? a : b);
+        return fail(req, &c, &err);
+    }
+    if (ga && gb && ga->n >= 2 && gb->n >= 2) {
+        sl_stats_ttest w, s;
+        sl_error e1, e2;
+        cJSON *t = cJSON_AddObjectToObject(o, "ttest");
+        cJSON_AddStringToObject(t, "a", ga->key);
+        cJSON_AddStringToObject(t, "b", gb->key);
+        if (sl_stats_ttest_welch(&w, ga->x, ga->n, gb->x, gb->n, &e1) == SL_OK)
+            cJSON_AddItemToObject(t, "welch", ttest_json(&w));
+        else
+            cJSON_AddNullToObject(t, "welch");
+        if (sl_stats_ttest_student(&s, ga->x, ga->n, gb->x, gb->n, &e2) == SL_OK)
+            cJSON_AddItemToObject(t, "student", ttest_json(&s));
+        else
+            cJSON_AddNullToObject(t, "student");
+    } else {
+        cJSON_AddNullToObject(o, "ttest");
+    }
+    collect_free(&col);
+    return finish(req, &c, o, csv.s, csv.len);
+}
+
+/* ---- correlation ---------------------------------------------------------------------- */
+
+int sl_http_analysis_correlation(sl_http_req *req) {
+    static const char *const keys[] = {"filter", "model", "x", "y", NULL};
+    common c;
+    sl_error err;
+    if (parse_common(req, &c, keys, 0, &err) != SL_OK)
+        return fail(req, &c, &err);
+    c.group_by = 0;
+    const char *xs = "Tc", *ys = "F_imp";
+    if (sl_http_get_string(c.root, "x", &xs, 32, 0, &err) ||
+        sl_http_get_string(c.root, "y", &ys, 32, 0, &err))
+        return fail(req, &c, &err);
+    int qx = quantity_index(xs), qy = quantity_index(ys);
+    if (qx < 0 || qy < 0)
+        return sl_error_set(&err, SL_EINVAL, qx < 0 ? "x" : "y", "unknown quantity \"%.32s\"",
+                            qx < 0 ? xs : ys),
+               fail(req, &c, &err);
+    collect col;
+    memset(&col, 0, sizeof col);
+    col.c = &c;
+    col.qx = qx;
+    col.qy = qy;
+    col.variant = c.variant;
+    if (sl_db_strike_list(sl_http_db(req), &c.filter, NULL, collect_row, &col, &err) != SL_OK ||
+        col.oom) {
+        collect_free(&col);
+        if (col.oom)
+            sl_error_set(&err, SL_ENOMEM, "", "out of memory");
+        return fail(req, &c, &err);
+    }
+    size_t n = col.ng ? col.g[0].n : 0;
+    sl_stats_pearson r;
+    if (n < 3 || sl_stats_pearson_r(&r, col.g[0].x, col.g[0].y, n, &err) != SL_OK) {
+        if (n < 3)
+            sl_error_set(&err, SL_ENODATA, "filter",
+                         "a correlation needs at least 3 strikes with both %s and %s (have %zu)",
+                         xs, ys, n);
+        else
+            err.code = SL_ENODATA;
+        collect_free(&col);
+        return fail(req, &c, &err);
+    }
+    cJSON *o = cJSON_CreateObject();
+    cJSON_AddStringToObject(o, "model", variants[c.variant]);
+    cJSON_AddStringToObject(o, "x", xs);
+    cJSON_AddStringToObject(o, "y", ys);
+    cJSON_AddNumberToObject(o, "n", (double)r.n);
+    cJSON_AddNumberToObject(o, "r", r.r);
+    cJSON_AddNumberToObject(o, "p", r.p);
+    cJSON_AddNumberToObject(o, "slope", r.slope);
+    cJSON_AddNumberToObject(o, "intercept", r.intercept);
+    cJSON *pts = cJSON_AddArrayToObject(o, "points");
+    text csv = {0};
+    tput(&csv, "%s,%s\n", xs, ys);
+    for (size_t i = 0; i < n; i++) {
+        cJSON *p = cJSON_CreateArray();
+        cJSON_AddItemToArray(p, cJSON_CreateNumber(col.g[0].x[i]));
+        cJSON_AddItemToArray(p, cJSON_CreateNumber(col.g[0].y[i]));
+        cJSON_AddItemToArray(pts, p);
+        tput(&csv, "%.9g,%.9g\n", col.g[0].x[i], col.g[0].y[i]);
+    }
+    collect_free(&col);
+    return finish(req, &c, o, csv.s, csv.len);
+}
+
+/* ---- SI sweep per group ------------------------------------------------------------------ */
+
+typedef struct {
+    char key[72];
+    int n;
+    double sum[4][MAX_SI], sum2[MAX_SI]; /* Tc xi chi m_eff; Tc^2 */
+} sweep_group;
+
+typedef struct {
+    const common *c;
+    double si[MAX_SI];
+    int nsi;
+    sweep_group *g;
+    int ng;
+    int skipped;
+    sl_indicators rows[MAX_SI];
+    /* the model of the last subject seen (strikes come ordered by id) */
+    sl_db *db;
+    int64_t model_subject;
+    sl_model model;
+    int error;
+    sl_error *err;
+} sweep_ctx;
+
+/* The core's chain for one stored strike: variant, tree rooted at the
+ * contact ankle, state from the stored points, prepared strike, sweep. */
+static int sweep_strike(sweep_ctx *x, const sl_db_strike *s) {
+    if (!s->has_state || (s->foot != 0 && s->foot != 1))
+        return -1;
+    if (x->model_subject != s->subject_id) {
+        char source[16];
+        if (sl_db_anthro_get(x->db, s->subject_id, &x->model, source, x->err) != SL_OK)
+            return -2;
+        x->model_subject = s->subject_id;
+    }
+    const sl_model *m = &x->model;
+    sl_variant v;
+    sl_tree t;
+    sl_state st;
+    sl_strike_prep *p = malloc(sizeof *p); /* large: off the worker's stack */
+    if (!p)
+        return -2;
+    int root = s->foot == 0 ? SL_P_ANKLE_L : SL_P_ANKLE_R;
+    int ret = sl_variant_builtin(&v, m, variants[x->c->variant], s->foot, NULL);
+    if (ret == SL_OK)
+        ret = sl_tree_build(&t, m, &v, root, NULL);
+    if (ret == SL_OK)
+        ret = sl_kin_state_from_points(&st, &t, m, (const double(*)[2])s->points,
+                                       (const double(*)[2])s->velocities, NULL);
+    if (ret == SL_OK)
+        ret = sl_ind_prepare(p, &t, m, &st, m->foot_segment[s->foot], NULL);
+    if (ret == SL_OK)
+        ret = sl_sweep_run(x->rows, p, &m->sole[s->foot], x->si, x->nsi, NULL);
+    free(p);
+    return ret == SL_OK ? 0 : -1;
+}
+
+static int sweep_row(void *ctx, const sl_db_strike *s) {
+    sweep_ctx *x = ctx;
+    int r = sweep_strike(x, s);
+    if (r == -2)
+        return SL_ENOMEM;
+    if (r < 0) {
+        x->skipped++;
+        return 0;
+    }
+    char key[72];
+    group_key(key, s, x->c->group_by);
+    int gi;
+    for (gi = 0; gi < x->ng && strcmp(x->g[gi].key, key); gi++)
+        ;
+    if (gi == x->ng) {
+        if (x->ng == MAX_GROUPS) {
+            x->skipped++;
+            return 0;
+        }
+        memset(&x->g[gi], 0, sizeof x->g[gi]);
+        snprintf(x->g[gi].key, sizeof x->g[gi].key, "%s", key);
+        x->ng++;
+    }
+    sweep_group *g = &x->g[gi];
+    g->n++;
+    for (int i = 0; i < x->nsi; i++) {
+        const sl_indicators *r2 = &x->rows[i];
+        g->sum[0][i] += r2->Tc;
+        g->sum[1][i] += r2->xi;
+        g->sum[2][i] += r2->chi;
+        g->sum[3][i] += r2->m_eff;
+        g->sum2[i] += r2->Tc * r2->Tc;
+    }
+    return 0;
+}
+
+int sl_http_analysis_sweep(sl_http_req *req) {
+    static const char *const keys[] = {"filter", "group_by", "model", "si", NULL};
+    common c;
+    sl_error err;
+    if (parse_common(req, &c, keys, 1, &err) != SL_OK)
+        return fail(req, &c, &err);
+    double from = 0, to = 1, step = 0.05;
+    const cJSON *si = cJSON_GetObjectItemCaseSensitive(c.root, "si");
+    if (si) {
+        if (!cJSON_IsObject(si))
+            return sl_error_set(&err, SL_EINVAL, "si", "si must be {from, to, step}"),
+                   fail(req, &c, &err);
+        if (sl_http_get_number(si, "from", &from, 0, 1, 0, &err) ||
+            sl_http_get_number(si, "to", &to, 0, 1, 0, &err) ||
+            sl_http_get_number(si, "step", &step, 1e-4, 1, 0, &err))
+            return snprintf(err.field, sizeof err.field, "si"), fail(req, &c, &err);
+    }
+    if (to < from)
+        return sl_error_set(&err, SL_EINVAL, "si", "si.to must not be below si.from"),
+               fail(req, &c, &err);
+    double count = floor((to - from) / step + 1e-9) + 1;
+    if (count > MAX_SI)
+        return sl_error_set(&err, SL_EINVAL, "si", "at most %d SI points per sweep", MAX_SI),
+               fail(req, &c, &err);
+    sweep_ctx *x = calloc(1, sizeof *x);
+    sweep_group *groups = calloc(MAX_GROUPS, sizeof *groups);
+    if (!x || !groups) {
+        free(x);
+        free(groups);
+        sl_error_set(&err, SL_ENOMEM, "", "out of memory");
+        return fail(req, &c, &err);
+    }
+    x->c = &c;
+    x->g = groups;
+    x->nsi = (int)count;
+    for (int i = 0; i < x->nsi; i++)
+        x->si[i] = fmin(to, from + i * step);
+    x->db = sl_http_db(req);
+    x->err = &err;
+    c.filter.want_state = 1;
+    int ret = sl_db_strike_list(x->db, &c.filter, NULL, sweep_row, x, &err);
+    if (ret != SL_OK) {
+        free(x);
+        free(groups);
+        if (ret == SL_ENOMEM)
+            sl_error_set(&err, SL_ENOMEM, "", "out of memory");
+        return fail(req, &c, &err);
+    }
+    cJSON *o = cJSON_CreateObject();
+    cJSON_AddStringToObject(o, "model", variants[c.variant]);
+    cJSON_AddStringToObject(o, "group_by", group_names[c.group_by]);
+    cJSON_AddItemToObject(o, "si", cJSON_CreateDoubleArray(x->si, x->nsi));
+    cJSON_AddNumberToObject(o, "skipped", x->skipped);
+    cJSON *gs = cJSON_AddArrayToObject(o, "groups");
+    text csv = {0};
+    tput(&csv, "group,n,si,Tc_mean,Tc_sd,xi_mean,chi_mean,m_eff_mean\n");
+    static const char *const names[] = {"Tc_mean", "xi_mean", "chi_mean", "m_eff_mean"};
+    for (int gi = 0; gi < x->ng; gi++) {
+        sweep_group *g = &groups[gi];
+        cJSON *go = cJSON_CreateObject();
+        cJSON_AddStringToObject(go, "key", g->key);
+        cJSON_AddNumberToObject(go, "n", g->n);
+        double mean[4][MAX_SI], sd[MAX_SI];
+        for (int i = 0; i < x->nsi; i++) {
+            for (int k = 0; k < 4; k++)
+                mean[k][i] = g->sum[k][i] / g->n;
+            double var = g->n > 1 ? (g->sum2[i] - g->n * mean[0][i] * mean[0][i]) / (g->n - 1) : NAN;
+            sd[i] = isfinite(var) ? sqrt(fmax(var, 0.0)) : NAN;
+            tput_cell(&csv, g->key);
+            tput(&csv, ",%d,%.6g,%.9g,%.9g,%.9g,%.9g,%.9g\n", g->n, x->si[i], mean[0][i], sd[i],
+                 mean[1][i], mean[2][i], mean[3][i]);
+        }
+        for (int k = 0; k < 4; k++) {
+            cJSON_AddItemToObject(go, names[k], cJSON_CreateDoubleArray(mean[k], x->nsi));
+            if (k == 0) {
+                cJSON *sda = cJSON_AddArrayToObject(go, "Tc_sd");
+                for (int i = 0; i < x->nsi; i++)
+                    cJSON_AddItemToArray(sda, isfinite(sd[i]) ? cJSON_CreateNumber(sd[i])
+                                                              : cJSON_CreateNull());
+            }
+        }
+        cJSON_AddItemToArray(gs, go);
+    }
+    free(x);
+    free(groups);
+    return finish(req, &c, o, csv.s, csv.len);
+}

@@ -1,0 +1,184 @@
+/* http_auth.c: who is calling and may they: open mode (no users, loopback),
+ * API tokens (Authorization: Bearer), session cookies with a CSRF token on
+ * writes; and the login, logout and "me" endpoints. */
+#include <stdio.h>
+#include <string.h>
+#include <strings.h>
+
+#include <microhttpd.h>
+
+#include "http.h"
+
+#define COOKIE "sl_session"
+
+static int role_of(const char *r) {
+    if (!strcmp(r, "admin"))
+        return SL_ROLE_ADMIN;
+    if (!strcmp(r, "member"))
+        return SL_ROLE_MEMBER;
+    if (!strcmp(r, "viewer"))
+        return SL_ROLE_VIEWER;
+    return SL_ROLE_NONE;
+}
+
+static int same(const char *a, const char *b) { /* constant time for equal lengths */
+    size_t na = strlen(a), nb = strlen(b);
+    if (na != nb || na == 0)
+        return 0;
+    unsigned char d = 0;
+    for (size_t i = 0; i < na; i++)
+        d |= (unsigned char)(a[i] ^ b[i]);
+    return d == 0;
+}
+
+static int unsafe(const char *m) {
+    return strcmp(m, "GET") && strcmp(m, "HEAD") && strcmp(m, "OPTIONS");
+}
+
+/* Identify the caller from its credentials, if any. 0 ok (maybe anonymous),
+ * -1 bad credentials (response set). */
+static int identify(sl_http_req *req) {
+    const char *authz = sl_http_header(req, "Authorization");
+    if (authz) {
+        if (strncasecmp(authz, "Bearer ", 7) != 0)
+            return sl_http_error(req, 401, "unauthorized", "Authorization",
+                                 "use Authorization: Bearer <API token>");
+        const char *tok = authz + 7;
+        while (*tok == ' ')
+            tok++;
+        if (strlen(tok) >= SL_DB_SECRET_LEN)
+            return sl_http_error(req, 401, "unauthorized", "Authorization", "unknown API token");
+        sl_error err;
+        int ret = sl_db_token_lookup(sl_http_db(req), tok, &req->user, &err);
+        if (ret == SL_ENOTFOUND)
+            return sl_http_error(req, 401, "unauthorized", "Authorization", "unknown API token");
+        if (ret != SL_OK)
+            return sl_http_fail(req, &err);
+        req->auth = SL_AUTH_TOKEN;
+        req->role = role_of(req->user.role);
+        return 0;
+    }
+    const char *cookie = MHD_lookup_connection_value(req->conn, MHD_COOKIE_KIND, COOKIE);
+    if (cookie && *cookie && strlen(cookie) < SL_DB_SECRET_LEN) {
+        sl_error err;
+        int ret = sl_db_session_lookup(sl_http_db(req), cookie, &req->user, req->csrf, &err);
+        if (ret == SL_OK) {
+            req->auth = SL_AUTH_SESSION;
+            req->role = role_of(req->user.role);
+            snprintf(req->session, sizeof req->session, "%s", cookie);
+        } else if (ret != SL_ENOTFOUND) {
+            return sl_http_fail(req, &err);
+        }
+    }
+    return 0;
+}
+
+int sl_http_authorize(sl_http_req *req) {
+    const sl_http_route *rt = req->route;
+    if (rt->fn == sl_http_static || rt->fn == sl_http_openapi || rt->fn == sl_http_health)
+        return 0; /* public, and no need to know who */
+    if (sl_http_open_mode(req->srv)) {
+        req->auth = SL_AUTH_OPEN;
+        req->role = SL_ROLE_ADMIN;
+        memset(&req->user, 0, sizeof req->user);
+        snprintf(req->user.name, sizeof req->user.name, "open");
+        snprintf(req->user.role, sizeof req->user.role, "admin");
+        return 0;
+    }
+    if (identify(req) != 0)
+        return -1;
+    if (rt->flags & SL_R_PUBLIC)
+        return 0;
+    if (req->auth == SL_AUTH_NONE)
+        return sl_http_error(req, 401, "unauthorized", "",
+                             "log in (POST /api/v1/auth/login) or send an API token");
+    if (req->auth == SL_AUTH_SESSION && unsafe(req->method)) {
+        const char *h = sl_http_header(req, "X-CSRF-Token");
+        if (!h || !same(h, req->csrf))
+            return sl_http_error(req, 403, "csrf", "X-CSRF-Token",
+                                 "send the session's CSRF token (from /api/v1/auth/me) in the "
+                                 "X-CSRF-Token header");
+    }
+    if (req->role < rt->role)
+        return sl_http_error(req, 403, "forbidden", "",
+                             "your role (%s) may not do this: %s needed", req->user.role,
+                             rt->role == SL_ROLE_ADMIN    ? "admin"
+                             : rt->role == SL_ROLE_MEMBER ? "member"
+                                                          : "viewer");
+    return 0;
+}
+
+static cJSON *me_json(sl_http_req *req, const char *csrf) {
+    cJSON *o = cJSON_CreateObject();
+    cJSON_AddStringToObject(o, "mode", sl_http_open_mode(req->srv) ? "open" : "accounts");
+    if (req->auth == SL_AUTH_SESSION || req->auth == SL_AUTH_TOKEN)
+        cJSON_AddItemToObject(o, "user", sl_http_user_json(&req->user));
+    else if (req->auth == SL_AUTH_OPEN)
+        cJSON_AddItemToObject(o, "user", sl_http_user_json(&req->user));
+    else
+        cJSON_AddNullToObject(o, "user");
+    static const char *const names[] = {"none", "open", "session", "token"};
+    cJSON_AddStringToObject(o, "auth", names[req->auth]);
+    if (csrf && *csrf)
+        cJSON_AddStringToObject(o, "csrf_token", csrf);
+    else
+        cJSON_AddNullToObject(o, "csrf_token");
+    return o;
+}
+
+int sl_http_me(sl_http_req *req) { return sl_http_json(req, 200, me_json(req, req->csrf)); }
+
+int sl_http_login(sl_http_req *req) {
+    cJSON *root;
+    sl_error err;
+    if (sl_http_json_parse(&root, req->body, req->len, &err) != SL_OK)
+        return sl_http_fail(req, &err);
+    static const char *const keys[] = {"name", "password", NULL};
+    const char *name = NULL, *password = NULL;
+    if (sl_http_only_keys(root, keys, &err) || sl_http_get_string(root, "name", &name, 64, 0, &err) ||
+        sl_http_get_string(root, "password", &password, 1024, 0, &err)) {
+        cJSON_Delete(root);
+        return sl_http_fail(req, &err);
+    }
+    if (!name || !password) {
+        cJSON_Delete(root);
+        return sl_http_error(req, 400, "invalid", name ? "password" : "name",
+                             "name and password are required");
+    }
+    sl_db *db = sl_http_db(req);
+    sl_db_user u;
+    int ret = sl_db_user_login(db, name, password, &u, &err);
+    cJSON_Delete(root);
+    if (ret == SL_DB_EAUTH)
+        return sl_http_error(req, 401, "unauthorized", "password", "wrong user name or password");
+    if (ret != SL_OK)
+        return sl_http_fail(req, &err);
+    char secret[SL_DB_SECRET_LEN], csrf[SL_DB_SECRET_LEN];
+    if (sl_db_session_create(db, u.id, SL_HTTP_SESSION_TTL, secret, csrf, &err) != SL_OK)
+        return sl_http_fail(req, &err);
+    sl_db_audit(db, u.id, "login", "user", u.id, NULL, NULL);
+    req->user = u;
+    req->auth = SL_AUTH_SESSION;
+    req->role = role_of(u.role);
+    snprintf(req->resp.cookie[0], sizeof req->resp.cookie[0],
+             COOKIE "=%s; Path=/; HttpOnly; SameSite=Strict; Max-Age=%d", secret,
+             SL_HTTP_SESSION_TTL);
+    cJSON *o = me_json(req, csrf);
+    char cookie[256];
+    memcpy(cookie, req->resp.cookie[0], sizeof cookie);
+    sl_http_json(req, 200, o);
+    memcpy(req->resp.cookie[0], cookie, sizeof cookie);
+    return 0;
+}
+
+int sl_http_logout(sl_http_req *req) {
+    if (req->session[0]) {
+        sl_error err;
+        if (sl_db_session_delete(sl_http_db(req), req->session, &err) != SL_OK)
+            return sl_http_fail(req, &err);
+    }
+    sl_http_no_content(req);
+    snprintf(req->resp.cookie[0], sizeof req->resp.cookie[0],
+             COOKIE "=; Path=/; HttpOnly; SameSite=Strict; Max-Age=0");
+    return 0;
+}

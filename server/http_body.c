@@ -1,0 +1,435 @@
+/* http_body.c: reading the JSON request bodies of the lab API (subjects,
+ * trials, anthropometrics, strike patches, strike filters) into the db's
+ * input structs, with a field-named error for anything wrong. No MHD and
+ * no SQL here, so the fuzz target calls these directly. */
+#include <ctype.h>
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "http.h"
+
+int sl_http_parse_int(const char *s, int64_t lo, int64_t hi, int64_t *out) {
+    if (!s || !*s || isspace((unsigned char)*s))
+        return -1;
+    errno = 0;
+    char *end = NULL;
+    long long v = strtoll(s, &end, 10);
+    if (errno || !end || *end || v < lo || v > hi)
+        return -1;
+    *out = v;
+    return 0;
+}
+
+int sl_http_json_parse(cJSON **root, const char *body, size_t n, sl_error *err) {
+    *root = NULL;
+    if (!body || n == 0)
+        return sl_error_set(err, SL_EINVAL, "body", "a JSON object is required");
+    if (n > SL_HTTP_JSON_MAX)
+        return sl_error_set(err, SL_ERANGE, "body", "JSON body larger than %u bytes",
+                            SL_HTTP_JSON_MAX);
+    const char *end = NULL;
+    cJSON *j = cJSON_ParseWithLengthOpts(body, n, &end, 0);
+    if (!j) {
+        size_t at = end && end >= body && end <= body + n ? (size_t)(end - body) : 0;
+        return sl_error_set(err, SL_EINVAL, "body", "malformed JSON near byte %zu", at);
+    }
+    /* nothing but white space may follow the value */
+    for (const char *p = end; p && p < body + n; p++)
+        if (!isspace((unsigned char)*p) && *p != '\0') {
+            cJSON_Delete(j);
+            return sl_error_set(err, SL_EINVAL, "body", "trailing data after the JSON value");
+        }
+    if (!cJSON_IsObject(j)) {
+        cJSON_Delete(j);
+        return sl_error_set(err, SL_EINVAL, "body", "the body must be a JSON object");
+    }
+    *root = j;
+    return SL_OK;
+}
+
+int sl_http_only_keys(const cJSON *obj, const char *const *keys, sl_error *err) {
+    for (const cJSON *c = obj ? obj->child : NULL; c; c = c->next) {
+        int known = 0;
+        for (const char *const *k = keys; *k && !known; k++)
+            known = c->string && !strcmp(c->string, *k);
+        if (!known)
+            return sl_error_set(err, SL_EINVAL, c->string ? c->string : "",
+                                "unknown field \"%.60s\"", c->string ? c->string : "");
+    }
+    return SL_OK;
+}
+
+/* Printable text: no control characters except tab and newline. */
+static int clean_text(const char *s, int multiline) {
+    for (; *s; s++) {
+        unsigned char c = (unsigned char)*s;
+        if (c < 0x20 && !(multiline && (c == '\n' || c == '\t' || c == '\r')))
+            return 0;
+        if (c == 0x7f)
+            return 0;
+    }
+    return 1;
+}
+
+int sl_http_get_string(const cJSON *obj, const char *key, const char **out, size_t max_len,
+                       int nullable, sl_error *err) {
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(obj, key);
+    if (!v)
+        return SL_OK;
+    if (cJSON_IsNull(v) && nullable) {
+        *out = NULL;
+        return SL_OK;
+    }
+    if (!cJSON_IsString(v) || !v->valuestring)
+        return sl_error_set(err, SL_EINVAL, key, "%s must be a string%s", key,
+                            nullable ? " or null" : "");
+    if (strlen(v->valuestring) > max_len)
+        return sl_error_set(err, SL_EINVAL, key, "%s is longer than %zu bytes", key, max_len);
+    if (!clean_text(v->valuestring, !strcmp(key, "notes")))
+        return sl_error_set(err, SL_EINVAL, key, "%s contains control characters", key);
+    *out = v->valuestring;
+    return SL_OK;
+}
+
+int sl_http_get_number(const cJSON *obj, const char *key, double *out, double lo, double hi,
+                       int nullable, sl_error *err) {
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(obj, key);
+    if (!v)
+        return SL_OK;
+    if (cJSON_IsNull(v) && nullable) {
+        *out = NAN;
+        return SL_OK;
+    }
+    if (!cJSON_IsNumber(v) || !isfinite(v->valuedouble))
+        return sl_error_set(err, SL_EINVAL, key, "%s must be a number%s", key,
+                            nullable ? " or null" : "");
+    if (v->valuedouble < lo || v->valuedouble > hi)
+        return sl_error_set(err, SL_EINVAL, key, "%s must be between %g and %g", key, lo, hi);
+    *out = v->valuedouble;
+    return SL_OK;
+}
+
+int sl_http_get_int(const cJSON *obj, const char *key, int64_t *out, int64_t lo, int64_t hi,
+                    sl_error *err) {
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(obj, key);
+    if (!v)
+        return SL_OK;
+    double d = v->valuedouble;
+    if (!cJSON_IsNumber(v) || !isfinite(d) || d != floor(d) || d < (double)lo || d > (double)hi)
+        return sl_error_set(err, SL_EINVAL, key, "%s must be an integer from %lld to %lld", key,
+                            (long long)lo, (long long)hi);
+    *out = (int64_t)d;
+    return SL_OK;
+}
+
+int sl_http_get_bool(const cJSON *obj, const char *key, int *out, sl_error *err) {
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(obj, key);
+    if (!v)
+        return SL_OK;
+    if (!cJSON_IsBool(v))
+        return sl_error_set(err, SL_EINVAL, key, "%s must be true or false", key);
+    *out = cJSON_IsTrue(v) ? 1 : 0;
+    return SL_OK;
+}
+
+static int one_of(const char *s, const char *const *options) {
+    for (; *options; options++)
+        if (!strcmp(s, *options))
+            return 1;
+    return 0;
+}
+
+static int get_enum(const cJSON *obj, const char *key, const char **out,
+                    const char *const *options, const char *what, sl_error *err) {
+    const char *s = NULL;
+    if (sl_http_get_string(obj, key, &s, 32, 0, err) != SL_OK)
+        return SL_EINVAL;
+    if (!s)
+        return SL_OK;
+    if (!one_of(s, options))
+        return sl_error_set(err, SL_EINVAL, key, "%s must be %s", key, what);
+    *out = s;
+    return SL_OK;
+}
+
+static const char *const sexes[] = {"", "f", "m", "x", NULL};
+static const char *const conditions[] = {"overground", "treadmill", NULL};
+static const char *const patterns[] = {"", "RFS", "MFS", "FFS", NULL};
+static const char *const patterns3[] = {"RFS", "MFS", "FFS", NULL};
+
+int sl_http_body_subject(const cJSON *obj, sl_db_subject *out, sl_error *err) {
+    memset(out, 0, sizeof *out);
+    out->mass = NAN;
+    out->height = NAN;
+    out->name = out->sex = out->notes = "";
+    int64_t year = 0;
+    const cJSON *by = cJSON_GetObjectItemCaseSensitive(obj, "birth_year");
+    if (sl_http_get_string(obj, "code", &out->code, 64, 0, err) ||
+        sl_http_get_string(obj, "name", &out->name, 200, 0, err) ||
+        get_enum(obj, "sex", &out->sex, sexes, "\"\", f, m or x", err) ||
+        (!cJSON_IsNull(by) && sl_http_get_int(obj, "birth_year", &year, 1900, 2100, err)) ||
+        sl_http_get_number(obj, "mass", &out->mass, 10, 300, 1, err) ||
+        sl_http_get_number(obj, "height", &out->height, 0.5, 2.5, 1, err) ||
+        sl_http_get_string(obj, "notes", &out->notes, 10000, 0, err))
+        return SL_EINVAL;
+    if (!out->code || !out->code[0])
+        return sl_error_set(err, SL_EINVAL, "code", "code (the subject's lab code) is required");
+    out->birth_year = (int)year;
+    return SL_OK;
+}
+
+int sl_http_body_trial(const cJSON *obj, sl_db_trial *out, sl_error *err) {
+    memset(out, 0, sizeof *out);
+    out->belt_speed = NAN;
+    out->footwear = out->pattern = out->notes = "";
+    if (sl_http_get_int(obj, "subject_id", &out->subject_id, 1, INT64_MAX / 2, err) ||
+        get_enum(obj, "condition", &out->condition, conditions, "overground or treadmill", err) ||
+        sl_http_get_number(obj, "belt_speed", &out->belt_speed, 0, 30, 1, err) ||
+        sl_http_get_string(obj, "footwear", &out->footwear, 200, 0, err) ||
+        get_enum(obj, "pattern", &out->pattern, patterns, "\"\", RFS, MFS or FFS", err) ||
+        sl_http_get_string(obj, "notes", &out->notes, 10000, 0, err))
+        return SL_EINVAL;
+    if (!out->subject_id)
+        return sl_error_set(err, SL_EINVAL, "subject_id", "subject_id is required");
+    if (!out->condition)
+        return sl_error_set(err, SL_EINVAL, "condition",
+                            "condition (overground or treadmill) is required");
+    const cJSON *tags = cJSON_GetObjectItemCaseSensitive(obj, "tags");
+    if (tags && !cJSON_IsNull(tags)) {
+        if (!cJSON_IsArray(tags))
+            return sl_error_set(err, SL_EINVAL, "tags", "tags must be an array of strings");
+        const cJSON *t;
+        cJSON_ArrayForEach(t, tags) {
+            if (out->ntags >= SL_DB_MAX_TAGS)
+                return sl_error_set(err, SL_EINVAL, "tags", "at most %d tags", SL_DB_MAX_TAGS);
+            if (!cJSON_IsString(t) || !t->valuestring || !t->valuestring[0] ||
+                strlen(t->valuestring) > 64 || !clean_text(t->valuestring, 0) ||
+                strchr(t->valuestring, ','))
+                return sl_error_set(err, SL_EINVAL, "tags",
+                                    "each tag is a string of 1 to 64 bytes without commas");
+            out->tags[out->ntags++] = t->valuestring;
+        }
+    }
+    return SL_OK;
+}
+
+static int segment_from_json(const cJSON *v, sl_segment_params *p, const char *name,
+                             sl_error *err) {
+    char field[SL_ERROR_FIELD_LEN];
+    if (!cJSON_IsObject(v))
+        return sl_error_set(err, SL_EINVAL, name, "segment %s must be an object", name);
+    static const char *const keys[] = {"length", "com", "mass", "inertia", NULL};
+    if (sl_http_only_keys(v, keys, err) != SL_OK)
+        return SL_EINVAL;
+    snprintf(field, sizeof field, "segments.%s.length", name);
+    if (sl_http_get_number(v, "length", &p->length, 1e-3, 3.0, 0, err) ||
+        sl_http_get_number(v, "mass", &p->mass, 1e-3, 200.0, 0, err) ||
+        sl_http_get_number(v, "inertia", &p->inertia, 1e-7, 50.0, 0, err)) {
+        snprintf(field, sizeof field, "segments.%s.%s", name, err ? err->field : "");
+        if (err)
+            snprintf(err->field, sizeof err->field, "%s", field);
+        return SL_EINVAL;
+    }
+    const cJSON *com = cJSON_GetObjectItemCaseSensitive(v, "com");
+    if (com) {
+        if (!cJSON_IsArray(com) || cJSON_GetArraySize(com) != 2 ||
+            !cJSON_IsNumber(cJSON_GetArrayItem(com, 0)) ||
+            !cJSON_IsNumber(cJSON_GetArrayItem(com, 1)) ||
+            fabs(cJSON_GetArrayItem(com, 0)->valuedouble) > 3.0 ||
+            fabs(cJSON_GetArrayItem(com, 1)->valuedouble) > 3.0) {
+            snprintf(field, sizeof field, "segments.%s.com", name);
+            return sl_error_set(err, SL_EINVAL, field, "com must be [x, y] in metres");
+        }
+        p->com[0] = cJSON_GetArrayItem(com, 0)->valuedouble;
+        p->com[1] = cJSON_GetArrayItem(com, 1)->valuedouble;
+    }
+    return SL_OK;
+}
+
+int sl_http_body_anthro(const cJSON *obj, double mass, double height, sl_model *m,
+                        char source[16], sl_error *err) {
+    static const char *const keys[] = {"source", "segments", "body_mass", NULL};
+    static const char *const sources[] = {"default", "scaled", "entered", NULL};
+    if (sl_http_only_keys(obj, keys, err) != SL_OK)
+        return SL_EINVAL;
+    const char *src = NULL;
+    if (get_enum(obj, "source", &src, sources, "default, scaled or entered", err) != SL_OK)
+        return SL_EINVAL;
+    if (!src)
+        return sl_error_set(err, SL_EINVAL, "source", "source (default, scaled or entered) is required");
+    snprintf(source, 16, "%s", src);
+    sl_model_default(m);
+    const cJSON *segs = cJSON_GetObjectItemCaseSensitive(obj, "segments");
+    if (!strcmp(src, "scaled")) {
+        if (!isfinite(mass) || !isfinite(height))
+            return sl_error_set(err, SL_EFORMAT, "source",
+                                "scaling needs the subject's mass and height: set them first");
+        if (sl_model_scale(m, mass, height, err) != SL_OK)
+            return SL_EFORMAT;
+    }
+    if (segs && !cJSON_IsNull(segs)) {
+        if (strcmp(src, "entered"))
+            return sl_error_set(err, SL_EINVAL, "segments",
+                                "segments are given only with source \"entered\"");
+        if (!cJSON_IsObject(segs))
+            return sl_error_set(err, SL_EINVAL, "segments", "segments must be an object");
+        for (const cJSON *c = segs->child; c; c = c->next) {
+            int s = c->string ? sl_model_segment_index(m, c->string) : -1;
+            if (s < 0)
+                return sl_error_set(err, SL_EINVAL, "segments", "unknown segment \"%.40s\"",
+                                    c->string ? c->string : "");
+            if (segment_from_json(c, &m->seg[s], m->seg_name[s], err) != SL_OK)
+                return SL_EINVAL;
+        }
+        double total = 0;
+        for (int s = 0; s < m->nseg; s++)
+            total += m->seg[s].mass;
+        m->body_mass = total;
+        for (int foot = 0; foot < 2; foot++)
+            sl_sole_default(&m->sole[foot], m->seg[m->foot_segment[foot]].length);
+    }
+    double bm = NAN;
+    if (sl_http_get_number(obj, "body_mass", &bm, 10, 300, 1, err) != SL_OK)
+        return SL_EINVAL;
+    if (isfinite(bm)) {
+        if (!strcmp(src, "default"))
+            return sl_error_set(err, SL_EINVAL, "body_mass",
+                                "body_mass is not used with the default table");
+        m->body_mass = bm;
+    }
+    return sl_model_validate(m, err) == SL_OK ? SL_OK : SL_EINVAL;
+}
+
+int sl_http_body_strike_patch(const cJSON *obj, int *excluded, int *set_label,
+                              const char **label, sl_error *err) {
+    static const char *const keys[] = {"excluded", "label", NULL};
+    *excluded = -1;
+    *set_label = 0;
+    *label = NULL;
+    if (sl_http_only_keys(obj, keys, err) != SL_OK || sl_http_get_bool(obj, "excluded", excluded, err))
+        return SL_EINVAL;
+    const cJSON *l = cJSON_GetObjectItemCaseSensitive(obj, "label");
+    if (l) {
+        *set_label = 1;
+        if (!cJSON_IsNull(l)) {
+            if (!cJSON_IsString(l) || !l->valuestring || !one_of(l->valuestring, patterns3))
+                return sl_error_set(err, SL_EINVAL, "label", "label must be RFS, MFS, FFS or null");
+            *label = l->valuestring;
+        }
+    }
+    if (*excluded < 0 && !*set_label)
+        return sl_error_set(err, SL_EINVAL, "body", "give excluded and/or label");
+    return SL_OK;
+}
+
+/* ---- filters ------------------------------------------------------------ */
+
+static int valid_date(const char *s) {
+    size_t n = strlen(s);
+    if (n < 4 || n > 32)
+        return 0;
+    for (size_t i = 0; i < n; i++) {
+        char c = s[i];
+        if (!(isdigit((unsigned char)c) || c == '-' || c == 'T' || c == ':' || c == '.' ||
+              c == 'Z'))
+            return 0;
+    }
+    for (size_t i = 0; i < 4; i++)
+        if (!isdigit((unsigned char)s[i]))
+            return 0;
+    return 1;
+}
+
+int sl_http_parse_filter(sl_db_strike_filter *f, sl_http_lookup get, void *ctx, sl_error *err) {
+    sl_db_strike_filter_init(f);
+    const char *v;
+    int64_t n;
+    if ((v = get(ctx, "subject_id"))) {
+        if (sl_http_parse_int(v, 1, INT64_MAX, &n))
+            return sl_error_set(err, SL_EINVAL, "subject_id", "subject_id must be a positive integer");
+        f->subject_id = n;
+    }
+    if ((v = get(ctx, "trial_id"))) {
+        if (sl_http_parse_int(v, 1, INT64_MAX, &n))
+            return sl_error_set(err, SL_EINVAL, "trial_id", "trial_id must be a positive integer");
+        f->trial_id = n;
+    }
+    if ((v = get(ctx, "pattern"))) {
+        if (!one_of(v, patterns3))
+            return sl_error_set(err, SL_EINVAL, "pattern", "pattern must be RFS, MFS or FFS");
+        f->pattern = v;
+    }
+    if ((v = get(ctx, "condition"))) {
+        if (!one_of(v, conditions))
+            return sl_error_set(err, SL_EINVAL, "condition",
+                                "condition must be overground or treadmill");
+        f->condition = v;
+    }
+    if ((v = get(ctx, "foot"))) {
+        if (strcmp(v, "left") && strcmp(v, "right"))
+            return sl_error_set(err, SL_EINVAL, "foot", "foot must be left or right");
+        f->foot = !strcmp(v, "right") ? 1 : 0;
+    }
+    if ((v = get(ctx, "tag"))) {
+        if (!*v || strlen(v) > 64)
+            return sl_error_set(err, SL_EINVAL, "tag", "tag must be 1 to 64 bytes");
+        f->tag = v;
+    }
+    if ((v = get(ctx, "from"))) {
+        if (!valid_date(v))
+            return sl_error_set(err, SL_EINVAL, "from", "from must be a date, e.g. 2026-01-31");
+        f->from = v;
+    }
+    if ((v = get(ctx, "to"))) {
+        if (!valid_date(v))
+            return sl_error_set(err, SL_EINVAL, "to", "to must be a date, e.g. 2026-12-31");
+        f->to = v;
+    }
+    if ((v = get(ctx, "excluded"))) {
+        if (!strcmp(v, "false"))
+            f->excluded = 0;
+        else if (!strcmp(v, "true"))
+            f->excluded = 1;
+        else if (!strcmp(v, "all"))
+            f->excluded = 2;
+        else
+            return sl_error_set(err, SL_EINVAL, "excluded", "excluded must be false, true or all");
+    }
+    if ((v = get(ctx, "sort"))) {
+        static const char *const sorts[] = {"id", "onset", "si", "created", "subject",
+                                            "pattern", "foot", NULL};
+        if (!one_of(v, sorts))
+            return sl_error_set(err, SL_EINVAL, "sort",
+                                "sort must be id, onset, si, created, subject, pattern or foot");
+        f->sort = v;
+    }
+    if ((v = get(ctx, "order"))) {
+        if (strcmp(v, "asc") && strcmp(v, "desc"))
+            return sl_error_set(err, SL_EINVAL, "order", "order must be asc or desc");
+        f->desc = !strcmp(v, "desc");
+    }
+    return SL_OK;
+}
+
+const char *sl_http_lookup_json(void *ctx, const char *key) {
+    sl_http_json_lookup *l = ctx;
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(l->obj, key);
+    if (!v || cJSON_IsNull(v))
+        return NULL;
+    if (cJSON_IsString(v))
+        return v->valuestring;
+    if (l->used >= 16)
+        return "?";
+    char *buf = l->scratch[l->used++];
+    if (cJSON_IsBool(v))
+        snprintf(buf, 32, "%s", cJSON_IsTrue(v) ? "true" : "false");
+    else if (cJSON_IsNumber(v) && isfinite(v->valuedouble) && v->valuedouble == floor(v->valuedouble) &&
+             fabs(v->valuedouble) < 9e15)
+        snprintf(buf, 32, "%lld", (long long)v->valuedouble);
+    else
+        snprintf(buf, 32, "?"); /* wrong type: fails the value check, naming the key */
+    return buf;
+}

@@ -1,0 +1,266 @@
+/* http_ingest.c: running the trials pipeline (core: readers + pipeline) on
+ * a trial's stored files and storing what it found: the strikes with their
+ * indicators, the trial's status, and the processing record (parameters,
+ * versions, input SHA-256, quality). No file parsing or mechanics here: only
+ * calls to the core. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "http.h"
+#include "strikelab/pipeline.h"
+#include "strikelab/readers.h"
+
+/* 1 once core/pipeline provides sl_pipeline_analyze */
+#ifndef SL_HTTP_USE_PIPELINE
+#define SL_HTTP_USE_PIPELINE 0
+#endif
+
+const char *sl_http_pipeline_version(void) { return sl_core_version(); }
+
+typedef struct {
+    sl_trial trial[SL_MAX_INPUTS];
+    int n;
+    sl_error *err;
+#if SL_HTTP_USE_PIPELINE
+    sl_analysis *a;
+#endif
+} load_ctx;
+
+static int load_file(void *ctx, const sl_db_file *f, const void *data) {
+    load_ctx *c = ctx;
+    if (c->n >= SL_MAX_INPUTS)
+        return sl_error_set(c->err, SL_EFORMAT, "name", "a trial holds at most %d files",
+                            SL_MAX_INPUTS);
+    sl_trial *t = &c->trial[c->n];
+    sl_trial_init(t);
+    int ret = sl_read_any(t, data, (size_t)f->size, f->name, c->err);
+    if (ret != SL_OK) {
+        if (ret != SL_ENOMEM && c->err) {
+            c->err->code = SL_EFORMAT; /* the file, not the request, is at fault: 422 */
+            snprintf(c->err->field, sizeof c->err->field, "%s", "body");
+        }
+        return ret == SL_ENOMEM ? ret : SL_EFORMAT;
+    }
+    c->n++;
+#if SL_HTTP_USE_PIPELINE
+    ret = sl_analysis_add_input(c->a, f->name, data, (size_t)f->size, c->err);
+    if (ret != SL_OK)
+        return ret;
+#endif
+    return SL_OK;
+}
+
+typedef struct {
+    int64_t subject_id;
+    int treadmill;
+    double belt_speed;
+    char pattern[4];
+} trial_info;
+
+static int get_info(void *ctx, const sl_db_trial *t) {
+    trial_info *ti = ctx;
+    ti->subject_id = t->subject_id;
+    ti->treadmill = !strcmp(t->condition, "treadmill");
+    ti->belt_speed = t->belt_speed;
+    snprintf(ti->pattern, sizeof ti->pattern, "%s", t->pattern);
+    return 0;
+}
+
+#if SL_HTTP_USE_PIPELINE
+static void to_db_strike(sl_db_strike *d, const sl_strike *s) {
+    memset(d, 0, sizeof *d);
+    d->status = s->status;
+    d->reason = s->reason;
+    d->foot = s->foot;
+    d->event_source = s->event_source;
+    d->plate = s->plate;
+    d->onset = s->onset;
+    d->onset_frame = s->onset_frame;
+    d->pre_impact_time = s->pre_impact_time;
+    d->toe_off = s->toe_off;
+    d->stance_time = s->stance_time;
+    d->si = s->strike_index;
+    d->si_source = s->si_source;
+    d->pattern = s->pattern;
+    d->cop_onset = s->cop_onset;
+    d->has_force = s->has_force;
+    d->has_transient = s->has_transient;
+    d->body_weight_n = s->body_weight_n;
+    d->F_imp = s->F_imp;
+    d->t_imp = s->t_imp;
+    d->loading_rate = s->loading_rate;
+    d->avg_loading_rate = s->avg_loading_rate;
+    d->active_peak = s->active_peak;
+    d->t_active = s->t_active;
+    d->impulse_y = s->impulse_y;
+    d->points_present = s->points_present;
+    memcpy(d->points, s->points, sizeof d->points);
+    memcpy(d->velocities, s->velocities, sizeof d->velocities);
+    d->fit_rms_mm = s->fit_rms_mm;
+    for (int v = 0; v < SL_DB_NVARIANT && v < SL_NVARIANT; v++) {
+        sl_db_indicators *o = &d->ind[v];
+        const sl_indicators *i = &s->ind[v];
+        o->ok = s->variant_ok[v];
+        o->reason = s->variant_reason[v];
+        o->T = i->T;
+        o->Tc = i->Tc;
+        o->xi = i->xi;
+        o->m_eff = i->m_eff;
+        o->chi = i->chi;
+        o->mu_c = i->mu_c;
+        o->Tc_tilde = i->Tc_tilde;
+        memcpy(o->v_Q, i->v_Q, sizeof o->v_Q);
+        memcpy(o->impulse, i->impulse, sizeof o->impulse);
+        memcpy(o->M_eff_v, i->M_eff_v, sizeof o->M_eff_v);
+        o->T_plus = i->T_plus;
+        o->l1 = i->l1;
+        o->beta = i->beta;
+    }
+}
+
+static void add_num(cJSON *o, const char *k, double v) {
+    if (isfinite(v))
+        cJSON_AddNumberToObject(o, k, v);
+    else
+        cJSON_AddNullToObject(o, k);
+}
+
+static char *params_json(const sl_analysis *a) {
+    const sl_pipeline_options *p = &a->options;
+    cJSON *o = cJSON_CreateObject();
+    cJSON_AddStringToObject(o, "core_version", a->core_version);
+    add_num(o, "kin_cutoff_hz", p->kin_cutoff_hz);
+    add_num(o, "force_cutoff_hz", p->force_cutoff_hz);
+    cJSON_AddNumberToObject(o, "filter_order", p->filter_order);
+    cJSON_AddBoolToObject(o, "use_ssa", p->use_ssa);
+    add_num(o, "force_threshold_n", p->force_threshold_n);
+    add_num(o, "min_stance_s", p->min_stance_s);
+    add_num(o, "max_stance_s", p->max_stance_s);
+    add_num(o, "belt_speed", p->belt_speed);
+    cJSON_AddNumberToObject(o, "vertical_axis", a->vertical_axis);
+    cJSON_AddNumberToObject(o, "progression_axis", a->progression_axis);
+    cJSON_AddNumberToObject(o, "progression_sign", a->progression_sign);
+    cJSON_AddStringToObject(o, "marker_map", a->map_name);
+    add_num(o, "stated_si", p->stated_si);
+    cJSON_AddStringToObject(o, "stated_pattern", p->stated_pattern);
+    cJSON_AddNumberToObject(o, "velocity_method", p->velocity_method);
+    add_num(o, "vel_window_s", p->vel_window_s);
+    cJSON_AddBoolToObject(o, "kinematic_fit", p->kinematic_fit);
+    add_num(o, "max_gap_s", p->max_gap_s);
+    add_num(o, "foot_vel_threshold", p->foot_vel_threshold);
+    cJSON *in = cJSON_AddArrayToObject(o, "inputs");
+    for (int i = 0; i < a->ninputs; i++) {
+        cJSON *x = cJSON_CreateObject();
+        cJSON_AddStringToObject(x, "name", a->input_name[i]);
+        cJSON_AddStringToObject(x, "sha256", a->input_sha256[i]);
+        cJSON_AddItemToArray(in, x);
+    }
+    char *s = cJSON_PrintUnformatted(o);
+    cJSON_Delete(o);
+    return s;
+}
+
+static char *quality_json(const sl_analysis *a) {
+    static const char *const st[] = {"ok", "gap_filled", "missing", "unmapped"};
+    sl_model m;
+    sl_model_default(&m);
+    cJSON *o = cJSON_CreateObject();
+    add_num(o, "duration", a->duration);
+    add_num(o, "point_rate", a->point_rate);
+    add_num(o, "force_rate", a->force_rate);
+    cJSON_AddNumberToObject(o, "nplates", a->nplates);
+    add_num(o, "body_mass", a->body_mass);
+    cJSON *pts = cJSON_AddObjectToObject(o, "points");
+    for (int i = 0; i < SL_NPOINT; i++) {
+        cJSON *x = cJSON_AddObjectToObject(pts, m.point_name[i]);
+        int s = a->point_status[i];
+        cJSON_AddStringToObject(x, "status", s >= 0 && s < 4 ? st[s] : "unknown");
+        cJSON_AddNumberToObject(x, "gap_frames", a->point_gap_frames[i]);
+        add_num(x, "rms_mm", a->rms_residual_mm[i]);
+    }
+    add_num(o, "rms_residual_total_mm", a->rms_residual_total_mm);
+    cJSON_AddStringToObject(o, "missing_labels", a->missing_labels);
+    cJSON_AddStringToObject(o, "warnings", a->warnings);
+    char *s = cJSON_PrintUnformatted(o);
+    cJSON_Delete(o);
+    return s;
+}
+#endif
+
+int sl_http_analyse_trial(sl_db *db, int64_t trial_id, sl_error *err) {
+    trial_info ti;
+    memset(&ti, 0, sizeof ti);
+    int ret = sl_db_trial_get(db, trial_id, get_info, &ti, err);
+    if (ret != SL_OK)
+        return ret;
+    sl_model model;
+    char source[16];
+    if ((ret = sl_db_anthro_get(db, ti.subject_id, &model, source, err)) != SL_OK)
+        return ret;
+    load_ctx *c = calloc(1, sizeof *c);
+    if (!c)
+        return sl_error_set(err, SL_ENOMEM, "", "out of memory");
+    c->err = err;
+#if SL_HTTP_USE_PIPELINE
+    sl_analysis a;
+    sl_analysis_init(&a);
+    c->a = &a;
+#endif
+    ret = sl_db_file_list(db, trial_id, 1, load_file, c, err);
+    /* kinematics and forces from separate files make one trial */
+    for (int i = 1; ret == SL_OK && i < c->n; i++) {
+        ret = sl_trial_merge(&c->trial[0], &c->trial[i], err);
+        if (ret != SL_OK && err) {
+            err->code = ret = SL_EFORMAT;
+            snprintf(err->field, sizeof err->field, "%s", "body");
+        }
+    }
+#if SL_HTTP_USE_PIPELINE
+    if (ret == SL_OK && c->n > 0) {
+        sl_pipeline_options opt;
+        sl_pipeline_options_default(&opt);
+        opt.belt_speed = ti.treadmill ? (isfinite(ti.belt_speed) ? ti.belt_speed : NAN) : 0.0;
+        if (ti.pattern[0])
+            snprintf(opt.stated_pattern, sizeof opt.stated_pattern, "%s", ti.pattern);
+        ret = sl_pipeline_analyze(&a, &c->trial[0], &model, &opt, err);
+        if (ret != SL_OK && ret != SL_ENOMEM && err) {
+            err->code = ret = SL_EFORMAT; /* unusable content: 422, nothing stored */
+            if (!err->field[0])
+                snprintf(err->field, sizeof err->field, "%s", "body");
+        }
+    }
+    if (ret == SL_OK)
+        ret = sl_db_strike_delete_trial(db, trial_id, err);
+    for (int i = 0; ret == SL_OK && c->n > 0 && i < a.nstrikes; i++) {
+        sl_db_strike s;
+        to_db_strike(&s, &a.strikes[i]);
+        ret = sl_db_strike_add(db, trial_id, &s, NULL, err);
+    }
+    if (ret == SL_OK) {
+        char *params = c->n ? params_json(&a) : NULL, *quality = c->n ? quality_json(&a) : NULL;
+        const char *status = c->n == 0 ? "pending" : a.nstrikes ? "analysed" : "no_strikes";
+        const char *reason = c->n == 0      ? "no files yet"
+                             : a.warnings[0] ? a.warnings
+                             : a.nstrikes    ? ""
+                                             : "no strike found in the recording";
+        ret = sl_db_trial_set_result(db, trial_id, status, reason,
+                                     c->n ? sl_http_pipeline_version() : NULL, params, quality,
+                                     err);
+        cJSON_free(params);
+        cJSON_free(quality);
+    }
+    sl_analysis_free(&a);
+#else
+    if (ret == SL_OK)
+        ret = sl_db_trial_set_result(db, trial_id, "pending",
+                                     "files stored; the trials pipeline is not in this build yet",
+                                     NULL, NULL, NULL, err);
+#endif
+    for (int i = 0; i < c->n; i++)
+        sl_trial_free(&c->trial[i]);
+    free(c);
+    (void)source;
+    return ret;
+}

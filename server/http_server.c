@@ -1,0 +1,501 @@
+/* http_server.c: the lab server's daemon: libmicrohttpd with its internal
+ * thread pool and epoll, limits, the access handler that collects each
+ * request (headers, capped body) in its connection context, routing, the
+ * analysis workers (suspend / resume) and graceful shutdown on SIGTERM. */
+#include <arpa/inet.h>
+#include <errno.h>
+#include <microhttpd.h>
+#include <netinet/in.h>
+#include <pthread.h>
+#include <signal.h>
+#include <stdatomic.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "http.h"
+
+#define QUEUE_MAX 256
+#define MAX_WORKERS 16
+
+struct sl_http_server {
+    sl_http_config cfg;
+    sl_db_pool *pool;
+    struct MHD_Daemon *daemon;
+    int loopback;
+    atomic_int has_users;
+    atomic_llong mode_checked; /* time(NULL) of the last user count */
+    atomic_int inflight;
+    /* analysis workers */
+    pthread_t workers[MAX_WORKERS];
+    int nworkers;
+    pthread_mutex_t qmu;
+    pthread_cond_t qcv;
+    sl_http_req *queue[QUEUE_MAX];
+    int qhead, qlen, stopping;
+};
+
+const char *sl_http_web_dir(const sl_http_server *srv) { return srv->cfg.web_dir; }
+
+void sl_http_refresh_mode(sl_http_server *srv, sl_db *db) {
+    int64_t n = 0;
+    if (sl_db_user_count(db, &n, NULL) == SL_OK)
+        atomic_store(&srv->has_users, n > 0);
+    atomic_store(&srv->mode_checked, (long long)time(NULL));
+}
+
+int sl_http_open_mode(sl_http_server *srv) { return srv->loopback && !atomic_load(&srv->has_users); }
+
+sl_db *sl_http_db(sl_http_req *req) {
+    if (!req->db)
+        req->db = sl_db_pool_get(req->srv->pool);
+    /* the mode follows users added by another process, within 5 s */
+    long long now = (long long)time(NULL);
+    if (now - atomic_load(&req->srv->mode_checked) >= 5)
+        sl_http_refresh_mode(req->srv, req->db);
+    return req->db;
+}
+
+const char *sl_http_header(sl_http_req *req, const char *name) {
+    return MHD_lookup_connection_value(req->conn, MHD_HEADER_KIND, name);
+}
+
+const char *sl_http_query(sl_http_req *req, const char *name) {
+    return MHD_lookup_connection_value(req->conn, MHD_GET_ARGUMENT_KIND, name);
+}
+
+/* ---- routing ----------------------------------------------------------- */
+
+/* Match path against a pattern; fills ids. 1 if it matches. */
+static int match(const char *pattern, const char *path, int64_t id[2]) {
+    int nid = 0;
+    const char *p = pattern, *s = path;
+    while (*p && *s) {
+        if (*p == '{') {
+            const char *close = strchr(p, '}');
+            if (!close)
+                return 0;
+            const char *end = s;
+            while (*end && *end != '/')
+                end++;
+            char buf[24];
+            size_t n = (size_t)(end - s);
+            if (n == 0 || n >= sizeof buf)
+                return 0;
+            memcpy(buf, s, n);
+            buf[n] = '\0';
+            int64_t v;
+            if (sl_http_parse_int(buf, 1, INT64_MAX, &v) != 0 || nid >= 2)
+                return 0;
+            id[nid++] = v;
+            p = close + 1;
+            s = end;
+        } else if (*p == *s) {
+            p++;
+            s++;
+        } else {
+            return 0;
+        }
+    }
+    return *p == '\0' && *s == '\0';
+}
+
+static void route(sl_http_req *r, const char *url) {
+    const char *m = !strcmp(r->method, "HEAD") ? "GET" : r->method;
+    int path_found = 0;
+    if (strncmp(url, "/api/", 5) != 0) { /* everything else is the front end */
+        static const sl_http_route static_route = {"GET", "/", SL_ROLE_NONE, SL_R_PUBLIC,
+                                                   sl_http_static};
+        if (!strcmp(m, "GET"))
+            r->route = &static_route;
+        else
+            r->bad_path = 405;
+        return;
+    }
+    for (size_t i = 0; i < sl_http_nroutes; i++) {
+        int64_t id[2] = {0, 0};
+        if (!match(sl_http_routes[i].pattern, url, id))
+            continue;
+        path_found = 1;
+        if (!strcmp(sl_http_routes[i].method, m)) {
+            r->route = &sl_http_routes[i];
+            r->id[0] = id[0];
+            r->id[1] = id[1];
+            return;
+        }
+    }
+    r->bad_path = path_found ? 405 : 404;
+}
+
+/* ---- responses ----------------------------------------------------------- */
+
+static enum MHD_Result send_response(sl_http_req *r) {
+    sl_http_resp *o = &r->resp;
+    if (!o->status)
+        sl_http_error(r, 500, "internal", "", "the handler produced no response");
+    struct MHD_Response *resp =
+        MHD_create_response_from_buffer(o->len, o->body, MHD_RESPMEM_MUST_FREE);
+    if (!resp)
+        return MHD_NO;
+    o->body = NULL; /* MHD owns it now */
+    MHD_add_response_header(resp, MHD_HTTP_HEADER_CONTENT_TYPE,
+                            o->type ? o->type : "application/json");
+    MHD_add_response_header(resp, MHD_HTTP_HEADER_CACHE_CONTROL, o->cache ? o->cache : "no-store");
+    MHD_add_response_header(resp, "X-Content-Type-Options", "nosniff");
+    MHD_add_response_header(resp, "Referrer-Policy", "same-origin");
+    if (!o->type || strncmp(o->type, "text/html", 9) == 0)
+        MHD_add_response_header(resp, "X-Frame-Options", "DENY");
+    for (int i = 0; i < 2; i++)
+        if (o->cookie[i][0])
+            MHD_add_response_header(resp, MHD_HTTP_HEADER_SET_COOKIE, o->cookie[i]);
+    if (o->disposition[0])
+        MHD_add_response_header(resp, MHD_HTTP_HEADER_CONTENT_DISPOSITION, o->disposition);
+    if (o->etag[0])
+        MHD_add_response_header(resp, MHD_HTTP_HEADER_ETAG, o->etag);
+    if (o->location[0])
+        MHD_add_response_header(resp, MHD_HTTP_HEADER_LOCATION, o->location);
+    if (o->status == 405)
+        MHD_add_response_header(resp, MHD_HTTP_HEADER_ALLOW, "GET, HEAD, POST, PUT, PATCH, DELETE");
+    enum MHD_Result ret = MHD_queue_response(r->conn, (unsigned)o->status, resp);
+    MHD_destroy_response(resp);
+    return ret;
+}
+
+/* ---- analysis workers ------------------------------------------------------ */
+
+static void *worker_main(void *arg) {
+    sl_http_server *srv = arg;
+    for (;;) {
+        pthread_mutex_lock(&srv->qmu);
+        while (!srv->qlen && !srv->stopping)
+            pthread_cond_wait(&srv->qcv, &srv->qmu);
+        if (!srv->qlen && srv->stopping) {
+            pthread_mutex_unlock(&srv->qmu);
+            return NULL;
+        }
+        sl_http_req *r = srv->queue[srv->qhead];
+        srv->qhead = (srv->qhead + 1) % QUEUE_MAX;
+        srv->qlen--;
+        pthread_mutex_unlock(&srv->qmu);
+        r->route->fn(r);
+        if (r->db) { /* give the connection back before the response goes out */
+            sl_db_pool_put(srv->pool, r->db);
+            r->db = NULL;
+        }
+        r->state = 2;
+        MHD_resume_connection(r->conn);
+    }
+}
+
+static int enqueue(sl_http_server *srv, sl_http_req *r) {
+    pthread_mutex_lock(&srv->qmu);
+    int ok = srv->qlen < QUEUE_MAX && !srv->stopping && srv->nworkers > 0;
+    if (ok) {
+        srv->queue[(srv->qhead + srv->qlen) % QUEUE_MAX] = r;
+        srv->qlen++;
+        pthread_cond_signal(&srv->qcv);
+    }
+    pthread_mutex_unlock(&srv->qmu);
+    return ok ? 0 : -1;
+}
+
+/* ---- the access handler ------------------------------------------------------ */
+
+static double now_s(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int type_is(const char *ct, const char *want) {
+    if (!ct)
+        return 0;
+    size_t n = strlen(want);
+    return strncasecmp(ct, want, n) == 0 && (ct[n] == '\0' || ct[n] == ';' || ct[n] == ' ');
+}
+
+static sl_http_req *new_request(sl_http_server *srv, struct MHD_Connection *c, const char *url,
+                                const char *method) {
+    sl_http_req *r = calloc(1, sizeof *r);
+    if (!r)
+        return NULL;
+    r->srv = srv;
+    r->conn = c;
+    r->url = url;
+    r->t_start = now_s();
+    snprintf(r->method, sizeof r->method, "%s", method);
+    const union MHD_ConnectionInfo *ci =
+        MHD_get_connection_info(c, MHD_CONNECTION_INFO_CLIENT_ADDRESS);
+    if (ci && ci->client_addr) {
+        const struct sockaddr *sa = ci->client_addr;
+        if (sa->sa_family == AF_INET)
+            inet_ntop(AF_INET, &((const struct sockaddr_in *)(const void *)sa)->sin_addr, r->ip,
+                      sizeof r->ip);
+        else if (sa->sa_family == AF_INET6)
+            inet_ntop(AF_INET6, &((const struct sockaddr_in6 *)(const void *)sa)->sin6_addr,
+                      r->ip, sizeof r->ip);
+    }
+    route(r, url);
+    unsigned flags = r->route ? r->route->flags : 0;
+    r->limit = flags & SL_R_RAW ? SL_HTTP_UPLOAD_MAX
+               : flags & SL_R_JSON ? SL_HTTP_JSON_MAX
+                                   : SL_HTTP_SMALL_MAX;
+    const char *cl = MHD_lookup_connection_value(c, MHD_HEADER_KIND, MHD_HTTP_HEADER_CONTENT_LENGTH);
+    int64_t n = 0;
+    if (cl && sl_http_parse_int(cl, 0, INT64_MAX, &n) == 0 && (uint64_t)n > r->limit)
+        r->too_large = 1;
+    const char *ct = MHD_lookup_connection_value(c, MHD_HEADER_KIND, MHD_HTTP_HEADER_CONTENT_TYPE);
+    if ((flags & SL_R_RAW) && (type_is(ct, "multipart/form-data") ||
+                               type_is(ct, "application/x-www-form-urlencoded")))
+        r->bad_type = 1;
+    if ((flags & SL_R_JSON) && ct && !type_is(ct, "application/json"))
+        r->bad_type = 1;
+    return r;
+}
+
+static int append(sl_http_req *r, const char *data, size_t n) {
+    if (r->too_large || n > r->limit - r->len) {
+        r->too_large = 1;
+        return 0;
+    }
+    if (r->len + n + 1 > r->cap) {
+        size_t cap = r->cap ? r->cap : 4096;
+        while (cap < r->len + n + 1)
+            cap *= 2;
+        if (cap > r->limit + 1)
+            cap = r->limit + 1;
+        char *b = realloc(r->body, cap);
+        if (!b)
+            return -1;
+        r->body = b;
+        r->cap = cap;
+    }
+    memcpy(r->body + r->len, data, n);
+    r->len += n;
+    r->body[r->len] = '\0';
+    return 0;
+}
+
+static enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const char *url,
+                                  const char *method, const char *version,
+                                  const char *upload_data, size_t *upload_data_size,
+                                  void **con_cls) {
+    (void)version;
+    sl_http_server *srv = cls;
+    sl_http_req *r = *con_cls;
+    if (!r) {
+        r = new_request(srv, c, url, method);
+        if (!r)
+            return MHD_NO;
+        *con_cls = r;
+        atomic_fetch_add(&srv->inflight, 1);
+        if (r->too_large) { /* refuse before the body is sent (closes the connection) */
+            sl_http_error(r, 413, "too_large", "body", "request body larger than %zu bytes",
+                          r->limit);
+            r->state = 2;
+            return send_response(r);
+        }
+        return MHD_YES;
+    }
+    if (*upload_data_size) {
+        if (r->state == 0 && append(r, upload_data, *upload_data_size) < 0)
+            return MHD_NO;
+        *upload_data_size = 0;
+        return MHD_YES;
+    }
+    if (r->state == 1)
+        return MHD_YES;
+    if (r->state == 2)
+        return send_response(r);
+    if (r->bad_path == 404)
+        sl_http_error(r, 404, "not_found", "path", "no such resource: %s", url);
+    else if (r->bad_path)
+        sl_http_error(r, 405, "method_not_allowed", "method", "%s is not allowed on %s",
+                      r->method, url);
+    else if (r->too_large)
+        sl_http_error(r, 413, "too_large", "body", "request body larger than %zu bytes",
+                      r->limit);
+    else if (r->bad_type && r->len)
+        sl_http_error(r, 415, "unsupported_media_type", "Content-Type",
+                      (r->route->flags & SL_R_RAW)
+                          ? "send the file as the raw request body (not a multipart form)"
+                          : "send the body as application/json");
+    else if (sl_http_authorize(r) == 0) {
+        if (r->route->flags & SL_R_WORKER) {
+            r->state = 1;
+            MHD_suspend_connection(c);
+            if (enqueue(srv, r) == 0)
+                return MHD_YES;
+            sl_http_error(r, 503, "busy", "", "the analysis queue is full: try again shortly");
+            r->state = 2;
+            MHD_resume_connection(c);
+            return MHD_YES;
+        }
+        r->route->fn(r);
+    }
+    r->state = 2;
+    return send_response(r);
+}
+
+static void on_completed(void *cls, struct MHD_Connection *c, void **con_cls,
+                         enum MHD_RequestTerminationCode toe) {
+    (void)c;
+    (void)toe;
+    sl_http_server *srv = cls;
+    sl_http_req *r = *con_cls;
+    if (!r)
+        return;
+    if (r->db)
+        sl_db_pool_put(srv->pool, r->db);
+    free(r->body);
+    free(r->resp.body);
+    free(r);
+    *con_cls = NULL;
+    atomic_fetch_sub(&srv->inflight, 1);
+}
+
+/* ---- start and stop ------------------------------------------------------------ */
+
+static int is_loopback(const char *addr) {
+    return !strcmp(addr, "localhost") || !strcmp(addr, "::1") || !strncmp(addr, "127.", 4);
+}
+
+static int ensure_parent_dir(const char *path) {
+    char dir[4096];
+    snprintf(dir, sizeof dir, "%s", path);
+    char *slash = strrchr(dir, '/');
+    if (!slash || slash == dir)
+        return 0;
+    *slash = '\0';
+    struct stat sb;
+    if (stat(dir, &sb) == 0)
+        return S_ISDIR(sb.st_mode) ? 0 : -1;
+    return mkdir(dir, 0750) == 0 || errno == EEXIST ? 0 : -1;
+}
+
+int sl_http_serve(const sl_http_config *cfg) {
+    static sl_http_server srv_storage;
+    sl_http_server *srv = &srv_storage;
+    memset(srv, 0, sizeof *srv);
+    srv->cfg = *cfg;
+    sl_error err;
+    sl_error_clear(&err);
+    int status = 1;
+    srv->loopback = is_loopback(cfg->bind);
+
+    /* the signals we wait for are blocked in every thread MHD starts */
+    sigset_t sigs;
+    sigemptyset(&sigs);
+    sigaddset(&sigs, SIGTERM);
+    sigaddset(&sigs, SIGINT);
+    pthread_sigmask(SIG_BLOCK, &sigs, NULL);
+    signal(SIGPIPE, SIG_IGN);
+
+    if (ensure_parent_dir(cfg->db_path) != 0) {
+        fprintf(stderr, "strikelab serve: cannot create the folder of %s: %s\n", cfg->db_path,
+                strerror(errno));
+        return 1;
+    }
+    int nconn = cfg->threads + cfg->workers + 2;
+    if (sl_db_pool_open(&srv->pool, cfg->db_path, nconn, &err) != SL_OK) {
+        fprintf(stderr, "strikelab serve: %s\n", err.message);
+        return 1;
+    }
+    sl_db *db = sl_db_pool_get(srv->pool);
+    sl_http_refresh_mode(srv, db);
+    if (cfg->demo) {
+        int64_t nsub = 0;
+        sl_db_subject_list(db, NULL, 1, 0, &nsub, NULL, NULL, NULL);
+        if (nsub == 0 && sl_http_demo_load(db, &err) != SL_OK)
+            fprintf(stderr, "strikelab serve: demo data not loaded: %s\n", err.message);
+    }
+    sl_db_pool_put(srv->pool, db);
+    if (!srv->loopback && !atomic_load(&srv->has_users)) {
+        fprintf(stderr,
+                "strikelab serve: refusing to serve %s without accounts: the database has no "
+                "users. Create an admin first: strikelab user add NAME --role admin --db %s\n",
+                cfg->bind, cfg->db_path);
+        sl_db_pool_close(srv->pool);
+        return 1;
+    }
+
+    pthread_mutex_init(&srv->qmu, NULL);
+    pthread_cond_init(&srv->qcv, NULL);
+    int nw = cfg->workers < 1 ? 1 : cfg->workers > MAX_WORKERS ? MAX_WORKERS : cfg->workers;
+    for (int i = 0; i < nw; i++)
+        if (pthread_create(&srv->workers[i], NULL, worker_main, srv) == 0)
+            srv->nworkers++;
+
+    struct sockaddr_in sa4;
+    struct sockaddr_in6 sa6;
+    struct sockaddr *sa = NULL;
+    unsigned flags = MHD_USE_INTERNAL_POLLING_THREAD | MHD_USE_EPOLL | MHD_ALLOW_SUSPEND_RESUME |
+                     MHD_USE_ERROR_LOG;
+    const char *bind = !strcmp(cfg->bind, "localhost") ? "127.0.0.1" : cfg->bind;
+    memset(&sa4, 0, sizeof sa4);
+    memset(&sa6, 0, sizeof sa6);
+    if (inet_pton(AF_INET, bind, &sa4.sin_addr) == 1) {
+        sa4.sin_family = AF_INET;
+        sa4.sin_port = htons((uint16_t)cfg->port);
+        sa = (struct sockaddr *)&sa4;
+    } else if (inet_pton(AF_INET6, bind, &sa6.sin6_addr) == 1) {
+        sa6.sin6_family = AF_INET6;
+        sa6.sin6_port = htons((uint16_t)cfg->port);
+        sa = (struct sockaddr *)&sa6;
+        flags |= MHD_USE_IPv6;
+    } else {
+        fprintf(stderr, "strikelab serve: --bind %s is not an IPv4 or IPv6 address\n", cfg->bind);
+        goto stop_workers;
+    }
+    srv->daemon = MHD_start_daemon(
+        flags, (uint16_t)cfg->port, NULL, NULL, on_request, srv,
+        MHD_OPTION_SOCK_ADDR, sa,
+        MHD_OPTION_THREAD_POOL_SIZE, (unsigned)(cfg->threads < 1 ? 1 : cfg->threads),
+        MHD_OPTION_CONNECTION_LIMIT, (unsigned)1024,
+        MHD_OPTION_PER_IP_CONNECTION_LIMIT, (unsigned)256,
+        MHD_OPTION_CONNECTION_MEMORY_LIMIT, (size_t)(64 * 1024),
+        MHD_OPTION_CONNECTION_TIMEOUT, (unsigned)30,
+        MHD_OPTION_LISTEN_BACKLOG_SIZE, (unsigned)512,
+        MHD_OPTION_NOTIFY_COMPLETED, on_completed, srv,
+        MHD_OPTION_END);
+    if (!srv->daemon) {
+        fprintf(stderr, "strikelab serve: cannot listen on %s port %d (in use, or not allowed)\n",
+                cfg->bind, cfg->port);
+        goto stop_workers;
+    }
+    const union MHD_DaemonInfo *info = MHD_get_daemon_info(srv->daemon, MHD_DAEMON_INFO_BIND_PORT);
+    int port = info ? (int)info->port : cfg->port;
+    printf("strikelab: serving http://%s%s%s:%d/ (database %s, %s)\n", sa == (struct sockaddr *)&sa6 ? "[" : "",
+           bind, sa == (struct sockaddr *)&sa6 ? "]" : "", port, cfg->db_path,
+           sl_http_open_mode(srv) ? "open mode: no accounts, loopback only" : "accounts");
+    fflush(stdout);
+
+    int sig = 0;
+    sigwait(&sigs, &sig);
+    if (!cfg->quiet)
+        fprintf(stderr, "strikelab: signal %d: finishing requests in flight\n", sig);
+    /* stop accepting, let requests in flight finish (at most 30 s) */
+    MHD_socket ls = MHD_quiesce_daemon(srv->daemon);
+    struct timespec tick = {0, 10 * 1000 * 1000};
+    for (int i = 0; i < 3000 && atomic_load(&srv->inflight) > 0; i++)
+        nanosleep(&tick, NULL);
+    MHD_stop_daemon(srv->daemon);
+    if (ls != MHD_INVALID_SOCKET)
+        close(ls);
+    status = 0;
+stop_workers:
+    pthread_mutex_lock(&srv->qmu);
+    srv->stopping = 1;
+    pthread_cond_broadcast(&srv->qcv);
+    pthread_mutex_unlock(&srv->qmu);
+    for (int i = 0; i < srv->nworkers; i++)
+        pthread_join(srv->workers[i], NULL);
+    pthread_mutex_destroy(&srv->qmu);
+    pthread_cond_destroy(&srv->qcv);
+    sl_db_pool_close(srv->pool);
+    return status;
+}

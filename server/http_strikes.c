@@ -1,0 +1,178 @@
+/* http_strikes.c: strikes listed with filters, pages and sorting; one
+ * strike with its pre-impact state; exclusion and relabelling; the CSV
+ * export of a filtered set. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "http.h"
+
+static const char *query_lookup(void *ctx, const char *key) { return sl_http_query(ctx, key); }
+
+static int add_strike(void *ctx, const sl_db_strike *s) {
+    cJSON_AddItemToArray(ctx, sl_http_strike_json(s, 0));
+    return 0;
+}
+
+static int one_strike(void *ctx, const sl_db_strike *s) {
+    *(cJSON **)ctx = sl_http_strike_json(s, 1);
+    return 0;
+}
+
+int sl_http_strikes_list(sl_http_req *req) {
+    sl_db_strike_filter f;
+    sl_error err;
+    if (sl_http_parse_filter(&f, query_lookup, req, &err) != SL_OK)
+        return sl_http_fail(req, &err);
+    if (sl_http_page_args(req, &f.limit, &f.offset))
+        return -1;
+    cJSON *items = cJSON_CreateArray();
+    int64_t total = 0;
+    if (sl_db_strike_list(sl_http_db(req), &f, &total, add_strike, items, &err) != SL_OK) {
+        cJSON_Delete(items);
+        return sl_http_fail(req, &err);
+    }
+    return sl_http_json(req, 200, sl_http_page_json(items, total, f.limit, f.offset));
+}
+
+int sl_http_strikes_get(sl_http_req *req) {
+    cJSON *o = NULL;
+    sl_error err;
+    if (sl_db_strike_get(sl_http_db(req), req->id[0], one_strike, &o, &err) != SL_OK)
+        return sl_http_fail(req, &err);
+    return sl_http_json(req, 200, o);
+}
+
+int sl_http_strikes_patch(sl_http_req *req) {
+    cJSON *root;
+    sl_error err;
+    int excluded, set_label;
+    const char *label;
+    if (sl_http_json_parse(&root, req->body, req->len, &err) ||
+        sl_http_body_strike_patch(root, &excluded, &set_label, &label, &err)) {
+        cJSON_Delete(root);
+        return sl_http_fail(req, &err);
+    }
+    sl_db *db = sl_http_db(req);
+    char detail[64];
+    snprintf(detail, sizeof detail, "excluded=%d label=%s", excluded,
+             set_label ? (label ? label : "null") : "-");
+    int ret = sl_db_strike_patch(db, req->id[0], excluded, set_label, label, &err);
+    cJSON_Delete(root);
+    if (ret != SL_OK)
+        return sl_http_fail(req, &err);
+    sl_db_audit(db, req->user.id, "update", "strike", req->id[0], detail, NULL);
+    return sl_http_strikes_get(req);
+}
+
+/* ---- CSV ------------------------------------------------------------------ */
+
+typedef struct {
+    char *buf;
+    size_t len, cap;
+    int oom;
+} sbuf;
+
+static void put(sbuf *b, const char *s, size_t n) {
+    if (b->oom)
+        return;
+    if (b->len + n + 1 > b->cap) {
+        size_t cap = b->cap ? b->cap * 2 : 65536;
+        while (cap < b->len + n + 1)
+            cap *= 2;
+        char *nb = realloc(b->buf, cap);
+        if (!nb) {
+            b->oom = 1;
+            return;
+        }
+        b->buf = nb;
+        b->cap = cap;
+    }
+    memcpy(b->buf + b->len, s, n);
+    b->len += n;
+    b->buf[b->len] = '\0';
+}
+
+static void put_str(sbuf *b, const char *s) {
+    /* quoted if needed; a leading = + - @ is prefixed with ' against spreadsheet formulas */
+    int quote = strpbrk(s, ",\"\n\r") != NULL;
+    if (quote)
+        put(b, "\"", 1);
+    if (*s == '=' || *s == '+' || *s == '-' || *s == '@')
+        put(b, "'", 1);
+    for (const char *p = s; *p; p++)
+        put(b, p, 1), (*p == '"' ? put(b, "\"", 1) : (void)0);
+    if (quote)
+        put(b, "\"", 1);
+}
+
+static void put_num(sbuf *b, double v) {
+    char t[40];
+    int n = isfinite(v) ? snprintf(t, sizeof t, "%.9g", v) : 0;
+    put(b, t, (size_t)(n > 0 ? n : 0));
+}
+
+static const char *const variants[SL_DB_NVARIANT] = {"full", "hat", "4seg", "3seg", "2seg"};
+
+static int csv_row(void *ctx, const sl_db_strike *s) {
+    sbuf *b = ctx;
+    char t[64];
+    for (int v = 0; v < SL_DB_NVARIANT; v++) {
+        const sl_db_indicators *d = &s->ind[v];
+        int n = snprintf(t, sizeof t, "%lld,%lld,", (long long)s->id, (long long)s->trial_id);
+        put(b, t, (size_t)n);
+        put_str(b, s->subject_code);
+        put(b, ",", 1);
+        put_str(b, s->condition);
+        put(b, ",", 1);
+        put_str(b, s->foot == 0 ? "left" : s->foot == 1 ? "right" : "unknown");
+        put(b, ",", 1);
+        put_num(b, s->onset);
+        put(b, ",", 1);
+        put_num(b, s->si);
+        put(b, ",", 1);
+        put_str(b, s->effective_pattern);
+        put(b, ",", 1);
+        put(b, s->excluded ? "1," : "0,", 2);
+        const double force[] = {s->F_imp, s->t_imp, s->loading_rate, s->avg_loading_rate,
+                                s->stance_time, s->active_peak};
+        for (int i = 0; i < 6; i++) {
+            put_num(b, s->has_force || i == 4 ? force[i] : NAN);
+            put(b, ",", 1);
+        }
+        put_str(b, variants[v]);
+        const double ind[] = {d->T, d->Tc, d->xi, d->m_eff, d->chi, d->mu_c, d->Tc_tilde,
+                              d->impulse[0], d->impulse[1], d->T_plus};
+        for (int i = 0; i < 10; i++) {
+            put(b, ",", 1);
+            put_num(b, d->ok ? ind[i] : NAN);
+        }
+        put(b, "\n", 1);
+    }
+    return b->oom ? SL_ENOMEM : 0;
+}
+
+int sl_http_export_strikes(sl_http_req *req) {
+    sl_db_strike_filter f;
+    sl_error err;
+    if (sl_http_parse_filter(&f, query_lookup, req, &err) != SL_OK)
+        return sl_http_fail(req, &err);
+    sbuf b = {0};
+    static const char header[] =
+        "strike_id,trial_id,subject,condition,foot,onset_s,si,pattern,excluded,F_imp_bw,"
+        "t_imp_s,loading_rate_bw_s,avg_loading_rate_bw_s,stance_time_s,active_peak_bw,model,"
+        "T_J,Tc_J,xi,m_eff_kg,chi,mu_c,Tc_tilde_J,impulse_t_Ns,impulse_n_Ns,T_plus_J\n";
+    put(&b, header, sizeof header - 1);
+    int ret = sl_db_strike_list(sl_http_db(req), &f, NULL, csv_row, &b, &err);
+    if (ret != SL_OK || b.oom) {
+        free(b.buf);
+        if (ret == SL_ENOMEM || b.oom)
+            return sl_http_error(req, 500, "internal", "", "out of memory exporting");
+        return sl_http_fail(req, &err);
+    }
+    sl_http_take(req, 200, "text/csv; charset=utf-8", b.buf, b.len);
+    snprintf(req->resp.disposition, sizeof req->resp.disposition,
+             "attachment; filename=\"strikes.csv\"");
+    return 0;
+}

@@ -1,0 +1,146 @@
+/* http_subjects.c: subjects CRUD and each subject's anthropometric table. */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "http.h"
+
+static const char *const subject_keys[] = {"code", "name", "sex", "birth_year", "mass",
+                                           "height", "notes", NULL};
+
+static int add_subject(void *ctx, const sl_db_subject *s) {
+    cJSON_AddItemToArray(ctx, sl_http_subject_json(s));
+    return 0;
+}
+
+static int one_subject(void *ctx, const sl_db_subject *s) {
+    *(cJSON **)ctx = sl_http_subject_json(s);
+    return 0;
+}
+
+static int reply_subject(sl_http_req *req, int status, int64_t id) {
+    cJSON *o = NULL;
+    sl_error err;
+    if (sl_db_subject_get(sl_http_db(req), id, one_subject, &o, &err) != SL_OK)
+        return sl_http_fail(req, &err);
+    return sl_http_json(req, status, o);
+}
+
+int sl_http_subjects_list(sl_http_req *req) {
+    int64_t limit, offset, total = 0;
+    if (sl_http_page_args(req, &limit, &offset))
+        return -1;
+    const char *q = sl_http_query(req, "q");
+    if (q && strlen(q) > 200)
+        return sl_http_error(req, 400, "invalid", "q", "q is longer than 200 bytes");
+    cJSON *items = cJSON_CreateArray();
+    sl_error err;
+    if (sl_db_subject_list(sl_http_db(req), q && *q ? q : NULL, limit, offset, &total, add_subject,
+                           items, &err) != SL_OK) {
+        cJSON_Delete(items);
+        return sl_http_fail(req, &err);
+    }
+    return sl_http_json(req, 200, sl_http_page_json(items, total, limit, offset));
+}
+
+int sl_http_subjects_create(sl_http_req *req) {
+    cJSON *root;
+    sl_error err;
+    sl_db_subject in;
+    if (sl_http_json_parse(&root, req->body, req->len, &err) ||
+        sl_http_only_keys(root, subject_keys, &err) || sl_http_body_subject(root, &in, &err)) {
+        cJSON_Delete(root);
+        return sl_http_fail(req, &err);
+    }
+    sl_db *db = sl_http_db(req);
+    int64_t id = 0;
+    int ret = sl_db_subject_create(db, &in, &id, &err);
+    if (ret == SL_OK)
+        sl_db_audit(db, req->user.id, "create", "subject", id, in.code, NULL);
+    cJSON_Delete(root);
+    if (ret != SL_OK)
+        return sl_http_fail(req, &err);
+    snprintf(req->resp.location, sizeof req->resp.location, "/api/v1/subjects/%lld", (long long)id);
+    return reply_subject(req, 201, id);
+}
+
+int sl_http_subjects_get(sl_http_req *req) { return reply_subject(req, 200, req->id[0]); }
+
+int sl_http_subjects_patch(sl_http_req *req) {
+    cJSON *patch, *cur = NULL;
+    sl_error err;
+    if (sl_http_json_parse(&patch, req->body, req->len, &err) ||
+        sl_http_only_keys(patch, subject_keys, &err)) {
+        cJSON_Delete(patch);
+        return sl_http_fail(req, &err);
+    }
+    sl_db *db = sl_http_db(req);
+    if (sl_db_subject_get(db, req->id[0], one_subject, &cur, &err) != SL_OK) {
+        cJSON_Delete(patch);
+        return sl_http_fail(req, &err);
+    }
+    /* the stored subject with the given fields replaced, checked like a new one */
+    for (cJSON *c = patch->child; c; c = c->next)
+        cJSON_ReplaceItemInObjectCaseSensitive(cur, c->string, cJSON_Duplicate(c, 1));
+    sl_db_subject in;
+    int ret = sl_http_body_subject(cur, &in, &err);
+    if (ret == SL_OK)
+        ret = sl_db_subject_update(db, req->id[0], &in, &err);
+    if (ret == SL_OK)
+        sl_db_audit(db, req->user.id, "update", "subject", req->id[0], NULL, NULL);
+    cJSON_Delete(patch);
+    cJSON_Delete(cur);
+    if (ret != SL_OK)
+        return sl_http_fail(req, &err);
+    return reply_subject(req, 200, req->id[0]);
+}
+
+int sl_http_subjects_delete(sl_http_req *req) {
+    sl_error err;
+    sl_db *db = sl_http_db(req);
+    if (sl_db_subject_delete(db, req->id[0], &err) != SL_OK)
+        return sl_http_fail(req, &err);
+    sl_db_audit(db, req->user.id, "delete", "subject", req->id[0], NULL, NULL);
+    return sl_http_no_content(req);
+}
+
+int sl_http_anthro_get(sl_http_req *req) {
+    sl_model m;
+    char source[16];
+    sl_error err;
+    if (sl_db_anthro_get(sl_http_db(req), req->id[0], &m, source, &err) != SL_OK)
+        return sl_http_fail(req, &err);
+    return sl_http_json(req, 200, sl_http_anthro_json(req->id[0], source, &m));
+}
+
+typedef struct {
+    double mass, height;
+} mass_height;
+
+static int get_mh(void *ctx, const sl_db_subject *s) {
+    mass_height *mh = ctx;
+    mh->mass = s->mass;
+    mh->height = s->height;
+    return 0;
+}
+
+int sl_http_anthro_put(sl_http_req *req) {
+    cJSON *root;
+    sl_error err;
+    if (sl_http_json_parse(&root, req->body, req->len, &err) != SL_OK)
+        return sl_http_fail(req, &err);
+    sl_db *db = sl_http_db(req);
+    mass_height mh = {NAN, NAN};
+    sl_model m;
+    char source[16];
+    int ret = sl_db_subject_get(db, req->id[0], get_mh, &mh, &err);
+    if (ret == SL_OK)
+        ret = sl_http_body_anthro(root, mh.mass, mh.height, &m, source, &err);
+    cJSON_Delete(root);
+    if (ret == SL_OK)
+        ret = sl_db_anthro_set(db, req->id[0], source, &m, &err);
+    if (ret != SL_OK)
+        return sl_http_fail(req, &err);
+    sl_db_audit(db, req->user.id, "anthropometrics", "subject", req->id[0], source, NULL);
+    return sl_http_anthro_get(req);
+}

@@ -1,0 +1,86 @@
+/* http_tokens.c: API tokens for scripts: list mine (admin: ?all=true for
+ * everyone's), create (the secret is in this one response), revoke. */
+#include <stdio.h>
+#include <string.h>
+
+#include "http.h"
+
+static int add_token(void *ctx, const sl_db_token *t) {
+    cJSON *o = cJSON_CreateObject();
+    cJSON_AddNumberToObject(o, "id", (double)t->id);
+    cJSON_AddStringToObject(o, "name", t->name);
+    cJSON_AddStringToObject(o, "user", t->user);
+    cJSON_AddStringToObject(o, "prefix", t->prefix);
+    cJSON_AddStringToObject(o, "created", t->created);
+    if (t->last_used)
+        cJSON_AddStringToObject(o, "last_used", t->last_used);
+    else
+        cJSON_AddNullToObject(o, "last_used");
+    cJSON_AddItemToArray(ctx, o);
+    return 0;
+}
+
+int sl_http_tokens_list(sl_http_req *req) {
+    const char *all = sl_http_query(req, "all");
+    int64_t owner = req->user.id;
+    if (all && !strcmp(all, "true") && req->role >= SL_ROLE_ADMIN)
+        owner = 0;
+    cJSON *items = cJSON_CreateArray();
+    sl_error err;
+    if (req->user.id == 0 && owner != 0) { /* open mode: no user, no tokens of its own */
+        owner = 0;
+    }
+    if (sl_db_token_list(sl_http_db(req), owner, add_token, items, &err) != SL_OK) {
+        cJSON_Delete(items);
+        return sl_http_fail(req, &err);
+    }
+    cJSON *o = cJSON_CreateObject();
+    cJSON_AddItemToObject(o, "items", items);
+    return sl_http_json(req, 200, o);
+}
+
+int sl_http_tokens_create(sl_http_req *req) {
+    if (req->user.id == 0)
+        return sl_http_error(req, 409, "conflict", "",
+                             "tokens belong to a user: create a user and log in first");
+    const char *name = "";
+    cJSON *root = NULL;
+    sl_error err;
+    if (req->len) {
+        static const char *const keys[] = {"name", NULL};
+        if (sl_http_json_parse(&root, req->body, req->len, &err) || sl_http_only_keys(root, keys, &err) ||
+            sl_http_get_string(root, "name", &name, 64, 0, &err)) {
+            cJSON_Delete(root);
+            return sl_http_fail(req, &err);
+        }
+    }
+    char secret[SL_DB_SECRET_LEN];
+    int64_t id = 0;
+    sl_db *db = sl_http_db(req);
+    int ret = sl_db_token_create(db, req->user.id, name, secret, &id, &err);
+    cJSON *o = cJSON_CreateObject();
+    cJSON_AddNumberToObject(o, "id", (double)id);
+    cJSON_AddStringToObject(o, "name", name);
+    cJSON_Delete(root);
+    if (ret != SL_OK) {
+        cJSON_Delete(o);
+        return sl_http_fail(req, &err);
+    }
+    sl_db_audit(db, req->user.id, "create", "token", id, NULL, NULL);
+    char prefix[13];
+    memcpy(prefix, secret, 12);
+    prefix[12] = '\0';
+    cJSON_AddStringToObject(o, "prefix", prefix);
+    cJSON_AddStringToObject(o, "token", secret);
+    return sl_http_json(req, 201, o);
+}
+
+int sl_http_tokens_delete(sl_http_req *req) {
+    sl_error err;
+    sl_db *db = sl_http_db(req);
+    int64_t owner = req->role >= SL_ROLE_ADMIN ? 0 : req->user.id;
+    if (sl_db_token_delete(db, req->id[0], owner, &err) != SL_OK)
+        return sl_http_fail(req, &err);
+    sl_db_audit(db, req->user.id, "revoke", "token", req->id[0], NULL, NULL);
+    return sl_http_no_content(req);
+}

@@ -1,0 +1,339 @@
+/* http_trials.c: trials (create, list, get, change, delete), their files
+ * (raw-body upload analysed in one transaction, listing, download of the
+ * original bytes) and re-analysis. */
+#include <ctype.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "http.h"
+
+static const char *const trial_keys[] = {"subject_id", "condition", "belt_speed", "footwear",
+                                         "pattern",    "tags",      "notes",      NULL};
+
+static int add_trial(void *ctx, const sl_db_trial *t) {
+    cJSON_AddItemToArray(ctx, sl_http_trial_json(t));
+    return 0;
+}
+
+static int one_trial(void *ctx, const sl_db_trial *t) {
+    *(cJSON **)ctx = sl_http_trial_json(t);
+    return 0;
+}
+
+static int add_file(void *ctx, const sl_db_file *f, const void *data) {
+    (void)data;
+    cJSON_AddItemToArray(ctx, sl_http_file_json(f));
+    return 0;
+}
+
+static cJSON *trial_with_files(sl_db *db, int64_t id, sl_error *err) {
+    cJSON *o = NULL;
+    if (sl_db_trial_get(db, id, one_trial, &o, err) != SL_OK)
+        return NULL;
+    cJSON *files = cJSON_AddArrayToObject(o, "files");
+    if (sl_db_file_list(db, id, 0, add_file, files, err) != SL_OK) {
+        cJSON_Delete(o);
+        return NULL;
+    }
+    return o;
+}
+
+static int reply_trial(sl_http_req *req, int status, int64_t id) {
+    sl_error err;
+    cJSON *o = trial_with_files(sl_http_db(req), id, &err);
+    return o ? sl_http_json(req, status, o) : sl_http_fail(req, &err);
+}
+
+static const char *query_lookup(void *ctx, const char *key) { return sl_http_query(ctx, key); }
+
+int sl_http_trials_list(sl_http_req *req) {
+    sl_db_trial_filter f;
+    memset(&f, 0, sizeof f);
+    if (sl_http_page_args(req, &f.limit, &f.offset))
+        return -1;
+    const char *v;
+    int64_t n;
+    if ((v = sl_http_query(req, "subject_id"))) {
+        if (sl_http_parse_int(v, 1, INT64_MAX, &n))
+            return sl_http_error(req, 400, "invalid", "subject_id", "subject_id must be a positive integer");
+        f.subject_id = n;
+    }
+    /* the same checks as strike filters */
+    static const struct {
+        const char *key;
+        const char *const opts[5];
+    } enums[] = {{"condition", {"overground", "treadmill", NULL}},
+                 {"pattern", {"RFS", "MFS", "FFS", NULL}},
+                 {"status", {"pending", "analysed", "no_strikes", "failed", NULL}},
+                 {"sort", {"id", "created", "subject", NULL}},
+                 {"order", {"asc", "desc", NULL}}};
+    const char **dst[] = {&f.condition, &f.pattern, &f.status, &f.sort, NULL};
+    for (size_t i = 0; i < sizeof enums / sizeof enums[0]; i++) {
+        if (!(v = sl_http_query(req, enums[i].key)))
+            continue;
+        int ok = 0;
+        for (int k = 0; enums[i].opts[k]; k++)
+            ok |= !strcmp(v, enums[i].opts[k]);
+        if (!ok)
+            return sl_http_error(req, 400, "invalid", enums[i].key, "unknown %s \"%.40s\"",
+                                 enums[i].key, v);
+        if (dst[i])
+            *dst[i] = v;
+        else
+            f.desc = !strcmp(v, "desc");
+    }
+    /* tag, from, to: validated by the strike filter parser */
+    sl_db_strike_filter sf;
+    sl_error err;
+    if (sl_http_parse_filter(&sf, query_lookup, req, &err) != SL_OK)
+        return sl_http_fail(req, &err);
+    f.tag = sf.tag;
+    f.from = sf.from;
+    f.to = sf.to;
+    cJSON *items = cJSON_CreateArray();
+    int64_t total = 0;
+    if (sl_db_trial_list(sl_http_db(req), &f, &total, add_trial, items, &err) != SL_OK) {
+        cJSON_Delete(items);
+        return sl_http_fail(req, &err);
+    }
+    return sl_http_json(req, 200, sl_http_page_json(items, total, f.limit, f.offset));
+}
+
+int sl_http_trials_create(sl_http_req *req) {
+    cJSON *root;
+    sl_error err;
+    sl_db_trial in;
+    if (sl_http_json_parse(&root, req->body, req->len, &err) ||
+        sl_http_only_keys(root, trial_keys, &err) || sl_http_body_trial(root, &in, &err)) {
+        cJSON_Delete(root);
+        return sl_http_fail(req, &err);
+    }
+    sl_db *db = sl_http_db(req);
+    int64_t id = 0;
+    int ret = sl_db_trial_create(db, &in, &id, &err);
+    cJSON_Delete(root);
+    if (ret != SL_OK)
+        return sl_http_fail(req, &err);
+    sl_db_audit(db, req->user.id, "create", "trial", id, NULL, NULL);
+    snprintf(req->resp.location, sizeof req->resp.location, "/api/v1/trials/%lld", (long long)id);
+    return reply_trial(req, 201, id);
+}
+
+int sl_http_trials_get(sl_http_req *req) { return reply_trial(req, 200, req->id[0]); }
+
+int sl_http_trials_patch(sl_http_req *req) {
+    cJSON *patch, *cur = NULL;
+    sl_error err;
+    if (sl_http_json_parse(&patch, req->body, req->len, &err) ||
+        sl_http_only_keys(patch, trial_keys, &err)) {
+        cJSON_Delete(patch);
+        return sl_http_fail(req, &err);
+    }
+    sl_db *db = sl_http_db(req);
+    if (sl_db_trial_get(db, req->id[0], one_trial, &cur, &err) != SL_OK) {
+        cJSON_Delete(patch);
+        return sl_http_fail(req, &err);
+    }
+    for (cJSON *c = patch->child; c; c = c->next)
+        cJSON_ReplaceItemInObjectCaseSensitive(cur, c->string, cJSON_Duplicate(c, 1));
+    sl_db_trial in;
+    int ret = sl_http_body_trial(cur, &in, &err);
+    if (ret == SL_OK)
+        ret = sl_db_trial_update(db, req->id[0], &in, &err);
+    if (ret == SL_OK)
+        sl_db_audit(db, req->user.id, "update", "trial", req->id[0], NULL, NULL);
+    cJSON_Delete(patch);
+    cJSON_Delete(cur);
+    if (ret != SL_OK)
+        return sl_http_fail(req, &err);
+    return reply_trial(req, 200, req->id[0]);
+}
+
+int sl_http_trials_delete(sl_http_req *req) {
+    sl_error err;
+    sl_db *db = sl_http_db(req);
+    if (sl_db_trial_delete(db, req->id[0], &err) != SL_OK)
+        return sl_http_fail(req, &err);
+    sl_db_audit(db, req->user.id, "delete", "trial", req->id[0], NULL, NULL);
+    return sl_http_no_content(req);
+}
+
+int sl_http_files_list(sl_http_req *req) {
+    sl_db *db = sl_http_db(req);
+    sl_error err;
+    cJSON *t = NULL;
+    if (sl_db_trial_get(db, req->id[0], one_trial, &t, &err) != SL_OK)
+        return sl_http_fail(req, &err);
+    cJSON_Delete(t);
+    cJSON *items = cJSON_CreateArray();
+    if (sl_db_file_list(db, req->id[0], 0, add_file, items, &err) != SL_OK) {
+        cJSON_Delete(items);
+        return sl_http_fail(req, &err);
+    }
+    cJSON *o = cJSON_CreateObject();
+    cJSON_AddItemToObject(o, "items", items);
+    return sl_http_json(req, 200, o);
+}
+
+/* A file name: 1..200 bytes of letters, digits, space and . _ - ( ) + ,
+ * not starting with a dot; no path separators. */
+static int valid_name(const char *s) {
+    size_t n = strlen(s);
+    if (n < 1 || n > 200 || s[0] == '.')
+        return 0;
+    for (size_t i = 0; i < n; i++) {
+        unsigned char c = (unsigned char)s[i];
+        if (!(isalnum(c) || c == '.' || c == '_' || c == '-' || c == ' ' || c == '(' ||
+              c == ')' || c == '+' || c == ','))
+            return 0;
+    }
+    return 1;
+}
+
+typedef struct {
+    cJSON *strikes;
+} strikes_ctx;
+
+static int add_strike(void *ctx, const sl_db_strike *s) {
+    cJSON_AddItemToArray(((strikes_ctx *)ctx)->strikes, sl_http_strike_json(s, 0));
+    return 0;
+}
+
+static cJSON *analysed_reply(sl_db *db, int64_t trial_id, sl_error *err) {
+    cJSON *o = cJSON_CreateObject();
+    cJSON *t = trial_with_files(db, trial_id, err);
+    if (!t) {
+        cJSON_Delete(o);
+        return NULL;
+    }
+    cJSON_AddItemToObject(o, "trial", t);
+    strikes_ctx sc = {cJSON_AddArrayToObject(o, "strikes")};
+    sl_db_strike_filter f;
+    sl_db_strike_filter_init(&f);
+    f.trial_id = trial_id;
+    f.excluded = 2;
+    f.sort = "onset";
+    if (sl_db_strike_list(db, &f, NULL, add_strike, &sc, err) != SL_OK) {
+        cJSON_Delete(o);
+        return NULL;
+    }
+    return o;
+}
+
+static int one_file(void *ctx, const sl_db_file *f, const void *data) {
+    (void)data;
+    *(cJSON **)ctx = sl_http_file_json(f);
+    return 0;
+}
+
+int sl_http_files_upload(sl_http_req *req) {
+    const char *name = sl_http_query(req, "name");
+    if (!name || !valid_name(name))
+        return sl_http_error(req, 400, "invalid", "name",
+                             "give the file name as ?name=run.c3d (1-200 letters, digits, "
+                             "space, . _ - ( ) + , and no path)");
+    if (req->len == 0)
+        return sl_http_error(req, 400, "invalid", "body",
+                             "the request body is the file: it is empty");
+    sl_db *db = sl_http_db(req);
+    sl_error err;
+    int64_t fid = 0;
+    int ret = sl_db_begin(db, &err);
+    if (ret == SL_OK)
+        ret = sl_db_file_add(db, req->id[0], name, req->body, req->len, &fid, NULL, &err);
+    if (ret == SL_OK)
+        ret = sl_http_analyse_trial(db, req->id[0], &err);
+    if (ret == SL_OK)
+        ret = sl_db_audit(db, req->user.id, "upload", "trial", req->id[0], name, &err);
+    if (ret == SL_OK)
+        ret = sl_db_commit(db, &err);
+    if (ret != SL_OK) {
+        sl_db_rollback(db);
+        return sl_http_fail(req, &err);
+    }
+    cJSON *o = analysed_reply(db, req->id[0], &err);
+    cJSON *file = NULL;
+    if (o && sl_db_file_get(db, req->id[0], fid, one_file, &file, &err) == SL_OK)
+        cJSON_AddItemToObject(o, "file", file);
+    snprintf(req->resp.location, sizeof req->resp.location, "/api/v1/trials/%lld/files/%lld",
+             (long long)req->id[0], (long long)fid);
+    return o ? sl_http_json(req, 201, o) : sl_http_fail(req, &err);
+}
+
+typedef struct {
+    sl_http_req *req;
+} download_ctx;
+
+static int send_file(void *ctx, const sl_db_file *f, const void *data) {
+    sl_http_req *req = ((download_ctx *)ctx)->req;
+    sl_http_bytes(req, 200, "application/octet-stream", data, (size_t)f->size);
+    /* the name passed valid_name at upload: no quotes or separators */
+    snprintf(req->resp.disposition, sizeof req->resp.disposition, "attachment; filename=\"%s\"",
+             f->name);
+    snprintf(req->resp.etag, sizeof req->resp.etag, "\"%s\"", f->sha256);
+    req->resp.cache = "private, max-age=3600";
+    return 0;
+}
+
+int sl_http_files_download(sl_http_req *req) {
+    download_ctx c = {req};
+    sl_error err;
+    if (sl_db_file_get(sl_http_db(req), req->id[0], req->id[1], send_file, &c, &err) != SL_OK)
+        return sl_http_fail(req, &err);
+    return 0;
+}
+
+int sl_http_trials_reanalyse(sl_http_req *req) {
+    sl_db *db = sl_http_db(req);
+    sl_error err;
+    cJSON *t = NULL;
+    int ret = sl_db_trial_get(db, req->id[0], one_trial, &t, &err);
+    cJSON_Delete(t);
+    if (ret == SL_OK)
+        ret = sl_db_begin(db, &err);
+    if (ret == SL_OK)
+        ret = sl_http_analyse_trial(db, req->id[0], &err);
+    if (ret == SL_OK)
+        ret = sl_db_audit(db, req->user.id, "reanalyse", "trial", req->id[0], NULL, &err);
+    if (ret == SL_OK)
+        ret = sl_db_commit(db, &err);
+    if (ret != SL_OK) {
+        sl_db_rollback(db);
+        return sl_http_fail(req, &err);
+    }
+    cJSON *o = analysed_reply(db, req->id[0], &err);
+    return o ? sl_http_json(req, 200, o) : sl_http_fail(req, &err);
+}
+
+int sl_http_reanalyse_all(sl_http_req *req) {
+    sl_db *db = sl_http_db(req);
+    sl_error err;
+    int64_t ids[256];
+    int n = 0, done = 0, failed = 0;
+    /* one trial per transaction; failures are recorded on the trial */
+    if (sl_db_trial_outdated(db, sl_http_pipeline_version(), ids, 256, &n, &err) != SL_OK)
+        return sl_http_fail(req, &err);
+    for (int i = 0; i < n; i++) {
+        sl_error e;
+        int ret = sl_db_begin(db, &e);
+        if (ret == SL_OK)
+            ret = sl_http_analyse_trial(db, ids[i], &e);
+        if (ret == SL_OK)
+            ret = sl_db_commit(db, &e);
+        if (ret != SL_OK) {
+            sl_db_rollback(db);
+            failed++;
+            sl_db_trial_set_result(db, ids[i], "failed", e.message, sl_http_pipeline_version(),
+                                   NULL, NULL, NULL);
+        } else {
+            done++;
+        }
+    }
+    sl_db_audit(db, req->user.id, "reanalyse", "trials", 0, NULL, NULL);
+    cJSON *o = cJSON_CreateObject();
+    cJSON_AddNumberToObject(o, "reanalysed", done);
+    cJSON_AddNumberToObject(o, "failed", failed);
+    cJSON_AddStringToObject(o, "pipeline_version", sl_http_pipeline_version());
+    return sl_http_json(req, 200, o);
+}
