@@ -141,15 +141,16 @@ export function lengthsOf(points) {
   return a;
 }
 
-/** Reference (standing) posture: upright trunk and head, arms hanging with
- *  a slight elbow bend, legs vertical, soles flat on Y = 0. */
+/** Reference posture: upright trunk and head, arms a little apart with the
+ *  elbows bent, the legs a short stride apart (so both show in the side
+ *  view), soles flat, the lower heel on Y = 0. */
 export function referencePosture(anthro) {
   const sole = defaultSole(anthro.hindfoot_l.length);
   const soleAngle = deg(Math.atan2(sole.toe[1] - sole.heel[1], sole.toe[0] - sole.heel[0]));
   const hf = -soleAngle; // hindfoot angle that puts the sole flat
   const angles = {
-    trunk: 90, head: 90, arm_r: -88, forearm_r: -70, arm_l: -92, forearm_l: -75,
-    thigh_r: -89, shank_r: -90, hindfoot_r: hf, thigh_l: -91, shank_l: -90, hindfoot_l: hf,
+    trunk: 90, head: 90, arm_r: -78, forearm_r: -55, arm_l: -102, forearm_l: -80,
+    thigh_r: -80, shank_r: -90, hindfoot_r: hf, thigh_l: -100, shank_l: -96, hindfoot_l: hf,
   };
   const zero = { points: null };
   zero.points = poseFromAngles(anthro, [0, 0], [0, 0], angles).points;

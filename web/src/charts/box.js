@@ -8,7 +8,7 @@ export function boxPlot({ width, height, groups, ylabel, styles }) {
   const col = (g) => (styles[g.key] || {}).color || '#444';
   const outliers = rows.flatMap((g) => (g.outliers || []).map((v) => ({ key: g.key, v })));
   return Plot.plot({
-    width, height, marginLeft: 56, marginBottom: 40, marginTop: 16,
+    width, height, marginLeft: 56, marginBottom: 40, marginTop: 30,
     style: { fontSize: '12px' },
     x: { domain: groups.map((g) => g.key), label: null, padding: 0.4 },
     y: { label: ylabel, grid: true, nice: true },
@@ -19,7 +19,7 @@ export function boxPlot({ width, height, groups, ylabel, styles }) {
       Plot.tickY(rows, { x: 'key', y: (g) => g.lo ?? g.min, stroke: col, ariaLabel: () => 'whisker-end', inset: 14 }),
       Plot.tickY(rows, { x: 'key', y: (g) => g.hi ?? g.max, stroke: col, ariaLabel: () => 'whisker-end', inset: 14 }),
       Plot.dot(outliers, { x: 'key', y: 'v', stroke: (d) => col({ key: d.key }), symbol: 'times', r: 3, ariaLabel: () => 'outlier', title: (d) => String(d.v) }),
-      Plot.text(rows, { x: 'key', frameAnchor: 'bottom', dy: -4, text: (g) => `n=${g.n}`, fontSize: 10, fill: '#555', ariaLabel: () => 'count' }),
+      Plot.text(rows, { x: 'key', frameAnchor: 'top', dy: -14, text: (g) => `n=${g.n}`, fontSize: 10, fill: '#555', ariaLabel: () => 'count' }),
     ],
   });
 }

@@ -54,8 +54,14 @@ export function chart({ title, note = '', size = '', render, id, name }) {
 }
 
 /** Draw a legend into the top margin of a Plot SVG: items [{label, color,
- *  dash, symbol, band}] laid out left to right from x. */
-export function addLegend(svg, items, x = 50, y = 12) {
+ *  dash, symbol, band}] laid out left to right, right-aligned to the plot
+ *  (clear of the y-axis label at the top left); wraps under itself when
+ *  there is no room. */
+export function addLegend(svg, items, marginLeft = 50, y = 12) {
+  const W = +svg.getAttribute('width') || 600;
+  const widthOf = (it) => 34 + it.label.length * 6.2;
+  const total = items.reduce((a, it) => a + widthOf(it), 0);
+  const x = Math.max(marginLeft + 90, W - 12 - total);
   const g = document.createElementNS(XMLNS, 'g');
   g.setAttribute('class', 'legend');
   g.setAttribute('font-size', '11');
@@ -82,10 +88,11 @@ export function addLegend(svg, items, x = 50, y = 12) {
     t.setAttribute('x', 26);
     t.setAttribute('y', 4);
     t.setAttribute('fill', 'currentColor');
+    t.setAttribute('text-anchor', 'start');
     t.textContent = it.label;
     item.append(t);
     g.append(item);
-    cx += 34 + it.label.length * 6.2;
+    cx += widthOf(it);
   }
   svg.append(g);
   return svg;

@@ -47,7 +47,7 @@ export function grfPlot({ width, height, forces, bodyWeight, strikes = [], domai
     Plot.ruleX(inView, { x: 'onset', stroke: '#000', strokeDasharray: '2,2', ariaLabel: () => 'onset', title: (s) => `onset ${s.onset.toFixed(4)} s` }),
     Plot.dot(inView.filter((s) => Number.isFinite(s.t_imp) && Number.isFinite(s.F_imp)),
       { x: 't_imp', y: 'F_imp', r: 4.5, fill: '#000', symbol: 'diamond', ariaLabel: () => 'F_imp', title: (s) => `F_imp ${s.F_imp} BW at ${s.t_imp} s` }),
-    Plot.text(inView.filter((s) => Number.isFinite(s.t_imp) && Number.isFinite(s.F_imp)),
+    Plot.text(inView.length > 3 ? [] : inView.filter((s) => Number.isFinite(s.t_imp) && Number.isFinite(s.F_imp)),
       { x: 't_imp', y: 'F_imp', text: (s) => `F_imp ${s.F_imp.toFixed(2)}`, dy: -12, fontSize: 10, ariaLabel: () => 'F_imp-label' }),
     Plot.text(inView, { x: 'onset', frameAnchor: 'top', dy: 3, text: (s) => s.label || '', fontSize: 10, textAnchor: 'start', dx: 3, ariaLabel: () => 'strike-label' }),
   ];

@@ -27,7 +27,12 @@ export async function render(main) {
   async function load({ filter, indicator = 'm_eff' }) {
     const keys = ['Tc', indicator].filter((k, i, a) => a.indexOf(k) === i);
     status.textContent = 'computing the sweep of each variant…';
-    grid.replaceChildren();
+    // placeholders of the usual four charts keep the page from jumping
+    grid.replaceChildren(...keys.flatMap((k) => ['RFS', 'FFS'].map((gk) => {
+      const c = chart({ title: `${IND[k].label} against SI per model: ${gk}`, name: `models-placeholder-${k}-${gk}` });
+      c.message('computing…');
+      return c.el;
+    })));
     const per = {};
     try {
       const results = await Promise.all(VARIANTS.map((v) => sweepGroups({ filter, group_by: 'pattern', model: v, keys }).then((r) => [v, r])));
@@ -37,6 +42,7 @@ export async function render(main) {
       return;
     }
     const groupKeys = [...new Set(Object.values(per).flatMap((r) => r.groups.map((g) => g.key)))];
+    grid.replaceChildren();
     for (const k of keys) {
       const fig = k === 'Tc' ? 'fig. 12' : k === 'm_eff' ? 'fig. 13' : '';
       for (const gk of groupKeys) {
