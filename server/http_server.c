@@ -30,6 +30,7 @@ struct sl_http_server {
     atomic_int has_users;
     atomic_llong mode_checked; /* time(NULL) of the last user count */
     atomic_int inflight;
+    atomic_int draining; /* SIGTERM seen: new requests get 503 */
     /* analysis workers */
     pthread_t workers[MAX_WORKERS];
     int nworkers;
@@ -158,6 +159,8 @@ static enum MHD_Result send_response(sl_http_req *r) {
         MHD_add_response_header(resp, MHD_HTTP_HEADER_ETAG, o->etag);
     if (o->location[0])
         MHD_add_response_header(resp, MHD_HTTP_HEADER_LOCATION, o->location);
+    if (atomic_load(&r->srv->draining))
+        MHD_add_response_header(resp, MHD_HTTP_HEADER_CONNECTION, "close");
     if (o->status == 405)
         MHD_add_response_header(resp, MHD_HTTP_HEADER_ALLOW, "GET, HEAD, POST, PUT, PATCH, DELETE");
     enum MHD_Result ret = MHD_queue_response(r->conn, (unsigned)o->status, resp);
@@ -293,6 +296,11 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const cha
             return MHD_NO;
         *con_cls = r;
         atomic_fetch_add(&srv->inflight, 1);
+        if (atomic_load(&srv->draining)) {
+            sl_http_error(r, 503, "busy", "", "the server is shutting down");
+            r->state = 2;
+            return send_response(r);
+        }
         if (r->too_large) { /* refuse before the body is sent (closes the connection) */
             sl_http_error(r, 413, "too_large", "body", "request body larger than %zu bytes",
                           r->limit);
@@ -478,14 +486,14 @@ int sl_http_serve(const sl_http_config *cfg) {
     sigwait(&sigs, &sig);
     if (!cfg->quiet)
         fprintf(stderr, "strikelab: signal %d: finishing requests in flight\n", sig);
-    /* stop accepting, let requests in flight finish (at most 30 s) */
-    MHD_socket ls = MHD_quiesce_daemon(srv->daemon);
+    /* let requests in flight finish (at most 30 s); new ones get 503 and
+     * Connection: close. (MHD_quiesce_daemon panics in 0.9.75 with a thread
+     * pool and epoll, so the listen socket stays open until the stop.) */
+    atomic_store(&srv->draining, 1);
     struct timespec tick = {0, 10 * 1000 * 1000};
     for (int i = 0; i < 3000 && atomic_load(&srv->inflight) > 0; i++)
         nanosleep(&tick, NULL);
     MHD_stop_daemon(srv->daemon);
-    if (ls != MHD_INVALID_SOCKET)
-        close(ls);
     status = 0;
 stop_workers:
     pthread_mutex_lock(&srv->qmu);

@@ -5,6 +5,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 
 #include "http.h"
 
@@ -177,10 +178,18 @@ int sl_http_files_list(sl_http_req *req) {
 }
 
 /* A file name: 1..200 bytes of letters, digits, space and . _ - ( ) + ,
- * not starting with a dot; no path separators. */
+ * not starting with a dot, no path separators, ending in an extension a
+ * reader knows (.c3d .trc .mot .sto .csv .txt, any case). */
 static int valid_name(const char *s) {
     size_t n = strlen(s);
     if (n < 1 || n > 200 || s[0] == '.')
+        return 0;
+    const char *dot = strrchr(s, '.');
+    static const char *const exts[] = {".c3d", ".trc", ".mot", ".sto", ".csv", ".txt"};
+    int known = 0;
+    for (size_t i = 0; dot && i < sizeof exts / sizeof exts[0]; i++)
+        known |= strcasecmp(dot, exts[i]) == 0;
+    if (!known)
         return 0;
     for (size_t i = 0; i < n; i++) {
         unsigned char c = (unsigned char)s[i];
@@ -231,8 +240,9 @@ int sl_http_files_upload(sl_http_req *req) {
     const char *name = sl_http_query(req, "name");
     if (!name || !valid_name(name))
         return sl_http_error(req, 400, "invalid", "name",
-                             "give the file name as ?name=run.c3d (1-200 letters, digits, "
-                             "space, . _ - ( ) + , and no path)");
+                             "give the file name as ?name=run.c3d: 1-200 letters, digits, "
+                             "space, . _ - ( ) + , no path, ending in .c3d .trc .mot .sto "
+                             ".csv or .txt");
     if (req->len == 0)
         return sl_http_error(req, 400, "invalid", "body",
                              "the request body is the file: it is empty");

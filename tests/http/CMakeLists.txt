@@ -1,0 +1,18 @@
+# tests/http/: HTTP tests against a real running `strikelab serve` (started
+# by each test on a free port with a temporary database), with Python's
+# standard library as the client. Exit status 77 means skipped.
+find_package(Python3 COMPONENTS Interpreter)
+if(NOT Python3_Interpreter_FOUND OR NOT TARGET strikelab)
+  message(WARNING "python3 or the strikelab program missing: HTTP tests not run")
+  return()
+endif()
+file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.py)
+foreach(t ${tests})
+  get_filename_component(name ${t} NAME_WE)
+  add_test(NAME http/${name} COMMAND ${Python3_EXECUTABLE} ${t})
+  set_tests_properties(http/${name} PROPERTIES
+    ENVIRONMENT "SL_BIN=$<TARGET_FILE:strikelab>;SL_SHARED_DIR=${SL_SHARED_DIR};SL_SOURCE_DIR=${CMAKE_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1"
+    SKIP_RETURN_CODE 77
+    TIMEOUT 600
+    RUN_SERIAL TRUE)
+endforeach()

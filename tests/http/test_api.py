@@ -1,0 +1,480 @@
+"""test_api.py: every route of the lab API against a real server (open mode:
+no users, loopback): happy paths, every error status with its JSON body,
+the route table against openapi.json, static files, backup."""
+import hashlib
+import json
+import os
+import re
+import socket
+import sqlite3
+import subprocess
+import tempfile
+
+from slserver import BIN, SOURCE, Server, Skip, assert_error, check, run
+
+WEB = tempfile.mkdtemp(prefix="sl-web-")
+os.makedirs(os.path.join(WEB, "assets"))
+with open(os.path.join(WEB, "index.html"), "w") as f:
+    f.write("<!doctype html><title>strikelab</title>")
+with open(os.path.join(WEB, "assets", "app.js"), "w") as f:
+    f.write("export const x = 1;\n")
+with open(os.path.join(WEB, "style.css"), "w") as f:
+    f.write("body{}")
+SECRET_DIR = tempfile.mkdtemp(prefix="sl-outside-")
+with open(os.path.join(SECRET_DIR, "secret.txt"), "w") as f:
+    f.write("do not serve")
+os.symlink(os.path.join(SECRET_DIR, "secret.txt"), os.path.join(WEB, "link.txt"))
+
+S = Server(["--web", WEB]).start()
+
+
+def kin_csv(nframes=60, rate=100.0):
+    """A small kinematics file in the project's 2D CSV (trials.md)."""
+    pts = ["hip", "shoulder", "head", "elbow_r", "hand_r", "elbow_l", "hand_l", "knee_r",
+           "ankle_r", "foot_r", "knee_l", "ankle_l", "foot_l"]
+    base = {"hip": (0, .9), "shoulder": (.05, 1.38), "head": (.06, 1.62), "elbow_r": (.1, 1.17),
+            "hand_r": (.3, 1.2), "elbow_l": (-.05, 1.2), "hand_l": (.1, .9),
+            "knee_r": (-.15, .53), "ankle_r": (-.55, .42), "foot_r": (-.6, .29),
+            "knee_l": (.17, .54), "ankle_l": (.22, .1), "foot_l": (.35, .05)}
+    lines = ["# rate_hz: %g" % rate, "# units: m",
+             ",".join(["time"] + ["%s_%s" % (p, a) for p in pts for a in "xy"])]
+    for k in range(nframes):
+        t = k / rate
+        row = ["%.4f" % t]
+        for p in pts:
+            x, y = base[p]
+            row += ["%.5f" % (x + 3.3 * t), "%.5f" % y]
+        lines.append(",".join(row))
+    return ("\n".join(lines) + "\n").encode()
+
+
+def new_subject(code, **kw):
+    body = {"code": code}
+    body.update(kw)
+    st, doc = S.json("POST", "/api/v1/subjects", body, expect=201)
+    return doc
+
+
+def new_trial(subject_id, **kw):
+    body = {"subject_id": subject_id, "condition": "overground"}
+    body.update(kw)
+    st, doc = S.json("POST", "/api/v1/trials", body, expect=201)
+    return doc
+
+
+# ---------------------------------------------------------------------------
+
+def test_health_and_me():
+    st, doc = S.json("GET", "/api/v1/health", expect=200)
+    check(doc["status"] == "ok" and doc["mode"] == "open", doc)
+    st, doc = S.json("GET", "/api/v1/auth/me", expect=200)
+    check(doc["mode"] == "open" and doc["auth"] == "open" and doc["user"]["role"] == "admin", doc)
+    st, h, _ = S.request("GET", "/api/v1/health")
+    check(h["content-type"] == "application/json", h)
+    check(h["cache-control"] == "no-store", h)
+    check(h["x-content-type-options"] == "nosniff", h)
+
+
+def route_table():
+    src = open(os.path.join(SOURCE, "server", "http_routes.c")).read()
+    return set(re.findall(r'\{"(GET|POST|PUT|PATCH|DELETE)", "(/api/v1/[^"]*)"', src))
+
+
+def test_routes_match_openapi():
+    st, doc = S.json("GET", "/api/v1/openapi.json", expect=200)
+    check(doc["openapi"].startswith("3."), doc["openapi"])
+    documented = set()
+    for path, item in doc["paths"].items():
+        for m in item:
+            if m in ("get", "post", "put", "patch", "delete"):
+                documented.add((m.upper(), path))
+    served = route_table()
+    check(served, "no routes parsed from http_routes.c")
+    check(served - documented == set(), "served but not documented: %s" % (served - documented))
+    check(documented - served == set(), "documented but not served: %s" % (documented - served))
+    # every documented route answers (not "no such resource", not 405)
+    for m, path in sorted(documented):
+        p = re.sub(r"\{[a-z_]+\}", "999999", path)
+        st, h, data = S.request(m, p, body=b"{}" if m in ("POST", "PUT", "PATCH") else None,
+                                ctype="application/json" if m in ("POST", "PUT", "PATCH") else None)
+        check(st != 405, "%s %s: 405" % (m, p))
+        if st == 404:
+            e = json.loads(data)["error"]
+            check(e["field"] != "path", "%s %s: route missing: %s" % (m, p, e))
+        # every documented status of the route: responses are JSON errors or bodies
+        check(st < 500, "%s %s: %d %s" % (m, p, st, data[:200]))
+
+
+def test_unknown_paths_and_methods():
+    st, doc = S.json("GET", "/api/v1/nothing")
+    assert_error(st, doc, 404, "not_found", "path", "unknown path")
+    st, doc = S.json("PUT", "/api/v1/subjects")
+    assert_error(st, doc, 405, "method_not_allowed", "method", "PUT /subjects")
+    st, doc = S.json("GET", "/api/v1/subjects/0")
+    assert_error(st, doc, 404, "not_found", "path", "id 0 is no id")
+    st, doc = S.json("GET", "/api/v1/subjects/abc")
+    assert_error(st, doc, 404, "not_found", "path", "id abc")
+    st, doc = S.json("GET", "/api/v1/subjects/99999999999999999999999")
+    assert_error(st, doc, 404, "not_found", "path", "huge id")
+    st, doc = S.json("DELETE", "/")
+    assert_error(st, doc, 405, "method_not_allowed", None, "DELETE /")
+
+
+def test_subjects_crud():
+    s = new_subject("S-CRUD", name="Ana", sex="f", birth_year=1990, mass=61.5, height=1.68,
+                    notes="line 1\nline 2")
+    check(s["code"] == "S-CRUD" and s["mass"] == 61.5 and s["anthropometrics"] == "default", s)
+    sid = s["id"]
+    st, h, _ = S.request("GET", "/api/v1/subjects/%d" % sid)
+    check(st == 200, st)
+    st, doc = S.json("GET", "/api/v1/subjects?q=crud", expect=200)
+    check(any(x["id"] == sid for x in doc["items"]) and doc["total"] >= 1, doc)
+    st, doc = S.json("GET", "/api/v1/subjects?q=%25", expect=200)  # % is a plain character
+    check(all("%" in x["code"] + x["name"] for x in doc["items"]), doc)
+    st, doc = S.json("PATCH", "/api/v1/subjects/%d" % sid, {"name": "Ana B", "mass": None},
+                     expect=200)
+    check(doc["name"] == "Ana B" and doc["mass"] is None and doc["height"] == 1.68, doc)
+    st, doc = S.json("GET", "/api/v1/subjects?limit=1&offset=0", expect=200)
+    check(len(doc["items"]) <= 1 and doc["limit"] == 1, doc)
+    # errors
+    st, doc = S.json("POST", "/api/v1/subjects", {"name": "no code"})
+    assert_error(st, doc, 400, "invalid", "code", "missing code")
+    st, doc = S.json("POST", "/api/v1/subjects", {"code": "S-CRUD"})
+    assert_error(st, doc, 409, "conflict", "code", "duplicate code")
+    st, doc = S.json("POST", "/api/v1/subjects", {"code": "X1", "sex": "q"})
+    assert_error(st, doc, 400, "invalid", "sex", "bad sex")
+    st, doc = S.json("POST", "/api/v1/subjects", {"code": "X1", "mass": "heavy"})
+    assert_error(st, doc, 400, "invalid", "mass", "mass as text")
+    st, doc = S.json("POST", "/api/v1/subjects", {"code": "X1", "mass": 5000})
+    assert_error(st, doc, 400, "invalid", "mass", "mass out of range")
+    st, doc = S.json("POST", "/api/v1/subjects", {"code": "X1", "birth_year": 1990.5})
+    assert_error(st, doc, 400, "invalid", "birth_year", "fractional year")
+    st, doc = S.json("POST", "/api/v1/subjects", {"code": "X1", "colour": "red"})
+    assert_error(st, doc, 400, "invalid", "colour", "unknown field")
+    st, doc = S.json("POST", "/api/v1/subjects", {"code": "x" * 65})
+    assert_error(st, doc, 400, "invalid", "code", "long code")
+    st, doc = S.json("PATCH", "/api/v1/subjects/999999", {"name": "x"})
+    assert_error(st, doc, 404, "not_found", "id", "patch unknown")
+    st, doc = S.json("DELETE", "/api/v1/subjects/999999")
+    assert_error(st, doc, 404, "not_found", "id", "delete unknown")
+    st, h, data = S.request("DELETE", "/api/v1/subjects/%d" % sid)
+    check(st == 204 and data == b"", (st, data))
+    st, doc = S.json("GET", "/api/v1/subjects/%d" % sid)
+    assert_error(st, doc, 404, "not_found", "id", "deleted subject")
+
+
+def test_bodies_malformed():
+    for body, what in ((b"{", "truncated"), (b'{"code": "a",}', "trailing comma"),
+                       (b"[1,2]", "array"), (b'{"code":"a"} xx', "trailing garbage"),
+                       (b'{"code": NaN}', "NaN literal"), (b"", "empty"),
+                       (b"\xff\xfe{}", "binary"), (b"[" * 5000 + b"]" * 5000, "deep nesting")):
+        st, doc = S.json("POST", "/api/v1/subjects", body, ctype="application/json")
+        assert_error(st, doc, 400, "invalid", None, what)
+    st, doc = S.json("POST", "/api/v1/subjects", b'{"code":"a"}', ctype="text/plain")
+    assert_error(st, doc, 415, "unsupported_media_type", "Content-Type", "text/plain")
+    st, body = S.early("POST", "/api/v1/subjects", {"Content-Type": "application/json"}, 2 << 20)
+    assert_error(st, json.loads(body), 413, "too_large", "body", "2 MiB JSON")
+    # a body without Content-Length (chunked) is cut at the cap as it arrives
+    import http.client
+    c = http.client.HTTPConnection("127.0.0.1", S.port, timeout=30)
+    c.putrequest("POST", "/api/v1/subjects")
+    c.putheader("Content-Type", "application/json")
+    c.putheader("Transfer-Encoding", "chunked")
+    c.endheaders()
+    try:
+        for _ in range(40):
+            chunk = b"x" * 65536
+            c.send(b"%x\r\n%s\r\n" % (len(chunk), chunk))
+        c.send(b"0\r\n\r\n")
+        r = c.getresponse()
+        assert_error(r.status, json.loads(r.read()), 413, "too_large", "body", "chunked 2.5 MiB")
+    except (BrokenPipeError, ConnectionResetError):
+        pass  # the server may also close once the cap is passed
+    c.close()
+
+
+def test_oversized_upload_refused_early():
+    s = new_subject("S-BIG")
+    t = new_trial(s["id"])
+    st, body = S.early("POST", "/api/v1/trials/%d/files?name=huge.c3d" % t["id"],
+                       {"Content-Type": "application/octet-stream"}, 1 << 30)
+    assert_error(st, json.loads(body), 413, "too_large", "body", "1 GiB upload")
+    st, doc = S.json("GET", "/api/v1/trials/%d" % t["id"], expect=200)
+    check(doc["files"] == [], doc)
+
+
+def test_anthropometrics():
+    s = new_subject("S-ANTH")
+    sid = s["id"]
+    st, doc = S.json("GET", "/api/v1/subjects/%d/anthropometrics" % sid, expect=200)
+    check(doc["source"] == "default" and len(doc["segments"]) == 12, doc)
+    check(abs(doc["body_mass"] - 71.439) < 1e-9, doc["body_mass"])
+    check(doc["segments"]["thigh_l"]["length"] == 0.4, doc["segments"]["thigh_l"])
+    st, doc = S.json("PUT", "/api/v1/subjects/%d/anthropometrics" % sid, {"source": "scaled"})
+    assert_error(st, doc, 422, "unprocessable", "source", "scaled without mass")
+    S.json("PATCH", "/api/v1/subjects/%d" % sid, {"mass": 80, "height": 1.85}, expect=200)
+    st, doc = S.json("PUT", "/api/v1/subjects/%d/anthropometrics" % sid, {"source": "scaled"},
+                     expect=200)
+    check(doc["source"] == "scaled" and abs(doc["body_mass"] - 80) < 1e-9, doc["body_mass"])
+    check(doc["segments"]["thigh_l"]["length"] > 0.4, doc["segments"]["thigh_l"])
+    seg = {"length": 0.42, "com": [0.15, 0.0], "mass": 8.1, "inertia": 0.09}
+    st, doc = S.json("PUT", "/api/v1/subjects/%d/anthropometrics" % sid,
+                     {"source": "entered", "segments": {"thigh_l": seg}}, expect=200)
+    check(doc["segments"]["thigh_l"] == seg and doc["source"] == "entered", doc["segments"]["thigh_l"])
+    st, doc = S.json("GET", "/api/v1/subjects/%d" % sid, expect=200)
+    check(doc["anthropometrics"] == "entered", doc)
+    st, doc = S.json("PUT", "/api/v1/subjects/%d/anthropometrics" % sid,
+                     {"source": "entered", "segments": {"tail": seg}})
+    assert_error(st, doc, 400, "invalid", "segments", "unknown segment")
+    st, doc = S.json("PUT", "/api/v1/subjects/%d/anthropometrics" % sid,
+                     {"source": "entered", "segments": {"thigh_l": dict(seg, mass=-1)}})
+    assert_error(st, doc, 400, "invalid", "segments.thigh_l.mass", "negative mass")
+    st, doc = S.json("PUT", "/api/v1/subjects/%d/anthropometrics" % sid, {"source": "guess"})
+    assert_error(st, doc, 400, "invalid", "source", "bad source")
+    st, doc = S.json("PUT", "/api/v1/subjects/%d/anthropometrics" % sid, {"source": "default"},
+                     expect=200)
+    check(doc["source"] == "default" and doc["segments"]["thigh_l"]["length"] == 0.4, doc)
+    st, doc = S.json("GET", "/api/v1/subjects/999999/anthropometrics")
+    assert_error(st, doc, 404, "not_found", "id", "unknown subject")
+
+
+def test_trials_crud():
+    s = new_subject("S-TRIAL")
+    t = new_trial(s["id"], condition="treadmill", belt_speed=3.5, footwear="racing flats",
+                  pattern="FFS", tags=["fatigue", "pre"], notes="n")
+    check(t["status"] == "pending" and t["files"] == [] and t["tags"] == ["fatigue", "pre"], t)
+    tid = t["id"]
+    st, doc = S.json("GET", "/api/v1/trials?subject_id=%d" % s["id"], expect=200)
+    check([x["id"] for x in doc["items"]] == [tid], doc)
+    st, doc = S.json("GET", "/api/v1/trials?tag=fatigue&condition=treadmill", expect=200)
+    check(any(x["id"] == tid for x in doc["items"]), doc)
+    st, doc = S.json("GET", "/api/v1/trials?tag=nope", expect=200)
+    check(all(x["id"] != tid for x in doc["items"]), doc)
+    st, doc = S.json("GET", "/api/v1/trials?from=2000-01-01&to=2999-12-31&sort=created&order=desc",
+                     expect=200)
+    check(any(x["id"] == tid for x in doc["items"]), doc)
+    st, doc = S.json("GET", "/api/v1/trials?to=1999-12-31", expect=200)
+    check(all(x["id"] != tid for x in doc["items"]), doc)
+    st, doc = S.json("PATCH", "/api/v1/trials/%d" % tid, {"tags": ["post"], "belt_speed": 4.0},
+                     expect=200)
+    check(doc["tags"] == ["post"] and doc["belt_speed"] == 4.0 and doc["footwear"] == "racing flats", doc)
+    for q, field in (("condition=swim", "condition"), ("sort=name", "sort"), ("limit=0", "limit"),
+                     ("limit=abc", "limit"), ("offset=-1", "offset"), ("from=yesterday", "from"),
+                     ("subject_id=x", "subject_id"), ("status=done", "status")):
+        st, doc = S.json("GET", "/api/v1/trials?" + q)
+        assert_error(st, doc, 400, "invalid", field, q)
+    st, doc = S.json("POST", "/api/v1/trials", {"subject_id": 999999, "condition": "overground"})
+    assert_error(st, doc, 404, "not_found", "subject_id", "unknown subject")
+    st, doc = S.json("POST", "/api/v1/trials", {"subject_id": s["id"]})
+    assert_error(st, doc, 400, "invalid", "condition", "no condition")
+    st, doc = S.json("POST", "/api/v1/trials", {"subject_id": s["id"], "condition": "overground",
+                                                "tags": ["a,b"]})
+    assert_error(st, doc, 400, "invalid", "tags", "comma tag")
+    st, doc = S.json("POST", "/api/v1/trials", {"subject_id": s["id"], "condition": "overground",
+                                                "tags": ["t"] * 40})
+    assert_error(st, doc, 400, "invalid", "tags", "too many tags")
+    st, doc = S.json("DELETE", "/api/v1/subjects/%d" % s["id"])
+    assert_error(st, doc, 409, "conflict", "id", "subject with trials")
+    st, h, _ = S.request("DELETE", "/api/v1/trials/%d" % tid)
+    check(st == 204, st)
+    st, doc = S.json("GET", "/api/v1/trials/%d" % tid)
+    assert_error(st, doc, 404, "not_found", "id", "deleted trial")
+
+
+def test_upload_download():
+    s = new_subject("S-UP")
+    t = new_trial(s["id"])
+    tid = t["id"]
+    data = kin_csv()
+    st, doc = S.json("POST", "/api/v1/trials/%d/files?name=run.csv" % tid, data,
+                     ctype="application/octet-stream", expect=201)
+    check(doc["file"]["sha256"] == hashlib.sha256(data).hexdigest(), doc["file"])
+    check(doc["file"]["size"] == len(data) and doc["trial"]["id"] == tid, doc)
+    check(isinstance(doc["strikes"], list), doc)
+    check(doc["trial"]["status"] in ("pending", "analysed", "no_strikes"), doc["trial"])
+    fid = doc["file"]["id"]
+    st, h, body = S.request("GET", "/api/v1/trials/%d/files/%d" % (tid, fid))
+    check(st == 200 and body == data, (st, len(body)))
+    check(h["content-type"] == "application/octet-stream", h)
+    check('filename="run.csv"' in h["content-disposition"], h)
+    check(h["etag"] == '"%s"' % hashlib.sha256(data).hexdigest(), h)
+    st, doc = S.json("GET", "/api/v1/trials/%d/files" % tid, expect=200)
+    check(len(doc["items"]) == 1, doc)
+    # errors, none of which stores anything
+    st, doc = S.json("POST", "/api/v1/trials/%d/files?name=run.csv" % tid, data,
+                     ctype="application/octet-stream")
+    assert_error(st, doc, 409, "conflict", "name", "same name")
+    for name in ("", "../etc/passwd", "a/b.c3d", ".hidden", "x" * 201, "a%00b.c3d", "semi;colon.c3d", "noext", "run.exe"):
+        st, doc = S.json("POST", "/api/v1/trials/%d/files?name=%s" % (tid, name), data,
+                         ctype="application/octet-stream")
+        assert_error(st, doc, 400, "invalid", "name", "name %r" % name)
+    st, doc = S.json("POST", "/api/v1/trials/%d/files" % tid, data, ctype="application/octet-stream")
+    assert_error(st, doc, 400, "invalid", "name", "no name")
+    st, doc = S.json("POST", "/api/v1/trials/%d/files?name=a.c3d" % tid, b"",
+                     ctype="application/octet-stream")
+    assert_error(st, doc, 400, "invalid", "body", "empty body")
+    st, doc = S.json("POST", "/api/v1/trials/%d/files?name=form.c3d" % tid, b"--x\r\n",
+                     ctype="multipart/form-data; boundary=x")
+    assert_error(st, doc, 415, "unsupported_media_type", "Content-Type", "multipart")
+    st, doc = S.json("POST", "/api/v1/trials/%d/files?name=junk.c3d" % tid, b"\x00" * 3000,
+                     ctype="application/octet-stream")
+    assert_error(st, doc, 422, "unprocessable", None, "junk c3d")
+    check("junk.c3d" in doc["error"]["message"], doc)
+    st, doc = S.json("POST", "/api/v1/trials/%d/files?name=cut.csv" % tid, data[:len(data) // 3],
+                     ctype="application/octet-stream")
+    check(st in (201, 422), (st, doc))  # a cut CSV may still be a valid shorter recording
+    st, doc = S.json("POST", "/api/v1/trials/999999/files?name=a.csv", data,
+                     ctype="application/octet-stream")
+    assert_error(st, doc, 404, "not_found", None, "unknown trial")
+    st, doc = S.json("GET", "/api/v1/trials/%d/files/999999" % tid)
+    assert_error(st, doc, 404, "not_found", "file_id", "unknown file")
+    st, doc = S.json("GET", "/api/v1/trials/%d" % tid, expect=200)
+    names = sorted(f["name"] for f in doc["files"])
+    check(names in (["run.csv"], ["cut.csv", "run.csv"]), names)
+    st, doc = S.json("POST", "/api/v1/trials/%d/reanalyse" % tid, expect=200)
+    check(doc["trial"]["id"] == tid, doc)
+
+
+def test_strikes_and_export():
+    st, doc = S.json("GET", "/api/v1/strikes", expect=200)
+    check("items" in doc and "total" in doc, doc)
+    st, doc = S.json("GET", "/api/v1/strikes?pattern=RFS&foot=left&condition=overground&tag=x"
+                     "&from=2020-01-01&to=2999-01-01&excluded=all&sort=si&order=desc&limit=5",
+                     expect=200)
+    for q, field in (("foot=middle", "foot"), ("pattern=XYZ", "pattern"), ("sort=bogus", "sort"),
+                     ("order=up", "order"), ("excluded=maybe", "excluded"), ("limit=5000", "limit"),
+                     ("trial_id=-3", "trial_id"), ("tag=" + "t" * 80, "tag")):
+        st, doc = S.json("GET", "/api/v1/strikes?" + q)
+        assert_error(st, doc, 400, "invalid", field, q)
+    st, doc = S.json("GET", "/api/v1/strikes/999999")
+    assert_error(st, doc, 404, "not_found", "id", "unknown strike")
+    st, doc = S.json("PATCH", "/api/v1/strikes/999999", {"excluded": True})
+    assert_error(st, doc, 404, "not_found", "id", "patch unknown strike")
+    st, doc = S.json("PATCH", "/api/v1/strikes/1", {"label": "HEEL"})
+    assert_error(st, doc, 400, "invalid", "label", "bad label")
+    st, doc = S.json("PATCH", "/api/v1/strikes/1", {"excluded": "yes"})
+    assert_error(st, doc, 400, "invalid", "excluded", "excluded as text")
+    st, doc = S.json("PATCH", "/api/v1/strikes/1", {})
+    assert_error(st, doc, 400, "invalid", "body", "empty patch")
+    st, h, body = S.request("GET", "/api/v1/export/strikes.csv?pattern=RFS")
+    check(st == 200 and h["content-type"].startswith("text/csv"), (st, h))
+    check(body.startswith(b"strike_id,trial_id,subject,"), body[:100])
+    st, doc = S.json("GET", "/api/v1/export/strikes.csv?foot=x")
+    assert_error(st, doc, 400, "invalid", "foot", "csv bad filter")
+
+
+def test_analyses_errors():
+    for path in ("sweep", "models", "groups", "correlation"):
+        st, doc = S.json("POST", "/api/v1/analyses/" + path, {"bogus": 1})
+        assert_error(st, doc, 400, "invalid", "bogus", path + " unknown key")
+        st, doc = S.json("POST", "/api/v1/analyses/" + path, {"filter": {"foot": "x"}})
+        assert_error(st, doc, 400, "invalid", "foot", path + " bad filter")
+        st, doc = S.json("POST", "/api/v1/analyses/" + path, {"filter": {"nope": 1}})
+        assert_error(st, doc, 400, "invalid", "filter.nope", path + " bad filter key")
+        st, doc = S.json("POST", "/api/v1/analyses/%s?format=xml" % path, {})
+        assert_error(st, doc, 400, "invalid", "format", path + " format")
+    st, doc = S.json("POST", "/api/v1/analyses/sweep", {"si": {"from": 0, "to": 1, "step": 0.0001}})
+    assert_error(st, doc, 400, "invalid", "si", "too many SI")
+    st, doc = S.json("POST", "/api/v1/analyses/sweep", {"model": "7seg"})
+    assert_error(st, doc, 400, "invalid", "model", "bad model")
+    st, doc = S.json("POST", "/api/v1/analyses/groups", {"indicator": "weight"})
+    assert_error(st, doc, 400, "invalid", "indicator", "bad indicator")
+    st, doc = S.json("POST", "/api/v1/analyses/correlation", {"filter": {"subject_id": 999999}})
+    assert_error(st, doc, 422, None, "filter", "correlation of nothing")
+    st, doc = S.json("POST", "/api/v1/analyses/sweep", {"filter": {"subject_id": 999999}},
+                     expect=200)
+    check(doc["groups"] == [] and len(doc["si"]) == 21, doc)
+
+
+def test_evaluate():
+    body = json.load(open(os.path.join(SOURCE, "docs", "examples", "rfs_state.json")))
+    st, doc = S.json("POST", "/api/v1/evaluate", body, expect=200)
+    check(doc["model"] == "full" and doc["Tc"] > 0 and 0 < doc["xi"] < 1, doc)
+    sw = dict(body, si={"from": 0, "to": 1, "step": 0.25})
+    st, doc = S.json("POST", "/api/v1/evaluate/sweep", sw, expect=200)
+    check(doc is not None, doc)
+    st, doc = S.json("POST", "/api/v1/evaluate", {"model": "full"})
+    check(st == 400 and "error" in doc and set(doc["error"]) >= {"code", "message", "field"}, doc)
+    st, doc = S.json("POST", "/api/v1/evaluate", b"{", ctype="application/json")
+    assert_error(st, doc, 400, None, None, "malformed evaluate")
+
+
+def test_static_files():
+    st, h, body = S.request("GET", "/")
+    check(st == 200 and b"strikelab" in body and h["content-type"].startswith("text/html"), (st, h))
+    check(h["cache-control"] == "no-cache" and h["x-frame-options"] == "DENY", h)
+    etag = h["etag"]
+    st, h, body = S.request("GET", "/", headers={"If-None-Match": etag})
+    check(st == 304 and body == b"", st)
+    st, h, body = S.request("GET", "/assets/app.js")
+    check(st == 200 and h["content-type"].startswith("text/javascript"), h)
+    check("immutable" in h["cache-control"], h)
+    st, h, body = S.request("GET", "/style.css")
+    check(st == 200 and h["content-type"].startswith("text/css"), h)
+    st, h, body = S.request("GET", "/subjects/12")  # a front-end route
+    check(st == 200 and b"strikelab" in body, st)
+    for p in ("/../../etc/passwd", "/assets/../../etc/passwd", "/%2e%2e/%2e%2e/etc/passwd",
+              "/link.txt", "/.hidden", "//etc/passwd", "/assets/..%2f..%2fsecret.txt",
+              "/nothing.js", "/..\\..\\etc\\passwd"):
+        st, h, body = S.request("GET", p)
+        check(st == 404 and b"do not serve" not in body and b"root:" not in body, (p, st, body[:80]))
+
+
+def test_hostile_strings_stored_verbatim():
+    nasty = ["'; DROP TABLE subjects; --", "\" OR 1=1 --", "Robert'); DELETE FROM trials;--",
+             "%_\\", "../../etc/passwd", "<script>alert(1)</script>", "名前 ü", "a\tb"]
+    for i, v in enumerate(nasty):
+        code = "H%d-%s" % (i, v)[:60]
+        s = new_subject(code.replace("\t", " "), name=v.replace("\t", " "), notes=v)
+        st, doc = S.json("GET", "/api/v1/subjects/%d" % s["id"], expect=200)
+        check(doc["name"] == v.replace("\t", " ") and doc["notes"] == v, doc)
+        t = new_trial(s["id"], footwear=v.replace("\t", " "), notes=v,
+                      tags=[v.replace("\t", " ")[:64]])
+        st, doc = S.json("GET", "/api/v1/trials/%d" % t["id"], expect=200)
+        check(doc["footwear"] == v.replace("\t", " ") and doc["tags"] == [v.replace("\t", " ")[:64]], doc)
+        from urllib.parse import quote
+        st, doc = S.json("GET", "/api/v1/subjects?q=" + quote(v), expect=200)
+        st, doc = S.json("GET", "/api/v1/trials?tag=" + quote(v.replace("\t", " ")[:64]), expect=200)
+        check(any(x["id"] == t["id"] for x in doc["items"]), (v, doc))
+    st, doc = S.json("POST", "/api/v1/subjects", {"code": "ctl\x01"})
+    assert_error(st, doc, 400, "invalid", "code", "control character")
+    st, doc = S.json("GET", "/api/v1/subjects?limit=1000", expect=200)
+    check(doc["total"] >= len(nasty), doc["total"])
+
+
+def test_backup_while_serving():
+    dest = os.path.join(S.tmp, "backup.db")
+    r = subprocess.run([BIN, "backup", dest, "--db", S.db], capture_output=True, timeout=120)
+    check(r.returncode == 0, r.stderr)
+    con = sqlite3.connect(dest)
+    check(con.execute("PRAGMA integrity_check").fetchone()[0] == "ok", "integrity")
+    n = con.execute("SELECT count(*) FROM subjects").fetchone()[0]
+    con.close()
+    st, doc = S.json("GET", "/api/v1/subjects?limit=1", expect=200)
+    check(n == doc["total"], (n, doc["total"]))
+    r = subprocess.run([BIN, "backup", "/nonexistent/dir/x.db", "--db", S.db], capture_output=True,
+                       timeout=60)
+    check(r.returncode != 0 and b"backup" in r.stderr, r.stderr)
+
+
+def test_audit_log():
+    st, doc = S.json("GET", "/api/v1/audit?limit=50", expect=200)
+    check(doc["total"] > 0 and any(a["action"] == "create" and a["entity"] == "subject"
+                                   for a in doc["items"]), doc)
+
+
+def test_graceful_stop():
+    rc = S.stop()
+    check(rc == 0, "exit status %s; log: %s" % (rc, S.read_log()))
+
+
+if __name__ == "__main__":
+    try:
+        run([test_health_and_me, test_routes_match_openapi, test_unknown_paths_and_methods,
+             test_subjects_crud, test_bodies_malformed, test_oversized_upload_refused_early,
+             test_anthropometrics, test_trials_crud, test_upload_download, test_strikes_and_export,
+             test_analyses_errors, test_evaluate, test_static_files,
+             test_hostile_strings_stored_verbatim, test_backup_while_serving, test_audit_log,
+             test_graceful_stop])
+    finally:
+        S.cleanup()
