@@ -188,8 +188,13 @@ int sl_read_any(sl_trial *t, const uint8_t *data, size_t n, const char *name, sl
         sl_trial_free(t);
         return sl_text_fail(err, SL_ENODATA, name, 0, 0, "empty file");
     }
-    /* C3D: byte 2 of the header is 0x50 (and byte 1 a block pointer) */
-    if ((n >= 512 && data[1] == 0x50 && data[0] >= 1) || ends_with_ci(nm, ".c3d"))
+    /* C3D: byte 2 of the header is 0x50 and byte 1 the parameter block
+     * (usually 2). A text file may have 'P' second ("#P..."), so under a text
+     * extension the magic counts only with a non-printable first byte. */
+    int text_ext = ends_with_ci(nm, ".trc") || ends_with_ci(nm, ".mot") ||
+                   ends_with_ci(nm, ".sto") || ends_with_ci(nm, ".csv") || ends_with_ci(nm, ".txt");
+    int magic = n >= 512 && data[1] == 0x50 && data[0] >= 1;
+    if (ends_with_ci(nm, ".c3d") || (magic && (!text_ext || data[0] < 0x20)))
         return sl_c3d_read(t, data, n, name, err);
     if (ends_with_ci(nm, ".trc"))
         return sl_trc_read(t, data, n, name, err);

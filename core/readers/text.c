@@ -13,6 +13,10 @@ void sl_text_init(sl_text *t, const void *data, size_t n) {
     t->n = data ? n : 0;
     t->pos = 0;
     t->line = 0;
+    /* a UTF-8 byte-order mark (Windows exports) is not part of line 1 */
+    if (t->n >= 3 && (unsigned char)t->data[0] == 0xEF && (unsigned char)t->data[1] == 0xBB &&
+        (unsigned char)t->data[2] == 0xBF)
+        t->pos = 3;
 }
 
 int sl_text_next_line(sl_text *t, sl_span *line) {

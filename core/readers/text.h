@@ -36,6 +36,7 @@ typedef struct sl_span {
     size_t n;
 } sl_span;
 
+/* Start at the first line (after a UTF-8 byte-order mark, if any). */
 void sl_text_init(sl_text *t, const void *data, size_t n);
 /* Next line without its line end; returns 0 at the end of the buffer. */
 int sl_text_next_line(sl_text *t, sl_span *line);

@@ -53,6 +53,22 @@ static void test_dispatch_text(void **state) {
     assert_int_equal(any(&t, RBDS, "RBDS001runT25forces.txt", &e), SL_OK);
     assert_string_equal(t.format, "txt");
     sl_trial_free(&t);
+    /* a UTF-8 byte-order mark is skipped */
+    char bom[sizeof TRC + 3] = "\xEF\xBB\xBF";
+    memcpy(bom + 3, TRC, sizeof TRC);
+    assert_int_equal(any(&t, bom, "bom.trc", &e), SL_OK);
+    assert_int_equal(t.npoints, 1);
+    /* a text file whose second byte is 'P' (the C3D magic 0x50) and that is
+     * long enough for a C3D header is still read as text under .csv */
+    size_t big = 600;
+    char *p = malloc(big + 1);
+    int k = snprintf(p, big, "#P comment\ntime,fx,fy,cop_x\n");
+    for (double tt = 0; k < (int)big - 40; tt += 0.001)
+        k += snprintf(p + k, big - (size_t)k, "%.3f,1,20,0.1\n", tt);
+    assert_int_equal(sl_read_any(&t, (uint8_t *)p, (size_t)k, "p.csv", &e), SL_OK);
+    assert_string_equal(t.format, "csv");
+    free(p);
+    sl_trial_free(&t);
 
     assert_int_equal(any(&t, "hello world\n", "x.bin", &e), SL_EFORMAT);
     assert_non_null(strstr(e.message, "x.bin: unknown format"));
