@@ -17,6 +17,11 @@ option(SL_WERROR "Treat warnings as errors" ON)
 option(SL_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 
 add_compile_options(-Wall -Wextra -Wshadow -Wstrict-prototypes -Wmissing-prototypes)
+# snprintf truncating a long user-supplied name into a fixed error field is
+# the intended, safe behaviour; gcc's -Wformat-truncation flags every such call.
+if(CMAKE_C_COMPILER_ID STREQUAL "GNU")
+  add_compile_options(-Wno-format-truncation)
+endif()
 if(SL_WERROR)
   add_compile_options(-Werror)
 endif()
