@@ -69,11 +69,12 @@ int sl_http_users_patch(sl_http_req *req) {
     }
     sl_db *db = sl_http_db(req);
     int ret = sl_db_user_update(db, req->id[0], role, password, &err);
-    cJSON_Delete(root);
+    if (ret == SL_OK)
+        sl_db_audit(db, req->user.id, password ? "password" : "update", "user", req->id[0], role,
+                    NULL);
+    cJSON_Delete(root); /* role and password are borrowed from it */
     if (ret != SL_OK)
         return sl_http_fail(req, &err);
-    sl_db_audit(db, req->user.id, password ? "password" : "update", "user", req->id[0], role,
-                NULL);
     sl_db_user u;
     if (sl_db_user_get(db, req->id[0], &u, &err) != SL_OK)
         return sl_http_fail(req, &err);
