@@ -448,7 +448,7 @@ static void test_flipped(void **state) {
             int k = 1 + rand() % 3;
             for (int j = 0; j < k; j++) {
                 size_t at = rand() % 5 ? (size_t)rand() % in.data_offset : (size_t)rand() % n;
-                c[at] = (uint8_t)(rand() % 3 ? rand() : (c[at] ^ (1u << (rand() % 8))));
+                c[at] = (uint8_t)(rand() % 3 ? (unsigned)rand() : (c[at] ^ (1u << (rand() % 8))));
             }
             sl_error e;
             sl_error_clear(&e);
