@@ -496,7 +496,7 @@ static void analyse_strike(ctx *c, sl_strike *s, double cop_onset_x, double cop_
             continue;
         if (estimate(c, win, nwin, (size_t)pre, p, s->points[p], lab_vel[p], &e)) {
             s->status = SL_STRIKE_MODEL;
-            snprintf(s->reason, sizeof s->reason, "velocity estimate failed: %s", e.message);
+            snprintf(s->reason, sizeof s->reason, "velocity estimate failed: %.120s", e.message);
             return;
         }
         s->velocities[p][0] = lab_vel[p][0] + c->belt;
@@ -542,14 +542,14 @@ static void analyse_strike(ctx *c, sl_strike *s, double cop_onset_x, double cop_
     sl_contact con;
     if (sl_sole_contact(&con, &m->sole[foot], s->strike_index, &e)) {
         s->status = SL_STRIKE_MODEL;
-        snprintf(s->reason, sizeof s->reason, "%s", e.message);
+        snprintf(s->reason, sizeof s->reason, "%.150s", e.message);
         return;
     }
     for (int v = 0; v < SL_NVARIANT; v++) {
         sl_variant var;
         s->variant_ok[v] = 0;
         if (sl_variant_builtin(&var, m, variant_names[v], foot, &e)) {
-            snprintf(s->variant_reason[v], SL_REASON_LEN, "%s", e.message);
+            snprintf(s->variant_reason[v], SL_REASON_LEN, "%.150s", e.message);
             continue;
         }
         unsigned need = variant_points(m, &var);
@@ -572,7 +572,7 @@ static void analyse_strike(ctx *c, sl_strike *s, double cop_onset_x, double cop_
         if (!rc)
             rc = sl_ind_at_contact(&s->ind[v], &prep, &con, 1, &e);
         if (rc) {
-            snprintf(s->variant_reason[v], SL_REASON_LEN, "%s", e.message);
+            snprintf(s->variant_reason[v], SL_REASON_LEN, "%.150s", e.message);
             continue;
         }
         s->variant_ok[v] = 1;
@@ -864,7 +864,8 @@ int sl_pipeline_analyze(sl_analysis *out, const sl_trial *t, const sl_model *m,
         }
     }
 
-    strikes = calloc(MAX_EVENTS, sizeof *strikes);
+    int cap = 64;
+    strikes = malloc((size_t)cap * sizeof *strikes);
     if (!strikes) {
         status = sl_error_set(err, SL_ENOMEM, NULL, "out of memory");
         goto done;
@@ -905,6 +906,15 @@ int sl_pipeline_analyze(sl_analysis *out, const sl_trial *t, const sl_model *m,
                                      (size_t)ceil(c.o.min_stance_s * fr),
                                      (size_t)floor(c.o.max_stance_s * fr));
             for (int k = 0; k < ne && ns < MAX_EVENTS; k++) {
+                if (ns == cap) {
+                    sl_strike *g2 = realloc(strikes, (size_t)cap * 2 * sizeof *strikes);
+                    if (!g2) {
+                        status = sl_error_set(err, SL_ENOMEM, NULL, "out of memory");
+                        goto done;
+                    }
+                    strikes = g2;
+                    cap *= 2;
+                }
                 sl_strike *s = &strikes[ns++];
                 memset(s, 0, sizeof *s);
                 s->plate = pl;
@@ -1004,6 +1014,15 @@ int sl_pipeline_analyze(sl_analysis *out, const sl_trial *t, const sl_model *m,
                     dup = fmatched_foot[q] == f && fabs(fmatched_on[q] - on[k]) < 0.12;
                 if (dup)
                     continue;
+                if (ns == cap) {
+                    sl_strike *g2 = realloc(strikes, (size_t)cap * 2 * sizeof *strikes);
+                    if (!g2) {
+                        status = sl_error_set(err, SL_ENOMEM, NULL, "out of memory");
+                        goto done;
+                    }
+                    strikes = g2;
+                    cap *= 2;
+                }
                 sl_strike *s = &strikes[ns++];
                 memset(s, 0, sizeof *s);
                 s->foot = f;

@@ -567,9 +567,11 @@ int sl_synth_trial(sl_trial *t, const sl_synth_params *p, sl_synth_truth *truth,
         truth->body_mass = g->m.body_mass;
         truth->duration = g->duration;
         int nt = 0;
-        for (int k = 0; k < g->n && nt < SL_SYNTH_MAX_STRIKES; k++) {
+        /* every contact that starts inside the recording, including those
+         * of the run-out steps after the last requested strike */
+        for (int k = 0; k <= g->n + 1 && nt < SL_SYNTH_MAX_STRIKES; k++) {
             double on = onset_of(g, k);
-            if (on > g->duration)
+            if (on >= g->duration)
                 break;
             sl_synth_strike *ts = &truth->strike[nt++];
             ts->foot = g->foot_of[k + 2];

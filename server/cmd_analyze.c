@@ -1,0 +1,535 @@
+/* cmd_analyze.c: `strikelab analyze FILE... [--subject subject.json]
+ * [--map map.json] [--belt-speed V] [--si X | --pattern P] [--velocity M]`:
+ * read the files as one trial, run the pipeline, print one JSON document
+ * (trial summary, quality figures, parameters, strikes with force indices
+ * and the indicators of every variant in the evaluate response's fields). */
+#include <cjson/cJSON.h>
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "commands.h"
+#include "strikelab/pipeline.h"
+#include "strikelab/readers.h"
+
+#define PI 3.14159265358979323846
+#define MAX_FILE_BYTES ((size_t)1 << 30)
+
+static int read_file(const char *path, uint8_t **out, size_t *n, sl_error *err) {
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return sl_error_set(err, SL_EIO, path, "%s: cannot open: %s", path, strerror(errno));
+    size_t cap = 1 << 16, len = 0;
+    uint8_t *b = malloc(cap);
+    while (b) {
+        if (len == cap) {
+            if (cap >= MAX_FILE_BYTES) {
+                free(b);
+                fclose(f);
+                return sl_error_set(err, SL_ERANGE, path, "%s: larger than 1 GiB", path);
+            }
+            uint8_t *q = realloc(b, cap * 2);
+            if (!q)
+                break;
+            b = q;
+            cap *= 2;
+        }
+        size_t k = fread(b + len, 1, cap - len, f);
+        len += k;
+        if (k == 0)
+            break;
+    }
+    int bad = ferror(f);
+    fclose(f);
+    if (!b || bad) {
+        free(b);
+        return sl_error_set(err, SL_EIO, path, "%s: read failed", path);
+    }
+    *out = b;
+    *n = len;
+    return SL_OK;
+}
+
+static cJSON *num(double v) { return isfinite(v) ? cJSON_CreateNumber(v) : cJSON_CreateNull(); }
+static void add_num(cJSON *o, const char *k, double v) { cJSON_AddItemToObject(o, k, num(v)); }
+static cJSON *pair(const char *a, double va, const char *b, double vb) {
+    cJSON *o = cJSON_CreateObject();
+    add_num(o, a, va);
+    add_num(o, b, vb);
+    return o;
+}
+
+/* the fields of the evaluate response (api.md) */
+static cJSON *indicators_json(const sl_indicators *r, const char *variant, double body_mass) {
+    cJSON *o = cJSON_CreateObject();
+    cJSON_AddStringToObject(o, "model", variant);
+    cJSON_AddNumberToObject(o, "dof", r->ndof);
+    add_num(o, "body_mass", body_mass);
+    add_num(o, "T", r->T);
+    add_num(o, "Tc", r->Tc);
+    add_num(o, "xi", r->xi);
+    add_num(o, "m_eff", r->m_eff);
+    add_num(o, "chi", r->chi);
+    add_num(o, "mu_c", r->mu_c);
+    add_num(o, "Tc_tilde", r->Tc_tilde);
+    cJSON_AddItemToObject(o, "v_Q", pair("t", r->v_Q[0], "n", r->v_Q[1]));
+    cJSON *mv = cJSON_CreateArray();
+    for (int i = 0; i < 2; i++) {
+        cJSON *row = cJSON_CreateArray();
+        cJSON_AddItemToArray(row, num(r->M_eff_v[i][0]));
+        cJSON_AddItemToArray(row, num(r->M_eff_v[i][1]));
+        cJSON_AddItemToArray(mv, row);
+    }
+    cJSON_AddItemToObject(o, "M_eff_v", mv);
+    cJSON_AddItemToObject(o, "impulse", pair("t", r->impulse[0], "n", r->impulse[1]));
+    add_num(o, "T_plus", r->T_plus);
+    add_num(o, "l1", r->l1);
+    add_num(o, "beta_deg", r->beta * 180.0 / PI);
+    return o;
+}
+
+static const char *axis_name(int a) { return a == 0 ? "x" : a == 1 ? "y" : "z"; }
+
+static cJSON *analysis_json(const sl_analysis *a, const sl_model *m) {
+    cJSON *root = cJSON_CreateObject();
+    cJSON *tr = cJSON_AddObjectToObject(root, "trial");
+    cJSON_AddStringToObject(tr, "source", a->source);
+    cJSON_AddStringToObject(tr, "format", a->format);
+    add_num(tr, "duration", a->duration);
+    add_num(tr, "point_rate", a->point_rate);
+    cJSON_AddNumberToObject(tr, "frames", (double)a->nframes);
+    add_num(tr, "force_rate", a->force_rate);
+    cJSON_AddNumberToObject(tr, "force_plates", a->nplates);
+    cJSON_AddStringToObject(tr, "vertical_axis", axis_name(a->vertical_axis));
+    cJSON_AddStringToObject(tr, "progression_axis", axis_name(a->progression_axis));
+    cJSON_AddNumberToObject(tr, "progression_sign", a->progression_sign);
+    cJSON_AddBoolToObject(tr, "axes_detected", a->axes_detected);
+    cJSON_AddBoolToObject(tr, "treadmill", a->treadmill);
+    add_num(tr, "belt_speed", a->belt_speed);
+    add_num(tr, "body_mass", a->body_mass);
+    cJSON *files = cJSON_AddArrayToObject(tr, "files");
+    for (int i = 0; i < a->ninputs; i++) {
+        cJSON *f = cJSON_CreateObject();
+        cJSON_AddStringToObject(f, "name", a->input_name[i]);
+        cJSON_AddStringToObject(f, "sha256", a->input_sha256[i]);
+        cJSON_AddItemToArray(files, f);
+    }
+    cJSON_AddStringToObject(root, "core_version", a->core_version);
+
+    cJSON *q = cJSON_AddObjectToObject(root, "quality");
+    cJSON_AddStringToObject(q, "marker_map", a->map_name);
+    add_num(q, "rms_residual_mm", a->rms_residual_total_mm);
+    static const char *const st[] = {"ok", "gap_filled", "missing", "unmapped"};
+    cJSON *pts = cJSON_AddObjectToObject(q, "points");
+    for (int p = 0; p < SL_NPOINT; p++) {
+        cJSON *o = cJSON_CreateObject();
+        int s = a->point_status[p];
+        cJSON_AddStringToObject(o, "status", s >= 0 && s < 4 ? st[s] : "?");
+        cJSON_AddNumberToObject(o, "gap_frames", a->point_gap_frames[p]);
+        add_num(o, "rms_residual_mm", a->rms_residual_mm[p]);
+        cJSON_AddItemToObject(pts, m->point_name[p], o);
+    }
+    cJSON_AddStringToObject(q, "missing_labels", a->missing_labels);
+    cJSON *vs = cJSON_AddObjectToObject(q, "variants_skipped");
+    for (int v = 0; v < SL_NVARIANT; v++)
+        if (!a->variant_available[v])
+            cJSON_AddStringToObject(vs, sl_pipeline_variant_name(v), a->variant_skipped[v]);
+    cJSON_AddStringToObject(q, "warnings", a->warnings);
+
+    const sl_pipeline_options *o = &a->options;
+    cJSON *pa = cJSON_AddObjectToObject(root, "parameters");
+    add_num(pa, "kin_cutoff_hz", o->kin_cutoff_hz);
+    add_num(pa, "force_cutoff_hz", o->force_cutoff_hz);
+    cJSON_AddNumberToObject(pa, "filter_order", o->filter_order);
+    cJSON_AddBoolToObject(pa, "ssa", o->use_ssa);
+    add_num(pa, "force_threshold_n", o->force_threshold_n);
+    add_num(pa, "min_stance_s", o->min_stance_s);
+    add_num(pa, "max_stance_s", o->max_stance_s);
+    static const char *const vm[] = {"prewindow", "polyfit", "naive"};
+    cJSON_AddStringToObject(pa, "velocity_method",
+                            o->velocity_method >= 0 && o->velocity_method < 3 ? vm[o->velocity_method] : "?");
+    add_num(pa, "vel_window_s", o->vel_window_s);
+    cJSON_AddBoolToObject(pa, "kinematic_fit", o->kinematic_fit);
+    add_num(pa, "max_gap_s", o->max_gap_s);
+    add_num(pa, "foot_vel_threshold", o->foot_vel_threshold);
+    add_num(pa, "stated_si", o->stated_si);
+    cJSON_AddStringToObject(pa, "stated_pattern", o->stated_pattern);
+    cJSON *mp = cJSON_AddObjectToObject(pa, "marker_map");
+    for (int p = 0; p < SL_NPOINT; p++) {
+        const sl_map_point *e = &o->map.point[p];
+        if (e->kind == SL_MAP_UNSET)
+            continue;
+        cJSON *arr = cJSON_CreateArray();
+        for (int i = 0; i < e->nlabels; i++)
+            cJSON_AddItemToArray(arr, cJSON_CreateString(e->labels[i]));
+        if (e->kind == SL_MAP_HIP_BELL) {
+            cJSON *h = cJSON_CreateObject();
+            cJSON_AddStringToObject(h, "regression", "bell1990");
+            cJSON_AddItemToObject(h, "labels", arr);
+            cJSON_AddItemToObject(mp, m->point_name[p], h);
+        } else {
+            cJSON_AddItemToObject(mp, m->point_name[p], arr);
+        }
+    }
+
+    cJSON *ss = cJSON_AddArrayToObject(root, "strikes");
+    for (int i = 0; i < a->nstrikes; i++) {
+        const sl_strike *s = &a->strikes[i];
+        cJSON *j = cJSON_CreateObject();
+        cJSON_AddStringToObject(j, "status", sl_strike_status_name(s->status));
+        if (s->reason[0])
+            cJSON_AddStringToObject(j, "reason", s->reason);
+        if (s->foot >= 0)
+            cJSON_AddStringToObject(j, "foot", s->foot == SL_FOOT_LEFT ? "left" : "right");
+        else
+            cJSON_AddNullToObject(j, "foot");
+        cJSON_AddStringToObject(j, "event", s->event_source == SL_EV_FORCE ? "force" : "kinematic");
+        if (s->plate >= 0)
+            cJSON_AddNumberToObject(j, "plate", s->plate + 1);
+        else
+            cJSON_AddNullToObject(j, "plate");
+        add_num(j, "onset", s->onset);
+        if (s->onset_frame >= 0)
+            cJSON_AddNumberToObject(j, "onset_frame", (double)s->onset_frame);
+        else
+            cJSON_AddNullToObject(j, "onset_frame");
+        add_num(j, "toe_off", s->toe_off);
+        add_num(j, "stance_time", s->stance_time);
+        add_num(j, "strike_index", s->strike_index);
+        static const char *const srcs[] = {"none", "cop", "stated", "pattern"};
+        cJSON_AddStringToObject(j, "si_source", s->si_source >= 0 && s->si_source < 4 ? srcs[s->si_source] : "?");
+        if (s->pattern[0])
+            cJSON_AddStringToObject(j, "pattern", s->pattern);
+        else
+            cJSON_AddNullToObject(j, "pattern");
+        add_num(j, "cop_onset", s->cop_onset);
+        cJSON_AddBoolToObject(j, "impact_transient", s->has_transient);
+        add_num(j, "F_imp", s->F_imp);
+        add_num(j, "t_imp", s->t_imp);
+        add_num(j, "loading_rate", s->loading_rate);
+        add_num(j, "avg_loading_rate", s->avg_loading_rate);
+        add_num(j, "active_peak", s->active_peak);
+        add_num(j, "t_active", s->t_active);
+        add_num(j, "impulse_y", s->impulse_y);
+        add_num(j, "fit_rms_mm", s->fit_rms_mm);
+        if (s->points_present) {
+            cJSON *P = cJSON_AddObjectToObject(j, "points");
+            cJSON *V = cJSON_AddObjectToObject(j, "velocities");
+            for (int p = 0; p < SL_NPOINT; p++) {
+                if (!(s->points_present & (1u << p)))
+                    continue;
+                cJSON *pp = cJSON_CreateArray(), *vv = cJSON_CreateArray();
+                cJSON_AddItemToArray(pp, num(s->points[p][0]));
+                cJSON_AddItemToArray(pp, num(s->points[p][1]));
+                cJSON_AddItemToArray(vv, num(s->velocities[p][0]));
+                cJSON_AddItemToArray(vv, num(s->velocities[p][1]));
+                cJSON_AddItemToObject(P, m->point_name[p], pp);
+                cJSON_AddItemToObject(V, m->point_name[p], vv);
+            }
+        }
+        cJSON *ind = cJSON_AddObjectToObject(j, "indicators");
+        cJSON *skip = NULL;
+        for (int v = 0; v < SL_NVARIANT; v++) {
+            const char *vn = sl_pipeline_variant_name(v);
+            if (s->variant_ok[v]) {
+                cJSON_AddItemToObject(ind, vn, indicators_json(&s->ind[v], vn, a->body_mass));
+            } else if (s->variant_reason[v][0]) {
+                if (!skip)
+                    skip = cJSON_AddObjectToObject(j, "variants_skipped");
+                cJSON_AddStringToObject(skip, vn, s->variant_reason[v]);
+            }
+        }
+        cJSON_AddItemToArray(ss, j);
+    }
+    return root;
+}
+
+/* subject JSON: {"mass": kg, "height": m, "body_mass": kg,
+ * "anthropometrics": {"thigh_l": {"length", "com": [x, y], "mass", "inertia"}}} */
+static int parse_subject(sl_model *m, const char *text, size_t len, const char *name,
+                         sl_error *err) {
+    cJSON *j = cJSON_ParseWithLength(text, len);
+    if (!j || !cJSON_IsObject(j)) {
+        cJSON_Delete(j);
+        return sl_error_set(err, SL_EFORMAT, name, "%s: not a JSON object", name);
+    }
+    int rc = SL_OK;
+    const cJSON *ms = cJSON_GetObjectItemCaseSensitive(j, "mass");
+    const cJSON *hs = cJSON_GetObjectItemCaseSensitive(j, "height");
+    if (cJSON_IsNumber(ms) || cJSON_IsNumber(hs)) {
+        double mass = cJSON_IsNumber(ms) ? ms->valuedouble : 72.0;
+        double h = cJSON_IsNumber(hs) ? hs->valuedouble : 1.75;
+        rc = sl_model_scale(m, mass, h, err);
+    }
+    const cJSON *an = cJSON_GetObjectItemCaseSensitive(j, "anthropometrics");
+    if (!rc && an) {
+        if (!cJSON_IsObject(an))
+            rc = sl_error_set(err, SL_EINVAL, "anthropometrics",
+                              "%s: anthropometrics must be an object keyed by segment", name);
+        for (const cJSON *it = an ? an->child : NULL; !rc && it; it = it->next) {
+            int s = it->string ? sl_model_segment_index(m, it->string) : -1;
+            if (s < 0) {
+                rc = sl_error_set(err, SL_EINVAL, "anthropometrics", "%s: unknown segment %s", name,
+                                  it->string ? it->string : "?");
+                break;
+            }
+            const cJSON *f;
+            if ((f = cJSON_GetObjectItemCaseSensitive(it, "length")) && cJSON_IsNumber(f))
+                m->seg[s].length = f->valuedouble;
+            if ((f = cJSON_GetObjectItemCaseSensitive(it, "mass")) && cJSON_IsNumber(f))
+                m->seg[s].mass = f->valuedouble;
+            if ((f = cJSON_GetObjectItemCaseSensitive(it, "inertia")) && cJSON_IsNumber(f))
+                m->seg[s].inertia = f->valuedouble;
+            if ((f = cJSON_GetObjectItemCaseSensitive(it, "com")) && cJSON_IsArray(f) &&
+                cJSON_GetArraySize(f) == 2) {
+                m->seg[s].com[0] = cJSON_GetArrayItem(f, 0)->valuedouble;
+                m->seg[s].com[1] = cJSON_GetArrayItem(f, 1)->valuedouble;
+            }
+        }
+    }
+    const cJSON *bm = cJSON_GetObjectItemCaseSensitive(j, "body_mass");
+    if (!rc && cJSON_IsNumber(bm))
+        m->body_mass = bm->valuedouble;
+    cJSON_Delete(j);
+    if (!rc)
+        rc = sl_model_validate(m, err);
+    return rc;
+}
+
+/* map JSON: {"hip": "RHJC" | ["LASI", ...], "knee_r": "RKNE", ...} or
+ * {"preset": "plug-in-gait", "points": {...}} (points override the preset);
+ * "hip": {"regression": "bell1990", "labels": [LASI, RASI, LPSI, RPSI]} */
+static int parse_map(sl_marker_map *map, const char *text, size_t len, const char *name,
+                     sl_error *err) {
+    cJSON *j = cJSON_ParseWithLength(text, len);
+    if (!j || !cJSON_IsObject(j)) {
+        cJSON_Delete(j);
+        return sl_error_set(err, SL_EFORMAT, name, "%s: not a JSON object", name);
+    }
+    int rc = SL_OK;
+    memset(map, 0, sizeof *map);
+    snprintf(map->name, sizeof map->name, "user");
+    const cJSON *pre = cJSON_GetObjectItemCaseSensitive(j, "preset");
+    const cJSON *pts = j;
+    if (cJSON_IsString(pre)) {
+        rc = sl_map_preset(map, pre->valuestring, err);
+        snprintf(map->name, sizeof map->name, "user+%.16s", pre->valuestring);
+        pts = cJSON_GetObjectItemCaseSensitive(j, "points");
+    }
+    for (const cJSON *it = pts ? pts->child : NULL; !rc && it; it = it->next) {
+        if (!it->string || !strcmp(it->string, "preset"))
+            continue;
+        const char *labels[SL_MAP_MAX_LABELS];
+        int n = 0, bell = 0;
+        const cJSON *arr = it;
+        if (cJSON_IsObject(it)) {
+            const cJSON *r = cJSON_GetObjectItemCaseSensitive(it, "regression");
+            bell = cJSON_IsString(r) && !strcmp(r->valuestring, "bell1990");
+            arr = cJSON_GetObjectItemCaseSensitive(it, "labels");
+        }
+        if (cJSON_IsString(arr)) {
+            labels[n++] = arr->valuestring;
+        } else if (cJSON_IsArray(arr)) {
+            for (const cJSON *l = arr->child; l; l = l->next) {
+                if (!cJSON_IsString(l) || n >= SL_MAP_MAX_LABELS) {
+                    rc = sl_error_set(err, SL_EINVAL, it->string,
+                                      "%s: %s must be 1 to %d label strings", name, it->string,
+                                      SL_MAP_MAX_LABELS);
+                    break;
+                }
+                labels[n++] = l->valuestring;
+            }
+        } else {
+            rc = sl_error_set(err, SL_EINVAL, it->string,
+                              "%s: %s must be a label or a list of labels", name, it->string);
+        }
+        if (!rc)
+            rc = sl_map_set(map, it->string, labels, n, err);
+        if (!rc && bell) {
+            int p = !strcmp(it->string, "hip") ? SL_P_HIP : -1;
+            if (p >= 0 && n >= 3)
+                map->point[p].kind = SL_MAP_HIP_BELL;
+            else
+                rc = sl_error_set(err, SL_EINVAL, it->string,
+                                  "%s: the bell1990 regression is for hip, with LASI, RASI and 1-2 "
+                                  "posterior markers", name);
+        }
+    }
+    cJSON_Delete(j);
+    return rc;
+}
+
+static void usage(void) {
+    fprintf(stderr,
+            "usage: strikelab analyze FILE... [--subject subject.json] [--map map.json]\n"
+            "         [--belt-speed V] [--si X | --pattern RFS|MFS|FFS]\n"
+            "         [--velocity prewindow|polyfit|naive] [--cutoff HZ] [--force-cutoff HZ]\n"
+            "         [--threshold N] [--compact]\n"
+            "  A kinematics file and a force file given together are one trial.\n");
+}
+
+static int fail(const sl_error *e) {
+    cJSON *o = cJSON_CreateObject(), *er = cJSON_AddObjectToObject(o, "error");
+    cJSON_AddStringToObject(er, "code", sl_status_name(e->code));
+    cJSON_AddStringToObject(er, "message", e->message);
+    cJSON_AddStringToObject(er, "field", e->field);
+    char *s = cJSON_Print(o);
+    if (s)
+        fprintf(stderr, "%s\n", s);
+    free(s);
+    cJSON_Delete(o);
+    return 1;
+}
+
+static int parse_double(const char *s, double *out) {
+    char *end;
+    errno = 0;
+    double v = strtod(s, &end);
+    if (end == s || *end || errno || !isfinite(v))
+        return -1;
+    *out = v;
+    return 0;
+}
+
+int sl_cmd_analyze(int argc, char **argv) {
+    const char *files[SL_MAX_INPUTS];
+    int nfiles = 0, compact = 0;
+    const char *subject = NULL, *mapf = NULL;
+    sl_pipeline_options o;
+    sl_pipeline_options_default(&o);
+    sl_error e;
+    sl_error_clear(&e);
+    for (int i = 0; i < argc; i++) {
+        const char *a = argv[i];
+        const char *v = i + 1 < argc ? argv[i + 1] : NULL;
+        double d;
+        if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
+            usage();
+            return 0;
+        } else if (!strcmp(a, "--compact")) {
+            compact = 1;
+        } else if (a[0] == '-' && a[1] == '-' && !v) {
+            fprintf(stderr, "strikelab analyze: %s needs a value\n", a);
+            return 2;
+        } else if (!strcmp(a, "--subject")) {
+            subject = v, i++;
+        } else if (!strcmp(a, "--map")) {
+            mapf = v, i++;
+        } else if (!strcmp(a, "--pattern")) {
+            if (strcmp(v, "RFS") && strcmp(v, "MFS") && strcmp(v, "FFS")) {
+                fprintf(stderr, "strikelab analyze: --pattern is RFS, MFS or FFS\n");
+                return 2;
+            }
+            snprintf(o.stated_pattern, sizeof o.stated_pattern, "%s", v);
+            i++;
+        } else if (!strcmp(a, "--velocity")) {
+            o.velocity_method = !strcmp(v, "polyfit") ? SL_VEL_POLYFIT
+                                : !strcmp(v, "naive") ? SL_VEL_NAIVE
+                                : !strcmp(v, "prewindow") ? SL_VEL_PREWINDOW : -1;
+            if (o.velocity_method < 0) {
+                fprintf(stderr, "strikelab analyze: --velocity is prewindow, polyfit or naive\n");
+                return 2;
+            }
+            i++;
+        } else if (!strcmp(a, "--belt-speed") || !strcmp(a, "--si") || !strcmp(a, "--cutoff") ||
+                   !strcmp(a, "--force-cutoff") || !strcmp(a, "--threshold")) {
+            if (parse_double(v, &d)) {
+                fprintf(stderr, "strikelab analyze: %s needs a number, not '%s'\n", a, v);
+                return 2;
+            }
+            if (!strcmp(a, "--belt-speed"))
+                o.belt_speed = d;
+            else if (!strcmp(a, "--si"))
+                o.stated_si = d;
+            else if (!strcmp(a, "--cutoff"))
+                o.kin_cutoff_hz = d;
+            else if (!strcmp(a, "--force-cutoff"))
+                o.force_cutoff_hz = d;
+            else
+                o.force_threshold_n = d;
+            i++;
+        } else if (a[0] == '-' && a[1]) {
+            fprintf(stderr, "strikelab analyze: unknown option %s\n", a);
+            usage();
+            return 2;
+        } else {
+            if (nfiles >= SL_MAX_INPUTS) {
+                fprintf(stderr, "strikelab analyze: at most %d files make one trial\n", SL_MAX_INPUTS);
+                return 2;
+            }
+            files[nfiles++] = a;
+        }
+    }
+    if (nfiles == 0) {
+        usage();
+        return 2;
+    }
+    sl_model m;
+    sl_model_default(&m);
+    uint8_t *buf;
+    size_t n;
+    if (subject) {
+        if (read_file(subject, &buf, &n, &e))
+            return fail(&e);
+        int rc = parse_subject(&m, (const char *)buf, n, subject, &e);
+        free(buf);
+        if (rc)
+            return fail(&e);
+    }
+    if (mapf) {
+        if (read_file(mapf, &buf, &n, &e))
+            return fail(&e);
+        int rc = parse_map(&o.map, (const char *)buf, n, mapf, &e);
+        free(buf);
+        if (rc)
+            return fail(&e);
+        o.have_map = 1;
+    }
+    sl_analysis an;
+    sl_analysis_init(&an);
+    sl_trial trial;
+    sl_trial_init(&trial);
+    for (int k = 0; k < nfiles; k++) {
+        if (read_file(files[k], &buf, &n, &e)) {
+            sl_trial_free(&trial);
+            return fail(&e);
+        }
+        sl_analysis_add_input(&an, files[k], buf, n, NULL);
+        sl_trial t;
+        sl_trial_init(&t);
+        int rc = sl_read_any(k == 0 ? &trial : &t, buf, n, files[k], &e);
+        free(buf);
+        if (!rc && k > 0) {
+            /* the file with points is the base of the merge */
+            if (t.npoints > 0 && trial.npoints == 0) {
+                sl_trial tmp = trial;
+                trial = t;
+                t = tmp;
+            }
+            rc = sl_trial_merge(&trial, &t, &e);
+        }
+        sl_trial_free(&t);
+        if (rc) {
+            sl_trial_free(&trial);
+            return fail(&e);
+        }
+    }
+    int rc = sl_pipeline_analyze(&an, &trial, &m, &o, &e);
+    sl_trial_free(&trial);
+    if (rc)
+        return fail(&e);
+    cJSON *root = analysis_json(&an, &m);
+    sl_analysis_free(&an);
+    char *s = compact ? cJSON_PrintUnformatted(root) : cJSON_Print(root);
+    cJSON_Delete(root);
+    if (!s) {
+        fprintf(stderr, "strikelab analyze: out of memory\n");
+        return 1;
+    }
+    fputs(s, stdout);
+    fputc('\n', stdout);
+    free(s);
+    return 0;
+}
