@@ -14,7 +14,8 @@ static int demo_trial(sl_db *db, int64_t subject, const char *pattern, const cha
     sl_synth_params p;
     sl_synth_params_default(&p);
     snprintf(p.pattern, sizeof p.pattern, "%s", pattern);
-    p.nstrikes = 6;
+    p.nstrikes = 8;
+    p.nplates = 8; /* a plate under every strike: force indices and SI for all */
     p.noise_mm = 0.5;
     p.force_noise_n = 2.0;
     uint8_t *bytes = NULL;

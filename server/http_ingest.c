@@ -14,7 +14,7 @@
 
 /* 1 once core/pipeline provides sl_pipeline_analyze */
 #ifndef SL_HTTP_USE_PIPELINE
-#define SL_HTTP_USE_PIPELINE 0
+#define SL_HTTP_USE_PIPELINE 1
 #endif
 
 const char *sl_http_pipeline_version(void) { return sl_core_version(); }
