@@ -15,7 +15,8 @@ static int check_signal(const double *x, size_t xstride, size_t n, sl_error *err
         if (!isfinite(x[i * xstride]))
             return sl_error_set(err, SL_EINVAL, "x",
                                 "sample %zu of %zu is not finite (a gap?): fill gaps or shorten "
-                                "the window before filtering", i, n);
+                                "the window before filtering",
+                                i, n);
     return SL_OK;
 }
 
@@ -41,7 +42,9 @@ int sl_filter_butter2(sl_filter_biquad *f, double fc, double fs, sl_error *err) 
     return SL_OK;
 }
 
-size_t sl_filter_filtfilt_work(size_t n) { return n + 2 * SL_FILTER_PADLEN; }
+size_t sl_filter_filtfilt_work(size_t n) {
+    return n + 2 * SL_FILTER_PADLEN;
+}
 
 /* lfilter_zi: the state of the transposed direct form II after a unit step
  * (SciPy: solve (I - companion(a)^T) zi = b[1:] - a[1:] b[0]). */
@@ -78,8 +81,8 @@ int sl_filter_filtfilt(double *y, size_t ystride, const double *x, size_t xstrid
         return sl_error_set(err, SL_ERANGE, "n",
                             "%zu samples: the zero-lag filter needs more than %zu", n, P);
     if (nwork < sl_filter_filtfilt_work(n))
-        return sl_error_set(err, SL_EINVAL, "work", "workspace of %zu doubles, %zu needed",
-                            nwork, sl_filter_filtfilt_work(n));
+        return sl_error_set(err, SL_EINVAL, "work", "workspace of %zu doubles, %zu needed", nwork,
+                            sl_filter_filtfilt_work(n));
     int rc = check_signal(x, xstride, n, err);
     if (rc)
         return rc;
@@ -111,15 +114,15 @@ int sl_filter_lowpass(double *y, size_t ystride, const double *x, size_t xstride
     return sl_filter_filtfilt(y, ystride, x, xstride, n, &f, work, nwork, err);
 }
 
-int sl_filter_diff(double *dx, size_t dstride, const double *x, size_t xstride, size_t n,
-                   double fs, sl_error *err) {
+int sl_filter_diff(double *dx, size_t dstride, const double *x, size_t xstride, size_t n, double fs,
+                   sl_error *err) {
     if (!dx || !x || dstride == 0 || xstride == 0)
         return sl_error_set(err, SL_EINVAL, "", "sl_filter_diff: NULL buffer or zero stride");
     if (!(fs > 0) || !isfinite(fs))
         return sl_error_set(err, SL_EINVAL, "fs", "sampling rate %g Hz must be positive", fs);
     if (n < 2)
         return sl_error_set(err, SL_ERANGE, "n", "%zu samples: a derivative needs 2", n);
-#define X(i) x[(size_t)(i) * xstride]
+#define X(i) x[(size_t)(i)*xstride]
     if (n == 2) {
         double s = (X(1) - X(0)) * fs;
         dx[0] = s;
@@ -182,7 +185,8 @@ static void fit_quadratic(const double *x, size_t xstride, size_t first, int dir
             B[r][k] = T[r];
         c[k] = (B[0][0] * (B[1][1] * B[2][2] - B[1][2] * B[2][1]) -
                 B[0][1] * (B[1][0] * B[2][2] - B[1][2] * B[2][0]) +
-                B[0][2] * (B[1][0] * B[2][1] - B[1][1] * B[2][0])) / det;
+                B[0][2] * (B[1][0] * B[2][1] - B[1][1] * B[2][0])) /
+               det;
     }
 }
 
@@ -199,8 +203,8 @@ int sl_filter_precontact(double *pos, double *vel, const double *x, size_t xstri
                             "%zu samples before onset: the pre-contact estimate needs 3", n);
     size_t P = sl_filter_precontact_pad(fs, fc);
     if (nwork < n + 2 * P)
-        return sl_error_set(err, SL_EINVAL, "work", "workspace of %zu doubles, %zu needed",
-                            nwork, n + 2 * P);
+        return sl_error_set(err, SL_EINVAL, "work", "workspace of %zu doubles, %zu needed", nwork,
+                            n + 2 * P);
     if ((rc = check_signal(x, xstride, n, err)) != SL_OK)
         return rc;
     double mq = round(0.5 * fs / fc);
@@ -296,8 +300,8 @@ static void jacobi_eigen(double *A, double *V, double *w, size_t L) {
     }
 }
 
-int sl_filter_ssa(double *y, size_t ystride, const double *x, size_t xstride, size_t n,
-                  size_t L, size_t k, double *work, size_t nwork, sl_error *err) {
+int sl_filter_ssa(double *y, size_t ystride, const double *x, size_t xstride, size_t n, size_t L,
+                  size_t k, double *work, size_t nwork, sl_error *err) {
     if (!y || !x || !work || ystride == 0 || xstride == 0)
         return sl_error_set(err, SL_EINVAL, "", "sl_filter_ssa: NULL buffer or zero stride");
     if (L < 2 || L > n / 2)
@@ -306,14 +310,14 @@ int sl_filter_ssa(double *y, size_t ystride, const double *x, size_t xstride, si
     if (k < 1 || k > L)
         return sl_error_set(err, SL_EINVAL, "k", "k = %zu components: must be 1 to L = %zu", k, L);
     if (nwork < sl_filter_ssa_work(n, L, k))
-        return sl_error_set(err, SL_EINVAL, "work", "workspace of %zu doubles, %zu needed",
-                            nwork, sl_filter_ssa_work(n, L, k));
+        return sl_error_set(err, SL_EINVAL, "work", "workspace of %zu doubles, %zu needed", nwork,
+                            sl_filter_ssa_work(n, L, k));
     int rc = check_signal(x, xstride, n, err);
     if (rc)
         return rc;
     size_t K = n - L + 1;
     double *C = work, *U = C + L * L, *w = U + L * L, *Vk = w + L, *acc = Vk + k * K;
-#define X(i) x[(size_t)(i) * xstride]
+#define X(i) x[(size_t)(i)*xstride]
     /* lag-covariance C = X X^T */
     for (size_t i = 0; i < L; i++)
         for (size_t j = i; j < L; j++) {

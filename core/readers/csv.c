@@ -31,12 +31,12 @@
 #define CSV_COP_MIN_N 10.0
 
 static const char *const point_names[SL_NPOINT] = {
-    "hip", "shoulder", "head", "elbow_r", "hand_r", "elbow_l", "hand_l",
-    "knee_r", "ankle_r", "foot_r", "knee_l", "ankle_l", "foot_l"};
+    "hip",    "shoulder", "head",   "elbow_r", "hand_r",  "elbow_l", "hand_l",
+    "knee_r", "ankle_r",  "foot_r", "knee_l",  "ankle_l", "foot_l"};
 
 typedef struct meta {
-    double rate;      /* 0 if not given */
-    double scale;     /* 1 or 1e-3 */
+    double rate;  /* 0 if not given */
+    double scale; /* 1 or 1e-3 */
     double belt_speed;
     char subject[64];
     char condition[32];
@@ -61,7 +61,8 @@ static int parse_meta(sl_span line, size_t lno, meta *m, const char *name, sl_er
         else if (sl_span_ieq(v, "mm"))
             m->scale = 1e-3;
         else
-            return sl_text_fail(err, SL_EFORMAT, name, lno, 0, "units must be m or mm, not '%s'", q);
+            return sl_text_fail(err, SL_EFORMAT, name, lno, 0, "units must be m or mm, not '%s'",
+                                q);
     } else if (sl_span_ieq(k, "belt_speed")) {
         if (sl_text_number(v, &m->belt_speed) != 0 || !(fabs(m->belt_speed) < 100))
             return sl_text_fail(err, SL_EFORMAT, name, lno, 0,
@@ -106,7 +107,8 @@ int sl_csv_read(sl_trial *t, const uint8_t *data, size_t n, const char *name, sl
     }
     sl_span header = line;
     size_t hline = tx.line;
-    char delim = memchr(header.p, ',', header.n) ? ',' : (memchr(header.p, '\t', header.n) ? '\t' : ',');
+    char delim =
+        memchr(header.p, ',', header.n) ? ',' : (memchr(header.p, '\t', header.n) ? '\t' : ',');
 
     /* map the header */
     size_t tcol = 0, pcol[SL_NPOINT][2] = {{0}}, fcol[F_N] = {0};
@@ -173,7 +175,8 @@ int sl_csv_read(sl_trial *t, const uint8_t *data, size_t n, const char *name, sl
             static const char *const fn[F_N] = {"fx", "fy", "cop_x"};
             for (int k = 0; k < F_N; k++)
                 if (!fcol[k]) {
-                    int w = snprintf(missing + used, sizeof missing - used, "%s%s", nmiss ? ", " : "", fn[k]);
+                    int w = snprintf(missing + used, sizeof missing - used, "%s%s",
+                                     nmiss ? ", " : "", fn[k]);
                     if (w > 0 && (size_t)w < sizeof missing - used)
                         used += (size_t)w;
                     nmiss++;
@@ -191,7 +194,8 @@ int sl_csv_read(sl_trial *t, const uint8_t *data, size_t n, const char *name, sl
         }
         if (nmiss) {
             rc = sl_text_fail(err, SL_ENOTFOUND, name, hline, 0, "%s file lacks %d column%s: %s",
-                              is_force ? "force" : "kinematics", nmiss, nmiss > 1 ? "s" : "", missing);
+                              is_force ? "force" : "kinematics", nmiss, nmiss > 1 ? "s" : "",
+                              missing);
             goto fail;
         }
     }

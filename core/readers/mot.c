@@ -303,8 +303,8 @@ int sl_mot_read(sl_trial *t, const uint8_t *data, size_t n, const char *name, sl
             if (bar)
                 *bar = '\0';
             rc = sl_text_fail(err, SL_EFORMAT, name, lab_line, 0,
-                              "plate '%sground_force%s%s' needs %s", pc[p].key, bar && bar[1] ? "_" : "",
-                              bar ? bar + 1 : "", what);
+                              "plate '%sground_force%s%s' needs %s", pc[p].key,
+                              bar && bar[1] ? "_" : "", bar ? bar + 1 : "", what);
             goto fail;
         }
         pc[kept++] = pc[p];
@@ -324,8 +324,8 @@ int sl_mot_read(sl_trial *t, const uint8_t *data, size_t n, const char *name, sl
         if (!sl_span_blank(line))
             nrows++;
     if (h.nrows >= 0 && nrows > (size_t)h.nrows) {
-        rc = sl_text_fail(err, SL_EFORMAT, name, 0, 0,
-                          "%zu data rows but nRows is %ld (line %zu)", nrows, h.nrows, h.nrows_line);
+        rc = sl_text_fail(err, SL_EFORMAT, name, 0, 0, "%zu data rows but nRows is %ld (line %zu)",
+                          nrows, h.nrows, h.nrows_line);
         goto fail;
     }
     if (nrows < 2) {
@@ -366,8 +366,7 @@ int sl_mot_read(sl_trial *t, const uint8_t *data, size_t n, const char *name, sl
             if (k < 0 || (k == 1 && j == 0)) {
                 char q[32];
                 sl_span_quote(q, sizeof q, s);
-                rc = sl_text_fail(err, SL_EFORMAT, name, tx.line, j + 1,
-                                  "'%s' is not a number", q);
+                rc = sl_text_fail(err, SL_EFORMAT, name, tx.line, j + 1, "'%s' is not a number", q);
                 goto fail;
             }
             j++;
@@ -436,7 +435,8 @@ int sl_mot_read(sl_trial *t, const uint8_t *data, size_t n, const char *name, sl
                 P[a] = loaded ? v[C_PX + a] : NAN;
             if (pl->moment) {
                 double px = has_p ? v[C_PX] : 0, py = has_p ? v[C_PY] : 0, pz = has_p ? v[C_PZ] : 0;
-                double tx_ = has_t ? v[C_TX] : 0, ty = has_t ? v[C_TY] : 0, tz = has_t ? v[C_TZ] : 0;
+                double tx_ = has_t ? v[C_TX] : 0, ty = has_t ? v[C_TY] : 0,
+                       tz = has_t ? v[C_TZ] : 0;
                 double *M = pl->moment + 3 * i;
                 M[0] = py * F[2] - pz * F[1] + tx_;
                 M[1] = pz * F[0] - px * F[2] + ty;

@@ -88,7 +88,8 @@ static int rbds_read(sl_trial *t, const uint8_t *data, size_t n, const char *nam
         if (!sl_span_blank(line))
             nrows++;
     if (nrows < 2) {
-        rc = sl_text_fail(err, SL_ENODATA, name, tx.line, 0, "%zu data rows: at least 2 needed", nrows);
+        rc = sl_text_fail(err, SL_ENODATA, name, tx.line, 0, "%zu data rows: at least 2 needed",
+                          nrows);
         goto fail;
     }
     v = malloc(nrows * 8 * sizeof *v); /* 8 fields per row: bounded by n */
@@ -140,7 +141,8 @@ static int rbds_read(sl_trial *t, const uint8_t *data, size_t n, const char *nam
     for (size_t i = 1; i < nrows; i++) {
         double d = v[8 * i] - v[8 * (i - 1)];
         if (d < 0.5 * step || d > 1.5 * step) {
-            rc = sl_text_fail(err, SL_EFORMAT, name, 0, 0, "non-uniform Time at data row %zu", i + 1);
+            rc = sl_text_fail(err, SL_EFORMAT, name, 0, 0, "non-uniform Time at data row %zu",
+                              i + 1);
             goto fail;
         }
     }
@@ -226,16 +228,24 @@ int sl_read_any(sl_trial *t, const uint8_t *data, size_t n, const char *name, sl
                         "RBDS forces text file");
 }
 
-static int has_points(const sl_trial *t) { return t->npoints > 0 && t->nframes > 0; }
-static int has_plates(const sl_trial *t) { return t->nplates > 0; }
-static int has_analog(const sl_trial *t) { return t->nanalog > 0; }
+static int has_points(const sl_trial *t) {
+    return t->npoints > 0 && t->nframes > 0;
+}
+static int has_plates(const sl_trial *t) {
+    return t->nplates > 0;
+}
+static int has_analog(const sl_trial *t) {
+    return t->nanalog > 0;
+}
 
 int sl_trial_merge(sl_trial *dst, sl_trial *src, sl_error *err) {
     if (!dst || !src)
         return sl_error_set(err, SL_EINVAL, "", "sl_trial_merge: NULL trial");
     if (has_points(dst) && has_points(src))
-        return sl_error_set(err, SL_EINVAL, "", "%.100s and %.100s both carry points: "
-                            "merge a kinematics file with a force file", dst->source, src->source);
+        return sl_error_set(err, SL_EINVAL, "",
+                            "%.100s and %.100s both carry points: "
+                            "merge a kinematics file with a force file",
+                            dst->source, src->source);
     if (has_plates(dst) && has_plates(src))
         return sl_error_set(err, SL_EINVAL, "", "%.100s and %.100s both carry force plates",
                             dst->source, src->source);
@@ -243,8 +253,9 @@ int sl_trial_merge(sl_trial *dst, sl_trial *src, sl_error *err) {
         dst->vertical_axis != src->vertical_axis)
         return sl_error_set(err, SL_EINVAL, "",
                             "%.100s has vertical axis %c but %.100s has %c: the files are not in "
-                            "the same lab frame", dst->source, "XYZ"[dst->vertical_axis % 3],
-                            src->source, "XYZ"[src->vertical_axis % 3]);
+                            "the same lab frame",
+                            dst->source, "XYZ"[dst->vertical_axis % 3], src -> source,
+                            "XYZ"[src->vertical_axis % 3]);
     int dst_empty = !has_points(dst) && !has_plates(dst);
     if (!has_points(dst) && has_points(src)) {
         free(dst->labels);
@@ -291,7 +302,8 @@ int sl_trial_merge(sl_trial *dst, sl_trial *src, sl_error *err) {
     char source[sizeof dst->source];
     snprintf(source, sizeof source, "%.127s + %.120s", dst->source, src->source);
     memcpy(dst->source, source, sizeof source);
-    size_t la = strnlen(dst->format, sizeof dst->format), lb = strnlen(src->format, sizeof src->format);
+    size_t la = strnlen(dst->format, sizeof dst->format),
+           lb = strnlen(src->format, sizeof src->format);
     if (strcmp(dst->format, src->format) != 0 && la + lb + 1 < sizeof dst->format) {
         dst->format[la] = '+';
         memcpy(dst->format + la + 1, src->format, lb);

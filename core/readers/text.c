@@ -41,7 +41,9 @@ int sl_text_next_line(sl_text *t, sl_span *line) {
     return 1;
 }
 
-static int is_space(char c) { return c == ' ' || c == '\t'; }
+static int is_space(char c) {
+    return c == ' ' || c == '\t';
+}
 
 sl_span sl_span_trim(sl_span s) {
     while (s.n > 0 && is_space(s.p[0])) {
@@ -126,7 +128,9 @@ int sl_span_eq(sl_span s, const char *lit) {
     return s.n == l && memcmp(s.p, lit, l) == 0;
 }
 
-static char lower(char c) { return (c >= 'A' && c <= 'Z') ? (char)(c - 'A' + 'a') : c; }
+static char lower(char c) {
+    return (c >= 'A' && c <= 'Z') ? (char)(c - 'A' + 'a') : c;
+}
 
 int sl_span_ieq(sl_span s, const char *lit) {
     size_t l = strlen(lit);
@@ -146,7 +150,9 @@ int sl_span_istarts(sl_span s, const char *lit) {
     return sl_span_ieq(h, lit);
 }
 
-int sl_span_blank(sl_span s) { return sl_span_trim(s).n == 0; }
+int sl_span_blank(sl_span s) {
+    return sl_span_trim(s).n == 0;
+}
 
 void sl_span_copy(char *dst, size_t cap, sl_span s) {
     if (cap == 0)
@@ -267,7 +273,9 @@ void sl_span_quote(char *dst, size_t cap, sl_span s) {
     dst[l] = '\0';
 }
 
-const char *sl_text_name(const char *name) { return name && name[0] ? name : "(input)"; }
+const char *sl_text_name(const char *name) {
+    return name && name[0] ? name : "(input)";
+}
 
 int sl_text_fail(sl_error *err, int code, const char *name, size_t line, size_t col,
                  const char *fmt, ...) {

@@ -26,8 +26,8 @@
 typedef struct sl_text {
     const char *data;
     size_t n;
-    size_t pos;   /* offset of the next line */
-    size_t line;  /* 1-based number of the line last returned, 0 before */
+    size_t pos;  /* offset of the next line */
+    size_t line; /* 1-based number of the line last returned, 0 before */
 } sl_text;
 
 /* A field or line: a pointer into the buffer and a length (no NUL). */

@@ -105,8 +105,8 @@ static int parse_names(sl_span line, size_t lno, char delim, char (*labels)[SL_L
             }
             size_t m = (j - 2) / 3;
             if (m >= TRC_MAX_MARKERS)
-                return sl_text_fail(err, SL_ERANGE, name, lno, j + 1,
-                                    "more than %d markers", TRC_MAX_MARKERS);
+                return sl_text_fail(err, SL_ERANGE, name, lno, j + 1, "more than %d markers",
+                                    TRC_MAX_MARKERS);
             if (labels)
                 sl_span_copy(labels[m], SL_LABEL_LEN, s);
             last = (int)m;
@@ -194,7 +194,8 @@ int sl_trc_read(sl_trial *t, const uint8_t *data, size_t n, const char *name, sl
     if (nrows > (SL_TEXT_VALUES_PER_BYTE * n + SL_TEXT_VALUE_SLACK) / nval_pt) {
         rc = sl_text_fail(err, SL_ERANGE, name, 0, 0,
                           "%zu rows of %d markers is far more data than the file holds "
-                          "(rows much shorter than the header)", nrows, npoints);
+                          "(rows much shorter than the header)",
+                          nrows, npoints);
         goto fail;
     }
 
@@ -230,11 +231,12 @@ int sl_trc_read(sl_trial *t, const uint8_t *data, size_t n, const char *name, sl
                 sl_span_quote(q, sizeof q, s);
                 if (j < 2)
                     rc = sl_text_fail(err, SL_EFORMAT, name, tx.line, j + 1,
-                                      "%s '%s' is not a number", j == 0 ? "frame number" : "time", q);
+                                      "%s '%s' is not a number", j == 0 ? "frame number" : "time",
+                                      q);
                 else
                     rc = sl_text_fail(err, SL_EFORMAT, name, tx.line, j + 1,
-                                      "%c of marker '%s': '%s' is not a number",
-                                      "XYZ"[(j - 2) % 3], tmp.labels[(j - 2) / 3], q);
+                                      "%c of marker '%s': '%s' is not a number", "XYZ"[(j - 2) % 3],
+                                      tmp.labels[(j - 2) / 3], q);
                 goto fail;
             }
             if (j == 0 && k != 0) {

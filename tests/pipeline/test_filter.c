@@ -6,6 +6,7 @@
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
+
 #include <cmocka.h>
 
 #include <math.h>
@@ -246,8 +247,8 @@ static void test_precontact(void **state) {
     assert_int_equal(sl_filter_precontact(&pos, &vel, x, 1, N, fs, fc, w, nw, &e), SL_OK);
     double true_pos = 0.05 + 0.04 * cos(2 * PI * 2 * t);
     double true_vel = -0.04 * 2 * PI * 2 * sin(2 * PI * 2 * t);
-    printf("precontact (cosine): pos %.7f (true %.7f), vel %.6f (true %.6f) m/s\n", pos,
-           true_pos, vel, true_vel);
+    printf("precontact (cosine): pos %.7f (true %.7f), vel %.6f (true %.6f) m/s\n", pos, true_pos,
+           vel, true_vel);
     assert_true(fabs(vel - true_vel) < 0.02 * 0.503);
     assert_true(fabs(pos - true_pos) < 1e-5);
 

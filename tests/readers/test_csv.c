@@ -5,6 +5,7 @@
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
+
 #include <cmocka.h>
 
 #include <math.h>
@@ -14,9 +15,9 @@
 
 #include "strikelab/readers.h"
 
-static const char *const names[13] = {"hip", "shoulder", "head", "elbow_r", "hand_r",
-                                      "elbow_l", "hand_l", "knee_r", "ankle_r", "foot_r",
-                                      "knee_l", "ankle_l", "foot_l"};
+static const char *const names[13] = {"hip",     "shoulder", "head",   "elbow_r", "hand_r",
+                                      "elbow_l", "hand_l",   "knee_r", "ankle_r", "foot_r",
+                                      "knee_l",  "ankle_l",  "foot_l"};
 
 /* A kinematics file: points in reverse order, an extra column, rows rows;
  * point p at frame f is (p + f/10, 2p + 1) in the file's units; skip names
@@ -125,9 +126,9 @@ static void test_force(void **state) {
     assert_true(t.force_rate == 1000);
     const sl_trial_plate *p = &t.plates[0];
     assert_true(p->force[3] == -20 && p->force[4] == 800 && p->force[5] == 0);
-    assert_true(isnan(p->cop[0]));                        /* 5 N: below 10 N */
+    assert_true(isnan(p->cop[0])); /* 5 N: below 10 N */
     assert_true(fabs(p->cop[3] - 0.12) < 1e-15 && p->cop[4] == 0);
-    assert_true(isnan(p->cop[6]));                        /* empty cop_x */
+    assert_true(isnan(p->cop[6])); /* empty cop_x */
     assert_null(p->moment);
     sl_trial_free(&t);
 }
@@ -155,7 +156,8 @@ static void test_errors(void **state) {
         {"time,fx,fy,cop_x\n0,1,2,3\n0.1,1,2\n", SL_EFORMAT, "line 3", "3 fields"},
         {"time,fx,fy,cop_x\n0,1,2,3\n0.1,1,two,3\n", SL_EFORMAT, "line 3, column 3", "'two'"},
         {"time,fx,fy,cop_x\n0,1,2,3\n,1,2,3\n", SL_EFORMAT, "line 3, column 1", "empty time"},
-        {"time,fx,fy,cop_x\n0,1,2,3\n0,1,2,3\n", SL_EFORMAT, "line 3, column 1", "does not increase"},
+        {"time,fx,fy,cop_x\n0,1,2,3\n0,1,2,3\n", SL_EFORMAT, "line 3, column 1",
+         "does not increase"},
         {"# rate_hz: 100\ntime,fx,fy,cop_x\n0,1,2,3\n0.001,1,2,3\n", SL_EFORMAT, "",
          "rate_hz is 100 but the time column steps at 1000 Hz"},
         {"time,fx,fy,cop_x\n0,1,2,3\n0.1,1,2,3\n0.5,1,2,3\n", SL_EFORMAT, "", "non-uniform"},
@@ -165,7 +167,8 @@ static void test_errors(void **state) {
         sl_error e;
         sl_trial_init(&t);
         sl_error_clear(&e);
-        int rc = sl_csv_read(&t, (const uint8_t *)cases[i].text, strlen(cases[i].text), "bad.csv", &e);
+        int rc =
+            sl_csv_read(&t, (const uint8_t *)cases[i].text, strlen(cases[i].text), "bad.csv", &e);
         if (rc != cases[i].code || strcmp(e.field, cases[i].field) != 0 ||
             !strstr(e.message, cases[i].snippet) || !strstr(e.message, "bad.csv"))
             fail_msg("case %zu: rc %d field '%s' message '%s'", i, rc, e.field, e.message);

@@ -6,6 +6,7 @@
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
+
 #include <cmocka.h>
 
 #include <math.h>
@@ -97,12 +98,12 @@ static void test_legacy_header_and_prefixes(void **state) {
 static void test_numbered_plates(void **state) {
     (void)state;
     /* AddBiomechanics: ground_force_<k>_{vx..pz,mx,my,mz}; whitespace separated */
-    const char s[] =
-        "nColumns=10\nnRows=2\nendheader\n"
-        "time ground_force_1_vx ground_force_1_vy ground_force_1_vz ground_force_1_px"
-        " ground_force_1_py ground_force_1_pz ground_force_1_mx ground_force_1_my ground_force_1_mz\n"
-        "0 1 100 3 0.5 0 0.2 0 7 0\n"
-        "0.004 1 100 3 0.5 0 0.2 0 8 0\n";
+    const char s[] = "nColumns=10\nnRows=2\nendheader\n"
+                     "time ground_force_1_vx ground_force_1_vy ground_force_1_vz ground_force_1_px"
+                     " ground_force_1_py ground_force_1_pz ground_force_1_mx ground_force_1_my "
+                     "ground_force_1_mz\n"
+                     "0 1 100 3 0.5 0 0.2 0 7 0\n"
+                     "0.004 1 100 3 0.5 0 0.2 0 8 0\n";
     sl_trial t;
     sl_error e;
     sl_trial_init(&t);
@@ -305,8 +306,7 @@ static void test_real_files(void **state) {
         free(b);
         if (rc != SL_OK)
             fail_msg("%s", e.message);
-        printf("%s: %zu rows, %g Hz, %d plates;", files[i].path, t.nforce, t.force_rate,
-               t.nplates);
+        printf("%s: %zu rows, %g Hz, %d plates;", files[i].path, t.nforce, t.force_rate, t.nplates);
         assert_int_equal(t.nforce, files[i].rows);
         assert_true(t.force_rate == files[i].rate);
         assert_int_equal(t.nplates, files[i].plates);
@@ -328,12 +328,9 @@ static void test_real_files(void **state) {
 
 int main(void) {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_v1_two_plates),
-        cmocka_unit_test(test_legacy_header_and_prefixes),
-        cmocka_unit_test(test_numbered_plates),
-        cmocka_unit_test(test_errors),
-        cmocka_unit_test(test_hostile),
-        cmocka_unit_test(test_real_files),
+        cmocka_unit_test(test_v1_two_plates),   cmocka_unit_test(test_legacy_header_and_prefixes),
+        cmocka_unit_test(test_numbered_plates), cmocka_unit_test(test_errors),
+        cmocka_unit_test(test_hostile),         cmocka_unit_test(test_real_files),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

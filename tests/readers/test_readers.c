@@ -4,6 +4,7 @@
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
+
 #include <cmocka.h>
 
 #include <math.h>
@@ -200,8 +201,8 @@ static void test_real_rbds(void **state) {
     for (size_t i = 1; i < t.nforce; i++)
         if (t.plates[0].force[3 * i + 1] > 50 && t.plates[0].force[3 * (i - 1) + 1] <= 50)
             contacts++;
-    printf("RBDS001runT25forces.txt: %zu samples at %g Hz, %d rising crossings of 50 N\n",
-           t.nforce, t.force_rate, contacts);
+    printf("RBDS001runT25forces.txt: %zu samples at %g Hz, %d rising crossings of 50 N\n", t.nforce,
+           t.force_rate, contacts);
     assert_true(contacts >= 110 && contacts <= 125);
     sl_trial_free(&t);
 }
@@ -253,15 +254,34 @@ static void test_real_dispatch_c3d_and_pairs(void **state) {
     }
 }
 
-static int same_bits(double a, double b) { return memcmp(&a, &b, sizeof a) == 0; }
+static int same_bits(double a, double b) {
+    return memcmp(&a, &b, sizeof a) == 0;
+}
 
 static void test_number_parser_matches_strtod(void **state) {
     (void)state;
-    static const char *const edge[] = {
-        "0", "-0", "+0.0", "1e22", "1e23", "9007199254740992", "9007199254740993",
-        "123456789012345678901", "0.1", ".5", "5.", "-.5e-3", "1E+4", "2.2250738585072014e-308",
-        "4.9e-324", "1.7976931348623157e308", "0.000000000000000000001", "1234.5678e-22",
-        "3.14159265358979323846264", "00000000000000000000012", "-1e-22", "7e0"};
+    static const char *const edge[] = {"0",
+                                       "-0",
+                                       "+0.0",
+                                       "1e22",
+                                       "1e23",
+                                       "9007199254740992",
+                                       "9007199254740993",
+                                       "123456789012345678901",
+                                       "0.1",
+                                       ".5",
+                                       "5.",
+                                       "-.5e-3",
+                                       "1E+4",
+                                       "2.2250738585072014e-308",
+                                       "4.9e-324",
+                                       "1.7976931348623157e308",
+                                       "0.000000000000000000001",
+                                       "1234.5678e-22",
+                                       "3.14159265358979323846264",
+                                       "00000000000000000000012",
+                                       "-1e-22",
+                                       "7e0"};
     for (size_t i = 0; i < sizeof edge / sizeof edge[0]; i++) {
         sl_span s = {edge[i], strlen(edge[i])};
         double v;
@@ -269,8 +289,8 @@ static void test_number_parser_matches_strtod(void **state) {
         if (!same_bits(v, strtod(edge[i], NULL)))
             fail_msg("'%s': %.17g vs strtod %.17g", edge[i], v, strtod(edge[i], NULL));
     }
-    static const char *const bad[] = {"", "-", ".", "e5", "1e", "1e+", "1.2.3", "0x1p3", "inf",
-                                      "-Infinity", "1,5", "12a", "--1", "1e99999"};
+    static const char *const bad[] = {"",      "-",   ".",         "e5",  "1e",  "1e+", "1.2.3",
+                                      "0x1p3", "inf", "-Infinity", "1,5", "12a", "--1", "1e99999"};
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
         sl_span s = {bad[i], strlen(bad[i])};
         double v;

@@ -5,6 +5,7 @@
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
+
 #include <cmocka.h>
 
 #include <math.h>
@@ -16,16 +17,16 @@
 
 #include "strikelab/readers.h"
 
-static const char TRC_MM[] =
-    "PathFileType\t4\t(X/Y/Z)\ttest.trc\n"
-    "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNumFrames\n"
-    "200\t200\t3\t2\tmm\t200\t1\t3\n"
-    "Frame#\tTime\tHEEL\t\t\tTOE\t\t\n"
-    "\t\tX1\tY1\tZ1\tX2\tY2\tZ2\n"
-    "\n"
-    "1\t0.000\t100\t200\t300\t400\t500\t600\n"
-    "2\t0.005\t101\t201\t301\t\t\t\n"
-    "3\t0.010\t102\t202\t302\t402\tnan\t602\n";
+static const char TRC_MM[] = "PathFileType\t4\t(X/Y/Z)\ttest.trc\n"
+                             "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOri"
+                             "gDataStartFrame\tOrigNumFrames\n"
+                             "200\t200\t3\t2\tmm\t200\t1\t3\n"
+                             "Frame#\tTime\tHEEL\t\t\tTOE\t\t\n"
+                             "\t\tX1\tY1\tZ1\tX2\tY2\tZ2\n"
+                             "\n"
+                             "1\t0.000\t100\t200\t300\t400\t500\t600\n"
+                             "2\t0.005\t101\t201\t301\t\t\t\n"
+                             "3\t0.010\t102\t202\t302\t402\tnan\t602\n";
 
 static int read_str(sl_trial *t, const char *s, size_t n, sl_error *e) {
     return sl_trc_read(t, (const uint8_t *)s, n, "test.trc", e);
@@ -150,12 +151,14 @@ static void test_errors(void **state) {
         {"PathFileType\t4\nDataRate\tUnits\n-5\tmm\n", SL_EFORMAT, "line 3, column 1", "DataRate"},
         {"PathFileType\t4\nDataRate\tUnits\n100\tinch\n", SL_EFORMAT, "line 3, column 2", "inch"},
         {"PathFileType\t4\nDataRate\tUnits\n100\tmm\n", SL_EFORMAT, "line 4", "marker-name"},
-        {"PathFileType\t4\nDataRate\tUnits\n100\tmm\nTime\tA\n", SL_EFORMAT, "line 4, column 1", "Frame#"},
-        {"PathFileType\t4\nDataRate\tUnits\n100\tmm\nFrame#\tTime\n", SL_ENODATA, "line 4", "no marker"},
+        {"PathFileType\t4\nDataRate\tUnits\n100\tmm\nTime\tA\n", SL_EFORMAT, "line 4, column 1",
+         "Frame#"},
+        {"PathFileType\t4\nDataRate\tUnits\n100\tmm\nFrame#\tTime\n", SL_ENODATA, "line 4",
+         "no marker"},
         {"PathFileType\t4\nDataRate\tUnits\n100\tmm\nFrame#\tTime\tA\tB\n", SL_EFORMAT,
          "line 4, column 4", "3-column"},
-        {"PathFileType\t4\nDataRate\tUnits\n100\tmm\nFrame#\tTime\tA\n\t\tX1\tY1\tZ1\n",
-         SL_ENODATA, "line 5", "no data rows"},
+        {"PathFileType\t4\nDataRate\tUnits\n100\tmm\nFrame#\tTime\tA\n\t\tX1\tY1\tZ1\n", SL_ENODATA,
+         "line 5", "no data rows"},
         {"PathFileType\t4\nDataRate\tUnits\n100\tmm\nFrame#\tTime\tA\n\t\tX1\tY1\tZ1\n"
          "1\t0\t1\t2\t3\n2\t0.01\t1\tabc\t3\n",
          SL_EFORMAT, "line 7, column 4", "Y of marker 'A': 'abc'"},
@@ -278,12 +281,24 @@ static void test_real_files(void **state) {
     static const real_trc files[] = {
         {"btk-data/Gait.trc", 487, 100, 33, "R.Shoulder", {NAN, NAN, NAN}},
         {"nimblephysics/JA1Gait35.trc", 322, 250, 53, "C7", {-5.89775, 1.49048, 0.161625}},
-        {"opensim-models/subject01_walk1.trc", 151, 60, 41, "R.ASIS",
+        {"opensim-models/subject01_walk1.trc",
+         151,
+         60,
+         41,
+         "R.ASIS",
          {0.61724762, 1.05527502, 0.17078198}},
-        {"opensim-models/subject02_running.trc", 600, 60, 41, "R.ASIS",
+        {"opensim-models/subject02_running.trc",
+         600,
+         60,
+         41,
+         "R.ASIS",
          {0.8090094, 1.03451831, -0.06461081}},
         {"pyomeca/markers.trc", 93, 100, 51, "ASISl", {0.7337041, 0.0809832, 0.1918668}},
-        {"zmp-opensim-hamner2013/Run_3.trc", 475, 100, 42, "RASI",
+        {"zmp-opensim-hamner2013/Run_3.trc",
+         475,
+         100,
+         42,
+         "RASI",
          {0.994533721, 1.061563888, -0.225083521}},
     };
     for (size_t i = 0; i < sizeof files / sizeof files[0]; i++) {

@@ -68,8 +68,8 @@ int sl_filter_lowpass(double *y, size_t ystride, const double *x, size_t xstride
  * ((-3 x0 + 4 x1 - x2) fs / 2 and its mirror), so a quadratic is
  * differentiated exactly; n = 2 gives the one slope twice. Needs n >= 2.
  * dx must not overlap x. */
-int sl_filter_diff(double *dx, size_t dstride, const double *x, size_t xstride, size_t n,
-                   double fs, sl_error *err);
+int sl_filter_diff(double *dx, size_t dstride, const double *x, size_t xstride, size_t n, double fs,
+                   sl_error *err);
 
 /* Samples of extension sl_filter_precontact adds at each end for a cut-off
  * fc at rate fs: until the section's start transient has decayed to 1e-10
@@ -114,8 +114,8 @@ size_t sl_filter_ssa_work(size_t n, size_t L, size_t k);
  * rounding). y may be x (same stride). The result depends only on the span of
  * the first k eigenvectors: when eigenvalue k equals eigenvalue k + 1 it is
  * not unique (choose k at a gap, e.g. both members of a sine's pair). */
-int sl_filter_ssa(double *y, size_t ystride, const double *x, size_t xstride, size_t n,
-                  size_t L, size_t k, double *work, size_t nwork, sl_error *err);
+int sl_filter_ssa(double *y, size_t ystride, const double *x, size_t xstride, size_t n, size_t L,
+                  size_t k, double *work, size_t nwork, sl_error *err);
 
 #ifdef __cplusplus
 }
