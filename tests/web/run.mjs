@@ -114,6 +114,14 @@ async function step(name, fn) {
   try { await fn(); } catch (e) { check(name, false, e.message.split('\n')[0]); }
 }
 
+async function haveStrikes(name, hash, ready) {
+  const n = ((await api('GET', '/strikes?limit=1')).json || {}).total || 0;
+  if (check(`${name}: the database has strikes to analyse`, n > 0, `${n} strikes`)) return true;
+  await open(hash, ready);
+  await shot(ready);
+  return false;
+}
+
 /* ---- the tests ------------------------------------------------------------ */
 let subjectId = null, synthTrialId = null, realTrialId = null;
 const synth = synthTrial();
@@ -198,18 +206,21 @@ await step('upload real C3D', async () => {
   realTrialId = await page.getAttribute('#up-result li[data-trial]', 'data-trial');
   const t = (await api('GET', `/trials/${realTrialId}`)).json;
   check('real C3D stored and analysed', !!t && ['analysed', 'no_strikes'].includes(t.status), t ? `${t.status} ${t.reason || ''}, ${t.strikes} strikes` : '');
+  check('real C3D gives strikes (4 stances on plates)', t && t.strikes >= 1, `${t && t.strikes}`);
   await open(`#/trial/${realTrialId}`, 'trial');
   const api_n = (await api('GET', `/strikes?trial_id=${realTrialId}&excluded=all`)).json.items.length;
   const rows = await page.$$eval(`[data-table="trial-${realTrialId}-strikes"] tbody tr[data-strike]`, (r) => r.length);
-  check('real trial page lists every strike', rows === api_n, `${rows} rows, API ${api_n}`);
+  if (api_n > 0) check('real trial page lists every strike', rows === api_n, `${rows} rows, API ${api_n}`);
   await shot('trial-real');
 });
 
 await step('trial page', async () => {
   if (!synthTrialId) return skip('trial page', 'no synthetic trial');
-  await open(`#/trial/${synthTrialId}`, 'trial');
-  await page.waitForSelector(`[data-chart="trial-${synthTrialId}-grf"] svg`, { timeout: 20000 });
   const strikes = (await api('GET', `/strikes?trial_id=${synthTrialId}`)).json.items;
+  await open(`#/trial/${synthTrialId}`, 'trial');
+  await shot('trial');
+  if (!check('the synthetic trial has strikes to show', strikes.length > 0, (await api('GET', `/trials/${synthTrialId}`)).json.reason)) return;
+  await page.waitForSelector(`[data-chart="trial-${synthTrialId}-grf"] svg`, { timeout: 20000 });
   const grf = `trial-${synthTrialId}-grf`;
   check('GRF marks one onset per strike', (await marks(grf, 'onset')) === strikes.length, `${await marks(grf, 'onset')} vs ${strikes.length}`);
   const fimp = (await titles(grf, 'F_imp')).map((t) => +/F_imp ([-\d.e]+) BW/.exec(t)[1]);
@@ -224,7 +235,7 @@ await step('trial page', async () => {
   const vq = await page.$$eval('#sticks [aria-label="v_Q"] title', (t) => t.map((x) => x.textContent));
   const wantVq = strikes.filter((s) => s.indicators && s.indicators.full).slice(0, 12).map((s) => s.indicators.full.v_Q.t);
   check('stick figures draw v_Q with the API\'s values', vq.length === wantVq.length && vq.every((t, i) => t.includes(wantVq[i].toFixed(3))), vq[0] || '');
-  const indRows = await page.$$eval(`[data-table="trial-${synthTrialId}-indicators"] tbody tr`, (r) => r.length);
+  const indRows = await page.$$eval(`[data-table="trial-${synthTrialId}-indicators"] tbody tr:not(.empty)`, (r) => r.length);
   const nInd = strikes.reduce((a, s) => a + Object.keys(s.indicators || {}).length, 0);
   check('indicator table: one row per strike and variant', indRows === nInd, `${indRows} vs ${nInd}`);
   await shot('trial');
@@ -265,6 +276,7 @@ await step('second group', async () => {
 });
 
 await step('strike-index page', async () => {
+  if (!(await haveStrikes('strike-index page', '#/si', 'si'))) return;
   await open('#/si', 'si');
   await page.waitForSelector('[data-chart="si-Tc"] svg', { timeout: 30000 });
   const ref = (await api('POST', '/analyses/sweep', { filter: {}, group_by: 'pattern', model: 'full', si: { from: 0, to: 1, step: 0.01 } })).json;
@@ -287,6 +299,7 @@ await step('strike-index page', async () => {
 });
 
 await step('models page', async () => {
+  if (!(await haveStrikes('models page', '#/models', 'models'))) return;
   await open('#/models', 'models');
   await page.waitForSelector('#models-charts svg', { timeout: 60000 });
   await page.waitForSelector('[data-table="table3-mu_c"]', { timeout: 30000 });
@@ -305,6 +318,7 @@ await step('models page', async () => {
 });
 
 await step('statistics page', async () => {
+  if (!(await haveStrikes('statistics page', '#/stats', 'stats'))) return;
   await open('#/stats', 'stats');
   await page.waitForSelector('[data-chart="scatter-Tc-F_imp"] svg', { timeout: 60000 });
   const corr = (await api('POST', '/analyses/correlation', { filter: {}, model: 'full', x: 'F_imp', y: 'Tc' })).json;
@@ -346,29 +360,35 @@ await step('what-if page', async () => {
 
 await step('admin and login', async () => {
   await open('#/admin', 'admin');
-  await page.fill('input[aria-label="token name"]', 'web-test');
-  await page.click('text=Create token');
-  await page.waitForSelector('#new-token', { timeout: 10000 });
-  const tok = (await page.textContent('#new-token')).trim();
-  const me = await fetch(BASE + '/api/v1/auth/me', { headers: { Authorization: 'Bearer ' + tok } });
-  check('a token created on the admin page works', tok.length > 10 && me.status === 200);
   await page.fill('input[aria-label="new user name"]', 'admin1');
   await page.fill('input[aria-label="new user password"]', 'correct horse battery');
   await page.selectOption('select[aria-label="new user role"]', 'admin');
   await page.click('text=Add user');
-  await page.waitForSelector('td:text("admin1")', { timeout: 10000 });
-  check('a user created on the admin page', true);
-  await shot('admin');
+  await page.waitForSelector('main[data-ready="login"]', { timeout: 10000 });
+  check('the first user ends open mode and the page asks for a login', (await api('GET', '/auth/me')).json.mode === 'accounts');
   // with a user the server leaves open mode: the pages ask for a login
+  const anon = await api('GET', '/subjects');
+  check('after the first user the API needs a login', anon.status === 401, `status ${anon.status}`);
+  await open('#/subjects', 'subjects');
+  check('a page without login says so', await page.isVisible('text=Please log in'));
   await open('#/login', 'login');
   await page.fill('#login-name', 'admin1');
   await page.fill('#login-password', 'correct horse battery');
   await page.click('form.card button[type="submit"]');
   await page.waitForFunction(() => document.querySelector('#who').textContent.includes('admin1'), null, { timeout: 10000 });
   check('log in through the login page', true);
+  await open('#/admin', 'admin');
+  await page.fill('input[aria-label="token name"]', 'web-test');
+  await page.click('text=Create token');
+  await page.waitForSelector('#new-token', { timeout: 10000 });
+  const tok = (await page.textContent('#new-token')).trim();
+  const me = await fetch(BASE + '/api/v1/auth/me', { headers: { Authorization: 'Bearer ' + tok } });
+  const mej = await me.json();
+  check('a token created on the admin page works', me.status === 200 && mej.user && mej.user.name === 'admin1', `auth ${mej.auth}`);
+  await shot('admin');
   await open('#/subjects', 'subjects');
   check('logged-in pages load', await page.isVisible('text=S01'));
-  await shot('login-after');
+  await shot('subjects-logged-in');
 });
 
 await step('tablet width and layout shift', async () => {
@@ -387,12 +407,15 @@ await step('tablet width and layout shift', async () => {
 
 await step('keyboard navigation', async () => {
   await open('#/trials', 'trials');
+  await page.reload(); // focus starts at the top of a fresh document
+  await page.waitForSelector('main[data-ready="trials"]', { timeout: 20000 });
   await page.keyboard.press('Tab'); // skip link
+  check('the first Tab reaches the skip link', await page.evaluate(() => document.activeElement.classList.contains('skip')));
   await page.keyboard.press('Tab'); // brand
   await page.keyboard.press('Tab'); // Subjects
   await page.keyboard.press('Enter');
   await page.waitForSelector('main[data-ready="subjects"]', { timeout: 10000 });
-  check('nav reachable by keyboard', true);
+  check('nav reachable by keyboard: Tab, Tab, Tab, Enter opens Subjects', page.url().endsWith('#/subjects'), page.url());
 });
 
 check('no script errors in the pages', consoleErrors.length === 0, consoleErrors.slice(0, 3).join(' | '));

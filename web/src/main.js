@@ -54,8 +54,8 @@ async function route() {
       main.replaceChildren(h('h1', 'Please log in'), h('p', 'This page needs an account. ', h('a', { href: '#/login?next=' + encodeURIComponent(location.hash) }, 'Log in')));
     } else {
       main.replaceChildren(h('h1', 'Something went wrong'), errorBox(e));
+      console.error(e);
     }
-    console.error(e);
   }
   if (gen === generation) main.dataset.ready = page || 'trials';
 }

@@ -17,7 +17,7 @@ export function dataTable({ title, columns, rows, name, rowAttrs, empty = 'No ro
       if (c.cell) td.append(c.cell(r));
       else td.textContent = c.fmt ? c.fmt(r[c.key], r) : c.num ? fmt(r[c.key], c.digits || 4) : (r[c.key] ?? '');
       return td;
-    }))) : [h('tr', h('td', { colSpan: columns.length, class: 'muted' }, empty))]));
+    }))) : [h('tr.empty', h('td', { colSpan: columns.length, class: 'muted' }, empty))]));
   }
   fill(current);
   const csvCols = columns.filter((c) => c.csv !== false).map((c) => ({ key: c.key, label: c.csvLabel || c.label || c.key, csv: typeof c.csv === 'function' ? c.csv : undefined }));

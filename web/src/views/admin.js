@@ -38,7 +38,18 @@ export async function render(main, params, ctx) {
     const form = h('form.row', { on: { submit: async (e) => {
       e.preventDefault();
       msg.replaceChildren();
-      try { await api.createUser({ name: nm.value, role: role.value, password: pw.value }); form.reset(); loadUsers(); } catch (err) { msg.replaceChildren(errorBox(err)); }
+      try {
+        await api.createUser({ name: nm.value, role: role.value, password: pw.value });
+        form.reset();
+        if (me.mode === 'open') {
+          // the first account ends open mode: from now on every page needs a login
+          await ctx.refreshWho();
+          toast('First account created: the server now needs a login.');
+          location.hash = '#/login?next=' + encodeURIComponent('#/admin');
+          return;
+        }
+        loadUsers();
+      } catch (err) { msg.replaceChildren(errorBox(err)); }
     } } }, h('label', 'name ', nm), h('label', 'role ', role), h('label', 'password ', pw), h('button.primary', { type: 'submit' }, 'Add user'));
     usersBox.append(users.el, h('h3', 'New user'), form, msg);
     async function loadUsers() {

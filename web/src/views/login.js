@@ -19,7 +19,7 @@ export async function render(main, params, ctx) {
   } } },
   h('div.form', h('label', { for: 'login-name' }, 'Name'), name, h('label', { for: 'login-password' }, 'Password'), pass),
   h('div.row', h('button.primary', { type: 'submit' }, 'Log in')), msg);
-  main.replaceChildren(h('h1', 'Log in'), ctx.me && ctx.me.mode === 'open'
-    ? h('p.muted', 'The server runs in open mode (no accounts, loopback only): no login is needed.') : null, form);
+  main.replaceChildren(h('h1', 'Log in'), ...(ctx.me && ctx.me.mode === 'open'
+    ? [h('p.muted', 'The server runs in open mode (no accounts, loopback only): no login is needed.')] : []), form);
   name.focus();
 }

@@ -98,7 +98,7 @@ export async function render(main) {
           f.bar.value = 0;
           f.status.textContent = 'rejected';
           f.status.className = 'error';
-          f.msg.replaceChildren(errorBox(e, f.file.name));
+          f.msg.replaceChildren(errorBox(e, e.message && e.message.includes(f.file.name) ? '' : f.file.name));
         }
         done += f.file.size;
         overall.value = done / total;
@@ -115,8 +115,8 @@ export async function render(main) {
     go.disabled = false;
   });
 
+  if (!subjects.length) main.append(h('p.error', 'Create a subject first: ', h('a', { href: '#/subjects/new' }, 'new subject')));
   main.append(
-    subjects.length ? null : h('p.error', 'Create a subject first: ', h('a', { href: '#/subjects/new' }, 'new subject')),
     h('div.grid2',
       h('section.card', h('h2', 'Trial metadata'), h('div.form',
         h('label', { for: 'up-subject' }, 'subject'), subj,
