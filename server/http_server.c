@@ -385,6 +385,12 @@ static int ensure_parent_dir(const char *path) {
     return mkdir(dir, 0750) == 0 || errno == EEXIST ? 0 : -1;
 }
 
+static int no_row(void *ctx, const sl_db_subject *s) {
+    (void)ctx;
+    (void)s;
+    return 0;
+}
+
 int sl_http_serve(const sl_http_config *cfg) {
     static sl_http_server srv_storage;
     sl_http_server *srv = &srv_storage;
@@ -417,7 +423,7 @@ int sl_http_serve(const sl_http_config *cfg) {
     sl_http_refresh_mode(srv, db);
     if (cfg->demo) {
         int64_t nsub = 0;
-        sl_db_subject_list(db, NULL, 1, 0, &nsub, NULL, NULL, NULL);
+        sl_db_subject_list(db, NULL, 1, 0, &nsub, no_row, NULL, NULL);
         if (nsub == 0 && sl_http_demo_load(db, &err) != SL_OK)
             fprintf(stderr, "strikelab serve: demo data not loaded: %s\n", err.message);
     }

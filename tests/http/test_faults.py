@@ -1,0 +1,140 @@
+"""test_faults.py: the server killed with SIGKILL mid-upload (body half sent)
+and during a burst of uploads restarts on the same database, which passes
+PRAGMA integrity_check and foreign_key_check and holds no half-stored
+trial; concurrent uploads from several clients lose nothing."""
+import json
+import os
+import random
+import socket
+import sqlite3
+import threading
+import time
+
+from slserver import Server, check, run
+
+random.seed(4)
+S = Server(demo=True).start()
+PAYLOAD = S.request("GET", "/api/v1/trials/1/files/1")[2]  # a synthetic C3D with strikes
+check(len(PAYLOAD) > 10000, "demo file missing")
+SUBJECT = S.json("POST", "/api/v1/subjects", {"code": "FAULTS"}, expect=201)[1]["id"]
+
+
+def new_trial():
+    return S.json("POST", "/api/v1/trials", {"subject_id": SUBJECT, "condition": "overground"},
+                  expect=201)[1]["id"]
+
+
+def consistent(db):
+    """integrity, foreign keys, and every trial whole: no files and no strikes
+    (pending), or files with a recorded analysis."""
+    con = sqlite3.connect(db)
+    try:
+        check(con.execute("PRAGMA integrity_check").fetchone()[0] == "ok", "integrity_check")
+        check(con.execute("PRAGMA foreign_key_check").fetchall() == [], "foreign keys")
+        bad = con.execute(
+            "SELECT t.id, t.status, (SELECT count(*) FROM trial_files f WHERE f.trial_id = t.id),"
+            " (SELECT count(*) FROM strikes k WHERE k.trial_id = t.id), t.analysed FROM trials t"
+            " WHERE ((SELECT count(*) FROM trial_files f WHERE f.trial_id = t.id) = 0"
+            "        AND ((SELECT count(*) FROM strikes k WHERE k.trial_id = t.id) > 0"
+            "             OR t.status <> 'pending'))"
+            "    OR ((SELECT count(*) FROM trial_files f WHERE f.trial_id = t.id) > 0"
+            "        AND (t.analysed IS NULL OR t.status = 'pending'))").fetchall()
+        check(bad == [], "half-stored trials: %s" % bad)
+        orphans = con.execute("SELECT count(*) FROM indicators i WHERE NOT EXISTS"
+                              " (SELECT 1 FROM strikes k WHERE k.id = i.strike_id)").fetchone()[0]
+        check(orphans == 0, "orphan indicators")
+        return con.execute("SELECT count(*) FROM trial_files").fetchone()[0]
+    finally:
+        con.close()
+
+
+def test_sigkill_mid_upload():
+    tid = new_trial()
+    sock = socket.create_connection(("127.0.0.1", S.port), timeout=10)
+    sock.sendall(("POST /api/v1/trials/%d/files?name=half.c3d HTTP/1.1\r\nHost: x\r\n"
+                  "Content-Type: application/octet-stream\r\nContent-Length: %d\r\n\r\n"
+                  % (tid, len(PAYLOAD))).encode())
+    sock.sendall(PAYLOAD[:len(PAYLOAD) // 2])
+    time.sleep(0.3)
+    S.kill()
+    sock.close()
+    consistent(S.db)
+    S.start()
+    st, t = S.json("GET", "/api/v1/trials/%d" % tid, expect=200)
+    check(t["files"] == [] and t["status"] == "pending" and t["strikes"] == 0, t)
+
+
+def upload(tid, out, i):
+    try:
+        st, h, body = S.request("POST", "/api/v1/trials/%d/files?name=run%d.c3d" % (tid, i),
+                                PAYLOAD, ctype="application/octet-stream", timeout=60)
+        out[i] = st
+    except OSError as e:
+        out[i] = repr(e)
+
+
+def test_sigkill_during_uploads():
+    for round_ in range(3):
+        tids = [new_trial() for _ in range(8)]
+        out = {}
+        threads = [threading.Thread(target=upload, args=(tids[i], out, i)) for i in range(8)]
+        for th in threads:
+            th.start()
+        time.sleep(random.uniform(0.05, 0.6))
+        S.kill()
+        for th in threads:
+            th.join(60)
+        stored = consistent(S.db)
+        print("     round %d: %d of 8 answered 201 before the kill, %d files stored" % (
+            round_, sum(1 for v in out.values() if v == 201), stored))
+        S.start()
+        for i, tid in enumerate(tids):
+            st, t = S.json("GET", "/api/v1/trials/%d" % tid, expect=200)
+            if out.get(i) == 201:  # an answered upload survived the kill
+                check(len(t["files"]) == 1 and t["status"] == "analysed", (round_, i, t))
+            check(t["strikes"] == 0 or len(t["files"]) == 1, t)
+
+
+def test_concurrent_uploads_lose_nothing():
+    n_clients, per_client = 6, 4
+    tids = [[new_trial() for _ in range(per_client)] for _ in range(n_clients)]
+    results = [[None] * per_client for _ in range(n_clients)]
+
+    def client(c):
+        for k in range(per_client):
+            st, h, body = S.request("POST", "/api/v1/trials/%d/files?name=c%d.c3d" % (tids[c][k], c),
+                                    PAYLOAD, ctype="application/octet-stream", timeout=120)
+            results[c][k] = (st, json.loads(body))
+
+    threads = [threading.Thread(target=client, args=(c,)) for c in range(n_clients)]
+    for th in threads:
+        th.start()
+    for th in threads:
+        th.join(300)
+    expect_strikes = None
+    for c in range(n_clients):
+        for k in range(per_client):
+            st, doc = results[c][k]
+            check(st == 201, (c, k, st, doc))
+            n = len(doc["strikes"])
+            expect_strikes = n if expect_strikes is None else expect_strikes
+            check(n == expect_strikes and n > 0, "same file, different strikes: %d vs %d" % (
+                n, expect_strikes))
+            st, t = S.json("GET", "/api/v1/trials/%d" % tids[c][k], expect=200)
+            check(len(t["files"]) == 1 and t["strikes"] == n, t)
+    st, doc = S.json("GET", "/api/v1/strikes?subject_id=%d&limit=1&excluded=all" % SUBJECT,
+                     expect=200)
+    check(doc["total"] >= n_clients * per_client * expect_strikes, doc["total"])
+
+
+def test_stop_and_check():
+    check(S.stop() == 0, S.read_log())
+    consistent(S.db)
+
+
+if __name__ == "__main__":
+    try:
+        run([test_sigkill_mid_upload, test_sigkill_during_uploads,
+             test_concurrent_uploads_lose_nothing, test_stop_and_check])
+    finally:
+        S.cleanup()
