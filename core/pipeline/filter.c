@@ -23,6 +23,7 @@ static int check_signal(const double *x, size_t xstride, size_t n, sl_error *err
 int sl_filter_butter2(sl_filter_biquad *f, double fc, double fs, sl_error *err) {
     if (!f)
         return sl_error_set(err, SL_EINVAL, "filter", "NULL filter");
+    *f = (sl_filter_biquad){{0, 0, 0}, {1, 0, 0}}; /* pass-through until designed */
     if (!(fs > 0) || !isfinite(fs))
         return sl_error_set(err, SL_EINVAL, "fs", "sampling rate %g Hz must be positive", fs);
     if (!(fc > 0) || !(fc < 0.5 * fs))
@@ -107,7 +108,7 @@ int sl_filter_filtfilt(double *y, size_t ystride, const double *x, size_t xstrid
 
 int sl_filter_lowpass(double *y, size_t ystride, const double *x, size_t xstride, size_t n,
                       double fs, double fc, double *work, size_t nwork, sl_error *err) {
-    sl_filter_biquad f;
+    sl_filter_biquad f = {{0, 0, 0}, {1, 0, 0}};
     int rc = sl_filter_butter2(&f, fc, fs, err);
     if (rc)
         return rc;
@@ -139,7 +140,7 @@ int sl_filter_diff(double *dx, size_t dstride, const double *x, size_t xstride, 
 }
 
 size_t sl_filter_precontact_pad(double fs, double fc) {
-    sl_filter_biquad f;
+    sl_filter_biquad f = {{0, 0, 0}, {1, 0, 0}};
     if (sl_filter_butter2(&f, fc, fs, NULL) != SL_OK)
         return 0;
     double r = sqrt(fabs(f.a[2])); /* |pole| of the section (a complex pair) */
@@ -194,7 +195,7 @@ int sl_filter_precontact(double *pos, double *vel, const double *x, size_t xstri
                          double fs, double fc, double *work, size_t nwork, sl_error *err) {
     if (!pos || !vel || !x || !work || xstride == 0)
         return sl_error_set(err, SL_EINVAL, "", "sl_filter_precontact: NULL buffer or zero stride");
-    sl_filter_biquad f;
+    sl_filter_biquad f = {{0, 0, 0}, {1, 0, 0}};
     int rc = sl_filter_butter2(&f, fc, fs, err);
     if (rc)
         return rc;

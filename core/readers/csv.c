@@ -307,6 +307,10 @@ int sl_csv_read(sl_trial *t, const uint8_t *data, size_t n, const char *name, sl
         r++;
     }
 
+    if (r != nrows) { /* both passes see the same lines; never happens */
+        rc = sl_text_fail(err, SL_EFORMAT, name, 0, 0, "internal: %zu rows, then %zu", nrows, r);
+        goto fail;
+    }
     double rate = m.rate;
     if (nrows >= 2) {
         double dt = (time[nrows - 1] - time[0]) / (double)(nrows - 1);

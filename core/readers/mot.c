@@ -388,6 +388,10 @@ int sl_mot_read(sl_trial *t, const uint8_t *data, size_t n, const char *name, sl
                     pc[p].col[c] ? row[pc[p].col[c] - 1] : NAN;
         r++;
     }
+    if (r != nrows) { /* both passes see the same lines; never happens */
+        rc = sl_text_fail(err, SL_EFORMAT, name, 0, 0, "internal: %zu rows, then %zu", nrows, r);
+        goto fail;
+    }
     double span = time[nrows - 1] - time[0];
     double dt = span / (double)(nrows - 1);
     for (size_t i = 1; i < nrows; i++) {

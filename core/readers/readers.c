@@ -133,6 +133,10 @@ static int rbds_read(sl_trial *t, const uint8_t *data, size_t n, const char *nam
         }
         r++;
     }
+    if (r != nrows) { /* both passes see the same lines; never happens */
+        rc = sl_text_fail(err, SL_EFORMAT, name, 0, 0, "internal: %zu rows, then %zu", nrows, r);
+        goto fail;
+    }
     /* Time: sample numbers (integer steps of 1) or seconds */
     double t0 = v[0], t1 = v[8 * (nrows - 1)];
     double step = (t1 - t0) / (double)(nrows - 1);

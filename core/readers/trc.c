@@ -224,7 +224,7 @@ int sl_trc_read(sl_trial *t, const uint8_t *data, size_t n, const char *name, sl
         size_t j = 0;
         sl_fields_init(&f, line, delim);
         while (j < 2 + nval_pt && sl_fields_next(&f, &s)) {
-            double v;
+            double v = NAN;
             int k = sl_text_number(s, &v);
             if (k < 0) {
                 char q[32];
