@@ -1,0 +1,163 @@
+"""test_analyses.py: strikes and analyses on the demo data (synthetic RFS
+and FFS trials): filters, sorting, pages, exclusion and relabelling, the
+CSV export, SI sweeps per group, model comparison, group t-tests and the
+Tc vs F_imp correlation, checked against an independent computation here."""
+import csv
+import io
+import math
+
+from slserver import Server, assert_error, check, run
+
+S = Server(demo=True).start()
+
+
+def strikes(q=""):
+    st, doc = S.json("GET", "/api/v1/strikes?limit=1000" + q, expect=200)
+    return doc["items"]
+
+
+def test_demo_loaded():
+    st, doc = S.json("GET", "/api/v1/trials", expect=200)
+    check(doc["total"] == 2 and all(t["status"] == "analysed" for t in doc["items"]), doc)
+    rfs, ffs = strikes("&pattern=RFS"), strikes("&pattern=FFS")
+    check(len(rfs) >= 4 and len(ffs) >= 4, (len(rfs), len(ffs)))
+    check(all(s["si"] < 0.335 for s in rfs) and all(s["si"] >= 0.675 for s in ffs), "SI vs pattern")
+    check(all(s["indicators"]["full"]["Tc"] > 0 for s in rfs + ffs), "Tc")
+
+
+def test_filters_sort_pages():
+    all_ = strikes("&excluded=all")
+    left = strikes("&foot=left")
+    check(left and all(s["foot"] == "left" for s in left), left)
+    by_si = strikes("&sort=si&order=desc&pattern=RFS")
+    sis = [s["si"] for s in by_si]
+    check(sis == sorted(sis, reverse=True), sis)
+    st, p1 = S.json("GET", "/api/v1/strikes?limit=3&offset=0&sort=id", expect=200)
+    st, p2 = S.json("GET", "/api/v1/strikes?limit=3&offset=3&sort=id", expect=200)
+    ids = [s["id"] for s in p1["items"] + p2["items"]]
+    check(ids == sorted(ids) and len(set(ids)) == 6 and p1["total"] == p2["total"], ids)
+    check(strikes("&tag=RFS") == strikes("&pattern=RFS&sort=id") or
+          all(s["trial_id"] == 1 for s in strikes("&tag=RFS")), "tag filter")
+    check(strikes("&tag=nosuchtag") == [], "unknown tag")
+    check(strikes("&from=2999-01-01") == [] and len(strikes("&to=2999-01-01&excluded=all")) == len(all_),
+          "dates")
+    st, one = S.json("GET", "/api/v1/strikes/%d" % by_si[0]["id"], expect=200)
+    check(set(one["state"]["points"]) >= {"hip", "ankle_l", "foot_r"}, one["state"])
+    check(len(one["indicators"]["full"]["M_eff_v"]) == 2, one["indicators"]["full"])
+
+
+def test_exclude_and_relabel():
+    s = strikes("&pattern=RFS")[0]
+    st, doc = S.json("PATCH", "/api/v1/strikes/%d" % s["id"], {"excluded": True}, expect=200)
+    check(doc["excluded"] is True, doc)
+    check(all(x["id"] != s["id"] for x in strikes()), "excluded strike listed by default")
+    check(any(x["id"] == s["id"] for x in strikes("&excluded=true")), "not in excluded=true")
+    st, doc = S.json("PATCH", "/api/v1/strikes/%d" % s["id"], {"excluded": False, "label": "MFS"},
+                     expect=200)
+    check(doc["pattern"] == "MFS" and doc["measured_pattern"] == "RFS" and doc["label"] == "MFS", doc)
+    check(any(x["id"] == s["id"] for x in strikes("&pattern=MFS")), "relabelled not found")
+    st, doc = S.json("PATCH", "/api/v1/strikes/%d" % s["id"], {"label": None}, expect=200)
+    check(doc["pattern"] == "RFS" and doc["label"] is None, doc)
+
+
+def test_export_csv():
+    n = len(strikes())
+    st, h, body = S.request("GET", "/api/v1/export/strikes.csv")
+    rows = list(csv.DictReader(io.StringIO(body.decode())))
+    check(st == 200 and len(rows) == 5 * n, (st, len(rows), n))
+    check({r["model"] for r in rows} == {"full", "hat", "4seg", "3seg", "2seg"}, "models")
+    check("attachment" in h["content-disposition"], h)
+
+
+def pearson(x, y):
+    n = len(x)
+    mx, my = sum(x) / n, sum(y) / n
+    sxy = sum((a - mx) * (b - my) for a, b in zip(x, y))
+    sxx = sum((a - mx) ** 2 for a in x)
+    syy = sum((b - my) ** 2 for b in y)
+    return sxy / math.sqrt(sxx * syy), sxy / sxx
+
+
+def test_correlation_matches_independent_computation():
+    st, doc = S.json("POST", "/api/v1/analyses/correlation", {"x": "Tc", "y": "F_imp"}, expect=200)
+    ss = [s for s in strikes() if s["indicators"]["full"].get("Tc") is not None
+          and s["force"]["F_imp"] is not None]
+    x = [s["indicators"]["full"]["Tc"] for s in ss]
+    y = [s["force"]["F_imp"] for s in ss]
+    r, slope = pearson(x, y)
+    check(doc["n"] == len(ss), (doc["n"], len(ss)))
+    check(abs(doc["r"] - r) < 1e-9 and abs(doc["slope"] - slope) < 1e-9, (doc["r"], r))
+    check(0 <= doc["p"] <= 1, doc["p"])
+    st, h, body = S.request("POST", "/api/v1/analyses/correlation?format=csv", {})
+    check(st == 200 and body.startswith(b"Tc,F_imp\n") and body.count(b"\n") == len(ss) + 1, body[:80])
+
+
+def test_groups_ttest():
+    st, doc = S.json("POST", "/api/v1/analyses/groups", {"indicator": "Tc", "group_by": "pattern"},
+                     expect=200)
+    keys = {g["key"]: g["summary"] for g in doc["groups"]}
+    check({"RFS", "FFS"} <= set(keys), keys)
+    rfs = [s["indicators"]["full"]["Tc"] for s in strikes("&pattern=RFS")]
+    check(keys["RFS"]["n"] == len(rfs) and abs(keys["RFS"]["mean"] - sum(rfs) / len(rfs)) < 1e-12,
+          keys["RFS"])
+    st, doc = S.json("POST", "/api/v1/analyses/groups",
+                     {"indicator": "Tc", "a": "RFS", "b": "FFS"}, expect=200)
+    t = doc["ttest"]
+    check(t["a"] == "RFS" and t["b"] == "FFS" and t["welch"]["p"] < 0.05 and t["student"]["df"] > 0, t)
+    # Welch's t from the two groups, computed here
+    ffs = [s["indicators"]["full"]["Tc"] for s in strikes("&pattern=FFS")]
+    ma, mb = sum(rfs) / len(rfs), sum(ffs) / len(ffs)
+    va = sum((v - ma) ** 2 for v in rfs) / (len(rfs) - 1)
+    vb = sum((v - mb) ** 2 for v in ffs) / (len(ffs) - 1)
+    tw = (ma - mb) / math.sqrt(va / len(rfs) + vb / len(ffs))
+    check(abs(t["welch"]["t"] - tw) < 1e-9, (t["welch"]["t"], tw))
+    st, doc = S.json("POST", "/api/v1/analyses/groups", {"a": "nope"})
+    assert_error(st, doc, 422, "no_data", "a", "unknown group")
+    st, h, body = S.request("POST", "/api/v1/analyses/groups?format=csv", {})
+    check(body.startswith(b"group,n,mean,sd"), body[:60])
+
+
+def test_models():
+    st, doc = S.json("POST", "/api/v1/analyses/models", {"filter": {"pattern": "RFS"}}, expect=200)
+    names = [m["model"] for m in doc["models"]]
+    check(names == ["full", "hat", "4seg", "3seg", "2seg"], names)
+    check(all(m["Tc"]["n"] == doc["n"] for m in doc["models"] if m["Tc"]["n"]), doc)
+    st, doc = S.json("POST", "/api/v1/analyses/models", {"models": ["2seg"]}, expect=200)
+    check([m["model"] for m in doc["models"]] == ["2seg"], doc)
+    st, doc = S.json("POST", "/api/v1/analyses/models", {"models": ["9seg"]})
+    assert_error(st, doc, 400, "invalid", "models", "bad model")
+
+
+def test_sweep_per_group():
+    st, doc = S.json("POST", "/api/v1/analyses/sweep",
+                     {"group_by": "pattern", "model": "full", "si": {"from": 0, "to": 1, "step": 0.1},
+                      "filter": {"pattern": "RFS"}}, expect=200)
+    check(len(doc["si"]) == 11 and doc["skipped"] == 0, doc["si"])
+    g = doc["groups"][0]
+    check(g["key"] == "RFS" and g["n"] == len(strikes("&pattern=RFS")), g)
+    check(all(v > 0 for v in g["Tc_mean"]) and all(0 < v < 1 for v in g["xi_mean"]), g)
+    check(len(g["Tc_sd"]) == 11, g)
+    st, doc = S.json("POST", "/api/v1/analyses/sweep", {"group_by": "subject"}, expect=200)
+    check([x["key"] for x in doc["groups"]] == ["DEMO-01"], doc["groups"])
+    st, h, body = S.request("POST", "/api/v1/analyses/sweep?format=csv", {"group_by": "foot"})
+    check(st == 200 and body.startswith(b"group,n,si,Tc_mean"), body[:80])
+
+
+def test_reanalyse():
+    st, doc = S.json("POST", "/api/v1/trials/1/reanalyse", expect=200)
+    check(doc["trial"]["status"] == "analysed" and doc["strikes"], doc["trial"])
+    st, doc = S.json("POST", "/api/v1/reanalyse", expect=200)
+    check(doc["reanalysed"] == 0 and doc["failed"] == 0, doc)  # all current already
+
+
+def test_stop():
+    check(S.stop() == 0, S.read_log())
+
+
+if __name__ == "__main__":
+    try:
+        run([test_demo_loaded, test_filters_sort_pages, test_exclude_and_relabel, test_export_csv,
+             test_correlation_matches_independent_computation, test_groups_ttest, test_models,
+             test_sweep_per_group, test_reanalyse, test_stop])
+    finally:
+        S.cleanup()
