@@ -1,0 +1,455 @@
+/* test_db.c: the lab database (db/): migrations and reopening, subjects and
+ * their conflicts, trials with tags and filters, files kept byte for byte
+ * with SHA-256 (FIPS 180-2 test vector), strikes with indicators, filters
+ * and patches, rollback leaving nothing, users (argon2id), sessions,
+ * tokens, anthropometrics round trip, backup and the integrity check.
+ * Each test works in its own temporary folder. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include <cmocka.h>
+#include <sqlite3.h>
+
+#include "sl_db.h"
+
+char *mkdtemp(char *template); /* POSIX 2008, not declared under -std=c11 */
+
+/* |a - b| <= tol (cmocka 1.1 has no double assertion) */
+#define assert_near(a, b, tol) assert_true(fabs((double)(a) - (double)(b)) <= (tol))
+
+typedef struct {
+    char dir[64];
+    char path[128];
+    sl_db *db;
+} fixture;
+
+static int setup(void **state) {
+    fixture *f = calloc(1, sizeof *f);
+    snprintf(f->dir, sizeof f->dir, "/tmp/sl-dbtest-XXXXXX");
+    if (!f || !mkdtemp(f->dir))
+        return -1;
+    snprintf(f->path, sizeof f->path, "%s/lab.db", f->dir);
+    sl_error err;
+    if (sl_db_open(&f->db, f->path, &err) != SL_OK) {
+        fprintf(stderr, "open: %s\n", err.message);
+        return -1;
+    }
+    *state = f;
+    return 0;
+}
+
+static int teardown(void **state) {
+    fixture *f = *state;
+    sl_db_close(f->db);
+    char cmd[160];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", f->dir);
+    if (system(cmd) != 0)
+        fprintf(stderr, "could not remove %s\n", f->dir);
+    free(f);
+    return 0;
+}
+
+static int64_t subject(sl_db *db, const char *code) {
+    sl_db_subject s = {.code = code, .name = "n", .sex = "", .notes = "", .mass = NAN,
+                       .height = NAN};
+    int64_t id = 0;
+    sl_error err;
+    assert_int_equal(sl_db_subject_create(db, &s, &id, &err), SL_OK);
+    assert_true(id > 0);
+    return id;
+}
+
+static int64_t trial(sl_db *db, int64_t subject_id, const char *tag) {
+    sl_db_trial t = {.subject_id = subject_id, .condition = "overground", .belt_speed = NAN,
+                     .footwear = "", .pattern = "", .notes = "", .ntags = tag ? 1 : 0,
+                     .tags = {tag}};
+    int64_t id = 0;
+    sl_error err;
+    assert_int_equal(sl_db_trial_create(db, &t, &id, &err), SL_OK);
+    return id;
+}
+
+static void test_migrations(void **state) {
+    fixture *f = *state;
+    assert_int_equal(sl_db_user_version(f->db), sl_db_schema_version());
+    /* reopening applies nothing and keeps the data */
+    int64_t id = subject(f->db, "KEEP");
+    sl_db_close(f->db);
+    sl_error err;
+    assert_int_equal(sl_db_open(&f->db, f->path, &err), SL_OK);
+    int64_t found = 0;
+    assert_int_equal(sl_db_subject_find(f->db, "KEEP", &found, &err), SL_OK);
+    assert_int_equal(found, id);
+    /* a database from a newer strikelab is refused with a clear message */
+    sqlite3 *h;
+    assert_int_equal(sqlite3_open(f->path, &h), SQLITE_OK);
+    assert_int_equal(sqlite3_exec(h, "PRAGMA user_version = 999", NULL, NULL, NULL), SQLITE_OK);
+    sqlite3_close(h);
+    sl_db *newer = NULL;
+    assert_int_equal(sl_db_open(&newer, f->path, &err), SL_ERANGE);
+    assert_null(newer);
+    assert_non_null(strstr(err.message, "newer"));
+    assert_int_equal(sqlite3_open(f->path, &h), SQLITE_OK);
+    char sql[64];
+    snprintf(sql, sizeof sql, "PRAGMA user_version = %d", sl_db_schema_version());
+    assert_int_equal(sqlite3_exec(h, sql, NULL, NULL, NULL), SQLITE_OK);
+    sqlite3_close(h);
+}
+
+static int count_cb(void *ctx, const sl_db_subject *s) {
+    (void)s;
+    ++*(int *)ctx;
+    return 0;
+}
+
+static void test_subjects(void **state) {
+    fixture *f = *state;
+    sl_error err;
+    int64_t a = subject(f->db, "A-1");
+    sl_db_subject dup = {.code = "A-1"};
+    assert_int_equal(sl_db_subject_create(f->db, &dup, NULL, &err), SL_DB_ECONFLICT);
+    assert_string_equal(err.field, "code");
+    sl_db_subject nasty = {.code = "x'); DROP TABLE subjects;--", .name = "%_", .mass = 70,
+                           .height = 1.8};
+    int64_t b = 0;
+    assert_int_equal(sl_db_subject_create(f->db, &nasty, &b, &err), SL_OK);
+    int n = 0;
+    int64_t total = 0;
+    assert_int_equal(sl_db_subject_list(f->db, "%", 10, 0, &total, count_cb, &n, &err), SL_OK);
+    assert_int_equal(total, 1); /* "%" is matched literally: only the name "%_" */
+    n = 0;
+    assert_int_equal(sl_db_subject_list(f->db, NULL, 10, 0, &total, count_cb, &n, &err), SL_OK);
+    assert_int_equal(total, 2);
+    assert_int_equal(n, 2);
+    sl_db_subject upd = {.code = "A-2", .mass = 60, .height = NAN};
+    assert_int_equal(sl_db_subject_update(f->db, a, &upd, &err), SL_OK);
+    assert_int_equal(sl_db_subject_update(f->db, 9999, &upd, &err), SL_ENOTFOUND);
+    trial(f->db, a, NULL);
+    assert_int_equal(sl_db_subject_delete(f->db, a, &err), SL_DB_ECONFLICT);
+    assert_int_equal(sl_db_subject_delete(f->db, b, &err), SL_OK);
+    assert_int_equal(sl_db_subject_delete(f->db, b, &err), SL_ENOTFOUND);
+}
+
+typedef struct {
+    int n;
+    char tags[256];
+} trial_seen;
+
+static int trial_cb(void *ctx, const sl_db_trial *t) {
+    trial_seen *s = ctx;
+    s->n++;
+    snprintf(s->tags, sizeof s->tags, "%s", t->tags_json);
+    return 0;
+}
+
+static void test_trials_and_tags(void **state) {
+    fixture *f = *state;
+    sl_error err;
+    int64_t s = subject(f->db, "T-1");
+    int64_t t1 = trial(f->db, s, "fatigue"), t2 = trial(f->db, s, "fresh");
+    (void)t2;
+    sl_db_trial_filter flt = {.tag = "fatigue"};
+    trial_seen seen = {0};
+    int64_t total = 0;
+    assert_int_equal(sl_db_trial_list(f->db, &flt, &total, trial_cb, &seen, &err), SL_OK);
+    assert_int_equal(total, 1);
+    assert_string_equal(seen.tags, "[\"fatigue\"]");
+    sl_db_trial bad = {.subject_id = 999, .condition = "overground"};
+    assert_int_equal(sl_db_trial_create(f->db, &bad, NULL, &err), SL_ENOTFOUND);
+    assert_string_equal(err.field, "subject_id");
+    sl_db_trial wrong = {.subject_id = s, .condition = "swimming"};
+    assert_int_not_equal(sl_db_trial_create(f->db, &wrong, NULL, &err), SL_OK);
+    flt.tag = NULL;
+    flt.sort = "nonsense";
+    assert_int_equal(sl_db_trial_list(f->db, &flt, &total, trial_cb, &seen, &err), SL_EINVAL);
+    assert_int_equal(sl_db_trial_set_result(f->db, t1, "analysed", "", "v1", "{}", "{}", &err),
+                     SL_OK);
+    assert_int_equal(sl_db_trial_set_result(f->db, t1, "bogus", "", NULL, NULL, NULL, &err),
+                     SL_EINVAL);
+    assert_int_equal(sl_db_trial_delete(f->db, t1, &err), SL_OK);
+    assert_int_equal(sl_db_trial_delete(f->db, t1, &err), SL_ENOTFOUND);
+}
+
+typedef struct {
+    char sha[65];
+    size_t size;
+    char first[4];
+} file_seen;
+
+static int file_cb(void *ctx, const sl_db_file *f, const void *data) {
+    file_seen *s = ctx;
+    snprintf(s->sha, sizeof s->sha, "%s", f->sha256);
+    s->size = (size_t)f->size;
+    if (data && f->size >= 3)
+        memcpy(s->first, data, 3);
+    return 0;
+}
+
+static void test_files(void **state) {
+    fixture *f = *state;
+    sl_error err;
+    int64_t t = trial(f->db, subject(f->db, "F-1"), NULL);
+    char sha[65];
+    int64_t fid = 0;
+    assert_int_equal(sl_db_file_add(f->db, t, "abc.csv", "abc", 3, &fid, sha, &err), SL_OK);
+    /* FIPS 180-2, appendix B.1 */
+    assert_string_equal(sha, "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+    assert_int_equal(sl_db_file_add(f->db, t, "abc.csv", "x", 1, NULL, NULL, &err), SL_DB_ECONFLICT);
+    assert_int_equal(sl_db_file_add(f->db, 9999, "x.csv", "x", 1, NULL, NULL, &err), SL_ENOTFOUND);
+    file_seen seen = {0};
+    assert_int_equal(sl_db_file_get(f->db, t, fid, file_cb, &seen, &err), SL_OK);
+    assert_int_equal(seen.size, 3);
+    assert_memory_equal(seen.first, "abc", 3);
+    assert_int_equal(sl_db_file_get(f->db, t, fid + 1, file_cb, &seen, &err), SL_ENOTFOUND);
+    /* binary with NUL bytes survives */
+    unsigned char bin[256];
+    for (int i = 0; i < 256; i++)
+        bin[i] = (unsigned char)i;
+    assert_int_equal(sl_db_file_add(f->db, t, "bin.c3d", bin, sizeof bin, &fid, NULL, &err), SL_OK);
+    assert_int_equal(sl_db_file_get(f->db, t, fid, file_cb, &seen, &err), SL_OK);
+    assert_int_equal(seen.size, 256);
+}
+
+static sl_db_strike a_strike(int foot, double si, const char *pattern) {
+    sl_db_strike s;
+    memset(&s, 0, sizeof s);
+    s.foot = foot;
+    s.onset = 0.5 + si;
+    s.onset_frame = 50;
+    s.pre_impact_time = s.toe_off = s.stance_time = s.cop_onset = NAN;
+    s.si = si;
+    s.pattern = pattern;
+    s.plate = -1;
+    s.has_force = 1;
+    s.F_imp = 2.0;
+    s.t_imp = s.loading_rate = s.avg_loading_rate = s.active_peak = s.t_active = s.impulse_y =
+        s.body_weight_n = s.fit_rms_mm = NAN;
+    for (int p = 0; p < SL_NPOINT; p++) {
+        s.points[p][0] = 0.1 * p;
+        s.points[p][1] = 1.0 - 0.05 * p;
+        s.velocities[p][0] = 3.0;
+        s.velocities[p][1] = -0.5;
+    }
+    s.points_present = (1u << SL_NPOINT) - 1;
+    for (int v = 0; v < SL_DB_NVARIANT; v++) {
+        s.ind[v].ok = v != 4;
+        s.ind[v].reason = v == 4 ? "skipped" : "";
+        s.ind[v].Tc = 1.0 + v + si;
+        s.ind[v].xi = 0.01;
+    }
+    return s;
+}
+
+typedef struct {
+    int n;
+    double last_si;
+    int sorted;
+    double tc0, tc4;
+    int has_state;
+    double p5x;
+} strike_seen;
+
+static int strike_cb(void *ctx, const sl_db_strike *s) {
+    strike_seen *x = ctx;
+    if (x->n && s->si > x->last_si)
+        x->sorted = 0;
+    x->last_si = s->si;
+    x->n++;
+    x->tc0 = s->ind[0].Tc;
+    x->tc4 = s->ind[4].ok ? 1 : 0;
+    x->has_state = s->has_state;
+    x->p5x = s->points[5][0];
+    return 0;
+}
+
+static void test_strikes(void **state) {
+    fixture *f = *state;
+    sl_error err;
+    int64_t t = trial(f->db, subject(f->db, "K-1"), "tagged");
+    int64_t ids[4];
+    const double sis[] = {0.1, 0.5, 0.8, 0.2};
+    const char *const pats[] = {"RFS", "MFS", "FFS", "RFS"};
+    for (int i = 0; i < 4; i++) {
+        sl_db_strike s = a_strike(i % 2, sis[i], pats[i]);
+        assert_int_equal(sl_db_strike_add(f->db, t, &s, &ids[i], &err), SL_OK);
+    }
+    sl_db_strike_filter flt;
+    sl_db_strike_filter_init(&flt);
+    flt.pattern = "RFS";
+    strike_seen seen = {.sorted = 1};
+    int64_t total = 0;
+    assert_int_equal(sl_db_strike_list(f->db, &flt, &total, strike_cb, &seen, &err), SL_OK);
+    assert_int_equal(total, 2);
+    sl_db_strike_filter_init(&flt);
+    flt.sort = "si";
+    flt.desc = 1;
+    flt.tag = "tagged";
+    seen = (strike_seen){.sorted = 1};
+    assert_int_equal(sl_db_strike_list(f->db, &flt, &total, strike_cb, &seen, &err), SL_OK);
+    assert_int_equal(seen.n, 4);
+    assert_true(seen.sorted);
+    assert_true(seen.has_state);
+    assert_near(seen.p5x, 0.5, 1e-15);
+    assert_near(seen.tc0, 1.1, 1e-12); /* last row: the smallest SI, 0.1 */
+    assert_int_equal(seen.tc4, 0);
+    flt.foot = 1;
+    assert_int_equal(sl_db_strike_list(f->db, &flt, &total, strike_cb, &seen, &err), SL_OK);
+    assert_int_equal(total, 2);
+    /* exclusion and relabelling */
+    assert_int_equal(sl_db_strike_patch(f->db, ids[0], 1, 1, "FFS", &err), SL_OK);
+    sl_db_strike_filter_init(&flt);
+    assert_int_equal(sl_db_strike_list(f->db, &flt, &total, strike_cb, &seen, &err), SL_OK);
+    assert_int_equal(total, 3);
+    flt.excluded = 1;
+    flt.pattern = "FFS";
+    assert_int_equal(sl_db_strike_list(f->db, &flt, &total, strike_cb, &seen, &err), SL_OK);
+    assert_int_equal(total, 1);
+    assert_int_equal(sl_db_strike_patch(f->db, ids[0], -1, 1, "HEEL", &err), SL_EINVAL);
+    assert_int_equal(sl_db_strike_patch(f->db, 9999, 0, 0, NULL, &err), SL_ENOTFOUND);
+    flt.sort = "nope";
+    assert_int_equal(sl_db_strike_list(f->db, &flt, &total, strike_cb, &seen, &err), SL_EINVAL);
+    /* deleting the trial takes its strikes and indicators */
+    assert_int_equal(sl_db_trial_delete(f->db, t, &err), SL_OK);
+    assert_int_equal(sl_db_check(f->db, &err), SL_OK);
+}
+
+static void test_rollback_stores_nothing(void **state) {
+    fixture *f = *state;
+    sl_error err;
+    int64_t t = trial(f->db, subject(f->db, "R-1"), NULL);
+    assert_int_equal(sl_db_begin(f->db, &err), SL_OK);
+    assert_int_equal(sl_db_file_add(f->db, t, "a.c3d", "data", 4, NULL, NULL, &err), SL_OK);
+    sl_db_strike s = a_strike(0, 0.3, "RFS");
+    assert_int_equal(sl_db_strike_add(f->db, t, &s, NULL, &err), SL_OK);
+    sl_db_rollback(f->db);
+    file_seen fs = {0};
+    assert_int_equal(sl_db_file_get(f->db, t, 1, file_cb, &fs, &err), SL_ENOTFOUND);
+    sl_db_strike_filter flt;
+    sl_db_strike_filter_init(&flt);
+    flt.excluded = 2;
+    int64_t total = -1;
+    strike_seen seen = {0};
+    assert_int_equal(sl_db_strike_list(f->db, &flt, &total, strike_cb, &seen, &err), SL_OK);
+    assert_int_equal(total, 0);
+}
+
+static void test_users_sessions_tokens(void **state) {
+    fixture *f = *state;
+    sl_error err;
+    int64_t admin = 0, viewer = 0, n = -1;
+    assert_int_equal(sl_db_user_count(f->db, &n, &err), SL_OK);
+    assert_int_equal(n, 0);
+    assert_int_equal(sl_db_user_create(f->db, "ada", "admin", "correct horse", &admin, &err), SL_OK);
+    assert_int_equal(sl_db_user_create(f->db, "ada", "viewer", "correct horse", NULL, &err),
+                     SL_DB_ECONFLICT);
+    assert_int_equal(sl_db_user_create(f->db, "bob", "viewer", "short", NULL, &err), SL_EINVAL);
+    assert_int_equal(sl_db_user_create(f->db, "bob", "king", "long enough", NULL, &err), SL_EINVAL);
+    assert_int_equal(sl_db_user_create(f->db, "b b", "viewer", "long enough", NULL, &err), SL_EINVAL);
+    assert_int_equal(sl_db_user_create(f->db, "vic", "viewer", "long enough", &viewer, &err), SL_OK);
+    sl_db_user u;
+    assert_int_equal(sl_db_user_login(f->db, "ada", "correct horse", &u, &err), SL_OK);
+    assert_string_equal(u.role, "admin");
+    assert_int_equal(sl_db_user_login(f->db, "ada", "wrong horse", &u, &err), SL_DB_EAUTH);
+    assert_int_equal(sl_db_user_login(f->db, "nobody", "correct horse", &u, &err), SL_DB_EAUTH);
+    /* the last admin stays */
+    assert_int_equal(sl_db_user_update(f->db, admin, "viewer", NULL, &err), SL_DB_ECONFLICT);
+    assert_int_equal(sl_db_user_delete(f->db, admin, &err), SL_DB_ECONFLICT);
+    /* sessions */
+    char secret[SL_DB_SECRET_LEN], csrf[SL_DB_SECRET_LEN], csrf2[SL_DB_SECRET_LEN];
+    assert_int_equal(sl_db_session_create(f->db, viewer, 60, secret, csrf, &err), SL_OK);
+    assert_int_equal(strlen(secret), 64);
+    assert_int_equal(sl_db_session_lookup(f->db, secret, &u, csrf2, &err), SL_OK);
+    assert_string_equal(u.name, "vic");
+    assert_string_equal(csrf, csrf2);
+    assert_int_equal(sl_db_session_lookup(f->db, "forged", &u, csrf2, &err), SL_ENOTFOUND);
+    char expired[SL_DB_SECRET_LEN];
+    assert_int_equal(sl_db_session_create(f->db, viewer, -10, expired, csrf, &err), SL_OK);
+    assert_int_equal(sl_db_session_lookup(f->db, expired, &u, csrf2, &err), SL_ENOTFOUND);
+    /* a new password ends the sessions */
+    assert_int_equal(sl_db_user_update(f->db, viewer, NULL, "another one", &err), SL_OK);
+    assert_int_equal(sl_db_session_lookup(f->db, secret, &u, csrf2, &err), SL_ENOTFOUND);
+    assert_int_equal(sl_db_user_login(f->db, "vic", "another one", &u, &err), SL_OK);
+    /* tokens: stored hashed, found by the secret */
+    char tok[SL_DB_SECRET_LEN];
+    int64_t tid = 0;
+    assert_int_equal(sl_db_token_create(f->db, viewer, "script", tok, &tid, &err), SL_OK);
+    assert_memory_equal(tok, "slt_", 4);
+    assert_int_equal(sl_db_token_lookup(f->db, tok, &u, &err), SL_OK);
+    assert_string_equal(u.name, "vic");
+    assert_int_equal(sl_db_token_delete(f->db, tid, admin, &err), SL_ENOTFOUND); /* not ada's */
+    assert_int_equal(sl_db_token_delete(f->db, tid, viewer, &err), SL_OK);
+    assert_int_equal(sl_db_token_lookup(f->db, tok, &u, &err), SL_ENOTFOUND);
+    /* deleting a user takes their sessions and tokens */
+    assert_int_equal(sl_db_token_create(f->db, viewer, "", tok, &tid, &err), SL_OK);
+    assert_int_equal(sl_db_user_delete(f->db, viewer, &err), SL_OK);
+    assert_int_equal(sl_db_token_lookup(f->db, tok, &u, &err), SL_ENOTFOUND);
+    assert_int_equal(sl_db_check(f->db, &err), SL_OK);
+}
+
+static void test_anthropometrics(void **state) {
+    fixture *f = *state;
+    sl_error err;
+    int64_t s = subject(f->db, "AN-1");
+    sl_model m, back;
+    char source[16];
+    assert_int_equal(sl_db_anthro_get(f->db, s, &back, source, &err), SL_OK);
+    assert_string_equal(source, "default");
+    sl_model_default(&m);
+    assert_int_equal(sl_model_scale(&m, 80.0, 1.85, &err), SL_OK);
+    assert_int_equal(sl_db_anthro_set(f->db, s, "scaled", &m, &err), SL_OK);
+    assert_int_equal(sl_db_anthro_get(f->db, s, &back, source, &err), SL_OK);
+    assert_string_equal(source, "scaled");
+    for (int k = 0; k < SL_NSEG; k++) {
+        assert_near(back.seg[k].length, m.seg[k].length, 0.0);
+        assert_near(back.seg[k].inertia, m.seg[k].inertia, 0.0);
+    }
+    assert_near(back.body_mass, 80.0, 1e-12);
+    m.seg[0].mass = -1;
+    assert_int_equal(sl_db_anthro_set(f->db, s, "entered", &m, &err), SL_EINVAL);
+    assert_int_equal(sl_db_anthro_set(f->db, s, "guessed", &m, &err), SL_EINVAL);
+    assert_int_equal(sl_db_anthro_set(f->db, 9999, "default", &m, &err), SL_ENOTFOUND);
+    assert_int_equal(sl_db_anthro_set(f->db, s, "default", &m, &err), SL_OK);
+    assert_int_equal(sl_db_anthro_get(f->db, s, &back, source, &err), SL_OK);
+    assert_near(back.seg[SL_S_THIGH_L].length, 0.4, 0.0);
+}
+
+static void test_backup_and_audit(void **state) {
+    fixture *f = *state;
+    sl_error err;
+    subject(f->db, "B-1");
+    assert_int_equal(sl_db_audit(f->db, 0, "create", "subject", 1, "x'y", &err), SL_OK);
+    char dest[160];
+    snprintf(dest, sizeof dest, "%s/copy.db", f->dir);
+    assert_int_equal(sl_db_backup(f->db, dest, &err), SL_OK);
+    sl_db *copy = NULL;
+    assert_int_equal(sl_db_open(&copy, dest, &err), SL_OK);
+    assert_int_equal(sl_db_check(copy, &err), SL_OK);
+    int64_t id = 0;
+    assert_int_equal(sl_db_subject_find(copy, "B-1", &id, &err), SL_OK);
+    assert_true(id > 0);
+    sl_db_close(copy);
+    assert_int_equal(sl_db_backup(f->db, "/nonexistent/dir/x.db", &err), SL_EIO);
+    assert_string_equal(err.field, "dest");
+}
+
+int main(void) {
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test_setup_teardown(test_migrations, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_subjects, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_trials_and_tags, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_files, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_strikes, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_rollback_stores_nothing, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_users_sessions_tokens, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_anthropometrics, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_backup_and_audit, setup, teardown),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
