@@ -13,5 +13,7 @@ int sl_cmd_backup(int argc, char **argv);
 int sl_cmd_analyze(int argc, char **argv);
 int sl_cmd_synth(int argc, char **argv);
 int sl_cmd_bench_trial(int argc, char **argv);
+int sl_cmd_info(int argc, char **argv);
+int sl_cmd_bench_read(int argc, char **argv);
 
 #endif

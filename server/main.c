@@ -19,6 +19,8 @@ static const struct {
     {"serve", sl_cmd_serve, "serve [--db PATH] [--port N] [--bind ADDR] [--web DIR]  the lab server"},
     {"user", sl_cmd_user, "user add NAME --role R | passwd NAME | list | del NAME  accounts"},
     {"backup", sl_cmd_backup, "backup DEST [--db PATH]  online copy of the lab database"},
+    {"info", sl_cmd_info, "info FILE          what a lab file holds (frames, rates, labels, plates) as JSON"},
+    {"bench-read", sl_cmd_bench_read, "bench-read [--json] [-n N] [FILE...]  reader throughput, MB/s (default: every real .c3d)"},
 };
 
 static void usage(FILE *f) {

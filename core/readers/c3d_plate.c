@@ -124,80 +124,159 @@ typedef struct plate_setup {
     double ab[2];           /* type 3: a, b in metres */
 } plate_setup;
 
-static void compute_plate(const plate_setup *s, const sl_trial *t, int vaxis, sl_trial_plate *pl) {
+/* The plate-frame wrench of one sample from its nch channel values v:
+ * force F (N), moment M about O (N m), and for TYPE 1 the COP P and free
+ * moment Tz (*have_p = 1). Linear in v (which the polarity test uses). */
+#if defined(__GNUC__)
+#define ALWAYS_INLINE __attribute__((always_inline)) inline
+#else
+#define ALWAYS_INLINE inline
+#endif
+
+static ALWAYS_INLINE void wrench_t(const plate_setup *s, const double *vin, double F[3], double M[3], double P[3],
+                                   double *Tz, int *have_p, const int type, const int nch, const int cal) {
+    double v[8];
+    if (cal) {
+        for (int i = 0; i < nch; i++) {
+            double a = 0;
+            for (int j = 0; j < nch; j++)
+                a += s->cal[i][j] * vin[j];
+            v[i] = a;
+        }
+    } else {
+        for (int i = 0; i < nch; i++)
+            v[i] = vin[i];
+    }
+    *have_p = 0;
+    if (type == 3) {
+        const double a = s->ab[0], b = s->ab[1];
+        F[0] = v[0] + v[1];
+        F[1] = v[2] + v[3];
+        F[2] = v[4] + v[5] + v[6] + v[7];
+        M[0] = b * (v[4] + v[5] - v[6] - v[7]);
+        M[1] = a * (-v[4] + v[5] + v[6] - v[7]);
+        M[2] = b * (v[1] - v[0]) + a * (v[2] - v[3]);
+    } else if (type == 1) {
+        F[0] = v[0];
+        F[1] = v[1];
+        F[2] = v[2];
+        P[0] = v[3] * s->mu;
+        P[1] = v[4] * s->mu;
+        P[2] = s->r[2];
+        *Tz = v[5] * s->tu;
+        double pf[3];
+        cross(P, F, pf);
+        M[0] = pf[0];
+        M[1] = pf[1];
+        M[2] = pf[2] + *Tz;
+        *have_p = 1;
+    } else {
+        const double mu = s->mu; /* type 4: CAL gives N x the file's length unit */
+        F[0] = v[0];
+        F[1] = v[1];
+        F[2] = v[2];
+        M[0] = v[3] * mu;
+        M[1] = v[4] * mu;
+        M[2] = v[5] * mu;
+    }
+}
+
+static void wrench(const plate_setup *s, const double *vin, double F[3], double M[3], double P[3], double *Tz,
+                   int *have_p) {
+    wrench_t(s, vin, F, M, P, Tz, have_p, s->type, s->nch, s->has_cal);
+}
+
+/* Polarity: -1 when the net vertical force over the trial points down.
+ * The wrench is linear in the channels, so the sum of the forces is the
+ * force of the summed channels: one pass of additions. */
+static double polarity(const plate_setup *s, const sl_trial *t, int vaxis) {
     const size_t ns = t->nforce, nc = (size_t)t->nanalog;
     const double *an = t->analog;
+    double sum[8] = {0}, F[3], M[3], P[3] = {0, 0, 0}, Tz = 0, Fl[3];
+    size_t ch[8];
+    for (int j = 0; j < 8; j++)
+        ch[j] = s->ch[j < s->nch ? j : 0];
+    /* eight independent accumulators in registers (6-channel plates add
+     * channel 1 twice more into unused slots) */
+    double a0 = 0, a1 = 0, a2 = 0, a3 = 0, a4 = 0, a5 = 0, a6 = 0, a7 = 0;
+    for (size_t k = 0; k < ns; k++, an += nc) {
+        a0 += an[ch[0]];
+        a1 += an[ch[1]];
+        a2 += an[ch[2]];
+        a3 += an[ch[3]];
+        a4 += an[ch[4]];
+        a5 += an[ch[5]];
+        a6 += an[ch[6]];
+        a7 += an[ch[7]];
+    }
+    sum[0] = a0, sum[1] = a1, sum[2] = a2, sum[3] = a3, sum[4] = a4, sum[5] = a5, sum[6] = a6, sum[7] = a7;
+    int have_p;
+    wrench(s, sum, F, M, P, &Tz, &have_p);
+    rot(s->R, F, Fl);
+    return Fl[vaxis] < 0 ? -1.0 : 1.0;
+}
+
+/* The per-sample loop, instantiated per (type, channel count, calibration)
+ * so that nothing in it branches on the plate's kind. */
+static ALWAYS_INLINE void plate_loop(const plate_setup *s, const sl_trial *t, int vaxis, double sg,
+                                     sl_trial_plate *pl, const int type, const int nch, const int cal) {
+    const size_t ns = t->nforce, nc = (size_t)t->nanalog;
+    const double *an = t->analog;
+    double R[3][3], O[3];
+    memcpy(R, s->R, sizeof R);
+    memcpy(O, s->O, sizeof O);
+    const double rz = s->r[2], fz_lab = R[vaxis][2] * sg;
+    size_t ch[8];
+    for (int j = 0; j < nch; j++)
+        ch[j] = s->ch[j];
+    double *restrict force = pl->force, *restrict moment = pl->moment;
+    double *restrict copv = pl->cop, *restrict fm = pl->free_moment;
     for (size_t k = 0; k < ns; k++, an += nc) {
         double v[8], F[3], M[3], P[3] = {0, 0, 0}, Tz = 0;
-        for (int j = 0; j < s->nch; j++)
-            v[j] = an[s->ch[j]];
-        if (s->has_cal) {
-            double w[8];
-            for (int i = 0; i < s->nch; i++) {
-                double a = 0;
-                for (int j = 0; j < s->nch; j++)
-                    a += s->cal[i][j] * v[j];
-                w[i] = a;
-            }
-            for (int i = 0; i < s->nch; i++)
-                v[i] = w[i];
-        }
-        int have_p = 0;
-        if (s->type == 3) {
-            const double a = s->ab[0], b = s->ab[1];
-            F[0] = v[0] + v[1];
-            F[1] = v[2] + v[3];
-            F[2] = v[4] + v[5] + v[6] + v[7];
-            M[0] = b * (v[4] + v[5] - v[6] - v[7]);
-            M[1] = a * (-v[4] + v[5] + v[6] - v[7]);
-            M[2] = b * (v[1] - v[0]) + a * (v[2] - v[3]);
-        } else if (s->type == 1) {
-            F[0] = v[0];
-            F[1] = v[1];
-            F[2] = v[2];
-            P[0] = v[3] * s->mu;
-            P[1] = v[4] * s->mu;
-            P[2] = s->r[2];
-            Tz = v[5] * s->tu;
-            double pf[3];
-            cross(P, F, pf);
-            M[0] = pf[0];
-            M[1] = pf[1];
-            M[2] = pf[2] + Tz;
-            have_p = 1;
-        } else {
-            const double mu = s->mu; /* type 4: CAL gives N x the file's length unit */
-            F[0] = v[0];
-            F[1] = v[1];
-            F[2] = v[2];
-            M[0] = v[3] * mu;
-            M[1] = v[4] * mu;
-            M[2] = v[5] * mu;
-        }
+        int have_p;
+        for (int j = 0; j < nch; j++)
+            v[j] = an[ch[j]];
+        wrench_t(s, v, F, M, P, &Tz, &have_p, type, nch, cal);
         double Fl[3], Ml[3];
-        rot(s->R, F, Fl);
-        rot(s->R, M, Ml);
-        memcpy(pl->force + 3 * k, Fl, sizeof Fl);
-        memcpy(pl->moment + 3 * k, Ml, sizeof Ml);
-        double *cop = pl->cop + 3 * k;
+        rot(R, F, Fl);
+        rot(R, M, Ml);
+        double *fo = force + 3 * k, *mo = moment + 3 * k, *cop = copv + 3 * k;
+        for (int i = 0; i < 3; i++) {
+            fo[i] = sg * Fl[i];
+            mo[i] = sg * Ml[i];
+        }
         if (fabs(Fl[vaxis]) < COP_MIN_FORCE || F[2] == 0 || !isfinite(Fl[vaxis])) {
             cop[0] = cop[1] = cop[2] = NAN;
-            pl->free_moment[k] = NAN;
+            fm[k] = NAN;
             continue;
         }
         if (!have_p) {
-            const double rz = s->r[2];
-            P[0] = (rz * F[0] - M[1]) / F[2];
-            P[1] = (rz * F[1] + M[0]) / F[2];
+            const double inv = 1.0 / F[2];
+            P[0] = (rz * F[0] - M[1]) * inv;
+            P[1] = (rz * F[1] + M[0]) * inv;
             P[2] = rz;
             Tz = M[2] - (P[0] * F[1] - P[1] * F[0]);
         }
         double Pl[3];
-        rot(s->R, P, Pl);
-        cop[0] = s->O[0] + Pl[0];
-        cop[1] = s->O[1] + Pl[1];
-        cop[2] = s->O[2] + Pl[2];
-        pl->free_moment[k] = Tz * s->R[vaxis][2];
+        rot(R, P, Pl);
+        cop[0] = O[0] + Pl[0];
+        cop[1] = O[1] + Pl[1];
+        cop[2] = O[2] + Pl[2];
+        fm[k] = Tz * fz_lab;
+    }
+}
+
+static void compute_plate(const plate_setup *s, const sl_trial *t, int vaxis, double sg, sl_trial_plate *pl) {
+    switch (s->type) {
+    case 1: plate_loop(s, t, vaxis, sg, pl, 1, 6, 0); break;
+    case 2: plate_loop(s, t, vaxis, sg, pl, 2, 6, 0); break;
+    case 3:
+        if (s->has_cal)
+            plate_loop(s, t, vaxis, sg, pl, 3, 8, 1);
+        else
+            plate_loop(s, t, vaxis, sg, pl, 3, 8, 0);
+        break;
+    default: plate_loop(s, t, vaxis, sg, pl, 4, 6, 1); break;
     }
 }
 
@@ -371,20 +450,9 @@ int sl_c3d_plates(const c3d_file *f, sl_trial *t, double unit_m, int *flipped, i
             rc = sl_error_set(err, SL_ENOMEM, NULL, "%s: out of memory for force plate %zu", f->name, p + 1);
             goto done;
         }
-        compute_plate(s, t, vaxis, pl);
-        double sum = 0;
-        for (size_t k = 0; k < ns; k++)
-            if (isfinite(pl->force[3 * k + vaxis]))
-                sum += pl->force[3 * k + vaxis];
-        int flip = sum < 0;
-        if (flip) {
-            for (size_t k = 0; k < 3 * ns; k++) {
-                pl->force[k] = -pl->force[k];
-                pl->moment[k] = -pl->moment[k];
-            }
-            for (size_t k = 0; k < ns; k++)
-                pl->free_moment[k] = -pl->free_moment[k];
-        }
+        double sg = polarity(s, t, vaxis);
+        compute_plate(s, t, vaxis, sg, pl);
+        int flip = sg < 0;
         if (flipped && (int)p < nflipped)
             flipped[p] = flip;
     }
