@@ -1,11 +1,18 @@
 /* cmd_bench_trial.c: `strikelab bench-trial [--repeat N] [--json]`: time a
  * 10 s synthetic treadmill trial (100 Hz points, 1000 Hz analog, 2 plates)
- * from its C3D bytes in memory to analysed strikes (read + pipeline),
- * median of N runs on one core. Target: under 10 ms. */
+ * from its C3D bytes in memory to analysed strikes (read, SHA-256 of the
+ * input, pipeline), median and minimum of N runs on one core. Target: under
+ * 10 ms. Two rounds: with the C library's default allocator settings
+ * (every large buffer is a fresh mmap, so each run pays its page faults),
+ * and "steady" with glibc's mmap threshold raised so freed buffers are
+ * reused, as in a long-running server. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
 
 #include "commands.h"
 #include "strikelab/pipeline.h"
@@ -20,6 +27,65 @@ static double now(void) {
 static int cmp(const void *a, const void *b) {
     double x = *(const double *)a, y = *(const double *)b;
     return x < y ? -1 : x > y;
+}
+
+typedef struct round_result {
+    double med[4], min[4]; /* read, sha256, analyse, total (ms) */
+    int strikes, ok;
+} round_result;
+
+static int run_round(round_result *res, const uint8_t *bytes, size_t n, int repeat,
+                     const sl_model *m, const sl_pipeline_options *o) {
+    double *t[4];
+    for (int k = 0; k < 4; k++)
+        t[k] = malloc((size_t)repeat * sizeof(double));
+    int rc = 0;
+    sl_error e;
+    for (int r = 0; r < repeat && !rc; r++) {
+        if (!t[0] || !t[1] || !t[2] || !t[3]) {
+            rc = 1;
+            break;
+        }
+        sl_trial tr;
+        sl_trial_init(&tr);
+        sl_analysis a;
+        sl_analysis_init(&a);
+        double t0 = now();
+        if (sl_read_any(&tr, bytes, n, "bench.c3d", &e)) {
+            fprintf(stderr, "strikelab bench-trial: %s\n", e.message);
+            rc = 1;
+            break;
+        }
+        double t1 = now();
+        sl_analysis_add_input(&a, "bench.c3d", bytes, n, NULL);
+        double t2 = now();
+        if (sl_pipeline_analyze(&a, &tr, m, o, &e)) {
+            fprintf(stderr, "strikelab bench-trial: %s\n", e.message);
+            sl_trial_free(&tr);
+            rc = 1;
+            break;
+        }
+        double t3 = now();
+        t[0][r] = t1 - t0;
+        t[1][r] = t2 - t1;
+        t[2][r] = t3 - t2;
+        t[3][r] = t3 - t0;
+        res->strikes = a.nstrikes;
+        res->ok = 0;
+        for (int k = 0; k < a.nstrikes; k++)
+            res->ok += a.strikes[k].status == SL_STRIKE_OK;
+        sl_analysis_free(&a);
+        sl_trial_free(&tr);
+    }
+    for (int k = 0; k < 4; k++) {
+        if (!rc) {
+            qsort(t[k], (size_t)repeat, sizeof(double), cmp);
+            res->med[k] = 1e3 * t[k][repeat / 2];
+            res->min[k] = 1e3 * t[k][0];
+        }
+        free(t[k]);
+    }
+    return rc;
 }
 
 int sl_cmd_bench_trial(int argc, char **argv) {
@@ -59,64 +125,51 @@ int sl_cmd_bench_trial(int argc, char **argv) {
     sl_pipeline_options o;
     sl_pipeline_options_default(&o);
     o.belt_speed = p.speed;
-    double *tr = malloc((size_t)repeat * sizeof *tr), *ta = malloc((size_t)repeat * sizeof *ta);
-    double *tt = malloc((size_t)repeat * sizeof *tt), *ts = malloc((size_t)repeat * sizeof *ts);
-    int nstrikes = 0, nok = 0, rc = 0;
-    for (int r = 0; r < repeat && tr && ta && tt && ts; r++) {
-        sl_trial t;
-        sl_trial_init(&t);
-        sl_analysis a;
-        sl_analysis_init(&a);
-        double t0 = now();
-        if (sl_read_any(&t, bytes, n, "bench.c3d", &e)) {
-            fprintf(stderr, "strikelab bench-trial: %s\n", e.message);
-            rc = 1;
-            break;
-        }
-        double t1 = now();
-        sl_analysis_add_input(&a, "bench.c3d", bytes, n, NULL);
-        double th = now();
-        ts[r] = th - t1;
-        if (sl_pipeline_analyze(&a, &t, &m, &o, &e)) {
-            fprintf(stderr, "strikelab bench-trial: %s\n", e.message);
-            sl_trial_free(&t);
-            rc = 1;
-            break;
-        }
-        double t2 = now();
-        tr[r] = t1 - t0;
-        ta[r] = t2 - th;
-        tt[r] = t2 - t0;
-        nstrikes = a.nstrikes;
-        nok = 0;
-        for (int k = 0; k < a.nstrikes; k++)
-            nok += a.strikes[k].status == SL_STRIKE_OK;
-        sl_analysis_free(&a);
-        sl_trial_free(&t);
-    }
-    if (!rc && tr && ta && tt && ts) {
-        qsort(ts, (size_t)repeat, sizeof *ts, cmp);
-        qsort(tr, (size_t)repeat, sizeof *tr, cmp);
-        qsort(ta, (size_t)repeat, sizeof *ta, cmp);
-        qsort(tt, (size_t)repeat, sizeof *tt, cmp);
-        double mh = ts[repeat / 2] * 1e3, mr = tr[repeat / 2] * 1e3, ma = ta[repeat / 2] * 1e3, mt = tt[repeat / 2] * 1e3;
-        if (json)
-            printf("{\"bytes\": %zu, \"strikes\": %d, \"strikes_ok\": %d, \"read_ms\": %.3f, \"sha256_ms\": %.3f, "
-                   "\"analyse_ms\": %.3f, \"total_ms\": %.3f, \"repeat\": %d, \"target_ms\": 10}\n",
-                   n, nstrikes, nok, mr, mh, ma, mt, repeat);
-        else
-            printf("bench-trial: 10 s treadmill trial, 100 Hz points, 1000 Hz analog, 2 plates "
-                   "(%zu bytes of C3D)\n  %d strikes (%d analysed)\n  read %.3f ms + SHA-256 %.3f ms + "
-                   "analyse %.3f ms = %.3f ms (median of %d; target < 10 ms)\n",
-                   n, nstrikes, nok, mr, mh, ma, mt, repeat);
-    } else if (!rc) {
-        fprintf(stderr, "strikelab bench-trial: out of memory\n");
-        rc = 1;
-    }
-    free(tr);
-    free(ta);
-    free(tt);
-    free(ts);
+    round_result cold, steady;
+    memset(&cold, 0, sizeof cold);
+    memset(&steady, 0, sizeof steady);
+    int rc = run_round(&cold, bytes, n, repeat, &m, &o);
+#ifdef __GLIBC__
+    mallopt(M_MMAP_THRESHOLD, 256 << 20);
+    mallopt(M_TRIM_THRESHOLD, 512 << 20);
+#endif
+    if (!rc)
+        rc = run_round(&steady, bytes, n, repeat, &m, &o);
     free(bytes);
-    return rc;
+    if (rc)
+        return 1;
+    static const char *const name[4] = {"read_ms", "sha256_ms", "analyse_ms", "total_ms"};
+    if (json) {
+        printf("{\"bytes\": %zu, \"strikes\": %d, \"strikes_ok\": %d, \"repeat\": %d, "
+               "\"target_ms\": 10",
+               n, steady.strikes, steady.ok, repeat);
+        const round_result *rr[2] = {&cold, &steady};
+        const char *rn[2] = {"default_malloc", "steady"};
+        for (int k = 0; k < 2; k++) {
+            printf(", \"%s\": {", rn[k]);
+            for (int j = 0; j < 4; j++)
+                printf("%s\"%s\": %.3f, \"%s_min\": %.3f", j ? ", " : "", name[j], rr[k]->med[j],
+                       name[j], rr[k]->min[j]);
+            printf("}");
+        }
+        printf("}\n");
+    } else {
+        printf("bench-trial: 10 s treadmill trial, 100 Hz points, 1000 Hz analog, 2 plates "
+               "(%zu bytes of C3D), %d strikes (%d analysed); ms, median (min) of %d\n",
+               n, steady.strikes, steady.ok, repeat);
+        printf("  %-15s %15s %15s %15s %15s\n", "", "read", "sha256", "analyse", "total");
+        const round_result *rr[2] = {&cold, &steady};
+        const char *rn[2] = {"default malloc", "steady"};
+        for (int k = 0; k < 2; k++) {
+            printf("  %-15s", rn[k]);
+            for (int j = 0; j < 4; j++) {
+                char cell[40];
+                snprintf(cell, sizeof cell, "%.2f (%.2f)", rr[k]->med[j], rr[k]->min[j]);
+                printf(" %15s", cell);
+            }
+            printf("\n");
+        }
+        printf("  target: total < 10 ms on one core\n");
+    }
+    return 0;
 }

@@ -139,6 +139,7 @@ static int fit_frame(const sl_model *m, const double meas[SL_NPOINT][2], unsigne
         col[k] = 2 + k;
     }
     int nq = 2 + nfs;
+    double cs[SL_NSEG], sn[SL_NSEG];
     for (int it = 0; it < 4; it++) {
         /* forward kinematics */
         double pos[SL_NPOINT][2];
@@ -147,8 +148,10 @@ static int fit_frame(const sl_model *m, const double meas[SL_NPOINT][2], unsigne
         for (int k = 0; k < nfs; k++) {
             int s = fitted_seg[k];
             double L = m->seg[s].length;
-            pos[m->distal[s]][0] = pos[m->proximal[s]][0] + L * cos(th[k]);
-            pos[m->distal[s]][1] = pos[m->proximal[s]][1] + L * sin(th[k]);
+            cs[k] = cos(th[k]);
+            sn[k] = sin(th[k]);
+            pos[m->distal[s]][0] = pos[m->proximal[s]][0] + L * cs[k];
+            pos[m->distal[s]][1] = pos[m->proximal[s]][1] + L * sn[k];
         }
         double JtJ[SL_MAX_DOF][SL_MAX_DOF], g[SL_MAX_DOF];
         memset(JtJ, 0, sizeof JtJ);
@@ -166,8 +169,8 @@ static int fit_frame(const sl_model *m, const double meas[SL_NPOINT][2], unsigne
             for (int q = p; q != SL_P_HIP && seg_of_distal[q] >= 0;) {
                 int k = seg_of_distal[q], s = fitted_seg[k];
                 double L = m->seg[s].length;
-                J[0][nc] = -L * sin(th[k]);
-                J[1][nc] = L * cos(th[k]);
+                J[0][nc] = -L * sn[k];
+                J[1][nc] = L * cs[k];
                 cols[nc++] = col[k];
                 q = m->proximal[s];
             }
@@ -197,8 +200,8 @@ static int fit_frame(const sl_model *m, const double meas[SL_NPOINT][2], unsigne
             step += fabs(g[2 + k]);
         }
         step += fabs(g[0]) + fabs(g[1]);
-        if (step < 1e-10)
-            it = 2; /* one more pass to refresh out and res2 */
+        if (step < 1e-7)
+            it = 2; /* converged (0.1 um / urad): one more pass refreshes out and res2 */
     }
     return nfs + 1;
 }
@@ -220,6 +223,7 @@ typedef struct ctx {
     double *naive;    /* [nf][13][2][2] pos and vel (naive method), or NULL */
     double res_sum[SL_NPOINT];
     long res_n[SL_NPOINT];
+    int stationary;   /* the hip hardly travels: a treadmill */
 } ctx;
 
 static double *S_at(const ctx *c, size_t f, int p) { return c->S + (f * SL_NPOINT + (size_t)p) * 2; }
@@ -262,6 +266,7 @@ static int pick_axes(ctx *c, const double *P3, sl_analysis *a) {
             if (fabs(disp[0]) / dur > 0.5 || fabs(disp[1]) / dur > 0.5) {
                 c->paxis = fabs(disp[0]) >= fabs(disp[1]) ? h[0] : h[1];
             } else {
+                c->stationary = 1;
                 /* treadmill: the principal horizontal axis of the feet */
                 for (int k = 0; k < 2; k++) {
                     double s = 0, s2 = 0;
@@ -787,6 +792,10 @@ int sl_pipeline_analyze(sl_analysis *out, const sl_trial *t, const sl_model *m,
             }
         }
         pick_axes(&c, P3, out);
+        if (c.stationary && c.belt == 0.0)
+            note(out->warnings, sizeof out->warnings,
+                 "the hip travels less than 0.5 m/s: a treadmill? without its belt speed the "
+                 "velocities are in the lab frame (give the belt speed)");
         for (size_t f = 0; f < c.nf; f++)
             for (int p = 0; p < SL_NPOINT; p++) {
                 const double *x = P3 + (f * SL_NPOINT + (size_t)p) * 3;

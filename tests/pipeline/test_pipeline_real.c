@@ -1,0 +1,231 @@
+/* test_pipeline_real.c: real lab files from the shared data folder through
+ * the pipeline (RBDS001 treadmill C3D, OpenSim subject02 TRC + MOT): no
+ * crash, plausible strikes (count, stance time, active peak) or a clear
+ * reason per strike. Skips when the shared folder is absent. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include "strikelab/pipeline.h"
+#include "strikelab/readers.h"
+
+static uint8_t *slurp(const char *path, size_t *n) {
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return NULL;
+    fseek(f, 0, SEEK_END);
+    long len = ftell(f);
+    rewind(f);
+    uint8_t *b = len > 0 ? malloc((size_t)len) : NULL;
+    if (b && fread(b, 1, (size_t)len, f) != (size_t)len) {
+        free(b);
+        b = NULL;
+    }
+    fclose(f);
+    *n = (size_t)len;
+    return b;
+}
+
+static int load(sl_trial *t, const char *rel, sl_analysis *a) {
+    char path[512];
+    snprintf(path, sizeof path, "%s/data/real/%s", SL_SHARED_DIR, rel);
+    size_t n;
+    uint8_t *b = slurp(path, &n);
+    if (!b)
+        return -1;
+    sl_error e;
+    sl_trial tmp;
+    sl_trial_init(&tmp);
+    int rc = sl_read_any(t->npoints || t->nplates ? &tmp : t, b, n, path, &e);
+    if (a)
+        sl_analysis_add_input(a, rel, b, n, NULL);
+    free(b);
+    if (rc) {
+        print_error("%s: %s\n", rel, e.message);
+        return rc;
+    }
+    if (tmp.npoints || tmp.nplates) {
+        rc = sl_trial_merge(t, &tmp, &e);
+        sl_trial_free(&tmp);
+    }
+    return rc;
+}
+
+static void set(sl_marker_map *m, const char *pt, const char *a, const char *b, const char *c,
+                const char *d) {
+    const char *l[4] = {a, b, c, d};
+    int n = 0;
+    while (n < 4 && l[n])
+        n++;
+    assert_int_equal(sl_map_set(m, pt, l, n, NULL), 0);
+}
+
+static void check_plausible(const sl_analysis *a, int min_strikes, int max_strikes) {
+    assert_true(a->nstrikes >= min_strikes && a->nstrikes <= max_strikes);
+    int ok = 0;
+    for (int i = 0; i < a->nstrikes; i++) {
+        const sl_strike *s = &a->strikes[i];
+        if (s->status != SL_STRIKE_OK) {
+            assert_true(strlen(s->reason) > 10); /* a reason a user can read */
+            continue;
+        }
+        ok++;
+        assert_true(s->foot == SL_FOOT_LEFT || s->foot == SL_FOOT_RIGHT);
+        assert_true(s->stance_time > 0.15 && s->stance_time < 0.35);
+        assert_true(s->active_peak > 1.5 && s->active_peak < 3.5);
+        assert_true(s->strike_index >= 0 && s->strike_index <= 1);
+        int any = 0;
+        for (int v = 0; v < SL_NVARIANT; v++)
+            if (s->variant_ok[v]) {
+                any = 1;
+                assert_true(isfinite(s->ind[v].Tc) && s->ind[v].Tc >= 0);
+                assert_true(s->ind[v].xi >= -1e-9 && s->ind[v].xi <= 1 + 1e-9);
+                assert_true(s->ind[v].m_eff > 0);
+            } else {
+                assert_true(strlen(s->variant_reason[v]) > 10);
+            }
+        assert_true(any);
+    }
+    assert_true(ok >= min_strikes / 2);
+}
+
+static int shared_present(void) {
+    char path[512];
+    snprintf(path, sizeof path, "%s/data/real/SOURCES.md", SL_SHARED_DIR);
+    FILE *f = fopen(path, "rb");
+    if (!f) {
+        printf("skip: %s is absent (real lab files live only in the development workspace)\n", path);
+        return 0;
+    }
+    fclose(f);
+    return 1;
+}
+
+static void test_rbds_treadmill_c3d(void **st) {
+    (void)st;
+    if (!shared_present())
+        skip();
+    sl_trial t;
+    sl_trial_init(&t);
+    sl_analysis a;
+    sl_analysis_init(&a);
+    assert_int_equal(load(&t, "fukuchi-bmc-ric/RBDS001runT35.c3d", &a), 0);
+    sl_model m;
+    sl_model_default(&m);
+    sl_pipeline_options o;
+    sl_pipeline_options_default(&o);
+    o.belt_speed = 3.5;
+    o.have_map = 1;
+    /* cluster markers only: joint centres approximated (docs/pipeline.md) */
+    snprintf(o.map.name, sizeof o.map.name, "rbds-test");
+    const char *hip[4] = {"L.ASIS", "R.ASIS", "L.PSIS", "R.PSIS"};
+    assert_int_equal(sl_map_set(&o.map, "hip", hip, 4, NULL), 0);
+    o.map.point[SL_P_HIP].kind = SL_MAP_HIP_BELL;
+    set(&o.map, "knee_r", "R.Thigh.Bottom.Lateral", "R.Thigh.Bottom.Medial", NULL, NULL);
+    set(&o.map, "knee_l", "L.Thigh.Bottom.Lateral", "L.Thigh.Bottom.Medial", NULL, NULL);
+    set(&o.map, "ankle_r", "R.Shank.Bottom.Lateral", "R.Shank.Bottom.Medial", NULL, NULL);
+    set(&o.map, "ankle_l", "L.Shank.Bottom.Lateral", "L.Shank.Bottom.Medial", NULL, NULL);
+    set(&o.map, "foot_r", "R.MT1", "R.MT5", NULL, NULL);
+    set(&o.map, "foot_l", "L.MT1", "L.MT5", NULL, NULL);
+    sl_error e;
+    int rc = sl_pipeline_analyze(&a, &t, &m, &o, &e);
+    if (rc)
+        print_error("%s\n", e.message);
+    assert_int_equal(rc, 0);
+    printf("# RBDS001runT35: %d strikes, RMS residual %.1f mm\n", a.nstrikes, a.rms_residual_total_mm);
+    check_plausible(&a, 80, 95); /* SOURCES.md: about 90 stances of 0.22 s */
+    assert_true(a.treadmill);
+    /* no trunk markers: full, hat and 4seg skipped with the reason */
+    assert_false(a.variant_available[SL_PV_FULL]);
+    assert_false(a.variant_available[SL_PV_4SEG]);
+    assert_true(a.variant_available[SL_PV_3SEG]);
+    assert_non_null(strstr(a.variant_skipped[SL_PV_4SEG], "shoulder"));
+    assert_int_equal(strlen(a.input_sha256[0]), 64);
+    sl_analysis_free(&a);
+    sl_trial_free(&t);
+}
+
+static void test_rbds_default_map_reasons(void **st) {
+    (void)st;
+    if (!shared_present())
+        skip();
+    /* no usable map: every strike still found on the plate, with a reason */
+    sl_trial t;
+    sl_trial_init(&t);
+    assert_int_equal(load(&t, "fukuchi-bmc-ric/RBDS001runT35.c3d", NULL), 0);
+    sl_model m;
+    sl_model_default(&m);
+    sl_analysis a;
+    sl_analysis_init(&a);
+    assert_int_equal(sl_pipeline_analyze(&a, &t, &m, NULL, NULL), 0);
+    assert_true(a.nstrikes >= 80);
+    for (int i = 0; i < a.nstrikes; i++) {
+        assert_int_not_equal(a.strikes[i].status, SL_STRIKE_OK);
+        assert_true(strlen(a.strikes[i].reason) > 10);
+        assert_true(a.strikes[i].active_peak > 1.5);
+    }
+    sl_analysis_free(&a);
+    sl_trial_free(&t);
+}
+
+static void test_opensim_trc_mot(void **st) {
+    (void)st;
+    if (!shared_present())
+        skip();
+    sl_trial t;
+    sl_trial_init(&t);
+    sl_analysis a;
+    sl_analysis_init(&a);
+    assert_int_equal(load(&t, "opensim-models/subject02_running.trc", &a), 0);
+    assert_int_equal(load(&t, "opensim-models/subject02_running_grf.mot", &a), 0);
+    sl_model m;
+    sl_model_default(&m);
+    sl_pipeline_options o;
+    sl_pipeline_options_default(&o);
+    o.have_map = 1;
+    snprintf(o.map.name, sizeof o.map.name, "hamner-test");
+    const char *hip[3] = {"L.ASIS", "R.ASIS", "V.Sacral"};
+    assert_int_equal(sl_map_set(&o.map, "hip", hip, 3, NULL), 0);
+    o.map.point[SL_P_HIP].kind = SL_MAP_HIP_BELL;
+    set(&o.map, "shoulder", "R.Acromium", "L.Acromium", NULL, NULL);
+    set(&o.map, "head", "R.Temple", "L.Temple", "Top.Head", NULL);
+    set(&o.map, "elbow_r", "R.Elbow", NULL, NULL, NULL);
+    set(&o.map, "elbow_l", "L.Elbow", NULL, NULL, NULL);
+    set(&o.map, "hand_r", "R.Wrist.Med", "R.Wrist.Lat", NULL, NULL);
+    set(&o.map, "hand_l", "L.Wrist.Med", "L.Wrist.Lat", NULL, NULL);
+    set(&o.map, "knee_r", "R.Shank.Upper", NULL, NULL, NULL);
+    set(&o.map, "knee_l", "L.Shank.Upper", NULL, NULL, NULL);
+    set(&o.map, "ankle_r", "R.Heel", "R.Midfoot.Lat", NULL, NULL);
+    set(&o.map, "ankle_l", "L.Heel", "L.Midfoot.Lat", NULL, NULL);
+    set(&o.map, "foot_r", "R.Toe.Lat", "R.Toe.Med", NULL, NULL);
+    set(&o.map, "foot_l", "L.Toe.Lat", "L.Toe.Med", NULL, NULL);
+    sl_error e;
+    int rc = sl_pipeline_analyze(&a, &t, &m, &o, &e);
+    if (rc)
+        print_error("%s\n", e.message);
+    assert_int_equal(rc, 0);
+    printf("# subject02_running: %d strikes, RMS residual %.1f mm, warnings: %s\n", a.nstrikes,
+           a.rms_residual_total_mm, a.warnings);
+    check_plausible(&a, 25, 31); /* SOURCES.md: 14 and 15 stances per side */
+    assert_int_equal(a.ninputs, 2);
+    for (int v = 0; v < SL_NVARIANT; v++)
+        assert_true(a.variant_available[v]);
+    sl_analysis_free(&a);
+    sl_trial_free(&t);
+}
+
+int main(void) {
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_rbds_treadmill_c3d),
+        cmocka_unit_test(test_rbds_default_map_reasons),
+        cmocka_unit_test(test_opensim_trc_mot),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
