@@ -1,11 +1,17 @@
-/* cmd_bench_read.c: `strikelab bench-read [--json] [-n N] [--dir DIR]
- * [FILE...]`: reader throughput. Each file is loaded into memory once, then
+/* cmd_bench_read.c: `strikelab bench-read [--json] [--cold] [-n N]
+ * [--dir DIR] [FILE...]`: reader throughput. Each file is loaded into memory once, then
  * parsed N times (default 30) with sl_read_any (the trial freed each time:
  * the figure includes allocation, decoding, scaling and force-plate
  * computation); per file the median time gives MB/s (1 MB = 1e6 bytes of
  * input), then the median of the per-file figures and the aggregate (all
  * bytes / sum of the medians). Without FILE, every .c3d under DIR
- * (default /work/shared/data/real). */
+ * (default /work/shared/data/real).
+ *
+ * Warm (default): glibc is told to keep freed memory (mallopt), so repeated
+ * reads reuse pages and the figure is the reader's own work. --cold leaves
+ * the allocator alone: big outputs then come from fresh pages on every read
+ * (glibc maps and trims blocks of several MB), and the figure includes the
+ * page faults, which are very expensive on some virtual machines. */
 #include <cjson/cJSON.h>
 #include <dirent.h>
 #include <errno.h>
@@ -15,6 +21,10 @@
 #include <strings.h>
 #include <sys/stat.h>
 #include <time.h>
+
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include "commands.h"
 #include "strikelab/readers.h"
@@ -97,19 +107,22 @@ static uint8_t *load(const char *path, size_t *n) {
 }
 
 static void usage(FILE *f) {
-    fprintf(f, "usage: strikelab bench-read [--json] [-n N] [--dir DIR] [FILE...]\n"
+    fprintf(f, "usage: strikelab bench-read [--json] [--cold] [-n N] [--dir DIR] [FILE...]\n"
                "  reader throughput (MB/s) per file, median of N reads (default 30);\n"
-               "  without FILE, every .c3d under DIR (default /work/shared/data/real)\n");
+               "  without FILE, every .c3d under DIR (default /work/shared/data/real);\n"
+               "  --cold: fresh pages for every read (allocator defaults)\n");
 }
 
 int sl_cmd_bench_read(int argc, char **argv) {
-    int json = 0, reps = 30;
+    int json = 0, reps = 30, cold = 0;
     const char *dir = "/work/shared/data/real";
     char *files[MAX_FILES];
     int nfiles = 0, owned = 0;
     for (int i = 0; i < argc; i++) {
         if (!strcmp(argv[i], "--json"))
             json = 1;
+        else if (!strcmp(argv[i], "--cold"))
+            cold = 1;
         else if (!strcmp(argv[i], "-n") && i + 1 < argc) {
             char *end;
             long v = strtol(argv[++i], &end, 10);
@@ -138,6 +151,12 @@ int sl_cmd_bench_read(int argc, char **argv) {
             return 1;
         }
     }
+#if defined(__GLIBC__)
+    if (!cold) {
+        mallopt(M_MMAP_THRESHOLD, 32 << 20);
+        mallopt(M_TRIM_THRESHOLD, 256 << 20);
+    }
+#endif
     double *t = malloc(sizeof *t * (size_t)reps);
     double *mbs = malloc(sizeof *mbs * (size_t)nfiles);
     if (!t || !mbs) {
@@ -147,6 +166,7 @@ int sl_cmd_bench_read(int argc, char **argv) {
     }
     cJSON *root = cJSON_CreateObject(), *arr = cJSON_AddArrayToObject(root, "files");
     cJSON_AddNumberToObject(root, "reads", reps);
+    cJSON_AddBoolToObject(root, "cold", cold);
     if (!json)
         printf("%-60s %10s %10s %9s\n", "file", "bytes", "ms", "MB/s");
     double total_bytes = 0, total_s = 0;
@@ -200,7 +220,8 @@ int sl_cmd_bench_read(int argc, char **argv) {
             cJSON_free(s);
         }
     } else {
-        printf("median over %d files: %.0f MB/s; aggregate (all bytes / all time): %.0f MB/s\n", nok, medrate, agg);
+        printf("%s, median over %d files: %.0f MB/s; aggregate (all bytes / all time): %.0f MB/s\n",
+               cold ? "cold" : "warm", nok, medrate, agg);
     }
     cJSON_Delete(root);
     free(t);
