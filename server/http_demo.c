@@ -1,6 +1,7 @@
 /* http_demo.c: the demo data loaded into an empty database on first start:
- * a demo subject with an RFS and an FFS overground trial made by the core's
- * synthetic runner (C3D files with force plates), analysed like uploads. */
+ * a demo subject with an RFS and an FFS overground trial and a 10 s RFS
+ * treadmill trial made by the core's synthetic runner (C3D files with force
+ * plates), analysed like uploads. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -10,12 +11,18 @@
 #include "strikelab/pipeline.h"
 
 static int demo_trial(sl_db *db, int64_t subject, const char *pattern, const char *name,
-                      sl_error *err) {
+                      int treadmill, sl_error *err) {
     sl_synth_params p;
     sl_synth_params_default(&p);
     snprintf(p.pattern, sizeof p.pattern, "%s", pattern);
-    p.nstrikes = 8;
-    p.nplates = 8; /* a plate under every strike: force indices and SI for all */
+    if (treadmill) { /* 10 s on an instrumented split-belt treadmill */
+        p.treadmill = 1;
+        p.duration = 10.0;
+        p.nplates = 2;
+    } else {
+        p.nstrikes = 8;
+        p.nplates = 8; /* a plate under every strike: force indices and SI for all */
+    }
     p.noise_mm = 0.5;
     p.force_noise_n = 2.0;
     uint8_t *bytes = NULL;
@@ -26,8 +33,8 @@ static int demo_trial(sl_db *db, int64_t subject, const char *pattern, const cha
     sl_db_trial t;
     memset(&t, 0, sizeof t);
     t.subject_id = subject;
-    t.condition = "overground";
-    t.belt_speed = NAN;
+    t.condition = treadmill ? "treadmill" : "overground";
+    t.belt_speed = treadmill ? p.speed : NAN;
     t.footwear = "demo shoes";
     t.pattern = "";
     t.notes = "synthetic runner (core/pipeline synth): demo data";
@@ -59,9 +66,11 @@ int sl_http_demo_load(sl_db *db, sl_error *err) {
     int64_t sid = 0;
     ret = sl_db_subject_create(db, &s, &sid, err);
     if (ret == SL_OK)
-        ret = demo_trial(db, sid, "RFS", "demo_rfs.c3d", err);
+        ret = demo_trial(db, sid, "RFS", "demo_rfs.c3d", 0, err);
     if (ret == SL_OK)
-        ret = demo_trial(db, sid, "FFS", "demo_ffs.c3d", err);
+        ret = demo_trial(db, sid, "FFS", "demo_ffs.c3d", 0, err);
+    if (ret == SL_OK)
+        ret = demo_trial(db, sid, "RFS", "demo_treadmill_10s.c3d", 1, err);
     if (ret == SL_OK)
         ret = sl_db_audit(db, 0, "demo", "subject", sid, NULL, err);
     if (ret == SL_OK)

@@ -18,7 +18,7 @@ def strikes(q=""):
 
 def test_demo_loaded():
     st, doc = S.json("GET", "/api/v1/trials", expect=200)
-    check(doc["total"] == 2 and all(t["status"] == "analysed" for t in doc["items"]), doc)
+    check(doc["total"] == 3 and all(t["status"] == "analysed" for t in doc["items"]), doc)
     rfs, ffs = strikes("&pattern=RFS"), strikes("&pattern=FFS")
     check(len(rfs) >= 4 and len(ffs) >= 4, (len(rfs), len(ffs)))
     check(all(s["si"] < 0.335 for s in rfs) and all(s["si"] >= 0.675 for s in ffs), "SI vs pattern")
