@@ -36,8 +36,9 @@ def test_filters_sort_pages():
     st, p2 = S.json("GET", "/api/v1/strikes?limit=3&offset=3&sort=id", expect=200)
     ids = [s["id"] for s in p1["items"] + p2["items"]]
     check(ids == sorted(ids) and len(set(ids)) == 6 and p1["total"] == p2["total"], ids)
-    check(strikes("&tag=RFS") == strikes("&pattern=RFS&sort=id") or
-          all(s["trial_id"] == 1 for s in strikes("&tag=RFS")), "tag filter")
+    tagged = strikes("&tag=FFS")  # the demo's FFS trial is tagged FFS
+    check(tagged and [s["id"] for s in tagged] == [s["id"] for s in strikes("&trial_id=2")],
+          "tag filter")
     check(strikes("&tag=nosuchtag") == [], "unknown tag")
     check(strikes("&from=2999-01-01") == [] and len(strikes("&to=2999-01-01&excluded=all")) == len(all_),
           "dates")
