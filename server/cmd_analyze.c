@@ -366,7 +366,7 @@ static void usage(void) {
             "usage: strikelab analyze FILE... [--subject subject.json] [--map map.json]\n"
             "         [--belt-speed V] [--si X | --pattern RFS|MFS|FFS]\n"
             "         [--velocity prewindow|polyfit|naive] [--cutoff HZ] [--force-cutoff HZ]\n"
-            "         [--threshold N] [--compact]\n"
+            "         [--threshold N] [--ssa] [--compact]\n"
             "  A kinematics file and a force file given together are one trial.\n");
 }
 
@@ -410,6 +410,8 @@ int sl_cmd_analyze(int argc, char **argv) {
             return 0;
         } else if (!strcmp(a, "--compact")) {
             compact = 1;
+        } else if (!strcmp(a, "--ssa")) {
+            o.use_ssa = 1;
         } else if (a[0] == '-' && a[1] == '-' && !v) {
             fprintf(stderr, "strikelab analyze: %s needs a value\n", a);
             return 2;

@@ -379,6 +379,29 @@ static int estimate(ctx *c, const double *win, size_t nwin, size_t pre, int p, d
                         S[0][2] * (S[1][0] * b[2] - b[1] * S[2][0]);
             pos[a] = d0 / det;
             vel[a] = d1 / det;
+        } else if (c->o.use_ssa) {
+            /* singular spectrum analysis of the pre-contact window (the
+             * paper's choice), then the one-sided derivative at its end */
+            size_t L = c->o.ssa_window > 0 ? (size_t)c->o.ssa_window
+                                           : (size_t)floor(c->rate / 10.0 + 0.5);
+            size_t k = c->o.ssa_components > 0 ? (size_t)c->o.ssa_components : 3;
+            if (L > nwin / 2)
+                L = nwin / 2;
+            if (L < 2)
+                L = 2;
+            if (k > L)
+                k = L;
+            size_t need = sl_filter_ssa_work(nwin, L, k);
+            if (need + 2 * nwin > c->nwork)
+                return sl_error_set(err, SL_ERANGE, "ssa_window", "SSA window too large");
+            double *y = c->work + need, *dy = y + nwin;
+            int rc = sl_filter_ssa(y, 1, x, stride, nwin, L, k, c->work, need, err);
+            if (!rc)
+                rc = sl_filter_diff(dy, 1, y, 1, nwin, c->rate, err);
+            if (rc)
+                return rc;
+            pos[a] = y[nwin - 1];
+            vel[a] = dy[nwin - 1];
         } else {
             int rc = sl_filter_precontact(&pos[a], &vel[a], x, stride, nwin, c->rate,
                                           c->o.kin_cutoff_hz, c->work, c->nwork, err);
@@ -588,7 +611,7 @@ static void analyse_strike(ctx *c, sl_strike *s, double cop_onset_x, double cop_
  * algorithm): local minima of the foot centre's vertical velocity below
  * -threshold while the foot is in the lower half of its range; toe-off at
  * the next local maximum */
-static int kinematic_events(ctx *c, int foot, double *on, double *off, int max) {
+static int fva_events(ctx *c, int foot, double *on, double *off, int max) {
     int r = foot == SL_FOOT_RIGHT;
     int pa = r ? SL_P_ANKLE_R : SL_P_ANKLE_L, pf = r ? SL_P_FOOT_R : SL_P_FOOT_L;
     if (!(c->present & (1u << pa)) || !(c->present & (1u << pf)) || c->nf < 3 * SL_FILTER_PADLEN)
@@ -667,6 +690,116 @@ static int kinematic_events(ctx *c, int foot, double *on, double *off, int max) 
     }
     free(y);
     return n;
+}
+
+
+static int cmp_double(const void *a, const void *b) {
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* kinematic strikes of one foot by the height of the sole (default): the
+ * lowest point of the model's heel-to-toe sole line (placed on the measured
+ * ankle and foot points) against the ground level (10th percentile of that
+ * height over the trial). Onset when the sole comes down to 2 mm above the
+ * ground after at least 50 ms more than 3 cm above it, interpolated between
+ * frames; toe-off when it rises 1 cm above the ground again. */
+static int sole_events(ctx *c, int foot, double *on, double *off, int max) {
+    int r = foot == SL_FOOT_RIGHT;
+    int pa = r ? SL_P_ANKLE_R : SL_P_ANKLE_L, pf = r ? SL_P_FOOT_R : SL_P_FOOT_L;
+    if (!(c->present & (1u << pa)) || !(c->present & (1u << pf)) || c->nf < 8)
+        return 0;
+    size_t nf = c->nf;
+    double *h = malloc(nf * 2 * sizeof *h);
+    if (!h)
+        return 0;
+    double *sorted = h + nf;
+    const sl_sole *so = &c->m->sole[foot];
+    size_t nv = 0;
+    for (size_t i = 0; i < nf; i++) {
+        const double *A = S_at(c, i, pa), *F = S_at(c, i, pf);
+        double ux = F[0] - A[0], uy = F[1] - A[1], L = hypot(ux, uy);
+        if (isnan(L) || L < 1e-6) {
+            h[i] = NAN;
+            continue;
+        }
+        ux /= L, uy /= L;
+        /* world y of a local point (x', y'): A_y + x' uy + y' ux; the
+         * candidates are the paper's two contact points, SI 0.15 (heel
+         * strike) and 0.73 (P1): the straight sole's ends stand for a
+         * rounded heel and flexible toes */
+        double hy[2];
+        for (int q = 0; q < 2; q++) {
+            double si = q ? 0.73 : 0.15;
+            double lx = so->heel[0] + si * (so->toe[0] - so->heel[0]);
+            double ly = so->heel[1] + si * (so->toe[1] - so->heel[1]);
+            hy[q] = A[1] + lx * uy + ly * ux;
+        }
+        h[i] = fmin(hy[0], hy[1]);
+    }
+    /* light smoothing (twice the kinematic cut-off) against marker noise */
+    size_t i0 = 0;
+    while (i0 < nf) {
+        while (i0 < nf && isnan(h[i0]))
+            i0++;
+        size_t i1 = i0;
+        while (i1 < nf && !isnan(h[i1]))
+            i1++;
+        double fc = fmin(2.0 * c->o.kin_cutoff_hz, 0.4 * c->rate);
+        if (i1 - i0 > SL_FILTER_PADLEN + 1 && fc > 0)
+            sl_filter_lowpass(h + i0, 1, h + i0, 1, i1 - i0, c->rate, fc, c->work, c->nwork, NULL);
+        i0 = i1;
+    }
+    for (size_t i = 0; i < nf; i++)
+        if (!isnan(h[i]))
+            sorted[nv++] = h[i];
+    int n = 0;
+    if (nv < 8) {
+        free(h);
+        return 0;
+    }
+    qsort(sorted, nv, sizeof *sorted, cmp_double);
+    double ground = sorted[nv / 10];
+    const double lev_on = ground + 0.002, lev_air = ground + 0.03, lev_off = ground + 0.01;
+    size_t air_need = (size_t)ceil(0.05 * c->rate);
+    size_t air = 0;
+    int in_contact = 1; /* wait for a first flight */
+    for (size_t i = 1; i < nf && n < max; i++) {
+        if (isnan(h[i]) || isnan(h[i - 1])) {
+            air = 0;
+            in_contact = 1;
+            continue;
+        }
+        if (!in_contact) {
+            if (h[i] > lev_air)
+                air++;
+            if (air >= air_need && h[i] <= lev_on && h[i - 1] > lev_on) {
+                double a = (h[i - 1] - lev_on) / (h[i - 1] - h[i]);
+                on[n] = ((double)(i - 1) + a) / c->rate;
+                off[n] = NAN;
+                in_contact = 1;
+                air = 0;
+                n++;
+            }
+        } else if (h[i] > lev_off && h[i - 1] <= lev_off) {
+            if (n > 0 && isnan(off[n - 1])) {
+                double a = (lev_off - h[i - 1]) / (h[i] - h[i - 1]);
+                off[n - 1] = ((double)(i - 1) + a) / c->rate;
+                if (off[n - 1] - on[n - 1] < c->o.min_stance_s) {
+                    n--; /* a touch, not a stance */
+                }
+            }
+            in_contact = 0;
+            air = 0;
+        }
+    }
+    free(h);
+    return n;
+}
+
+static int kinematic_events(ctx *c, int foot, double *on, double *off, int max) {
+    return c->o.kin_event_method == SL_KEV_FVA ? fva_events(c, foot, on, off, max)
+                                               : sole_events(c, foot, on, off, max);
 }
 
 static int cmp_strike(const void *a, const void *b) {

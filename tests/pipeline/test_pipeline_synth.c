@@ -173,6 +173,9 @@ static void test_treadmill_memory(void **st) {
 /* mean relative error of Tc (full) over the plate strikes of noise-level
  * trials, per method */
 static double tc_bias(int method, const char *pattern, double noise, int seeds, double *spread) {
+    int ssa = method == 3;
+    if (ssa)
+        method = SL_VEL_PREWINDOW;
     double sum = 0, sum2 = 0;
     int n = 0;
     sl_model m;
@@ -191,6 +194,7 @@ static double tc_bias(int method, const char *pattern, double noise, int seeds, 
         sl_pipeline_options o;
         sl_pipeline_options_default(&o);
         o.velocity_method = method;
+        o.use_ssa = ssa;
         sl_analysis a;
         sl_analysis_init(&a);
         assert_int_equal(sl_pipeline_analyze(&a, &t, &m, &o, NULL), 0);
@@ -218,15 +222,15 @@ static double tc_bias(int method, const char *pattern, double noise, int seeds, 
 
 static void test_velocity_method_bias(void **st) {
     (void)st;
-    static const char *const names[3] = {"prewindow", "polyfit", "naive"};
-    double b[2][3][2], sd;
+    static const char *const names[4] = {"prewindow", "polyfit", "naive", "ssa-window"};
+    double b[2][4][2], sd;
     const char *pats[2] = {"RFS", "FFS"};
     const double noises[2] = {0.0, 1.0};
     printf("# Tc bias (mean relative error vs the true pre-impact state, full model)\n");
     printf("# pattern noise_mm method mean_rel_err sd\n");
     for (int pi = 0; pi < 2; pi++)
         for (int ni = 0; ni < 2; ni++)
-            for (int mth = 0; mth < 3; mth++) {
+            for (int mth = 0; mth < 4; mth++) {
                 double mean = tc_bias(mth, pats[pi], noises[ni], ni ? 3 : 1, &sd);
                 b[pi][mth][ni] = mean;
                 printf("%s %.1f %s %+.3f %.3f\n", pats[pi], noises[ni], names[mth], mean, sd);
@@ -325,14 +329,14 @@ static void test_no_plate_stated_pattern(void **st) {
         ok++;
         assert_int_equal(s->si_source, SL_SI_PATTERN);
         assert_true(s->variant_ok[SL_PV_FULL]);
-        /* kinematic onsets (foot-velocity method) within 50 ms */
+        /* kinematic onsets (sole-height method, RFS) within one frame */
         double best = 1;
         for (int k = 0; k < truth->nstrikes; k++)
             if (truth->strike[k].foot == s->foot)
                 best = fmin(best, fabs(truth->strike[k].onset - s->onset));
         if (best > 3.0 / p.point_rate)
             printf("# kinematic onset %.3f s off the truth\n", best);
-        assert_true(best <= 0.05);
+        assert_true(best <= 1.0 / p.point_rate);
     }
     assert_true(ok >= 3);
     sl_analysis_free(&a);

@@ -85,9 +85,10 @@ int sl_map_set(sl_marker_map *map, const char *point_name, const char *const *la
 /* How the pre-impact velocities are estimated (docs/pipeline.md measures the
  * bias of each on the synthetic runner). */
 enum sl_velocity_method {
-    SL_VEL_PREWINDOW = 0, /* default: Butterworth over the pre-contact window only
-                             (odd-reflected at both ends), central difference at
-                             the pre-impact frame */
+    SL_VEL_PREWINDOW = 0, /* default: the zero-lag Butterworth over the pre-contact
+                             window only (sl_filter_precontact: ends extended by a
+                             local quadratic), derivative at the pre-impact frame;
+                             with use_ssa, SSA of the same window instead */
     SL_VEL_POLYFIT = 1,   /* least-squares quadratic over the last vel_window_s
                              before onset, derivative at the pre-impact frame */
     SL_VEL_NAIVE = 2      /* for comparison only: Butterworth across the whole
@@ -102,6 +103,15 @@ enum sl_si_source {
     SL_SI_PATTERN = 3   /* options.stated_pattern: RFS 0.15, MFS 0.50, FFS 0.73 */
 };
 
+/* How strikes are found from kinematics (docs/pipeline.md compares them). */
+enum sl_kin_event_method {
+    SL_KEV_SOLE = 0, /* default: the model's sole line (on the ankle and foot points)
+                        reaching the ground level */
+    SL_KEV_FVA = 1   /* O'Connor et al. 2007 foot-velocity algorithm: minimum of the
+                        foot centre's vertical velocity, refined to the impact's
+                        acceleration peak */
+};
+
 /* Which signal found a strike's onset. */
 enum sl_event_source { SL_EV_FORCE = 0, SL_EV_KINEMATIC = 1 };
 
@@ -109,9 +119,10 @@ typedef struct sl_pipeline_options {
     double kin_cutoff_hz;     /* 10: Butterworth cut-off for points */
     double force_cutoff_hz;   /* 50: Butterworth cut-off for forces; 0 = no filter */
     int filter_order;         /* 4: order of the zero-lag (forward-backward) filter */
-    int use_ssa;              /* 0; 1: singular spectrum analysis instead of
-                                 Butterworth for points (needs filter.h's SSA) */
-    int ssa_window;           /* frames, SSA embedding window (0: rate / 10) */
+    int use_ssa;              /* 0; 1: singular spectrum analysis instead of the
+                                 Butterworth in SL_VEL_PREWINDOW */
+    int ssa_window;           /* frames, SSA embedding window (0: rate / 10, at most
+                                 half the window) */
     int ssa_components;       /* reconstruction components (0: 3) */
     double force_threshold_n; /* 20: onset where Fy first exceeds it, toe-off where it
                                  falls back below */
@@ -132,10 +143,11 @@ typedef struct sl_pipeline_options {
                                  SL_VEL_POLYFIT uses the last 0.06 s of it */
     int kinematic_fit;        /* 1: least-squares fit per frame with the model's
                                  segment lengths before filtering */
-    double max_gap_s;         /* 0.1: marker gaps up to this are filled by cubic
-                                 interpolation (reported); longer = missing */
-    double foot_vel_threshold; /* 0.2 m/s: kinematic onset needs the foot centre's
+    double max_gap_s;         /* 0.1: marker gaps up to this are filled by linear
+                                 interpolation (reported); longer stay missing */
+    double foot_vel_threshold; /* 0.2 m/s: SL_KEV_FVA onset needs the foot centre's
                                  vertical velocity below -this */
+    int kin_event_method;     /* enum sl_kin_event_method, for strikes without a plate */
 } sl_pipeline_options;
 
 void sl_pipeline_options_default(sl_pipeline_options *opt);
