@@ -94,6 +94,7 @@ await page.addInitScript(() => {
 });
 
 async function open(hash, ready) {
+  await page.goto('about:blank'); // a fresh document per page, also for the same hash
   await page.goto(BASE + '/' + hash);
   await page.waitForSelector(`main[data-ready="${ready}"]`, { timeout: 20000 });
   await page.waitForLoadState('networkidle').catch(() => {});
@@ -227,16 +228,17 @@ await step('trial page', async () => {
   const want = strikes.map((s) => s.force && s.force.F_imp).filter(Number.isFinite);
   check('GRF marks F_imp of every strike at the API\'s values', fimp.length === want.length && fimp.every((v, i) => close(v, want[i], 1e-9)), `${fimp.map((v) => v.toFixed(3)).join(' ')}`);
   check('GRF F_imp near the synthetic truth', want.every((v, i) => close(v, synth.strikes[i].F_imp, 0.05)), `${want.map((v) => v.toFixed(3))} vs ${synth.strikes[0].F_imp.toFixed(3)}`);
-  check('GRF marks a loading-rate window per strike', (await marks(grf, 'loading-window')) === strikes.length);
+  check('GRF marks a loading-rate window per strike with F_imp', (await marks(grf, 'loading-window')) === want.length, `${await marks(grf, 'loading-window')} vs ${want.length}`);
   check('GRF has vertical and horizontal force lines', (await marks(grf, 'Fy')) === 1 && (await marks(grf, 'Fx')) === 1);
-  await page.waitForFunction((n) => document.querySelectorAll('#sticks svg').length >= n, Math.min(strikes.length, 12), { timeout: 20000 });
+  const withInd = strikes.filter((s) => s.indicators && s.indicators.full && Number.isFinite(s.indicators.full.Tc));
+  await page.waitForFunction((n) => document.querySelectorAll('#sticks svg').length >= n, Math.min(withInd.length, 12), { timeout: 20000 });
   const nStick = await page.$$eval('#sticks svg', (s) => s.length);
-  check('a stick figure per strike', nStick === Math.min(strikes.filter((s) => s.indicators && s.indicators.full).length, 12), `${nStick}`);
+  check('a stick figure per strike with indicators', nStick === Math.min(withInd.length, 12), `${nStick}`);
   const vq = await page.$$eval('#sticks [aria-label="v_Q"] title', (t) => t.map((x) => x.textContent));
-  const wantVq = strikes.filter((s) => s.indicators && s.indicators.full).slice(0, 12).map((s) => s.indicators.full.v_Q.t);
+  const wantVq = withInd.slice(0, 12).map((s) => s.indicators.full.v_Q.t);
   check('stick figures draw v_Q with the API\'s values', vq.length === wantVq.length && vq.every((t, i) => t.includes(wantVq[i].toFixed(3))), vq[0] || '');
   const indRows = await page.$$eval(`[data-table="trial-${synthTrialId}-indicators"] tbody tr:not(.empty)`, (r) => r.length);
-  const nInd = strikes.reduce((a, s) => a + Object.keys(s.indicators || {}).length, 0);
+  const nInd = strikes.reduce((a, s) => a + Object.values(s.indicators || {}).filter((r) => Number.isFinite(r.Tc)).length, 0);
   check('indicator table: one row per strike and variant', indRows === nInd, `${indRows} vs ${nInd}`);
   await shot('trial');
   // exclude and relabel the last strike through the table
@@ -304,16 +306,18 @@ await step('models page', async () => {
   await page.waitForSelector('#models-charts svg', { timeout: 60000 });
   await page.waitForSelector('[data-table="table3-mu_c"]', { timeout: 30000 });
   const strikes = (await api('GET', '/strikes?limit=1000')).json.items;
-  const groups = [...new Set(strikes.map((s) => s.pattern || '(none)'))];
+  const groups = [...new Set(strikes.map((s) => s.pattern || 'none'))];
   const nCharts = await page.$$eval('#models-charts figure', (f) => f.length);
   check('model comparison: a chart per group and indicator', nCharts === groups.length * 2, `${nCharts} for groups ${groups}`);
   const curves = await page.$$eval('#models-charts figure:first-child svg [aria-label^="mean "]', (e) => e.length);
   check('model comparison: five variant curves', curves === 5);
   const t3 = await page.$$eval('[data-table="table3-mu_c"] tbody tr', (rows) => rows.map((r) => [...r.cells].map((c) => c.textContent)));
-  const g = groups[0];
-  const vals = strikes.filter((s) => (s.pattern || '(none)') === g).map((s) => s.indicators && s.indicators['2seg'] && s.indicators['2seg'].mu_c).filter(Number.isFinite);
+  const g = 'RFS', gi = groups.indexOf(g);
+  const vals = strikes.filter((s) => (s.pattern || 'none') === g).map((s) => s.indicators && s.indicators['2seg'] && s.indicators['2seg'].mu_c).filter(Number.isFinite);
   const m = vals.reduce((a, b) => a + b, 0) / vals.length;
-  check('table 3: mu_c of 2seg matches the strikes', t3.length === 5 && close(+t3[4][1], m, 1e-3), `${t3[4] && t3[4][1]} vs ${m}`);
+  const head = await page.$$eval('[data-table="table3-mu_c"] thead th', (c) => c.map((x) => x.textContent));
+  const col = head.indexOf('RFS μ_c mean');
+  check('table 3: mu_c of 2seg (RFS) matches the strikes', t3.length === 5 && gi >= 0 && col > 0 && close(+t3[4][col], m, 1e-3), `${t3[4] && t3[4][col]} vs ${m}`);
   await shot('models');
 });
 

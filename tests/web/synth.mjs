@@ -30,14 +30,20 @@ export function synthTrial({ nstrikes = 6, speed = 2.5, contact = 0.25, flight =
     const cur = mine.find((s) => t >= s.onset && t < s.off);
     if (cur) {
       const tau = (t - cur.onset) / contact;
-      const th = tau < 0.16 ? thTd + (-40 - thTd) * (tau / 0.16) : tau < 0.6 ? -40 : -40 - 35 * ((tau - 0.6) / 0.4);
-      return { x: cur.ax, y: ankleH, th };
+      if (tau < 0.6) return { x: cur.ax, y: ankleH, th: tau < 0.16 ? thTd + (-40 - thTd) * (tau / 0.16) : -40 };
+      // heel-off: the foot turns about P1 (metatarsal heads), the ankle rises
+      const th = -40 - 35 * ((tau - 0.6) / 0.4);
+      const p1 = [cur.ax + Lhf * Math.cos(rad(-40)), ankleH + Lhf * Math.sin(rad(-40))];
+      return { x: p1[0] - Lhf * Math.cos(rad(th)), y: p1[1] - Lhf * Math.sin(rad(th)), th };
     }
     // swing: cubic Hermite from the last toe-off to the next touchdown
-    const next = mine.find((s) => s.onset > t);
-    const prev = [...mine].reverse().find((s) => s.off <= t);
-    const tA = prev ? prev.off : -0.4, tB = next ? next.onset : duration + 0.4;
-    const pA = prev ? { x: prev.ax, y: ankleH, th: -75 } : { x: hipX(tA) - 0.4, y: 0.15, th: -75 };
+    // before the first and after the last stance: virtual stances one stride away
+    const first = mine[0], last = mine[mine.length - 1];
+    const virt = (s, k) => ({ onset: s.onset + 2 * k * step, off: s.off + 2 * k * step, ax: s.ax + 2 * k * step * speed });
+    const next = mine.find((s) => s.onset > t) || virt(last, 1);
+    const prev = [...mine].reverse().find((s) => s.off <= t) || virt(first, -1);
+    const tA = prev.off, tB = next.onset;
+    const pA = prev ? { x: prev.ax + Lhf * (Math.cos(rad(-40)) - Math.cos(rad(-75))), y: ankleH + Lhf * (Math.sin(rad(-40)) - Math.sin(rad(-75))), th: -75 } : { x: hipX(tA) - 0.4, y: 0.15, th: -75 };
     const pB = next ? { x: next.ax, y: ankleH, th: thTd } : { x: hipX(tB) + ahead, y: ankleH, th: thTd };
     const vA = { x: speed * 1.2, y: 0.8, th: 0 }, vB = { x: 0.6, y: -0.6, th: -60 }; // per s (th in deg/s)
     const T = tB - tA, s = (t - tA) / T;
@@ -79,7 +85,7 @@ export function synthTrial({ nstrikes = 6, speed = 2.5, contact = 0.25, flight =
     const t = i / kRate, P = pose(t);
     kin.push([t.toFixed(4), ...POINTS.flatMap((p) => [P[p][0].toFixed(5), P[p][1].toFixed(5)])].join(','));
   }
-  // force CSV at 1000 Hz: RFS curve, transient peak near 28 ms
+  // force CSV at 1000 Hz: RFS curve, transient peak near 30 ms
   const bw = mass * 9.81;
   const force = ['# rate_hz: 1000', 'time,fx,fy,cop_x'];
   const world = (s, c) => s.ax + c[0] * Math.cos(rad(thTd)) - c[1] * Math.sin(rad(thTd));
@@ -92,7 +98,7 @@ export function synthTrial({ nstrikes = 6, speed = 2.5, contact = 0.25, flight =
     const s = strikes.find((x) => t >= x.onset && t <= x.off);
     if (!s) { force.push(`${t.toFixed(4)},0,0,0`); continue; }
     const tau = (t - s.onset) / contact;
-    const fy = bw * (2.3 * Math.sin(Math.PI * tau) + 1.2 * Math.exp(-(((t - s.onset - 0.028) / 0.009) ** 2)));
+    const fy = bw * (2.3 * Math.sin(Math.PI * tau) + 1.0 * Math.exp(-(((t - s.onset - 0.03) / 0.012) ** 2)));
     const fx = -bw * 0.3 * Math.sin(2 * Math.PI * tau);
     const cop = s.cop0 + (s.cop1 - s.cop0) * tau;
     force.push(`${t.toFixed(4)},${fx.toFixed(3)},${fy.toFixed(3)},${cop.toFixed(5)}`);
@@ -102,7 +108,7 @@ export function synthTrial({ nstrikes = 6, speed = 2.5, contact = 0.25, flight =
     let best = 0;
     for (let t = s.onset; t < s.onset + 0.06; t += 0.0005) {
       const tau = (t - s.onset) / contact;
-      best = Math.max(best, 2.3 * Math.sin(Math.PI * tau) + 1.2 * Math.exp(-(((t - s.onset - 0.028) / 0.009) ** 2)));
+      best = Math.max(best, 2.3 * Math.sin(Math.PI * tau) + 1.0 * Math.exp(-(((t - s.onset - 0.03) / 0.012) ** 2)));
     }
     s.F_imp = best;
   }

@@ -45,7 +45,7 @@ export function fmt(x, digits = 3) {
   const dec = Math.max(0, digits - 1 - Math.floor(Math.log10(a)));
   return x.toFixed(Math.min(dec, 6));
 }
-export const fmtP = (p) => (p === null || p === undefined || !Number.isFinite(+p) ? '–' : p < 1e-4 ? p.toExponential(1) : (+p).toFixed(4));
+export const fmtP = (p) => (p === null || p === undefined || !Number.isFinite(+p) ? '–' : p < 1e-4 ? p.toExponential(2) : (+p).toFixed(4));
 
 let toastTimer = 0;
 export function toast(msg) {

@@ -33,7 +33,7 @@ export function valueOf(strike, key, model = 'full') {
 export const GROUP_BY = { pattern: 'pattern', subject: 'subject', condition: 'condition', foot: 'foot', trial: 'trial', none: 'none' };
 export function groupKey(strike, by) {
   switch (by) {
-    case 'pattern': return strike.pattern || '(none)';
+    case 'pattern': return strike.pattern || 'none'; // as the server's analyses name it
     case 'subject': return strike.subject_code || String(strike.subject_id);
     case 'condition': return strike.condition || '(none)';
     case 'foot': return strike.foot;

@@ -14,7 +14,8 @@ export async function sweepGroups({ filter, group_by = 'pattern', model = 'full'
   const r = await api.analysisSweep({ filter, group_by, model, si: { from: 0, to: 1, step: SI_STEP } });
   const si = r.si || [];
   const groups = (r.groups || []).map((g) => ({ key: g.key, n: g.n, mean: {}, sd: {} }));
-  const missing = keys.filter((k) => !(r.groups || []).every((g) => Array.isArray(g[k + '_mean'])));
+  // an indicator whose mean or SD curve the server does not send is swept here
+  const missing = keys.filter((k) => !(r.groups || []).every((g) => Array.isArray(g[k + '_mean']) && Array.isArray(g[k + '_sd'])));
   (r.groups || []).forEach((g, i) => {
     for (const k of keys) {
       if (missing.includes(k)) continue;
@@ -35,23 +36,34 @@ export async function sweepGroups({ filter, group_by = 'pattern', model = 'full'
 }
 
 async function clientSweep({ filter, group_by, model, keys, si }) {
-  const strikes = (await api.listStrikes(filter)).filter((s) => s.indicators && s.indicators[model]).slice(0, MAX_FALLBACK);
+  const strikes = (await api.listStrikes(filter)).slice(0, MAX_FALLBACK);
   const anthro = new Map();
   const curves = [];
   const from = si.length ? si[0] : 0, to = si.length ? si[si.length - 1] : 1;
   const step = si.length > 1 ? si[1] - si[0] : SI_STEP;
-  for (const s of strikes) {
+  const finite = (p) => p && Object.values(p).every((v) => Array.isArray(v) && v.every(Number.isFinite));
+  async function one(s) {
     const full = await api.getStrike(s.id);
-    if (!full.state || !full.state.points) continue;
-    if (!anthro.has(s.subject_id)) anthro.set(s.subject_id, await api.getAnthropometrics(s.subject_id).catch(() => null));
-    const a = anthro.get(s.subject_id);
+    if (!full.state || !finite(full.state.points) || !finite(full.state.velocities)) return;
+    if (!anthro.has(s.subject_id)) anthro.set(s.subject_id, api.getAnthropometrics(s.subject_id).catch(() => null));
+    const a = await anthro.get(s.subject_id);
     const body = { model, contact_foot: s.foot, points: full.state.points, velocities: full.state.velocities, si: { from, to, step } };
     if (a) { body.anthropometrics = a.segments; body.body_mass = a.body_mass; }
     const r = await api.evaluateSweep(body);
     const rows = r.rows || [];
     const values = {};
     for (const k of keys) values[k] = rows.map((x) => x[k]);
-    curves.push({ group: groupKey(s, group_by), si: rows.map((x) => x.si), values });
+    curves.push({ id: s.id, group: groupKey(s, group_by), si: rows.map((x) => x.si), values });
   }
+  // a few requests at a time; a strike the core refuses is left out
+  let next = 0;
+  const worker = async () => {
+    while (next < strikes.length) {
+      const s = strikes[next++];
+      try { await one(s); } catch { /* skipped */ }
+    }
+  };
+  await Promise.all(Array.from({ length: 6 }, worker));
+  curves.sort((x, y) => x.id - y.id);
   return groupCurves(curves, keys);
 }

@@ -41,7 +41,8 @@ export function loadingWindow(forces, s, bw) {
   if (i >= t.length) return [NaN, NaN];
   const t0 = t[i];
   const stance = f.stance_time;
-  const noTransient = Number.isFinite(stance) && Number.isFinite(f.t_imp) && Math.abs(f.t_imp - 0.08 * stance) < 2e-3;
+  const noTransient = typeof f.has_transient === 'boolean' ? !f.has_transient
+    : Number.isFinite(stance) && Number.isFinite(f.t_imp) && Math.abs(f.t_imp - 0.08 * stance) < 2e-3;
   if (noTransient) return [t0, s.onset + 0.063 * stance];
   const target = 0.9 * f.F_imp * bw;
   while (i < t.length && fy[i] < target) i++;
@@ -69,9 +70,12 @@ export async function render(main, params) {
   const trial = await api.getTrial(id);
   const strikes = await api.listStrikes({ trial_id: id, excluded: 'all', sort: 'onset', order: 'asc' });
   strikes.forEach((s, i) => { s.n = i + 1; });
-  let bodyMass = null;
-  try { bodyMass = (await api.getAnthropometrics(trial.subject_id)).body_mass; } catch { /* unknown */ }
-  const bw = (bodyMass || 0) * 9.81;
+  // body weight: the one the pipeline used (strike.force.body_weight_n), else the subject's
+  let bw = (strikes.find((s) => s.force && s.force.body_weight_n > 0) || { force: {} }).force.body_weight_n || 0;
+  if (!bw) {
+    try { bw = (await api.getAnthropometrics(trial.subject_id)).body_mass * 9.81; } catch { /* unknown */ }
+  }
+  const hasInd = (s, v = 'full') => !!(s.indicators && s.indicators[v] && Number.isFinite(s.indicators[v].Tc));
 
   main.replaceChildren(h('h1', `Trial ${trial.id} · ${trial.subject_code || 'subject ' + trial.subject_id}`));
   const info = h('section.card', h('h2', 'Trial'), h('dl.kv',
@@ -137,7 +141,8 @@ export async function render(main, params) {
       { key: 'loading_rate', label: 'γ (BW/s)', num: true, cell: (s) => h('span', fmt(s.force && s.force.loading_rate, 4)), csv: (s) => s.force && s.force.loading_rate },
       { key: 'stance_time', label: 'stance (s)', num: true, cell: (s) => h('span', fmt(s.force && s.force.stance_time, 4)), csv: (s) => s.force && s.force.stance_time },
       { key: 'fit_rms_mm', label: 'fit RMS (mm)', num: true },
-      { key: 'reason', label: 'status', fmt: (v, s) => v || (s.indicators && Object.keys(s.indicators).length ? 'ok' : 'no indicators') },
+      { key: 'status', label: 'status', cell: (s) => h('span', { title: s.reason || '' }, (s.status || (hasInd(s) ? 'ok' : 'no indicators')).replace(/_/g, ' ')), csv: (s) => s.status },
+      { key: 'reason', label: 'reason', cell: (s) => h('span.muted', s.reason || ''), csv: (s) => s.reason },
       { key: 'excluded', label: 'excluded', cell: (s) => h('input', { type: 'checkbox', checked: !!s.excluded, 'aria-label': `exclude strike ${s.n}`, on: { change: async (e) => {
         try { await api.updateStrike(s.id, { excluded: e.target.checked }); s.excluded = e.target.checked; e.target.closest('tr').classList.toggle('excluded', s.excluded); } catch (err) { toast(err.message); e.target.checked = !e.target.checked; }
       } } }), csv: (s) => (s.excluded ? 1 : 0) },
@@ -148,7 +153,7 @@ export async function render(main, params) {
   // indicators per variant
   const indRows = [];
   for (const s of strikes) for (const v of VARIANTS) {
-    const r = s.indicators && s.indicators[v];
+    const r = hasInd(s, v) && s.indicators[v];
     if (r) indRows.push({ n: s.n, strike: s.id, model: v, ...r, v_t: r.v_Q && r.v_Q.t, v_n: r.v_Q && r.v_Q.n, xi_pct: r.xi * 100, chi_pct: r.chi * 100 });
   }
   const indTable = dataTable({
@@ -166,7 +171,7 @@ export async function render(main, params) {
   // stick figures at the pre-impact instants
   const sticks = h('div.grid3#sticks');
   main.append(h('h2', 'Pre-impact posture of each strike'), sticks);
-  const withState = strikes.filter((s) => s.indicators && s.indicators.full).slice(0, MAX_STICKS);
+  const withState = strikes.filter((s) => hasInd(s)).slice(0, MAX_STICKS);
   if (!withState.length) sticks.append(h('p.muted', 'No strike has a pre-impact state with indicators.'));
   for (const s of withState) {
     const c = chart({ title: `Strike ${s.n} · ${s.foot} · ${s.pattern || ''} · SI ${fmt(s.si, 2)}`, size: 'tall', name: `trial-${trial.id}-strike-${s.n}-stick` });

@@ -44,17 +44,20 @@ export async function render(main, params) {
   const status = h('p.muted#whatif-status', { 'aria-live': 'polite' }, ' ');
   const siIn = h('input#slider-si', { type: 'range', min: 0, max: 1, step: 0.01, value: 0.15, 'aria-label': 'strike index' });
   const siOut = h('output', { for: 'slider-si' }, '0.15');
-  const sliderRows = [h('label', { for: 'slider-si' }, 'strike index SI'), siIn, siOut];
+  const sliderRows = [h('span.muted', ''), h('span.muted', 'change'), h('span.muted', 'Δ'), h('span.muted', 'now'),
+    h('label', { for: 'slider-si' }, 'strike index SI'), siIn, siOut, h('output#now-si', '')];
+  const nowOut = {};
   const jointInputs = {};
   for (const j of JOINTS) {
     const inp = h('input', { id: 'slider-' + j.id, type: 'range', min: -30, max: 30, step: 1, value: 0, 'aria-label': j.label + ' change (degrees)' });
     const out = h('output', { for: 'slider-' + j.id }, '0°');
     jointInputs[j.id] = { inp, out };
-    sliderRows.push(h('label', { for: 'slider-' + j.id }, j.label), inp, out);
+    nowOut[j.id] = h('output', { 'aria-label': j.label + ' now (degrees)' }, '–');
+    sliderRows.push(h('label', { for: 'slider-' + j.id }, j.label), inp, out, nowOut[j.id]);
   }
   const kpis = h('div.kpis#whatif-kpis', INDICATORS.map((k) => h('div.kpi', { dataset: { kpi: k.key } },
     h('div.k', `${k.label} (${k.unit})`), h('div.v', '–'))));
-  const angleNote = h('p.muted#whatif-angles', ' ');
+  const angleNote = h('p.muted#whatif-angles', 'Δ: the slider\'s change; now: the joint angle of the state shown (degrees; hip and shoulder from the trunk line, knee and elbow flexion, ankle between shank and foot line).');
   const stick = chart({ title: 'Stick figure at the pre-impact instant', size: 'tall', name: 'whatif-stick' });
   const sweepSel = h('select', { 'aria-label': 'Indicator of the sweep' }, Object.entries(SWEEP_KEYS).map(([k, l]) => h('option', { value: k }, l)));
   const sweepChart = chart({ title: 'Indicator along the sole (this state)', name: 'whatif-sweep' });
@@ -132,7 +135,7 @@ export async function render(main, params) {
       sole: { heel: w(sole.heel), toe: w(sole.toe) },
     }), `contact foot ${foot}; Q at SI ${state.si.toFixed(2)} (red dot), v_Q arrow ${0.15} m per m/s`);
     const ja = jointAngles({ ...b, points: pose.points });
-    angleNote.textContent = 'joint angles now: ' + JOINTS.map((j) => `${j.label} ${ja[j.id].toFixed(0)}°`).join(', ');
+    for (const j of JOINTS) nowOut[j.id].textContent = ja[j.id].toFixed(0) + '°';
   }
 
   let sweepTimer = 0;
