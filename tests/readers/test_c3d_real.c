@@ -170,6 +170,36 @@ static void test_real(void **state) {
             }
         }
     }
+    /* the COP of every sample loaded over 200 N lies on its plate (corner
+     * bounding box + 2 cm); not in parameterOverflow.c3d, whose moment
+     * channels are constant */
+    if (strcmp(c->path, "btk-data/parameterOverflow.c3d") != 0)
+        for (int p = 0; p < t.nplates; p++) {
+            const sl_trial_plate *pl = &t.plates[p];
+            double lo[3], hi[3];
+            for (int i = 0; i < 3; i++) {
+                lo[i] = hi[i] = pl->corners[0][i];
+                for (int k = 1; k < 4; k++) {
+                    lo[i] = fmin(lo[i], pl->corners[k][i]);
+                    hi[i] = fmax(hi[i], pl->corners[k][i]);
+                }
+            }
+            size_t loaded = 0, off = 0;
+            for (size_t k = 0; k < t.nforce; k++) {
+                if (pl->force[3 * k + t.vertical_axis] < 200)
+                    continue;
+                loaded++;
+                for (int i = 0; i < 3; i++)
+                    if (!(pl->cop[3 * k + i] >= lo[i] - 0.02 && pl->cop[3 * k + i] <= hi[i] + 0.02)) {
+                        off++;
+                        break;
+                    }
+            }
+            if (off)
+                print_error("%s plate %d: %zu of %zu loaded samples have the COP off the plate\n", c->path, p + 1,
+                            off, loaded);
+            assert_int_equal(off, 0);
+        }
     /* points finite or NaN, in a lab of a few tens of metres */
     for (size_t k = 0; k < t.nframes * (size_t)t.npoints * 3; k++)
         assert_true(isnan(t.xyz[k]) || fabs(t.xyz[k]) < 100);
