@@ -117,21 +117,74 @@ static int count_mapped(const sl_marker_map *m, const sl_trial *t) {
     return n;
 }
 
+/* Plug-in Gait look-alikes of other labs: per point, alternatives tried in
+ * order when the preset's labels are absent (all labels of one must exist). */
+static const struct {
+    int point;
+    int kind;
+    const char *l[4];
+} synonyms[] = {
+    {SL_P_HIP, SL_MAP_HIP_BELL, {"LASI", "RASI", "SACR", NULL}},
+    {SL_P_HIP, SL_MAP_HIP_BELL, {"L.ASIS", "R.ASIS", "L.PSIS", "R.PSIS"}},
+    {SL_P_HIP, SL_MAP_HIP_BELL, {"L.ASIS", "R.ASIS", "V.Sacral", NULL}},
+    {SL_P_SHOULDER, SL_MAP_MEAN, {"LSH", "RSH", NULL, NULL}},
+    {SL_P_SHOULDER, SL_MAP_MEAN, {"LACR", "RACR", NULL, NULL}},
+    {SL_P_SHOULDER, SL_MAP_MEAN, {"L.Acromium", "R.Acromium", NULL, NULL}},
+    {SL_P_HEAD, SL_MAP_MEAN, {"HEAD", NULL, NULL, NULL}},
+    {SL_P_HEAD, SL_MAP_MEAN, {"R.Temple", "L.Temple", "Top.Head", NULL}},
+    {SL_P_ELBOW_R, SL_MAP_MEAN, {"RLEL", "RMEL", NULL, NULL}},
+    {SL_P_ELBOW_L, SL_MAP_MEAN, {"LLEL", "LMEL", NULL, NULL}},
+    {SL_P_ELBOW_R, SL_MAP_MEAN, {"R.Elbow", NULL, NULL, NULL}},
+    {SL_P_ELBOW_L, SL_MAP_MEAN, {"L.Elbow", NULL, NULL, NULL}},
+    {SL_P_HAND_R, SL_MAP_MEAN, {"RWR", NULL, NULL, NULL}},
+    {SL_P_HAND_L, SL_MAP_MEAN, {"LWR", NULL, NULL, NULL}},
+    {SL_P_HAND_R, SL_MAP_MEAN, {"R.Wrist.Med", "R.Wrist.Lat", NULL, NULL}},
+    {SL_P_HAND_L, SL_MAP_MEAN, {"L.Wrist.Med", "L.Wrist.Lat", NULL, NULL}},
+    {SL_P_HAND_R, SL_MAP_MEAN, {"RFIN", NULL, NULL, NULL}},
+    {SL_P_HAND_L, SL_MAP_MEAN, {"LFIN", NULL, NULL, NULL}},
+    {SL_P_KNEE_R, SL_MAP_MEAN, {"RLEPI", NULL, NULL, NULL}},
+    {SL_P_KNEE_L, SL_MAP_MEAN, {"LLEPI", NULL, NULL, NULL}},
+    {SL_P_KNEE_R, SL_MAP_MEAN, {"R.Knee.Lateral", "R.Knee.Medial", NULL, NULL}},
+    {SL_P_KNEE_L, SL_MAP_MEAN, {"L.Knee.Lateral", "L.Knee.Medial", NULL, NULL}},
+    {SL_P_ANKLE_R, SL_MAP_MEAN, {"RLMAL", NULL, NULL, NULL}},
+    {SL_P_ANKLE_L, SL_MAP_MEAN, {"LLMAL", NULL, NULL, NULL}},
+    {SL_P_ANKLE_R, SL_MAP_MEAN, {"R.Ankle.Lateral", "R.Ankle.Medial", NULL, NULL}},
+    {SL_P_ANKLE_L, SL_MAP_MEAN, {"L.Ankle.Lateral", "L.Ankle.Medial", NULL, NULL}},
+    {SL_P_FOOT_R, SL_MAP_MEAN, {"RP1MT", "RP5MT", NULL, NULL}},
+    {SL_P_FOOT_L, SL_MAP_MEAN, {"LP1MT", "LP5MT", NULL, NULL}},
+    {SL_P_FOOT_R, SL_MAP_MEAN, {"R.MT1", "R.MT5", NULL, NULL}},
+    {SL_P_FOOT_L, SL_MAP_MEAN, {"L.MT1", "L.MT5", NULL, NULL}},
+    {SL_P_FOOT_R, SL_MAP_MEAN, {"RMT2", NULL, NULL, NULL}},
+    {SL_P_FOOT_L, SL_MAP_MEAN, {"LMT2", NULL, NULL, NULL}},
+};
+
+static int all_found(const sl_trial *t, const sl_map_point *mp) {
+    if (mp->kind == SL_MAP_UNSET || mp->nlabels == 0)
+        return 0;
+    for (int i = 0; i < mp->nlabels; i++)
+        if (sl_pipe_find_label(t, mp->labels[i]) < 0)
+            return 0;
+    return 1;
+}
+
 void sl_map_auto(sl_marker_map *map, const sl_trial *trial) {
     sl_marker_map a, b;
     sl_map_preset(&a, "joint-centres", NULL);
     sl_map_preset(&b, "plug-in-gait", NULL);
-    /* Plug-in Gait variants: sacrum instead of the PSIS pair, finger marker
-     * for a missing wrist pair */
-    if (sl_pipe_find_label(trial, "LPSI") < 0 && sl_pipe_find_label(trial, "SACR") >= 0)
-        set_labels(&b.point[SL_P_HIP], SL_MAP_HIP_BELL, "LASI", "RASI", "SACR", NULL);
-    if (sl_pipe_find_label(trial, "RWRA") < 0 && sl_pipe_find_label(trial, "RFIN") >= 0)
-        set_labels(&b.point[SL_P_HAND_R], SL_MAP_MEAN, "RFIN", NULL, NULL, NULL);
-    if (sl_pipe_find_label(trial, "LWRA") < 0 && sl_pipe_find_label(trial, "LFIN") >= 0)
-        set_labels(&b.point[SL_P_HAND_L], SL_MAP_MEAN, "LFIN", NULL, NULL, NULL);
-    if (sl_pipe_find_label(trial, "LFHD") < 0 && sl_pipe_find_label(trial, "HEAD") >= 0)
-        set_labels(&b.point[SL_P_HEAD], SL_MAP_MEAN, "HEAD", NULL, NULL, NULL);
-    *map = count_mapped(&b, trial) > count_mapped(&a, trial) ? b : a;
+    for (size_t k = 0; k < sizeof synonyms / sizeof synonyms[0]; k++) {
+        sl_map_point *mp = &b.point[synonyms[k].point];
+        if (all_found(trial, mp))
+            continue;
+        sl_map_point alt;
+        set_labels(&alt, synonyms[k].kind, synonyms[k].l[0], synonyms[k].l[1], synonyms[k].l[2],
+                   synonyms[k].l[3]);
+        if (all_found(trial, &alt))
+            *mp = alt;
+    }
+    int na = count_mapped(&a, trial), nb = count_mapped(&b, trial);
+    *map = nb > na ? b : a;
+    if (nb > na && nb < SL_NPOINT)
+        snprintf(map->name, sizeof map->name, "plug-in-gait*");
 }
 
 static void sub3(const double *a, const double *b, double *o) {

@@ -1118,7 +1118,13 @@ int sl_pipeline_analyze(sl_analysis *out, const sl_trial *t, const sl_model *m,
                     int pa = f ? SL_P_ANKLE_R : SL_P_ANKLE_L, pf = f ? SL_P_FOOT_R : SL_P_FOOT_L;
                     const double *A = P3 + (fo * SL_NPOINT + (size_t)pa) * 3;
                     const double *F = P3 + (fo * SL_NPOINT + (size_t)pf) * 3;
-                    if (isnan(A[0]) || isnan(F[0]) || isnan(s->cop_onset))
+                    if (isnan(s->cop_onset))
+                        continue;
+                    if (isnan(A[0]))
+                        A = F; /* one of the two is enough to tell the feet apart */
+                    if (isnan(F[0]))
+                        F = A;
+                    if (isnan(A[0]))
                         continue;
                     double mx = c.psign * 0.5 * (A[c.paxis] + F[c.paxis]);
                     double ml = 0.5 * (A[c.laxis] + F[c.laxis]);
