@@ -290,6 +290,7 @@ await step('strike-index page', async () => {
   const hasBoth = ref.groups.some((g) => g.key === 'RFS') && ref.groups.some((g) => g.key === 'FFS');
   if (hasBoth) check('SI plot draws the combined curve', (await marks('si-Tc', 'combined')) >= 1);
   else skip('SI combined curve', `groups ${ref.groups.map((g) => g.key)}`);
+  await shot('si');
   // the figure's data table against the API
   await page.click('details summary');
   const row = await page.$$eval('[data-table^="si-sweep"] tbody tr', (rows) => rows.map((r) => [...r.cells].map((c) => c.textContent)));

@@ -4,16 +4,16 @@
 import { h, fmt } from './dom.js';
 import { saveCsv, slug } from './export.js';
 
-export function dataTable({ title, columns, rows, name, rowAttrs, empty = 'No rows.' }) {
+export function dataTable({ title, columns, rows, name, rowAttrs, empty = 'No rows.', showTitle = true }) {
   const fname = name || slug(title || 'table');
-  const head = h('tr', columns.map((c) => h('th' + (c.num ? '.num' : ''), { scope: 'col' }, c.label || c.key)));
+  const head = h('tr', columns.map((c) => h('th' + (c.num ? '.num' : ''), { scope: 'col' }, c.label ?? c.key)));
   const body = h('tbody');
   const table = h('table.data', { dataset: { table: fname } }, title ? h('caption', { class: 'muted', style: 'display:none' }, title) : null, h('thead', head), body);
   let current = rows || [];
   function fill(list) {
     current = list;
     body.replaceChildren(...(list.length ? list.map((r) => h('tr', rowAttrs ? rowAttrs(r) : null, columns.map((c) => {
-      const td = h('td' + (c.num ? '.num' : ''));
+      const td = h('td' + (c.num ? '.num' : '') + (c.wrap ? '.wrap' : ''));
       if (c.cell) td.append(c.cell(r));
       else td.textContent = c.fmt ? c.fmt(r[c.key], r) : c.num ? fmt(r[c.key], c.digits || 4) : (r[c.key] ?? '');
       return td;
@@ -22,7 +22,7 @@ export function dataTable({ title, columns, rows, name, rowAttrs, empty = 'No ro
   fill(current);
   const csvCols = columns.filter((c) => c.csv !== false).map((c) => ({ key: c.key, label: c.csvLabel || c.label || c.key, csv: typeof c.csv === 'function' ? c.csv : undefined }));
   const el = h('div.tablewrap',
-    h('div.tablecap', title ? h('strong', title) : null,
+    h('div.tablecap', title && showTitle ? h('strong', title) : null,
       h('span.exports', h('button.small', { type: 'button', dataset: { export: 'csv' }, 'aria-label': `Export ${title || 'table'} as CSV`, on: { click: () => saveCsv(csvCols, current, fname) } }, 'CSV'))),
     h('div.tablebox', table));
   return { el, update: fill, rows: () => current };

@@ -74,9 +74,13 @@ export function addLegend(svg, items, marginLeft = 50, y = 12) {
       Object.entries({ x: 0, y: -5, width: 22, height: 10, fill: it.color, 'fill-opacity': 0.18 }).forEach(([k, v]) => r.setAttribute(k, v));
       item.append(r);
     }
-    if (it.symbol) {
+    if (it.symbol === 'square') {
+      const c = document.createElementNS(XMLNS, 'rect');
+      Object.entries({ x: 7.5, y: -3.5, width: 7, height: 7, fill: 'none', stroke: it.color, 'stroke-width': 1.4 }).forEach(([k, v]) => c.setAttribute(k, v));
+      item.append(c);
+    } else if (it.symbol) {
       const c = document.createElementNS(XMLNS, 'circle');
-      Object.entries({ cx: 11, cy: 0, r: 3.5, fill: it.color }).forEach(([k, v]) => c.setAttribute(k, v));
+      Object.entries({ cx: 11, cy: 0, r: 3.5, fill: 'none', stroke: it.color, 'stroke-width': 1.4 }).forEach(([k, v]) => c.setAttribute(k, v));
       item.append(c);
     } else {
       const l = document.createElementNS(XMLNS, 'line');

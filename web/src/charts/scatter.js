@@ -26,7 +26,7 @@ export function scatterPlot({ width, height, points, xlabel, ylabel, styles, fit
     y: { label: ylabel, grid: true, nice: true },
     marks,
   });
-  const legend = keys.map((k) => ({ label: k, color: (styles[k] || {}).color || '#333', symbol: true }));
+  const legend = keys.map((k) => ({ label: k, color: (styles[k] || {}).color || '#333', symbol: (styles[k] || {}).symbol || 'circle' }));
   if (fit && Number.isFinite(fit.r)) legend.push({ label: `least squares, r = ${fit.r.toFixed(3)}`, color: '#000' });
   return addLegend(svg, legend, 56);
 }

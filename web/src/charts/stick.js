@@ -8,7 +8,7 @@ import { SEGMENTS } from '../model.js';
 const ARROW_SCALE = 0.15; // m of arrow per m/s
 
 export function stickPlot({ width, height, points, foot = 'left', contact, sole, com, coms, title, labels = false }) {
-  const c = foot === 'right' ? '_r' : '_l';
+  const c = foot === 'right' ? '_r' : foot === 'left' ? '_l' : '_none';
   const links = Object.entries(SEGMENTS).filter(([, [p, d]]) => points[p] && points[d]).map(([s, [p, d]]) => ({
     s, x1: points[p][0], y1: points[p][1], x2: points[d][0], y2: points[d][1],
     kind: s.endsWith(c) && /^(thigh|shank|hindfoot)/.test(s) ? 'contact' : (s.endsWith('_r') || s.endsWith('_l')) ? 'other' : 'axial',

@@ -12,7 +12,7 @@ export async function render(main, params, ctx) {
   const usersBox = h('section.card', h('h2', 'Users'));
   if (isAdmin) {
     const users = dataTable({
-      title: 'Users', name: 'users', columns: [
+      title: 'Users', name: 'users', showTitle: false, columns: [
         { key: 'id', label: 'id', num: true, fmt: (v) => v },
         { key: 'name', label: 'name' },
         { key: 'role', label: 'role', cell: (u) => h('select', { 'aria-label': `role of ${u.name}`, on: { change: async (e) => {
@@ -61,7 +61,7 @@ export async function render(main, params, ctx) {
   // tokens
   const tokBox = h('section.card', h('h2', 'My API tokens'), h('p.muted', 'For scripts (Python, R, MATLAB, curl): send as Authorization: Bearer <token>. The secret is shown once.'));
   const tokens = dataTable({
-    title: 'API tokens', name: 'tokens', columns: [
+    title: 'API tokens', name: 'tokens', showTitle: false, columns: [
       { key: 'id', label: 'id', num: true, fmt: (v) => v }, { key: 'name', label: 'name' }, { key: 'prefix', label: 'starts with' },
       { key: 'created', label: 'created' }, { key: 'last_used', label: 'last used', fmt: (v) => v || 'never' },
       { key: 'x', label: '', csv: false, cell: (t) => h('button.small.danger', { type: 'button', on: { click: async () => {
@@ -87,7 +87,7 @@ export async function render(main, params, ctx) {
   // audit
   const auditBox = h('section.card', h('h2', 'Audit log'));
   if (isAdmin) {
-    const audit = dataTable({ title: 'Audit log', name: 'audit', columns: [
+    const audit = dataTable({ title: 'Audit log', name: 'audit', showTitle: false, columns: [
       { key: 'at', label: 'at' }, { key: 'user', label: 'user', fmt: (v) => v || '–' }, { key: 'action', label: 'action' },
       { key: 'entity', label: 'entity' }, { key: 'entity_id', label: 'id', fmt: (v) => v ?? '' }, { key: 'detail', label: 'detail' },
     ], rows: [] });

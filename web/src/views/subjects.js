@@ -62,10 +62,9 @@ export async function render(main, params) {
     rowAttrs: (s) => (String(s.id) === String(params.id) ? { class: 'selected' } : null),
     columns: [
       { key: 'code', label: 'code', cell: (s) => h('a', { href: `#/subjects/${s.id}` }, s.code), csv: (s) => s.code },
-      { key: 'name', label: 'name' }, { key: 'sex', label: 'sex' },
-      { key: 'birth_year', label: 'born', fmt: (v) => v ?? '' },
-      { key: 'mass', label: 'mass (kg)', num: true }, { key: 'height', label: 'height (m)', num: true },
-      { key: 'anthropometrics', label: 'anthropometrics' }, { key: 'trials', label: 'trials', num: true, fmt: (v) => v ?? 0 },
+      { key: 'name', label: 'name' },
+      { key: 'mass', label: 'kg', num: true, fmt: (v) => (v == null ? '' : (+v).toFixed(1)) }, { key: 'height', label: 'm', num: true, fmt: (v) => (v == null ? '' : (+v).toFixed(2)) },
+      { key: 'anthropometrics', label: 'table' }, { key: 'trials', label: 'trials', num: true, fmt: (v) => v ?? 0 },
     ], rows: list, empty: 'No subjects yet: create one.',
   });
   const left = h('div', table.el, h('div.row', h('a.button', { href: '#/subjects/new' }, 'New subject')));
@@ -107,6 +106,11 @@ async function anthropometricsPanel(subject) {
   const fig = chart({ title: `Model of ${subject.code} at a reference posture`, size: 'tall', name: `model-${subject.code}` });
   const tableBox = h('div');
   const msg = h('div', { 'aria-live': 'polite' });
+  const stored = h('p.muted#anthro-stored');
+  const showStored = () => {
+    stored.textContent = `Stored: ${current.source}, body mass ${fmt(current.body_mass, 4)} kg. ` + (canScale ? '' : 'Scaling needs the subject\'s mass and height.');
+  };
+  showStored();
   const Q = [['length', 'L (m)'], ['com_x', "x'_G (m)"], ['com_y', "y'_G (m)"], ['mass', 'm (kg)'], ['inertia', 'I_G (kg m²)']];
   const get = (seg, q) => (q === 'com_x' ? seg.com[0] : q === 'com_y' ? seg.com[1] : seg[q]);
 
@@ -118,7 +122,7 @@ async function anthropometricsPanel(subject) {
   function draw() {
     const segs = source === 'entered' ? readEntered() : values();
     const pose = referencePosture(segs);
-    fig.update((w, ht) => stickPlot({ width: w, height: ht, points: pose.points, coms: segmentComs(pose.points, segs), labels: true }),
+    fig.update((w, ht) => stickPlot({ width: w, height: ht, points: pose.points, foot: null, coms: segmentComs(pose.points, segs), labels: true }),
       `segment centres of mass as green dots; body mass ${fmt(source === current.source ? current.body_mass : sumMass(segs), 4)} kg`);
   }
   let inputs = {};
@@ -166,12 +170,12 @@ async function anthropometricsPanel(subject) {
       if (source === 'entered') body.segments = readEntered();
       current = await api.putAnthropometrics(subject.id, body);
       source = current.source;
+      showStored();
       msg.replaceChildren(h('p.okmsg', `saved: ${current.source}, body mass ${fmt(current.body_mass, 4)} kg`));
       fillTable();
     } catch (err) { msg.replaceChildren(errorBox(err, 'not saved')); }
   } } }, 'Save table');
-  box.append(h('h2', 'Anthropometrics'),
-    h('p.muted', `Stored: ${current.source}, body mass ${fmt(current.body_mass, 4)} kg. ` + (canScale ? '' : 'Scaling needs the subject\'s mass and height.')),
+  box.append(h('h2', 'Anthropometrics'), stored,
     h('fieldset', { style: 'border:none;padding:0' }, h('legend.muted', 'Table'), radios), tableBox, h('div.row', save), msg, fig.el);
   fillTable();
   return box;

@@ -142,7 +142,7 @@ export async function render(main, params) {
       { key: 'stance_time', label: 'stance (s)', num: true, cell: (s) => h('span', fmt(s.force && s.force.stance_time, 4)), csv: (s) => s.force && s.force.stance_time },
       { key: 'fit_rms_mm', label: 'fit RMS (mm)', num: true },
       { key: 'status', label: 'status', cell: (s) => h('span', { title: s.reason || '' }, (s.status || (hasInd(s) ? 'ok' : 'no indicators')).replace(/_/g, ' ')), csv: (s) => s.status },
-      { key: 'reason', label: 'reason', cell: (s) => h('span.muted', s.reason || ''), csv: (s) => s.reason },
+      { key: 'reason', label: 'reason', wrap: true, cell: (s) => h('span.muted', s.reason || ''), csv: (s) => s.reason },
       { key: 'excluded', label: 'excluded', cell: (s) => h('input', { type: 'checkbox', checked: !!s.excluded, 'aria-label': `exclude strike ${s.n}`, on: { change: async (e) => {
         try { await api.updateStrike(s.id, { excluded: e.target.checked }); s.excluded = e.target.checked; e.target.closest('tr').classList.toggle('excluded', s.excluded); } catch (err) { toast(err.message); e.target.checked = !e.target.checked; }
       } } }), csv: (s) => (s.excluded ? 1 : 0) },

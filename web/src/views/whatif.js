@@ -136,6 +136,7 @@ export async function render(main, params) {
     }), `contact foot ${foot}; Q at SI ${state.si.toFixed(2)} (red dot), v_Q arrow ${0.15} m per m/s`);
     const ja = jointAngles({ ...b, points: pose.points });
     for (const j of JOINTS) nowOut[j.id].textContent = ja[j.id].toFixed(0) + '°';
+    document.getElementById('now-si').textContent = patternOfSI(state.si) || '';
   }
 
   let sweepTimer = 0;
