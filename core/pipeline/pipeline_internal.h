@@ -28,4 +28,9 @@ typedef struct sl_force_event {
 int sl_force_events(sl_force_event *ev, int max, const double *fy, size_t stride, size_t n,
                     double threshold, size_t min_len, size_t max_len);
 
+/* SHA-256 implementation choice (tests): 1 forces the portable C code even
+ * where the CPU has the SHA extensions; accelerated() says which runs. */
+void sl_pipe_sha256_force_portable(int on);
+int sl_pipe_sha256_accelerated(void);
+
 #endif

@@ -1,8 +1,16 @@
 /* sha256.c: SHA-256 (FIPS 180-4) of input files, recorded with every
- * analysis so a result can be traced to the exact bytes it came from. */
-#include "strikelab/pipeline.h"
-
+ * analysis so a result can be traced to the exact bytes it came from.
+ * Portable C, and the x86 SHA extensions when the CPU has them (chosen at
+ * run time; both are tested against the FIPS 180 vectors). */
 #include <string.h>
+
+#include "pipeline_internal.h"
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define HAVE_SHANI 1
+#include <cpuid.h>
+#include <immintrin.h>
+#endif
 
 static const uint32_t K[64] = {
     0x428a2f98, 0x71374491, 0xb5c0fbcf, 0xe9b5dba5, 0x3956c25b, 0x59f111f1, 0x923f82a4,
@@ -18,7 +26,7 @@ static const uint32_t K[64] = {
 
 static uint32_t ror(uint32_t x, int n) { return (x >> n) | (x << (32 - n)); }
 
-static void block(uint32_t h[8], const uint8_t *p) {
+static void block_c(uint32_t h[8], const uint8_t *p) {
     uint32_t w[64];
     for (int i = 0; i < 16; i++)
         w[i] = (uint32_t)p[4 * i] << 24 | (uint32_t)p[4 * i + 1] << 16 |
@@ -48,13 +56,93 @@ static void block(uint32_t h[8], const uint8_t *p) {
     h[0] += a, h[1] += b, h[2] += c, h[3] += d, h[4] += e, h[5] += f, h[6] += g, h[7] += k;
 }
 
+static void blocks_c(uint32_t h[8], const uint8_t *p, size_t nb) {
+    for (size_t i = 0; i < nb; i++)
+        block_c(h, p + 64 * i);
+}
+
+#ifdef HAVE_SHANI
+/* Four rounds per step with SHA256RNDS2; the state is kept as ABEF / CDGH;
+ * message words W[4i..4i+3] by SHA256MSG1/MSG2. */
+__attribute__((target("sha,sse4.1,ssse3"))) static void blocks_ni(uint32_t h[8],
+                                                                  const uint8_t *p, size_t nb) {
+    const __m128i mask = _mm_set_epi64x(0x0c0d0e0f08090a0bLL, 0x0405060700010203LL);
+    __m128i tmp = _mm_loadu_si128((const __m128i *)(const void *)&h[0]);
+    __m128i st1 = _mm_loadu_si128((const __m128i *)(const void *)&h[4]);
+    tmp = _mm_shuffle_epi32(tmp, 0xB1);        /* CDAB */
+    st1 = _mm_shuffle_epi32(st1, 0x1B);        /* EFGH */
+    __m128i st0 = _mm_alignr_epi8(tmp, st1, 8); /* ABEF */
+    st1 = _mm_blend_epi16(st1, tmp, 0xF0);     /* CDGH */
+    for (size_t b = 0; b < nb; b++, p += 64) {
+        __m128i s0 = st0, s1 = st1, w[16];
+        for (int i = 0; i < 16; i++) {
+            if (i < 4) {
+                w[i] = _mm_shuffle_epi8(_mm_loadu_si128((const __m128i *)(const void *)(p + 16 * i)),
+                                        mask);
+            } else {
+                __m128i t = _mm_add_epi32(_mm_sha256msg1_epu32(w[i - 4], w[i - 3]),
+                                          _mm_alignr_epi8(w[i - 1], w[i - 2], 4));
+                w[i] = _mm_sha256msg2_epu32(t, w[i - 1]);
+            }
+            __m128i m = _mm_add_epi32(w[i], _mm_loadu_si128((const __m128i *)(const void *)&K[4 * i]));
+            st1 = _mm_sha256rnds2_epu32(st1, st0, m);
+            m = _mm_shuffle_epi32(m, 0x0E);
+            st0 = _mm_sha256rnds2_epu32(st0, st1, m);
+        }
+        st0 = _mm_add_epi32(st0, s0);
+        st1 = _mm_add_epi32(st1, s1);
+    }
+    tmp = _mm_shuffle_epi32(st0, 0x1B);        /* FEBA */
+    st1 = _mm_shuffle_epi32(st1, 0xB1);        /* DCHG */
+    st0 = _mm_blend_epi16(tmp, st1, 0xF0);     /* DCBA */
+    st1 = _mm_alignr_epi8(st1, tmp, 8);        /* HGFE */
+    _mm_storeu_si128((__m128i *)(void *)&h[0], st0);
+    _mm_storeu_si128((__m128i *)(void *)&h[4], st1);
+}
+
+static int cpu_has_shani(void) {
+    unsigned a, b, c, d;
+    if (!__get_cpuid(1, &a, &b, &c, &d) || !(c & (1u << 19)) || !(c & (1u << 9)))
+        return 0;
+    if (__get_cpuid_max(0, NULL) < 7)
+        return 0;
+    __cpuid_count(7, 0, a, b, c, d);
+    return (b >> 29) & 1;
+}
+#endif
+
+static int force_portable;
+
+void sl_pipe_sha256_force_portable(int on) { force_portable = on; }
+
+int sl_pipe_sha256_accelerated(void) {
+#ifdef HAVE_SHANI
+    static int has = -1;
+    if (has < 0)
+        has = cpu_has_shani();
+    return has && !force_portable;
+#else
+    return 0;
+#endif
+}
+
+static void blocks(uint32_t h[8], const uint8_t *p, size_t nb) {
+#ifdef HAVE_SHANI
+    if (sl_pipe_sha256_accelerated()) {
+        blocks_ni(h, p, nb);
+        return;
+    }
+#endif
+    blocks_c(h, p, nb);
+}
+
 void sl_sha256(uint8_t digest[32], const void *data, size_t n) {
     uint32_t h[8] = {0x6a09e667, 0xbb67ae85, 0x3c6ef372, 0xa54ff53a,
                      0x510e527f, 0x9b05688c, 0x1f83d9ab, 0x5be0cd19};
     const uint8_t *p = data;
-    size_t i = 0;
-    for (; i + 64 <= n; i += 64)
-        block(h, p + i);
+    size_t i = (n / 64) * 64;
+    if (i)
+        blocks(h, p, n / 64);
     uint8_t tail[128];
     size_t r = n - i;
     memset(tail, 0, sizeof tail);
@@ -65,9 +153,7 @@ void sl_sha256(uint8_t digest[32], const void *data, size_t n) {
     uint64_t bits = (uint64_t)n * 8u;
     for (int k = 0; k < 8; k++)
         tail[tl - 1 - (size_t)k] = (uint8_t)(bits >> (8 * k));
-    block(h, tail);
-    if (tl == 128)
-        block(h, tail + 64);
+    blocks(h, tail, tl / 64);
     for (int k = 0; k < 8; k++) {
         digest[4 * k] = (uint8_t)(h[k] >> 24);
         digest[4 * k + 1] = (uint8_t)(h[k] >> 16);

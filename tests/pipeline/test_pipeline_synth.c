@@ -17,6 +17,7 @@
 
 #include "strikelab/pipeline.h"
 #include "strikelab/readers.h"
+#include "../../core/pipeline/pipeline_internal.h"
 
 enum { SRC_MEM, SRC_CSV, SRC_C3D };
 
@@ -245,8 +246,7 @@ static void test_velocity_method_bias(void **st) {
     assert_true(fabs(b[0][SL_VEL_NAIVE][0]) > fabs(b[0][SL_VEL_PREWINDOW][0]));
 }
 
-static void test_sha256_fips(void **st) {
-    (void)st;
+static void sha_vectors(void) {
     char h[65];
     sl_sha256_hex(h, "abc", 3);
     assert_string_equal(h, "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
@@ -255,12 +255,37 @@ static void test_sha256_fips(void **st) {
     const char *m2 = "abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq";
     sl_sha256_hex(h, m2, strlen(m2));
     assert_string_equal(h, "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
+    const char *m3 = "abcdefghbcdefghicdefghijdefghijkefghijklfghijklmghijklmnhijklmno"
+                     "ijklmnopjklmnopqklmnopqrlmnopqrsmnopqrstnopqrstu";
+    sl_sha256_hex(h, m3, strlen(m3));
+    assert_string_equal(h, "cf5b16a778af8380036ce59e7b0492370b249b11e8f07a51afac45037afee9d1");
     char *mil = malloc(1000000);
     assert_non_null(mil);
     memset(mil, 'a', 1000000);
     sl_sha256_hex(h, mil, 1000000);
     free(mil);
     assert_string_equal(h, "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
+}
+
+static void test_sha256_fips(void **st) {
+    (void)st;
+    /* FIPS 180-2 / NIST example vectors, with both implementations */
+    printf("# SHA-256: %s\n", sl_pipe_sha256_accelerated() ? "x86 SHA extensions" : "portable C");
+    sha_vectors();
+    sl_pipe_sha256_force_portable(1);
+    sha_vectors();
+    /* every length 0..200 agrees between the two */
+    unsigned char buf[200];
+    for (int i = 0; i < 200; i++)
+        buf[i] = (unsigned char)(i * 37 + 11);
+    char a[65], b[65];
+    for (size_t n = 0; n <= sizeof buf; n++) {
+        sl_pipe_sha256_force_portable(1);
+        sl_sha256_hex(a, buf, n);
+        sl_pipe_sha256_force_portable(0);
+        sl_sha256_hex(b, buf, n);
+        assert_string_equal(a, b);
+    }
 }
 
 static void test_missing_points(void **st) {
