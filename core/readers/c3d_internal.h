@@ -42,6 +42,12 @@ typedef struct c3d_file {
     int ngroups;
     c3d_param *params;
     int nparams;
+    /* lookup index, built by sl_c3d_params_parse: the first group record of
+     * each id, and an open-addressing table of parameter indices keyed by
+     * (group id, upper-case name), first record wins */
+    int gfirst[128];      /* index into groups, -1 if none */
+    int *htab;            /* [hcap], -1 empty */
+    size_t hcap;          /* power of two >= 2 nparams */
 } c3d_file;
 
 /* A parameter spread over NAME, NAME2, NAME3 ... (labels past 255). */

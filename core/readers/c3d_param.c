@@ -45,12 +45,68 @@ static int grow(void **arr, int *cap, int need, size_t elem) {
 void sl_c3d_params_free(c3d_file *f) {
     free(f->groups);
     free(f->params);
+    free(f->htab);
     f->groups = NULL;
     f->params = NULL;
+    f->htab = NULL;
+    f->hcap = 0;
     f->ngroups = f->nparams = 0;
 }
 
-int sl_c3d_params_parse(c3d_file *f, size_t pos, size_t soft_end, sl_error *err) {
+static size_t name_hash(int group, const char *name, size_t len) {
+    uint64_t h = 1469598103934665603ull ^ (uint64_t)group;
+    for (size_t i = 0; i < len; i++) {
+        h ^= (uint64_t)toupper((unsigned char)name[i]);
+        h *= 1099511628211ull;
+    }
+    return (size_t)(h ^ (h >> 29));
+}
+
+static int name_eq_n(const char *a, size_t alen, const char *b, size_t blen) {
+    if (alen != blen)
+        return 0;
+    for (size_t i = 0; i < alen; i++)
+        if (toupper((unsigned char)a[i]) != toupper((unsigned char)b[i]))
+            return 0;
+    return 1;
+}
+
+/* the index that makes every lookup O(1): bounded time on files with
+ * hundreds of thousands of (hostile) records */
+static int build_index(c3d_file *f) {
+    for (int i = 0; i < 128; i++)
+        f->gfirst[i] = -1;
+    for (int g = 0; g < f->ngroups; g++)
+        if (f->groups[g].id < 128 && f->gfirst[f->groups[g].id] < 0)
+            f->gfirst[f->groups[g].id] = g;
+    size_t cap = 16;
+    while (cap < 2 * (size_t)f->nparams)
+        cap *= 2;
+    f->htab = malloc(cap * sizeof *f->htab);
+    if (!f->htab)
+        return -1;
+    f->hcap = cap;
+    for (size_t i = 0; i < cap; i++)
+        f->htab[i] = -1;
+    for (int i = 0; i < f->nparams; i++) {
+        const c3d_param *p = &f->params[i];
+        size_t h = name_hash(p->group, p->name, (size_t)p->namelen) & (cap - 1);
+        for (;;) {
+            int j = f->htab[h];
+            if (j < 0) {
+                f->htab[h] = i;
+                break;
+            }
+            const c3d_param *q = &f->params[j];
+            if (q->group == p->group && name_eq_n(q->name, (size_t)q->namelen, p->name, (size_t)p->namelen))
+                break; /* a duplicate: the first one stays */
+            h = (h + 1) & (cap - 1);
+        }
+    }
+    return 0;
+}
+
+static int params_parse(c3d_file *f, size_t pos, size_t soft_end, sl_error *err) {
     /* a malformed record past the declared parameter blocks ends the walk
      * (padding, 0xFF filler as in TESTDPI.c3d); before them it is an error */
 #define BAD(at, ...)                                                       \
@@ -64,6 +120,8 @@ int sl_c3d_params_parse(c3d_file *f, size_t pos, size_t soft_end, sl_error *err)
     int gcap = 0, pcap = 0;
     f->groups = NULL;
     f->params = NULL;
+    f->htab = NULL;
+    f->hcap = 0;
     f->ngroups = f->nparams = 0;
     for (;;) {
         if (pos >= n)
@@ -147,25 +205,35 @@ int sl_c3d_params_parse(c3d_file *f, size_t pos, size_t soft_end, sl_error *err)
 #undef BAD
 }
 
-static int name_eq(const char *a, int alen, const char *b) {
-    size_t bl = strlen(b);
-    if ((size_t)alen != bl)
-        return 0;
-    for (size_t i = 0; i < bl; i++)
-        if (toupper((unsigned char)a[i]) != toupper((unsigned char)b[i]))
-            return 0;
-    return 1;
+int sl_c3d_params_parse(c3d_file *f, size_t pos, size_t soft_end, sl_error *err) {
+    int rc = params_parse(f, pos, soft_end, err);
+    if (rc)
+        return rc;
+    if (build_index(f))
+        return sl_error_set(err, SL_ENOMEM, NULL, "%s: out of memory", f->name);
+    return SL_OK;
 }
 
 const c3d_param *sl_c3d_param(const c3d_file *f, const char *group, const char *name) {
-    for (int g = 0; g < f->ngroups; g++) {
-        if (!name_eq(f->groups[g].name, f->groups[g].namelen, group))
+    if (!f->htab)
+        return NULL;
+    const size_t gl = strlen(group), nl = strlen(name);
+    /* ids 1..127: the first group record of each id names it */
+    for (int id = 1; id < 128; id++) {
+        int g = f->gfirst[id];
+        if (g < 0 || !name_eq_n(f->groups[g].name, (size_t)f->groups[g].namelen, group, gl))
             continue;
-        int id = f->groups[g].id;
-        for (int i = 0; i < f->nparams; i++)
-            if (f->params[i].group == id && name_eq(f->params[i].name, f->params[i].namelen, name))
-                return &f->params[i];
-        /* a duplicated group name: look in the next one too */
+        size_t h = name_hash(id, name, nl) & (f->hcap - 1);
+        for (;;) {
+            int j = f->htab[h];
+            if (j < 0)
+                break;
+            const c3d_param *q = &f->params[j];
+            if (q->group == id && name_eq_n(q->name, (size_t)q->namelen, name, nl))
+                return q;
+            h = (h + 1) & (f->hcap - 1);
+        }
+        /* a group name given to two ids: look in the next one too */
     }
     return NULL;
 }

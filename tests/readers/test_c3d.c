@@ -16,6 +16,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "strikelab/c3d.h"
 #include "strikelab/readers.h"
@@ -395,6 +396,61 @@ static void test_flips(void **st) {
     }
 }
 
+/* 200000 parameter records and 60000 group records (group names reused
+ * across ids): lookups stay O(1), the read finishes in well under a second
+ * (bound asserted: 5 s CPU, under sanitizers) */
+static void test_many_records(void **st) {
+    (void)st;
+    const int P = 84;
+    wbuf par = {0};
+    uint8_t ph[4] = {1, 0x50, 255, (uint8_t)P};
+    wb_put(&par, ph, 4);
+    w_group(&par, P, 1, "POINT");
+    w_i16(&par, P, 1, "USED", 1);
+    w_f32(&par, P, 1, "SCALE", -1.0);
+    w_f32(&par, P, 1, "RATE", 100.0);
+    for (int k = 0; k < 200000; k++) {
+        char nm[16];
+        snprintf(nm, sizeof nm, "Q%d", k);
+        w_i16(&par, P, 1 + k % 120, nm, k);
+        if (k % 10 == 0)
+            w_group(&par, P, 1 + k % 127, k % 20 ? "POINT" : "ANALOG");
+    }
+    wb_u8(&par, 0);
+    wb_u8(&par, 0);
+    size_t nblocks = (par.n + 511) / 512;
+    wbuf b = {0};
+    uint8_t hdr[512] = {0};
+    hdr[0] = 2;
+    hdr[1] = 0x50;
+    enc_i16(hdr + 2, P, 1);
+    enc_i16(hdr + 6, P, 1);
+    enc_i16(hdr + 8, P, 2);
+    enc_f32(hdr + 12, P, -1.0);
+    enc_i16(hdr + 16, P, (int)(2 + nblocks));
+    enc_f32(hdr + 20, P, 100.0);
+    wb_put(&b, hdr, 512);
+    wb_put(&b, par.d, par.n);
+    while (b.n % 512)
+        wb_u8(&b, 0);
+    for (int k = 0; k < 8; k++)
+        wb_f32(&b, P, k % 4 == 3 ? 0.0 : 10.0 * k);
+    free(par.d);
+    sl_trial t;
+    sl_c3d_info in;
+    sl_trial_init(&t);
+    clock_t c0 = clock();
+    assert_int_equal(sl_c3d_read_info(&t, &in, b.d, b.n, "many.c3d", NULL), SL_OK);
+    double cpu = (double)(clock() - c0) / CLOCKS_PER_SEC;
+    print_message("%d records read in %.3f s CPU\n", in.nparams + in.ngroups, cpu);
+    assert_true(in.nparams >= 200000);
+    assert_int_equal(t.nframes, 2);
+    assert_true(fabs(t.xyz[3 + 0] - 0.04) < 1e-12);
+    assert_true(cpu < 5.0);
+    sl_trial_free(&t);
+    free(b.d);
+}
+
 /* Writes the fuzz seed corpus when SL_WRITE_C3D_SEEDS names a folder. */
 static void test_write_seeds(void **st) {
     (void)st;
@@ -437,6 +493,7 @@ int main(void) {
         cmocka_unit_test(test_hostile),
         cmocka_unit_test(test_truncate_every_byte),
         cmocka_unit_test(test_flips),
+        cmocka_unit_test(test_many_records),
         cmocka_unit_test(test_write_seeds),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
