@@ -190,6 +190,8 @@ int sl_http_parse_int(const char *s, int64_t lo, int64_t hi, int64_t *out);
 
 /* ---- JSON of db rows (http_json.c) -------------------------------------- */
 
+/* A number node printed with 12 significant digits (fast); null if not finite. */
+cJSON *sl_http_number(double v);
 cJSON *sl_http_subject_json(const sl_db_subject *s);
 cJSON *sl_http_trial_json(const sl_db_trial *t);
 cJSON *sl_http_file_json(const sl_db_file *f);

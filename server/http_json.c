@@ -2,6 +2,7 @@
  * (subjects, trials, files, strikes, users, anthropometrics) and of pages.
  * Unknown numbers (NaN) become null. */
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -9,9 +10,85 @@
 
 static const char *const variant_names[SL_DB_NVARIANT] = {"full", "hat", "4seg", "3seg", "2seg"};
 
-static cJSON *num(double v) { return isfinite(v) ? cJSON_CreateNumber(v) : cJSON_CreateNull(); }
+/* A double as JSON text with 12 significant digits (the database keeps
+ * every bit; 12 digits are far beyond what a lab measures). Written by hand
+ * because cJSON's printf + sscanf round trip dominated the time of a
+ * strike listing. buf holds at least 32 bytes. */
+static void format_num(char *buf, double v) {
+    static const double p10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,
+                                 1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16, 1e17,
+                                 1e18, 1e19, 1e20, 1e21, 1e22};
+    double a = fabs(v);
+    if (a == 0.0) {
+        memcpy(buf, "0", 2);
+        return;
+    }
+    if (a < 1e-5 || a >= 1e15) {
+        snprintf(buf, 32, "%.12g", v);
+        return;
+    }
+    int e = (int)floor(log10(a)); /* a in [10^e, 10^(e+1)) up to rounding */
+    int k = 11 - e;               /* scale to 12 digits: k in [-3, 16] */
+    double scaled = k >= 0 ? a * p10[k] : a / p10[-k];
+    long long m = llround(scaled);
+    if (m >= 1000000000000LL) { /* log10 rounded down across a power of ten */
+        k--;
+        e++;
+        m = llround(k >= 0 ? a * p10[k] : a / p10[-k]);
+    } else if (m < 100000000000LL) {
+        k++;
+        e--;
+        m = llround(k >= 0 ? a * p10[k] : a / p10[-k]);
+    }
+    char digits[16];
+    for (int i = 11; i >= 0; i--) {
+        digits[i] = (char)('0' + m % 10);
+        m /= 10;
+    }
+    int nd = 12;
+    while (nd > 1 && digits[nd - 1] == '0')
+        nd--;
+    char *o = buf;
+    if (v < 0)
+        *o++ = '-';
+    if (e < 0) { /* 0.000ddd */
+        *o++ = '0';
+        *o++ = '.';
+        for (int i = 0; i < -e - 1; i++)
+            *o++ = '0';
+        memcpy(o, digits, (size_t)nd);
+        o += nd;
+    } else if (e + 1 >= nd) { /* integral: ddd000 */
+        memcpy(o, digits, (size_t)nd);
+        o += nd;
+        for (int i = nd; i < e + 1; i++)
+            *o++ = '0';
+    } else { /* ddd.ddd */
+        memcpy(o, digits, (size_t)(e + 1));
+        o += e + 1;
+        *o++ = '.';
+        memcpy(o, digits + e + 1, (size_t)(nd - e - 1));
+        o += nd - e - 1;
+    }
+    *o = '\0';
+}
+
+static cJSON *num(double v) {
+    if (!isfinite(v))
+        return cJSON_CreateNull();
+    char buf[32];
+    format_num(buf, v);
+    return cJSON_CreateRaw(buf);
+}
+
+cJSON *sl_http_number(double v) { return num(v); }
 
 static void add_num(cJSON *o, const char *k, double v) { cJSON_AddItemToObject(o, k, num(v)); }
+
+/* Plain cJSON numbers for rows that PATCH reads back (subjects, trials). */
+static void add_plain(cJSON *o, const char *k, double v) {
+    cJSON_AddItemToObject(o, k, isfinite(v) ? cJSON_CreateNumber(v) : cJSON_CreateNull());
+}
 
 cJSON *sl_http_page_json(cJSON *items, int64_t total, int64_t limit, int64_t offset) {
     cJSON *o = cJSON_CreateObject();
@@ -47,8 +124,8 @@ cJSON *sl_http_subject_json(const sl_db_subject *s) {
         cJSON_AddNumberToObject(o, "birth_year", s->birth_year);
     else
         cJSON_AddNullToObject(o, "birth_year");
-    add_num(o, "mass", s->mass);
-    add_num(o, "height", s->height);
+    add_plain(o, "mass", s->mass);
+    add_plain(o, "height", s->height);
     cJSON_AddStringToObject(o, "notes", s->notes);
     cJSON_AddStringToObject(o, "anthropometrics", s->anthro_source ? s->anthro_source : "default");
     cJSON_AddNumberToObject(o, "trials", (double)s->ntrials);
@@ -62,7 +139,7 @@ cJSON *sl_http_trial_json(const sl_db_trial *t) {
     cJSON_AddNumberToObject(o, "subject_id", (double)t->subject_id);
     cJSON_AddStringToObject(o, "subject_code", t->subject_code ? t->subject_code : "");
     cJSON_AddStringToObject(o, "condition", t->condition);
-    add_num(o, "belt_speed", t->belt_speed);
+    add_plain(o, "belt_speed", t->belt_speed);
     cJSON_AddStringToObject(o, "footwear", t->footwear);
     cJSON_AddStringToObject(o, "pattern", t->pattern);
     cJSON *tags = t->tags_json ? cJSON_Parse(t->tags_json) : NULL;
@@ -118,7 +195,7 @@ cJSON *sl_http_strike_json(const sl_db_strike *s, int with_state) {
                                                                           : "unknown");
     cJSON_AddStringToObject(o, "reason", s->reason ? s->reason : "");
     cJSON_AddStringToObject(o, "foot", s->foot == 0 ? "left" : s->foot == 1 ? "right" : "unknown");
-    cJSON_AddNumberToObject(o, "onset", s->onset);
+    add_num(o, "onset", s->onset);
     cJSON_AddNumberToObject(o, "onset_frame", (double)s->onset_frame);
     cJSON_AddStringToObject(o, "event_source", s->event_source ? "kinematic" : "force");
     cJSON_AddNumberToObject(o, "plate", s->plate);
@@ -212,7 +289,9 @@ cJSON *sl_http_anthro_json(int64_t subject_id, const char *source, const sl_mode
     for (int s = 0; s < m->nseg; s++) {
         cJSON *x = cJSON_AddObjectToObject(segs, m->seg_name[s]);
         cJSON_AddNumberToObject(x, "length", m->seg[s].length);
-        cJSON_AddItemToObject(x, "com", pair(m->seg[s].com[0], m->seg[s].com[1]));
+        cJSON *com = cJSON_AddArrayToObject(x, "com");
+        cJSON_AddItemToArray(com, cJSON_CreateNumber(m->seg[s].com[0]));
+        cJSON_AddItemToArray(com, cJSON_CreateNumber(m->seg[s].com[1]));
         cJSON_AddNumberToObject(x, "mass", m->seg[s].mass);
         cJSON_AddNumberToObject(x, "inertia", m->seg[s].inertia);
     }

@@ -447,8 +447,9 @@ int sl_http_serve(const sl_http_config *cfg) {
     struct sockaddr_in sa4;
     struct sockaddr_in6 sa6;
     struct sockaddr *sa = NULL;
+    /* TURBO: no per-connection fcntl / cork round trips (Linux, epoll) */
     unsigned flags = MHD_USE_INTERNAL_POLLING_THREAD | MHD_USE_EPOLL | MHD_ALLOW_SUSPEND_RESUME |
-                     MHD_USE_ERROR_LOG;
+                     MHD_USE_ERROR_LOG | MHD_USE_TURBO;
     const char *bind = !strcmp(cfg->bind, "localhost") ? "127.0.0.1" : cfg->bind;
     memset(&sa4, 0, sizeof sa4);
     memset(&sa6, 0, sizeof sa6);

@@ -87,7 +87,7 @@ def test_correlation_matches_independent_computation():
     y = [s["force"]["F_imp"] for s in ss]
     r, slope = pearson(x, y)
     check(doc["n"] == len(ss), (doc["n"], len(ss)))
-    check(abs(doc["r"] - r) < 1e-9 and abs(doc["slope"] - slope) < 1e-9, (doc["r"], r))
+    check(abs(doc["r"] - r) < 1e-8 and abs(doc["slope"] - slope) < 1e-8 * abs(slope), (doc["r"], r))  # listed values have 12 digits
     check(0 <= doc["p"] <= 1, doc["p"])
     st, h, body = S.request("POST", "/api/v1/analyses/correlation?format=csv", {})
     check(st == 200 and body.startswith(b"Tc,F_imp\n") and body.count(b"\n") == len(ss) + 1, body[:80])
@@ -99,7 +99,7 @@ def test_groups_ttest():
     keys = {g["key"]: g["summary"] for g in doc["groups"]}
     check({"RFS", "FFS"} <= set(keys), keys)
     rfs = [s["indicators"]["full"]["Tc"] for s in strikes("&pattern=RFS")]
-    check(keys["RFS"]["n"] == len(rfs) and abs(keys["RFS"]["mean"] - sum(rfs) / len(rfs)) < 1e-12,
+    check(keys["RFS"]["n"] == len(rfs) and abs(keys["RFS"]["mean"] - sum(rfs) / len(rfs)) < 1e-10,
           keys["RFS"])
     st, doc = S.json("POST", "/api/v1/analyses/groups",
                      {"indicator": "Tc", "a": "RFS", "b": "FFS"}, expect=200)
@@ -111,7 +111,7 @@ def test_groups_ttest():
     va = sum((v - ma) ** 2 for v in rfs) / (len(rfs) - 1)
     vb = sum((v - mb) ** 2 for v in ffs) / (len(ffs) - 1)
     tw = (ma - mb) / math.sqrt(va / len(rfs) + vb / len(ffs))
-    check(abs(t["welch"]["t"] - tw) < 1e-9, (t["welch"]["t"], tw))
+    check(abs(t["welch"]["t"] - tw) < 1e-8 * abs(tw), (t["welch"]["t"], tw))
     st, doc = S.json("POST", "/api/v1/analyses/groups", {"a": "nope"})
     assert_error(st, doc, 422, "no_data", "a", "unknown group")
     st, h, body = S.request("POST", "/api/v1/analyses/groups?format=csv", {})
