@@ -289,9 +289,12 @@ int sl_c3d_plates(const c3d_file *f, sl_trial *t, double unit_m, int *flipped, i
         return SL_OK;
     if (!(used > 0))
         return sl_c3d_fail(f, err, SL_EFORMAT, pu->offset, "FORCE_PLATFORM:USED is %g (negative)", used);
-    if (used > (double)t->nanalog)
+    /* every plate needs 6 or 8 channels of its own: this also bounds the
+     * plates' memory (80 bytes per sample each) by the analog data's */
+    if (used * 6 > (double)t->nanalog)
         return sl_c3d_fail(f, err, SL_EFORMAT, pu->offset,
-                           "FORCE_PLATFORM:USED is %g but the file has only %d analog channels", used, t->nanalog);
+                           "FORCE_PLATFORM:USED is %g but the file has only %d analog channels (6 or more per plate)",
+                           used, t->nanalog);
     const size_t np = (size_t)used;
     const c3d_param *pt = sl_c3d_param(f, "FORCE_PLATFORM", "TYPE");
     const c3d_param *pc = sl_c3d_param(f, "FORCE_PLATFORM", "CHANNEL");
