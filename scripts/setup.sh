@@ -1,21 +1,25 @@
 #!/usr/bin/env bash
 # setup.sh: install what strikelab needs on a Debian machine, then nothing
 # else. Called by `make run` and `make test` (and by docker/Dockerfile), so a
-# fresh machine needs no other step. Usage: scripts/setup.sh [run|test|all]
+# fresh machine needs no other step. Usage: scripts/setup.sh [run|test|all|runtime]
 #   run   build and server dependencies
+#   runtime  only the shared libraries the built program needs (docker's final stage)
 #   test  run + test tools (cmocka, clang's fuzzer, chromium, node)
 set -euo pipefail
 what=${1:-run}
 
 run_pkgs=(build-essential cmake pkg-config libmicrohttpd-dev libcjson-dev libsqlite3-dev
           libgsl-dev libargon2-dev libssl-dev sqlite3 nodejs npm)
+runtime_pkgs=(libmicrohttpd12 libcjson1 libsqlite3-0 libgsl27 libgslcblas0 libargon2-1 libssl3
+              ca-certificates)
 test_pkgs=(libcmocka-dev clang libclang-rt-14-dev curl python3 chromium chromium-driver)
 
 pkgs=("${run_pkgs[@]}")
 case "$what" in
   run) ;;
+  runtime) pkgs=("${runtime_pkgs[@]}") ;;
   test|all) pkgs+=("${test_pkgs[@]}") ;;
-  *) echo "usage: $0 [run|test|all]" >&2; exit 2 ;;
+  *) echo "usage: $0 [run|test|all|runtime]" >&2; exit 2 ;;
 esac
 
 missing=()

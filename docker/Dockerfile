@@ -1,0 +1,42 @@
+# docker/Dockerfile: the strikelab lab server in two stages on Debian
+# bookworm: build with the same scripts/setup.sh the README uses, then a
+# small runtime image (setup.sh runtime) running as a non-root user with the
+# data folder as a volume. Build from the repository root:
+#   docker build -f docker/Dockerfile -t strikelab .
+# Docker cannot run on the development machines: see docs/deploy.md for how
+# these steps are checked without it (docker/check.sh).
+
+FROM debian:bookworm-slim AS build
+ENV DEBIAN_FRONTEND=noninteractive
+WORKDIR /src
+COPY scripts/setup.sh scripts/setup.sh
+RUN apt-get update -qq && scripts/setup.sh run && rm -rf /var/lib/apt/lists/*
+COPY . .
+# the program, and the front end when its sources are there
+RUN cmake -S . -B build -DCMAKE_BUILD_TYPE=Release \
+ && cmake --build build -j"$(nproc)" --target strikelab \
+ && mkdir -p /out/bin /out/web \
+ && cp build/server/strikelab /out/bin/ \
+ && if [ -f web/package-lock.json ]; then \
+      (cd web && npm ci --no-audit --no-fund && npm run build) && cp -r web/dist/. /out/web/; \
+    fi
+
+FROM debian:bookworm-slim
+ENV DEBIAN_FRONTEND=noninteractive
+COPY scripts/setup.sh /tmp/setup.sh
+RUN apt-get update -qq && /tmp/setup.sh runtime && rm -rf /var/lib/apt/lists/* /tmp/setup.sh \
+ && useradd --system --uid 10001 --user-group --home-dir /data --shell /usr/sbin/nologin strikelab \
+ && mkdir -p /data /usr/share/strikelab/web && chown strikelab:strikelab /data
+COPY --from=build /out/bin/strikelab /usr/local/bin/strikelab
+COPY --from=build /out/web/ /usr/share/strikelab/web/
+USER strikelab
+WORKDIR /data
+VOLUME ["/data"]
+EXPOSE 8080
+# Bound to 0.0.0.0 the server refuses to start without accounts: create the
+# first admin once (docs/deploy.md):
+#   docker compose run --rm strikelab user add admin --role admin --db /data/strikelab.db
+ENTRYPOINT ["strikelab"]
+CMD ["serve", "--db", "/data/strikelab.db", "--bind", "0.0.0.0", "--port", "8080", \
+     "--web", "/usr/share/strikelab/web"]
+HEALTHCHECK --interval=30s --timeout=3s CMD ["strikelab", "--version"]
