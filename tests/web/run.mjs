@@ -185,6 +185,7 @@ await step('upload synthetic', async () => {
 await step('upload error', async () => {
   const bad = path.join(tmp, 'broken.c3d');
   fs.writeFileSync(bad, Buffer.from('this is not a C3D file at all'));
+  const before = (await api('GET', '/trials')).json.items.length;
   await open('#/upload', 'upload');
   await page.selectOption('#up-subject', String(subjectId));
   await page.setInputFiles('#up-files', [bad]);
@@ -192,6 +193,8 @@ await step('upload error', async () => {
   await page.waitForSelector('#up-list .error[role="alert"]', { timeout: 30000 });
   const msg = await page.textContent('#up-list .error[role="alert"]');
   check('a broken file is rejected with its name and the problem', msg.includes('broken.c3d') && msg.length > 'broken.c3d: '.length + 5, msg.trim());
+  const after = (await api('GET', '/trials')).json.items.length;
+  check('a rejected upload leaves no empty trial', after === before, `${before} trials before, ${after} after`);
   await shot('upload-error');
 });
 
@@ -331,8 +334,9 @@ await step('statistics page', async () => {
   check('scatter: least-squares line drawn, r shown', (await marks('scatter-Tc-F_imp', 'fit')) === 1 && (await page.textContent('[data-chart="scatter-Tc-F_imp"] .note')).includes(`r = ${Number(corr.r.toPrecision(4))}`.replace(/(\.\d*?)0+$/, '$1')));
   const grp = (await api('POST', '/analyses/groups', { filter: {}, group_by: 'pattern', model: 'full', indicator: 'Tc' })).json;
   check('box plot: a box per group', (await marks('box-Tc', 'box')) === grp.groups.filter((x) => x.summary && x.summary.n > 0).length);
-  const medians = (await titles('box-Tc', 'median')).map(Number);
-  check('box plot medians are the API\'s', medians.every((v, i) => close(v, grp.groups[i].summary.median, 1e-9)), medians.join(' '));
+  const medians = (await titles('box-Tc', 'median')).map((t) => t.split(': '));
+  const byKey = Object.fromEntries(grp.groups.map((g) => [g.key, g.summary.median]));
+  check('box plot medians are the API\'s', medians.length > 0 && medians.every(([k, v]) => close(+v, byKey[k], 1e-9)), medians.map((m) => m.join(' ')).join(', '));
   const trow = await page.$$eval('[data-table^="stats-"] tbody tr', (rows) => rows.map((r) => [...r.cells].map((c) => c.textContent)));
   const tc = trow.find((r) => r[0].startsWith('Tc'));
   if (grp.ttest) check('table: Student p of Tc matches the API', tc && close(+tc[tc.length - 2], grp.ttest.student.p, 1e-3, 1e-12), `${tc && tc[tc.length - 2]} vs ${grp.ttest.student.p}`);

@@ -15,7 +15,7 @@ export function boxPlot({ width, height, groups, ylabel, styles }) {
     marks: [
       Plot.ruleX(rows, { x: 'key', y1: (g) => g.lo ?? g.min, y2: (g) => g.hi ?? g.max, stroke: col, ariaLabel: () => 'whisker' }),
       Plot.barY(rows, { x: 'key', y1: 'q1', y2: 'q3', fill: col, fillOpacity: 0.2, stroke: col, ariaLabel: () => 'box', title: (g) => `${g.key}: n=${g.n}\nQ1 ${g.q1}\nmedian ${g.median}\nQ3 ${g.q3}` }),
-      Plot.tickY(rows, { x: 'key', y: 'median', stroke: col, strokeWidth: 2.5, ariaLabel: () => 'median', title: (g) => String(g.median) }),
+      Plot.tickY(rows, { x: 'key', y: 'median', stroke: col, strokeWidth: 2.5, ariaLabel: () => 'median', title: (g) => `${g.key}: ${g.median}` }),
       Plot.tickY(rows, { x: 'key', y: (g) => g.lo ?? g.min, stroke: col, ariaLabel: () => 'whisker-end', inset: 14 }),
       Plot.tickY(rows, { x: 'key', y: (g) => g.hi ?? g.max, stroke: col, ariaLabel: () => 'whisker-end', inset: 14 }),
       Plot.dot(outliers, { x: 'key', y: 'v', stroke: (d) => col({ key: d.key }), symbol: 'times', r: 3, ariaLabel: () => 'outlier', title: (d) => String(d.v) }),

@@ -97,3 +97,7 @@ export async function strikeState(id) {
 
 /** Message for a page that needs data the filter did not find. */
 export const emptyNote = (what) => h('p.muted', what);
+
+/** Group keys in reading order: RFS, MFS, FFS first, then the rest. */
+const ORDER = { RFS: 0, MFS: 1, FFS: 2 };
+export const byGroupOrder = (a, b) => (ORDER[a] ?? 9) - (ORDER[b] ?? 9) || String(a).localeCompare(String(b));

@@ -11,7 +11,7 @@ import { VARIANT_COLORS, VARIANT_DASH } from '../charts/palette.js';
 import { dataTable } from '../table.js';
 import { VARIANTS, VARIANT_LABEL } from '../model.js';
 import { mean, sd } from '../stats.js';
-import { filterBar, IND, scaleOf, groupKey } from './common.js';
+import { filterBar, IND, scaleOf, groupKey, byGroupOrder } from './common.js';
 import { sweepGroups } from './sweepdata.js';
 
 export async function render(main) {
@@ -22,7 +22,7 @@ export async function render(main) {
   indSel.value = 'm_eff';
   const grid = h('div.grid2#models-charts');
   const table3 = h('div'), summary = h('div');
-  main.append(bar.el, status, grid, h('div.grid2', table3, summary));
+  main.append(bar.el, status, grid, table3, summary);
 
   async function load({ filter, indicator = 'm_eff' }) {
     const keys = ['Tc', indicator].filter((k, i, a) => a.indexOf(k) === i);
@@ -41,7 +41,7 @@ export async function render(main) {
       status.replaceChildren(errorBox(e, 'sweep'));
       return;
     }
-    const groupKeys = [...new Set(Object.values(per).flatMap((r) => r.groups.map((g) => g.key)))];
+    const groupKeys = [...new Set(Object.values(per).flatMap((r) => r.groups.map((g) => g.key)))].sort(byGroupOrder);
     grid.replaceChildren();
     for (const k of keys) {
       const fig = k === 'Tc' ? 'fig. 12' : k === 'm_eff' ? 'fig. 13' : '';
@@ -74,7 +74,7 @@ export async function render(main) {
         return r;
       });
       const cols = [{ key: 'label', label: 'model' }];
-      for (const gk of groupKeys) cols.push({ key: gk + '_mean', label: `${gk} μ_c mean`, num: true }, { key: gk + '_sd', label: `${gk} SD`, num: true }, { key: gk + '_n', label: 'n', num: true, fmt: (x) => x });
+      for (const gk of groupKeys.filter((k) => rows.some((r) => r[k + '_n'] > 0))) cols.push({ key: gk + '_mean', label: `${gk} μ_c mean`, num: true }, { key: gk + '_sd', label: `${gk} SD`, num: true }, { key: gk + '_n', label: 'n', num: true, fmt: (x) => x });
       table3.replaceChildren(h('section.card', dataTable({ title: 'μ_c per model at the measured SI (table 3)', name: 'table3-mu_c', columns: cols, rows }).el));
     } catch (e) { table3.replaceChildren(errorBox(e, 'table 3')); }
 

@@ -10,7 +10,7 @@ import { boxPlot } from '../charts/box.js';
 import { scatterPlot } from '../charts/scatter.js';
 import { groupStyles } from '../charts/palette.js';
 import { dataTable } from '../table.js';
-import { filterBar, IND, scaleOf, groupKey, valueOf } from './common.js';
+import { filterBar, IND, scaleOf, groupKey, valueOf, byGroupOrder } from './common.js';
 
 export const BOX_INDICATORS = [
   { key: 'F_imp', fig: 'fig. 6' }, { key: 'loading_rate', fig: 'fig. 6' }, { key: 'Tc', fig: 'fig. 14' }, { key: 'xi', fig: 'fig. 14' },
@@ -30,13 +30,13 @@ export async function render(main) {
     status.textContent = 'computing…';
     const results = await Promise.all(BOX_INDICATORS.map((b) => api.analysisGroups({ filter, group_by, model, indicator: b.key })
       .then((r) => ({ key: b.key, r })).catch((e) => ({ key: b.key, e }))));
-    const keys = [...new Set(results.flatMap((x) => (x.r ? x.r.groups.map((g) => g.key) : [])))];
+    const keys = [...new Set(results.flatMap((x) => (x.r ? x.r.groups.map((g) => g.key) : [])))].sort(byGroupOrder);
     const styles = groupStyles(keys);
     for (const b of boxes) {
       const res = results.find((x) => x.key === b.key);
       if (res.e) { b.c.message(res.e.status === 422 ? 'too few strikes' : res.e.message); continue; }
       const sc = scaleOf(b.key);
-      const groups = res.r.groups.map((g) => {
+      const groups = res.r.groups.slice().sort((a, b) => byGroupOrder(a.key, b.key)).map((g) => {
         const s = g.summary || {};
         const m = (v) => (v === null || v === undefined ? NaN : v * sc);
         return { key: g.key, n: s.n, min: m(s.min), q1: m(s.q1), median: m(s.median), q3: m(s.q3), max: m(s.max) };

@@ -4,7 +4,7 @@
 // to sweeping each strike with POST /evaluate/sweep and grouping here.
 import * as api from '../api.js';
 import { groupCurves } from '../stats.js';
-import { groupKey } from './common.js';
+import { groupKey, byGroupOrder } from './common.js';
 
 export const SI_STEP = 0.01;
 const MAX_FALLBACK = 300;
@@ -13,7 +13,8 @@ const MAX_FALLBACK = 300;
 export async function sweepGroups({ filter, group_by = 'pattern', model = 'full', keys }) {
   const r = await api.analysisSweep({ filter, group_by, model, si: { from: 0, to: 1, step: SI_STEP } });
   const si = r.si || [];
-  const groups = (r.groups || []).map((g) => ({ key: g.key, n: g.n, mean: {}, sd: {} }));
+  r.groups = (r.groups || []).slice().sort((a, b) => byGroupOrder(a.key, b.key));
+  const groups = r.groups.map((g) => ({ key: g.key, n: g.n, mean: {}, sd: {} }));
   // an indicator whose mean or SD curve the server does not send is swept here
   const missing = keys.filter((k) => !(r.groups || []).every((g) => Array.isArray(g[k + '_mean']) && Array.isArray(g[k + '_sd'])));
   (r.groups || []).forEach((g, i) => {

@@ -9,7 +9,7 @@ import * as api from '../api.js';
 import { h, fmt, errorBox } from '../dom.js';
 
 const EXT = /\.(c3d|trc|mot|sto|csv|txt)$/i;
-const mb = (n) => (n / 1048576).toFixed(n < 1048576 ? 2 : 1) + ' MB';
+const mb = (n) => (n < 1048576 ? (n / 1024).toFixed(n < 10240 ? 1 : 0) + ' kB' : (n / 1048576).toFixed(1) + ' MB');
 
 export async function render(main) {
   main.replaceChildren(h('h1', 'Upload trials'));
@@ -82,13 +82,14 @@ export async function render(main) {
         for (const f of g) { f.status.textContent = 'not sent'; f.status.className = 'error'; f.msg.replaceChildren(errorBox(e, `${f.file.name}: the trial could not be created`)); }
         continue;
       }
-      let last = null, failed = false;
+      let last = null, failed = false, stored = 0;
       for (const f of g) {
         f.bar.removeAttribute('value'); // indeterminate while sending and analysing
         f.status.textContent = 'sending and analysing…';
         f.status.className = 'muted';
         try {
           last = await api.uploadFile(trial.id, f.file);
+          stored++;
           f.bar.value = 1;
           f.status.textContent = `stored · ${last.trial ? last.trial.status : 'ok'}`;
           f.status.className = 'okmsg';
@@ -104,9 +105,16 @@ export async function render(main) {
         overall.value = done / total;
         overallText.textContent = `${mb(done)} of ${mb(total)}`;
       }
+      if (!stored) {
+        // nothing of this trial was accepted: do not leave an empty trial behind
+        await api.deleteTrial(trial.id).catch(() => {});
+        made.push({ trial: null, files: g.map((f) => f.file.name) });
+        continue;
+      }
       made.push({ trial, last, failed });
     }
-    result.replaceChildren(h('h2', 'Result'), h('ul', made.map(({ trial, last, failed }) => {
+    result.replaceChildren(h('h2', 'Result'), h('ul', made.map(({ trial, last, failed, files: names }) => {
+      if (!trial) return h('li.error', `${names.join(' + ')}: nothing stored (see the error above)`);
       const t = (last && last.trial) || trial;
       const n = last && last.strikes ? last.strikes.length : t.strikes || 0;
       return h('li', { dataset: { trial: t.id } }, h('a', { href: `#/trial/${t.id}` }, `trial ${t.id}`),
