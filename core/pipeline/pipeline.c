@@ -838,6 +838,13 @@ int sl_pipeline_analyze(sl_analysis *out, const sl_trial *t, const sl_model *m,
                             "implemented");
     int has_kin = t->npoints > 0 && t->nframes > 0 && t->point_rate > 0 && t->xyz;
     int has_force = t->nplates > 0 && t->nforce > 0 && t->force_rate > 0 && t->plates;
+    /* rates bound every window and buffer below */
+    if (has_kin && !(t->point_rate >= 1.0 && t->point_rate <= 20000.0))
+        return sl_error_set(err, SL_ERANGE, "point_rate",
+                            "%s: point rate %g Hz is outside 1..20000 Hz", t->source, t->point_rate);
+    if (has_force && !(t->force_rate >= 1.0 && t->force_rate <= 200000.0))
+        return sl_error_set(err, SL_ERANGE, "force_rate",
+                            "%s: force rate %g Hz is outside 1..200000 Hz", t->source, t->force_rate);
     if (!has_kin && !has_force)
         return sl_error_set(err, SL_ENODATA, t->source,
                             "%s holds neither points nor force plates: nothing to analyse",
