@@ -1,0 +1,150 @@
+/* test_analyze_cli.c: `strikelab synth` and `strikelab analyze` as a user
+ * runs them: a synthetic CSV pair and C3D analysed into one JSON document
+ * with the fields issue 3 names; bad input gives an error naming the file.
+ * Skips when the strikelab program has not been built. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmocka.h>
+
+static char prog[512], dir[256];
+
+/* run a shell command, capture stdout (and stderr if both), return exit status */
+static int run(char **out, const char *cmd) {
+    char full[2048];
+    snprintf(full, sizeof full, "%s 2>&1", cmd);
+    FILE *p = popen(full, "r");
+    assert_non_null(p);
+    size_t cap = 1 << 16, n = 0;
+    char *b = malloc(cap);
+    assert_non_null(b);
+    size_t k;
+    while ((k = fread(b + n, 1, cap - n - 1, p)) > 0) {
+        n += k;
+        if (n + 1 >= cap) {
+            cap *= 2;
+            b = realloc(b, cap);
+            assert_non_null(b);
+        }
+    }
+    b[n] = 0;
+    int st = pclose(p);
+    *out = b;
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+static int setup(void **st) {
+    (void)st;
+    snprintf(prog, sizeof prog, "%s/server/strikelab", SL_BINARY_DIR);
+    if (access(prog, X_OK) != 0)
+        return 0;
+    snprintf(dir, sizeof dir, "/tmp/sl_cli_XXXXXX");
+    if (!mkdtemp(dir))
+        return -1;
+    return 0;
+}
+
+static int teardown(void **st) {
+    (void)st;
+    if (dir[0]) {
+        char cmd[512];
+        snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+        if (system(cmd) != 0)
+            return -1;
+    }
+    return 0;
+}
+
+static void need_prog(void) {
+    if (access(prog, X_OK) != 0) {
+        printf("skip: %s not built\n", prog);
+        skip();
+    }
+}
+
+static void test_csv_pair(void **st) {
+    (void)st;
+    need_prog();
+    char cmd[1536], *out;
+    snprintf(cmd, sizeof cmd,
+             "'%s' synth --pattern FFS --format csv --noise 0.5 -o %s/k.csv --truth %s/t.json && "
+             "'%s' synth --pattern FFS --format csv-force --noise 0.5 -o %s/f.csv",
+             prog, dir, dir, prog, dir);
+    assert_int_equal(run(&out, cmd), 0);
+    free(out);
+    snprintf(cmd, sizeof cmd, "'%s' analyze %s/k.csv %s/f.csv", prog, dir, dir);
+    assert_int_equal(run(&out, cmd), 0);
+    static const char *const want[] = {"\"trial\"", "\"quality\"", "\"rms_residual_mm\"",
+                                       "\"strikes\"", "\"foot\":\t\"right\"", "\"onset\"",
+                                       "\"strike_index\"", "\"pattern\":\t\"FFS\"", "\"F_imp\"",
+                                       "\"t_imp\"", "\"loading_rate\"", "\"avg_loading_rate\"",
+                                       "\"stance_time\"", "\"active_peak\"", "\"indicators\"",
+                                       "\"full\"", "\"hat\"", "\"4seg\"", "\"3seg\"", "\"2seg\"",
+                                       "\"m_eff\"", "\"mu_c\"", "\"Tc_tilde\"", "\"beta_deg\"",
+                                       "\"sha256\"", "\"core_version\"", "\"parameters\""};
+    for (size_t i = 0; i < sizeof want / sizeof want[0]; i++) {
+        if (!strstr(out, want[i]))
+            print_error("missing %s\n", want[i]);
+        assert_non_null(strstr(out, want[i]));
+    }
+    free(out);
+}
+
+static void test_c3d_treadmill(void **st) {
+    (void)st;
+    need_prog();
+    char cmd[1536], *out;
+    snprintf(cmd, sizeof cmd, "'%s' synth --pattern RFS --format c3d --treadmill -o %s/r.c3d", prog,
+             dir);
+    assert_int_equal(run(&out, cmd), 0);
+    free(out);
+    snprintf(cmd, sizeof cmd, "'%s' analyze %s/r.c3d --belt-speed 3.3 --compact", prog, dir);
+    assert_int_equal(run(&out, cmd), 0);
+    assert_non_null(strstr(out, "\"treadmill\":true"));
+    assert_non_null(strstr(out, "\"pattern\":\"RFS\""));
+    assert_null(strstr(out, "\"pattern\":\"FFS\""));
+    free(out);
+}
+
+static void test_errors(void **st) {
+    (void)st;
+    need_prog();
+    char cmd[1536], *out;
+    snprintf(cmd, sizeof cmd, "'%s' analyze %s/absent.c3d", prog, dir);
+    assert_int_equal(run(&out, cmd), 1);
+    assert_non_null(strstr(out, "absent.c3d"));
+    free(out);
+    snprintf(cmd, sizeof cmd, "printf 'not a c3d' > %s/bad.c3d && '%s' analyze %s/bad.c3d", dir,
+             prog, dir);
+    assert_int_equal(run(&out, cmd), 1);
+    assert_non_null(strstr(out, "bad.c3d"));
+    free(out);
+    snprintf(cmd, sizeof cmd, "printf '{\"knee_r\": 3}' > %s/m.json && '%s' analyze %s/k.csv --map %s/m.json",
+             dir, prog, dir, dir);
+    assert_int_equal(run(&out, cmd), 1);
+    assert_non_null(strstr(out, "knee_r"));
+    free(out);
+    snprintf(cmd, sizeof cmd, "'%s' analyze --frobnicate x", prog);
+    assert_int_equal(run(&out, cmd), 2);
+    free(out);
+    snprintf(cmd, sizeof cmd, "'%s' synth --pattern XYZ -o %s/x.c3d", prog, dir);
+    assert_int_equal(run(&out, cmd), 1);
+    assert_non_null(strstr(out, "pattern"));
+    free(out);
+}
+
+int main(void) {
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_csv_pair),
+        cmocka_unit_test(test_c3d_treadmill),
+        cmocka_unit_test(test_errors),
+    };
+    return cmocka_run_group_tests(tests, setup, teardown);
+}
