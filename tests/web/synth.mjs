@@ -21,7 +21,7 @@ export function synthTrial({ nstrikes = 6, speed = 2.5, contact = 0.25, flight =
     const onset = t0 + k * step;
     strikes.push({ k, foot: k % 2 ? 'right' : 'left', onset, off: onset + contact, ax: speed * onset + ahead });
   }
-  const duration = t0 + nstrikes * step + 0.15;
+  const duration = t0 + (nstrikes - 1) * step + contact + 0.03; // ends before the next (unrecorded) landing
   const hipX = (t) => speed * t;
 
   // ankle position and hindfoot angle of one foot at time t
