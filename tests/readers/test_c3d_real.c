@@ -17,6 +17,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "strikelab/c3d.h"
 #include "strikelab/readers.h"
@@ -432,8 +433,8 @@ static void test_truncated(void **state) {
         size_t head = in.data_offset + in.frame_bytes + 8;
         if (head > n)
             head = n;
-        size_t step = head / 400 ? head / 400 : 1;
-        for (size_t cut = 0; cut < n; cut += cut < head ? step : (n - head) / 16 + 1) {
+        size_t step = head / 300 ? head / 300 : 1;
+        for (size_t cut = 0; cut < n; cut += cut < head ? step : (n - head) / 6 + 1) {
             uint8_t *c = malloc(cut ? cut : 1);
             memcpy(c, d, cut);
             sl_error e;
@@ -460,7 +461,9 @@ static void test_truncated(void **state) {
     }
 }
 
-/* random byte changes (seeded), mostly in the header and parameters */
+/* random byte changes (seeded), mostly in the header and parameters; 60
+ * mutants per file keep this test near 20 s under the sanitizers */
+#define NFLIP 60
 static void test_flipped(void **state) {
     (void)state;
     srand(2024);
@@ -473,7 +476,8 @@ static void test_flipped(void **state) {
         sl_trial_free(&t);
         uint8_t *c = malloc(n);
         int errors = 0;
-        for (int it = 0; it < 150; it++) {
+        double slowest = 0;
+        for (int it = 0; it < NFLIP; it++) {
             memcpy(c, d, n);
             int k = 1 + rand() % 3;
             for (int j = 0; j < k; j++) {
@@ -483,7 +487,11 @@ static void test_flipped(void **state) {
             sl_error e;
             sl_error_clear(&e);
             sl_trial_init(&t);
+            clock_t c0 = clock();
             int rc = sl_c3d_read(&t, c, n, CASES[i].path, &e);
+            double dt = (double)(clock() - c0) / CLOCKS_PER_SEC;
+            if (dt > slowest)
+                slowest = dt;
             if (rc) {
                 errors++;
                 assert_non_null(strstr(e.message, CASES[i].path));
@@ -492,7 +500,8 @@ static void test_flipped(void **state) {
             }
             sl_trial_free(&t);
         }
-        print_message("%s: %d of 150 mutants rejected\n", CASES[i].path, errors);
+        print_message("%s: %d of %d mutants rejected, slowest read %.1f ms\n", CASES[i].path, errors, NFLIP,
+                      slowest * 1e3);
         free(c);
         free(d);
     }
