@@ -154,6 +154,8 @@ static const struct {
     {SL_P_FOOT_L, SL_MAP_MEAN, {"LP1MT", "LP5MT", NULL, NULL}},
     {SL_P_FOOT_R, SL_MAP_MEAN, {"R.MT1", "R.MT5", NULL, NULL}},
     {SL_P_FOOT_L, SL_MAP_MEAN, {"L.MT1", "L.MT5", NULL, NULL}},
+    {SL_P_FOOT_R, SL_MAP_MEAN, {"R.Toe.Lat", "R.Toe.Med", NULL, NULL}},
+    {SL_P_FOOT_L, SL_MAP_MEAN, {"L.Toe.Lat", "L.Toe.Med", NULL, NULL}},
     {SL_P_FOOT_R, SL_MAP_MEAN, {"RMT2", NULL, NULL, NULL}},
     {SL_P_FOOT_L, SL_MAP_MEAN, {"LMT2", NULL, NULL, NULL}},
 };
