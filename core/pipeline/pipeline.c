@@ -864,6 +864,10 @@ int sl_pipeline_analyze(sl_analysis *out, const sl_trial *t, const sl_model *m,
     out->belt_speed = c.belt;
     out->treadmill = c.belt != 0.0;
     out->rms_residual_total_mm = NAN;
+    memset(out->point_gap_frames, 0, sizeof out->point_gap_frames);
+    memset(out->variant_skipped, 0, sizeof out->variant_skipped);
+    memset(out->missing_labels, 0, sizeof out->missing_labels);
+    out->axes_detected = 0;
     for (int p = 0; p < SL_NPOINT; p++) {
         out->rms_residual_mm[p] = NAN;
         out->point_status[p] = SL_PT_UNMAPPED;
@@ -1202,6 +1206,9 @@ int sl_pipeline_analyze(sl_analysis *out, const sl_trial *t, const sl_model *m,
             }
         }
     }
+    if (ns >= MAX_EVENTS)
+        note(out->warnings, sizeof out->warnings,
+             "more than 512 strikes: only the first 512 found are analysed (split the trial)");
     qsort(strikes, (size_t)ns, sizeof *strikes, cmp_strike);
     double tot = 0;
     long totn = 0;

@@ -311,7 +311,7 @@ enum sl_synth_format {
                                fy, fx, cop_x of the foot on the ground) */
 };
 
-#define SL_SYNTH_MAX_STRIKES 64
+#define SL_SYNTH_MAX_STRIKES 256
 
 typedef struct sl_synth_params {
     char pattern[4];        /* "RFS" (default), "MFS", "FFS" */
