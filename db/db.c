@@ -55,6 +55,39 @@ sqlite3_stmt *sl_db_stmt(sl_db *db, const char *sql, sl_error *err) {
     return st;
 }
 
+sqlite3_stmt *sl_db_stmt_dyn(sl_db *db, uint32_t key, void (*build)(char *buf, size_t n,
+                                                                       uint32_t key),
+                             sl_error *err) {
+    for (int i = 0; i < DYN_CACHE; i++)
+        if (db->dyn_key[i] == key && db->dyn_stmt[i])
+            return db->dyn_stmt[i];
+    char sql[4096];
+    build(sql, sizeof sql, key);
+    sqlite3_stmt *st = NULL;
+    int rc = sqlite3_prepare_v3(db->h, sql, -1, SQLITE_PREPARE_PERSISTENT, &st, NULL);
+    if (rc != SQLITE_OK) {
+        sl_db_fail(db, rc, "preparing a statement", err);
+        return NULL;
+    }
+    int i = db->dyn_next;
+    db->dyn_next = (db->dyn_next + 1) % DYN_CACHE;
+    if (db->dyn_stmt[i])
+        sqlite3_finalize(db->dyn_stmt[i]);
+    db->dyn_stmt[i] = st;
+    db->dyn_key[i] = key;
+    return st;
+}
+
+int sl_db_bind_named_int64(sqlite3_stmt *st, const char *name, int64_t v) {
+    int i = sqlite3_bind_parameter_index(st, name);
+    return i ? sqlite3_bind_int64(st, i, v) : SQLITE_OK;
+}
+
+int sl_db_bind_named_text(sqlite3_stmt *st, const char *name, const char *s) {
+    int i = sqlite3_bind_parameter_index(st, name);
+    return i ? sqlite3_bind_text(st, i, s, -1, SQLITE_TRANSIENT) : SQLITE_OK;
+}
+
 void sl_db_done(sqlite3_stmt *st) {
     if (st) {
         sqlite3_reset(st);
@@ -139,6 +172,9 @@ void sl_db_close(sl_db *db) {
     for (int i = 0; i < STMT_CACHE; i++)
         if (db->stmt[i])
             sqlite3_finalize(db->stmt[i]);
+    for (int i = 0; i < DYN_CACHE; i++)
+        if (db->dyn_stmt[i])
+            sqlite3_finalize(db->dyn_stmt[i]);
     if (db->h)
         sqlite3_close(db->h);
     free(db);

@@ -9,6 +9,7 @@
 #include "sl_db.h"
 
 #define STMT_CACHE 128
+#define DYN_CACHE 64
 
 struct sl_db {
     sqlite3 *h;
@@ -18,11 +19,28 @@ struct sl_db {
     const char *sql[STMT_CACHE];
     sqlite3_stmt *stmt[STMT_CACHE];
     int in_tx;
+    /* statements assembled from constant SQL fragments (filters present),
+     * keyed by what was assembled; replaced round-robin when full */
+    uint32_t dyn_key[DYN_CACHE];
+    sqlite3_stmt *dyn_stmt[DYN_CACHE];
+    int dyn_next;
 };
 
 /* The cached statement for sql (a string with static storage), reset and
  * unbound, or NULL with err filled. */
 sqlite3_stmt *sl_db_stmt(sl_db *db, const char *sql, sl_error *err);
+/* The cached statement for key (> 0), prepared from the text build()
+ * writes into buf (at most n bytes) when it is not cached yet. The text
+ * must be made only of constant fragments: values are bound. */
+sqlite3_stmt *sl_db_stmt_dyn(sl_db *db, uint32_t key, void (*build)(char *buf, size_t n,
+                                                                       uint32_t key),
+                             sl_error *err);
+
+/* Bind by name (":subject"): skipped (SQLITE_OK) when the statement has no
+ * such parameter. */
+int sl_db_bind_named_int64(sqlite3_stmt *st, const char *name, int64_t v);
+int sl_db_bind_named_text(sqlite3_stmt *st, const char *name, const char *s);
+
 /* Reset a statement after use (keeps it cached). */
 void sl_db_done(sqlite3_stmt *st);
 

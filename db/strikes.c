@@ -119,45 +119,79 @@ int sl_db_strike_delete_trial(sl_db *db, int64_t trial_id, sl_error *err) {
     return sl_db_exec_stmt(db, st, "deleting strikes", err);
 }
 
-#define STRIKE_SELECT                                                                    \
+#define STRIKE_COLS                                                                      \
     "SELECT k.id, k.trial_id, k.status, k.reason, k.foot, k.event_source, k.plate, k.onset," \
     " k.onset_frame, k.pre_impact_time, k.toe_off, k.stance_time, k.si, k.si_source,"      \
     " k.pattern, k.cop_onset, k.has_force, k.has_transient, k.body_weight_n, k.F_imp,"     \
     " k.t_imp, k.loading_rate, k.avg_loading_rate, k.active_peak, k.t_active, k.impulse_y," \
     " k.points_present, k.fit_rms_mm, k.excluded, k.label, t.subject_id, s.code,"          \
-    " t.condition, t.created, coalesce(k.label, k.pattern), k.state"                       \
-    " FROM strikes k JOIN trials t ON t.id = k.trial_id JOIN subjects s ON s.id = t.subject_id"
+    " t.condition, t.created, coalesce(k.label, k.pattern), k.state"
+#define STRIKE_JOIN " JOIN trials t ON t.id = k.trial_id JOIN subjects s ON s.id = t.subject_id"
+#define STRIKE_SELECT STRIKE_COLS " FROM strikes k" STRIKE_JOIN
 
-#define STRIKE_FROM                                                                      \
-    " FROM strikes k JOIN trials t ON t.id = k.trial_id JOIN subjects s ON s.id = t.subject_id"
+/* The filtered listing and its count are assembled from constant fragments,
+ * one per filter present, so SQLite plans each combination with its indexes
+ * (a "?1 IS NULL OR ..." form would scan and join every strike). Values are
+ * bound by name. */
+enum {
+    F_SUBJECT = 1u << 0, F_TRIAL = 1u << 1, F_PATTERN = 1u << 2, F_CONDITION = 1u << 3,
+    F_TAG = 1u << 4, F_FROM = 1u << 5, F_TO = 1u << 6, F_FOOT = 1u << 7, F_EXCLUDED = 1u << 8,
+    F_NEEDS_TRIAL = F_SUBJECT | F_CONDITION | F_TAG | F_FROM | F_TO,
+    K_SORT_SHIFT = 9, K_DESC = 1u << 13, K_COUNT = 1u << 14, K_STRIKES = 1u << 30
+};
 
-#define STRIKE_WHERE                                                                     \
-    " WHERE (?1 IS NULL OR t.subject_id = ?1) AND (?2 IS NULL OR k.trial_id = ?2)"        \
-    " AND (?3 IS NULL OR coalesce(k.label, k.pattern) = ?3)"                             \
-    " AND (?4 IS NULL OR t.condition = ?4)"                                              \
-    " AND (?5 IS NULL OR EXISTS (SELECT 1 FROM trial_tags g"                              \
-    "   WHERE g.trial_id = t.id AND g.tag = ?5))"                                        \
-    " AND (?6 IS NULL OR t.created >= ?6)"                                               \
-    " AND (?7 IS NULL OR substr(t.created, 1, length(?7)) <= ?7)"                        \
-    " AND (?8 IS NULL OR k.foot = ?8) AND (?9 = 2 OR k.excluded = ?9)"
+static const char *const fragments[] = {
+    " AND t.subject_id = :subject",
+    " AND k.trial_id = :trial",
+    " AND coalesce(k.label, k.pattern) = :pattern",
+    " AND t.condition = :condition",
+    " AND EXISTS (SELECT 1 FROM trial_tags g WHERE g.trial_id = k.trial_id AND g.tag = :tag)",
+    " AND t.created >= :from",
+    " AND substr(t.created, 1, length(:to)) <= :to",
+    " AND k.foot = :foot",
+    " AND k.excluded = :excluded",
+};
 
-#define PAGE " LIMIT ?10 OFFSET ?11"
-#define SORTED(order, rev)                                                               \
-    {STRIKE_SELECT STRIKE_WHERE " ORDER BY " order PAGE,                                 \
-     STRIKE_SELECT STRIKE_WHERE " ORDER BY " rev PAGE}
-
-static const char *const sorted[][2] = {
-    SORTED("k.id", "k.id DESC"),
-    SORTED("k.trial_id, k.onset, k.id", "k.trial_id DESC, k.onset DESC, k.id DESC"),
-    SORTED("k.si, k.id", "k.si DESC, k.id DESC"),
-    SORTED("t.created, k.id", "t.created DESC, k.id DESC"),
-    SORTED("s.code, k.id", "s.code DESC, k.id DESC"),
-    SORTED("coalesce(k.label, k.pattern), k.id", "coalesce(k.label, k.pattern) DESC, k.id DESC"),
-    SORTED("k.foot, k.id", "k.foot DESC, k.id DESC"),
+static const char *const orders[][2] = {
+    {"k.id", "k.id DESC"},
+    {"k.trial_id, k.onset, k.id", "k.trial_id DESC, k.onset DESC, k.id DESC"},
+    {"k.si, k.id", "k.si DESC, k.id DESC"},
+    {"t.created, k.id", "t.created DESC, k.id DESC"},
+    {"s.code, k.id", "s.code DESC, k.id DESC"},
+    {"coalesce(k.label, k.pattern), k.id", "coalesce(k.label, k.pattern) DESC, k.id DESC"},
+    {"k.foot, k.id", "k.foot DESC, k.id DESC"},
 };
 static const char *const sort_names[] = {"id", "onset", "si", "created", "subject", "pattern",
                                          "foot"};
 #define NSORT ((int)(sizeof sort_names / sizeof sort_names[0]))
+
+static void put(char *buf, size_t n, size_t *len, const char *s) {
+    size_t k = strlen(s);
+    if (*len + k + 1 > n)
+        k = n - *len - 1; /* cannot happen: the longest text is < 2 kB */
+    memcpy(buf + *len, s, k);
+    *len += k;
+    buf[*len] = '\0';
+}
+
+static void build_list(char *buf, size_t n, uint32_t key) {
+    size_t len = 0;
+    buf[0] = '\0';
+    int count = (key & K_COUNT) != 0;
+    put(buf, n, &len, count ? "SELECT count(*) FROM strikes k" : STRIKE_COLS " FROM strikes k");
+    if (!count || (key & F_NEEDS_TRIAL))
+        put(buf, n, &len, STRIKE_JOIN);
+    put(buf, n, &len, " WHERE 1");
+    for (int f = 0; f < 9; f++)
+        if (key & (1u << f))
+            put(buf, n, &len, fragments[f]);
+    if (!count) {
+        int sort = (int)((key >> K_SORT_SHIFT) & 15u);
+        put(buf, n, &len, " ORDER BY ");
+        put(buf, n, &len, orders[sort < NSORT ? sort : 0][(key & K_DESC) ? 1 : 0]);
+        put(buf, n, &len, " LIMIT :limit OFFSET :offset");
+    }
+}
 
 static int read_indicators(sl_db *db, sl_db_strike *s, char reasons[][160], sl_error *err) {
     static const char sql[] =
@@ -272,22 +306,36 @@ int sl_db_strike_get(sl_db *db, int64_t id, sl_db_strike_cb cb, void *ctx, sl_er
     return ret;
 }
 
+static uint32_t filter_mask(const sl_db_strike_filter *f) {
+    uint32_t m = 0;
+    m |= f->subject_id ? F_SUBJECT : 0;
+    m |= f->trial_id ? F_TRIAL : 0;
+    m |= f->pattern ? F_PATTERN : 0;
+    m |= f->condition ? F_CONDITION : 0;
+    m |= f->tag ? F_TAG : 0;
+    m |= f->from ? F_FROM : 0;
+    m |= f->to ? F_TO : 0;
+    m |= f->foot >= 0 ? F_FOOT : 0;
+    m |= f->excluded != 2 ? F_EXCLUDED : 0;
+    return m;
+}
+
 static int bind_filter(sqlite3_stmt *st, const sl_db_strike_filter *f) {
-    int rc = sl_db_bind_id(st, 1, f->subject_id);
-    SL_BIND(rc, sl_db_bind_id(st, 2, f->trial_id));
-    SL_BIND(rc, sl_db_bind_text_or_null(st, 3, f->pattern));
-    SL_BIND(rc, sl_db_bind_text_or_null(st, 4, f->condition));
-    SL_BIND(rc, sl_db_bind_text_or_null(st, 5, f->tag));
-    SL_BIND(rc, sl_db_bind_text_or_null(st, 6, f->from));
-    SL_BIND(rc, sl_db_bind_text_or_null(st, 7, f->to));
-    SL_BIND(rc, f->foot < 0 ? sqlite3_bind_null(st, 8) : sqlite3_bind_int(st, 8, f->foot));
-    SL_BIND(rc, sqlite3_bind_int(st, 9, f->excluded < 0 || f->excluded > 2 ? 0 : f->excluded));
+    int rc = sl_db_bind_named_int64(st, ":subject", f->subject_id);
+    SL_BIND(rc, sl_db_bind_named_int64(st, ":trial", f->trial_id));
+    SL_BIND(rc, sl_db_bind_named_text(st, ":pattern", f->pattern));
+    SL_BIND(rc, sl_db_bind_named_text(st, ":condition", f->condition));
+    SL_BIND(rc, sl_db_bind_named_text(st, ":tag", f->tag));
+    SL_BIND(rc, sl_db_bind_named_text(st, ":from", f->from));
+    SL_BIND(rc, sl_db_bind_named_text(st, ":to", f->to));
+    SL_BIND(rc, sl_db_bind_named_int64(st, ":foot", f->foot));
+    SL_BIND(rc, sl_db_bind_named_int64(st, ":excluded",
+                                       f->excluded < 0 || f->excluded > 1 ? 0 : f->excluded));
     return rc;
 }
 
 int sl_db_strike_list(sl_db *db, const sl_db_strike_filter *f, int64_t *total,
                       sl_db_strike_cb cb, void *ctx, sl_error *err) {
-    static const char count[] = "SELECT count(*)" STRIKE_FROM STRIKE_WHERE;
     int sort = 0;
     if (f->sort) {
         for (sort = 0; sort < NSORT && strcmp(f->sort, sort_names[sort]); sort++)
@@ -296,10 +344,12 @@ int sl_db_strike_list(sl_db *db, const sl_db_strike_filter *f, int64_t *total,
             return sl_error_set(err, SL_EINVAL, "sort",
                                 "sort must be id, onset, si, created, subject, pattern or foot");
     }
+    uint32_t mask = filter_mask(f);
     sqlite3_stmt *st;
     int rc;
     if (total) {
-        SL_STMT_OR_RETURN(st, db, count, err);
+        if (!(st = sl_db_stmt_dyn(db, K_STRIKES | K_COUNT | mask, build_list, err)))
+            return err ? err->code : SL_EIO;
         if ((rc = bind_filter(st, f)) != SQLITE_OK) {
             sl_db_done(st);
             return sl_db_fail(db, rc, "binding", err);
@@ -308,10 +358,12 @@ int sl_db_strike_list(sl_db *db, const sl_db_strike_filter *f, int64_t *total,
         if (ret != SL_OK)
             return ret;
     }
-    SL_STMT_OR_RETURN(st, db, sorted[sort][f->desc ? 1 : 0], err);
+    uint32_t key = K_STRIKES | mask | ((uint32_t)sort << K_SORT_SHIFT) | (f->desc ? K_DESC : 0);
+    if (!(st = sl_db_stmt_dyn(db, key, build_list, err)))
+        return err ? err->code : SL_EIO;
     rc = bind_filter(st, f);
-    SL_BIND(rc, sqlite3_bind_int64(st, 10, f->limit > 0 ? f->limit : -1));
-    SL_BIND(rc, sqlite3_bind_int64(st, 11, f->offset));
+    SL_BIND(rc, sl_db_bind_named_int64(st, ":limit", f->limit > 0 ? f->limit : -1));
+    SL_BIND(rc, sl_db_bind_named_int64(st, ":offset", f->offset));
     if (rc != SQLITE_OK) {
         sl_db_done(st);
         return sl_db_fail(db, rc, "binding", err);
