@@ -118,7 +118,8 @@ enum sl_event_source { SL_EV_FORCE = 0, SL_EV_KINEMATIC = 1 };
 typedef struct sl_pipeline_options {
     double kin_cutoff_hz;     /* 10: Butterworth cut-off for points */
     double force_cutoff_hz;   /* 50: Butterworth cut-off for forces; 0 = no filter */
-    int filter_order;         /* 4: order of the zero-lag (forward-backward) filter */
+    int filter_order;         /* 4: order of the zero-lag (forward-backward) filter;
+                                 only 4 (a 2nd-order section run twice) is offered */
     int use_ssa;              /* 0; 1: singular spectrum analysis instead of the
                                  Butterworth in SL_VEL_PREWINDOW */
     int ssa_window;           /* frames, SSA embedding window (0: rate / 10, at most
@@ -176,9 +177,14 @@ typedef struct sl_strike {
     int foot;                 /* SL_FOOT_LEFT / SL_FOOT_RIGHT, -1 unknown */
     int event_source;         /* enum sl_event_source */
     int plate;                /* 0-based plate index, -1 none */
-    double onset;             /* s, contact onset */
+    double onset;             /* s, contact onset: plate strikes the first sample
+                                 above the threshold, kinematic strikes the sole
+                                 reaching the ground (interpolated) */
     long onset_frame;         /* 0-based point frame of the pre-impact state: the
-                                 last frame before onset; -1 without kinematics */
+                                 last frame before the contact (for plate strikes
+                                 before the force leaves its baseline, which can
+                                 precede the threshold crossing); -1 without
+                                 kinematics */
     double pre_impact_time;   /* s, time of onset_frame */
     double toe_off;           /* s, NaN if not found */
     double stance_time;       /* s, toe_off - onset, NaN if not found */
@@ -321,7 +327,9 @@ typedef struct sl_synth_params {
     double flight_time;     /* s, 0.10 */
     double noise_mm;        /* SD of Gaussian marker noise, mm (0) */
     double force_noise_n;   /* SD of Gaussian force noise, N (0) */
-    int nstrikes;           /* strikes (alternating feet), 6; ignored if duration > 0 */
+    int nstrikes;           /* strikes (alternating feet), 6; ignored if duration > 0.
+                               The recording ends with a run-out step or two, whose
+                               contacts also appear in the truth */
     double duration;        /* s, 0: as many as nstrikes needs */
     int treadmill;          /* 0 overground (plates in a row under the first
                                nplates strikes), 1 treadmill (lab frame, belt
@@ -336,9 +344,10 @@ typedef struct sl_synth_params {
 
 void sl_synth_params_default(sl_synth_params *p);
 
-/* The known truth of a synthetic trial. Pre-impact states are in the model's
- * sagittal frame with belt-frame velocities, exactly the generated motion (no
- * noise) at the pre-impact frame (last point frame before onset). */
+/* The known truth of a synthetic trial: every contact that starts inside the
+ * recording. Pre-impact states are in the model's sagittal frame with
+ * belt-frame velocities, exactly the generated motion (no noise) at the
+ * pre-impact frame (last point frame before onset). */
 typedef struct sl_synth_strike {
     int foot;
     int plate;              /* -1 if off every plate */
