@@ -195,7 +195,17 @@ cJSON *sl_http_number(double v);
 cJSON *sl_http_subject_json(const sl_db_subject *s);
 cJSON *sl_http_trial_json(const sl_db_trial *t);
 cJSON *sl_http_file_json(const sl_db_file *f);
-/* with_state: include the pre-impact points and velocities */
+/* A growing text (malloc'd buf, caller frees; oom set if an append failed). */
+typedef struct sl_http_text {
+    char *buf;
+    size_t len, cap;
+    int oom;
+} sl_http_text;
+void sl_http_text_put(sl_http_text *t, const char *s, size_t n);
+/* A strike as JSON text (the one serializer of strikes); with_state: also
+ * the pre-impact points and velocities, M_eff_v and the remaining force
+ * figures. The cJSON form is a raw node holding that text. */
+void sl_http_strike_write(sl_http_text *t, const sl_db_strike *s, int with_state);
 cJSON *sl_http_strike_json(const sl_db_strike *s, int with_state);
 cJSON *sl_http_user_json(const sl_db_user *u);
 cJSON *sl_http_anthro_json(int64_t subject_id, const char *source, const sl_model *m);

@@ -83,7 +83,6 @@ static cJSON *num(double v) {
 
 cJSON *sl_http_number(double v) { return num(v); }
 
-static void add_num(cJSON *o, const char *k, double v) { cJSON_AddItemToObject(o, k, num(v)); }
 
 /* Plain cJSON numbers for rows that PATCH reads back (subjects, trials). */
 static void add_plain(cJSON *o, const char *k, double v) {
@@ -167,107 +166,220 @@ cJSON *sl_http_file_json(const sl_db_file *f) {
     return o;
 }
 
-static cJSON *pair(double a, double b) {
-    cJSON *arr = cJSON_CreateArray();
-    cJSON_AddItemToArray(arr, num(a));
-    cJSON_AddItemToArray(arr, num(b));
-    return arr;
+/* ---- text writer (strike rows: the hot path of listings) -------------------- */
+
+void sl_http_text_put(sl_http_text *t, const char *s, size_t n) {
+    if (t->oom)
+        return;
+    if (t->len + n + 1 > t->cap) {
+        size_t cap = t->cap ? t->cap : 4096;
+        while (cap < t->len + n + 1)
+            cap *= 2;
+        char *b = realloc(t->buf, cap);
+        if (!b) {
+            t->oom = 1;
+            return;
+        }
+        t->buf = b;
+        t->cap = cap;
+    }
+    memcpy(t->buf + t->len, s, n);
+    t->len += n;
+    t->buf[t->len] = '\0';
 }
 
-static cJSON *tn(double t, double n) {
-    cJSON *o = cJSON_CreateObject();
-    add_num(o, "t", t);
-    add_num(o, "n", n);
-    return o;
+static void put_lit(sl_http_text *t, const char *s) { sl_http_text_put(t, s, strlen(s)); }
+
+/* A JSON string: quotes, backslash and control characters escaped. */
+static void put_str(sl_http_text *t, const char *s) {
+    static const char hex[] = "0123456789abcdef";
+    sl_http_text_put(t, "\"", 1);
+    const char *run = s;
+    for (; *s; s++) {
+        unsigned char c = (unsigned char)*s;
+        if (c >= 0x20 && c != '"' && c != '\\')
+            continue;
+        sl_http_text_put(t, run, (size_t)(s - run));
+        char esc[6] = {'\\', 'u', '0', '0', hex[c >> 4], hex[c & 15]};
+        if (c == '"' || c == '\\') {
+            esc[1] = (char)c;
+            sl_http_text_put(t, esc, 2);
+        } else if (c == '\n') {
+            sl_http_text_put(t, "\\n", 2);
+        } else if (c == '\t') {
+            sl_http_text_put(t, "\\t", 2);
+        } else {
+            sl_http_text_put(t, esc, 6);
+        }
+        run = s + 1;
+    }
+    sl_http_text_put(t, run, (size_t)(s - run));
+    sl_http_text_put(t, "\"", 1);
 }
 
-cJSON *sl_http_strike_json(const sl_db_strike *s, int with_state) {
+static void put_num(sl_http_text *t, double v) {
+    char b[32];
+    if (!isfinite(v)) {
+        sl_http_text_put(t, "null", 4);
+        return;
+    }
+    format_num(b, v);
+    put_lit(t, b);
+}
+
+static void put_int(sl_http_text *t, long long v) {
+    char b[24];
+    int n = snprintf(b, sizeof b, "%lld", v);
+    sl_http_text_put(t, b, (size_t)(n > 0 ? n : 0));
+}
+
+/* ,"key": */
+static void key(sl_http_text *t, const char *k) {
+    sl_http_text_put(t, ",\"", 2);
+    put_lit(t, k);
+    sl_http_text_put(t, "\":", 2);
+}
+
+static void kv_num(sl_http_text *t, const char *k, double v) {
+    key(t, k);
+    put_num(t, v);
+}
+
+static void kv_str(sl_http_text *t, const char *k, const char *v) {
+    key(t, k);
+    put_str(t, v ? v : "");
+}
+
+static void put_pair(sl_http_text *t, double a, double b) {
+    sl_http_text_put(t, "[", 1);
+    put_num(t, a);
+    sl_http_text_put(t, ",", 1);
+    put_num(t, b);
+    sl_http_text_put(t, "]", 1);
+}
+
+void sl_http_strike_write(sl_http_text *t, const sl_db_strike *s, int with_state) {
     static const char *const status_names[] = {"ok",   "no_si",         "off_plate",
                                                "gap",  "edge",          "no_kinematics",
                                                "foot_unknown", "model"};
-    cJSON *o = cJSON_CreateObject();
-    cJSON_AddNumberToObject(o, "id", (double)s->id);
-    cJSON_AddNumberToObject(o, "trial_id", (double)s->trial_id);
-    cJSON_AddNumberToObject(o, "subject_id", (double)s->subject_id);
-    cJSON_AddStringToObject(o, "subject_code", s->subject_code ? s->subject_code : "");
-    cJSON_AddStringToObject(o, "condition", s->condition ? s->condition : "");
-    cJSON_AddStringToObject(o, "status", s->status >= 0 && s->status < 8 ? status_names[s->status]
-                                                                          : "unknown");
-    cJSON_AddStringToObject(o, "reason", s->reason ? s->reason : "");
-    cJSON_AddStringToObject(o, "foot", s->foot == 0 ? "left" : s->foot == 1 ? "right" : "unknown");
-    add_num(o, "onset", s->onset);
-    cJSON_AddNumberToObject(o, "onset_frame", (double)s->onset_frame);
-    cJSON_AddStringToObject(o, "event_source", s->event_source ? "kinematic" : "force");
-    cJSON_AddNumberToObject(o, "plate", s->plate);
-    add_num(o, "si", s->si);
     static const char *const si_sources[] = {"none", "cop", "stated", "pattern"};
-    cJSON_AddStringToObject(o, "si_source", s->si_source >= 0 && s->si_source < 4
-                                                ? si_sources[s->si_source] : "none");
-    cJSON_AddStringToObject(o, "pattern", s->effective_pattern ? s->effective_pattern : s->pattern);
-    cJSON_AddStringToObject(o, "measured_pattern", s->pattern ? s->pattern : "");
+    put_lit(t, "{\"id\":");
+    put_int(t, (long long)s->id);
+    key(t, "trial_id");
+    put_int(t, (long long)s->trial_id);
+    key(t, "subject_id");
+    put_int(t, (long long)s->subject_id);
+    kv_str(t, "subject_code", s->subject_code);
+    kv_str(t, "condition", s->condition);
+    kv_str(t, "status", s->status >= 0 && s->status < 8 ? status_names[s->status] : "unknown");
+    kv_str(t, "reason", s->reason);
+    kv_str(t, "foot", s->foot == 0 ? "left" : s->foot == 1 ? "right" : "unknown");
+    kv_num(t, "onset", s->onset);
+    key(t, "onset_frame");
+    put_int(t, (long long)s->onset_frame);
+    kv_str(t, "event_source", s->event_source ? "kinematic" : "force");
+    key(t, "plate");
+    put_int(t, s->plate);
+    kv_num(t, "si", s->si);
+    kv_str(t, "si_source", s->si_source >= 0 && s->si_source < 4 ? si_sources[s->si_source]
+                                                                 : "none");
+    kv_str(t, "pattern", s->effective_pattern ? s->effective_pattern : s->pattern);
+    kv_str(t, "measured_pattern", s->pattern);
+    key(t, "label");
     if (s->label)
-        cJSON_AddStringToObject(o, "label", s->label);
+        put_str(t, s->label);
     else
-        cJSON_AddNullToObject(o, "label");
-    cJSON_AddBoolToObject(o, "excluded", s->excluded);
-    cJSON *f = cJSON_AddObjectToObject(o, "force");
-    add_num(f, "F_imp", s->has_force ? s->F_imp : NAN);
-    add_num(f, "t_imp", s->has_force ? s->t_imp : NAN);
-    add_num(f, "loading_rate", s->has_force ? s->loading_rate : NAN);
-    add_num(f, "avg_loading_rate", s->has_force ? s->avg_loading_rate : NAN);
-    add_num(f, "stance_time", s->stance_time);
-    add_num(f, "active_peak", s->has_force ? s->active_peak : NAN);
-    cJSON_AddBoolToObject(f, "has_transient", s->has_transient);
-    add_num(o, "fit_rms_mm", s->fit_rms_mm);
-    cJSON *ind = cJSON_AddObjectToObject(o, "indicators");
+        put_lit(t, "null");
+    key(t, "excluded");
+    put_lit(t, s->excluded ? "true" : "false");
+    put_lit(t, ",\"force\":{\"F_imp\":");
+    put_num(t, s->has_force ? s->F_imp : NAN);
+    kv_num(t, "t_imp", s->has_force ? s->t_imp : NAN);
+    kv_num(t, "loading_rate", s->has_force ? s->loading_rate : NAN);
+    kv_num(t, "avg_loading_rate", s->has_force ? s->avg_loading_rate : NAN);
+    kv_num(t, "stance_time", s->stance_time);
+    kv_num(t, "active_peak", s->has_force ? s->active_peak : NAN);
+    key(t, "has_transient");
+    put_lit(t, s->has_transient ? "true" : "false");
+    if (with_state) {
+        kv_num(t, "t_active", s->has_force ? s->t_active : NAN);
+        kv_num(t, "impulse_y", s->has_force ? s->impulse_y : NAN);
+        kv_num(t, "body_weight_n", s->body_weight_n);
+    }
+    put_lit(t, "}");
+    kv_num(t, "fit_rms_mm", s->fit_rms_mm);
+    put_lit(t, ",\"indicators\":{");
     for (int v = 0; v < SL_DB_NVARIANT; v++) {
         const sl_db_indicators *d = &s->ind[v];
-        const char *name = variant_names[v];
+        if (v)
+            put_lit(t, ",");
+        put_str(t, variant_names[v]);
         if (!d->ok) {
-            cJSON *x = cJSON_AddObjectToObject(ind, name);
-            cJSON_AddNullToObject(x, "Tc");
-            cJSON_AddStringToObject(x, "reason", d->reason ? d->reason : "");
+            put_lit(t, ":{\"Tc\":null");
+            kv_str(t, "reason", d->reason);
+            put_lit(t, "}");
             continue;
         }
-        cJSON *x = cJSON_AddObjectToObject(ind, name);
-        add_num(x, "T", d->T);
-        add_num(x, "Tc", d->Tc);
-        add_num(x, "xi", d->xi);
-        add_num(x, "m_eff", d->m_eff);
-        add_num(x, "chi", d->chi);
-        add_num(x, "mu_c", d->mu_c);
-        add_num(x, "Tc_tilde", d->Tc_tilde);
-        cJSON_AddItemToObject(x, "v_Q", tn(d->v_Q[0], d->v_Q[1]));
-        cJSON_AddItemToObject(x, "impulse", tn(d->impulse[0], d->impulse[1]));
-        add_num(x, "T_plus", d->T_plus);
-        add_num(x, "l1", d->l1);
-        add_num(x, "beta_deg", d->beta * 180.0 / 3.14159265358979323846);
+        put_lit(t, ":{\"T\":");
+        put_num(t, d->T);
+        kv_num(t, "Tc", d->Tc);
+        kv_num(t, "xi", d->xi);
+        kv_num(t, "m_eff", d->m_eff);
+        kv_num(t, "chi", d->chi);
+        kv_num(t, "mu_c", d->mu_c);
+        kv_num(t, "Tc_tilde", d->Tc_tilde);
+        put_lit(t, ",\"v_Q\":{\"t\":");
+        put_num(t, d->v_Q[0]);
+        kv_num(t, "n", d->v_Q[1]);
+        put_lit(t, "},\"impulse\":{\"t\":");
+        put_num(t, d->impulse[0]);
+        kv_num(t, "n", d->impulse[1]);
+        put_lit(t, "}");
+        kv_num(t, "T_plus", d->T_plus);
+        kv_num(t, "l1", d->l1);
+        kv_num(t, "beta_deg", d->beta * 180.0 / 3.14159265358979323846);
         if (with_state) {
-            cJSON *m = cJSON_AddArrayToObject(x, "M_eff_v");
-            cJSON_AddItemToArray(m, pair(d->M_eff_v[0][0], d->M_eff_v[0][1]));
-            cJSON_AddItemToArray(m, pair(d->M_eff_v[1][0], d->M_eff_v[1][1]));
+            put_lit(t, ",\"M_eff_v\":[");
+            put_pair(t, d->M_eff_v[0][0], d->M_eff_v[0][1]);
+            put_lit(t, ",");
+            put_pair(t, d->M_eff_v[1][0], d->M_eff_v[1][1]);
+            put_lit(t, "]");
         }
+        put_lit(t, "}");
     }
+    put_lit(t, "}");
     if (with_state && s->has_state) {
         sl_model m;
         sl_model_default(&m);
-        cJSON *st = cJSON_AddObjectToObject(o, "state");
-        cJSON *p = cJSON_AddObjectToObject(st, "points");
-        cJSON *v = cJSON_AddObjectToObject(st, "velocities");
-        for (int i = 0; i < SL_NPOINT; i++) {
-            if (!(s->points_present & (1u << i)))
-                continue;
-            cJSON_AddItemToObject(p, m.point_name[i], pair(s->points[i][0], s->points[i][1]));
-            cJSON_AddItemToObject(v, m.point_name[i],
-                                  pair(s->velocities[i][0], s->velocities[i][1]));
+        kv_num(t, "pre_impact_time", s->pre_impact_time);
+        kv_num(t, "toe_off", s->toe_off);
+        kv_num(t, "cop_onset", s->cop_onset);
+        for (int k = 0; k < 2; k++) {
+            put_lit(t, k == 0 ? ",\"state\":{\"points\":{" : ",\"velocities\":{");
+            int first = 1;
+            for (int i = 0; i < SL_NPOINT; i++) {
+                if (!(s->points_present & (1u << i)))
+                    continue;
+                if (!first)
+                    put_lit(t, ",");
+                first = 0;
+                put_str(t, m.point_name[i]);
+                put_lit(t, ":");
+                const double *p = k == 0 ? s->points[i] : s->velocities[i];
+                put_pair(t, p[0], p[1]);
+            }
+            put_lit(t, "}");
         }
-        add_num(o, "pre_impact_time", s->pre_impact_time);
-        add_num(o, "toe_off", s->toe_off);
-        add_num(o, "cop_onset", s->cop_onset);
-        add_num(f, "t_active", s->has_force ? s->t_active : NAN);
-        add_num(f, "impulse_y", s->has_force ? s->impulse_y : NAN);
-        add_num(f, "body_weight_n", s->body_weight_n);
+        put_lit(t, "}");
     }
+    put_lit(t, "}");
+}
+
+cJSON *sl_http_strike_json(const sl_db_strike *s, int with_state) {
+    sl_http_text t = {0};
+    sl_http_strike_write(&t, s, with_state);
+    cJSON *o = t.oom ? NULL : cJSON_CreateRaw(t.buf);
+    free(t.buf);
     return o;
 }
 

@@ -10,9 +10,17 @@
 
 static const char *query_lookup(void *ctx, const char *key) { return sl_http_query(ctx, key); }
 
+typedef struct {
+    sl_http_text t;
+    int n;
+} page_text;
+
 static int add_strike(void *ctx, const sl_db_strike *s) {
-    cJSON_AddItemToArray(ctx, sl_http_strike_json(s, 0));
-    return 0;
+    page_text *p = ctx;
+    if (p->n++)
+        sl_http_text_put(&p->t, ",", 1);
+    sl_http_strike_write(&p->t, s, 0);
+    return p->t.oom ? SL_ENOMEM : 0;
 }
 
 static int one_strike(void *ctx, const sl_db_strike *s) {
@@ -27,13 +35,25 @@ int sl_http_strikes_list(sl_http_req *req) {
         return sl_http_fail(req, &err);
     if (sl_http_page_args(req, &f.limit, &f.offset))
         return -1;
-    cJSON *items = cJSON_CreateArray();
+    page_text p = {{0}, 0};
     int64_t total = 0;
-    if (sl_db_strike_list(sl_http_db(req), &f, &total, add_strike, items, &err) != SL_OK) {
-        cJSON_Delete(items);
+    sl_http_text_put(&p.t, "{\"items\":[", 10);
+    int ret = sl_db_strike_list(sl_http_db(req), &f, &total, add_strike, &p, &err);
+    if (ret != SL_OK || p.t.oom) {
+        free(p.t.buf);
+        if (ret == SL_ENOMEM || p.t.oom)
+            return sl_http_error(req, 500, "internal", "", "out of memory listing strikes");
         return sl_http_fail(req, &err);
     }
-    return sl_http_json(req, 200, sl_http_page_json(items, total, f.limit, f.offset));
+    char tail[96];
+    int n = snprintf(tail, sizeof tail, "],\"total\":%lld,\"limit\":%lld,\"offset\":%lld}",
+                     (long long)total, (long long)f.limit, (long long)f.offset);
+    sl_http_text_put(&p.t, tail, (size_t)n);
+    if (p.t.oom) {
+        free(p.t.buf);
+        return sl_http_error(req, 500, "internal", "", "out of memory listing strikes");
+    }
+    return sl_http_take(req, 200, "application/json", p.t.buf, p.t.len);
 }
 
 int sl_http_strikes_get(sl_http_req *req) {

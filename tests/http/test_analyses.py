@@ -151,6 +151,16 @@ def test_reanalyse():
     check(doc["reanalysed"] == 0 and doc["failed"] == 0, doc)  # all current already
 
 
+def test_strike_rows_escape_text():
+    code = 'D"\\<\'; DROP TABLE strikes;--\u00e9\u2028'
+    S.json("PATCH", "/api/v1/subjects/1", {"code": code}, expect=200)
+    rows = strikes("&limit=5")  # json.loads inside: the text must be valid JSON
+    check(rows and all(r["subject_code"] == code for r in rows), rows[:1])
+    st, one = S.json("GET", "/api/v1/strikes/%d" % rows[0]["id"], expect=200)
+    check(one["subject_code"] == code, one["subject_code"])
+    S.json("PATCH", "/api/v1/subjects/1", {"code": "DEMO-01"}, expect=200)
+
+
 def test_stop():
     check(S.stop() == 0, S.read_log())
 
@@ -159,6 +169,6 @@ if __name__ == "__main__":
     try:
         run([test_demo_loaded, test_filters_sort_pages, test_exclude_and_relabel, test_export_csv,
              test_correlation_matches_independent_computation, test_groups_ttest, test_models,
-             test_sweep_per_group, test_reanalyse, test_stop])
+             test_sweep_per_group, test_reanalyse, test_strike_rows_escape_text, test_stop])
     finally:
         S.cleanup()
