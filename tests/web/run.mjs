@@ -131,6 +131,7 @@ await step('home page', async () => {
   await open('', 'trials');
   check('home page opens on the trial list', await page.isVisible('h1:text("Trials")'));
   check('open mode shown', (await page.textContent('#who')).includes('open mode'));
+  await shot('trials');
 });
 
 await step('subjects', async () => {
@@ -191,6 +192,7 @@ await step('upload error', async () => {
   await page.setInputFiles('#up-files', [bad]);
   await page.click('#up-go');
   await page.waitForSelector('#up-list .error[role="alert"]', { timeout: 30000 });
+  await page.waitForSelector('#up-result li', { timeout: 30000 });
   const msg = await page.textContent('#up-list .error[role="alert"]');
   check('a broken file is rejected with its name and the problem', msg.includes('broken.c3d') && msg.length > 'broken.c3d: '.length + 5, msg.trim());
   const after = (await api('GET', '/trials')).json.items.length;
@@ -365,6 +367,14 @@ await step('what-if page', async () => {
   await page.waitForTimeout(400);
   check('what-if stays live while dragging a joint slider', (await kpi('Tc')) > 0 && Date.now() - t0 < 10000, `${Date.now() - t0} ms for 20 moves`);
   await shot('whatif');
+  // a stored strike as the starting state: the page's numbers are the stored ones
+  const st = (await api('GET', `/strikes?trial_id=${synthTrialId}`)).json.items.find((x) => x.indicators && x.indicators.full && Number.isFinite(x.indicators.full.Tc));
+  if (!st) return skip('what-if from a stored strike', 'no strike with indicators');
+  await open(`#/whatif?strike=${st.id}`, 'whatif');
+  await page.waitForFunction((id) => document.querySelector('#whatif-source').value === 'strike:' + id && /evaluated/.test(document.querySelector('#whatif-status').textContent), st.id, { timeout: 20000 });
+  await page.waitForTimeout(500);
+  check('what-if from a stored strike reproduces its stored Tc and m_eff', close(await kpi('Tc'), st.indicators.full.Tc, 1e-3) && close(await kpi('m_eff'), st.indicators.full.m_eff, 1e-3),
+    `Tc ${await kpi('Tc')} vs ${st.indicators.full.Tc}, m_eff ${await kpi('m_eff')} vs ${st.indicators.full.m_eff}`);
 });
 
 await step('admin and login', async () => {
@@ -381,6 +391,7 @@ await step('admin and login', async () => {
   await open('#/subjects', 'subjects');
   check('a page without login says so', await page.isVisible('text=Please log in'));
   await open('#/login', 'login');
+  await shot('login');
   await page.fill('#login-name', 'admin1');
   await page.fill('#login-password', 'correct horse battery');
   await page.click('form.card button[type="submit"]');
@@ -431,7 +442,8 @@ check('no script errors in the pages', consoleErrors.length === 0, consoleErrors
 
 await ctx.close();
 server.kill('SIGTERM');
-await new Promise((r) => server.on('exit', r));
+const [code, signal] = await new Promise((r) => (server.exitCode !== null ? r([server.exitCode, null]) : server.on('exit', (c, sg) => r([c, sg]))));
+check('the server stops cleanly on SIGTERM', code === 0, `exit ${code}${signal ? ' signal ' + signal : ''}${code ? ': ' + serverLog.split('\n').slice(-8).join(' | ') : ''}`);
 fs.rmSync(profile, { recursive: true, force: true });
 fs.rmSync(tmp, { recursive: true, force: true });
 console.log(`# screenshots: ${OUT}`);

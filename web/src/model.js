@@ -231,13 +231,42 @@ function subtree(seg) {
   return out;
 }
 
+/** Points and velocities by rigid-body kinematics from the contact ankle:
+ *  its position and velocity, every segment's absolute angle (deg) and
+ *  rate (rad/s), the segment lengths. The tree is walked from the contact
+ *  ankle (hindfoot and shank of the contact leg, its thigh, then the rest
+ *  from the hip), the base the core uses too (model.md). */
+export function poseFromAnkle(lengths, foot, ankle, vankle, angles_deg, omegas) {
+  const c = foot === 'right' ? 'r' : 'l';
+  const points = { ['ankle_' + c]: [...ankle] }, velocities = { ['ankle_' + c]: [...vankle] };
+  const put = (from, to, seg, sign) => { // sign +1: from is proximal; -1: from is distal
+    const L = lengths[seg].length, a = rad(angles_deg[seg]), w = omegas[seg] || 0;
+    const r = [sign * L * Math.cos(a), sign * L * Math.sin(a)];
+    points[to] = [points[from][0] + r[0], points[from][1] + r[1]];
+    velocities[to] = [velocities[from][0] - w * r[1], velocities[from][1] + w * r[0]];
+  };
+  put('ankle_' + c, 'foot_' + c, 'hindfoot_' + c, 1);
+  put('ankle_' + c, 'knee_' + c, 'shank_' + c, -1);
+  put('knee_' + c, 'hip', 'thigh_' + c, -1);
+  for (const s of ORDER) {
+    const [p, d] = SEGMENTS[s];
+    if (s.endsWith('_' + c) && /^(thigh|shank|hindfoot)/.test(s)) continue;
+    put(p, d, s, 1);
+  }
+  return { points, velocities };
+}
+
 /** Rotate joints of a state by the given deltas (deg, positive = the
- *  joint's anatomical direction, JOINTS[].sign), keeping every segment's angular rate
- *  and the hip's velocity; lengths come from the points. Then translate so
- *  the contact point stays on the ground (Y = 0). Returns {points, velocities}. */
+ *  joint's anatomical direction, JOINTS[].sign): the distal segment and
+ *  everything beyond it (as seen from the hip) turn. Every segment keeps its
+ *  angular rate and the contact ankle its velocity, so with no change the
+ *  state is exactly the measured one (as the core reads it). Then the figure
+ *  is translated so the contact point stays where it was (on the ground).
+ *  Returns {points, velocities}. */
 export function applyJointDeltas(state, deltas, contact) {
   const foot = state.contact_foot === 'right' ? 'r' : 'l';
   const swing = foot === 'r' ? 'l' : 'r';
+  if (JOINTS.every((j) => !(deltas[j.id] || 0))) return { points: state.points, velocities: state.velocities };
   const { angles, omegas } = anglesOf(state.points, state.velocities);
   const lengths = lengthsOf(state.points);
   const a = { ...angles };
@@ -248,12 +277,12 @@ export function applyJointDeltas(state, deltas, contact) {
       : j.side === 'both' ? [j.seg + '_r', j.seg + '_l'] : [j.seg];
     for (const s of segs) for (const t of subtree(s)) a[t] += d;
   }
-  let pose = poseFromAngles(lengths, state.points.hip, state.velocities.hip, a, omegas);
+  const ank = state.points['ankle_' + foot], vank = state.velocities['ankle_' + foot];
+  let pose = poseFromAnkle(lengths, state.contact_foot, ank, vank, a, omegas);
   if (contact) {
     const q = contactPoint(pose.points, state.contact_foot, contact.l1, contact.beta_deg);
     const q0 = contactPoint(state.points, state.contact_foot, contact.l1, contact.beta_deg);
-    pose = poseFromAngles(lengths, [state.points.hip[0] + q0[0] - q[0], state.points.hip[1] + q0[1] - q[1]],
-      state.velocities.hip, a, omegas);
+    pose = poseFromAnkle(lengths, state.contact_foot, [ank[0] + q0[0] - q[0], ank[1] + q0[1] - q[1]], vank, a, omegas);
   }
   return pose;
 }

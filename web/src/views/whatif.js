@@ -73,9 +73,9 @@ export async function render(main, params) {
   );
 
   // stored strikes join the source list when the server has them
-  api.listStrikes({ limit: 200 }).then((list) => {
-    for (const s of list) {
-      sourceSel.append(h('option', { value: 'strike:' + s.id }, `strike ${s.id}: ${s.subject_name || s.subject || ''} ${s.foot || ''} ${s.pattern || ''} SI ${fmt(s.strike_index ?? s.si, 2)}`));
+  api.listStrikes({}).then((list) => {
+    for (const s of list.filter((x) => x.indicators && x.indicators.full && Number.isFinite(x.indicators.full.Tc))) {
+      sourceSel.append(h('option', { value: 'strike:' + s.id }, `strike ${s.id}: ${s.subject_code || ''} trial ${s.trial_id} ${s.foot || ''} ${s.pattern || ''} SI ${fmt(s.si, 2)}`));
     }
     if (params.strike) { sourceSel.value = 'strike:' + params.strike; loadSource(); }
   }).catch(() => { /* not logged in or no strikes: examples only */ });
@@ -183,8 +183,12 @@ export async function render(main, params) {
   sweepSel.addEventListener('change', () => { state.sweepKey = sweepSel.value; drawSweep(); });
   resetBtn.addEventListener('click', () => {
     for (const j of JOINTS) jointInputs[j.id].inp.value = 0;
-    siIn.value = state.base ? state.base.strike_index : 0.15;
-    readSliders(); evaluateNow(); sweepSoon();
+    const si = state.base && Number.isFinite(state.base.strike_index) ? state.base.strike_index : 0.15;
+    siIn.value = si;
+    readSliders();
+    state.si = si;
+    siOut.textContent = si.toFixed(3);
+    evaluateNow(); sweepSoon();
   });
   sourceSel.addEventListener('change', loadSource);
 
@@ -201,6 +205,9 @@ export async function render(main, params) {
     siIn.value = si;
     for (const j of JOINTS) jointInputs[j.id].inp.value = 0;
     readSliders();
+    // the strike's own SI, exactly, until the slider moves (its step is 0.01)
+    state.si = si;
+    siOut.textContent = si.toFixed(3);
     evaluateNow();
     sweepSoon();
   }
