@@ -498,13 +498,7 @@ static void analyse_strike(ctx *c, sl_strike *s, double cop_onset_x, double cop_
             int use_fit = nfit > 0 && !isnan(out[p][0]);
             wf[p * 2] = use_fit ? out[p][0] : meas[p][0];
             wf[p * 2 + 1] = use_fit ? out[p][1] : meas[p][1];
-            if (use_fit && (ok & (1u << p))) {
-                c->res_sum[p] += res2[p];
-                c->res_n[p]++;
-                if (f == (size_t)pre) {
-                    /* accumulate for the strike's own RMS below */
-                }
-            }
+
         }
         if (f == (size_t)pre && nfit > 0) {
             double ss = 0;
@@ -1210,6 +1204,26 @@ int sl_pipeline_analyze(sl_analysis *out, const sl_trial *t, const sl_model *m,
         note(out->warnings, sizeof out->warnings,
              "more than 512 strikes: only the first 512 found are analysed (split the trial)");
     qsort(strikes, (size_t)ns, sizeof *strikes, cmp_strike);
+    /* the trial's fit quality: about 100 frames spread evenly over it */
+    if (has_kin && c.o.kinematic_fit) {
+        size_t step = c.nf / 100 > 0 ? c.nf / 100 : 1;
+        for (size_t f = 0; f < c.nf; f += step) {
+            double meas[SL_NPOINT][2], fo[SL_NPOINT][2], res2[SL_NPOINT];
+            unsigned okf = 0;
+            for (int p = 0; p < SL_NPOINT; p++) {
+                meas[p][0] = S_at(&c, f, p)[0];
+                meas[p][1] = S_at(&c, f, p)[1];
+                if ((c.present & (1u << p)) && !isnan(meas[p][0]) && !isnan(meas[p][1]))
+                    okf |= 1u << p;
+            }
+            if (fit_frame(m, (const double(*)[2])meas, okf, fo, res2) > 1)
+                for (int p = 0; p < SL_NPOINT; p++)
+                    if ((okf & (1u << p)) && !isnan(res2[p])) {
+                        c.res_sum[p] += res2[p];
+                        c.res_n[p]++;
+                    }
+        }
+    }
     double tot = 0;
     long totn = 0;
     for (int p = 0; p < SL_NPOINT; p++)
