@@ -244,6 +244,13 @@ static void test_velocity_method_bias(void **st) {
         assert_true(fabs(b[pi][SL_VEL_POLYFIT][0]) < 0.20);
     }
     assert_true(fabs(b[0][SL_VEL_NAIVE][0]) > fabs(b[0][SL_VEL_PREWINDOW][0]));
+    /* with 1 mm of marker noise a strike scatters by ~20%, but the mean over
+     * 30 strikes of the default method stays within 12% (its standard error
+     * is about 4%), while the naive filter stays biased by more than 20% */
+    for (int pi = 0; pi < 2; pi++) {
+        assert_true(fabs(b[pi][SL_VEL_PREWINDOW][1]) < 0.12);
+        assert_true(b[pi][SL_VEL_NAIVE][1] < -0.20);
+    }
 }
 
 static void sha_vectors(void) {
