@@ -1,0 +1,90 @@
+// unit.mjs: tests of the front end's pure modules in node (no browser, no
+// server): the model geometry (web/src/model.js), the browser-side
+// statistics (web/src/stats.js) and the CSV writer (web/src/export.js).
+// Tolerances: 1e-12 for exact round trips, 1e-9 m / 1e-6 deg for geometry
+// against the spec's numbers. Prints "N passed, N failed".
+import * as M from '../../web/src/model.js';
+import * as S from '../../web/src/stats.js';
+import { csvText } from '../../web/src/export.js';
+
+let passed = 0, failed = 0;
+function check(name, ok, detail = '') {
+  if (ok) passed++; else failed++;
+  console.log(`${ok ? 'ok  ' : 'FAIL'}  ${name}${detail ? ' · ' + detail : ''}`);
+}
+const near = (a, b, tol) => Math.abs(a - b) <= tol;
+const maxDiff = (p, q) => Math.max(...M.POINTS.map((k) => Math.hypot(p[k][0] - q[k][0], p[k][1] - q[k][1])));
+
+// the default sole passes through the spec's two points (model.md)
+const sole = M.defaultSole(0.132);
+const rfs = M.contactFromSI(sole, 0.15), ffs = M.contactFromSI(sole, 0.73);
+check('SI 0.15 is l1 = 0.096 m, beta = 78 deg', near(rfs.l1, 0.096, 1e-9) && near(rfs.beta_deg, 78, 1e-6), `${rfs.l1} ${rfs.beta_deg}`);
+check('SI 0.73 is P1 (l1 = L_hf, beta = 0)', near(ffs.l1, 0.132, 1e-9) && near(ffs.beta_deg, 0, 1e-6), `${ffs.l1} ${ffs.beta_deg}`);
+const footLen = Math.hypot(sole.toe[0] - sole.heel[0], sole.toe[1] - sole.heel[1]);
+check('default foot length about 0.25 m', near(footLen, 0.25, 0.01), footLen.toFixed(4));
+check('patterns by SI', M.patternOfSI(0.1) === 'RFS' && M.patternOfSI(0.5) === 'MFS' && M.patternOfSI(0.9) === 'FFS' && M.patternOfSI(NaN) === null);
+
+// Table 4 and scaling
+const t4 = M.defaultAnthropometrics();
+check('Table 4 sums to 71.439 kg', near(M.sumMass(t4), 71.439, 1e-9), M.sumMass(t4).toFixed(6));
+const sc = M.scaledAnthropometrics(90, 1.90);
+check('scaling: mass by mass, length by height, inertia by m L^2',
+  near(sc.thigh_l.mass, 7.933 * 90 / 72, 1e-12) && near(sc.thigh_l.length, 0.4 * 1.9 / 1.75, 1e-12)
+  && near(sc.thigh_l.inertia, 0.083 * (90 / 72) * (1.9 / 1.75) ** 2, 1e-12) && near(sc.head.com[1], 0.038 * 1.9 / 1.75, 1e-12));
+
+// poses: angles and rates survive a round trip, the reference posture stands on the ground
+const ex = M.exampleState('RFS');
+const { angles, omegas } = M.anglesOf(ex.points, ex.velocities);
+const re = M.poseFromAngles(M.lengthsOf(ex.points), ex.points.hip, ex.velocities.hip, angles, omegas);
+check('pose from its own angles and rates is the same pose', maxDiff(re.points, ex.points) < 1e-12 && maxDiff(re.velocities, ex.velocities) < 1e-12);
+check('example RFS: contact ankle velocity as the core example', near(ex.velocities.ankle_l[0], 0.865, 1e-12) && near(ex.velocities.ankle_l[1], -0.59, 1e-12));
+const q = M.contactPoint(ex.points, 'left', rfs.l1, rfs.beta_deg);
+check('example RFS: Q at SI 0.15 on the ground', near(q[1], 0, 1e-3), q[1].toExponential(2));
+const ref = M.referencePosture(t4);
+const minY = Math.min(...M.POINTS.map((k) => ref.points[k][1]));
+check('reference posture: no point below the ground, head about 1.6 m up', minY >= -1e-9 && ref.points.head[1] > 1.5 && ref.points.head[1] < 1.8, `head ${ref.points.head[1].toFixed(3)}`);
+const coms = M.segmentComs(ref.points, t4);
+const trunk = coms.find((c) => c.s === 'trunk');
+check('trunk COM 0.264 m above the hip when upright', near(trunk.y - ref.points.hip[1], 0.264, 1e-9));
+
+// what-if joint rotations
+const zero = M.applyJointDeltas(ex, {}, rfs);
+check('no slider moved: the measured state, unchanged', zero.points === ex.points && zero.velocities === ex.velocities);
+const bent = M.applyJointDeltas(ex, { knee_c: 10 }, rfs);
+const ja0 = M.jointAngles(ex), ja1 = M.jointAngles({ ...ex, points: bent.points });
+check('knee slider +10: knee flexion +10 deg, other joints unchanged', near(ja1.knee_c - ja0.knee_c, 10, 1e-9) && near(ja1.hip_c, ja0.hip_c, 1e-9) && near(ja1.ankle_c, ja0.ankle_c, 1e-9));
+check('knee slider keeps the contact ankle velocity', near(bent.velocities.ankle_l[0], ex.velocities.ankle_l[0], 1e-12) && near(bent.velocities.ankle_l[1], ex.velocities.ankle_l[1], 1e-12));
+const qb = M.contactPoint(bent.points, 'left', rfs.l1, rfs.beta_deg);
+check('knee slider keeps Q in place', near(qb[0], q[0], 1e-12) && near(qb[1], q[1], 1e-12));
+const lens0 = M.lengthsOf(ex.points), lens1 = M.lengthsOf(bent.points);
+check('joint rotations keep every segment length', M.SEGMENT_NAMES.every((s) => near(lens0[s].length, lens1[s].length, 1e-12)));
+// rigid: (v_d - v_p) . (d - p) = 0 for every segment of a rotated state
+const rigid = M.SEGMENT_NAMES.every((s) => {
+  const [p, d] = M.SEGMENTS[s];
+  const r = [bent.points[d][0] - bent.points[p][0], bent.points[d][1] - bent.points[p][1]];
+  const v = [bent.velocities[d][0] - bent.velocities[p][0], bent.velocities[d][1] - bent.velocities[p][1]];
+  return Math.abs(r[0] * v[0] + r[1] * v[1]) < 1e-12;
+});
+check('rotated states are rigid-body consistent', rigid);
+const back = M.applyJointDeltas({ ...ex, ...bent }, { knee_c: -10 }, rfs);
+check('+10 then -10 deg is the original state', maxDiff(back.points, ex.points) < 1e-12 && maxDiff(back.velocities, ex.velocities) < 1e-12);
+
+// statistics
+check('mean and SD (n - 1)', near(S.mean([1, 2, 3, 4]), 2.5, 1e-15) && near(S.sd([1, 2, 3, 4]), Math.sqrt(5 / 3), 1e-15));
+const f = S.fiveNumber([1, 2, 3, 4, 5, 6, 7, 8, 100]);
+check('five numbers (type 7 quantiles) and a 1.5 IQR outlier', f.q1 === 3 && f.median === 5 && f.q3 === 7 && f.hi === 8 && f.outliers.length === 1 && f.outliers[0] === 100);
+const g = S.groupCurves([
+  { group: 'RFS', si: [0, 1], values: { Tc: [1, 3] } }, { group: 'RFS', si: [0, 1], values: { Tc: [3, 5] } },
+  { group: 'FFS', si: [0, 1], values: { Tc: [7, 9] } }], ['Tc']);
+const gr = g.find((x) => x.key === 'RFS');
+check('group curves: mean and SD per SI', gr.n === 2 && gr.mean.Tc[0] === 2 && gr.mean.Tc[1] === 4 && near(gr.sd.Tc[0], Math.SQRT2, 1e-15));
+const comb = S.combinedCurve([{ key: 'RFS', si: [0, 0.3, 0.5, 0.7, 1], mean: { Tc: [1, 2, 3, 4, 5] } },
+  { key: 'FFS', si: [0, 0.3, 0.5, 0.7, 1], mean: { Tc: [10, 20, 30, 40, 50] } }], 'Tc', M.PATTERN_RANGES);
+check('combined curve: RFS inside 0-0.33, FFS inside 0.68-1, nothing between', comb.value[0] === 1 && comb.value[1] === 2 && Number.isNaN(comb.value[2]) && comb.value[3] === 40 && comb.value[4] === 50);
+
+// CSV
+const csv = csvText([{ key: 'a', label: 'name' }, { key: 'b', label: 'x (m)' }], [{ a: 'x,"y"', b: 1.5 }, { a: 'plain', b: NaN }]);
+check('CSV quotes commas and quotes, leaves non-finite numbers empty', csv === 'name,x (m)\r\n"x,""y""",1.5\r\nplain,\r\n', JSON.stringify(csv));
+
+console.log(`${passed} passed, ${failed} failed`);
+process.exit(failed ? 1 : 0);
