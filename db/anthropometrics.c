@@ -5,8 +5,7 @@
 
 #include "db_internal.h"
 
-int sl_db_anthro_get(sl_db *db, int64_t subject_id, sl_model *m, char source[16],
-                     sl_error *err) {
+int sl_db_anthro_get(sl_db *db, int64_t subject_id, sl_model *m, char source[16], sl_error *err) {
     static const char q_subject[] =
         "SELECT anthro_source, anthro_body_mass FROM subjects WHERE id = ?1";
     static const char q_rows[] =
@@ -70,8 +69,7 @@ static int anthro_set(sl_db *db, int64_t subject_id, const char *source, const s
         "UPDATE subjects SET anthro_source = ?2, anthro_body_mass = ?3 WHERE id = ?1";
     int is_default = !strcmp(source, "default");
     if (!is_default && strcmp(source, "scaled") && strcmp(source, "entered"))
-        return sl_error_set(err, SL_EINVAL, "source",
-                            "source must be default, scaled or entered");
+        return sl_error_set(err, SL_EINVAL, "source", "source must be default, scaled or entered");
     if (!is_default && sl_model_validate(m, err) != SL_OK)
         return SL_EINVAL;
     sqlite3_stmt *st;

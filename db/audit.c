@@ -19,8 +19,8 @@ int sl_db_audit(sl_db *db, int64_t user_id, const char *action, const char *enti
     return sl_db_exec_stmt(db, st, "writing the audit log", err);
 }
 
-int sl_db_audit_list(sl_db *db, int64_t limit, int64_t offset, int64_t *total,
-                     sl_db_audit_cb cb, void *ctx, sl_error *err) {
+int sl_db_audit_list(sl_db *db, int64_t limit, int64_t offset, int64_t *total, sl_db_audit_cb cb,
+                     void *ctx, sl_error *err) {
     static const char count[] = "SELECT count(*) FROM audit";
     static const char sql[] =
         "SELECT id, at, user_name, action, entity, entity_id, detail FROM audit"

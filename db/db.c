@@ -55,9 +55,8 @@ sqlite3_stmt *sl_db_stmt(sl_db *db, const char *sql, sl_error *err) {
     return st;
 }
 
-sqlite3_stmt *sl_db_stmt_dyn(sl_db *db, uint32_t key, void (*build)(char *buf, size_t n,
-                                                                       uint32_t key),
-                             sl_error *err) {
+sqlite3_stmt *sl_db_stmt_dyn(sl_db *db, uint32_t key,
+                             void (*build)(char *buf, size_t n, uint32_t key), sl_error *err) {
     for (int i = 0; i < DYN_CACHE; i++)
         if (db->dyn_key[i] == key && db->dyn_stmt[i])
             return db->dyn_stmt[i];
@@ -138,9 +137,8 @@ int sl_db_open(sl_db **out, const char *path, sl_error *err) {
     sl_db *db = calloc(1, sizeof *db);
     if (!db)
         return sl_error_set(err, SL_ENOMEM, "", "out of memory");
-    int rc = sqlite3_open_v2(path, &db->h,
-                             SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX,
-                             NULL);
+    int rc = sqlite3_open_v2(
+        path, &db->h, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX, NULL);
     if (rc != SQLITE_OK) {
         sl_error_set(err, SL_EIO, "db", "cannot open database %s: %s", path,
                      db->h ? sqlite3_errmsg(db->h) : sqlite3_errstr(rc));
@@ -153,8 +151,9 @@ int sl_db_open(sl_db **out, const char *path, sl_error *err) {
         sl_db_close(db);
         return ret;
     }
-    int ret = exec_simple(db, "PRAGMA foreign_keys = ON; PRAGMA journal_mode = WAL;"
-                              "PRAGMA synchronous = NORMAL; PRAGMA temp_store = MEMORY;",
+    int ret = exec_simple(db,
+                          "PRAGMA foreign_keys = ON; PRAGMA journal_mode = WAL;"
+                          "PRAGMA synchronous = NORMAL; PRAGMA temp_store = MEMORY;",
                           "setting pragmas", err);
     if (ret == SL_OK)
         ret = sl_db_migrate(db, err);
@@ -250,8 +249,8 @@ int sl_db_backup(sl_db *db, const char *dest, sl_error *err) {
     int frc = sqlite3_backup_finish(b);
     int ret = SL_OK;
     if (rc != SQLITE_DONE || frc != SQLITE_OK)
-        ret = sl_error_set(err, SL_EIO, "dest", "backup to %s failed: %s", dest,
-                           sqlite3_errmsg(to));
+        ret =
+            sl_error_set(err, SL_EIO, "dest", "backup to %s failed: %s", dest, sqlite3_errmsg(to));
     if (sqlite3_close(to) != SQLITE_OK && ret == SL_OK)
         ret = sl_error_set(err, SL_EIO, "dest", "closing the backup %s failed", dest);
     return ret;

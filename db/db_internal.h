@@ -32,9 +32,8 @@ sqlite3_stmt *sl_db_stmt(sl_db *db, const char *sql, sl_error *err);
 /* The cached statement for key (> 0), prepared from the text build()
  * writes into buf (at most n bytes) when it is not cached yet. The text
  * must be made only of constant fragments: values are bound. */
-sqlite3_stmt *sl_db_stmt_dyn(sl_db *db, uint32_t key, void (*build)(char *buf, size_t n,
-                                                                       uint32_t key),
-                             sl_error *err);
+sqlite3_stmt *sl_db_stmt_dyn(sl_db *db, uint32_t key,
+                             void (*build)(char *buf, size_t n, uint32_t key), sl_error *err);
 
 /* Bind by name (":subject"): skipped (SQLITE_OK) when the statement has no
  * such parameter. */
@@ -65,20 +64,18 @@ int sl_db_exec_stmt(sl_db *db, sqlite3_stmt *st, const char *what, sl_error *err
 /* Migrations (migrations.c). */
 int sl_db_migrate(sl_db *db, sl_error *err);
 
-
-
 /* Accumulate bind results: the first failing code is kept. */
-#define SL_BIND(rc, expr)                                                                \
-    do {                                                                                 \
-        if ((rc) == SQLITE_OK)                                                           \
-            (rc) = (expr);                                                               \
+#define SL_BIND(rc, expr)                                                                          \
+    do {                                                                                           \
+        if ((rc) == SQLITE_OK)                                                                     \
+            (rc) = (expr);                                                                         \
     } while (0)
 
 /* Return the error of a failed sl_db_stmt. */
-#define SL_STMT_OR_RETURN(st, db, sql, err)                                              \
-    do {                                                                                 \
-        if (!((st) = sl_db_stmt((db), (sql), (err))))                                    \
-            return (err) ? (err)->code : SL_EIO;                                         \
+#define SL_STMT_OR_RETURN(st, db, sql, err)                                                        \
+    do {                                                                                           \
+        if (!((st) = sl_db_stmt((db), (sql), (err))))                                              \
+            return (err) ? (err)->code : SL_EIO;                                                   \
     } while (0)
 
 /* Step a query whose single row holds one integer (count(*)). */

@@ -132,14 +132,16 @@ static const char *const migrations[] = {
 
 #define NMIGRATION ((int)(sizeof migrations / sizeof migrations[0]))
 
-int sl_db_schema_version(void) { return NMIGRATION; }
+int sl_db_schema_version(void) {
+    return NMIGRATION;
+}
 
 static int run(sl_db *db, const char *sql, sl_error *err, const char *what) {
     char *msg = NULL;
     int rc = sqlite3_exec(db->h, sql, NULL, NULL, &msg);
     if (rc != SQLITE_OK) {
-        sl_error_set(err, (rc & 0xff) == SQLITE_BUSY ? SL_DB_EBUSY : SL_EIO, "", "%s: %s",
-                     what, msg ? msg : sqlite3_errstr(rc));
+        sl_error_set(err, (rc & 0xff) == SQLITE_BUSY ? SL_DB_EBUSY : SL_EIO, "", "%s: %s", what,
+                     msg ? msg : sqlite3_errstr(rc));
         sqlite3_free(msg);
         return err ? err->code : SL_EIO;
     }
@@ -153,8 +155,8 @@ int sl_db_migrate(sl_db *db, sl_error *err) {
                             sqlite3_db_filename(db->h, "main"));
     if (v > NMIGRATION)
         return sl_error_set(err, SL_ERANGE, "db",
-                            "database schema version %d is newer than this strikelab (%d)",
-                            v, NMIGRATION);
+                            "database schema version %d is newer than this strikelab (%d)", v,
+                            NMIGRATION);
     while (v < NMIGRATION) {
         int ret = run(db, "BEGIN IMMEDIATE", err, "starting a migration");
         if (ret != SL_OK)

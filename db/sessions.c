@@ -7,9 +7,8 @@
 
 #include "db_internal.h"
 
-int sl_db_session_create(sl_db *db, int64_t user_id, int64_t ttl_s,
-                         char secret[SL_DB_SECRET_LEN], char csrf[SL_DB_SECRET_LEN],
-                         sl_error *err) {
+int sl_db_session_create(sl_db *db, int64_t user_id, int64_t ttl_s, char secret[SL_DB_SECRET_LEN],
+                         char csrf[SL_DB_SECRET_LEN], sl_error *err) {
     static const char q_gc[] = "DELETE FROM sessions WHERE expires < ?1";
     static const char sql[] =
         "INSERT INTO sessions (hash, user_id, csrf, expires) VALUES (?1, ?2, ?3, ?4)";

@@ -46,9 +46,9 @@ void sl_db_close(sl_db *db); /* accepts NULL */
 /* The user_version of the open database. */
 int sl_db_user_version(sl_db *db);
 
-int sl_db_begin(sl_db *db, sl_error *err);     /* BEGIN IMMEDIATE */
+int sl_db_begin(sl_db *db, sl_error *err); /* BEGIN IMMEDIATE */
 int sl_db_commit(sl_db *db, sl_error *err);
-void sl_db_rollback(sl_db *db);                 /* no-op outside a transaction */
+void sl_db_rollback(sl_db *db); /* no-op outside a transaction */
 
 /* Online backup of the whole database to the file dest (overwritten), page
  * by page while others keep using the database. */
@@ -79,22 +79,22 @@ int sl_db_audit(sl_db *db, int64_t user_id, const char *action, const char *enti
                 int64_t entity_id, const char *detail, sl_error *err);
 
 typedef struct sl_db_audit_row {
-    int64_t id, entity_id; /* entity_id 0: none */
+    int64_t id, entity_id;                            /* entity_id 0: none */
     const char *at, *user, *action, *entity, *detail; /* user NULL: none */
 } sl_db_audit_row;
 typedef int (*sl_db_audit_cb)(void *ctx, const sl_db_audit_row *row);
-int sl_db_audit_list(sl_db *db, int64_t limit, int64_t offset, int64_t *total,
-                     sl_db_audit_cb cb, void *ctx, sl_error *err);
+int sl_db_audit_list(sl_db *db, int64_t limit, int64_t offset, int64_t *total, sl_db_audit_cb cb,
+                     void *ctx, sl_error *err);
 
 /* ---- subjects (subjects.c) ------------------------------------------ */
 
 typedef struct sl_db_subject {
     int64_t id;
-    const char *code;      /* unique lab code, 1..64 bytes */
+    const char *code;               /* unique lab code, 1..64 bytes */
     const char *name, *sex, *notes; /* sex: "", "f", "m", "x" */
-    int birth_year;        /* 0: unknown */
-    double mass;           /* kg, NaN unknown */
-    double height;         /* m, NaN unknown */
+    int birth_year;                 /* 0: unknown */
+    double mass;                    /* kg, NaN unknown */
+    double height;                  /* m, NaN unknown */
     /* output only */
     const char *created, *anthro_source;
     int64_t ntrials;
@@ -109,8 +109,8 @@ int sl_db_subject_delete(sl_db *db, int64_t id, sl_error *err);
 /* SL_ENOTFOUND if absent. */
 int sl_db_subject_get(sl_db *db, int64_t id, sl_db_subject_cb cb, void *ctx, sl_error *err);
 /* q: substring of code or name (NULL: all); ordered by code. */
-int sl_db_subject_list(sl_db *db, const char *q, int64_t limit, int64_t offset,
-                       int64_t *total, sl_db_subject_cb cb, void *ctx, sl_error *err);
+int sl_db_subject_list(sl_db *db, const char *q, int64_t limit, int64_t offset, int64_t *total,
+                       sl_db_subject_cb cb, void *ctx, sl_error *err);
 /* Find by exact code: *id = 0 if none. */
 int sl_db_subject_find(sl_db *db, const char *code, int64_t *id, sl_error *err);
 
@@ -119,8 +119,7 @@ int sl_db_subject_find(sl_db *db, const char *code, int64_t *id, sl_error *err);
 /* The subject's model: Table 4 ("default"), or the stored 12 segments
  * ("scaled", "entered") with their body mass and default soles for the
  * stored hindfoot lengths. source (16 bytes) receives the kind. */
-int sl_db_anthro_get(sl_db *db, int64_t subject_id, sl_model *m, char source[16],
-                     sl_error *err);
+int sl_db_anthro_get(sl_db *db, int64_t subject_id, sl_model *m, char source[16], sl_error *err);
 /* Store m's 12 segments and body mass under source ("default" deletes the
  * stored rows). */
 int sl_db_anthro_set(sl_db *db, int64_t subject_id, const char *source, const sl_model *m,
@@ -132,22 +131,22 @@ int sl_db_anthro_set(sl_db *db, int64_t subject_id, const char *source, const sl
 
 typedef struct sl_db_trial {
     int64_t id, subject_id;
-    const char *condition;   /* "overground" / "treadmill" */
-    double belt_speed;       /* m/s, NaN unknown */
+    const char *condition;                  /* "overground" / "treadmill" */
+    double belt_speed;                      /* m/s, NaN unknown */
     const char *footwear, *pattern, *notes; /* pattern "", RFS, MFS, FFS */
     int ntags;
     const char *tags[SL_DB_MAX_TAGS];
     /* output only */
     const char *subject_code, *created, *status, *reason, *pipeline_version;
-    const char *tags_json;   /* JSON array text of the tags */
+    const char *tags_json; /* JSON array text of the tags */
     int64_t nstrikes, nfiles;
 } sl_db_trial;
 typedef int (*sl_db_trial_cb)(void *ctx, const sl_db_trial *t);
 
 typedef struct sl_db_trial_filter {
-    int64_t subject_id;      /* 0 any */
+    int64_t subject_id;                                         /* 0 any */
     const char *condition, *pattern, *tag, *status, *from, *to; /* NULL any */
-    const char *sort;        /* "id", "created", "subject"; NULL id */
+    const char *sort; /* "id", "created", "subject"; NULL id */
     int desc;
     int64_t limit, offset;
 } sl_db_trial_filter;
@@ -157,8 +156,8 @@ int sl_db_trial_create(sl_db *db, const sl_db_trial *in, int64_t *id, sl_error *
 int sl_db_trial_update(sl_db *db, int64_t id, const sl_db_trial *in, sl_error *err);
 int sl_db_trial_delete(sl_db *db, int64_t id, sl_error *err);
 int sl_db_trial_get(sl_db *db, int64_t id, sl_db_trial_cb cb, void *ctx, sl_error *err);
-int sl_db_trial_list(sl_db *db, const sl_db_trial_filter *f, int64_t *total,
-                     sl_db_trial_cb cb, void *ctx, sl_error *err);
+int sl_db_trial_list(sl_db *db, const sl_db_trial_filter *f, int64_t *total, sl_db_trial_cb cb,
+                     void *ctx, sl_error *err);
 /* Record the outcome of an analysis: status "pending", "analysed",
  * "no_strikes", "failed"; reason may be NULL; params and quality are JSON
  * text (may be NULL); versions of the core and pipeline used. */
@@ -194,53 +193,53 @@ int sl_db_file_get(sl_db *db, int64_t trial_id, int64_t file_id, sl_db_file_cb c
 #define SL_DB_NVARIANT 5
 
 typedef struct sl_db_indicators {
-    int ok;                   /* 0: not computed, reason says why */
+    int ok; /* 0: not computed, reason says why */
     const char *reason;
     double T, Tc, xi, m_eff, chi, mu_c, Tc_tilde;
     double v_Q[2], impulse[2], M_eff_v[2][2];
-    double T_plus, l1, beta;  /* beta in rad */
+    double T_plus, l1, beta; /* beta in rad */
 } sl_db_indicators;
 
 typedef struct sl_db_strike {
     int64_t id, trial_id;
-    int status;               /* enum sl_strike_status of pipeline.h */
+    int status; /* enum sl_strike_status of pipeline.h */
     const char *reason;
-    int foot;                 /* 0 left, 1 right, -1 unknown */
+    int foot; /* 0 left, 1 right, -1 unknown */
     int event_source, plate;
-    double onset;             /* s */
+    double onset; /* s */
     int64_t onset_frame;
     double pre_impact_time, toe_off, stance_time; /* s, NaN unknown */
-    double si;                /* NaN none */
+    double si;                                    /* NaN none */
     int si_source;
-    const char *pattern;      /* measured: "" RFS MFS FFS */
+    const char *pattern; /* measured: "" RFS MFS FFS */
     double cop_onset;
     int has_force, has_transient;
-    double body_weight_n, F_imp, t_imp, loading_rate, avg_loading_rate, active_peak,
-        t_active, impulse_y;
+    double body_weight_n, F_imp, t_imp, loading_rate, avg_loading_rate, active_peak, t_active,
+        impulse_y;
     unsigned points_present;
     double points[SL_NPOINT][2], velocities[SL_NPOINT][2]; /* NaN absent */
     double fit_rms_mm;
     sl_db_indicators ind[SL_DB_NVARIANT]; /* pipeline.h variant order */
     /* editable */
     int excluded;
-    const char *label;        /* NULL: none, else RFS MFS FFS */
+    const char *label; /* NULL: none, else RFS MFS FFS */
     /* output only */
     int64_t subject_id;
     const char *subject_code, *condition, *created, *effective_pattern;
-    int has_state;            /* points/velocities filled */
+    int has_state; /* points/velocities filled */
 } sl_db_strike;
 typedef int (*sl_db_strike_cb)(void *ctx, const sl_db_strike *s);
 
 typedef struct sl_db_strike_filter {
-    int64_t subject_id, trial_id; /* 0 any */
-    const char *pattern;     /* effective pattern (label if relabelled) */
+    int64_t subject_id, trial_id;            /* 0 any */
+    const char *pattern;                     /* effective pattern (label if relabelled) */
     const char *condition, *tag, *from, *to; /* from/to: trial created, dates */
-    int foot;                /* -1 any */
-    int excluded;            /* 0 only included, 1 only excluded, 2 all */
-    const char *sort;        /* id onset si created subject pattern foot; NULL id */
+    int foot;                                /* -1 any */
+    int excluded;                            /* 0 only included, 1 only excluded, 2 all */
+    const char *sort;                        /* id onset si created subject pattern foot; NULL id */
     int desc;
-    int64_t limit, offset;   /* limit 0: no limit */
-    int want_state;          /* read points / velocities too */
+    int64_t limit, offset; /* limit 0: no limit */
+    int want_state;        /* read points / velocities too */
     int want_indicators;
 } sl_db_strike_filter;
 
@@ -252,8 +251,8 @@ int sl_db_strike_add(sl_db *db, int64_t trial_id, const sl_db_strike *s, int64_t
 /* Delete every strike of a trial (before re-analysis). */
 int sl_db_strike_delete_trial(sl_db *db, int64_t trial_id, sl_error *err);
 int sl_db_strike_get(sl_db *db, int64_t id, sl_db_strike_cb cb, void *ctx, sl_error *err);
-int sl_db_strike_list(sl_db *db, const sl_db_strike_filter *f, int64_t *total,
-                      sl_db_strike_cb cb, void *ctx, sl_error *err);
+int sl_db_strike_list(sl_db *db, const sl_db_strike_filter *f, int64_t *total, sl_db_strike_cb cb,
+                      void *ctx, sl_error *err);
 /* excluded: -1 keep, 0/1 set. label: set_label 0 keep; 1 set to label
  * (NULL clears). */
 int sl_db_strike_patch(sl_db *db, int64_t id, int excluded, int set_label, const char *label,
@@ -264,7 +263,7 @@ int sl_db_strike_patch(sl_db *db, int64_t id, int excluded, int set_label, const
 typedef struct sl_db_user {
     int64_t id;
     char name[65];
-    char role[8];          /* admin member viewer */
+    char role[8]; /* admin member viewer */
     char created[32];
 } sl_db_user;
 typedef int (*sl_db_user_cb)(void *ctx, const sl_db_user *u);
@@ -274,8 +273,7 @@ int sl_db_user_count(sl_db *db, int64_t *n, sl_error *err);
 int sl_db_user_create(sl_db *db, const char *name, const char *role, const char *password,
                       int64_t *id, sl_error *err);
 /* role / password NULL: unchanged. SL_DB_ECONFLICT if no admin would be left. */
-int sl_db_user_update(sl_db *db, int64_t id, const char *role, const char *password,
-                      sl_error *err);
+int sl_db_user_update(sl_db *db, int64_t id, const char *role, const char *password, sl_error *err);
 int sl_db_user_delete(sl_db *db, int64_t id, sl_error *err);
 int sl_db_user_get(sl_db *db, int64_t id, sl_db_user *out, sl_error *err);
 int sl_db_user_list(sl_db *db, sl_db_user_cb cb, void *ctx, sl_error *err);
@@ -287,9 +285,8 @@ int sl_db_user_login(sl_db *db, const char *name, const char *password, sl_db_us
 
 /* A session for user_id valid ttl_s seconds: the secret (for the cookie)
  * and a CSRF token; only the secret's SHA-256 is stored. */
-int sl_db_session_create(sl_db *db, int64_t user_id, int64_t ttl_s,
-                         char secret[SL_DB_SECRET_LEN], char csrf[SL_DB_SECRET_LEN],
-                         sl_error *err);
+int sl_db_session_create(sl_db *db, int64_t user_id, int64_t ttl_s, char secret[SL_DB_SECRET_LEN],
+                         char csrf[SL_DB_SECRET_LEN], sl_error *err);
 /* SL_ENOTFOUND for an unknown or expired session. */
 int sl_db_session_lookup(sl_db *db, const char *secret, sl_db_user *user,
                          char csrf[SL_DB_SECRET_LEN], sl_error *err);
@@ -302,8 +299,8 @@ typedef struct sl_db_token {
 typedef int (*sl_db_token_cb)(void *ctx, const sl_db_token *t);
 
 /* A new API token "slt_<hex>"; the secret is only returned here. */
-int sl_db_token_create(sl_db *db, int64_t user_id, const char *name,
-                       char secret[SL_DB_SECRET_LEN], int64_t *id, sl_error *err);
+int sl_db_token_create(sl_db *db, int64_t user_id, const char *name, char secret[SL_DB_SECRET_LEN],
+                       int64_t *id, sl_error *err);
 int sl_db_token_lookup(sl_db *db, const char *secret, sl_db_user *user, sl_error *err);
 /* user_id 0: tokens of every user. */
 int sl_db_token_list(sl_db *db, int64_t user_id, sl_db_token_cb cb, void *ctx, sl_error *err);

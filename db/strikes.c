@@ -28,11 +28,24 @@ static int add_indicators(sl_db *db, int64_t strike_id, int v, const sl_db_indic
     SL_BIND(rc, sqlite3_bind_int(st, 2, v));
     SL_BIND(rc, sqlite3_bind_int(st, 3, in->ok ? 1 : 0));
     SL_BIND(rc, sl_db_bind_text(st, 4, in->reason));
-    const double vals[] = {in->T,          in->Tc,         in->xi,           in->m_eff,
-                           in->chi,        in->mu_c,       in->Tc_tilde,     in->v_Q[0],
-                           in->v_Q[1],     in->impulse[0], in->impulse[1],   in->M_eff_v[0][0],
-                           in->M_eff_v[0][1], in->M_eff_v[1][0], in->M_eff_v[1][1],
-                           in->T_plus,     in->l1,         in->beta};
+    const double vals[] = {in->T,
+                           in->Tc,
+                           in->xi,
+                           in->m_eff,
+                           in->chi,
+                           in->mu_c,
+                           in->Tc_tilde,
+                           in->v_Q[0],
+                           in->v_Q[1],
+                           in->impulse[0],
+                           in->impulse[1],
+                           in->M_eff_v[0][0],
+                           in->M_eff_v[0][1],
+                           in->M_eff_v[1][0],
+                           in->M_eff_v[1][1],
+                           in->T_plus,
+                           in->l1,
+                           in->beta};
     for (int i = 0; i < (int)(sizeof vals / sizeof vals[0]); i++)
         SL_BIND(rc, in->ok ? sl_db_bind_real(st, 5 + i, vals[i]) : sqlite3_bind_null(st, 5 + i));
     if (rc != SQLITE_OK) {
@@ -119,12 +132,12 @@ int sl_db_strike_delete_trial(sl_db *db, int64_t trial_id, sl_error *err) {
     return sl_db_exec_stmt(db, st, "deleting strikes", err);
 }
 
-#define STRIKE_COLS                                                                      \
-    "SELECT k.id, k.trial_id, k.status, k.reason, k.foot, k.event_source, k.plate, k.onset," \
-    " k.onset_frame, k.pre_impact_time, k.toe_off, k.stance_time, k.si, k.si_source,"      \
-    " k.pattern, k.cop_onset, k.has_force, k.has_transient, k.body_weight_n, k.F_imp,"     \
-    " k.t_imp, k.loading_rate, k.avg_loading_rate, k.active_peak, k.t_active, k.impulse_y," \
-    " k.points_present, k.fit_rms_mm, k.excluded, k.label, t.subject_id, s.code,"          \
+#define STRIKE_COLS                                                                                \
+    "SELECT k.id, k.trial_id, k.status, k.reason, k.foot, k.event_source, k.plate, k.onset,"       \
+    " k.onset_frame, k.pre_impact_time, k.toe_off, k.stance_time, k.si, k.si_source,"              \
+    " k.pattern, k.cop_onset, k.has_force, k.has_transient, k.body_weight_n, k.F_imp,"             \
+    " k.t_imp, k.loading_rate, k.avg_loading_rate, k.active_peak, k.t_active, k.impulse_y,"        \
+    " k.points_present, k.fit_rms_mm, k.excluded, k.label, t.subject_id, s.code,"                  \
     " t.condition, t.created, coalesce(k.label, k.pattern), k.state"
 #define STRIKE_JOIN " JOIN trials t ON t.id = k.trial_id JOIN subjects s ON s.id = t.subject_id"
 #define STRIKE_SELECT STRIKE_COLS " FROM strikes k" STRIKE_JOIN
@@ -134,10 +147,20 @@ int sl_db_strike_delete_trial(sl_db *db, int64_t trial_id, sl_error *err) {
  * (a "?1 IS NULL OR ..." form would scan and join every strike). Values are
  * bound by name. */
 enum {
-    F_SUBJECT = 1u << 0, F_TRIAL = 1u << 1, F_PATTERN = 1u << 2, F_CONDITION = 1u << 3,
-    F_TAG = 1u << 4, F_FROM = 1u << 5, F_TO = 1u << 6, F_FOOT = 1u << 7, F_EXCLUDED = 1u << 8,
+    F_SUBJECT = 1u << 0,
+    F_TRIAL = 1u << 1,
+    F_PATTERN = 1u << 2,
+    F_CONDITION = 1u << 3,
+    F_TAG = 1u << 4,
+    F_FROM = 1u << 5,
+    F_TO = 1u << 6,
+    F_FOOT = 1u << 7,
+    F_EXCLUDED = 1u << 8,
     F_NEEDS_TRIAL = F_SUBJECT | F_CONDITION | F_TAG | F_FROM | F_TO,
-    K_SORT_SHIFT = 9, K_DESC = 1u << 13, K_COUNT = 1u << 14, K_STRIKES = 1u << 30
+    K_SORT_SHIFT = 9,
+    K_DESC = 1u << 13,
+    K_COUNT = 1u << 14,
+    K_STRIKES = 1u << 30
 };
 
 static const char *const fragments[] = {
@@ -161,8 +184,8 @@ static const char *const orders[][2] = {
     {"coalesce(k.label, k.pattern), k.id", "coalesce(k.label, k.pattern) DESC, k.id DESC"},
     {"k.foot, k.id", "k.foot DESC, k.id DESC"},
 };
-static const char *const sort_names[] = {"id", "onset", "si", "created", "subject", "pattern",
-                                         "foot"};
+static const char *const sort_names[] = {"id",      "onset",   "si",  "created",
+                                         "subject", "pattern", "foot"};
 #define NSORT ((int)(sizeof sort_names / sizeof sort_names[0]))
 
 static void put(char *buf, size_t n, size_t *len, const char *s) {
@@ -213,11 +236,24 @@ static int read_indicators(sl_db *db, sl_db_strike *s, char reasons[][160], sl_e
         d->ok = sqlite3_column_int(st, 1);
         snprintf(reasons[v], 160, "%s", sl_db_col_text(st, 2));
         d->reason = reasons[v];
-        double *dst[] = {&d->T,          &d->Tc,           &d->xi,           &d->m_eff,
-                         &d->chi,        &d->mu_c,         &d->Tc_tilde,     &d->v_Q[0],
-                         &d->v_Q[1],     &d->impulse[0],   &d->impulse[1],   &d->M_eff_v[0][0],
-                         &d->M_eff_v[0][1], &d->M_eff_v[1][0], &d->M_eff_v[1][1],
-                         &d->T_plus,     &d->l1,           &d->beta};
+        double *dst[] = {&d->T,
+                         &d->Tc,
+                         &d->xi,
+                         &d->m_eff,
+                         &d->chi,
+                         &d->mu_c,
+                         &d->Tc_tilde,
+                         &d->v_Q[0],
+                         &d->v_Q[1],
+                         &d->impulse[0],
+                         &d->impulse[1],
+                         &d->M_eff_v[0][0],
+                         &d->M_eff_v[0][1],
+                         &d->M_eff_v[1][0],
+                         &d->M_eff_v[1][1],
+                         &d->T_plus,
+                         &d->l1,
+                         &d->beta};
         for (int i = 0; i < (int)(sizeof dst / sizeof dst[0]); i++)
             *dst[i] = sl_db_col_real(st, 3 + i);
     }
@@ -334,8 +370,8 @@ static int bind_filter(sqlite3_stmt *st, const sl_db_strike_filter *f) {
     return rc;
 }
 
-int sl_db_strike_list(sl_db *db, const sl_db_strike_filter *f, int64_t *total,
-                      sl_db_strike_cb cb, void *ctx, sl_error *err) {
+int sl_db_strike_list(sl_db *db, const sl_db_strike_filter *f, int64_t *total, sl_db_strike_cb cb,
+                      void *ctx, sl_error *err) {
     int sort = 0;
     if (f->sort) {
         for (sort = 0; sort < NSORT && strcmp(f->sort, sort_names[sort]); sort++)

@@ -4,8 +4,8 @@
 
 #include "db_internal.h"
 
-#define SUBJECT_COLS                                                                     \
-    "s.id, s.code, s.name, s.sex, s.birth_year, s.mass, s.height, s.notes, s.created,"   \
+#define SUBJECT_COLS                                                                               \
+    "s.id, s.code, s.name, s.sex, s.birth_year, s.mass, s.height, s.notes, s.created,"             \
     " s.anthro_source, (SELECT count(*) FROM trials t WHERE t.subject_id = s.id)"
 
 static int bind_input(sqlite3_stmt *st, const sl_db_subject *in) {
@@ -13,8 +13,8 @@ static int bind_input(sqlite3_stmt *st, const sl_db_subject *in) {
     SL_BIND(rc, sl_db_bind_text(st, 1, in->code));
     SL_BIND(rc, sl_db_bind_text(st, 2, in->name));
     SL_BIND(rc, sl_db_bind_text(st, 3, in->sex));
-    SL_BIND(rc, in->birth_year ? sqlite3_bind_int(st, 4, in->birth_year)
-                               : sqlite3_bind_null(st, 4));
+    SL_BIND(rc,
+            in->birth_year ? sqlite3_bind_int(st, 4, in->birth_year) : sqlite3_bind_null(st, 4));
     SL_BIND(rc, sl_db_bind_real(st, 5, in->mass));
     SL_BIND(rc, sl_db_bind_real(st, 6, in->height));
     SL_BIND(rc, sl_db_bind_text(st, 7, in->notes));
@@ -127,8 +127,8 @@ int sl_db_subject_get(sl_db *db, int64_t id, sl_db_subject_cb cb, void *ctx, sl_
     return ret;
 }
 
-int sl_db_subject_list(sl_db *db, const char *q, int64_t limit, int64_t offset,
-                       int64_t *total, sl_db_subject_cb cb, void *ctx, sl_error *err) {
+int sl_db_subject_list(sl_db *db, const char *q, int64_t limit, int64_t offset, int64_t *total,
+                       sl_db_subject_cb cb, void *ctx, sl_error *err) {
     /* instr() rather than LIKE: % and _ in q are plain characters */
     static const char count[] =
         "SELECT count(*) FROM subjects s WHERE ?1 IS NULL OR instr(lower(s.code), lower(?1)) > 0"

@@ -6,8 +6,8 @@
 
 #include "db_internal.h"
 
-int sl_db_token_create(sl_db *db, int64_t user_id, const char *name,
-                       char secret[SL_DB_SECRET_LEN], int64_t *id, sl_error *err) {
+int sl_db_token_create(sl_db *db, int64_t user_id, const char *name, char secret[SL_DB_SECRET_LEN],
+                       int64_t *id, sl_error *err) {
     static const char sql[] =
         "INSERT INTO tokens (user_id, name, prefix, hash) VALUES (?1, ?2, ?3, ?4)";
     if (name && strlen(name) > 64)

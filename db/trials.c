@@ -5,21 +5,21 @@
 
 #include "db_internal.h"
 
-#define TRIAL_SELECT                                                                     \
-    "SELECT t.id, t.subject_id, s.code, t.condition, t.belt_speed, t.footwear, t.pattern," \
-    " t.notes, t.created, t.status, t.reason, t.pipeline_version,"                       \
-    " (SELECT json_group_array(tag) FROM (SELECT tag FROM trial_tags g"                   \
-    "   WHERE g.trial_id = t.id ORDER BY tag)),"                                         \
-    " (SELECT count(*) FROM strikes k WHERE k.trial_id = t.id),"                          \
-    " (SELECT count(*) FROM trial_files f WHERE f.trial_id = t.id)"                       \
+#define TRIAL_SELECT                                                                               \
+    "SELECT t.id, t.subject_id, s.code, t.condition, t.belt_speed, t.footwear, t.pattern,"         \
+    " t.notes, t.created, t.status, t.reason, t.pipeline_version,"                                 \
+    " (SELECT json_group_array(tag) FROM (SELECT tag FROM trial_tags g"                            \
+    "   WHERE g.trial_id = t.id ORDER BY tag)),"                                                   \
+    " (SELECT count(*) FROM strikes k WHERE k.trial_id = t.id),"                                   \
+    " (SELECT count(*) FROM trial_files f WHERE f.trial_id = t.id)"                                \
     " FROM trials t JOIN subjects s ON s.id = t.subject_id"
 
-#define TRIAL_WHERE                                                                      \
-    " WHERE (?1 IS NULL OR t.subject_id = ?1) AND (?2 IS NULL OR t.condition = ?2)"       \
-    " AND (?3 IS NULL OR t.pattern = ?3)"                                                \
-    " AND (?4 IS NULL OR EXISTS (SELECT 1 FROM trial_tags g"                              \
-    "   WHERE g.trial_id = t.id AND g.tag = ?4))"                                        \
-    " AND (?5 IS NULL OR t.status = ?5) AND (?6 IS NULL OR t.created >= ?6)"             \
+#define TRIAL_WHERE                                                                                \
+    " WHERE (?1 IS NULL OR t.subject_id = ?1) AND (?2 IS NULL OR t.condition = ?2)"                \
+    " AND (?3 IS NULL OR t.pattern = ?3)"                                                          \
+    " AND (?4 IS NULL OR EXISTS (SELECT 1 FROM trial_tags g"                                       \
+    "   WHERE g.trial_id = t.id AND g.tag = ?4))"                                                  \
+    " AND (?5 IS NULL OR t.status = ?5) AND (?6 IS NULL OR t.created >= ?6)"                       \
     " AND (?7 IS NULL OR substr(t.created, 1, length(?7)) <= ?7)"
 
 #define PAGE " LIMIT ?8 OFFSET ?9"
@@ -205,11 +205,10 @@ static int bind_filter(sqlite3_stmt *st, const sl_db_trial_filter *f) {
     return rc;
 }
 
-int sl_db_trial_list(sl_db *db, const sl_db_trial_filter *f, int64_t *total,
-                     sl_db_trial_cb cb, void *ctx, sl_error *err) {
+int sl_db_trial_list(sl_db *db, const sl_db_trial_filter *f, int64_t *total, sl_db_trial_cb cb,
+                     void *ctx, sl_error *err) {
     static const char count[] =
-        "SELECT count(*) FROM trials t JOIN subjects s ON s.id = t.subject_id" TRIAL_WHERE
-        ;
+        "SELECT count(*) FROM trials t JOIN subjects s ON s.id = t.subject_id" TRIAL_WHERE;
     int sort = 0;
     if (f->sort) {
         for (sort = 0; sort < 3 && strcmp(f->sort, sort_names[sort]); sort++)
@@ -299,8 +298,8 @@ int sl_db_trial_outdated(sl_db *db, const char *version, int64_t *ids, int max, 
     }
     while ((rc = sqlite3_step(st)) == SQLITE_ROW && *n < max)
         ids[(*n)++] = sqlite3_column_int64(st, 0);
-    int ret = rc == SQLITE_DONE || rc == SQLITE_ROW ? SL_OK
-                                                    : sl_db_fail(db, rc, "listing trials", err);
+    int ret =
+        rc == SQLITE_DONE || rc == SQLITE_ROW ? SL_OK : sl_db_fail(db, rc, "listing trials", err);
     sl_db_done(st);
     return ret;
 }

@@ -26,8 +26,8 @@ static int hash_password(char out[ENCODED_MAX], const char *password, sl_error *
     unsigned char salt[SALT_LEN];
     if (RAND_bytes(salt, sizeof salt) != 1)
         return sl_error_set(err, SL_EIO, "", "the system random generator failed");
-    int rc = argon2id_hash_encoded(T_COST, M_COST, 1, password, n, salt, sizeof salt, HASH_LEN,
-                                   out, ENCODED_MAX);
+    int rc = argon2id_hash_encoded(T_COST, M_COST, 1, password, n, salt, sizeof salt, HASH_LEN, out,
+                                   ENCODED_MAX);
     if (rc != ARGON2_OK)
         return sl_error_set(err, SL_ENOMEM, "password", "password hashing failed: %s",
                             argon2_error_message(rc));

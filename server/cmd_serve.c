@@ -13,16 +13,15 @@
 #endif
 
 static void usage(FILE *f) {
-    fprintf(f,
-            "usage: strikelab serve [--db PATH] [--port N] [--bind ADDR] [--web DIR]\n"
-            "                       [--threads N] [--workers N] [--no-demo]\n"
-            "  --db PATH     database file (default ./data/strikelab.db, created if needed)\n"
-            "  --port N      TCP port (default 8080; 0 picks a free one and prints it)\n"
-            "  --bind ADDR   address (default 127.0.0.1); other than loopback needs users\n"
-            "  --web DIR     front-end files (default web/dist or web/ if present)\n"
-            "  --threads N   HTTP threads (default: the number of CPUs)\n"
-            "  --workers N   analysis workers for long requests (default 2)\n"
-            "  --no-demo     do not load the demo data into an empty database\n");
+    fprintf(f, "usage: strikelab serve [--db PATH] [--port N] [--bind ADDR] [--web DIR]\n"
+               "                       [--threads N] [--workers N] [--no-demo]\n"
+               "  --db PATH     database file (default ./data/strikelab.db, created if needed)\n"
+               "  --port N      TCP port (default 8080; 0 picks a free one and prints it)\n"
+               "  --bind ADDR   address (default 127.0.0.1); other than loopback needs users\n"
+               "  --web DIR     front-end files (default web/dist or web/ if present)\n"
+               "  --threads N   HTTP threads (default: the number of CPUs)\n"
+               "  --workers N   analysis workers for long requests (default 2)\n"
+               "  --no-demo     do not load the demo data into an empty database\n");
 }
 
 static int is_dir(const char *p) {

@@ -9,7 +9,8 @@
 #include "sl_db.h"
 
 static void usage(FILE *f) {
-    fprintf(f, "usage: strikelab user add NAME --role admin|member|viewer [--password-file F] [--db PATH]\n"
+    fprintf(f, "usage: strikelab user add NAME --role admin|member|viewer [--password-file F] "
+               "[--db PATH]\n"
                "       strikelab user passwd NAME [--password-file F] [--db PATH]\n"
                "       strikelab user list [--db PATH]\n"
                "       strikelab user del NAME [--db PATH]\n"

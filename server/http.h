@@ -26,19 +26,19 @@
 #include "strikelab/error.h"
 
 /* ---- limits ---------------------------------------------------------- */
-#define SL_HTTP_JSON_MAX (1u << 20)          /* JSON request bodies: 1 MiB */
-#define SL_HTTP_UPLOAD_MAX (64u << 20)       /* one uploaded file: 64 MiB */
-#define SL_HTTP_SMALL_MAX (64u << 10)        /* bodies of routes taking none */
-#define SL_HTTP_SESSION_TTL (12 * 3600)      /* s */
+#define SL_HTTP_JSON_MAX (1u << 20)     /* JSON request bodies: 1 MiB */
+#define SL_HTTP_UPLOAD_MAX (64u << 20)  /* one uploaded file: 64 MiB */
+#define SL_HTTP_SMALL_MAX (64u << 10)   /* bodies of routes taking none */
+#define SL_HTTP_SESSION_TTL (12 * 3600) /* s */
 
 enum sl_http_role { SL_ROLE_NONE = 0, SL_ROLE_VIEWER = 1, SL_ROLE_MEMBER = 2, SL_ROLE_ADMIN = 3 };
 enum sl_http_auth { SL_AUTH_NONE = 0, SL_AUTH_OPEN, SL_AUTH_SESSION, SL_AUTH_TOKEN };
 
 /* route flags */
-#define SL_R_PUBLIC 1u   /* no auth needed */
-#define SL_R_JSON 2u     /* body is JSON (Content-Type application/json), <= JSON_MAX */
-#define SL_R_RAW 4u      /* body is a raw file, <= UPLOAD_MAX */
-#define SL_R_WORKER 8u   /* runs on an analysis worker, not on an MHD thread */
+#define SL_R_PUBLIC 1u /* no auth needed */
+#define SL_R_JSON 2u   /* body is JSON (Content-Type application/json), <= JSON_MAX */
+#define SL_R_RAW 4u    /* body is a raw file, <= UPLOAD_MAX */
+#define SL_R_WORKER 8u /* runs on an analysis worker, not on an MHD thread */
 
 typedef struct sl_http_server sl_http_server;
 typedef struct sl_http_req sl_http_req;
@@ -46,9 +46,9 @@ typedef struct sl_http_req sl_http_req;
 typedef int (*sl_http_handler)(sl_http_req *req);
 
 typedef struct sl_http_route {
-    const char *method;   /* "GET", "POST", ... */
-    const char *pattern;  /* "/api/v1/trials/{id}/files/{file_id}": {x} = integer > 0 */
-    int role;             /* minimum role (ignored with SL_R_PUBLIC) */
+    const char *method;  /* "GET", "POST", ... */
+    const char *pattern; /* "/api/v1/trials/{id}/files/{file_id}": {x} = integer > 0 */
+    int role;            /* minimum role (ignored with SL_R_PUBLIC) */
     unsigned flags;
     sl_http_handler fn;
 } sl_http_route;
@@ -58,11 +58,11 @@ extern const size_t sl_http_nroutes;
 
 typedef struct sl_http_resp {
     int status;
-    char *body;           /* malloc'd, may be NULL (empty) */
+    char *body; /* malloc'd, may be NULL (empty) */
     size_t len;
-    const char *type;     /* Content-Type */
-    const char *cache;    /* Cache-Control, NULL: no-store */
-    char cookie[2][256];  /* Set-Cookie values, "" if none */
+    const char *type;      /* Content-Type */
+    const char *cache;     /* Cache-Control, NULL: no-store */
+    char cookie[2][256];   /* Set-Cookie values, "" if none */
     char disposition[320]; /* Content-Disposition, "" if none */
     char etag[80];
     char location[128];
@@ -72,24 +72,24 @@ struct sl_http_req {
     sl_http_server *srv;
     struct MHD_Connection *conn;
     char method[8];
-    const char *url;      /* MHD's, valid for the request */
+    const char *url; /* MHD's, valid for the request */
     const sl_http_route *route;
-    int bad_path;         /* 404 (no route) or 405 (method) pending */
-    int64_t id[2];        /* path parameters in order */
+    int bad_path;  /* 404 (no route) or 405 (method) pending */
+    int64_t id[2]; /* path parameters in order */
     /* body */
     char *body;
     size_t len, cap, limit;
     int too_large, bad_type;
     /* auth */
-    int auth;             /* enum sl_http_auth */
-    int role;             /* enum sl_http_role */
-    sl_db_user user;      /* id 0 in open mode */
+    int auth;        /* enum sl_http_auth */
+    int role;        /* enum sl_http_role */
+    sl_db_user user; /* id 0 in open mode */
     char csrf[SL_DB_SECRET_LEN];
     char session[SL_DB_SECRET_LEN]; /* cookie secret, "" if none */
     char ip[64];
     /* lifecycle */
-    int state;            /* 0 receiving, 1 queued to worker, 2 response ready */
-    sl_db *db;            /* taken from the pool on demand */
+    int state; /* 0 receiving, 1 queued to worker, 2 response ready */
+    sl_db *db; /* taken from the pool on demand */
     sl_http_resp resp;
     double t_start;
 };
@@ -98,12 +98,12 @@ struct sl_http_req {
 
 typedef struct sl_http_config {
     const char *db_path;
-    const char *bind;      /* "127.0.0.1" */
-    int port;              /* 0: any free port (printed) */
-    const char *web_dir;   /* static files, NULL: none */
-    int threads;           /* MHD thread pool size */
-    int workers;           /* analysis workers */
-    int demo;              /* load demo data into an empty database */
+    const char *bind;    /* "127.0.0.1" */
+    int port;            /* 0: any free port (printed) */
+    const char *web_dir; /* static files, NULL: none */
+    int threads;         /* MHD thread pool size */
+    int workers;         /* analysis workers */
+    int demo;            /* load demo data into an empty database */
     int quiet;
 } sl_http_config;
 
@@ -168,11 +168,11 @@ int sl_http_body_subject(const cJSON *obj, sl_db_subject *out, sl_error *err);
 int sl_http_body_trial(const cJSON *obj, sl_db_trial *out, sl_error *err);
 /* Anthropometrics input: source and, for "entered", segments over Table 4;
  * for "scaled" the subject's mass and height (NaN: missing -> SL_EFORMAT). */
-int sl_http_body_anthro(const cJSON *obj, double mass, double height, sl_model *m,
-                        char source[16], sl_error *err);
+int sl_http_body_anthro(const cJSON *obj, double mass, double height, sl_model *m, char source[16],
+                        sl_error *err);
 /* Strike patch: *excluded -1 keep; *set_label 0 keep. */
-int sl_http_body_strike_patch(const cJSON *obj, int *excluded, int *set_label,
-                              const char **label, sl_error *err);
+int sl_http_body_strike_patch(const cJSON *obj, int *excluded, int *set_label, const char **label,
+                              sl_error *err);
 /* Strike filter from a lookup of string values by key (query arguments or
  * a JSON "filter" object); strings borrowed from what lookup returns. */
 typedef const char *(*sl_http_lookup)(void *ctx, const char *key);

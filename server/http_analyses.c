@@ -19,9 +19,20 @@ static const char *const variants[SL_DB_NVARIANT] = {"full", "hat", "4seg", "3se
 
 /* ---- one value of a stored strike ------------------------------------------- */
 
-static const char *const quantities[] = {"T", "Tc", "xi", "m_eff", "chi", "mu_c", "Tc_tilde",
-                                         "si", "F_imp", "loading_rate", "avg_loading_rate",
-                                         "stance_time", "active_peak", NULL};
+static const char *const quantities[] = {"T",
+                                         "Tc",
+                                         "xi",
+                                         "m_eff",
+                                         "chi",
+                                         "mu_c",
+                                         "Tc_tilde",
+                                         "si",
+                                         "F_imp",
+                                         "loading_rate",
+                                         "avg_loading_rate",
+                                         "stance_time",
+                                         "active_peak",
+                                         NULL};
 
 static int quantity_index(const char *name) {
     for (int i = 0; quantities[i]; i++)
@@ -33,20 +44,34 @@ static int quantity_index(const char *name) {
 static double quantity(const sl_db_strike *s, int variant, int q) {
     const sl_db_indicators *d = &s->ind[variant];
     switch (q) {
-    case 0: return d->ok ? d->T : NAN;
-    case 1: return d->ok ? d->Tc : NAN;
-    case 2: return d->ok ? d->xi : NAN;
-    case 3: return d->ok ? d->m_eff : NAN;
-    case 4: return d->ok ? d->chi : NAN;
-    case 5: return d->ok ? d->mu_c : NAN;
-    case 6: return d->ok ? d->Tc_tilde : NAN;
-    case 7: return s->si;
-    case 8: return s->has_force ? s->F_imp : NAN;
-    case 9: return s->has_force ? s->loading_rate : NAN;
-    case 10: return s->has_force ? s->avg_loading_rate : NAN;
-    case 11: return s->stance_time;
-    case 12: return s->has_force ? s->active_peak : NAN;
-    default: return NAN;
+    case 0:
+        return d->ok ? d->T : NAN;
+    case 1:
+        return d->ok ? d->Tc : NAN;
+    case 2:
+        return d->ok ? d->xi : NAN;
+    case 3:
+        return d->ok ? d->m_eff : NAN;
+    case 4:
+        return d->ok ? d->chi : NAN;
+    case 5:
+        return d->ok ? d->mu_c : NAN;
+    case 6:
+        return d->ok ? d->Tc_tilde : NAN;
+    case 7:
+        return s->si;
+    case 8:
+        return s->has_force ? s->F_imp : NAN;
+    case 9:
+        return s->has_force ? s->loading_rate : NAN;
+    case 10:
+        return s->has_force ? s->avg_loading_rate : NAN;
+    case 11:
+        return s->stance_time;
+    case 12:
+        return s->has_force ? s->active_peak : NAN;
+    default:
+        return NAN;
     }
 }
 
@@ -61,8 +86,8 @@ typedef struct {
     int csv;
 } common;
 
-static const char *const group_names[] = {"none", "pattern", "subject", "condition", "foot",
-                                          "trial", NULL};
+static const char *const group_names[] = {"none", "pattern", "subject", "condition",
+                                          "foot", "trial",   NULL};
 
 static int parse_common(sl_http_req *req, common *c, const char *const *keys, int default_group,
                         sl_error *err) {
@@ -83,7 +108,7 @@ static int parse_common(sl_http_req *req, common *c, const char *const *keys, in
     if (f && !cJSON_IsObject(f))
         return sl_error_set(err, SL_EINVAL, "filter", "filter must be an object");
     static const char *const fkeys[] = {"subject_id", "trial_id", "pattern", "condition", "foot",
-                                        "tag", "from", "to", "excluded", NULL};
+                                        "tag",        "from",     "to",      "excluded",  NULL};
     if (f && sl_http_only_keys(f, fkeys, err) != SL_OK) {
         char field[SL_ERROR_FIELD_LEN];
         snprintf(field, sizeof field, "filter.%.80s", err ? err->field : "");
@@ -106,8 +131,9 @@ static int parse_common(sl_http_req *req, common *c, const char *const *keys, in
         for (k = 0; group_names[k] && strcmp(group_names[k], g); k++)
             ;
         if (!group_names[k])
-            return sl_error_set(err, SL_EINVAL, "group_by",
-                                "group_by must be none, pattern, subject, condition, foot or trial");
+            return sl_error_set(
+                err, SL_EINVAL, "group_by",
+                "group_by must be none, pattern, subject, condition, foot or trial");
         c->group_by = k;
     }
     c->variant = 0;
@@ -116,7 +142,8 @@ static int parse_common(sl_http_req *req, common *c, const char *const *keys, in
         for (k = 0; k < SL_DB_NVARIANT && strcmp(variants[k], m); k++)
             ;
         if (k == SL_DB_NVARIANT)
-            return sl_error_set(err, SL_EINVAL, "model", "model must be full, hat, 4seg, 3seg or 2seg");
+            return sl_error_set(err, SL_EINVAL, "model",
+                                "model must be full, hat, 4seg, 3seg or 2seg");
         c->variant = k;
     }
     return SL_OK;
@@ -124,12 +151,24 @@ static int parse_common(sl_http_req *req, common *c, const char *const *keys, in
 
 static void group_key(char key[72], const sl_db_strike *s, int group_by) {
     switch (group_by) {
-    case 1: snprintf(key, 72, "%s", s->effective_pattern[0] ? s->effective_pattern : "none"); break;
-    case 2: snprintf(key, 72, "%s", s->subject_code); break;
-    case 3: snprintf(key, 72, "%s", s->condition); break;
-    case 4: snprintf(key, 72, "%s", s->foot == 0 ? "left" : s->foot == 1 ? "right" : "unknown"); break;
-    case 5: snprintf(key, 72, "trial %lld", (long long)s->trial_id); break;
-    default: snprintf(key, 72, "all"); break;
+    case 1:
+        snprintf(key, 72, "%s", s->effective_pattern[0] ? s->effective_pattern : "none");
+        break;
+    case 2:
+        snprintf(key, 72, "%s", s->subject_code);
+        break;
+    case 3:
+        snprintf(key, 72, "%s", s->condition);
+        break;
+    case 4:
+        snprintf(key, 72, "%s", s->foot == 0 ? "left" : s->foot == 1 ? "right" : "unknown");
+        break;
+    case 5:
+        snprintf(key, 72, "trial %lld", (long long)s->trial_id);
+        break;
+    default:
+        snprintf(key, 72, "all");
+        break;
     }
 }
 
@@ -143,7 +182,7 @@ typedef struct {
 
 typedef struct {
     const common *c;
-    int qx, qy;      /* quantities collected (qy < 0: x only) */
+    int qx, qy; /* quantities collected (qy < 0: x only) */
     int variant;
     group g[MAX_GROUPS];
     int ng;
@@ -310,7 +349,9 @@ int sl_http_analysis_models(sl_http_req *req) {
         const cJSON *m;
         cJSON_ArrayForEach(m, ms) {
             int k;
-            for (k = 0; k < SL_DB_NVARIANT && !(cJSON_IsString(m) && !strcmp(m->valuestring, variants[k])); k++)
+            for (k = 0;
+                 k < SL_DB_NVARIANT && !(cJSON_IsString(m) && !strcmp(m->valuestring, variants[k]));
+                 k++)
                 ;
             if (k == SL_DB_NVARIANT)
                 return sl_error_set(&err, SL_EINVAL, "models",
@@ -697,7 +738,8 @@ int sl_http_analysis_sweep(sl_http_req *req) {
         for (int i = 0; i < x->nsi; i++) {
             for (int k = 0; k < 4; k++)
                 mean[k][i] = g->sum[k][i] / g->n;
-            double var = g->n > 1 ? (g->sum2[i] - g->n * mean[0][i] * mean[0][i]) / (g->n - 1) : NAN;
+            double var =
+                g->n > 1 ? (g->sum2[i] - g->n * mean[0][i] * mean[0][i]) / (g->n - 1) : NAN;
             sd[i] = isfinite(var) ? sqrt(fmax(var, 0.0)) : NAN;
             tput_cell(&csv, g->key);
             tput(&csv, ",%d,%.6g,%.9g,%.9g,%.9g,%.9g,%.9g\n", g->n, x->si[i], mean[0][i], sd[i],

@@ -100,8 +100,8 @@ int sl_http_authorize(sl_http_req *req) {
                                  "X-CSRF-Token header");
     }
     if (req->role < rt->role)
-        return sl_http_error(req, 403, "forbidden", "",
-                             "your role (%s) may not do this: %s needed", req->user.role,
+        return sl_http_error(req, 403, "forbidden", "", "your role (%s) may not do this: %s needed",
+                             req->user.role,
                              rt->role == SL_ROLE_ADMIN    ? "admin"
                              : rt->role == SL_ROLE_MEMBER ? "member"
                                                           : "viewer");
@@ -126,7 +126,9 @@ static cJSON *me_json(sl_http_req *req, const char *csrf) {
     return o;
 }
 
-int sl_http_me(sl_http_req *req) { return sl_http_json(req, 200, me_json(req, req->csrf)); }
+int sl_http_me(sl_http_req *req) {
+    return sl_http_json(req, 200, me_json(req, req->csrf));
+}
 
 int sl_http_login(sl_http_req *req) {
     cJSON *root;
@@ -135,7 +137,8 @@ int sl_http_login(sl_http_req *req) {
         return sl_http_fail(req, &err);
     static const char *const keys[] = {"name", "password", NULL};
     const char *name = NULL, *password = NULL;
-    if (sl_http_only_keys(root, keys, &err) || sl_http_get_string(root, "name", &name, 64, 0, &err) ||
+    if (sl_http_only_keys(root, keys, &err) ||
+        sl_http_get_string(root, "name", &name, 64, 0, &err) ||
         sl_http_get_string(root, "password", &password, 1024, 0, &err)) {
         cJSON_Delete(root);
         return sl_http_fail(req, &err);

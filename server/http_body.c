@@ -142,8 +142,8 @@ static int one_of(const char *s, const char *const *options) {
     return 0;
 }
 
-static int get_enum(const cJSON *obj, const char *key, const char **out,
-                    const char *const *options, const char *what, sl_error *err) {
+static int get_enum(const cJSON *obj, const char *key, const char **out, const char *const *options,
+                    const char *what, sl_error *err) {
     const char *s = NULL;
     if (sl_http_get_string(obj, key, &s, 32, 0, err) != SL_OK)
         return SL_EINVAL;
@@ -249,8 +249,8 @@ static int segment_from_json(const cJSON *v, sl_segment_params *p, const char *n
     return SL_OK;
 }
 
-int sl_http_body_anthro(const cJSON *obj, double mass, double height, sl_model *m,
-                        char source[16], sl_error *err) {
+int sl_http_body_anthro(const cJSON *obj, double mass, double height, sl_model *m, char source[16],
+                        sl_error *err) {
     static const char *const keys[] = {"source", "segments", "body_mass", NULL};
     static const char *const sources[] = {"default", "scaled", "entered", NULL};
     if (sl_http_only_keys(obj, keys, err) != SL_OK)
@@ -259,7 +259,8 @@ int sl_http_body_anthro(const cJSON *obj, double mass, double height, sl_model *
     if (get_enum(obj, "source", &src, sources, "default, scaled or entered", err) != SL_OK)
         return SL_EINVAL;
     if (!src)
-        return sl_error_set(err, SL_EINVAL, "source", "source (default, scaled or entered) is required");
+        return sl_error_set(err, SL_EINVAL, "source",
+                            "source (default, scaled or entered) is required");
     snprintf(source, 16, "%s", src);
     sl_model_default(m);
     const cJSON *segs = cJSON_GetObjectItemCaseSensitive(obj, "segments");
@@ -303,13 +304,14 @@ int sl_http_body_anthro(const cJSON *obj, double mass, double height, sl_model *
     return sl_model_validate(m, err) == SL_OK ? SL_OK : SL_EINVAL;
 }
 
-int sl_http_body_strike_patch(const cJSON *obj, int *excluded, int *set_label,
-                              const char **label, sl_error *err) {
+int sl_http_body_strike_patch(const cJSON *obj, int *excluded, int *set_label, const char **label,
+                              sl_error *err) {
     static const char *const keys[] = {"excluded", "label", NULL};
     *excluded = -1;
     *set_label = 0;
     *label = NULL;
-    if (sl_http_only_keys(obj, keys, err) != SL_OK || sl_http_get_bool(obj, "excluded", excluded, err))
+    if (sl_http_only_keys(obj, keys, err) != SL_OK ||
+        sl_http_get_bool(obj, "excluded", excluded, err))
         return SL_EINVAL;
     const cJSON *l = cJSON_GetObjectItemCaseSensitive(obj, "label");
     if (l) {
@@ -349,7 +351,8 @@ int sl_http_parse_filter(sl_db_strike_filter *f, sl_http_lookup get, void *ctx, 
     int64_t n;
     if ((v = get(ctx, "subject_id"))) {
         if (sl_http_parse_int(v, 1, INT64_MAX, &n))
-            return sl_error_set(err, SL_EINVAL, "subject_id", "subject_id must be a positive integer");
+            return sl_error_set(err, SL_EINVAL, "subject_id",
+                                "subject_id must be a positive integer");
         f->subject_id = n;
     }
     if ((v = get(ctx, "trial_id"))) {
@@ -399,8 +402,8 @@ int sl_http_parse_filter(sl_db_strike_filter *f, sl_http_lookup get, void *ctx, 
             return sl_error_set(err, SL_EINVAL, "excluded", "excluded must be false, true or all");
     }
     if ((v = get(ctx, "sort"))) {
-        static const char *const sorts[] = {"id", "onset", "si", "created", "subject",
-                                            "pattern", "foot", NULL};
+        static const char *const sorts[] = {"id",      "onset",   "si",   "created",
+                                            "subject", "pattern", "foot", NULL};
         if (!one_of(v, sorts))
             return sl_error_set(err, SL_EINVAL, "sort",
                                 "sort must be id, onset, si, created, subject, pattern or foot");
@@ -426,8 +429,8 @@ const char *sl_http_lookup_json(void *ctx, const char *key) {
     char *buf = l->scratch[l->used++];
     if (cJSON_IsBool(v))
         snprintf(buf, 32, "%s", cJSON_IsTrue(v) ? "true" : "false");
-    else if (cJSON_IsNumber(v) && isfinite(v->valuedouble) && v->valuedouble == floor(v->valuedouble) &&
-             fabs(v->valuedouble) < 9e15)
+    else if (cJSON_IsNumber(v) && isfinite(v->valuedouble) &&
+             v->valuedouble == floor(v->valuedouble) && fabs(v->valuedouble) < 9e15)
         snprintf(buf, 32, "%lld", (long long)v->valuedouble);
     else
         snprintf(buf, 32, "?"); /* wrong type: fails the value check, naming the key */

@@ -14,5 +14,9 @@ static int answer(sl_http_req *req, int sweep) {
     return sl_http_take(req, status, "application/json", out, strlen(out));
 }
 
-int sl_http_evaluate(sl_http_req *req) { return answer(req, 0); }
-int sl_http_evaluate_sweep(sl_http_req *req) { return answer(req, 1); }
+int sl_http_evaluate(sl_http_req *req) {
+    return answer(req, 0);
+}
+int sl_http_evaluate_sweep(sl_http_req *req) {
+    return answer(req, 1);
+}

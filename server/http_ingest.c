@@ -17,7 +17,9 @@
 #define SL_HTTP_USE_PIPELINE 1
 #endif
 
-const char *sl_http_pipeline_version(void) { return sl_core_version(); }
+const char *sl_http_pipeline_version(void) {
+    return sl_core_version();
+}
 
 typedef struct {
     sl_trial trial[SL_MAX_INPUTS];
@@ -241,13 +243,13 @@ int sl_http_analyse_trial(sl_db *db, int64_t trial_id, sl_error *err) {
     if (ret == SL_OK) {
         char *params = c->n ? params_json(&a) : NULL, *quality = c->n ? quality_json(&a) : NULL;
         const char *status = c->n == 0 ? "pending" : a.nstrikes ? "analysed" : "no_strikes";
-        const char *reason = c->n == 0      ? "no files yet"
+        const char *reason = c->n == 0       ? "no files yet"
                              : a.warnings[0] ? a.warnings
                              : a.nstrikes    ? ""
                                              : "no strike found in the recording";
-        ret = sl_db_trial_set_result(db, trial_id, status, reason,
-                                     c->n ? sl_http_pipeline_version() : NULL, params, quality,
-                                     err);
+        ret =
+            sl_db_trial_set_result(db, trial_id, status, reason,
+                                   c->n ? sl_http_pipeline_version() : NULL, params, quality, err);
         cJSON_free(params);
         cJSON_free(quality);
     }

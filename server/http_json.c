@@ -15,9 +15,9 @@ static const char *const variant_names[SL_DB_NVARIANT] = {"full", "hat", "4seg",
  * because cJSON's printf + sscanf round trip dominated the time of a
  * strike listing. buf holds at least 32 bytes. */
 static void format_num(char *buf, double v) {
-    static const double p10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,
-                                 1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16, 1e17,
-                                 1e18, 1e19, 1e20, 1e21, 1e22};
+    static const double p10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                 1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+                                 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
     double a = fabs(v);
     if (a == 0.0) {
         memcpy(buf, "0", 2);
@@ -81,8 +81,9 @@ static cJSON *num(double v) {
     return cJSON_CreateRaw(buf);
 }
 
-cJSON *sl_http_number(double v) { return num(v); }
-
+cJSON *sl_http_number(double v) {
+    return num(v);
+}
 
 /* Plain cJSON numbers for rows that PATCH reads back (subjects, trials). */
 static void add_plain(cJSON *o, const char *k, double v) {
@@ -107,9 +108,11 @@ int sl_http_page_args(sl_http_req *req, int64_t *limit, int64_t *offset) {
     *offset = 0;
     const char *l = sl_http_query(req, "limit"), *o = sl_http_query(req, "offset");
     if (l && sl_http_parse_int(l, 1, 1000, limit))
-        return sl_http_error(req, 400, "invalid", "limit", "limit must be an integer from 1 to 1000");
+        return sl_http_error(req, 400, "invalid", "limit",
+                             "limit must be an integer from 1 to 1000");
     if (o && sl_http_parse_int(o, 0, INT64_MAX / 2, offset))
-        return sl_http_error(req, 400, "invalid", "offset", "offset must be a non-negative integer");
+        return sl_http_error(req, 400, "invalid", "offset",
+                             "offset must be a non-negative integer");
     return 0;
 }
 
@@ -188,7 +191,9 @@ void sl_http_text_put(sl_http_text *t, const char *s, size_t n) {
     t->buf[t->len] = '\0';
 }
 
-static void put_lit(sl_http_text *t, const char *s) { sl_http_text_put(t, s, strlen(s)); }
+static void put_lit(sl_http_text *t, const char *s) {
+    sl_http_text_put(t, s, strlen(s));
+}
 
 /* A JSON string: quotes, backslash and control characters escaped. */
 static void put_str(sl_http_text *t, const char *s) {
@@ -259,9 +264,8 @@ static void put_pair(sl_http_text *t, double a, double b) {
 }
 
 void sl_http_strike_write(sl_http_text *t, const sl_db_strike *s, int with_state) {
-    static const char *const status_names[] = {"ok",   "no_si",         "off_plate",
-                                               "gap",  "edge",          "no_kinematics",
-                                               "foot_unknown", "model"};
+    static const char *const status_names[] = {"ok",   "no_si",         "off_plate",    "gap",
+                                               "edge", "no_kinematics", "foot_unknown", "model"};
     static const char *const si_sources[] = {"none", "cop", "stated", "pattern"};
     put_lit(t, "{\"id\":");
     put_int(t, (long long)s->id);
@@ -281,8 +285,8 @@ void sl_http_strike_write(sl_http_text *t, const sl_db_strike *s, int with_state
     key(t, "plate");
     put_int(t, s->plate);
     kv_num(t, "si", s->si);
-    kv_str(t, "si_source", s->si_source >= 0 && s->si_source < 4 ? si_sources[s->si_source]
-                                                                 : "none");
+    kv_str(t, "si_source",
+           s->si_source >= 0 && s->si_source < 4 ? si_sources[s->si_source] : "none");
     kv_str(t, "pattern", s->effective_pattern ? s->effective_pattern : s->pattern);
     kv_str(t, "measured_pattern", s->pattern);
     key(t, "label");

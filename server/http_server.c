@@ -40,7 +40,9 @@ struct sl_http_server {
     int qhead, qlen, stopping;
 };
 
-const char *sl_http_web_dir(const sl_http_server *srv) { return srv->cfg.web_dir; }
+const char *sl_http_web_dir(const sl_http_server *srv) {
+    return srv->cfg.web_dir;
+}
 
 void sl_http_refresh_mode(sl_http_server *srv, sl_db *db) {
     int64_t n = 0;
@@ -49,7 +51,9 @@ void sl_http_refresh_mode(sl_http_server *srv, sl_db *db) {
     atomic_store(&srv->mode_checked, (long long)time(NULL));
 }
 
-int sl_http_open_mode(sl_http_server *srv) { return srv->loopback && !atomic_load(&srv->has_users); }
+int sl_http_open_mode(sl_http_server *srv) {
+    return srv->loopback && !atomic_load(&srv->has_users);
+}
 
 sl_db *sl_http_db(sl_http_req *req) {
     if (!req->db)
@@ -239,21 +243,22 @@ static sl_http_req *new_request(sl_http_server *srv, struct MHD_Connection *c, c
             inet_ntop(AF_INET, &((const struct sockaddr_in *)(const void *)sa)->sin_addr, r->ip,
                       sizeof r->ip);
         else if (sa->sa_family == AF_INET6)
-            inet_ntop(AF_INET6, &((const struct sockaddr_in6 *)(const void *)sa)->sin6_addr,
-                      r->ip, sizeof r->ip);
+            inet_ntop(AF_INET6, &((const struct sockaddr_in6 *)(const void *)sa)->sin6_addr, r->ip,
+                      sizeof r->ip);
     }
     route(r, url);
     unsigned flags = r->route ? r->route->flags : 0;
-    r->limit = flags & SL_R_RAW ? SL_HTTP_UPLOAD_MAX
+    r->limit = flags & SL_R_RAW    ? SL_HTTP_UPLOAD_MAX
                : flags & SL_R_JSON ? SL_HTTP_JSON_MAX
                                    : SL_HTTP_SMALL_MAX;
-    const char *cl = MHD_lookup_connection_value(c, MHD_HEADER_KIND, MHD_HTTP_HEADER_CONTENT_LENGTH);
+    const char *cl =
+        MHD_lookup_connection_value(c, MHD_HEADER_KIND, MHD_HTTP_HEADER_CONTENT_LENGTH);
     int64_t n = 0;
     if (cl && sl_http_parse_int(cl, 0, INT64_MAX, &n) == 0 && (uint64_t)n > r->limit)
         r->too_large = 1;
     const char *ct = MHD_lookup_connection_value(c, MHD_HEADER_KIND, MHD_HTTP_HEADER_CONTENT_TYPE);
-    if ((flags & SL_R_RAW) && (type_is(ct, "multipart/form-data") ||
-                               type_is(ct, "application/x-www-form-urlencoded")))
+    if ((flags & SL_R_RAW) &&
+        (type_is(ct, "multipart/form-data") || type_is(ct, "application/x-www-form-urlencoded")))
         r->bad_type = 1;
     if ((flags & SL_R_JSON) && ct && !type_is(ct, "application/json"))
         r->bad_type = 1;
@@ -284,9 +289,8 @@ static int append(sl_http_req *r, const char *data, size_t n) {
 }
 
 static enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const char *url,
-                                  const char *method, const char *version,
-                                  const char *upload_data, size_t *upload_data_size,
-                                  void **con_cls) {
+                                  const char *method, const char *version, const char *upload_data,
+                                  size_t *upload_data_size, void **con_cls) {
     (void)version;
     sl_http_server *srv = cls;
     sl_http_req *r = *con_cls;
@@ -322,11 +326,10 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const cha
     if (r->bad_path == 404)
         sl_http_error(r, 404, "not_found", "path", "no such resource: %s", url);
     else if (r->bad_path)
-        sl_http_error(r, 405, "method_not_allowed", "method", "%s is not allowed on %s",
-                      r->method, url);
+        sl_http_error(r, 405, "method_not_allowed", "method", "%s is not allowed on %s", r->method,
+                      url);
     else if (r->too_large)
-        sl_http_error(r, 413, "too_large", "body", "request body larger than %zu bytes",
-                      r->limit);
+        sl_http_error(r, 413, "too_large", "body", "request body larger than %zu bytes", r->limit);
     else if (r->bad_type && r->len)
         sl_http_error(r, 415, "unsupported_media_type", "Content-Type",
                       (r->route->flags & SL_R_RAW)
@@ -467,16 +470,12 @@ int sl_http_serve(const sl_http_config *cfg) {
         goto stop_workers;
     }
     srv->daemon = MHD_start_daemon(
-        flags, (uint16_t)cfg->port, NULL, NULL, on_request, srv,
-        MHD_OPTION_SOCK_ADDR, sa,
+        flags, (uint16_t)cfg->port, NULL, NULL, on_request, srv, MHD_OPTION_SOCK_ADDR, sa,
         MHD_OPTION_THREAD_POOL_SIZE, (unsigned)(cfg->threads < 1 ? 1 : cfg->threads),
-        MHD_OPTION_CONNECTION_LIMIT, (unsigned)1024,
-        MHD_OPTION_PER_IP_CONNECTION_LIMIT, (unsigned)256,
-        MHD_OPTION_CONNECTION_MEMORY_LIMIT, (size_t)(64 * 1024),
-        MHD_OPTION_CONNECTION_TIMEOUT, (unsigned)30,
-        MHD_OPTION_LISTEN_BACKLOG_SIZE, (unsigned)512,
-        MHD_OPTION_NOTIFY_COMPLETED, on_completed, srv,
-        MHD_OPTION_END);
+        MHD_OPTION_CONNECTION_LIMIT, (unsigned)1024, MHD_OPTION_PER_IP_CONNECTION_LIMIT,
+        (unsigned)256, MHD_OPTION_CONNECTION_MEMORY_LIMIT, (size_t)(64 * 1024),
+        MHD_OPTION_CONNECTION_TIMEOUT, (unsigned)30, MHD_OPTION_LISTEN_BACKLOG_SIZE, (unsigned)512,
+        MHD_OPTION_NOTIFY_COMPLETED, on_completed, srv, MHD_OPTION_END);
     if (!srv->daemon) {
         fprintf(stderr, "strikelab serve: cannot listen on %s port %d (in use, or not allowed)\n",
                 cfg->bind, cfg->port);
@@ -484,8 +483,9 @@ int sl_http_serve(const sl_http_config *cfg) {
     }
     const union MHD_DaemonInfo *info = MHD_get_daemon_info(srv->daemon, MHD_DAEMON_INFO_BIND_PORT);
     int port = info ? (int)info->port : cfg->port;
-    printf("strikelab: serving http://%s%s%s:%d/ (database %s, %s)\n", sa == (struct sockaddr *)&sa6 ? "[" : "",
-           bind, sa == (struct sockaddr *)&sa6 ? "]" : "", port, cfg->db_path,
+    printf("strikelab: serving http://%s%s%s:%d/ (database %s, %s)\n",
+           sa == (struct sockaddr *)&sa6 ? "[" : "", bind, sa == (struct sockaddr *)&sa6 ? "]" : "",
+           port, cfg->db_path,
            sl_http_open_mode(srv) ? "open mode: no accounts, loopback only" : "accounts");
     fflush(stdout);
 

@@ -8,7 +8,9 @@
 
 #include "http.h"
 
-static const char *query_lookup(void *ctx, const char *key) { return sl_http_query(ctx, key); }
+static const char *query_lookup(void *ctx, const char *key) {
+    return sl_http_query(ctx, key);
+}
 
 typedef struct {
     sl_http_text t;
@@ -155,15 +157,15 @@ static int csv_row(void *ctx, const sl_db_strike *s) {
         put_str(b, s->effective_pattern);
         put(b, ",", 1);
         put(b, s->excluded ? "1," : "0,", 2);
-        const double force[] = {s->F_imp, s->t_imp, s->loading_rate, s->avg_loading_rate,
+        const double force[] = {s->F_imp,       s->t_imp,      s->loading_rate, s->avg_loading_rate,
                                 s->stance_time, s->active_peak};
         for (int i = 0; i < 6; i++) {
             put_num(b, s->has_force || i == 4 ? force[i] : NAN);
             put(b, ",", 1);
         }
         put_str(b, variants[v]);
-        const double ind[] = {d->T, d->Tc, d->xi, d->m_eff, d->chi, d->mu_c, d->Tc_tilde,
-                              d->impulse[0], d->impulse[1], d->T_plus};
+        const double ind[] = {d->T,    d->Tc,       d->xi,         d->m_eff,      d->chi,
+                              d->mu_c, d->Tc_tilde, d->impulse[0], d->impulse[1], d->T_plus};
         for (int i = 0; i < 10; i++) {
             put(b, ",", 1);
             put_num(b, d->ok ? ind[i] : NAN);

@@ -5,8 +5,8 @@
 
 #include "http.h"
 
-static const char *const subject_keys[] = {"code", "name", "sex", "birth_year", "mass",
-                                           "height", "notes", NULL};
+static const char *const subject_keys[] = {"code", "name",   "sex",   "birth_year",
+                                           "mass", "height", "notes", NULL};
 
 static int add_subject(void *ctx, const sl_db_subject *s) {
     cJSON_AddItemToArray(ctx, sl_http_subject_json(s));
@@ -64,7 +64,9 @@ int sl_http_subjects_create(sl_http_req *req) {
     return reply_subject(req, 201, id);
 }
 
-int sl_http_subjects_get(sl_http_req *req) { return reply_subject(req, 200, req->id[0]); }
+int sl_http_subjects_get(sl_http_req *req) {
+    return reply_subject(req, 200, req->id[0]);
+}
 
 int sl_http_subjects_patch(sl_http_req *req) {
     cJSON *patch, *cur = NULL;

@@ -48,7 +48,8 @@ int sl_http_tokens_create(sl_http_req *req) {
     sl_error err;
     if (req->len) {
         static const char *const keys[] = {"name", NULL};
-        if (sl_http_json_parse(&root, req->body, req->len, &err) || sl_http_only_keys(root, keys, &err) ||
+        if (sl_http_json_parse(&root, req->body, req->len, &err) ||
+            sl_http_only_keys(root, keys, &err) ||
             sl_http_get_string(root, "name", &name, 64, 0, &err)) {
             cJSON_Delete(root);
             return sl_http_fail(req, &err);

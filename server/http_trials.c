@@ -46,7 +46,9 @@ static int reply_trial(sl_http_req *req, int status, int64_t id) {
     return o ? sl_http_json(req, status, o) : sl_http_fail(req, &err);
 }
 
-static const char *query_lookup(void *ctx, const char *key) { return sl_http_query(ctx, key); }
+static const char *query_lookup(void *ctx, const char *key) {
+    return sl_http_query(ctx, key);
+}
 
 int sl_http_trials_list(sl_http_req *req) {
     sl_db_trial_filter f;
@@ -57,7 +59,8 @@ int sl_http_trials_list(sl_http_req *req) {
     int64_t n;
     if ((v = sl_http_query(req, "subject_id"))) {
         if (sl_http_parse_int(v, 1, INT64_MAX, &n))
-            return sl_http_error(req, 400, "invalid", "subject_id", "subject_id must be a positive integer");
+            return sl_http_error(req, 400, "invalid", "subject_id",
+                                 "subject_id must be a positive integer");
         f.subject_id = n;
     }
     /* the same checks as strike filters */
@@ -121,7 +124,9 @@ int sl_http_trials_create(sl_http_req *req) {
     return reply_trial(req, 201, id);
 }
 
-int sl_http_trials_get(sl_http_req *req) { return reply_trial(req, 200, req->id[0]); }
+int sl_http_trials_get(sl_http_req *req) {
+    return reply_trial(req, 200, req->id[0]);
+}
 
 int sl_http_trials_patch(sl_http_req *req) {
     cJSON *patch, *cur = NULL;
@@ -193,8 +198,8 @@ static int valid_name(const char *s) {
         return 0;
     for (size_t i = 0; i < n; i++) {
         unsigned char c = (unsigned char)s[i];
-        if (!(isalnum(c) || c == '.' || c == '_' || c == '-' || c == ' ' || c == '(' ||
-              c == ')' || c == '+' || c == ','))
+        if (!(isalnum(c) || c == '.' || c == '_' || c == '-' || c == ' ' || c == '(' || c == ')' ||
+              c == '+' || c == ','))
             return 0;
     }
     return 1;

@@ -29,7 +29,8 @@ int sl_http_users_create(sl_http_req *req) {
         return sl_http_fail(req, &err);
     static const char *const keys[] = {"name", "role", "password", NULL};
     const char *name = NULL, *role = NULL, *password = NULL;
-    if (sl_http_only_keys(root, keys, &err) || sl_http_get_string(root, "name", &name, 64, 0, &err) ||
+    if (sl_http_only_keys(root, keys, &err) ||
+        sl_http_get_string(root, "name", &name, 64, 0, &err) ||
         sl_http_get_string(root, "role", &role, 16, 0, &err) ||
         sl_http_get_string(root, "password", &password, 1024, 0, &err)) {
         cJSON_Delete(root);
@@ -37,7 +38,10 @@ int sl_http_users_create(sl_http_req *req) {
     }
     if (!name || !role || !password) {
         cJSON_Delete(root);
-        return sl_http_error(req, 400, "invalid", !name ? "name" : !role ? "role" : "password",
+        return sl_http_error(req, 400, "invalid",
+                             !name   ? "name"
+                             : !role ? "role"
+                                     : "password",
                              "name, role and password are required");
     }
     sl_db *db = sl_http_db(req);
@@ -62,7 +66,8 @@ int sl_http_users_patch(sl_http_req *req) {
         return sl_http_fail(req, &err);
     static const char *const keys[] = {"role", "password", NULL};
     const char *role = NULL, *password = NULL;
-    if (sl_http_only_keys(root, keys, &err) || sl_http_get_string(root, "role", &role, 16, 0, &err) ||
+    if (sl_http_only_keys(root, keys, &err) ||
+        sl_http_get_string(root, "role", &role, 16, 0, &err) ||
         sl_http_get_string(root, "password", &password, 1024, 0, &err)) {
         cJSON_Delete(root);
         return sl_http_fail(req, &err);

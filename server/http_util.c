@@ -44,18 +44,30 @@ int sl_http_json(sl_http_req *req, int status, cJSON *tree) {
 
 const char *sl_http_code_name(int status) {
     switch (status) {
-    case 400: return "invalid";
-    case 401: return "unauthorized";
-    case 403: return "forbidden";
-    case 404: return "not_found";
-    case 405: return "method_not_allowed";
-    case 409: return "conflict";
-    case 413: return "too_large";
-    case 415: return "unsupported_media_type";
-    case 422: return "unprocessable";
-    case 429: return "too_many_requests";
-    case 503: return "busy";
-    default: return status >= 500 ? "internal" : "error";
+    case 400:
+        return "invalid";
+    case 401:
+        return "unauthorized";
+    case 403:
+        return "forbidden";
+    case 404:
+        return "not_found";
+    case 405:
+        return "method_not_allowed";
+    case 409:
+        return "conflict";
+    case 413:
+        return "too_large";
+    case 415:
+        return "unsupported_media_type";
+    case 422:
+        return "unprocessable";
+    case 429:
+        return "too_many_requests";
+    case 503:
+        return "busy";
+    default:
+        return status >= 500 ? "internal" : "error";
     }
 }
 
@@ -91,19 +103,46 @@ int sl_http_fail(sl_http_req *req, const sl_error *err) {
     int status, code = err->code;
     const char *name;
     switch (code) {
-    case SL_ENOTFOUND: status = 404; name = "not_found"; break;
-    case SL_DB_ECONFLICT: status = 409; name = "conflict"; break;
-    case SL_EINVAL: status = 400; name = "invalid"; break;
-    case SL_EFORMAT: status = 422; name = "unprocessable"; break;
-    case SL_ENODATA: status = 422; name = "no_data"; break;
-    case SL_ESINGULAR: status = 422; name = "singular"; break;
+    case SL_ENOTFOUND:
+        status = 404;
+        name = "not_found";
+        break;
+    case SL_DB_ECONFLICT:
+        status = 409;
+        name = "conflict";
+        break;
+    case SL_EINVAL:
+        status = 400;
+        name = "invalid";
+        break;
+    case SL_EFORMAT:
+        status = 422;
+        name = "unprocessable";
+        break;
+    case SL_ENODATA:
+        status = 422;
+        name = "no_data";
+        break;
+    case SL_ESINGULAR:
+        status = 422;
+        name = "singular";
+        break;
     case SL_ERANGE:
         status = !strcmp(err->field, "body") ? 413 : 400;
         name = status == 413 ? "too_large" : "out_of_range";
         break;
-    case SL_DB_EAUTH: status = 401; name = "unauthorized"; break;
-    case SL_DB_EBUSY: status = 503; name = "busy"; break;
-    default: status = 500; name = "internal"; break;
+    case SL_DB_EAUTH:
+        status = 401;
+        name = "unauthorized";
+        break;
+    case SL_DB_EBUSY:
+        status = 503;
+        name = "busy";
+        break;
+    default:
+        status = 500;
+        name = "internal";
+        break;
     }
     return sl_http_error(req, status, name, err->field, "%s",
                          err->message[0] ? err->message : sl_status_name(code));

@@ -57,8 +57,8 @@ static int teardown(void **state) {
 }
 
 static int64_t subject(sl_db *db, const char *code) {
-    sl_db_subject s = {.code = code, .name = "n", .sex = "", .notes = "", .mass = NAN,
-                       .height = NAN};
+    sl_db_subject s = {
+        .code = code, .name = "n", .sex = "", .notes = "", .mass = NAN, .height = NAN};
     int64_t id = 0;
     sl_error err;
     assert_int_equal(sl_db_subject_create(db, &s, &id, &err), SL_OK);
@@ -67,8 +67,13 @@ static int64_t subject(sl_db *db, const char *code) {
 }
 
 static int64_t trial(sl_db *db, int64_t subject_id, const char *tag) {
-    sl_db_trial t = {.subject_id = subject_id, .condition = "overground", .belt_speed = NAN,
-                     .footwear = "", .pattern = "", .notes = "", .ntags = tag ? 1 : 0,
+    sl_db_trial t = {.subject_id = subject_id,
+                     .condition = "overground",
+                     .belt_speed = NAN,
+                     .footwear = "",
+                     .pattern = "",
+                     .notes = "",
+                     .ntags = tag ? 1 : 0,
                      .tags = {tag}};
     int64_t id = 0;
     sl_error err;
@@ -116,8 +121,8 @@ static void test_subjects(void **state) {
     sl_db_subject dup = {.code = "A-1"};
     assert_int_equal(sl_db_subject_create(f->db, &dup, NULL, &err), SL_DB_ECONFLICT);
     assert_string_equal(err.field, "code");
-    sl_db_subject nasty = {.code = "x'); DROP TABLE subjects;--", .name = "%_", .mass = 70,
-                           .height = 1.8};
+    sl_db_subject nasty = {
+        .code = "x'); DROP TABLE subjects;--", .name = "%_", .mass = 70, .height = 1.8};
     int64_t b = 0;
     assert_int_equal(sl_db_subject_create(f->db, &nasty, &b, &err), SL_OK);
     int n = 0;
@@ -201,7 +206,8 @@ static void test_files(void **state) {
     assert_int_equal(sl_db_file_add(f->db, t, "abc.csv", "abc", 3, &fid, sha, &err), SL_OK);
     /* FIPS 180-2, appendix B.1 */
     assert_string_equal(sha, "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
-    assert_int_equal(sl_db_file_add(f->db, t, "abc.csv", "x", 1, NULL, NULL, &err), SL_DB_ECONFLICT);
+    assert_int_equal(sl_db_file_add(f->db, t, "abc.csv", "x", 1, NULL, NULL, &err),
+                     SL_DB_ECONFLICT);
     assert_int_equal(sl_db_file_add(f->db, 9999, "x.csv", "x", 1, NULL, NULL, &err), SL_ENOTFOUND);
     file_seen seen = {0};
     assert_int_equal(sl_db_file_get(f->db, t, fid, file_cb, &seen, &err), SL_OK);
@@ -346,13 +352,16 @@ static void test_users_sessions_tokens(void **state) {
     int64_t admin = 0, viewer = 0, n = -1;
     assert_int_equal(sl_db_user_count(f->db, &n, &err), SL_OK);
     assert_int_equal(n, 0);
-    assert_int_equal(sl_db_user_create(f->db, "ada", "admin", "correct horse", &admin, &err), SL_OK);
+    assert_int_equal(sl_db_user_create(f->db, "ada", "admin", "correct horse", &admin, &err),
+                     SL_OK);
     assert_int_equal(sl_db_user_create(f->db, "ada", "viewer", "correct horse", NULL, &err),
                      SL_DB_ECONFLICT);
     assert_int_equal(sl_db_user_create(f->db, "bob", "viewer", "short", NULL, &err), SL_EINVAL);
     assert_int_equal(sl_db_user_create(f->db, "bob", "king", "long enough", NULL, &err), SL_EINVAL);
-    assert_int_equal(sl_db_user_create(f->db, "b b", "viewer", "long enough", NULL, &err), SL_EINVAL);
-    assert_int_equal(sl_db_user_create(f->db, "vic", "viewer", "long enough", &viewer, &err), SL_OK);
+    assert_int_equal(sl_db_user_create(f->db, "b b", "viewer", "long enough", NULL, &err),
+                     SL_EINVAL);
+    assert_int_equal(sl_db_user_create(f->db, "vic", "viewer", "long enough", &viewer, &err),
+                     SL_OK);
     sl_db_user u;
     assert_int_equal(sl_db_user_login(f->db, "ada", "correct horse", &u, &err), SL_OK);
     assert_string_equal(u.role, "admin");
