@@ -1011,7 +1011,7 @@ int sl_pipeline_analyze(sl_analysis *out, const sl_trial *t, const sl_model *m,
         }
     }
 
-    int cap = 64;
+    int cap = 32;
     strikes = malloc((size_t)cap * sizeof *strikes);
     if (!strikes) {
         status = sl_error_set(err, SL_ENOMEM, NULL, "out of memory");

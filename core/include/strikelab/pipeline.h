@@ -14,6 +14,9 @@
  * struct here is a flat value with fixed-size arrays, so a caller (e.g. the
  * server's database layer) can store fields one by one without following
  * pointers. Options hold no pointers either: the marker map is copied in.
+ *
+ * Threads: no global state; concurrent calls on different analyses are safe
+ * (the server's thread pool may analyse several uploads at once).
  */
 #ifndef STRIKELAB_PIPELINE_H
 #define STRIKELAB_PIPELINE_H
