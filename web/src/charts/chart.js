@@ -71,7 +71,7 @@ export function addLegend(svg, items, marginLeft = 50, y = 12) {
     item.setAttribute('transform', `translate(${cx},${y})`);
     if (it.band) {
       const r = document.createElementNS(XMLNS, 'rect');
-      Object.entries({ x: 0, y: -5, width: 22, height: 10, fill: it.color, 'fill-opacity': 0.18 }).forEach(([k, v]) => r.setAttribute(k, v));
+      Object.entries({ x: 0, y: -5, width: 22, height: 10, fill: it.color, 'fill-opacity': it.width === 0 ? 0.35 : 0.18 }).forEach(([k, v]) => r.setAttribute(k, v));
       item.append(r);
     }
     if (it.symbol === 'square') {
@@ -83,10 +83,12 @@ export function addLegend(svg, items, marginLeft = 50, y = 12) {
       Object.entries({ cx: 11, cy: 0, r: 3.5, fill: 'none', stroke: it.color, 'stroke-width': 1.4 }).forEach(([k, v]) => c.setAttribute(k, v));
       item.append(c);
     } else {
-      const l = document.createElementNS(XMLNS, 'line');
-      Object.entries({ x1: 0, x2: 22, y1: 0, y2: 0, stroke: it.color, 'stroke-width': it.width || 2 }).forEach(([k, v]) => l.setAttribute(k, v));
-      if (it.dash) l.setAttribute('stroke-dasharray', it.dash);
-      item.append(l);
+      if (it.width !== 0) {
+        const l = document.createElementNS(XMLNS, 'line');
+        Object.entries({ x1: 0, x2: 22, y1: 0, y2: 0, stroke: it.color, 'stroke-width': it.width ?? 2 }).forEach(([k, v]) => l.setAttribute(k, v));
+        if (it.dash) l.setAttribute('stroke-dasharray', it.dash);
+        item.append(l);
+      }
     }
     const t = document.createElementNS(XMLNS, 'text');
     t.setAttribute('x', 26);

@@ -17,9 +17,8 @@ export async function render(main) {
       { key: 'subject_code', label: 'subject' }, { key: 'condition', label: 'condition' },
       { key: 'belt_speed', label: 'belt (m/s)', num: true }, { key: 'footwear', label: 'footwear' },
       { key: 'pattern', label: 'label' }, { key: 'tags', label: 'tags', fmt: (v) => (v || []).join(', '), csv: (t) => (t.tags || []).join(';') },
-      { key: 'files', label: 'files', fmt: (v) => (v || []).map((f) => f.name).join(', '), csv: (t) => (t.files || []).map((f) => f.name).join(';') },
       { key: 'status', label: 'status' }, { key: 'strikes', label: 'strikes', num: true, fmt: (v) => v ?? 0 },
-      { key: 'reason', label: 'reason' }, { key: 'created', label: 'created' },
+      { key: 'reason', label: 'reason', wrap: true }, { key: 'created', label: 'created', fmt: (v) => (v ? String(v).replace('T', ' ').slice(0, 16) : '') },
     ],
   });
   async function load() {

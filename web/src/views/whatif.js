@@ -74,7 +74,11 @@ export async function render(main, params) {
 
   // stored strikes join the source list when the server has them
   api.listStrikes({}).then((list) => {
-    for (const s of list.filter((x) => x.indicators && x.indicators.full && Number.isFinite(x.indicators.full.Tc))) {
+    // the newest 500 strikes with indicators (the page's own id argument is always offered)
+    const usable = list.filter((x) => x.indicators && x.indicators.full && Number.isFinite(x.indicators.full.Tc));
+    const shown = usable.slice(-500);
+    if (params.strike && !shown.some((x) => String(x.id) === String(params.strike))) shown.push(...usable.filter((x) => String(x.id) === String(params.strike)));
+    for (const s of shown) {
       sourceSel.append(h('option', { value: 'strike:' + s.id }, `strike ${s.id}: ${s.subject_code || ''} trial ${s.trial_id} ${s.foot || ''} ${s.pattern || ''} SI ${fmt(s.si, 2)}`));
     }
     if (params.strike) { sourceSel.value = 'strike:' + params.strike; loadSource(); }
