@@ -21,7 +21,8 @@ static void usage(FILE *f) {
                "  --web DIR     front-end files (default web/dist or web/ if present)\n"
                "  --threads N   HTTP threads (default: the number of CPUs)\n"
                "  --workers N   analysis workers for long requests (default 2)\n"
-               "  --no-demo     do not load the demo data into an empty database\n");
+               "  --no-demo     do not load the demo data into an empty database\n"
+               "  --secure-cookies  mark the session cookie Secure (when served over TLS)\n");
 }
 
 static int is_dir(const char *p) {
@@ -54,6 +55,9 @@ int sl_cmd_serve(int argc, char **argv) {
             return 0;
         } else if (!strcmp(a, "--no-demo")) {
             cfg.demo = 0;
+            continue;
+        } else if (!strcmp(a, "--secure-cookies")) {
+            cfg.secure_cookies = 1;
             continue;
         } else if (!v) {
             fprintf(stderr, "strikelab serve: %s needs a value\n", a);

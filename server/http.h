@@ -104,6 +104,7 @@ typedef struct sl_http_config {
     int threads;         /* MHD thread pool size */
     int workers;         /* analysis workers */
     int demo;            /* load demo data into an empty database */
+    int secure_cookies;  /* mark the session cookie Secure (behind TLS) */
     int quiet;
 } sl_http_config;
 
@@ -113,6 +114,7 @@ int sl_http_serve(const sl_http_config *cfg);
 /* The server's state a handler may read. */
 const char *sl_http_web_dir(const sl_http_server *srv);
 int sl_http_open_mode(sl_http_server *srv);
+int sl_http_secure_cookies(const sl_http_server *srv);
 /* Re-read whether any user exists (after creating / deleting users). */
 void sl_http_refresh_mode(sl_http_server *srv, sl_db *db);
 

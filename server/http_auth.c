@@ -6,6 +6,8 @@
 #include <strings.h>
 
 #include <microhttpd.h>
+#include <pthread.h>
+#include <time.h>
 
 #include "http.h"
 
@@ -108,6 +110,63 @@ int sl_http_authorize(sl_http_req *req) {
     return 0;
 }
 
+/* ---- failed-login throttle ------------------------------------------------
+ * Per client address: after MAX_FAILS failures within WINDOW_S seconds,
+ * logins from it are refused (429) for BLOCK_S seconds. A fixed table; the
+ * stalest entry is reused. */
+#define MAX_FAILS 10
+#define WINDOW_S 300
+#define BLOCK_S 60
+#define NTHROTTLE 256
+
+static struct {
+    char ip[64];
+    int fails;
+    time_t first, blocked_until;
+} throttle[NTHROTTLE];
+static pthread_mutex_t throttle_mu = PTHREAD_MUTEX_INITIALIZER;
+
+static int throttle_slot(const char *ip, time_t now) {
+    int stalest = 0;
+    for (int i = 0; i < NTHROTTLE; i++) {
+        if (!strcmp(throttle[i].ip, ip))
+            return i;
+        if (throttle[i].first < throttle[stalest].first)
+            stalest = i;
+    }
+    snprintf(throttle[stalest].ip, sizeof throttle[stalest].ip, "%s", ip);
+    throttle[stalest].fails = 0;
+    throttle[stalest].first = now;
+    throttle[stalest].blocked_until = 0;
+    return stalest;
+}
+
+/* Seconds the address must still wait, 0 if it may try. */
+static long throttle_wait(const char *ip) {
+    time_t now = time(NULL);
+    pthread_mutex_lock(&throttle_mu);
+    int i = throttle_slot(ip, now);
+    long wait = throttle[i].blocked_until > now ? (long)(throttle[i].blocked_until - now) : 0;
+    pthread_mutex_unlock(&throttle_mu);
+    return wait;
+}
+
+static void throttle_note(const char *ip, int ok) {
+    time_t now = time(NULL);
+    pthread_mutex_lock(&throttle_mu);
+    int i = throttle_slot(ip, now);
+    if (ok || now - throttle[i].first > WINDOW_S) {
+        throttle[i].fails = 0;
+        throttle[i].first = now;
+    }
+    if (!ok && ++throttle[i].fails >= MAX_FAILS) {
+        throttle[i].blocked_until = now + BLOCK_S;
+        throttle[i].fails = 0;
+        throttle[i].first = now;
+    }
+    pthread_mutex_unlock(&throttle_mu);
+}
+
 static cJSON *me_json(sl_http_req *req, const char *csrf) {
     cJSON *o = cJSON_CreateObject();
     cJSON_AddStringToObject(o, "mode", sl_http_open_mode(req->srv) ? "open" : "accounts");
@@ -148,10 +207,18 @@ int sl_http_login(sl_http_req *req) {
         return sl_http_error(req, 400, "invalid", name ? "password" : "name",
                              "name and password are required");
     }
+    long wait = throttle_wait(req->ip);
+    if (wait > 0) {
+        cJSON_Delete(root);
+        return sl_http_error(req, 429, "too_many_requests", "",
+                             "too many failed logins from this address: try again in %ld s", wait);
+    }
     sl_db *db = sl_http_db(req);
     sl_db_user u;
     int ret = sl_db_user_login(db, name, password, &u, &err);
     cJSON_Delete(root);
+    if (ret == SL_OK || ret == SL_DB_EAUTH)
+        throttle_note(req->ip, ret == SL_OK);
     if (ret == SL_DB_EAUTH)
         return sl_http_error(req, 401, "unauthorized", "password", "wrong user name or password");
     if (ret != SL_OK)
@@ -164,8 +231,8 @@ int sl_http_login(sl_http_req *req) {
     req->auth = SL_AUTH_SESSION;
     req->role = role_of(u.role);
     snprintf(req->resp.cookie[0], sizeof req->resp.cookie[0],
-             COOKIE "=%s; Path=/; HttpOnly; SameSite=Strict; Max-Age=%d", secret,
-             SL_HTTP_SESSION_TTL);
+             COOKIE "=%s; Path=/; HttpOnly; SameSite=Strict; Max-Age=%d%s", secret,
+             SL_HTTP_SESSION_TTL, sl_http_secure_cookies(req->srv) ? "; Secure" : "");
     cJSON *o = me_json(req, csrf);
     char cookie[256];
     memcpy(cookie, req->resp.cookie[0], sizeof cookie);

@@ -44,6 +44,10 @@ const char *sl_http_web_dir(const sl_http_server *srv) {
     return srv->cfg.web_dir;
 }
 
+int sl_http_secure_cookies(const sl_http_server *srv) {
+    return srv->cfg.secure_cookies;
+}
+
 void sl_http_refresh_mode(sl_http_server *srv, sl_db *db) {
     int64_t n = 0;
     if (sl_db_user_count(db, &n, NULL) == SL_OK)
@@ -337,6 +341,10 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const cha
                           : "send the body as application/json");
     else if (sl_http_authorize(r) == 0) {
         if (r->route->flags & SL_R_WORKER) {
+            if (r->db) { /* auth's connection: queued jobs must not hold the pool */
+                sl_db_pool_put(srv->pool, r->db);
+                r->db = NULL;
+            }
             r->state = 1;
             MHD_suspend_connection(c);
             if (enqueue(srv, r) == 0)

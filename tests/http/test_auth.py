@@ -191,7 +191,25 @@ def test_public_routes_without_login():
     assert_error(st, d, 401, "unauthorized", None, "evaluate needs a login")
 
 
+def test_failed_logins_throttled():
+    for i in range(10):
+        st, d = S.json("POST", "/api/v1/auth/login", {"name": "vic", "password": "wrong-%d-pass" % i})
+        assert_error(st, d, 401, "unauthorized", "password", "failure %d" % i)
+    st, d = S.json("POST", "/api/v1/auth/login", {"name": "vic", "password": PW["vic"]})
+    assert_error(st, d, 429, "too_many_requests", None, "11th login from the address")
+    check("try again" in d["error"]["message"], d)
+
+
 def test_stop():
+    check(S.stop() == 0, S.read_log())
+
+
+def test_secure_cookies_option():
+    global S
+    S = Server(["--secure-cookies"], db=DB, tmp=TMP).start()
+    cookie, csrf = login("mel")
+    st, h, _ = S.request("POST", "/api/v1/auth/login", {"name": "mel", "password": PW["mel"]})
+    check("; Secure" in h["set-cookie"], h["set-cookie"])
     check(S.stop() == 0, S.read_log())
 
 
@@ -199,7 +217,8 @@ if __name__ == "__main__":
     try:
         run([test_refuses_open_on_network_address, test_user_add_cli,
              test_start_with_accounts_and_login, test_csrf, test_tokens, test_roles,
-             test_public_routes_without_login, test_stop])
+             test_public_routes_without_login, test_failed_logins_throttled, test_stop,
+             test_secure_cookies_option])
     finally:
         if S:
             S.cleanup()
