@@ -796,6 +796,38 @@ static int kinematic_events(ctx *c, int foot, double *on, double *off, int max) 
                                                : sole_events(c, foot, on, off, max);
 }
 
+/* whether the ankle and forefoot at onset lie over the plate (3 cm margin);
+ * 1 when the plate's corners are unknown */
+static int foot_on_plate(const sl_trial_plate *P, const double *A, const double *F, int vaxis) {
+    double C[3], x[3], y[3], hx = 0, hy = 0;
+    for (int i = 0; i < 3; i++) {
+        C[i] = 0.25 * (P->corners[0][i] + P->corners[1][i] + P->corners[2][i] + P->corners[3][i]);
+        x[i] = 0.5 * ((P->corners[0][i] + P->corners[3][i]) - (P->corners[1][i] + P->corners[2][i]));
+        y[i] = 0.5 * ((P->corners[0][i] + P->corners[1][i]) - (P->corners[2][i] + P->corners[3][i]));
+    }
+    x[vaxis] = y[vaxis] = 0;
+    for (int i = 0; i < 3; i++)
+        hx += x[i] * x[i], hy += y[i] * y[i];
+    hx = sqrt(hx), hy = sqrt(hy);
+    if (!(hx > 0.05 && hy > 0.05) || !isfinite(hx + hy))
+        return 1;
+    const double *pts[2] = {A, F};
+    for (int k = 0; k < 2; k++) {
+        if (isnan(pts[k][0]) || isnan(pts[k][1]) || isnan(pts[k][2]))
+            continue;
+        double px = 0, py = 0;
+        for (int i = 0; i < 3; i++) {
+            if (i == vaxis)
+                continue;
+            px += (pts[k][i] - C[i]) * x[i] / hx;
+            py += (pts[k][i] - C[i]) * y[i] / hy;
+        }
+        if (fabs(px) > hx / 2 + 0.03 || fabs(py) > hy / 2 + 0.03)
+            return 0;
+    }
+    return 1;
+}
+
 static int cmp_strike(const void *a, const void *b) {
     double x = ((const sl_strike *)a)->onset, y = ((const sl_strike *)b)->onset;
     return x < y ? -1 : x > y;
@@ -1153,6 +1185,16 @@ int sl_pipeline_analyze(sl_analysis *out, const sl_trial *t, const sl_model *m,
                 s->onset = onset_refined; /* the pre-impact frame precedes the true contact */
                 analyse_strike(&c, s, s->cop_onset, isnan(cy) ? 0.0 : cy, win);
                 s->onset = keep;
+                int fr_foot = s->foot == SL_FOOT_RIGHT;
+                const double *A = P3 + (fo * SL_NPOINT + (size_t)(fr_foot ? SL_P_ANKLE_R : SL_P_ANKLE_L)) * 3;
+                const double *F = P3 + (fo * SL_NPOINT + (size_t)(fr_foot ? SL_P_FOOT_R : SL_P_FOOT_L)) * 3;
+                if (s->status == SL_STRIKE_OK && !foot_on_plate(P, A, F, c.vaxis)) {
+                    s->status = SL_STRIKE_OFF_PLATE;
+                    snprintf(s->reason, sizeof s->reason,
+                             "the foot is partly off plate %d (its ankle or forefoot lies more than "
+                             "3 cm outside the plate's edges): force indices and SI may be wrong",
+                             pl + 1);
+                }
             }
         }
     }

@@ -376,6 +376,38 @@ static void test_no_plate_stated_pattern(void **st) {
     free(truth);
 }
 
+static void test_partly_off_plate(void **st) {
+    (void)st;
+    sl_synth_params p;
+    sl_synth_params_default(&p);
+    sl_trial t;
+    assert_int_equal(sl_synth_trial(&t, &p, NULL, NULL), 0);
+    /* move plate 1's outline 0.4 m forward: the foot that lands on it now
+     * overhangs its back edge */
+    for (int k = 0; k < 4; k++)
+        t.plates[0].corners[k][0] += 0.4;
+    sl_model m;
+    sl_model_default(&m);
+    sl_analysis a;
+    sl_analysis_init(&a);
+    assert_int_equal(sl_pipeline_analyze(&a, &t, &m, NULL, NULL), 0);
+    int off = 0, ok = 0;
+    for (int i = 0; i < a.nstrikes; i++) {
+        const sl_strike *s = &a.strikes[i];
+        if (s->plate == 0) {
+            assert_int_equal(s->status, SL_STRIKE_OFF_PLATE);
+            assert_non_null(strstr(s->reason, "partly off plate 1"));
+            off++;
+        }
+        if (s->plate == 1)
+            ok += s->status == SL_STRIKE_OK;
+    }
+    assert_int_equal(off, 1);
+    assert_int_equal(ok, 1);
+    sl_analysis_free(&a);
+    sl_trial_free(&t);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_sha256_fips),
@@ -385,6 +417,7 @@ int main(void) {
         cmocka_unit_test(test_c3d),
         cmocka_unit_test(test_missing_points),
         cmocka_unit_test(test_no_plate_stated_pattern),
+        cmocka_unit_test(test_partly_off_plate),
         cmocka_unit_test(test_velocity_method_bias),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
