@@ -261,8 +261,9 @@ static sl_http_req *new_request(sl_http_server *srv, struct MHD_Connection *c, c
     if (cl && sl_http_parse_int(cl, 0, INT64_MAX, &n) == 0 && (uint64_t)n > r->limit)
         r->too_large = 1;
     const char *ct = MHD_lookup_connection_value(c, MHD_HEADER_KIND, MHD_HTTP_HEADER_CONTENT_TYPE);
-    if ((flags & SL_R_RAW) &&
-        (type_is(ct, "multipart/form-data") || type_is(ct, "application/x-www-form-urlencoded")))
+    /* raw uploads: any type but multipart (curl --data-binary sends
+     * application/x-www-form-urlencoded; the bytes are taken as they are) */
+    if ((flags & SL_R_RAW) && type_is(ct, "multipart/form-data"))
         r->bad_type = 1;
     if ((flags & SL_R_JSON) && ct && !type_is(ct, "application/json"))
         r->bad_type = 1;

@@ -316,6 +316,8 @@ def test_upload_download():
     st, doc = S.json("POST", "/api/v1/trials/%d/files?name=form.c3d" % tid, b"--x\r\n",
                      ctype="multipart/form-data; boundary=x")
     assert_error(st, doc, 415, "unsupported_media_type", "Content-Type", "multipart")
+    st, doc = S.json("POST", "/api/v1/trials/%d/files?name=curl.csv" % new_trial(s["id"])["id"],
+                     data, ctype="application/x-www-form-urlencoded", expect=201)  # curl's default
     st, doc = S.json("POST", "/api/v1/trials/%d/files?name=junk.c3d" % tid, b"\x00" * 3000,
                      ctype="application/octet-stream")
     assert_error(st, doc, 422, "unprocessable", None, "junk c3d")
