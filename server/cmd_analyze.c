@@ -52,8 +52,12 @@ static int read_file(const char *path, uint8_t **out, size_t *n, sl_error *err) 
     return SL_OK;
 }
 
-static cJSON *num(double v) { return isfinite(v) ? cJSON_CreateNumber(v) : cJSON_CreateNull(); }
-static void add_num(cJSON *o, const char *k, double v) { cJSON_AddItemToObject(o, k, num(v)); }
+static cJSON *num(double v) {
+    return isfinite(v) ? cJSON_CreateNumber(v) : cJSON_CreateNull();
+}
+static void add_num(cJSON *o, const char *k, double v) {
+    cJSON_AddItemToObject(o, k, num(v));
+}
 static cJSON *pair(const char *a, double va, const char *b, double vb) {
     cJSON *o = cJSON_CreateObject();
     add_num(o, a, va);
@@ -90,7 +94,9 @@ static cJSON *indicators_json(const sl_indicators *r, const char *variant, doubl
     return o;
 }
 
-static const char *axis_name(int a) { return a == 0 ? "x" : a == 1 ? "y" : "z"; }
+static const char *axis_name(int a) {
+    return a == 0 ? "x" : a == 1 ? "y" : "z";
+}
 
 static cJSON *analysis_json(const sl_analysis *a, const sl_model *m) {
     cJSON *root = cJSON_CreateObject();
@@ -148,8 +154,9 @@ static cJSON *analysis_json(const sl_analysis *a, const sl_model *m) {
     add_num(pa, "min_stance_s", o->min_stance_s);
     add_num(pa, "max_stance_s", o->max_stance_s);
     static const char *const vm[] = {"prewindow", "polyfit", "naive"};
-    cJSON_AddStringToObject(pa, "velocity_method",
-                            o->velocity_method >= 0 && o->velocity_method < 3 ? vm[o->velocity_method] : "?");
+    cJSON_AddStringToObject(
+        pa, "velocity_method",
+        o->velocity_method >= 0 && o->velocity_method < 3 ? vm[o->velocity_method] : "?");
     add_num(pa, "vel_window_s", o->vel_window_s);
     cJSON_AddBoolToObject(pa, "kinematic_fit", o->kinematic_fit);
     add_num(pa, "max_gap_s", o->max_gap_s);
@@ -199,7 +206,8 @@ static cJSON *analysis_json(const sl_analysis *a, const sl_model *m) {
         add_num(j, "stance_time", s->stance_time);
         add_num(j, "strike_index", s->strike_index);
         static const char *const srcs[] = {"none", "cop", "stated", "pattern"};
-        cJSON_AddStringToObject(j, "si_source", s->si_source >= 0 && s->si_source < 4 ? srcs[s->si_source] : "?");
+        cJSON_AddStringToObject(j, "si_source",
+                                s->si_source >= 0 && s->si_source < 4 ? srcs[s->si_source] : "?");
         if (s->pattern[0])
             cJSON_AddStringToObject(j, "pattern", s->pattern);
         else
@@ -354,7 +362,8 @@ static int parse_map(sl_marker_map *map, const char *text, size_t len, const cha
             else
                 rc = sl_error_set(err, SL_EINVAL, it->string,
                                   "%s: the bell1990 regression is for hip, with LASI, RASI and 1-2 "
-                                  "posterior markers", name);
+                                  "posterior markers",
+                                  name);
         }
     }
     cJSON_Delete(j);
@@ -427,9 +436,10 @@ int sl_cmd_analyze(int argc, char **argv) {
             snprintf(o.stated_pattern, sizeof o.stated_pattern, "%s", v);
             i++;
         } else if (!strcmp(a, "--velocity")) {
-            o.velocity_method = !strcmp(v, "polyfit") ? SL_VEL_POLYFIT
-                                : !strcmp(v, "naive") ? SL_VEL_NAIVE
-                                : !strcmp(v, "prewindow") ? SL_VEL_PREWINDOW : -1;
+            o.velocity_method = !strcmp(v, "polyfit")     ? SL_VEL_POLYFIT
+                                : !strcmp(v, "naive")     ? SL_VEL_NAIVE
+                                : !strcmp(v, "prewindow") ? SL_VEL_PREWINDOW
+                                                          : -1;
             if (o.velocity_method < 0) {
                 fprintf(stderr, "strikelab analyze: --velocity is prewindow, polyfit or naive\n");
                 return 2;
@@ -458,7 +468,8 @@ int sl_cmd_analyze(int argc, char **argv) {
             return 2;
         } else {
             if (nfiles >= SL_MAX_INPUTS) {
-                fprintf(stderr, "strikelab analyze: at most %d files make one trial\n", SL_MAX_INPUTS);
+                fprintf(stderr, "strikelab analyze: at most %d files make one trial\n",
+                        SL_MAX_INPUTS);
                 return 2;
             }
             files[nfiles++] = a;

@@ -37,19 +37,21 @@ static int write_truth(const char *path, const sl_synth_truth *t) {
         fprintf(stderr, "strikelab synth: cannot write %s: %s\n", path, strerror(errno));
         return 1;
     }
-    static const char *const pn[SL_NPOINT] = {"hip", "shoulder", "head", "elbow_r", "hand_r",
-                                               "elbow_l", "hand_l", "knee_r", "ankle_r", "foot_r",
-                                               "knee_l", "ankle_l", "foot_l"};
+    static const char *const pn[SL_NPOINT] = {"hip",     "shoulder", "head",   "elbow_r", "hand_r",
+                                              "elbow_l", "hand_l",   "knee_r", "ankle_r", "foot_r",
+                                              "knee_l",  "ankle_l",  "foot_l"};
     fprintf(f, "{\"belt_speed\": %.6g, \"body_mass\": %.6g, \"duration\": %.6g, \"strikes\": [",
             t->belt_speed, t->body_mass, t->duration);
     for (int k = 0; k < t->nstrikes; k++) {
         const sl_synth_strike *s = &t->strike[k];
-        fprintf(f, "%s\n  {\"foot\": \"%s\", \"plate\": %d, \"onset\": %.6f, \"toe_off\": %.6f, "
-                   "\"pre_frame\": %ld, \"strike_index\": %.4f, \"F_imp\": %.4f,\n   \"points\": {",
+        fprintf(f,
+                "%s\n  {\"foot\": \"%s\", \"plate\": %d, \"onset\": %.6f, \"toe_off\": %.6f, "
+                "\"pre_frame\": %ld, \"strike_index\": %.4f, \"F_imp\": %.4f,\n   \"points\": {",
                 k ? "," : "", s->foot == SL_FOOT_LEFT ? "left" : "right", s->plate + 1, s->onset,
                 s->toe_off, s->pre_frame, s->strike_index, s->F_imp);
         for (int p = 0; p < SL_NPOINT; p++)
-            fprintf(f, "%s\"%s\": [%.6f, %.6f]", p ? ", " : "", pn[p], s->points[p][0], s->points[p][1]);
+            fprintf(f, "%s\"%s\": [%.6f, %.6f]", p ? ", " : "", pn[p], s->points[p][0],
+                    s->points[p][1]);
         fprintf(f, "},\n   \"velocities\": {");
         for (int p = 0; p < SL_NPOINT; p++)
             fprintf(f, "%s\"%s\": [%.6f, %.6f]", p ? ", " : "", pn[p], s->velocities[p][0],
@@ -88,9 +90,10 @@ int sl_cmd_synth(int argc, char **argv) {
         } else if (!strcmp(a, "--pattern")) {
             snprintf(p.pattern, sizeof p.pattern, "%.3s", v);
         } else if (!strcmp(a, "--format")) {
-            format = !strcmp(v, "c3d") ? SL_SYNTH_C3D
-                     : !strcmp(v, "csv") ? SL_SYNTH_CSV_KIN
-                     : !strcmp(v, "csv-force") ? SL_SYNTH_CSV_FORCE : -1;
+            format = !strcmp(v, "c3d")         ? SL_SYNTH_C3D
+                     : !strcmp(v, "csv")       ? SL_SYNTH_CSV_KIN
+                     : !strcmp(v, "csv-force") ? SL_SYNTH_CSV_FORCE
+                                               : -1;
             if (format < 0) {
                 fprintf(stderr, "strikelab synth: --format is c3d, csv or csv-force\n");
                 return 2;

@@ -9,8 +9,8 @@
 #include "pipeline_internal.h"
 
 static const char *const model_point[SL_NPOINT] = {
-    "hip", "shoulder", "head", "elbow_r", "hand_r", "elbow_l", "hand_l",
-    "knee_r", "ankle_r", "foot_r", "knee_l", "ankle_l", "foot_l"};
+    "hip",    "shoulder", "head",   "elbow_r", "hand_r",  "elbow_l", "hand_l",
+    "knee_r", "ankle_r",  "foot_r", "knee_l",  "ankle_l", "foot_l"};
 
 static void set_labels(sl_map_point *mp, int kind, const char *a, const char *b, const char *c,
                        const char *d) {
@@ -52,8 +52,8 @@ int sl_map_preset(sl_marker_map *map, const char *name, sl_error *err) {
                         "unknown marker map \"%.40s\": use joint-centres or plug-in-gait", name);
 }
 
-int sl_map_set(sl_marker_map *map, const char *point_name, const char *const *labels,
-               int nlabels, sl_error *err) {
+int sl_map_set(sl_marker_map *map, const char *point_name, const char *const *labels, int nlabels,
+               sl_error *err) {
     int p = -1;
     for (int i = 0; i < SL_NPOINT; i++)
         if (!strcmp(model_point[i], point_name))

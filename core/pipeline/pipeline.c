@@ -20,8 +20,8 @@ const char *sl_pipeline_variant_name(int v) {
 }
 
 const char *sl_strike_status_name(int status) {
-    static const char *const n[] = {"ok", "no_si", "off_plate", "gap", "edge", "no_kinematics",
-                                    "foot_unknown", "model"};
+    static const char *const n[] = {"ok",   "no_si",         "off_plate",    "gap",
+                                    "edge", "no_kinematics", "foot_unknown", "model"};
     return status >= 0 && status < (int)(sizeof n / sizeof n[0]) ? n[status] : "unknown";
 }
 
@@ -45,7 +45,9 @@ void sl_pipeline_options_default(sl_pipeline_options *o) {
     o->foot_vel_threshold = 0.2;
 }
 
-void sl_analysis_init(sl_analysis *a) { memset(a, 0, sizeof *a); }
+void sl_analysis_init(sl_analysis *a) {
+    memset(a, 0, sizeof *a);
+}
 
 void sl_analysis_free(sl_analysis *a) {
     if (!a)
@@ -220,13 +222,15 @@ typedef struct ctx {
     double belt;
     double *work;
     size_t nwork;
-    double *naive;    /* [nf][13][2][2] pos and vel (naive method), or NULL */
+    double *naive; /* [nf][13][2][2] pos and vel (naive method), or NULL */
     double res_sum[SL_NPOINT];
     long res_n[SL_NPOINT];
-    int stationary;   /* the hip hardly travels: a treadmill */
+    int stationary; /* the hip hardly travels: a treadmill */
 } ctx;
 
-static double *S_at(const ctx *c, size_t f, int p) { return c->S + (f * SL_NPOINT + (size_t)p) * 2; }
+static double *S_at(const ctx *c, size_t f, int p) {
+    return c->S + (f * SL_NPOINT + (size_t)p) * 2;
+}
 
 static int pick_axes(ctx *c, const double *P3, sl_analysis *a) {
     const sl_trial *t = c->t;
@@ -382,8 +386,8 @@ static int estimate(ctx *c, const double *win, size_t nwin, size_t pre, int p, d
         } else if (c->o.use_ssa) {
             /* singular spectrum analysis of the pre-contact window (the
              * paper's choice), then the one-sided derivative at its end */
-            size_t L = c->o.ssa_window > 0 ? (size_t)c->o.ssa_window
-                                           : (size_t)floor(c->rate / 10.0 + 0.5);
+            size_t L =
+                c->o.ssa_window > 0 ? (size_t)c->o.ssa_window : (size_t)floor(c->rate / 10.0 + 0.5);
             size_t k = c->o.ssa_components > 0 ? (size_t)c->o.ssa_components : 3;
             if (L > nwin / 2)
                 L = nwin / 2;
@@ -475,7 +479,8 @@ static void analyse_strike(ctx *c, sl_strike *s, double cop_onset_x, double cop_
             ok |= 1u << p;
     }
     int r = foot == SL_FOOT_RIGHT;
-    unsigned leg = (1u << (r ? SL_P_ANKLE_R : SL_P_ANKLE_L)) | (1u << (r ? SL_P_FOOT_R : SL_P_FOOT_L)) |
+    unsigned leg = (1u << (r ? SL_P_ANKLE_R : SL_P_ANKLE_L)) |
+                   (1u << (r ? SL_P_FOOT_R : SL_P_FOOT_L)) |
                    (1u << (r ? SL_P_KNEE_R : SL_P_KNEE_L));
     if ((ok & leg) != leg) {
         char b[96];
@@ -498,7 +503,6 @@ static void analyse_strike(ctx *c, sl_strike *s, double cop_onset_x, double cop_
             int use_fit = nfit > 0 && !isnan(out[p][0]);
             wf[p * 2] = use_fit ? out[p][0] : meas[p][0];
             wf[p * 2 + 1] = use_fit ? out[p][1] : meas[p][1];
-
         }
         if (f == (size_t)pre && nfit > 0) {
             double ss = 0;
@@ -530,8 +534,10 @@ static void analyse_strike(ctx *c, sl_strike *s, double cop_onset_x, double cop_
     int pa = r ? SL_P_ANKLE_R : SL_P_ANKLE_L, pf = r ? SL_P_FOOT_R : SL_P_FOOT_L;
     if (!isnan(cop_onset_x) && !c->o.force_si_override) {
         double dt = s->onset - s->pre_impact_time;
-        double A[2] = {s->points[pa][0] + lab_vel[pa][0] * dt, s->points[pa][1] + lab_vel[pa][1] * dt};
-        double F[2] = {s->points[pf][0] + lab_vel[pf][0] * dt, s->points[pf][1] + lab_vel[pf][1] * dt};
+        double A[2] = {s->points[pa][0] + lab_vel[pa][0] * dt,
+                       s->points[pa][1] + lab_vel[pa][1] * dt};
+        double F[2] = {s->points[pf][0] + lab_vel[pf][0] * dt,
+                       s->points[pf][1] + lab_vel[pf][1] * dt};
         double ux = F[0] - A[0], uy = F[1] - A[1], L = hypot(ux, uy);
         if (L > 1e-6) {
             ux /= L, uy /= L;
@@ -655,7 +661,8 @@ static int fva_events(ctx *c, int foot, double *on, double *off, int max) {
                     /* the first local maximum above 30% of the largest: the
                      * impact, not the foot flat that follows a heel strike */
                     for (size_t q = k + 1; q + 2 < len && q <= kend; q++) {
-                        double a0 = (vy[q] - vy[q - 1]) * c->rate, a1 = (vy[q + 1] - vy[q]) * c->rate,
+                        double a0 = (vy[q] - vy[q - 1]) * c->rate,
+                               a1 = (vy[q + 1] - vy[q]) * c->rate,
                                a2 = (vy[q + 2] - vy[q + 1]) * c->rate;
                         if (a1 >= a0 && a1 >= a2 && a1 > 0.3 * bacc) {
                             best = q;
@@ -671,7 +678,8 @@ static int fva_events(ctx *c, int foot, double *on, double *off, int max) {
                     for (size_t q = best + 1; q + 1 < len; q++) {
                         if ((double)(q - best) / c->rate > c->o.max_stance_s)
                             break;
-                        if (vy[q] >= vy[q - 1] && vy[q] > vy[q + 1] && vy[q] > c->o.foot_vel_threshold) {
+                        if (vy[q] >= vy[q - 1] && vy[q] > vy[q + 1] &&
+                            vy[q] > c->o.foot_vel_threshold) {
                             off[n] = (double)(i + q) / c->rate;
                             break;
                         }
@@ -685,7 +693,6 @@ static int fva_events(ctx *c, int foot, double *on, double *off, int max) {
     free(y);
     return n;
 }
-
 
 static int cmp_double(const void *a, const void *b) {
     double x = *(const double *)a, y = *(const double *)b;
@@ -802,8 +809,10 @@ static int foot_on_plate(const sl_trial_plate *P, const double *A, const double 
     double C[3], x[3], y[3], hx = 0, hy = 0;
     for (int i = 0; i < 3; i++) {
         C[i] = 0.25 * (P->corners[0][i] + P->corners[1][i] + P->corners[2][i] + P->corners[3][i]);
-        x[i] = 0.5 * ((P->corners[0][i] + P->corners[3][i]) - (P->corners[1][i] + P->corners[2][i]));
-        y[i] = 0.5 * ((P->corners[0][i] + P->corners[1][i]) - (P->corners[2][i] + P->corners[3][i]));
+        x[i] =
+            0.5 * ((P->corners[0][i] + P->corners[3][i]) - (P->corners[1][i] + P->corners[2][i]));
+        y[i] =
+            0.5 * ((P->corners[0][i] + P->corners[1][i]) - (P->corners[2][i] + P->corners[3][i]));
     }
     x[vaxis] = y[vaxis] = 0;
     for (int i = 0; i < 3; i++)
@@ -848,7 +857,8 @@ int sl_pipeline_analyze(sl_analysis *out, const sl_trial *t, const sl_model *m,
     if (rc)
         return rc;
     if (m->nseg != SL_NSEG || m->npoint != SL_NPOINT)
-        return sl_error_set(err, SL_EINVAL, "model", "the pipeline needs the standard 13-point model");
+        return sl_error_set(err, SL_EINVAL, "model",
+                            "the pipeline needs the standard 13-point model");
     if (!(c.o.kin_cutoff_hz > 0) || !(c.o.force_cutoff_hz >= 0) || !(c.o.force_threshold_n > 0) ||
         !(c.o.vel_window_s > 0 && c.o.vel_window_s <= 2.0) || !(c.o.min_stance_s >= 0) ||
         !(c.o.max_stance_s > c.o.min_stance_s) || !(c.o.max_gap_s >= 0) ||
@@ -867,10 +877,12 @@ int sl_pipeline_analyze(sl_analysis *out, const sl_trial *t, const sl_model *m,
     /* rates bound every window and buffer below */
     if (has_kin && !(t->point_rate >= 1.0 && t->point_rate <= 20000.0))
         return sl_error_set(err, SL_ERANGE, "point_rate",
-                            "%s: point rate %g Hz is outside 1..20000 Hz", t->source, t->point_rate);
+                            "%s: point rate %g Hz is outside 1..20000 Hz", t->source,
+                            t->point_rate);
     if (has_force && !(t->force_rate >= 1.0 && t->force_rate <= 200000.0))
         return sl_error_set(err, SL_ERANGE, "force_rate",
-                            "%s: force rate %g Hz is outside 1..200000 Hz", t->source, t->force_rate);
+                            "%s: force rate %g Hz is outside 1..200000 Hz", t->source,
+                            t->force_rate);
     if (!has_kin && !has_force)
         return sl_error_set(err, SL_ENODATA, t->source,
                             "%s holds neither points nor force plates: nothing to analyse",
@@ -886,7 +898,9 @@ int sl_pipeline_analyze(sl_analysis *out, const sl_trial *t, const sl_model *m,
                             : (double)(t->nforce - 1) / t->force_rate;
     out->body_mass = m->body_mass;
     out->warnings[0] = 0;
-    c.belt = isfinite(c.o.belt_speed) ? c.o.belt_speed : isfinite(t->belt_speed) ? t->belt_speed : 0.0;
+    c.belt = isfinite(c.o.belt_speed)  ? c.o.belt_speed
+             : isfinite(t->belt_speed) ? t->belt_speed
+                                       : 0.0;
     out->belt_speed = c.belt;
     out->treadmill = c.belt != 0.0;
     out->rms_residual_total_mm = NAN;
@@ -911,7 +925,9 @@ int sl_pipeline_analyze(sl_analysis *out, const sl_trial *t, const sl_model *m,
     size_t maxn = has_kin ? t->nframes : 0;
     if (has_force && t->nforce > maxn)
         maxn = t->nforce;
-    c.nwork = sl_filter_filtfilt_work(maxn) + sl_filter_precontact_work(maxn, has_kin ? t->point_rate : 100.0, c.o.kin_cutoff_hz) + 16;
+    c.nwork = sl_filter_filtfilt_work(maxn) +
+              sl_filter_precontact_work(maxn, has_kin ? t->point_rate : 100.0, c.o.kin_cutoff_hz) +
+              16;
     c.work = malloc(c.nwork * sizeof(double));
     if (!c.work)
         return sl_error_set(err, SL_ENOMEM, NULL, "out of memory");
@@ -1127,8 +1143,7 @@ int sl_pipeline_analyze(sl_analysis *out, const sl_trial *t, const sl_model *m,
                     if (cp && isfinite(cp[c.paxis]) && isfinite(cp[c.vaxis])) {
                         /* in the belt frame: on a treadmill the COP travels
                          * backward with the belt */
-                        cx[ncx++] = c.psign * cp[c.paxis] +
-                                    c.belt * ((double)q - (double)on) / fr;
+                        cx[ncx++] = c.psign * cp[c.paxis] + c.belt * ((double)q - (double)on) / fr;
                         cy = cp[c.vaxis];
                         cl = cp[c.laxis];
                     }
@@ -1186,14 +1201,17 @@ int sl_pipeline_analyze(sl_analysis *out, const sl_trial *t, const sl_model *m,
                 analyse_strike(&c, s, s->cop_onset, isnan(cy) ? 0.0 : cy, win);
                 s->onset = keep;
                 int fr_foot = s->foot == SL_FOOT_RIGHT;
-                const double *A = P3 + (fo * SL_NPOINT + (size_t)(fr_foot ? SL_P_ANKLE_R : SL_P_ANKLE_L)) * 3;
-                const double *F = P3 + (fo * SL_NPOINT + (size_t)(fr_foot ? SL_P_FOOT_R : SL_P_FOOT_L)) * 3;
+                const double *A =
+                    P3 + (fo * SL_NPOINT + (size_t)(fr_foot ? SL_P_ANKLE_R : SL_P_ANKLE_L)) * 3;
+                const double *F =
+                    P3 + (fo * SL_NPOINT + (size_t)(fr_foot ? SL_P_FOOT_R : SL_P_FOOT_L)) * 3;
                 if (s->status == SL_STRIKE_OK && !foot_on_plate(P, A, F, c.vaxis)) {
                     s->status = SL_STRIKE_OFF_PLATE;
-                    snprintf(s->reason, sizeof s->reason,
-                             "the foot is partly off plate %d (its ankle or forefoot lies more than "
-                             "3 cm outside the plate's edges): force indices and SI may be wrong",
-                             pl + 1);
+                    snprintf(
+                        s->reason, sizeof s->reason,
+                        "the foot is partly off plate %d (its ankle or forefoot lies more than "
+                        "3 cm outside the plate's edges): force indices and SI may be wrong",
+                        pl + 1);
                 }
             }
         }

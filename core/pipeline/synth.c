@@ -20,20 +20,23 @@
 /* Per-pattern posture and impact parameters (tuned so that the default
  * model gives the paper's contrasts, docs/pipeline.md). */
 typedef struct pattern_par {
-    double si;        /* typical SI */
-    double ahead;     /* m, contact point ahead of the hip at contact */
-    double sigma0;    /* rad, sole angle to the ground at contact (+ toe up) */
-    double u_flat;    /* stance fraction at which the foot is flat */
-    double vq[2];     /* m/s, pre-impact velocity of the contact point (belt frame) */
-    double omega;     /* rad/s, pre-impact angular rate of the foot */
-    double f_trans;   /* BW, amplitude of the impact transient */
-    double f_active;  /* BW, active peak */
-    double hip_h0;    /* m, mean hip height */
+    double si;       /* typical SI */
+    double ahead;    /* m, contact point ahead of the hip at contact */
+    double sigma0;   /* rad, sole angle to the ground at contact (+ toe up) */
+    double u_flat;   /* stance fraction at which the foot is flat */
+    double vq[2];    /* m/s, pre-impact velocity of the contact point (belt frame) */
+    double omega;    /* rad/s, pre-impact angular rate of the foot */
+    double f_trans;  /* BW, amplitude of the impact transient */
+    double f_active; /* BW, active peak */
+    double hip_h0;   /* m, mean hip height */
 } pattern_par;
 
-static const pattern_par PAT_RFS = {0.15, 0.16, 21.0 * DEG, 0.16, {0.77, -0.58}, -3.0, 1.0, 2.4, 0.88};
-static const pattern_par PAT_MFS = {0.50, 0.20, 3.0 * DEG, 0.10, {0.45, -0.65}, -1.0, 0.4, 2.45, 0.85};
-static const pattern_par PAT_FFS = {0.73, 0.22, -10.0 * DEG, 0.22, {0.18, -0.72}, 2.0, 0.0, 2.5, 0.815};
+static const pattern_par PAT_RFS = {0.15, 0.16, 21.0 * DEG, 0.16, {0.77, -0.58},
+                                    -3.0, 1.0,  2.4,        0.88};
+static const pattern_par PAT_MFS = {0.50, 0.20, 3.0 * DEG, 0.10, {0.45, -0.65},
+                                    -1.0, 0.4,  2.45,      0.85};
+static const pattern_par PAT_FFS = {0.73, 0.22, -10.0 * DEG, 0.22, {0.18, -0.72},
+                                    2.0,  0.0,  2.5,         0.815};
 
 typedef struct gen {
     sl_synth_params p;
@@ -42,9 +45,9 @@ typedef struct gen {
     double si;
     double Ts, tc, v, bw;
     double hip_h0, hip_amp;
-    int n;                 /* real strikes */
-    double t0;             /* onset of strike 0 */
-    double qx[MAXK];       /* contact point X at contact, index k + 2 */
+    int n;           /* real strikes */
+    double t0;       /* onset of strike 0 */
+    double qx[MAXK]; /* contact point X at contact, index k + 2 */
     int foot_of[MAXK];
     int plate_of[MAXK];
     double sole_dir_local; /* angle of the sole (heel->toe) in the hindfoot frame */
@@ -52,7 +55,9 @@ typedef struct gen {
     double duration;
 } gen;
 
-static double onset_of(const gen *g, int k) { return g->t0 + k * g->Ts; }
+static double onset_of(const gen *g, int k) {
+    return g->t0 + k * g->Ts;
+}
 
 /* local coordinates of the sole point at s (hindfoot frame of foot f) */
 static void sole_local(const gen *g, int f, double s, double out[2]) {
@@ -62,8 +67,8 @@ static void sole_local(const gen *g, int f, double s, double out[2]) {
 }
 
 /* hindfoot pose from a world pivot point at sole point s and a sole angle */
-static void pose_from_pivot(const gen *g, int f, double s, double px, double sigma,
-                            double P2[2], double *theta) {
+static void pose_from_pivot(const gen *g, int f, double s, double px, double sigma, double P2[2],
+                            double *theta) {
     double th = sigma - g->sole_dir_local;
     double loc[2];
     sole_local(g, f, s, loc);
@@ -73,9 +78,9 @@ static void pose_from_pivot(const gen *g, int f, double s, double px, double sig
     *theta = th;
 }
 
-#define U_HEEL 0.55   /* heel rise starts */
+#define U_HEEL 0.55 /* heel rise starts */
 #define SIGMA_TO (-50.0 * DEG)
-#define S_BALL 0.90   /* the heel-rise pivot: between P1 and the toe tip (toes) */
+#define S_BALL 0.90 /* the heel-rise pivot: between P1 and the toe tip (toes) */
 
 /* stance pose of strike k (index into arrays is k + 2) at stance fraction u */
 static void stance_pose(const gen *g, int k, double u, double P2[2], double *theta) {
@@ -95,8 +100,8 @@ static void stance_pose(const gen *g, int k, double u, double P2[2], double *the
 }
 
 /* pre-impact state of the contact foot at its contact (the end of swing) */
-static void contact_pose_and_rate(const gen *g, int k, double P2[2], double *theta,
-                                  double vP2[2], double *omega) {
+static void contact_pose_and_rate(const gen *g, int k, double P2[2], double *theta, double vP2[2],
+                                  double *omega) {
     int f = g->foot_of[k + 2];
     pose_from_pivot(g, f, g->si, g->qx[k + 2], g->pat.sigma0, P2, theta);
     *omega = g->pat.omega;
@@ -197,8 +202,7 @@ static int all_points(const gen *g, double t, double P[SL_NPOINT][2]) {
     memcpy(P[SL_P_HIP], hip, sizeof hip);
     double ph = 2 * PI * (t - g->t0) / g->Ts; /* step phase */
     seg_end(hip, m->seg[SL_S_TRUNK].length, (82.0 + 1.5 * sin(ph)) * DEG, P[SL_P_SHOULDER]);
-    seg_end(P[SL_P_SHOULDER], m->seg[SL_S_HEAD].length, (86.0 + 1.0 * sin(ph)) * DEG,
-            P[SL_P_HEAD]);
+    seg_end(P[SL_P_SHOULDER], m->seg[SL_S_HEAD].length, (86.0 + 1.0 * sin(ph)) * DEG, P[SL_P_HEAD]);
     /* arms swing against the legs: the arm of the side whose foot lands at
      * strike 0 is back then */
     double pr = 2 * PI * (t - g->t0) / (2 * g->Ts);
@@ -277,7 +281,8 @@ static int setup(gen *g, const sl_synth_params *p, sl_error *err) {
         !(p->analog_rate >= p->point_rate && p->analog_rate <= 20000))
         return sl_error_set(err, SL_EINVAL, "rate",
                             "point rate must be 50..1000 Hz and analog rate point rate..20000 Hz");
-    if (!(p->noise_mm >= 0 && p->noise_mm <= 50) || !(p->force_noise_n >= 0 && p->force_noise_n <= 500))
+    if (!(p->noise_mm >= 0 && p->noise_mm <= 50) ||
+        !(p->force_noise_n >= 0 && p->force_noise_n <= 500))
         return sl_error_set(err, SL_EINVAL, "noise", "noise must be 0..50 mm and 0..500 N");
     if (p->nplates < 0 || p->nplates > 8)
         return sl_error_set(err, SL_EINVAL, "nplates", "0 to 8 plates");
@@ -421,22 +426,32 @@ static double rng_gauss(rng *r) {
 /* ---- the trial --------------------------------------------------------------- */
 
 static const char *const point_label[SL_NPOINT] = {
-    "hip", "shoulder", "head", "elbow_r", "hand_r", "elbow_l", "hand_l",
-    "knee_r", "ankle_r", "foot_r", "knee_l", "ankle_l", "foot_l"};
+    "hip",    "shoulder", "head",   "elbow_r", "hand_r",  "elbow_l", "hand_l",
+    "knee_r", "ankle_r",  "foot_r", "knee_l",  "ankle_l", "foot_l"};
 
 /* lateral offset (m, +Y = left) of each point in 3D */
 static double lateral(int p) {
     switch (p) {
-    case SL_P_ELBOW_R: case SL_P_HAND_R: return -0.20;
-    case SL_P_ELBOW_L: case SL_P_HAND_L: return 0.20;
-    case SL_P_KNEE_R: case SL_P_ANKLE_R: case SL_P_FOOT_R: return -0.09;
-    case SL_P_KNEE_L: case SL_P_ANKLE_L: case SL_P_FOOT_L: return 0.09;
-    default: return 0.0;
+    case SL_P_ELBOW_R:
+    case SL_P_HAND_R:
+        return -0.20;
+    case SL_P_ELBOW_L:
+    case SL_P_HAND_L:
+        return 0.20;
+    case SL_P_KNEE_R:
+    case SL_P_ANKLE_R:
+    case SL_P_FOOT_R:
+        return -0.09;
+    case SL_P_KNEE_L:
+    case SL_P_ANKLE_L:
+    case SL_P_FOOT_L:
+        return 0.09;
+    default:
+        return 0.0;
     }
 }
 
-int sl_synth_trial(sl_trial *t, const sl_synth_params *p, sl_synth_truth *truth,
-                   sl_error *err) {
+int sl_synth_trial(sl_trial *t, const sl_synth_params *p, sl_synth_truth *truth, sl_error *err) {
     sl_synth_params def;
     if (!p) {
         sl_synth_params_default(&def);
@@ -517,12 +532,15 @@ int sl_synth_trial(sl_trial *t, const sl_synth_params *p, sl_synth_truth *truth,
                 for (int k = 0; k < g->n; k++)
                     if (g->plate_of[k + 2] == j) {
                         cx = g->qx[k + 2] + 0.06;
-                        cy = lateral(g->foot_of[k + 2] == SL_FOOT_RIGHT ? SL_P_FOOT_R : SL_P_FOOT_L);
+                        cy =
+                            lateral(g->foot_of[k + 2] == SL_FOOT_RIGHT ? SL_P_FOOT_R : SL_P_FOOT_L);
                         cy = cy > 0 ? 0.05 : -0.05;
                     }
             }
-            double c[4][3] = {{cx + hx, cy + hy, 0}, {cx - hx, cy + hy, 0},
-                              {cx - hx, cy - hy, 0}, {cx + hx, cy - hy, 0}};
+            double c[4][3] = {{cx + hx, cy + hy, 0},
+                              {cx - hx, cy + hy, 0},
+                              {cx - hx, cy - hy, 0},
+                              {cx + hx, cy - hy, 0}};
             memcpy(pl->corners, c, sizeof c);
             pl->origin[0] = pl->origin[1] = 0.0;
             pl->origin[2] = -0.04;
@@ -536,7 +554,8 @@ int sl_synth_trial(sl_trial *t, const sl_synth_params *p, sl_synth_truth *truth,
                 continue;
             sl_trial_plate *pl = &t->plates[j];
             double on = onset_of(g, k);
-            size_t s0 = (size_t)ceil(on * p->analog_rate), s1 = (size_t)floor((on + g->tc) * p->analog_rate);
+            size_t s0 = (size_t)ceil(on * p->analog_rate),
+                   s1 = (size_t)floor((on + g->tc) * p->analog_rate);
             for (size_t s = s0; s <= s1 && s < na; s++) {
                 double tt = (double)s / p->analog_rate, fy, fx;
                 grf(g, tt - on, &fy, &fx);
@@ -544,8 +563,8 @@ int sl_synth_trial(sl_trial *t, const sl_synth_params *p, sl_synth_truth *truth,
                 pl->force[3 * s + 2] = fy;
                 double shift = p->treadmill ? -g->v * tt : 0.0;
                 pl->cop[3 * s] = cop_x(g, k, tt - on) + shift;
-                pl->cop[3 * s + 1] = lateral(g->foot_of[k + 2] == SL_FOOT_RIGHT ? SL_P_FOOT_R
-                                                                                  : SL_P_FOOT_L);
+                pl->cop[3 * s + 1] =
+                    lateral(g->foot_of[k + 2] == SL_FOOT_RIGHT ? SL_P_FOOT_R : SL_P_FOOT_L);
                 pl->cop[3 * s + 2] = 0.0;
             }
         }
@@ -718,7 +737,8 @@ int sl_synth_generate(uint8_t **out, size_t *n, const sl_synth_params *p, int fo
     *out = NULL;
     *n = 0;
     if (format < SL_SYNTH_C3D || format > SL_SYNTH_CSV_FORCE)
-        return sl_error_set(err, SL_EINVAL, "format", "format must be c3d, csv (kinematics) or csv force");
+        return sl_error_set(err, SL_EINVAL, "format",
+                            "format must be c3d, csv (kinematics) or csv force");
     sl_trial t;
     int rc = sl_synth_trial(&t, p, truth, err);
     if (rc)

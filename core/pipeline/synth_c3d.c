@@ -142,7 +142,7 @@ int sl_synth_write_c3d(uint8_t **out, size_t *n, const sl_trial *t, sl_error *er
     size_t pstart = b.n;
     put_u8(&b, 1);
     put_u8(&b, 0x50);
-    put_u8(&b, 0); /* number of parameter blocks: patched */
+    put_u8(&b, 0);  /* number of parameter blocks: patched */
     put_u8(&b, 84); /* Intel */
     group(&b, 1, "POINT");
     p_i16(&b, 1, "USED", t->npoints);

@@ -81,14 +81,33 @@ static void test_csv_pair(void **st) {
     free(out);
     snprintf(cmd, sizeof cmd, "'%s' analyze %s/k.csv %s/f.csv", prog, dir, dir);
     assert_int_equal(run(&out, cmd), 0);
-    static const char *const want[] = {"\"trial\"", "\"quality\"", "\"rms_residual_mm\"",
-                                       "\"strikes\"", "\"foot\":\t\"right\"", "\"onset\"",
-                                       "\"strike_index\"", "\"pattern\":\t\"FFS\"", "\"F_imp\"",
-                                       "\"t_imp\"", "\"loading_rate\"", "\"avg_loading_rate\"",
-                                       "\"stance_time\"", "\"active_peak\"", "\"indicators\"",
-                                       "\"full\"", "\"hat\"", "\"4seg\"", "\"3seg\"", "\"2seg\"",
-                                       "\"m_eff\"", "\"mu_c\"", "\"Tc_tilde\"", "\"beta_deg\"",
-                                       "\"sha256\"", "\"core_version\"", "\"parameters\""};
+    static const char *const want[] = {"\"trial\"",
+                                       "\"quality\"",
+                                       "\"rms_residual_mm\"",
+                                       "\"strikes\"",
+                                       "\"foot\":\t\"right\"",
+                                       "\"onset\"",
+                                       "\"strike_index\"",
+                                       "\"pattern\":\t\"FFS\"",
+                                       "\"F_imp\"",
+                                       "\"t_imp\"",
+                                       "\"loading_rate\"",
+                                       "\"avg_loading_rate\"",
+                                       "\"stance_time\"",
+                                       "\"active_peak\"",
+                                       "\"indicators\"",
+                                       "\"full\"",
+                                       "\"hat\"",
+                                       "\"4seg\"",
+                                       "\"3seg\"",
+                                       "\"2seg\"",
+                                       "\"m_eff\"",
+                                       "\"mu_c\"",
+                                       "\"Tc_tilde\"",
+                                       "\"beta_deg\"",
+                                       "\"sha256\"",
+                                       "\"core_version\"",
+                                       "\"parameters\""};
     for (size_t i = 0; i < sizeof want / sizeof want[0]; i++) {
         if (!strstr(out, want[i]))
             print_error("missing %s\n", want[i]);
@@ -126,8 +145,9 @@ static void test_errors(void **st) {
     assert_int_equal(run(&out, cmd), 1);
     assert_non_null(strstr(out, "bad.c3d"));
     free(out);
-    snprintf(cmd, sizeof cmd, "printf '{\"knee_r\": 3}' > %s/m.json && '%s' analyze %s/k.csv --map %s/m.json",
-             dir, prog, dir, dir);
+    snprintf(cmd, sizeof cmd,
+             "printf '{\"knee_r\": 3}' > %s/m.json && '%s' analyze %s/k.csv --map %s/m.json", dir,
+             prog, dir, dir);
     assert_int_equal(run(&out, cmd), 1);
     assert_non_null(strstr(out, "knee_r"));
     free(out);

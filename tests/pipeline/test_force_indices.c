@@ -75,8 +75,7 @@ static void test_ffs_no_transient(void **st) {
 static void test_noise_blip_is_not_a_transient(void **st) {
     (void)st;
     /* a 0.02 BW wiggle on the rise must not count as a transient */
-    static const double k[][2] = {{0, 0},      {0.030, 1.00}, {0.032, 0.99},
-                                  {0.100, 2.5}, {0.220, 0}};
+    static const double k[][2] = {{0, 0}, {0.030, 1.00}, {0.032, 0.99}, {0.100, 2.5}, {0.220, 0}};
     double f[400];
     size_t n = curve(f, k, 5, 1000.0);
     sl_strike s;

@@ -18,11 +18,10 @@
 #include "strikelab/pipeline.h"
 
 enum { NL = 22 };
-static const char *const pig[NL] = {"Ann:LASI", "Ann:RASI", "Ann:LPSI", "Ann:RPSI", "Ann:LSHO",
-                                    "Ann:RSHO", "Ann:LFHD", "Ann:RFHD", "Ann:LBHD", "Ann:RBHD",
-                                    "Ann:RELB", "Ann:RWRA", "Ann:RWRB", "Ann:LELB", "Ann:LWRA",
-                                    "Ann:LWRB", "Ann:RKNE", "Ann:RANK", "Ann:RTOE", "Ann:LKNE",
-                                    "Ann:LANK", "Ann:LTOE"};
+static const char *const pig[NL] = {
+    "Ann:LASI", "Ann:RASI", "Ann:LPSI", "Ann:RPSI", "Ann:LSHO", "Ann:RSHO", "Ann:LFHD", "Ann:RFHD",
+    "Ann:LBHD", "Ann:RBHD", "Ann:RELB", "Ann:RWRA", "Ann:RWRB", "Ann:LELB", "Ann:LWRA", "Ann:LWRB",
+    "Ann:RKNE", "Ann:RANK", "Ann:RTOE", "Ann:LKNE", "Ann:LANK", "Ann:LTOE"};
 
 /* a Plug-in Gait trial from a joint-centre trial (same frames, plates) */
 static void relabel(sl_trial *out, sl_trial *jc) {
@@ -39,11 +38,11 @@ static void relabel(sl_trial *out, sl_trial *jc) {
         const double *J = jc->xyz + f * SL_NPOINT * 3;
         double *o = out->xyz + f * NL * 3;
 #define P(i) (J + 3 * (i))
-#define SET(k, base, dx, dy, dz)                                                                  \
-    do {                                                                                          \
-        o[3 * (k)] = (base)[0] + (dx);                                                            \
-        o[3 * (k) + 1] = (base)[1] + (dy);                                                        \
-        o[3 * (k) + 2] = (base)[2] + (dz);                                                        \
+#define SET(k, base, dx, dy, dz)                                                                   \
+    do {                                                                                           \
+        o[3 * (k)] = (base)[0] + (dx);                                                             \
+        o[3 * (k) + 1] = (base)[1] + (dy);                                                         \
+        o[3 * (k) + 2] = (base)[2] + (dz);                                                         \
     } while (0)
         double mid[3] = {P(SL_P_HIP)[0] + 0.19 * PW, P(SL_P_HIP)[1], P(SL_P_HIP)[2] + 0.30 * PW};
         SET(0, mid, 0, PW / 2, 0);

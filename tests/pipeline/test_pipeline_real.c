@@ -101,7 +101,8 @@ static int shared_present(void) {
     snprintf(path, sizeof path, "%s/data/real/SOURCES.md", SL_SHARED_DIR);
     FILE *f = fopen(path, "rb");
     if (!f) {
-        printf("skip: %s is absent (real lab files live only in the development workspace)\n", path);
+        printf("skip: %s is absent (real lab files live only in the development workspace)\n",
+               path);
         return 0;
     }
     fclose(f);
@@ -139,7 +140,8 @@ static void test_rbds_treadmill_c3d(void **st) {
     if (rc)
         print_error("%s\n", e.message);
     assert_int_equal(rc, 0);
-    printf("# RBDS001runT35: %d strikes, RMS residual %.1f mm\n", a.nstrikes, a.rms_residual_total_mm);
+    printf("# RBDS001runT35: %d strikes, RMS residual %.1f mm\n", a.nstrikes,
+           a.rms_residual_total_mm);
     check_plausible(&a, 80, 95); /* SOURCES.md: about 90 stances of 0.22 s */
     assert_true(a.treadmill);
     /* no trunk markers: full, hat and 4seg skipped with the reason */

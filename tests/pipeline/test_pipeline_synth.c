@@ -15,9 +15,9 @@
 
 #include <cmocka.h>
 
+#include "../../core/pipeline/pipeline_internal.h"
 #include "strikelab/pipeline.h"
 #include "strikelab/readers.h"
-#include "../../core/pipeline/pipeline_internal.h"
 
 enum { SRC_MEM, SRC_CSV, SRC_C3D };
 
@@ -27,7 +27,8 @@ static int load(sl_trial *t, const sl_synth_params *p, int src, sl_synth_truth *
         return sl_synth_trial(t, p, truth, &e);
     uint8_t *b;
     size_t n;
-    int rc = sl_synth_generate(&b, &n, p, src == SRC_C3D ? SL_SYNTH_C3D : SL_SYNTH_CSV_KIN, truth, &e);
+    int rc =
+        sl_synth_generate(&b, &n, p, src == SRC_C3D ? SL_SYNTH_C3D : SL_SYNTH_CSV_KIN, truth, &e);
     if (rc)
         return rc;
     sl_trial_init(t);
@@ -103,7 +104,8 @@ static void run_case(const char *pattern, int src, int treadmill, double noise_m
             continue;
         const sl_strike *s = NULL;
         for (int i = 0; i < a.nstrikes; i++)
-            if (a.strikes[i].event_source == SL_EV_FORCE && fabs(a.strikes[i].onset - ts->onset) < 0.05)
+            if (a.strikes[i].event_source == SL_EV_FORCE &&
+                fabs(a.strikes[i].onset - ts->onset) < 0.05)
                 s = &a.strikes[i];
         assert_non_null(s);
         if (ts->onset - 0.15 < 0.05) /* too early for the window: reported as such */
@@ -128,9 +130,12 @@ static void run_case(const char *pattern, int src, int treadmill, double noise_m
         const sl_indicators *R = &s->ind[SL_PV_FULL];
         assert_true(s->variant_ok[SL_PV_FULL]);
         double etc = fabs(R->Tc - I.Tc) / I.Tc;
-        if (etc > tc_rel || fabs(R->m_eff - I.m_eff) > 0.05 * I.m_eff || fabs(R->mu_c - I.mu_c) > 0.03)
-            print_error("%s src %d tread %d noise %.1f: Tc %.3f vs %.3f m_eff %.2f vs %.2f mu_c %.3f vs %.3f\n",
-                        pattern, src, treadmill, noise_mm, R->Tc, I.Tc, R->m_eff, I.m_eff, R->mu_c, I.mu_c);
+        if (etc > tc_rel || fabs(R->m_eff - I.m_eff) > 0.05 * I.m_eff ||
+            fabs(R->mu_c - I.mu_c) > 0.03)
+            print_error("%s src %d tread %d noise %.1f: Tc %.3f vs %.3f m_eff %.2f vs %.2f mu_c "
+                        "%.3f vs %.3f\n",
+                        pattern, src, treadmill, noise_mm, R->Tc, I.Tc, R->m_eff, I.m_eff, R->mu_c,
+                        I.mu_c);
         assert_true(etc < tc_rel);
         assert_true(fabs(R->m_eff - I.m_eff) < 0.05 * I.m_eff);
         assert_true(fabs(R->mu_c - I.mu_c) < 0.03);
