@@ -23,16 +23,14 @@ static int read_file(const char *path, uint8_t **out, size_t *n, sl_error *err) 
         return sl_error_set(err, SL_EIO, path, "%s: cannot open: %s", path, strerror(errno));
     size_t cap = 1 << 16, len = 0;
     uint8_t *b = malloc(cap);
-    while (b) {
+    int rc = b ? SL_OK : SL_ENOMEM;
+    while (rc == SL_OK) {
         if (len == cap) {
-            if (cap >= MAX_FILE_BYTES) {
-                free(b);
-                fclose(f);
-                return sl_error_set(err, SL_ERANGE, path, "%s: larger than 1 GiB", path);
-            }
-            uint8_t *q = realloc(b, cap * 2);
-            if (!q)
+            uint8_t *q = cap < MAX_FILE_BYTES ? realloc(b, cap * 2) : NULL;
+            if (!q) {
+                rc = cap < MAX_FILE_BYTES ? SL_ENOMEM : SL_ERANGE;
                 break;
+            }
             b = q;
             cap *= 2;
         }
@@ -41,11 +39,15 @@ static int read_file(const char *path, uint8_t **out, size_t *n, sl_error *err) 
         if (k == 0)
             break;
     }
-    int bad = ferror(f);
+    if (rc == SL_OK && ferror(f))
+        rc = SL_EIO;
     fclose(f);
-    if (!b || bad) {
+    if (rc) {
         free(b);
-        return sl_error_set(err, SL_EIO, path, "%s: read failed", path);
+        return sl_error_set(err, rc, path, "%s: %s", path,
+                            rc == SL_ERANGE   ? "larger than 1 GiB"
+                            : rc == SL_ENOMEM ? "out of memory reading the file"
+                                              : "read failed");
     }
     *out = b;
     *n = len;
