@@ -103,6 +103,8 @@ async function open(hash, ready) {
 async function shot(name) {
   const file = path.join(OUT, name + '.png');
   await page.screenshot({ path: file, fullPage: true });
+  const cls = await page.evaluate(() => window.__cls);
+  check(`${name}: layout shift under 0.1 while loading`, cls < 0.1, `CLS ${cls.toFixed(4)}`);
   return file;
 }
 async function marks(chartName, label) {

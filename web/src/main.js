@@ -57,8 +57,14 @@ async function route() {
       console.error(e);
     }
   }
-  if (gen === generation) main.dataset.ready = page || 'trials';
+  if (gen === generation) {
+    main.dataset.ready = page || 'trials';
+    // after a navigation (not the first load) focus the new page for keyboard and screen-reader users
+    if (navigated) main.focus({ preventScroll: true });
+  }
 }
+let navigated = false;
+window.addEventListener('hashchange', () => { navigated = true; });
 
 async function refreshWho() {
   const who = document.getElementById('who');
