@@ -156,6 +156,14 @@ await step('subjects', async () => {
   const shown = await page.$$eval('#anthro table.data tbody tr', (rows) => rows.map((r) => [r.cells[0].textContent, +r.cells[4].textContent]));
   const thigh = shown.find((r) => r[0] === 'thigh_l');
   check('anthropometric table shows the server\'s thigh_l mass', thigh && close(thigh[1], a.segments.thigh_l.mass, 1e-3), thigh ? `${thigh[1]} vs ${a.segments.thigh_l.mass}` : '');
+  // an entered table: change one mass by hand and save
+  await page.click('input[name="anthro-source"][value="entered"]');
+  await page.fill('input[aria-label="thigh_l m (kg)"]', '8.5');
+  await page.click('#anthro button.primary');
+  await page.waitForFunction(() => /saved: entered/.test(document.querySelector('#anthro').textContent), null, { timeout: 10000 });
+  const e = (await api('GET', `/subjects/${subjectId}/anthropometrics`)).json;
+  check('an entered anthropometric value is saved', e.source === 'entered' && close(e.segments.thigh_l.mass, 8.5, 1e-12), `${e.source} ${e.segments.thigh_l.mass}`);
+  await api('PUT', `/subjects/${subjectId}/anthropometrics`, { source: 'scaled' });
   const name = `model-S01`;
   check('reference posture draws 12 segments', (await marks(name, 'segment')) === 12);
   check('reference posture marks 12 segment COMs', (await marks(name, 'segment-com')) === 12);
@@ -171,6 +179,14 @@ await step('upload synthetic', async () => {
   await page.selectOption('#up-subject', String(subjectId));
   await page.fill('#up-footwear', 'racing flat');
   await page.fill('#up-tags', 'synthetic, web-test');
+  // drag and drop: a drop event carrying a file adds it to the list
+  await page.evaluate(() => {
+    const dt = new DataTransfer();
+    dt.items.add(new File(['time,fx,fy,cop_x\n'], 'dropped.csv', { type: 'text/csv' }));
+    document.querySelector('#dropzone').dispatchEvent(new DragEvent('drop', { dataTransfer: dt, bubbles: true, cancelable: true }));
+  });
+  check('a dropped file is listed', await page.isVisible('#up-list li[data-file="dropped.csv"]'));
+  await page.click('text=Clear');
   await page.setInputFiles('#up-files', [kin, frc]);
   check('two files listed for one trial', (await page.$$eval('#up-list li[data-file]', (l) => l.length)) === 2);
   await page.click('#up-go');
@@ -346,6 +362,12 @@ await step('statistics page', async () => {
   if (grp.ttest) check('table: Student p of Tc matches the API', tc && close(+tc[tc.length - 2], grp.ttest.student.p, 1e-3, 1e-12), `${tc && tc[tc.length - 2]} vs ${grp.ttest.student.p}`);
   else skip('t-test p', 'one group only');
   await shot('stats');
+  // a filter: only RFS strikes leaves one box per plot
+  await page.selectOption('form.filters select[name="pattern"]', 'RFS');
+  await page.waitForFunction(() => document.querySelectorAll('[data-chart="box-Tc"] svg [aria-label="box"]').length === 1, null, { timeout: 30000 });
+  const rfsOnly = (await api('POST', '/analyses/groups', { filter: { pattern: 'RFS' }, group_by: 'pattern', model: 'full', indicator: 'Tc' })).json;
+  const med = (await titles('box-Tc', 'median'))[0].split(': ');
+  check('statistics filter by pattern: one box, the API\'s RFS median', med[0] === 'RFS' && close(+med[1], rfsOnly.groups[0].summary.median, 1e-9), med.join(' '));
 });
 
 await step('what-if page', async () => {
