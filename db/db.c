@@ -165,9 +165,16 @@ int sl_db_open(sl_db **out, const char *path, sl_error *err) {
     return SL_OK;
 }
 
+int sl_db_optimize(sl_db *db, sl_error *err) {
+    /* approximate statistics (at most 1000 rows read per index) */
+    return exec_simple(db, "PRAGMA analysis_limit = 1000; ANALYZE;", "optimizing", err);
+}
+
 void sl_db_close(sl_db *db) {
     if (!db)
         return;
+    if (db->h && sqlite3_get_autocommit(db->h)) /* what this connection's queries used */
+        (void)exec_simple(db, "PRAGMA analysis_limit = 1000; PRAGMA optimize;", "optimizing", NULL);
     for (int i = 0; i < STMT_CACHE; i++)
         if (db->stmt[i])
             sqlite3_finalize(db->stmt[i]);

@@ -128,6 +128,13 @@ static const char *const migrations[] = {
     " user_name TEXT,"
     " action TEXT NOT NULL, entity TEXT NOT NULL, entity_id INTEGER,"
     " detail TEXT NOT NULL DEFAULT '');",
+    /* 2: indexes for the strike filters and sorts of large labs (100k strikes:
+     * counts from an index instead of a table scan; SI and pattern orders) */
+    "CREATE INDEX strikes_excluded ON strikes(excluded, trial_id, onset);"
+    "CREATE INDEX strikes_pattern ON strikes(coalesce(label, pattern), excluded);"
+    "CREATE INDEX strikes_si ON strikes(excluded, si);"
+    "CREATE INDEX strikes_foot ON strikes(foot, excluded);"
+    "CREATE INDEX trials_created ON trials(created);",
 };
 
 #define NMIGRATION ((int)(sizeof migrations / sizeof migrations[0]))

@@ -54,6 +54,11 @@ void sl_db_rollback(sl_db *db); /* no-op outside a transaction */
  * by page while others keep using the database. */
 int sl_db_backup(sl_db *db, const char *dest, sl_error *err);
 
+/* Refresh the query planner's statistics (ANALYZE with an analysis limit:
+ * milliseconds even on large databases). The server calls it at start;
+ * closing a connection runs PRAGMA optimize. */
+int sl_db_optimize(sl_db *db, sl_error *err);
+
 /* PRAGMA integrity_check and foreign_key_check: SL_OK or SL_EFORMAT with the
  * first problem in err. */
 int sl_db_check(sl_db *db, sl_error *err);

@@ -439,6 +439,7 @@ int sl_http_serve(const sl_http_config *cfg) {
         if (nsub == 0 && sl_http_demo_load(db, &err) != SL_OK)
             fprintf(stderr, "strikelab serve: demo data not loaded: %s\n", err.message);
     }
+    (void)sl_db_optimize(db, NULL); /* planner statistics for the data there is */
     sl_db_pool_put(srv->pool, db);
     if (!srv->loopback && !atomic_load(&srv->has_users)) {
         fprintf(stderr,
