@@ -101,10 +101,29 @@ static void test_migrations(void **state) {
     assert_int_equal(sl_db_open(&newer, f->path, &err), SL_ERANGE);
     assert_null(newer);
     assert_non_null(strstr(err.message, "newer"));
+    /* a version-1 database (migration 2's indexes absent) is brought up to
+     * date on open, keeping its rows */
     assert_int_equal(sqlite3_open(f->path, &h), SQLITE_OK);
-    char sql[64];
-    snprintf(sql, sizeof sql, "PRAGMA user_version = %d", sl_db_schema_version());
-    assert_int_equal(sqlite3_exec(h, sql, NULL, NULL, NULL), SQLITE_OK);
+    assert_int_equal(sqlite3_exec(h,
+                                  "DROP INDEX strikes_excluded; DROP INDEX strikes_pattern;"
+                                  "DROP INDEX strikes_si; DROP INDEX strikes_foot;"
+                                  "DROP INDEX trials_created; PRAGMA user_version = 1;",
+                                  NULL, NULL, NULL),
+                     SQLITE_OK);
+    sqlite3_close(h);
+    assert_int_equal(sl_db_open(&newer, f->path, &err), SL_OK);
+    assert_int_equal(sl_db_user_version(newer), sl_db_schema_version());
+    assert_int_equal(sl_db_subject_find(newer, "KEEP", &found, &err), SL_OK);
+    assert_int_equal(found, id);
+    sl_db_close(newer);
+    assert_int_equal(sqlite3_open(f->path, &h), SQLITE_OK);
+    sqlite3_stmt *st;
+    assert_int_equal(sqlite3_prepare_v2(h, "SELECT count(*) FROM sqlite_schema WHERE name = "
+                                           "'strikes_si'", -1, &st, NULL),
+                     SQLITE_OK);
+    assert_int_equal(sqlite3_step(st), SQLITE_ROW);
+    assert_int_equal(sqlite3_column_int(st, 0), 1);
+    sqlite3_finalize(st);
     sqlite3_close(h);
 }
 
