@@ -161,6 +161,37 @@ def test_strike_rows_escape_text():
     S.json("PATCH", "/api/v1/subjects/1", {"code": "DEMO-01"}, expect=200)
 
 
+def test_long_analyses_do_not_block_quick_reads():
+    import threading
+    import time
+    done = []
+    body = {"group_by": "trial", "model": "full", "si": {"from": 0, "to": 1, "step": 0.005}}
+
+    def sweep():
+        st, h, _ = S.request("POST", "/api/v1/analyses/sweep", body)
+        done.append((time.time(), st))
+
+    threads = [threading.Thread(target=sweep) for _ in range(48)]
+    for th in threads:
+        th.start()
+    time.sleep(0.02)
+    quick = []
+    for _ in range(5):
+        t0 = time.time()
+        st, h, _ = S.request("GET", "/api/v1/subjects?limit=1")
+        quick.append((time.time(), st, time.time() - t0))
+    for th in threads:
+        th.join(120)
+    check(all(st == 200 for _, st in done) and len(done) == 48, done)
+    check(all(st == 200 for _, st, _ in quick), quick)
+    last_sweep = max(t for t, _ in done)
+    check(max(t for t, _, _ in quick) < last_sweep,
+          "quick reads waited for the analyses: %s vs %s" % (quick, last_sweep))
+    print("     5 reads took %.1f-%.1f ms while 48 sweeps ran (last ended %.0f ms after them)" % (
+        1000 * min(q[2] for q in quick), 1000 * max(q[2] for q in quick),
+        1000 * (last_sweep - max(t for t, _, _ in quick))))
+
+
 def test_stop():
     check(S.stop() == 0, S.read_log())
 
@@ -169,6 +200,7 @@ if __name__ == "__main__":
     try:
         run([test_demo_loaded, test_filters_sort_pages, test_exclude_and_relabel, test_export_csv,
              test_correlation_matches_independent_computation, test_groups_ttest, test_models,
-             test_sweep_per_group, test_reanalyse, test_strike_rows_escape_text, test_stop])
+             test_sweep_per_group, test_reanalyse, test_strike_rows_escape_text,
+             test_long_analyses_do_not_block_quick_reads, test_stop])
     finally:
         S.cleanup()

@@ -465,6 +465,25 @@ def test_audit_log():
                                    for a in doc["items"]), doc)
 
 
+def test_keep_alive():
+    """Responses are queued after the first handler call: the connection stays open
+    (MHD 0.9.75 closes it when a response is queued on the first call)."""
+    import http.client
+    c = http.client.HTTPConnection("127.0.0.1", S.port, timeout=10)
+    for path in ("/api/v1/health", "/api/v1/subjects?limit=1", "/api/v1/strikes?limit=1", "/"):
+        c.request("GET", path)
+        r = r_ = c.getresponse()
+        r.read()
+        check(r.status == 200 and (r_.getheader("Connection") or "").lower() != "close",
+              (path, r.status, r.getheaders()))
+    c.request("POST", "/api/v1/subjects", body=json.dumps({"code": "KA-1"}),
+              headers={"Content-Type": "application/json"})
+    r = c.getresponse()
+    r.read()
+    check(r.status == 201 and (r.getheader("Connection") or "").lower() != "close", r.getheaders())
+    c.close()
+
+
 def test_graceful_stop():
     rc = S.stop()
     check(rc == 0, "exit status %s; log: %s" % (rc, S.read_log()))
@@ -477,6 +496,6 @@ if __name__ == "__main__":
              test_anthropometrics, test_trials_crud, test_upload_download, test_strikes_and_export,
              test_analyses_errors, test_evaluate, test_static_files,
              test_hostile_strings_stored_verbatim, test_backup_while_serving, test_audit_log,
-             test_graceful_stop])
+             test_keep_alive, test_graceful_stop])
     finally:
         S.cleanup()
