@@ -445,23 +445,11 @@ static int status_of(int code) {
     }
 }
 
-/* Tree, state and prep for a parsed request. */
-static int prepare(sl_strike_prep *p, const sl_eval_request *req, sl_error *err) {
-    const sl_model *m = &req->model;
-    int hf = m->foot_segment[req->foot];
-    sl_tree t;
-    sl_state s;
-    int rc = sl_tree_build(&t, m, &req->variant, m->proximal[hf], err);
-    if (!rc)
-        rc = sl_kin_state_from_points(&s, &t, m, req->points, req->velocities, err);
-    if (!rc)
-        rc = sl_ind_prepare(p, &t, m, &s, hf, err);
-    return rc;
-}
-
 static int answer(const sl_eval_request *req, int sweep, cJSON *out, sl_error *err) {
     sl_strike_prep p;
-    int rc = prepare(&p, req, err);
+    int rc = sl_prepare_points(&p, &req->model, &req->variant, req->foot,
+                               (const double(*)[2])req->points,
+                               (const double(*)[2])req->velocities, err);
     if (rc)
         return rc;
     cJSON_AddStringToObject(out, "model", req->variant.name);

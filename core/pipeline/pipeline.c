@@ -587,18 +587,8 @@ static void analyse_strike(ctx *c, sl_strike *s, double cop_onset_x, double cop_
             snprintf(s->variant_reason[v], SL_REASON_LEN, "needs points not in the data: %s", b);
             continue;
         }
-        sl_tree tree;
-        sl_state st;
-        sl_strike_prep prep;
-        int hf = m->foot_segment[foot];
-        int rc = sl_tree_build(&tree, m, &var, m->proximal[hf], &e);
-        if (!rc)
-            rc = sl_kin_state_from_points(&st, &tree, m, (const double(*)[2])s->points,
-                                          (const double(*)[2])s->velocities, &e);
-        if (!rc)
-            rc = sl_ind_prepare(&prep, &tree, m, &st, hf, &e);
-        if (!rc)
-            rc = sl_ind_at_contact(&s->ind[v], &prep, &con, 1, &e);
+        int rc = sl_evaluate_points(&s->ind[v], m, &var, foot, (const double(*)[2])s->points,
+                                    (const double(*)[2])s->velocities, &con, &e);
         if (rc) {
             snprintf(s->variant_reason[v], SL_REASON_LEN, "%.150s", e.message);
             continue;

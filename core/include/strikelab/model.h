@@ -321,9 +321,15 @@ int sl_posture_points(double (*points)[2], double (*vels)[2], const sl_model *m,
 
 /* ---- convenience: one state, one variant, one contact ------------------ */
 
-/* The whole chain for the standard model: build the variant's tree rooted
- * at the contact ankle, read the state from the 13 points, prepare, evaluate.
- * points/vels are [SL_NPOINT][2] in model point order. */
+/* The chain up to the prepared strike: check the model, build the variant's
+ * tree rooted at the contact ankle, read the state from the points
+ * ([npoint][2], model point order), prepare. Any number of contact points
+ * (sl_ind_at_contact, sl_sweep_run) then follow. */
+int sl_prepare_points(sl_strike_prep *p, const sl_model *m, const sl_variant *v, int foot,
+                      const double (*points)[2], const double (*vels)[2], sl_error *err);
+
+/* The whole chain for one contact point: sl_prepare_points, then the
+ * indicators (with qdot_plus). */
 int sl_evaluate_points(sl_indicators *out, const sl_model *m, const sl_variant *v, int foot,
                        const double (*points)[2], const double (*vels)[2],
                        const sl_contact *c, sl_error *err);
