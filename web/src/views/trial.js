@@ -150,6 +150,21 @@ export async function render(main, params) {
   });
   main.append(h('h2', 'Strikes and quality'), strikeTable.el);
 
+  // the trial's quality figures (kinematic fit residual per point, gaps),
+  // where the server reports them (trial.quality, the pipeline's record)
+  const q = trial.quality;
+  if (q && q.points) {
+    const rows = Object.entries(q.points).map(([point, x]) => ({ point, ...x }));
+    main.append(h('section.card#quality', h('h3', 'Quality of the kinematics'),
+      h('dl.kv', h('dt', 'duration'), h('dd', `${fmt(q.duration, 4)} s`), h('dt', 'rates'), h('dd', `points ${fmt(q.point_rate, 4)} Hz, forces ${fmt(q.force_rate, 4)} Hz, ${q.nplates ?? 0} plates`),
+        h('dt', 'fit RMS (all points)'), h('dd', `${fmt(q.rms_residual_total_mm, 3)} mm`),
+        h('dt', 'missing labels'), h('dd', q.missing_labels || '–'), h('dt', 'warnings'), h('dd', q.warnings || '–')),
+      dataTable({ title: 'Per point', name: `trial-${trial.id}-quality`, rows, columns: [
+        { key: 'point', label: 'point' }, { key: 'status', label: 'status' },
+        { key: 'gap_frames', label: 'gap-filled frames', num: true, fmt: (v) => v ?? '' }, { key: 'rms_mm', label: 'fit RMS (mm)', num: true },
+      ] }).el));
+  }
+
   // indicators per variant
   const indRows = [];
   for (const s of strikes) for (const v of VARIANTS) {

@@ -101,6 +101,7 @@ export async function render(main, params) {
   }
 
   let inflight = false, again = false;
+  const times = [];
   async function evaluateNow() {
     if (!state.base) return;
     if (inflight) { again = true; return; }
@@ -111,7 +112,10 @@ export async function render(main, params) {
       const r = await api.evaluate(requestBody(pose));
       state.last = r;
       const ms = performance.now() - t0;
-      status.textContent = `evaluated in ${ms.toFixed(1)} ms · ${r.model}, ${r.dof} DOF, body mass ${fmt(r.body_mass, 4)} kg · pattern ${patternOfSI(state.si)} · l1 ${fmt(r.l1, 3)} m, β ${fmt(r.beta_deg, 3)}°`;
+      times.push(ms);
+      if (times.length > 10) times.shift();
+      const med = [...times].sort((a, b) => a - b)[Math.floor(times.length / 2)];
+      status.textContent = `evaluated in ${ms.toFixed(1)} ms (median of the last ${times.length}: ${med.toFixed(1)} ms, round trip) · ${r.model}, ${r.dof} DOF, body mass ${fmt(r.body_mass, 4)} kg · pattern ${patternOfSI(state.si)} · l1 ${fmt(r.l1, 3)} m, β ${fmt(r.beta_deg, 3)}°`;
       status.className = 'muted';
       showResult(r, pose, sole);
     } catch (e) {
