@@ -5,3 +5,8 @@ if(Python3_FOUND)
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_eval_cli.py
                    $<TARGET_FILE:strikelab> ${CMAKE_SOURCE_DIR})
 endif()
+if(Python3_FOUND)
+  add_test(NAME cli/info
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_info_cli.py
+                   $<TARGET_FILE:strikelab> ${SL_SHARED_DIR})
+endif()
