@@ -4,7 +4,7 @@
 // two-sided p (tables 1-2); the scatter of Tc against F_imp with the
 // least-squares line and Pearson's r (fig. 7).
 import * as api from '../api.js';
-import { h, fmt, fmtP, errorBox } from '../dom.js';
+import { h, fmt, fmtP } from '../dom.js';
 import { chart } from '../charts/chart.js';
 import { boxPlot } from '../charts/box.js';
 import { scatterPlot } from '../charts/scatter.js';
@@ -83,5 +83,4 @@ export async function render(main) {
     status.textContent = `${keys.length} groups by ${group_by}`;
   }
   load(bar.value());
-  void errorBox;
 }

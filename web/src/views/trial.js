@@ -4,7 +4,7 @@
 // instant with the contact point Q and v_Q; the quality figures; the
 // indicators per model variant; exclude or relabel a strike.
 import * as api from '../api.js';
-import { h, fmt, errorBox, toast } from '../dom.js';
+import { h, fmt, toast } from '../dom.js';
 import { dataTable } from '../table.js';
 import { chart } from '../charts/chart.js';
 import { grfPlot } from '../charts/grf.js';
@@ -201,5 +201,4 @@ export async function render(main, params) {
       c.el.querySelector('.note').append(h('a', { href: `#/whatif?strike=${s.id}` }, 'what if…'));
     }).catch((e) => c.message(e.message, 'error'));
   }
-  void errorBox;
 }

@@ -1,6 +1,6 @@
 // views/trials.js: the list of trials, with filters; each links to its page.
 import * as api from '../api.js';
-import { h, fmt } from '../dom.js';
+import { h } from '../dom.js';
 import { dataTable } from '../table.js';
 
 export async function render(main) {
@@ -29,5 +29,4 @@ export async function render(main) {
     h('button.primary', { type: 'submit' }, 'Apply'));
   main.append(form, table.el, h('p', h('a.button', { href: '#/upload' }, 'Upload trials')));
   await load();
-  void fmt;
 }

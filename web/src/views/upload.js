@@ -6,7 +6,7 @@
 // file shows "sending and analysing" and then its result, and the overall
 // bar counts bytes done. Errors name the file and the server's message.
 import * as api from '../api.js';
-import { h, fmt, errorBox } from '../dom.js';
+import { h, errorBox } from '../dom.js';
 
 const EXT = /\.(c3d|trc|mot|sto|csv|txt)$/i;
 const mb = (n) => (n < 1048576 ? (n / 1024).toFixed(n < 10240 ? 1 : 0) + ' kB' : (n / 1048576).toFixed(1) + ' MB');
@@ -138,5 +138,4 @@ export async function render(main) {
         h('div', h('label', { for: 'up-overall' }, 'overall (bytes sent and analysed)'), overall, overallText),
         h('div.row', go, clear))),
     result);
-  void fmt;
 }
