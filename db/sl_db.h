@@ -169,6 +169,13 @@ int sl_db_trial_list(sl_db *db, const sl_db_trial_filter *f, int64_t *total, sl_
 int sl_db_trial_set_result(sl_db *db, int64_t id, const char *status, const char *reason,
                            const char *pipeline_version, const char *params_json,
                            const char *quality_json, sl_error *err);
+/* The processing record of the trial's last analysis (params and quality
+ * are JSON text, borrowed). SL_ENOTFOUND if it was never analysed. */
+typedef struct sl_db_processing {
+    const char *core_version, *pipeline_version, *params, *quality, *created;
+} sl_db_processing;
+int sl_db_trial_processing(sl_db *db, int64_t id, int (*cb)(void *ctx, const sl_db_processing *p),
+                           void *ctx, sl_error *err);
 /* Ids of trials with files whose pipeline_version differs from version
  * (or is NULL), ascending, at most max; *n receives the count. */
 int sl_db_trial_outdated(sl_db *db, const char *version, int64_t *ids, int max, int *n,

@@ -303,3 +303,30 @@ int sl_db_trial_outdated(sl_db *db, const char *version, int64_t *ids, int max, 
     sl_db_done(st);
     return ret;
 }
+
+int sl_db_trial_processing(sl_db *db, int64_t id, int (*cb)(void *ctx, const sl_db_processing *p),
+                           void *ctx, sl_error *err) {
+    static const char sql[] = "SELECT core_version, pipeline_version, params, quality, created"
+                              " FROM processing WHERE trial_id = ?1";
+    sqlite3_stmt *st;
+    SL_STMT_OR_RETURN(st, db, sql, err);
+    int rc = sqlite3_bind_int64(st, 1, id);
+    if (rc != SQLITE_OK) {
+        sl_db_done(st);
+        return sl_db_fail(db, rc, "binding", err);
+    }
+    rc = sqlite3_step(st);
+    int ret;
+    if (rc == SQLITE_ROW) {
+        sl_db_processing p = {sl_db_col_text(st, 0), sl_db_col_text(st, 1), sl_db_col_text(st, 2),
+                              sl_db_col_text(st, 3), sl_db_col_text(st, 4)};
+        ret = cb(ctx, &p);
+    } else if (rc == SQLITE_DONE) {
+        ret = sl_error_set(err, SL_ENOTFOUND, "id", "trial %lld has not been analysed",
+                           (long long)id);
+    } else {
+        ret = sl_db_fail(db, rc, "reading the processing record", err);
+    }
+    sl_db_done(st);
+    return ret;
+}

@@ -230,6 +230,11 @@ int sl_http_authorize(sl_http_req *req);
  * inside a transaction. A file that cannot be read fails with SL_EFORMAT
  * (the caller rolls back). */
 int sl_http_analyse_trial(sl_db *db, int64_t trial_id, sl_error *err);
+/* The trial's summed ground reaction force from its stored files (readers),
+ * on the axes its analysis used: {trial_id, rate, nplates, vertical_axis,
+ * t[], fy[], fx[]} (N; fx empty if the progression axis is unknown).
+ * SL_ENOTFOUND if the trial has no plate data. */
+int sl_http_trial_forces(sl_db *db, int64_t trial_id, cJSON **out, sl_error *err);
 /* Version string of the pipeline stored with results. */
 const char *sl_http_pipeline_version(void);
 /* Load the demo subject and trials (synthetic runner) into an empty database. */
@@ -263,6 +268,7 @@ int sl_http_trials_get(sl_http_req *req);
 int sl_http_trials_patch(sl_http_req *req);
 int sl_http_trials_delete(sl_http_req *req);
 int sl_http_files_list(sl_http_req *req);
+int sl_http_trials_forces(sl_http_req *req);
 int sl_http_files_upload(sl_http_req *req);
 int sl_http_files_download(sl_http_req *req);
 int sl_http_trials_reanalyse(sl_http_req *req);

@@ -47,8 +47,7 @@ static int load_file(void *ctx, const sl_db_file *f, const void *data) {
     }
     c->n++;
 #if SL_HTTP_USE_PIPELINE
-    ret = sl_analysis_add_input(c->a, f->name, data, (size_t)f->size, c->err);
-    if (ret != SL_OK)
+    if (c->a && (ret = sl_analysis_add_input(c->a, f->name, data, (size_t)f->size, c->err)))
         return ret;
 #endif
     return SL_OK;
@@ -264,5 +263,92 @@ int sl_http_analyse_trial(sl_db *db, int64_t trial_id, sl_error *err) {
         sl_trial_free(&c->trial[i]);
     free(c);
     (void)source;
+    return ret;
+}
+
+/* ---- the force series of a trial (GET /trials/{id}/forces) ---------------- */
+
+typedef struct {
+    int vertical, progression, sign;
+} axes;
+
+static int get_axes(void *ctx, const sl_db_processing *p) {
+    axes *x = ctx;
+    cJSON *j = cJSON_Parse(p->params);
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(j, "vertical_axis");
+    const cJSON *g = cJSON_GetObjectItemCaseSensitive(j, "progression_axis");
+    const cJSON *sg = cJSON_GetObjectItemCaseSensitive(j, "progression_sign");
+    if (cJSON_IsNumber(v) && v->valuedouble >= 0 && v->valuedouble <= 2)
+        x->vertical = (int)v->valuedouble;
+    if (cJSON_IsNumber(g) && g->valuedouble >= 0 && g->valuedouble <= 2)
+        x->progression = (int)g->valuedouble;
+    if (cJSON_IsNumber(sg) && (sg->valuedouble == 1 || sg->valuedouble == -1))
+        x->sign = (int)sg->valuedouble;
+    cJSON_Delete(j);
+    return 0;
+}
+
+int sl_http_trial_forces(sl_db *db, int64_t trial_id, cJSON **out, sl_error *err) {
+    *out = NULL;
+    trial_info ti;
+    int ret = sl_db_trial_get(db, trial_id, get_info, &ti, err);
+    if (ret != SL_OK)
+        return ret;
+    load_ctx *c = calloc(1, sizeof *c);
+    if (!c)
+        return sl_error_set(err, SL_ENOMEM, "", "out of memory");
+    c->err = err;
+    ret = sl_db_file_list(db, trial_id, 1, load_file, c, err);
+    for (int i = 1; ret == SL_OK && i < c->n; i++)
+        ret = sl_trial_merge(&c->trial[0], &c->trial[i], err);
+    const sl_trial *t = &c->trial[0];
+    if (ret == SL_OK && (c->n == 0 || t->nplates == 0 || t->force_rate <= 0 || t->nforce == 0))
+        ret = sl_error_set(err, SL_ENOTFOUND, "forces", "trial %lld has no force plate data",
+                           (long long)trial_id);
+    /* the axes the pipeline used, else the reader's vertical and no fx */
+    axes ax = {c->n ? t->vertical_axis : 2, -1, 1};
+    if (ret == SL_OK)
+        (void)sl_db_trial_processing(db, trial_id, get_axes, &ax, NULL);
+    if (ret == SL_OK && (ax.vertical < 0 || ax.vertical > 2))
+        ax.vertical = 2;
+    if (ret == SL_OK) {
+        size_t n = t->nforce;
+        double *tt = malloc(n * sizeof *tt), *fy = calloc(n, sizeof *fy),
+               *fx = ax.progression >= 0 ? calloc(n, sizeof *fx) : NULL;
+        if (!tt || !fy || (ax.progression >= 0 && !fx)) {
+            ret = sl_error_set(err, SL_ENOMEM, "", "out of memory");
+        } else {
+            for (size_t k = 0; k < n; k++) {
+                tt[k] = (double)k / t->force_rate;
+                for (int p = 0; p < t->nplates; p++) { /* the ground's force on the feet, summed */
+                    const double *f = t->plates[p].force + 3 * k;
+                    if (isfinite(f[ax.vertical]))
+                        fy[k] += f[ax.vertical];
+                    if (fx && isfinite(f[ax.progression]))
+                        fx[k] += ax.sign * f[ax.progression];
+                }
+            }
+            cJSON *o = cJSON_CreateObject();
+            cJSON_AddNumberToObject(o, "trial_id", (double)trial_id);
+            cJSON_AddNumberToObject(o, "rate", t->force_rate);
+            cJSON_AddNumberToObject(o, "nplates", t->nplates);
+            cJSON_AddNumberToObject(o, "vertical_axis", ax.vertical);
+            cJSON *ta = cJSON_AddArrayToObject(o, "t"), *ya = cJSON_AddArrayToObject(o, "fy");
+            cJSON *xa = cJSON_AddArrayToObject(o, "fx");
+            for (size_t k = 0; k < n; k++) {
+                cJSON_AddItemToArray(ta, sl_http_number(tt[k]));
+                cJSON_AddItemToArray(ya, sl_http_number(fy[k]));
+                if (fx)
+                    cJSON_AddItemToArray(xa, sl_http_number(fx[k]));
+            }
+            *out = o;
+        }
+        free(tt);
+        free(fy);
+        free(fx);
+    }
+    for (int i = 0; i < c->n; i++)
+        sl_trial_free(&c->trial[i]);
+    free(c);
     return ret;
 }

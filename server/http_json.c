@@ -305,10 +305,10 @@ void sl_http_strike_write(sl_http_text *t, const sl_db_strike *s, int with_state
     kv_num(t, "active_peak", s->has_force ? s->active_peak : NAN);
     key(t, "has_transient");
     put_lit(t, s->has_transient ? "true" : "false");
+    kv_num(t, "body_weight_n", s->body_weight_n);
     if (with_state) {
         kv_num(t, "t_active", s->has_force ? s->t_active : NAN);
         kv_num(t, "impulse_y", s->has_force ? s->impulse_y : NAN);
-        kv_num(t, "body_weight_n", s->body_weight_n);
     }
     put_lit(t, "}");
     kv_num(t, "fit_rms_mm", s->fit_rms_mm);

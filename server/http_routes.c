@@ -39,6 +39,7 @@ const sl_http_route sl_http_routes[] = {
     {"GET", "/api/v1/trials/{id}/files", V, 0, sl_http_files_list},
     {"POST", "/api/v1/trials/{id}/files", M, SL_R_RAW | W, sl_http_files_upload},
     {"GET", "/api/v1/trials/{id}/files/{file_id}", V, 0, sl_http_files_download},
+    {"GET", "/api/v1/trials/{id}/forces", V, W, sl_http_trials_forces},
     {"POST", "/api/v1/trials/{id}/reanalyse", M, W, sl_http_trials_reanalyse},
     {"POST", "/api/v1/reanalyse", A, W, sl_http_reanalyse_all},
     {"GET", "/api/v1/strikes", V, 0, sl_http_strikes_list},

@@ -28,12 +28,35 @@ static int add_file(void *ctx, const sl_db_file *f, const void *data) {
     return 0;
 }
 
+static int add_processing(void *ctx, const sl_db_processing *p) {
+    cJSON *o = ctx, *proc = cJSON_AddObjectToObject(o, "processing");
+    cJSON_AddStringToObject(proc, "core_version", p->core_version);
+    cJSON_AddStringToObject(proc, "pipeline_version", p->pipeline_version);
+    cJSON_AddStringToObject(proc, "analysed", p->created);
+    cJSON *params = cJSON_Parse(p->params), *quality = cJSON_Parse(p->quality);
+    cJSON_AddItemToObject(proc, "params", params ? params : cJSON_CreateObject());
+    cJSON_AddItemToObject(o, "quality", quality ? quality : cJSON_CreateObject());
+    return 0;
+}
+
+/* One trial with its files, and the processing record and quality report
+ * of its last analysis (null if never analysed). */
 static cJSON *trial_with_files(sl_db *db, int64_t id, sl_error *err) {
     cJSON *o = NULL;
     if (sl_db_trial_get(db, id, one_trial, &o, err) != SL_OK)
         return NULL;
     cJSON *files = cJSON_AddArrayToObject(o, "files");
     if (sl_db_file_list(db, id, 0, add_file, files, err) != SL_OK) {
+        cJSON_Delete(o);
+        return NULL;
+    }
+    sl_error e;
+    int ret = sl_db_trial_processing(db, id, add_processing, o, &e);
+    if (ret == SL_ENOTFOUND) {
+        cJSON_AddNullToObject(o, "processing");
+        cJSON_AddNullToObject(o, "quality");
+    } else if (ret != SL_OK) {
+        *err = e;
         cJSON_Delete(o);
         return NULL;
     }
@@ -163,6 +186,14 @@ int sl_http_trials_delete(sl_http_req *req) {
         return sl_http_fail(req, &err);
     sl_db_audit(db, req->user.id, "delete", "trial", req->id[0], NULL, NULL);
     return sl_http_no_content(req);
+}
+
+int sl_http_trials_forces(sl_http_req *req) {
+    cJSON *o = NULL;
+    sl_error err;
+    if (sl_http_trial_forces(sl_http_db(req), req->id[0], &o, &err) != SL_OK)
+        return sl_http_fail(req, &err);
+    return sl_http_json(req, 200, o);
 }
 
 int sl_http_files_list(sl_http_req *req) {

@@ -25,6 +25,21 @@ def test_demo_loaded():
     check(all(s["indicators"]["full"]["Tc"] > 0 for s in rfs + ffs), "Tc")
 
 
+def test_trial_record_and_forces():
+    st, t = S.json("GET", "/api/v1/trials/1", expect=200)
+    p = t["processing"]
+    check(p["pipeline_version"] and p["params"]["inputs"][0]["name"] == "demo_rfs.c3d", p)
+    check(len(p["params"]["inputs"][0]["sha256"]) == 64 and "kin_cutoff_hz" in p["params"], p)
+    check(set(t["quality"]["points"]) >= {"hip", "ankle_l"} and t["quality"]["nplates"] == 8,
+          t["quality"])
+    st, f = S.json("GET", "/api/v1/trials/1/forces", expect=200)
+    check(len(f["t"]) == len(f["fy"]) > 1000 and f["rate"] > 0, (len(f["t"]), f["rate"]))
+    bw = strikes("&trial_id=1")[1]["force"]["body_weight_n"]
+    check(2.5 * bw > max(f["fy"]) > 1.5 * bw, (max(f["fy"]), bw))  # active peak ~2-2.5 BW
+    st, d = S.json("GET", "/api/v1/trials/999999/forces")
+    assert_error(st, d, 404, "not_found", "id", "forces of no trial")
+
+
 def test_filters_sort_pages():
     all_ = strikes("&excluded=all")
     left = strikes("&foot=left")
@@ -198,7 +213,7 @@ def test_stop():
 
 if __name__ == "__main__":
     try:
-        run([test_demo_loaded, test_filters_sort_pages, test_exclude_and_relabel, test_export_csv,
+        run([test_demo_loaded, test_trial_record_and_forces, test_filters_sort_pages, test_exclude_and_relabel, test_export_csv,
              test_correlation_matches_independent_computation, test_groups_ttest, test_models,
              test_sweep_per_group, test_reanalyse, test_strike_rows_escape_text,
              test_long_analyses_do_not_block_quick_reads, test_stop])
