@@ -26,10 +26,11 @@
 #include "strikelab/error.h"
 
 /* ---- limits ---------------------------------------------------------- */
-#define SL_HTTP_JSON_MAX (1u << 20)     /* JSON request bodies: 1 MiB */
-#define SL_HTTP_UPLOAD_MAX (64u << 20)  /* one uploaded file: 64 MiB */
-#define SL_HTTP_SMALL_MAX (64u << 10)   /* bodies of routes taking none */
-#define SL_HTTP_SESSION_TTL (12 * 3600) /* s */
+#define SL_HTTP_JSON_MAX (1u << 20)        /* JSON request bodies: 1 MiB */
+#define SL_HTTP_UPLOAD_MAX (64u << 20)     /* one uploaded file: 64 MiB */
+#define SL_HTTP_SMALL_MAX (64u << 10)      /* bodies of routes taking none */
+#define SL_HTTP_BODY_BUDGET (512ull << 20) /* all request bodies held at once */
+#define SL_HTTP_SESSION_TTL (12 * 3600)    /* s */
 
 enum sl_http_role { SL_ROLE_NONE = 0, SL_ROLE_VIEWER = 1, SL_ROLE_MEMBER = 2, SL_ROLE_ADMIN = 3 };
 enum sl_http_auth { SL_AUTH_NONE = 0, SL_AUTH_OPEN, SL_AUTH_SESSION, SL_AUTH_TOKEN };
@@ -79,7 +80,8 @@ struct sl_http_req {
     /* body */
     char *body;
     size_t len, cap, limit;
-    int too_large, bad_type;
+    int too_large, too_busy, bad_type;
+    uint64_t seen; /* body bytes received, kept or not */
     /* auth */
     int auth;        /* enum sl_http_auth */
     int role;        /* enum sl_http_role */

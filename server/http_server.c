@@ -30,7 +30,8 @@ struct sl_http_server {
     atomic_int has_users;
     atomic_llong mode_checked; /* time(NULL) of the last user count */
     atomic_int inflight;
-    atomic_int draining; /* SIGTERM seen: new requests get 503 */
+    atomic_int draining;   /* SIGTERM seen: new requests get 503 */
+    atomic_llong buffered; /* bytes of request bodies held, all requests */
     /* analysis workers */
     pthread_t workers[MAX_WORKERS];
     int nworkers;
@@ -270,10 +271,14 @@ static sl_http_req *new_request(sl_http_server *srv, struct MHD_Connection *c, c
     return r;
 }
 
+/* Append a body chunk. Bodies past the route's cap are counted, not kept
+ * (413 at the end); a client that sends more than twice the cap is cut off
+ * (-1). All bodies together stay within SL_HTTP_BODY_BUDGET (503 beyond). */
 static int append(sl_http_req *r, const char *data, size_t n) {
-    if (r->too_large || n > r->limit - r->len) {
-        r->too_large = 1;
-        return 0;
+    r->seen += n;
+    if (r->too_large || r->too_busy || n > r->limit - r->len) {
+        r->too_large |= !r->too_busy;
+        return r->seen > 2 * (uint64_t)r->limit + (1u << 20) ? -1 : 0;
     }
     if (r->len + n + 1 > r->cap) {
         size_t cap = r->cap ? r->cap : 4096;
@@ -281,9 +286,18 @@ static int append(sl_http_req *r, const char *data, size_t n) {
             cap *= 2;
         if (cap > r->limit + 1)
             cap = r->limit + 1;
+        size_t grow = cap - r->cap;
+        if (atomic_fetch_add(&r->srv->buffered, (long long)grow) + (long long)grow >
+            (long long)SL_HTTP_BODY_BUDGET) {
+            atomic_fetch_sub(&r->srv->buffered, (long long)grow);
+            r->too_busy = 1;
+            return 0;
+        }
         char *b = realloc(r->body, cap);
-        if (!b)
+        if (!b) {
+            atomic_fetch_sub(&r->srv->buffered, (long long)grow);
             return -1;
+        }
         r->body = b;
         r->cap = cap;
     }
@@ -371,6 +385,7 @@ static void on_completed(void *cls, struct MHD_Connection *c, void **con_cls,
         return;
     if (r->db)
         sl_db_pool_put(srv->pool, r->db);
+    atomic_fetch_sub(&srv->buffered, (long long)r->cap);
     free(r->body);
     free(r->resp.body);
     free(r);
