@@ -180,6 +180,14 @@ int sl_http_export_strikes(sl_http_req *req) {
     sl_error err;
     if (sl_http_parse_filter(&f, query_lookup, req, &err) != SL_OK)
         return sl_http_fail(req, &err);
+    /* at most 20,000 strikes (100,000 rows) per file: page with limit / offset */
+    const char *l = sl_http_query(req, "limit"), *o = sl_http_query(req, "offset");
+    f.limit = 20000;
+    if (l && sl_http_parse_int(l, 1, 20000, &f.limit))
+        return sl_http_error(req, 400, "invalid", "limit", "limit must be from 1 to 20000");
+    if (o && sl_http_parse_int(o, 0, INT64_MAX / 2, &f.offset))
+        return sl_http_error(req, 400, "invalid", "offset",
+                             "offset must be a non-negative integer");
     sbuf b = {0};
     static const char header[] =
         "strike_id,trial_id,subject,condition,foot,onset_s,si,pattern,excluded,F_imp_bw,"

@@ -83,6 +83,10 @@ def test_export_csv():
     check(st == 200 and len(rows) == 5 * n, (st, len(rows), n))
     check({r["model"] for r in rows} == {"full", "hat", "4seg", "3seg", "2seg"}, "models")
     check("attachment" in h["content-disposition"], h)
+    st, h, body = S.request("GET", "/api/v1/export/strikes.csv?limit=2&offset=1&sort=id")
+    check(len(body.decode().strip().split("\n")) == 1 + 2 * 5, body[:200])
+    st, d = S.json("GET", "/api/v1/export/strikes.csv?limit=20001")
+    assert_error(st, d, 400, "invalid", "limit", "export limit")
 
 
 def pearson(x, y):
