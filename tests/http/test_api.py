@@ -8,6 +8,7 @@ import re
 import socket
 import sqlite3
 import subprocess
+import sys
 import tempfile
 
 from slserver import BIN, SOURCE, Server, Skip, assert_error, check, run
@@ -88,6 +89,10 @@ def test_routes_match_openapi():
         for m in item:
             if m in ("get", "post", "put", "patch", "delete"):
                 documented.add((m.upper(), path))
+    gen = subprocess.run([sys.executable, os.path.join(SOURCE, "server", "openapi.py")],
+                         capture_output=True, timeout=60)
+    check(gen.returncode == 0 and json.loads(gen.stdout) == doc,
+          "server/openapi.json is not what server/openapi.py writes")
     served = route_table()
     check(served, "no routes parsed from http_routes.c")
     check(served - documented == set(), "served but not documented: %s" % (served - documented))
