@@ -332,8 +332,11 @@ await step('models page', async () => {
   const strikes = (await api('GET', '/strikes?limit=1000')).json.items;
   const groups = [...new Set(strikes.map((s) => s.pattern || 'none'))];
   const nCharts = await page.$$eval('#models-charts figure', (f) => f.length);
-  const sweepGroups = (await api('POST', '/analyses/sweep', { filter: {}, group_by: 'pattern', model: 'full', si: { from: 0, to: 1, step: 0.01 } })).json.groups.map((x) => x.key);
-  check('model comparison: a chart per group and indicator', nCharts === sweepGroups.length * 2, `${nCharts} for groups ${sweepGroups}`);
+  // the groups of every variant's sweep (a strike the full model cannot take, e.g. without arms, may be in the partial models)
+  const sweepGroups = [...new Set((await Promise.all(['full', 'hat', '4seg', '3seg', '2seg'].map((v) => api('POST', '/analyses/sweep', { filter: {}, group_by: 'pattern', model: v, si: { from: 0, to: 1, step: 0.01 } }))))
+    .flatMap((r) => r.json.groups.map((x) => x.key)))];
+  const chartTitles = await page.$$eval('#models-charts figure .title', (t) => t.map((x) => x.textContent));
+  check('model comparison: a chart per group and indicator', nCharts === sweepGroups.length * 2, `${nCharts} for groups ${sweepGroups}: ${chartTitles.join(' | ')}`);
   const curves = await page.$$eval('#models-charts figure:first-child svg [aria-label^="mean "]', (e) => e.length);
   check('model comparison: five variant curves', curves === 5);
   const t3 = await page.$$eval('[data-table="table3-mu_c"] tbody tr', (rows) => rows.map((r) => [...r.cells].map((c) => c.textContent)));
