@@ -235,6 +235,12 @@ await step('upload real C3D', async () => {
   const api_n = (await api('GET', `/strikes?trial_id=${realTrialId}&excluded=all`)).json.items.length;
   const rows = await page.$$eval(`[data-table="trial-${realTrialId}-strikes"] tbody tr[data-strike]`, (r) => r.length);
   if (api_n > 0) check('real trial page lists every strike', rows === api_n, `${rows} rows, API ${api_n}`);
+  const realInd = (await api('GET', `/strikes?trial_id=${realTrialId}`)).json.items.filter((s) => Object.values(s.indicators || {}).some((r) => Number.isFinite(r.Tc)));
+  if (realInd.length) {
+    await page.waitForFunction((n) => document.querySelectorAll('#sticks svg').length >= n, Math.min(realInd.length, 12), { timeout: 20000 });
+    check('real trial: a stick figure per strike with indicators', (await page.$$eval('#sticks svg', (x) => x.length)) === Math.min(realInd.length, 12));
+  }
+  await page.waitForTimeout(500);
   await shot('trial-real');
 });
 
@@ -253,12 +259,14 @@ await step('trial page', async () => {
   check('GRF F_imp near the synthetic truth', want.every((v, i) => close(v, synth.strikes[i].F_imp, 0.05)), `${want.map((v) => v.toFixed(3))} vs ${synth.strikes[0].F_imp.toFixed(3)}`);
   check('GRF marks a loading-rate window per strike with F_imp', (await marks(grf, 'loading-window')) === want.length, `${await marks(grf, 'loading-window')} vs ${want.length}`);
   check('GRF has vertical and horizontal force lines', (await marks(grf, 'Fy')) === 1 && (await marks(grf, 'Fx')) === 1);
-  const withInd = strikes.filter((s) => s.indicators && s.indicators.full && Number.isFinite(s.indicators.full.Tc));
+  const VAR = ['full', 'hat', '4seg', '3seg', '2seg'];
+  const firstV = (s) => VAR.find((v) => s.indicators && s.indicators[v] && Number.isFinite(s.indicators[v].Tc));
+  const withInd = strikes.filter((s) => firstV(s));
   await page.waitForFunction((n) => document.querySelectorAll('#sticks svg').length >= n, Math.min(withInd.length, 12), { timeout: 20000 });
   const nStick = await page.$$eval('#sticks svg', (s) => s.length);
   check('a stick figure per strike with indicators', nStick === Math.min(withInd.length, 12), `${nStick}`);
   const vq = await page.$$eval('#sticks [aria-label="v_Q"] title', (t) => t.map((x) => x.textContent));
-  const wantVq = withInd.slice(0, 12).map((s) => s.indicators.full.v_Q.t);
+  const wantVq = withInd.slice(0, 12).map((s) => s.indicators[firstV(s)].v_Q.t);
   check('stick figures draw v_Q with the API\'s values', vq.length === wantVq.length && vq.every((t, i) => t.includes(wantVq[i].toFixed(3))), vq[0] || '');
   const indRows = await page.$$eval(`[data-table="trial-${synthTrialId}-indicators"] tbody tr:not(.empty)`, (r) => r.length);
   const nInd = strikes.reduce((a, s) => a + Object.values(s.indicators || {}).filter((r) => Number.isFinite(r.Tc)).length, 0);

@@ -9,11 +9,13 @@ const ARROW_SCALE = 0.15; // m of arrow per m/s
 
 export function stickPlot({ width, height, points, foot = 'left', contact, sole, com, coms, title, labels = false }) {
   const c = foot === 'right' ? '_r' : foot === 'left' ? '_l' : '_none';
-  const links = Object.entries(SEGMENTS).filter(([, [p, d]]) => points[p] && points[d]).map(([s, [p, d]]) => ({
+  // points the recording lacks (NaN or null) are left out with their segments
+  const ok = (p) => Array.isArray(points[p]) && Number.isFinite(points[p][0]) && Number.isFinite(points[p][1]);
+  const links = Object.entries(SEGMENTS).filter(([, [p, d]]) => ok(p) && ok(d)).map(([s, [p, d]]) => ({
     s, x1: points[p][0], y1: points[p][1], x2: points[d][0], y2: points[d][1],
     kind: s.endsWith(c) && /^(thigh|shank|hindfoot)/.test(s) ? 'contact' : (s.endsWith('_r') || s.endsWith('_l')) ? 'other' : 'axial',
   }));
-  const pts = Object.entries(points).map(([name, [x, y]]) => ({ name, x, y }));
+  const pts = Object.keys(points).filter(ok).map((name) => ({ name, x: points[name][0], y: points[name][1] }));
   const xs = pts.map((p) => p.x), ys = pts.map((p) => p.y);
   if (contact) { xs.push(contact.q[0], contact.q[0] + ARROW_SCALE * contact.v[0]); ys.push(contact.q[1], contact.q[1] + ARROW_SCALE * contact.v[1]); }
   ys.push(0);

@@ -186,7 +186,9 @@ export async function render(main, params) {
   // stick figures at the pre-impact instants
   const sticks = h('div.grid3#sticks');
   main.append(h('h2', 'Pre-impact posture of each strike'), sticks);
-  const withState = strikes.filter((s) => hasInd(s)).slice(0, MAX_STICKS);
+  // the first variant with indicators (full where the state has every point)
+  const firstVariant = (s) => VARIANTS.find((v) => hasInd(s, v));
+  const withState = strikes.filter((s) => firstVariant(s)).slice(0, MAX_STICKS);
   if (!withState.length) sticks.append(h('p.muted', 'No strike has a pre-impact state with indicators.'));
   for (const s of withState) {
     const c = chart({ title: `Strike ${s.n} · ${s.foot} · ${s.pattern || ''} · SI ${fmt(s.si, 2)}`, size: 'tall', name: `trial-${trial.id}-strike-${s.n}-stick` });
@@ -194,10 +196,10 @@ export async function render(main, params) {
     sticks.append(c.el);
     api.getStrike(s.id).then((full) => {
       if (!full.state || !full.state.points) return c.message('no pre-impact state');
-      const ind = s.indicators.full;
+      const v = firstVariant(s), ind = s.indicators[v];
       const q = contactPoint(full.state.points, s.foot, ind.l1, ind.beta_deg);
       c.update((w, ht) => stickPlot({ width: w, height: ht, points: full.state.points, foot: s.foot, contact: { q, v: [ind.v_Q.t, ind.v_Q.n] } }),
-        `v_Q = (${fmt(ind.v_Q.t, 3)}, ${fmt(ind.v_Q.n, 3)}) m/s; Tc ${fmt(ind.Tc, 3)} J; `);
+        `v_Q = (${fmt(ind.v_Q.t, 3)}, ${fmt(ind.v_Q.n, 3)}) m/s; Tc ${fmt(ind.Tc, 3)} J (${v}); `);
       c.el.querySelector('.note').append(h('a', { href: `#/whatif?strike=${s.id}` }, 'what if…'));
     }).catch((e) => c.message(e.message, 'error'));
   }
