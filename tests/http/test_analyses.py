@@ -211,8 +211,32 @@ def test_long_analyses_do_not_block_quick_reads():
         1000 * (last_sweep - max(t for t, _, _ in quick))))
 
 
-def test_stop():
-    check(S.stop() == 0, S.read_log())
+def test_sigterm_finishes_requests_in_flight():
+    import signal
+    import threading
+    import time
+    out = []
+    body = {"group_by": "trial", "si": {"from": 0, "to": 1, "step": 0.005}}
+
+    def sweep():
+        try:
+            st, h, _ = S.request("POST", "/api/v1/analyses/sweep", body)
+            out.append(st)
+        except OSError as e:
+            out.append(repr(e))
+
+    threads = [threading.Thread(target=sweep) for _ in range(16)]
+    for th in threads:
+        th.start()
+    time.sleep(0.05)
+    S.proc.send_signal(signal.SIGTERM)
+    for th in threads:
+        th.join(60)
+    rc = S.stop()
+    check(rc == 0, "exit %s: %s" % (rc, S.read_log()))
+    check(all(v in (200, 503) for v in out) and out.count(200) >= 1, out)
+    print("     %d answered 200, %d refused with 503 while draining, exit 0" % (
+        out.count(200), out.count(503)))
 
 
 if __name__ == "__main__":
@@ -220,6 +244,7 @@ if __name__ == "__main__":
         run([test_demo_loaded, test_trial_record_and_forces, test_filters_sort_pages, test_exclude_and_relabel, test_export_csv,
              test_correlation_matches_independent_computation, test_groups_ttest, test_models,
              test_sweep_per_group, test_reanalyse, test_strike_rows_escape_text,
-             test_long_analyses_do_not_block_quick_reads, test_stop])
+             test_long_analyses_do_not_block_quick_reads,
+             test_sigterm_finishes_requests_in_flight])
     finally:
         S.cleanup()
