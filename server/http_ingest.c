@@ -12,11 +12,6 @@
 #include "strikelab/pipeline.h"
 #include "strikelab/readers.h"
 
-/* 1 once core/pipeline provides sl_pipeline_analyze */
-#ifndef SL_HTTP_USE_PIPELINE
-#define SL_HTTP_USE_PIPELINE 1
-#endif
-
 const char *sl_http_pipeline_version(void) {
     return sl_core_version();
 }
@@ -25,9 +20,7 @@ typedef struct {
     sl_trial trial[SL_MAX_INPUTS];
     int n;
     sl_error *err;
-#if SL_HTTP_USE_PIPELINE
     sl_analysis *a;
-#endif
 } load_ctx;
 
 static int load_file(void *ctx, const sl_db_file *f, const void *data) {
@@ -46,10 +39,8 @@ static int load_file(void *ctx, const sl_db_file *f, const void *data) {
         return ret == SL_ENOMEM ? ret : SL_EFORMAT;
     }
     c->n++;
-#if SL_HTTP_USE_PIPELINE
     if (c->a && (ret = sl_analysis_add_input(c->a, f->name, data, (size_t)f->size, c->err)))
         return ret;
-#endif
     return SL_OK;
 }
 
@@ -69,7 +60,6 @@ static int get_info(void *ctx, const sl_db_trial *t) {
     return 0;
 }
 
-#if SL_HTTP_USE_PIPELINE
 static void to_db_strike(sl_db_strike *d, const sl_strike *s) {
     memset(d, 0, sizeof *d);
     d->status = s->status;
@@ -188,7 +178,6 @@ static char *quality_json(const sl_analysis *a) {
     cJSON_Delete(o);
     return s;
 }
-#endif
 
 int sl_http_analyse_trial(sl_db *db, int64_t trial_id, sl_error *err) {
     trial_info ti;
@@ -204,11 +193,9 @@ int sl_http_analyse_trial(sl_db *db, int64_t trial_id, sl_error *err) {
     if (!c)
         return sl_error_set(err, SL_ENOMEM, "", "out of memory");
     c->err = err;
-#if SL_HTTP_USE_PIPELINE
     sl_analysis a;
     sl_analysis_init(&a);
     c->a = &a;
-#endif
     ret = sl_db_file_list(db, trial_id, 1, load_file, c, err);
     /* kinematics and forces from separate files make one trial */
     for (int i = 1; ret == SL_OK && i < c->n; i++) {
@@ -218,7 +205,6 @@ int sl_http_analyse_trial(sl_db *db, int64_t trial_id, sl_error *err) {
             snprintf(err->field, sizeof err->field, "%s", "body");
         }
     }
-#if SL_HTTP_USE_PIPELINE
     if (ret == SL_OK && c->n > 0) {
         sl_pipeline_options opt;
         sl_pipeline_options_default(&opt);
@@ -253,12 +239,6 @@ int sl_http_analyse_trial(sl_db *db, int64_t trial_id, sl_error *err) {
         cJSON_free(quality);
     }
     sl_analysis_free(&a);
-#else
-    if (ret == SL_OK)
-        ret = sl_db_trial_set_result(db, trial_id, "pending",
-                                     "files stored; the trials pipeline is not in this build yet",
-                                     NULL, NULL, NULL, err);
-#endif
     for (int i = 0; i < c->n; i++)
         sl_trial_free(&c->trial[i]);
     free(c);
