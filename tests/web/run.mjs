@@ -411,6 +411,19 @@ await step('what-if page', async () => {
   await page.waitForTimeout(500);
   check('what-if from a stored strike reproduces its stored Tc and m_eff', close(await kpi('Tc'), st.indicators.full.Tc, 1e-3) && close(await kpi('m_eff'), st.indicators.full.m_eff, 1e-3),
     `Tc ${await kpi('Tc')} vs ${st.indicators.full.Tc}, m_eff ${await kpi('m_eff')} vs ${st.indicators.full.m_eff}`);
+  // a real strike without arms or head: the page picks the most complete variant it allows
+  if (!realTrialId) return skip('what-if from a real strike', 'no real trial');
+  const rs = (await api('GET', `/strikes?trial_id=${realTrialId}`)).json.items.find((x) => Object.values(x.indicators || {}).some((r) => Number.isFinite(r.Tc)));
+  if (!rs) return skip('what-if from a real strike', 'the real trial has no strike with indicators');
+  const v = ['full', 'hat', '4seg', '3seg', '2seg'].find((m) => rs.indicators[m] && Number.isFinite(rs.indicators[m].Tc));
+  await open(`#/whatif?strike=${rs.id}`, 'whatif');
+  await page.waitForFunction((id) => document.querySelector('#whatif-source').value === 'strike:' + id && /evaluated/.test(document.querySelector('#whatif-status').textContent), rs.id, { timeout: 20000 });
+  await page.waitForTimeout(500);
+  check(`what-if from a real strike: model ${v}, its stored Tc`, (await page.inputValue('#whatif-model')) === v && close(await kpi('Tc'), rs.indicators[v].Tc, 1e-3), `Tc ${await kpi('Tc')} vs ${rs.indicators[v].Tc}`);
+  await page.fill('#slider-knee_c', '8');
+  await page.waitForTimeout(600);
+  check('what-if: a joint slider on a state with missing points still evaluates', /evaluated/.test(await page.textContent('#whatif-status')) && (await kpi('Tc')) > 0);
+  await shot('whatif-real');
 });
 
 await step('admin and login', async () => {

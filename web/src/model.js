@@ -121,6 +121,7 @@ export function anglesOf(points, velocities) {
   const angles = {}, omegas = {};
   for (const s of ORDER) {
     const [p, d] = SEGMENTS[s];
+    if (!points[p] || !points[d]) continue; // a point the recording lacks
     const r = [points[d][0] - points[p][0], points[d][1] - points[p][1]];
     angles[s] = deg(Math.atan2(r[1], r[0]));
     if (velocities) {
@@ -136,6 +137,7 @@ export function lengthsOf(points) {
   const a = {};
   for (const s of ORDER) {
     const [p, d] = SEGMENTS[s];
+    if (!points[p] || !points[d]) continue;
     a[s] = { length: Math.hypot(points[d][0] - points[p][0], points[d][1] - points[p][1]) };
   }
   return a;
@@ -240,6 +242,7 @@ export function poseFromAnkle(lengths, foot, ankle, vankle, angles_deg, omegas) 
   const c = foot === 'right' ? 'r' : 'l';
   const points = { ['ankle_' + c]: [...ankle] }, velocities = { ['ankle_' + c]: [...vankle] };
   const put = (from, to, seg, sign) => { // sign +1: from is proximal; -1: from is distal
+    if (angles_deg[seg] === undefined || !lengths[seg] || !points[from]) return; // segment not in the recording
     const L = lengths[seg].length, a = rad(angles_deg[seg]), w = omegas[seg] || 0;
     const r = [sign * L * Math.cos(a), sign * L * Math.sin(a)];
     points[to] = [points[from][0] + r[0], points[from][1] + r[1]];
@@ -275,7 +278,7 @@ export function applyJointDeltas(state, deltas, contact) {
     if (!d) continue;
     const segs = j.side === 'c' ? [j.seg + '_' + foot] : j.side === 's' ? [j.seg + '_' + swing]
       : j.side === 'both' ? [j.seg + '_r', j.seg + '_l'] : [j.seg];
-    for (const s of segs) for (const t of subtree(s)) a[t] += d;
+    for (const s of segs) for (const t of subtree(s)) if (t in a) a[t] += d;
   }
   const ank = state.points['ankle_' + foot], vank = state.velocities['ankle_' + foot];
   let pose = poseFromAnkle(lengths, state.contact_foot, ank, vank, a, omegas);

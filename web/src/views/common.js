@@ -92,6 +92,7 @@ export async function strikeState(id) {
   return {
     points: s.state.points, velocities: s.state.velocities, contact_foot: s.foot,
     strike_index: Number.isFinite(s.si) ? s.si : 0.15, anthropometrics: anthro, body_mass, label: 'strike ' + id,
+    variants: ['full', 'hat', '4seg', '3seg', '2seg'].filter((v) => s.indicators && s.indicators[v] && Number.isFinite(s.indicators[v].Tc)),
   };
 }
 

@@ -75,7 +75,7 @@ export async function render(main, params) {
   // stored strikes join the source list when the server has them
   api.listStrikes({}).then((list) => {
     // the newest 500 strikes with indicators (the page's own id argument is always offered)
-    const usable = list.filter((x) => x.indicators && x.indicators.full && Number.isFinite(x.indicators.full.Tc));
+    const usable = list.filter((x) => Object.values(x.indicators || {}).some((r) => Number.isFinite(r.Tc)));
     const shown = usable.slice(-500);
     if (params.strike && !shown.some((x) => String(x.id) === String(params.strike))) shown.push(...usable.filter((x) => String(x.id) === String(params.strike)));
     for (const s of shown) {
@@ -143,7 +143,7 @@ export async function render(main, params) {
       sole: { heel: w(sole.heel), toe: w(sole.toe) },
     }), `contact foot ${foot}; Q at SI ${state.si.toFixed(2)} (red dot), v_Q arrow ${0.15} m per m/s`);
     const ja = jointAngles({ ...b, points: pose.points });
-    for (const j of JOINTS) nowOut[j.id].textContent = ja[j.id].toFixed(0) + '°';
+    for (const j of JOINTS) nowOut[j.id].textContent = Number.isFinite(ja[j.id]) ? ja[j.id].toFixed(0) + '°' : '–';
     document.getElementById('now-si').textContent = patternOfSI(state.si) || '';
   }
 
@@ -210,6 +210,11 @@ export async function render(main, params) {
       return;
     }
     const si = Number.isFinite(state.base.strike_index) ? state.base.strike_index : 0.15;
+    // a stored strike: the most complete variant its state allows (no arms: no full model)
+    if (state.base.variants && state.base.variants.length && !state.base.variants.includes(modelSel.value)) {
+      modelSel.value = state.base.variants[0];
+      state.model = modelSel.value;
+    }
     siIn.value = si;
     for (const j of JOINTS) jointInputs[j.id].inp.value = 0;
     readSliders();
