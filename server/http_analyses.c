@@ -1,6 +1,6 @@
 /* http_analyses.c: analyses over any filtered set of stored strikes, run on
  * the analysis workers: SI sweeps per group (core: sl_variant_builtin,
- * sl_tree_build, sl_kin_state_from_points, sl_ind_prepare, sl_sweep_run),
+ * sl_prepare_points, sl_sweep_run),
  * model comparisons, group statistics with t-tests and correlations
  * (core: stats.h) of the stored indicators. ?format=csv gives CSV. */
 #include <math.h>
@@ -616,20 +616,13 @@ static int sweep_strike(sweep_ctx *x, const sl_db_strike *s) {
     }
     const sl_model *m = &x->model;
     sl_variant v;
-    sl_tree t;
-    sl_state st;
     sl_strike_prep *p = malloc(sizeof *p); /* large: off the worker's stack */
     if (!p)
         return -2;
-    int root = s->foot == 0 ? SL_P_ANKLE_L : SL_P_ANKLE_R;
     int ret = sl_variant_builtin(&v, m, variants[x->c->variant], s->foot, NULL);
     if (ret == SL_OK)
-        ret = sl_tree_build(&t, m, &v, root, NULL);
-    if (ret == SL_OK)
-        ret = sl_kin_state_from_points(&st, &t, m, (const double(*)[2])s->points,
-                                       (const double(*)[2])s->velocities, NULL);
-    if (ret == SL_OK)
-        ret = sl_ind_prepare(p, &t, m, &st, m->foot_segment[s->foot], NULL);
+        ret = sl_prepare_points(p, m, &v, s->foot, (const double(*)[2])s->points,
+                                (const double(*)[2])s->velocities, NULL);
     if (ret == SL_OK)
         ret = sl_sweep_run(x->rows, p, &m->sole[s->foot], x->si, x->nsi, NULL);
     free(p);
