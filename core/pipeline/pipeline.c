@@ -9,6 +9,10 @@
 #include <string.h>
 
 #include "pipeline_internal.h"
+
+/* A trial whose kinematic fit leaves more than this RMS residual (mm) is
+ * flagged: its points do not fit the model's lengths (docs/pipeline.md). */
+#define SL_FIT_WARN_MM 20.0
 #include "strikelab/filter.h"
 
 #define MAX_EVENTS 512
@@ -1283,6 +1287,15 @@ int sl_pipeline_analyze(sl_analysis *out, const sl_trial *t, const sl_model *m,
             totn += c.res_n[p];
         }
     out->rms_residual_total_mm = totn ? 1000.0 * sqrt(tot / totn) : NAN;
+    if (out->rms_residual_total_mm > SL_FIT_WARN_MM) {
+        char w[200];
+        snprintf(w, sizeof w,
+                 "the kinematic fit leaves %.0f mm RMS (above %.0f mm): the mapped points do "
+                 "not match the model's segment lengths (check the marker map and the subject's "
+                 "anthropometrics); SI and indicators are rough",
+                 out->rms_residual_total_mm, SL_FIT_WARN_MM);
+        note(out->warnings, sizeof out->warnings, w);
+    }
     if (ns == 0)
         note(out->warnings, sizeof out->warnings, "no foot strike found in the trial");
     out->options = c.o;
