@@ -183,31 +183,42 @@ def test_strike_rows_escape_text():
 def test_long_analyses_do_not_block_quick_reads():
     import threading
     import time
-    done = []
     body = {"group_by": "trial", "model": "full", "si": {"from": 0, "to": 1, "step": 0.005}}
 
-    def sweep():
-        st, h, _ = S.request("POST", "/api/v1/analyses/sweep", body)
-        done.append((time.time(), st))
+    def attempt(n):
+        done = []
 
-    threads = [threading.Thread(target=sweep) for _ in range(48)]
-    for th in threads:
-        th.start()
-    time.sleep(0.02)
-    quick = []
-    for _ in range(5):
-        t0 = time.time()
-        st, h, _ = S.request("GET", "/api/v1/subjects?limit=1")
-        quick.append((time.time(), st, time.time() - t0))
-    for th in threads:
-        th.join(120)
-    check(all(st == 200 for _, st in done) and len(done) == 48, done)
-    check(all(st == 200 for _, st, _ in quick), quick)
-    last_sweep = max(t for t, _ in done)
+        def sweep():
+            st, h, _ = S.request("POST", "/api/v1/analyses/sweep", body)
+            done.append((time.time(), st))
+
+        threads = [threading.Thread(target=sweep) for _ in range(n)]
+        for th in threads:
+            th.start()
+        time.sleep(0.005)
+        quick = []
+        for _ in range(5):
+            t0 = time.time()
+            st, h, _ = S.request("GET", "/api/v1/subjects?limit=1")
+            quick.append((time.time(), st, time.time() - t0))
+        for th in threads:
+            th.join(120)
+        check(all(st == 200 for _, st in done) and len(done) == n, done)
+        check(all(st == 200 for _, st, _ in quick), quick)
+        return quick, max(t for t, _ in done)
+
+    # the analyses must still be running while the quick reads are answered:
+    # on a fast, idle machine 48 sweeps may end first, so load more until they
+    # overlap (the test is about overlap, not about this machine's speed)
+    for n in (48, 144, 432):
+        quick, last_sweep = attempt(n)
+        if max(t for t, _, _ in quick) < last_sweep:
+            break
     check(max(t for t, _, _ in quick) < last_sweep,
           "quick reads waited for the analyses: %s vs %s" % (quick, last_sweep))
-    print("     5 reads took %.1f-%.1f ms while 48 sweeps ran (last ended %.0f ms after them)" % (
-        1000 * min(q[2] for q in quick), 1000 * max(q[2] for q in quick),
+    check(max(q[2] for q in quick) < 0.5, "a quick read took over 0.5 s: %s" % quick)
+    print("     5 reads took %.1f-%.1f ms while %d sweeps ran (last ended %.0f ms after them)" % (
+        1000 * min(q[2] for q in quick), 1000 * max(q[2] for q in quick), n,
         1000 * (last_sweep - max(t for t, _, _ in quick))))
 
 
