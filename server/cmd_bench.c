@@ -179,6 +179,11 @@ int sl_cmd_bench(int argc, char **argv) {
     for (int i = 0; i < NSI; i++)
         si[i] = i * 0.01;
 
+    /* warm up: let the core's clock and caches settle before measuring */
+    double until = now_ns() + (quick ? 2e7 : 3e8);
+    while (now_ns() < until)
+        time_eval(&m, &v[0], &s[0], 1000, MODE_FAST);
+
     figures fast, base;
     measure(&fast, &m, v, s, si, 0, quick);
     measure(&base, &m, v, s, si, 1, quick);

@@ -23,13 +23,13 @@ static void reduced_columns(int col[SL_MAX_DOF], const sl_tree *t) {
 }
 
 /* 1/2 v^T M v for a tree-sparse M (non-zero only between ancestors). */
-static double tree_energy(const double M[SL_MAX_DOF][SL_MAX_DOF], const int *parent, int n,
+static double tree_energy(const double M[SL_MAX_DOF][SL_MAX_DOF], const sl_dof_tree *d,
                           const double *v) {
     double e = 0.0;
-    for (int k = 0; k < n; k++) {
+    for (int k = 0; k < d->n; k++) {
         double off = 0.0;
-        for (int i = parent[k]; i >= 0; i = parent[i])
-            off += M[k][i] * v[i];
+        for (int a = 0; a < d->nanc[k]; a++)
+            off += M[k][d->anc[k][a]] * v[d->anc[k][a]];
         e += v[k] * (0.5 * M[k][k] * v[k] + off);
     }
     return e;
@@ -47,10 +47,7 @@ int sl_ind_prepare(sl_strike_prep *p, const sl_tree *t, const sl_model *m, const
     p->body_mass = m->body_mass;
 
     /* the reduced coordinates form a tree too: x -> y -> weld groups */
-    p->parent[0] = -1;
-    p->parent[1] = 0;
-    for (int g = 0; g < t->ngroup; g++)
-        p->parent[2 + g] = t->group_parent[g] < 0 ? 1 : 2 + t->group_parent[g];
+    p->dof = t->dof;
 
     int locked = t->ngroup != t->nseg;
     double Mfull[SL_MAX_DOF][SL_MAX_DOF];
@@ -63,10 +60,10 @@ int sl_ind_prepare(sl_strike_prep *p, const sl_tree *t, const sl_model *m, const
     /* LTDL reads and writes only the diagonal and the ancestor entries */
     for (int k = 0; k < n; k++) {
         p->L[k][k] = p->M[k][k];
-        for (int i = p->parent[k]; i >= 0; i = p->parent[i])
-            p->L[k][i] = p->M[k][i];
+        for (int a = 0; a < p->dof.nanc[k]; a++)
+            p->L[k][p->dof.anc[k][a]] = p->M[k][p->dof.anc[k][a]];
     }
-    if (sl_linalg_ltdl(p->L, p->parent, n) != SL_OK)
+    if (sl_linalg_ltdl(p->L, &p->dof) != SL_OK)
         return sl_error_set(err, SL_ESINGULAR, "anthropometrics",
                             "the mass matrix is not positive definite: check the segment "
                             "masses and inertias");
@@ -83,10 +80,10 @@ int sl_ind_prepare(sl_strike_prep *p, const sl_tree *t, const sl_model *m, const
                 v += Mfull[r][c] * s->qdot[c];
             rhs[col[r]] += v;
         }
-        sl_linalg_ltdl_solve(p->L, p->parent, n, rhs);
+        sl_linalg_ltdl_solve(p->L, &p->dof, rhs);
         memcpy(p->u, rhs, sizeof(double) * (size_t)n);
     }
-    p->T = tree_energy(p->M, p->parent, n, p->u);
+    p->T = tree_energy(p->M, &p->dof, p->u);
 
     /* B: the contact ankle P2 (origin of the hindfoot frame) and th_HF */
     static const double origin[2] = {0.0, 0.0};
@@ -121,7 +118,7 @@ int sl_ind_prepare(sl_strike_prep *p, const sl_tree *t, const sl_model *m, const
      * lower triangular, the top 3x3 block of M^-1 = L^-1 D^-1 L^-T is
      * L3^-1 D3^-1 L3^-T of the top 3x3 blocks alone. Otherwise solve. */
     int ac = p->angle_col, chain[3] = {0, 1, ac};
-    int unit = p->parent[ac] == 1;
+    int unit = p->dof.parent[ac] == 1;
     for (int a = 0; unit && a < 3; a++)
         for (int c = 0; c < n; c++)
             unit = unit && B[a][c] == (c == chain[a] ? 1.0 : 0.0);
@@ -143,7 +140,7 @@ int sl_ind_prepare(sl_strike_prep *p, const sl_tree *t, const sl_model *m, const
         for (int k = 0; k < 3; k++) {
             double x[SL_MAX_DOF];
             memcpy(x, B[k], sizeof(double) * (size_t)n);
-            sl_linalg_ltdl_solve(p->L, p->parent, n, x);
+            sl_linalg_ltdl_solve(p->L, &p->dof, x);
             for (int a = 0; a < 3; a++) {
                 double v = 0.0;
                 for (int c = 0; c < n; c++)
@@ -221,9 +218,9 @@ int sl_ind_at_point(sl_indicators *o, const sl_strike_prep *p, const double loca
     double dq[SL_MAX_DOF];
     for (int r = 0; r < n; r++)
         dq[r] = p->B[0][r] * g[0] + p->B[1][r] * g[1] + p->B[2][r] * g[2];
-    sl_linalg_ltdl_solve(p->L, p->parent, n, dq);
+    sl_linalg_ltdl_solve(p->L, &p->dof, dq);
     for (int r = 0; r < n; r++)
         o->qdot_plus[r] = p->u[r] + dq[r];
-    o->T_plus = tree_energy(p->M, p->parent, n, o->qdot_plus);
+    o->T_plus = tree_energy(p->M, &p->dof, o->qdot_plus);
     return SL_OK;
 }

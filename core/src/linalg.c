@@ -43,32 +43,53 @@ void sl_linalg_cholesky_solve(const double L[SL_MAX_DOF][SL_MAX_DOF], int n, dou
     }
 }
 
-int sl_linalg_ltdl(double H[SL_MAX_DOF][SL_MAX_DOF], const int *parent, int n) {
-    for (int k = n - 1; k >= 0; k--) {
+void sl_dof_tree_init(sl_dof_tree *d, const int *parent, int n) {
+    d->n = n;
+    for (int k = 0; k < n; k++) {
+        d->parent[k] = (signed char)parent[k];
+        int na = 0;
+        for (int i = parent[k]; i >= 0; i = parent[i])
+            d->anc[k][na++] = (unsigned char)i;
+        d->nanc[k] = (unsigned char)na;
+    }
+}
+
+int sl_linalg_ltdl(double H[SL_MAX_DOF][SL_MAX_DOF], const sl_dof_tree *t) {
+    for (int k = t->n - 1; k >= 0; k--) {
         double d = H[k][k];
         if (!(d > 0.0))
             return SL_ESINGULAR;
-        for (int i = parent[k]; i >= 0; i = parent[i]) {
-            double a = H[k][i] / d;
-            for (int j = i; j >= 0; j = parent[j])
-                H[i][j] -= H[k][j] * a;
-            H[k][i] = a;
+        const unsigned char *A = t->anc[k];
+        int na = t->nanc[k];
+        for (int a = 0; a < na; a++) {
+            int i = A[a];
+            double f = H[k][i] / d;
+            /* the ancestors of i are the rest of k's list */
+            for (int b = a; b < na; b++)
+                H[i][A[b]] -= H[k][A[b]] * f;
+            H[k][i] = f;
         }
     }
     return SL_OK;
 }
 
-void sl_linalg_ltdl_solve(const double H[SL_MAX_DOF][SL_MAX_DOF], const int *parent, int n,
+void sl_linalg_ltdl_solve(const double H[SL_MAX_DOF][SL_MAX_DOF], const sl_dof_tree *t,
                           double *b) {
+    int n = t->n;
     /* L^T y = b, leaves to root */
-    for (int k = n - 1; k >= 0; k--)
-        for (int i = parent[k]; i >= 0; i = parent[i])
-            b[i] -= H[k][i] * b[k];
+    for (int k = n - 1; k >= 0; k--) {
+        double bk = b[k];
+        for (int a = 0; a < t->nanc[k]; a++)
+            b[t->anc[k][a]] -= H[k][t->anc[k][a]] * bk;
+    }
     /* D z = y */
     for (int k = 0; k < n; k++)
         b[k] /= H[k][k];
     /* L x = z, root to leaves */
-    for (int k = 0; k < n; k++)
-        for (int i = parent[k]; i >= 0; i = parent[i])
-            b[k] -= H[k][i] * b[i];
+    for (int k = 0; k < n; k++) {
+        double s = b[k];
+        for (int a = 0; a < t->nanc[k]; a++)
+            s -= H[k][t->anc[k][a]] * b[t->anc[k][a]];
+        b[k] = s;
+    }
 }

@@ -115,5 +115,11 @@ int sl_tree_build(sl_tree *t, const sl_model *m, const sl_variant *v, int root_p
                                 "locked segments must form one connected rigid body");
     }
     t->ndof = 2 + t->ngroup;
+    int parent[SL_MAX_DOF];
+    parent[0] = -1;
+    parent[1] = 0;
+    for (int g = 0; g < t->ngroup; g++)
+        parent[2 + g] = t->group_parent[g] < 0 ? 1 : 2 + t->group_parent[g];
+    sl_dof_tree_init(&t->dof, parent, t->ndof);
     return SL_OK;
 }

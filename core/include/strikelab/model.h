@@ -85,6 +85,16 @@ typedef struct sl_variant {
     int group[SL_MAX_SEG];   /* weld label per segment; equal labels = welded */
 } sl_variant;
 
+/* The coordinate tree of a (reduced) mass matrix: parent[k] < k (-1 for
+ * none) and the ancestors of every coordinate listed nearest first, so the
+ * factorization kernels walk small arrays instead of chasing parents. */
+typedef struct sl_dof_tree {
+    int n;
+    signed char parent[SL_MAX_DOF];
+    unsigned char nanc[SL_MAX_DOF];
+    unsigned char anc[SL_MAX_DOF][SL_MAX_DOF];
+} sl_dof_tree;
+
 /* The segment graph rooted at a point, restricted to the kept segments.
  * Tree index i is a position in a parent-before-child order. */
 typedef struct sl_tree {
@@ -102,6 +112,7 @@ typedef struct sl_tree {
     int group_of[SL_MAX_SEG];   /* reduced angle index of tree index i */
     int group_parent[SL_MAX_SEG]; /* parent group of group g, -1 if on the root point */
     int ndof;                   /* 2 + ngroup */
+    sl_dof_tree dof;            /* x -> y -> weld groups: the tree of the reduced M */
 } sl_tree;
 
 /* A configuration and its velocities in the tree's coordinates, with the
@@ -155,7 +166,7 @@ typedef struct sl_strike_prep {
     double Bu[3];                /* (v_P2x, v_P2y, theta_hf_dot) of u */
     double H[3][3];              /* B M^-1 B^T */
     double B[3][SL_MAX_DOF];     /* rows: contact ankle velocity (x, y), th_HF rate */
-    int parent[SL_MAX_DOF];      /* coordinate tree of the reduced M (x -> y -> angles) */
+    sl_dof_tree dof;             /* coordinate tree of the reduced M (x -> y -> angles) */
     double L[SL_MAX_DOF][SL_MAX_DOF]; /* LTDL factor of the reduced M */
     double M[SL_MAX_DOF][SL_MAX_DOF]; /* reduced mass matrix */
 } sl_strike_prep;
@@ -286,15 +297,18 @@ int sl_linalg_cholesky(double L[SL_MAX_DOF][SL_MAX_DOF], int n);
 /* Solve L L^T x = b in place (b has n entries). */
 void sl_linalg_cholesky_solve(const double L[SL_MAX_DOF][SL_MAX_DOF], int n, double *b);
 
+/* The ancestor lists of a coordinate tree given by parent[0..n-1]
+ * (parent[k] < k, -1 for a root). */
+void sl_dof_tree_init(sl_dof_tree *d, const int *parent, int n);
+
 /* Tree-sparse factorization M = L^T D L (Featherstone's LTDL) in place:
- * parent[k] < k is the coordinate k hangs from (-1 for none) and M[k][i]
- * may be non-zero only for i an ancestor of k. No fill-in; cost is the sum
- * of squared depths instead of n^3/6. Strict lower part becomes L, the
- * diagonal D. Returns SL_ESINGULAR if a pivot is not positive. */
-int sl_linalg_ltdl(double H[SL_MAX_DOF][SL_MAX_DOF], const int *parent, int n);
+ * M[k][i] may be non-zero only for i an ancestor of k in d. No fill-in;
+ * cost is the sum of squared depths instead of n^3/6. The ancestor entries
+ * become L, the diagonal D. Returns SL_ESINGULAR if a pivot is not positive. */
+int sl_linalg_ltdl(double H[SL_MAX_DOF][SL_MAX_DOF], const sl_dof_tree *d);
 
 /* Solve M x = b in place with the factor of sl_linalg_ltdl. */
-void sl_linalg_ltdl_solve(const double H[SL_MAX_DOF][SL_MAX_DOF], const int *parent, int n,
+void sl_linalg_ltdl_solve(const double H[SL_MAX_DOF][SL_MAX_DOF], const sl_dof_tree *d,
                           double *b);
 
 /* ---- posture.c --------------------------------------------------------- */
