@@ -581,10 +581,27 @@ int sl_http_analysis_correlation(sl_http_req *req) {
 
 /* ---- SI sweep per group ------------------------------------------------------------------ */
 
+/* The indicators a sweep aggregates, with their sl_indicators fields. */
+#define NSWEEPQ 6
+static const char *const sweep_names[NSWEEPQ] = {"Tc", "xi", "m_eff", "chi", "mu_c", "Tc_tilde"};
+
+static double sweep_value(const sl_indicators *r, int q) {
+    switch (q) {
+    case 0: return r->Tc;
+    case 1: return r->xi;
+    case 2: return r->m_eff;
+    case 3: return r->chi;
+    case 4: return r->mu_c;
+    default: return r->Tc_tilde;
+    }
+}
+
+/* Per group and SI: the running mean and sum of squared deviations of each
+ * indicator (Welford's update, stable where sum-of-squares cancels). */
 typedef struct {
     char key[72];
     int n;
-    double sum[4][MAX_SI], sum2[MAX_SI]; /* Tc xi chi m_eff; Tc^2 */
+    double mean[NSWEEPQ][MAX_SI], m2[NSWEEPQ][MAX_SI];
 } sweep_group;
 
 typedef struct {
@@ -654,14 +671,12 @@ static int sweep_row(void *ctx, const sl_db_strike *s) {
     }
     sweep_group *g = &x->g[gi];
     g->n++;
-    for (int i = 0; i < x->nsi; i++) {
-        const sl_indicators *r2 = &x->rows[i];
-        g->sum[0][i] += r2->Tc;
-        g->sum[1][i] += r2->xi;
-        g->sum[2][i] += r2->chi;
-        g->sum[3][i] += r2->m_eff;
-        g->sum2[i] += r2->Tc * r2->Tc;
-    }
+    for (int q = 0; q < NSWEEPQ; q++)
+        for (int i = 0; i < x->nsi; i++) {
+            double v = sweep_value(&x->rows[i], q), d = v - g->mean[q][i];
+            g->mean[q][i] += d / g->n;
+            g->m2[q][i] += d * (v - g->mean[q][i]);
+        }
     return 0;
 }
 
@@ -720,32 +735,34 @@ int sl_http_analysis_sweep(sl_http_req *req) {
     cJSON_AddNumberToObject(o, "skipped", x->skipped);
     cJSON *gs = cJSON_AddArrayToObject(o, "groups");
     text csv = {0};
-    tput(&csv, "group,n,si,Tc_mean,Tc_sd,xi_mean,chi_mean,m_eff_mean\n");
-    static const char *const names[] = {"Tc_mean", "xi_mean", "chi_mean", "m_eff_mean"};
+    tput(&csv, "group,n,si");
+    for (int q = 0; q < NSWEEPQ; q++)
+        tput(&csv, ",%s_mean,%s_sd", sweep_names[q], sweep_names[q]);
+    tput(&csv, "\n");
     for (int gi = 0; gi < x->ng; gi++) {
         sweep_group *g = &groups[gi];
         cJSON *go = cJSON_CreateObject();
         cJSON_AddStringToObject(go, "key", g->key);
         cJSON_AddNumberToObject(go, "n", g->n);
-        double mean[4][MAX_SI], sd[MAX_SI];
-        for (int i = 0; i < x->nsi; i++) {
-            for (int k = 0; k < 4; k++)
-                mean[k][i] = g->sum[k][i] / g->n;
-            double var =
-                g->n > 1 ? (g->sum2[i] - g->n * mean[0][i] * mean[0][i]) / (g->n - 1) : NAN;
-            sd[i] = isfinite(var) ? sqrt(fmax(var, 0.0)) : NAN;
-            tput_cell(&csv, g->key);
-            tput(&csv, ",%d,%.6g,%.9g,%.9g,%.9g,%.9g,%.9g\n", g->n, x->si[i], mean[0][i], sd[i],
-                 mean[1][i], mean[2][i], mean[3][i]);
+        for (int q = 0; q < NSWEEPQ; q++) {
+            char name[32];
+            snprintf(name, sizeof name, "%s_mean", sweep_names[q]);
+            cJSON_AddItemToObject(go, name, cJSON_CreateDoubleArray(g->mean[q], x->nsi));
+            snprintf(name, sizeof name, "%s_sd", sweep_names[q]);
+            cJSON *sda = cJSON_AddArrayToObject(go, name);
+            for (int i = 0; i < x->nsi; i++)
+                cJSON_AddItemToArray(sda, g->n > 1 ? cJSON_CreateNumber(sqrt(g->m2[q][i] / (g->n - 1)))
+                                                   : cJSON_CreateNull());
         }
-        for (int k = 0; k < 4; k++) {
-            cJSON_AddItemToObject(go, names[k], cJSON_CreateDoubleArray(mean[k], x->nsi));
-            if (k == 0) {
-                cJSON *sda = cJSON_AddArrayToObject(go, "Tc_sd");
-                for (int i = 0; i < x->nsi; i++)
-                    cJSON_AddItemToArray(sda, isfinite(sd[i]) ? cJSON_CreateNumber(sd[i])
-                                                              : cJSON_CreateNull());
+        for (int i = 0; i < x->nsi; i++) {
+            tput_cell(&csv, g->key);
+            tput(&csv, ",%d,%.6g", g->n, x->si[i]);
+            for (int q = 0; q < NSWEEPQ; q++) {
+                tput(&csv, ",%.9g,", g->mean[q][i]);
+                if (g->n > 1)
+                    tput(&csv, "%.9g", sqrt(g->m2[q][i] / (g->n - 1)));
             }
+            tput(&csv, "\n");
         }
         cJSON_AddItemToArray(gs, go);
     }

@@ -163,6 +163,35 @@ def test_sweep_per_group():
     check(st == 200 and body.startswith(b"group,n,si,Tc_mean"), body[:80])
 
 
+def test_sweep_matches_per_strike_evaluation():
+    """Every indicator's group mean and SD along the sole equals what the
+    stored strikes give one by one through POST /evaluate/sweep (computed
+    here, in Python)."""
+    si = {"from": 0, "to": 1, "step": 0.1}
+    st, doc = S.json("POST", "/api/v1/analyses/sweep",
+                     {"group_by": "pattern", "model": "full", "si": si, "filter": {"pattern": "RFS"}},
+                     expect=200)
+    g = doc["groups"][0]
+    names = ["Tc", "xi", "m_eff", "chi", "mu_c", "Tc_tilde"]
+    rows = []
+    for s in strikes("&pattern=RFS"):
+        st, one = S.json("GET", "/api/v1/strikes/%d" % s["id"], expect=200)
+        body = {"model": "full", "contact_foot": one["foot"], "points": one["state"]["points"],
+                "velocities": one["state"]["velocities"], "si": si}
+        st, sw = S.json("POST", "/api/v1/evaluate/sweep", body, expect=200)
+        rows.append(sw["rows"])
+    check(len(rows) == g["n"] and len(rows) >= 2, (len(rows), g["n"]))
+    for q in names:
+        check(len(g[q + "_mean"]) == 11 and len(g[q + "_sd"]) == 11, (q, g.keys()))
+        for i in range(11):
+            vals = [r[i][q] for r in rows]
+            mean = sum(vals) / len(vals)
+            sd = math.sqrt(sum((v - mean) ** 2 for v in vals) / (len(vals) - 1))
+            # stored states are printed with 12 digits; W's conditioning is ~1e3
+            check(abs(g[q + "_mean"][i] - mean) <= 1e-6 * max(1e-9, abs(mean)), (q, i, g[q + "_mean"][i], mean))
+            check(abs(g[q + "_sd"][i] - sd) <= 1e-6 * max(1e-9, abs(mean)), (q, i, g[q + "_sd"][i], sd))
+
+
 def test_reanalyse():
     st, doc = S.json("POST", "/api/v1/trials/1/reanalyse", expect=200)
     check(doc["trial"]["status"] == "analysed" and doc["strikes"], doc["trial"])
