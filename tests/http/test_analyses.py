@@ -283,7 +283,8 @@ if __name__ == "__main__":
     try:
         run([test_demo_loaded, test_trial_record_and_forces, test_filters_sort_pages, test_exclude_and_relabel, test_export_csv,
              test_correlation_matches_independent_computation, test_groups_ttest, test_models,
-             test_sweep_per_group, test_reanalyse, test_strike_rows_escape_text,
+             test_sweep_per_group, test_sweep_matches_per_strike_evaluation, test_reanalyse,
+             test_strike_rows_escape_text,
              test_long_analyses_do_not_block_quick_reads,
              test_sigterm_finishes_requests_in_flight])
     finally:
