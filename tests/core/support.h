@@ -45,6 +45,14 @@ static inline void random_posture(sl_posture *p, rng_t *r, int foot) {
     }
 }
 
+/* The 13 points and velocities of an example touchdown posture. */
+static inline void example_points(double (*pts)[2], double (*vel)[2], const sl_model *m,
+                                  const char *pattern, int foot) {
+    sl_posture po;
+    sl_posture_example(&po, pattern, foot, NULL);
+    sl_posture_points(pts, vel, m, &po, NULL);
+}
+
 /* Relative difference scaled by max(|a|, |b|, floor). */
 static inline double rel_diff(double a, double b, double floor) {
     double s = fmax(fmax(fabs(a), fabs(b)), floor);

@@ -460,10 +460,8 @@ static void test_sweep_equals_pointwise(void **state) {
     (void)state;
     sl_model m;
     sl_model_default(&m);
-    sl_posture po;
-    sl_posture_example(&po, "RFS", SL_FOOT_LEFT, NULL);
     double pts[SL_NPOINT][2], vel[SL_NPOINT][2];
-    sl_posture_points(pts, vel, &m, &po, NULL);
+    example_points(pts, vel, &m, "RFS", SL_FOOT_LEFT);
     sl_variant v;
     sl_variant_builtin(&v, &m, "full", SL_FOOT_LEFT, NULL);
     sl_tree t;
@@ -575,10 +573,8 @@ static void test_bad_input_errors(void **state) {
     (void)state;
     sl_model m;
     sl_model_default(&m);
-    sl_posture po;
-    sl_posture_example(&po, "RFS", SL_FOOT_LEFT, NULL);
     double pts[SL_NPOINT][2], vel[SL_NPOINT][2];
-    sl_posture_points(pts, vel, &m, &po, NULL);
+    example_points(pts, vel, &m, "RFS", SL_FOOT_LEFT);
     sl_variant v;
     sl_variant_builtin(&v, &m, "full", SL_FOOT_LEFT, NULL);
     sl_contact c = {0.096, 78 * PI / 180};

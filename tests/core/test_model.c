@@ -121,10 +121,8 @@ static void test_lengths_from_table(void **state) {
     (void)state;
     sl_model m;
     sl_model_default(&m);
-    sl_posture po;
-    sl_posture_example(&po, "FFS", 0, NULL);
     double pts[SL_NPOINT][2], vel[SL_NPOINT][2];
-    sl_posture_points(pts, vel, &m, &po, NULL);
+    example_points(pts, vel, &m, "FFS", 0);
     sl_variant v;
     sl_variant_builtin(&v, &m, "full", 0, NULL);
     sl_contact c;
