@@ -14,10 +14,7 @@ int sl_db_anthro_get(sl_db *db, int64_t subject_id, sl_model *m, char source[16]
     sqlite3_stmt *st;
     SL_STMT_OR_RETURN(st, db, q_subject, err);
     int rc = sqlite3_bind_int64(st, 1, subject_id);
-    if (rc != SQLITE_OK) {
-        sl_db_done(st);
-        return sl_db_fail(db, rc, "binding", err);
-    }
+    SL_BIND_CHECK(rc, st, db, err);
     rc = sqlite3_step(st);
     if (rc != SQLITE_ROW) {
         int ret = rc == SQLITE_DONE ? sl_error_set(err, SL_ENOTFOUND, "id", "no subject %lld",
@@ -77,10 +74,7 @@ static int anthro_set(sl_db *db, int64_t subject_id, const char *source, const s
     int rc = sqlite3_bind_int64(st, 1, subject_id);
     SL_BIND(rc, sl_db_bind_text(st, 2, source));
     SL_BIND(rc, is_default ? sqlite3_bind_null(st, 3) : sqlite3_bind_double(st, 3, m->body_mass));
-    if (rc != SQLITE_OK) {
-        sl_db_done(st);
-        return sl_db_fail(db, rc, "binding", err);
-    }
+    SL_BIND_CHECK(rc, st, db, err);
     int ret = sl_db_exec_stmt(db, st, "setting anthropometrics", err);
     if (ret != SL_OK)
         return ret;
@@ -104,10 +98,7 @@ static int anthro_set(sl_db *db, int64_t subject_id, const char *source, const s
         SL_BIND(rc, sqlite3_bind_double(st, 5, m->seg[s].com[1]));
         SL_BIND(rc, sqlite3_bind_double(st, 6, m->seg[s].mass));
         SL_BIND(rc, sqlite3_bind_double(st, 7, m->seg[s].inertia));
-        if (rc != SQLITE_OK) {
-            sl_db_done(st);
-            return sl_db_fail(db, rc, "binding", err);
-        }
+        SL_BIND_CHECK(rc, st, db, err);
         if ((ret = sl_db_exec_stmt(db, st, "storing a segment", err)) != SL_OK)
             return ret;
     }

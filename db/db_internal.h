@@ -71,6 +71,15 @@ int sl_db_migrate(sl_db *db, sl_error *err);
             (rc) = (expr);                                                                         \
     } while (0)
 
+/* After a chain of SL_BIND: on failure release st and return the error. */
+#define SL_BIND_CHECK(rc, st, db, err)                                                             \
+    do {                                                                                           \
+        if ((rc) != SQLITE_OK) {                                                                   \
+            sl_db_done(st);                                                                        \
+            return sl_db_fail((db), (rc), "binding", (err));                                       \
+        }                                                                                          \
+    } while (0)
+
 /* Return the error of a failed sl_db_stmt. */
 #define SL_STMT_OR_RETURN(st, db, sql, err)                                                        \
     do {                                                                                           \

@@ -18,10 +18,7 @@ int sl_db_file_add(sl_db *db, int64_t trial_id, const char *name, const void *da
     SL_STMT_OR_RETURN(st, db, q_exists, err);
     int rc = sqlite3_bind_int64(st, 1, trial_id);
     SL_BIND(rc, sl_db_bind_text(st, 2, name));
-    if (rc != SQLITE_OK) {
-        sl_db_done(st);
-        return sl_db_fail(db, rc, "binding", err);
-    }
+    SL_BIND_CHECK(rc, st, db, err);
     rc = sqlite3_step(st);
     sl_db_done(st);
     if (rc == SQLITE_ROW)
@@ -98,10 +95,7 @@ int sl_db_file_list(sl_db *db, int64_t trial_id, int with_data, sl_db_file_cb cb
     sqlite3_stmt *st;
     SL_STMT_OR_RETURN(st, db, with_data ? q_data : q_meta, err);
     int rc = sqlite3_bind_int64(st, 1, trial_id);
-    if (rc != SQLITE_OK) {
-        sl_db_done(st);
-        return sl_db_fail(db, rc, "binding", err);
-    }
+    SL_BIND_CHECK(rc, st, db, err);
     int n;
     return each_row(db, st, with_data, cb, ctx, &n, err);
 }
@@ -115,10 +109,7 @@ int sl_db_file_get(sl_db *db, int64_t trial_id, int64_t file_id, sl_db_file_cb c
     SL_STMT_OR_RETURN(st, db, sql, err);
     int rc = sqlite3_bind_int64(st, 1, trial_id);
     SL_BIND(rc, sqlite3_bind_int64(st, 2, file_id));
-    if (rc != SQLITE_OK) {
-        sl_db_done(st);
-        return sl_db_fail(db, rc, "binding", err);
-    }
+    SL_BIND_CHECK(rc, st, db, err);
     int n, ret = each_row(db, st, 1, cb, ctx, &n, err);
     if (ret == SL_OK && n == 0)
         return sl_error_set(err, SL_ENOTFOUND, "file_id", "trial %lld has no file %lld",

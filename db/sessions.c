@@ -23,10 +23,7 @@ int sl_db_session_create(sl_db *db, int64_t user_id, int64_t ttl_s, char secret[
     sqlite3_stmt *st;
     SL_STMT_OR_RETURN(st, db, q_gc, err);
     int rc = sqlite3_bind_int64(st, 1, now);
-    if (rc != SQLITE_OK) {
-        sl_db_done(st);
-        return sl_db_fail(db, rc, "binding", err);
-    }
+    SL_BIND_CHECK(rc, st, db, err);
     if ((ret = sl_db_exec_stmt(db, st, "expiring sessions", err)) != SL_OK)
         return ret;
     SL_STMT_OR_RETURN(st, db, sql, err);
@@ -34,10 +31,7 @@ int sl_db_session_create(sl_db *db, int64_t user_id, int64_t ttl_s, char secret[
     SL_BIND(rc, sqlite3_bind_int64(st, 2, user_id));
     SL_BIND(rc, sl_db_bind_text(st, 3, csrf));
     SL_BIND(rc, sqlite3_bind_int64(st, 4, now + ttl_s));
-    if (rc != SQLITE_OK) {
-        sl_db_done(st);
-        return sl_db_fail(db, rc, "binding", err);
-    }
+    SL_BIND_CHECK(rc, st, db, err);
     return sl_db_exec_stmt(db, st, "creating a session", err);
 }
 
@@ -52,10 +46,7 @@ int sl_db_session_lookup(sl_db *db, const char *secret, sl_db_user *user,
     SL_STMT_OR_RETURN(st, db, sql, err);
     int rc = sl_db_bind_text(st, 1, hash);
     SL_BIND(rc, sqlite3_bind_int64(st, 2, (int64_t)time(NULL)));
-    if (rc != SQLITE_OK) {
-        sl_db_done(st);
-        return sl_db_fail(db, rc, "binding", err);
-    }
+    SL_BIND_CHECK(rc, st, db, err);
     rc = sqlite3_step(st);
     int ret = SL_OK;
     if (rc == SQLITE_ROW) {
@@ -80,9 +71,6 @@ int sl_db_session_delete(sl_db *db, const char *secret, sl_error *err) {
     sqlite3_stmt *st;
     SL_STMT_OR_RETURN(st, db, sql, err);
     int rc = sl_db_bind_text(st, 1, hash);
-    if (rc != SQLITE_OK) {
-        sl_db_done(st);
-        return sl_db_fail(db, rc, "binding", err);
-    }
+    SL_BIND_CHECK(rc, st, db, err);
     return sl_db_exec_stmt(db, st, "ending a session", err);
 }

@@ -125,10 +125,7 @@ int sl_db_strike_delete_trial(sl_db *db, int64_t trial_id, sl_error *err) {
     sqlite3_stmt *st;
     SL_STMT_OR_RETURN(st, db, sql, err);
     int rc = sqlite3_bind_int64(st, 1, trial_id);
-    if (rc != SQLITE_OK) {
-        sl_db_done(st);
-        return sl_db_fail(db, rc, "binding", err);
-    }
+    SL_BIND_CHECK(rc, st, db, err);
     return sl_db_exec_stmt(db, st, "deleting strikes", err);
 }
 
@@ -224,10 +221,7 @@ static int read_indicators(sl_db *db, sl_db_strike *s, char reasons[][160], sl_e
     sqlite3_stmt *st;
     SL_STMT_OR_RETURN(st, db, sql, err);
     int rc = sqlite3_bind_int64(st, 1, s->id);
-    if (rc != SQLITE_OK) {
-        sl_db_done(st);
-        return sl_db_fail(db, rc, "binding", err);
-    }
+    SL_BIND_CHECK(rc, st, db, err);
     while ((rc = sqlite3_step(st)) == SQLITE_ROW) {
         int v = sqlite3_column_int(st, 0);
         if (v < 0 || v >= SL_DB_NVARIANT)
@@ -332,10 +326,7 @@ int sl_db_strike_get(sl_db *db, int64_t id, sl_db_strike_cb cb, void *ctx, sl_er
     sqlite3_stmt *st;
     SL_STMT_OR_RETURN(st, db, sql, err);
     int rc = sqlite3_bind_int64(st, 1, id);
-    if (rc != SQLITE_OK) {
-        sl_db_done(st);
-        return sl_db_fail(db, rc, "binding", err);
-    }
+    SL_BIND_CHECK(rc, st, db, err);
     int n, ret = each_row(db, st, 1, cb, ctx, &n, err);
     if (ret == SL_OK && n == 0)
         return sl_error_set(err, SL_ENOTFOUND, "id", "no strike %lld", (long long)id);
@@ -400,10 +391,7 @@ int sl_db_strike_list(sl_db *db, const sl_db_strike_filter *f, int64_t *total, s
     rc = bind_filter(st, f);
     SL_BIND(rc, sl_db_bind_named_int64(st, ":limit", f->limit > 0 ? f->limit : -1));
     SL_BIND(rc, sl_db_bind_named_int64(st, ":offset", f->offset));
-    if (rc != SQLITE_OK) {
-        sl_db_done(st);
-        return sl_db_fail(db, rc, "binding", err);
-    }
+    SL_BIND_CHECK(rc, st, db, err);
     int n;
     return each_row(db, st, f->want_indicators, cb, ctx, &n, err);
 }
@@ -419,10 +407,7 @@ int sl_db_strike_patch(sl_db *db, int64_t id, int excluded, int set_label, const
     SL_BIND(rc, sqlite3_bind_int(st, 2, excluded < 0 ? -1 : excluded ? 1 : 0));
     SL_BIND(rc, sqlite3_bind_int(st, 3, set_label ? 1 : 0));
     SL_BIND(rc, sl_db_bind_text_or_null(st, 4, label));
-    if (rc != SQLITE_OK) {
-        sl_db_done(st);
-        return sl_db_fail(db, rc, "binding", err);
-    }
+    SL_BIND_CHECK(rc, st, db, err);
     int ret = sl_db_exec_stmt(db, st, "changing a strike", err);
     if (ret == SL_DB_ECONFLICT)
         return sl_error_set(err, SL_EINVAL, "label", "label must be RFS, MFS, FFS or null");

@@ -68,10 +68,7 @@ int sl_db_subject_delete(sl_db *db, int64_t id, sl_error *err) {
     sqlite3_stmt *st;
     SL_STMT_OR_RETURN(st, db, sql, err);
     int rc = sqlite3_bind_int64(st, 1, id);
-    if (rc != SQLITE_OK) {
-        sl_db_done(st);
-        return sl_db_fail(db, rc, "binding", err);
-    }
+    SL_BIND_CHECK(rc, st, db, err);
     int ret = sl_db_exec_stmt(db, st, "deleting a subject", err);
     if (ret == SL_DB_ECONFLICT)
         return sl_error_set(err, SL_DB_ECONFLICT, "id",
@@ -117,10 +114,7 @@ int sl_db_subject_get(sl_db *db, int64_t id, sl_db_subject_cb cb, void *ctx, sl_
     sqlite3_stmt *st;
     SL_STMT_OR_RETURN(st, db, sql, err);
     int rc = sqlite3_bind_int64(st, 1, id);
-    if (rc != SQLITE_OK) {
-        sl_db_done(st);
-        return sl_db_fail(db, rc, "binding", err);
-    }
+    SL_BIND_CHECK(rc, st, db, err);
     int n, ret = each_row(db, st, cb, ctx, &n, err);
     if (ret == SL_OK && n == 0)
         return sl_error_set(err, SL_ENOTFOUND, "id", "no subject %lld", (long long)id);
@@ -140,10 +134,7 @@ int sl_db_subject_list(sl_db *db, const char *q, int64_t limit, int64_t offset, 
     sqlite3_stmt *st;
     SL_STMT_OR_RETURN(st, db, count, err);
     int rc = sl_db_bind_text_or_null(st, 1, q);
-    if (rc != SQLITE_OK) {
-        sl_db_done(st);
-        return sl_db_fail(db, rc, "binding", err);
-    }
+    SL_BIND_CHECK(rc, st, db, err);
     int64_t n = 0;
     int ret = sl_db_count(db, st, &n, "counting subjects", err);
     if (ret != SL_OK)
@@ -154,10 +145,7 @@ int sl_db_subject_list(sl_db *db, const char *q, int64_t limit, int64_t offset, 
     rc = sl_db_bind_text_or_null(st, 1, q);
     SL_BIND(rc, sqlite3_bind_int64(st, 2, limit > 0 ? limit : -1));
     SL_BIND(rc, sqlite3_bind_int64(st, 3, offset));
-    if (rc != SQLITE_OK) {
-        sl_db_done(st);
-        return sl_db_fail(db, rc, "binding", err);
-    }
+    SL_BIND_CHECK(rc, st, db, err);
     int nrows;
     return each_row(db, st, cb, ctx, &nrows, err);
 }
@@ -168,10 +156,7 @@ int sl_db_subject_find(sl_db *db, const char *code, int64_t *id, sl_error *err) 
     SL_STMT_OR_RETURN(st, db, sql, err);
     *id = 0;
     int rc = sl_db_bind_text(st, 1, code);
-    if (rc != SQLITE_OK) {
-        sl_db_done(st);
-        return sl_db_fail(db, rc, "binding", err);
-    }
+    SL_BIND_CHECK(rc, st, db, err);
     rc = sqlite3_step(st);
     int ret = SL_OK;
     if (rc == SQLITE_ROW)

@@ -27,10 +27,7 @@ int sl_db_token_create(sl_db *db, int64_t user_id, const char *name, char secret
     SL_BIND(rc, sl_db_bind_text(st, 2, name));
     SL_BIND(rc, sl_db_bind_text(st, 3, prefix));
     SL_BIND(rc, sl_db_bind_text(st, 4, hash));
-    if (rc != SQLITE_OK) {
-        sl_db_done(st);
-        return sl_db_fail(db, rc, "binding", err);
-    }
+    SL_BIND_CHECK(rc, st, db, err);
     ret = sl_db_exec_stmt(db, st, "creating a token", err);
     if (ret == SL_DB_ECONFLICT)
         return sl_error_set(err, SL_ENOTFOUND, "user_id", "no user %lld", (long long)user_id);
@@ -48,10 +45,7 @@ int sl_db_token_lookup(sl_db *db, const char *secret, sl_db_user *user, sl_error
     sqlite3_stmt *st;
     SL_STMT_OR_RETURN(st, db, sql, err);
     int rc = sl_db_bind_text(st, 1, hash);
-    if (rc != SQLITE_OK) {
-        sl_db_done(st);
-        return sl_db_fail(db, rc, "binding", err);
-    }
+    SL_BIND_CHECK(rc, st, db, err);
     rc = sqlite3_step(st);
     int ret = SL_OK;
     if (rc == SQLITE_ROW) {
@@ -76,10 +70,7 @@ int sl_db_token_list(sl_db *db, int64_t user_id, sl_db_token_cb cb, void *ctx, s
     sqlite3_stmt *st;
     SL_STMT_OR_RETURN(st, db, sql, err);
     int rc = sl_db_bind_id(st, 1, user_id), ret = SL_OK;
-    if (rc != SQLITE_OK) {
-        sl_db_done(st);
-        return sl_db_fail(db, rc, "binding", err);
-    }
+    SL_BIND_CHECK(rc, st, db, err);
     while ((rc = sqlite3_step(st)) == SQLITE_ROW) {
         sl_db_token t = {
             .id = sqlite3_column_int64(st, 0),
@@ -105,10 +96,7 @@ int sl_db_token_delete(sl_db *db, int64_t id, int64_t user_id, sl_error *err) {
     SL_STMT_OR_RETURN(st, db, sql, err);
     int rc = sqlite3_bind_int64(st, 1, id);
     SL_BIND(rc, sl_db_bind_id(st, 2, user_id));
-    if (rc != SQLITE_OK) {
-        sl_db_done(st);
-        return sl_db_fail(db, rc, "binding", err);
-    }
+    SL_BIND_CHECK(rc, st, db, err);
     int ret = sl_db_exec_stmt(db, st, "revoking a token", err);
     if (ret == SL_OK && sqlite3_changes(db->h) == 0)
         return sl_error_set(err, SL_ENOTFOUND, "id", "no token %lld", (long long)id);

@@ -40,19 +40,13 @@ static int set_tags(sl_db *db, int64_t id, const sl_db_trial *in, sl_error *err)
     sqlite3_stmt *st;
     SL_STMT_OR_RETURN(st, db, q_del, err);
     int rc = sqlite3_bind_int64(st, 1, id);
-    if (rc != SQLITE_OK) {
-        sl_db_done(st);
-        return sl_db_fail(db, rc, "binding", err);
-    }
+    SL_BIND_CHECK(rc, st, db, err);
     int ret = sl_db_exec_stmt(db, st, "clearing tags", err);
     for (int i = 0; ret == SL_OK && i < in->ntags && i < SL_DB_MAX_TAGS; i++) {
         SL_STMT_OR_RETURN(st, db, q_ins, err);
         rc = sqlite3_bind_int64(st, 1, id);
         SL_BIND(rc, sl_db_bind_text(st, 2, in->tags[i]));
-        if (rc != SQLITE_OK) {
-            sl_db_done(st);
-            return sl_db_fail(db, rc, "binding", err);
-        }
+        SL_BIND_CHECK(rc, st, db, err);
         ret = sl_db_exec_stmt(db, st, "storing a tag", err);
         if (ret == SL_DB_ECONFLICT)
             ret = sl_error_set(err, SL_EINVAL, "tags", "tags must be 1 to 64 bytes");
@@ -137,10 +131,7 @@ int sl_db_trial_delete(sl_db *db, int64_t id, sl_error *err) {
     sqlite3_stmt *st;
     SL_STMT_OR_RETURN(st, db, sql, err);
     int rc = sqlite3_bind_int64(st, 1, id);
-    if (rc != SQLITE_OK) {
-        sl_db_done(st);
-        return sl_db_fail(db, rc, "binding", err);
-    }
+    SL_BIND_CHECK(rc, st, db, err);
     int ret = sl_db_exec_stmt(db, st, "deleting a trial", err);
     if (ret == SL_OK && sqlite3_changes(db->h) == 0)
         return sl_error_set(err, SL_ENOTFOUND, "id", "no trial %lld", (long long)id);
@@ -184,10 +175,7 @@ int sl_db_trial_get(sl_db *db, int64_t id, sl_db_trial_cb cb, void *ctx, sl_erro
     sqlite3_stmt *st;
     SL_STMT_OR_RETURN(st, db, sql, err);
     int rc = sqlite3_bind_int64(st, 1, id);
-    if (rc != SQLITE_OK) {
-        sl_db_done(st);
-        return sl_db_fail(db, rc, "binding", err);
-    }
+    SL_BIND_CHECK(rc, st, db, err);
     int n, ret = each_row(db, st, cb, ctx, &n, err);
     if (ret == SL_OK && n == 0)
         return sl_error_set(err, SL_ENOTFOUND, "id", "no trial %lld", (long long)id);
@@ -219,10 +207,7 @@ int sl_db_trial_list(sl_db *db, const sl_db_trial_filter *f, int64_t *total, sl_
     sqlite3_stmt *st;
     SL_STMT_OR_RETURN(st, db, count, err);
     int rc = bind_filter(st, f);
-    if (rc != SQLITE_OK) {
-        sl_db_done(st);
-        return sl_db_fail(db, rc, "binding", err);
-    }
+    SL_BIND_CHECK(rc, st, db, err);
     int64_t n = 0;
     int ret = sl_db_count(db, st, &n, "counting trials", err);
     if (ret != SL_OK)
@@ -233,10 +218,7 @@ int sl_db_trial_list(sl_db *db, const sl_db_trial_filter *f, int64_t *total, sl_
     rc = bind_filter(st, f);
     SL_BIND(rc, sqlite3_bind_int64(st, 8, f->limit > 0 ? f->limit : -1));
     SL_BIND(rc, sqlite3_bind_int64(st, 9, f->offset));
-    if (rc != SQLITE_OK) {
-        sl_db_done(st);
-        return sl_db_fail(db, rc, "binding", err);
-    }
+    SL_BIND_CHECK(rc, st, db, err);
     int nrows;
     return each_row(db, st, cb, ctx, &nrows, err);
 }
@@ -256,10 +238,7 @@ int sl_db_trial_set_result(sl_db *db, int64_t id, const char *status, const char
     SL_BIND(rc, sl_db_bind_text(st, 2, status));
     SL_BIND(rc, sl_db_bind_text(st, 3, reason));
     SL_BIND(rc, sl_db_bind_text_or_null(st, 4, pipeline_version));
-    if (rc != SQLITE_OK) {
-        sl_db_done(st);
-        return sl_db_fail(db, rc, "binding", err);
-    }
+    SL_BIND_CHECK(rc, st, db, err);
     int ret = sl_db_exec_stmt(db, st, "storing the trial status", err);
     if (ret == SL_DB_ECONFLICT)
         return sl_error_set(err, SL_EINVAL, "status", "unknown trial status \"%s\"", status);
@@ -275,10 +254,7 @@ int sl_db_trial_set_result(sl_db *db, int64_t id, const char *status, const char
     SL_BIND(rc, sl_db_bind_text(st, 3, pipeline_version));
     SL_BIND(rc, sl_db_bind_text(st, 4, params_json ? params_json : "{}"));
     SL_BIND(rc, sl_db_bind_text(st, 5, quality_json ? quality_json : "{}"));
-    if (rc != SQLITE_OK) {
-        sl_db_done(st);
-        return sl_db_fail(db, rc, "binding", err);
-    }
+    SL_BIND_CHECK(rc, st, db, err);
     return sl_db_exec_stmt(db, st, "storing the processing record", err);
 }
 
@@ -292,10 +268,7 @@ int sl_db_trial_outdated(sl_db *db, const char *version, int64_t *ids, int max, 
     *n = 0;
     int rc = sl_db_bind_text(st, 1, version);
     SL_BIND(rc, sqlite3_bind_int(st, 2, max));
-    if (rc != SQLITE_OK) {
-        sl_db_done(st);
-        return sl_db_fail(db, rc, "binding", err);
-    }
+    SL_BIND_CHECK(rc, st, db, err);
     while ((rc = sqlite3_step(st)) == SQLITE_ROW && *n < max)
         ids[(*n)++] = sqlite3_column_int64(st, 0);
     int ret =
@@ -311,10 +284,7 @@ int sl_db_trial_processing(sl_db *db, int64_t id, int (*cb)(void *ctx, const sl_
     sqlite3_stmt *st;
     SL_STMT_OR_RETURN(st, db, sql, err);
     int rc = sqlite3_bind_int64(st, 1, id);
-    if (rc != SQLITE_OK) {
-        sl_db_done(st);
-        return sl_db_fail(db, rc, "binding", err);
-    }
+    SL_BIND_CHECK(rc, st, db, err);
     rc = sqlite3_step(st);
     int ret;
     if (rc == SQLITE_ROW) {

@@ -71,10 +71,7 @@ int sl_db_user_create(sl_db *db, const char *name, const char *role, const char 
     int rc = sl_db_bind_text(st, 1, name);
     SL_BIND(rc, sl_db_bind_text(st, 2, role));
     SL_BIND(rc, sl_db_bind_text(st, 3, hash));
-    if (rc != SQLITE_OK) {
-        sl_db_done(st);
-        return sl_db_fail(db, rc, "binding", err);
-    }
+    SL_BIND_CHECK(rc, st, db, err);
     ret = sl_db_exec_stmt(db, st, "creating a user", err);
     if (ret == SL_DB_ECONFLICT)
         return sl_error_set(err, SL_DB_ECONFLICT, "name", "a user named \"%s\" exists", name);
@@ -88,10 +85,7 @@ static int admins_besides(sl_db *db, int64_t id, int64_t *n, sl_error *err) {
     sqlite3_stmt *st;
     SL_STMT_OR_RETURN(st, db, sql, err);
     int rc = sqlite3_bind_int64(st, 1, id);
-    if (rc != SQLITE_OK) {
-        sl_db_done(st);
-        return sl_db_fail(db, rc, "binding", err);
-    }
+    SL_BIND_CHECK(rc, st, db, err);
     return sl_db_count(db, st, n, "counting admins", err);
 }
 
@@ -127,10 +121,7 @@ static int user_update(sl_db *db, int64_t id, const char *role, const char *pass
         SL_STMT_OR_RETURN(st, db, k == 0 ? q_role : q_pw, err);
         int rc = sqlite3_bind_int64(st, 1, id);
         SL_BIND(rc, sl_db_bind_text(st, 2, v));
-        if (rc != SQLITE_OK) {
-            sl_db_done(st);
-            return sl_db_fail(db, rc, "binding", err);
-        }
+        SL_BIND_CHECK(rc, st, db, err);
         if ((ret = sl_db_exec_stmt(db, st, "updating a user", err)) != SL_OK)
             return ret;
     }
@@ -138,10 +129,7 @@ static int user_update(sl_db *db, int64_t id, const char *role, const char *pass
         sqlite3_stmt *st;
         SL_STMT_OR_RETURN(st, db, q_sess, err);
         int rc = sqlite3_bind_int64(st, 1, id);
-        if (rc != SQLITE_OK) {
-            sl_db_done(st);
-            return sl_db_fail(db, rc, "binding", err);
-        }
+        SL_BIND_CHECK(rc, st, db, err);
         ret = sl_db_exec_stmt(db, st, "ending sessions", err);
     }
     return ret;
@@ -172,10 +160,7 @@ static int user_delete(sl_db *db, int64_t id, sl_error *err) {
     sqlite3_stmt *st;
     SL_STMT_OR_RETURN(st, db, sql, err);
     int rc = sqlite3_bind_int64(st, 1, id);
-    if (rc != SQLITE_OK) {
-        sl_db_done(st);
-        return sl_db_fail(db, rc, "binding", err);
-    }
+    SL_BIND_CHECK(rc, st, db, err);
     return sl_db_exec_stmt(db, st, "deleting a user", err);
 }
 
@@ -198,10 +183,7 @@ int sl_db_user_get(sl_db *db, int64_t id, sl_db_user *out, sl_error *err) {
     sqlite3_stmt *st;
     SL_STMT_OR_RETURN(st, db, sql, err);
     int rc = sqlite3_bind_int64(st, 1, id);
-    if (rc != SQLITE_OK) {
-        sl_db_done(st);
-        return sl_db_fail(db, rc, "binding", err);
-    }
+    SL_BIND_CHECK(rc, st, db, err);
     rc = sqlite3_step(st);
     int ret = SL_OK;
     if (rc == SQLITE_ROW)
@@ -251,10 +233,7 @@ int sl_db_user_login(sl_db *db, const char *name, const char *password, sl_db_us
     sqlite3_stmt *st;
     SL_STMT_OR_RETURN(st, db, sql, err);
     int rc = sl_db_bind_text(st, 1, name);
-    if (rc != SQLITE_OK) {
-        sl_db_done(st);
-        return sl_db_fail(db, rc, "binding", err);
-    }
+    SL_BIND_CHECK(rc, st, db, err);
     rc = sqlite3_step(st);
     char hash[ENCODED_MAX] = "";
     if (rc == SQLITE_ROW) {
