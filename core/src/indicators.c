@@ -14,14 +14,6 @@
 #include <math.h>
 #include <string.h>
 
-/* Reduced column of each full coordinate (locked joints share a column). */
-static void reduced_columns(int col[SL_MAX_DOF], const sl_tree *t) {
-    col[0] = 0;
-    col[1] = 1;
-    for (int i = 0; i < t->nseg; i++)
-        col[2 + i] = 2 + t->group_of[i];
-}
-
 /* 1/2 v^T M v for a tree-sparse M (non-zero only between ancestors). */
 static double tree_energy(const double M[SL_MAX_DOF][SL_MAX_DOF], const sl_dof_tree *d,
                           const double *v) {
@@ -41,8 +33,8 @@ int sl_ind_prepare(sl_strike_prep *p, const sl_tree *t, const sl_model *m, const
         t->tree_of_seg[contact_segment] < 0)
         return sl_error_set(err, SL_EINVAL, "contact_foot",
                             "the contact hindfoot is not part of this model variant");
-    int n = t->ndof, nq = t->nq, col[SL_MAX_DOF];
-    reduced_columns(col, t);
+    int n = t->ndof, nq = t->nq;
+    const int *col = t->red_col;
     p->ndof = n;
     p->body_mass = m->body_mass;
 
@@ -98,7 +90,6 @@ int sl_ind_prepare(sl_strike_prep *p, const sl_tree *t, const sl_model *m, const
     }
     p->angle_col = col[2 + ihf];
     B[2][p->angle_col] = 1.0;
-    p->theta_hf = s->q[2 + ihf];
     p->cos_hf = s->cs[ihf];
     p->sin_hf = s->sn[ihf];
     double yd = 0.0;

@@ -61,11 +61,7 @@ void sl_inertia_mass_matrix(double M[SL_MAX_DOF][SL_MAX_DOF], const sl_tree *t,
 
 void sl_inertia_reduce(double Mr[SL_MAX_DOF][SL_MAX_DOF],
                        const double M[SL_MAX_DOF][SL_MAX_DOF], const sl_tree *t) {
-    int col[SL_MAX_DOF];
-    col[0] = 0;
-    col[1] = 1;
-    for (int i = 0; i < t->nseg; i++)
-        col[2 + i] = 2 + t->group_of[i];
+    const int *col = t->red_col;
     for (int r = 0; r < t->ndof; r++)
         for (int c = 0; c < t->ndof; c++)
             Mr[r][c] = 0.0;

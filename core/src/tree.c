@@ -98,7 +98,10 @@ int sl_tree_build(sl_tree *t, const sl_model *m, const sl_variant *v, int root_p
         if (group_of_label[label] < 0)
             group_of_label[label] = t->ngroup++;
         t->group_of[i] = group_of_label[label];
+        t->red_col[2 + i] = 2 + t->group_of[i];
     }
+    t->red_col[0] = 0;
+    t->red_col[1] = 1;
     /* a group hangs from the group of the parent of its first (topmost)
      * segment; welds join segments sharing a point, so that is unique */
     for (int g = 0; g < t->ngroup; g++)

@@ -111,6 +111,7 @@ typedef struct sl_tree {
     int ngroup;
     int group_of[SL_MAX_SEG];   /* reduced angle index of tree index i */
     int group_parent[SL_MAX_SEG]; /* parent group of group g, -1 if on the root point */
+    int red_col[SL_MAX_DOF];    /* reduced column of full coordinate c: 0, 1, 2 + group_of */
     int ndof;                   /* 2 + ngroup */
     sl_dof_tree dof;            /* x -> y -> weld groups: the tree of the reduced M */
 } sl_tree;
@@ -157,8 +158,7 @@ typedef struct sl_indicators {
 typedef struct sl_strike_prep {
     int ndof;
     int angle_col;               /* reduced column of the contact hindfoot angle */
-    double theta_hf;             /* rad, contact hindfoot absolute angle */
-    double cos_hf, sin_hf;       /* its cosine and sine */
+    double cos_hf, sin_hf;       /* cosine and sine of the contact hindfoot's angle */
     double body_mass;            /* kg */
     double T;                    /* J */
     double ydot_ankle;           /* m/s, measured vertical velocity of the contact ankle */
