@@ -478,22 +478,26 @@ static int answer(const sl_eval_request *req, int sweep, cJSON *out, sl_error *e
     cJSON_AddNumberToObject(si, "step", req->si_step);
     cJSON *rows = cJSON_AddArrayToObject(out, "rows");
     int n = (int)floor((req->si_to - req->si_from) / req->si_step + 1e-9) + 1;
-    for (int k = 0; k < n; k++) {
-        double x = req->si_from + k * req->si_step;
-        if (x > req->si_to)
-            x = req->si_to;
-        sl_contact c;
-        sl_indicators r;
-        if ((rc = sl_sole_contact(&c, &req->model.sole[req->foot], x, err)) ||
-            (rc = sl_ind_at_contact(&r, &p, &c, 0, err)))
-            return rc;
+    double *x = malloc(sizeof *x * (size_t)n);
+    sl_indicators *r = malloc(sizeof *r * (size_t)n);
+    if (!x || !r) {
+        free(x);
+        free(r);
+        return sl_error_set(err, SL_ENOMEM, "", "out of memory");
+    }
+    for (int k = 0; k < n; k++)
+        x[k] = fmin(req->si_to, req->si_from + k * req->si_step);
+    rc = sl_sweep_run(r, &p, &req->model.sole[req->foot], x, n, err);
+    for (int k = 0; !rc && k < n; k++) {
         cJSON *row = cJSON_CreateObject();
-        cJSON_AddNumberToObject(row, "si", x);
-        cJSON_AddStringToObject(row, "pattern", sl_sole_pattern(x));
-        add_indicators(row, &r, &req->model);
+        cJSON_AddNumberToObject(row, "si", x[k]);
+        cJSON_AddStringToObject(row, "pattern", sl_sole_pattern(x[k]));
+        add_indicators(row, &r[k], &req->model);
         cJSON_AddItemToArray(rows, row);
     }
-    return SL_OK;
+    free(x);
+    free(r);
+    return rc;
 }
 
 int sl_evaljson_handle(const char *body, size_t len, int sweep, char **out_json) {
