@@ -19,8 +19,8 @@ int sl_db_audit(sl_db *db, int64_t user_id, const char *action, const char *enti
     return sl_db_exec_stmt(db, st, "writing the audit log", err);
 }
 
-int sl_db_audit_list(sl_db *db, int64_t limit, int64_t offset, int64_t *total, sl_db_audit_cb cb,
-                     void *ctx, sl_error *err) {
+static int audit_list_snapshot(sl_db *db, int64_t limit, int64_t offset, int64_t *total,
+                               sl_db_audit_cb cb, void *ctx, sl_error *err) {
     static const char count[] = "SELECT count(*) FROM audit";
     static const char sql[] =
         "SELECT id, at, user_name, action, entity, entity_id, detail FROM audit"
@@ -59,4 +59,13 @@ int sl_db_audit_list(sl_db *db, int64_t limit, int64_t offset, int64_t *total, s
         ret = sl_db_fail(db, rc, "reading the audit log", err);
     sl_db_done(st);
     return ret;
+}
+
+int sl_db_audit_list(sl_db *db, int64_t limit, int64_t offset, int64_t *total, sl_db_audit_cb cb,
+                     void *ctx, sl_error *err) {
+    int started;
+    int ret = sl_db_read_begin(db, &started, err);
+    if (ret != SL_OK)
+        return ret;
+    return sl_db_read_end(db, started, audit_list_snapshot(db, limit, offset, total, cb, ctx, err));
 }

@@ -132,7 +132,16 @@ static int exec_simple(sl_db *db, const char *sql, const char *what, sl_error *e
     return SL_OK;
 }
 
+/* Process-wide SQLite settings, before its first use: no allocation
+ * statistics (they take a global mutex on every malloc, which the server's
+ * threads then queue on). */
+static void configure_sqlite(void) {
+    (void)sqlite3_config(SQLITE_CONFIG_MEMSTATUS, 0);
+}
+
 int sl_db_open(sl_db **out, const char *path, sl_error *err) {
+    static pthread_once_t once = PTHREAD_ONCE_INIT;
+    pthread_once(&once, configure_sqlite);
     *out = NULL;
     sl_db *db = calloc(1, sizeof *db);
     if (!db)
@@ -380,6 +389,26 @@ int sl_db_tx_begin(sl_db *db, int *started, sl_error *err) {
     int ret = sl_db_begin(db, err);
     if (ret == SL_OK)
         *started = 1;
+    return ret;
+}
+
+int sl_db_read_begin(sl_db *db, int *started, sl_error *err) {
+    static const char sql[] = "BEGIN DEFERRED";
+    *started = 0;
+    if (!sqlite3_get_autocommit(db->h))
+        return SL_OK;
+    sqlite3_stmt *st = sl_db_stmt(db, sql, err);
+    if (!st)
+        return err ? err->code : SL_EIO;
+    int ret = sl_db_exec_stmt(db, st, "starting a read", err);
+    if (ret == SL_OK)
+        *started = 1;
+    return ret;
+}
+
+int sl_db_read_end(sl_db *db, int started, int ret) {
+    if (started)
+        sl_db_rollback(db); /* nothing was written: ending the read is all it does */
     return ret;
 }
 

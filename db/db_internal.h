@@ -94,4 +94,11 @@ int sl_db_count(sl_db *db, sqlite3_stmt *st, int64_t *out, const char *what, sl_
  * commit (ret == 0) or roll back. */
 int sl_db_tx_begin(sl_db *db, int *started, sl_error *err);
 int sl_db_tx_end(sl_db *db, int started, int ret, sl_error *err);
+
+/* One read snapshot around several queries (a count and the page it
+ * describes): they agree with each other, and the WAL read lock is taken
+ * once instead of once per statement. Nested inside an open transaction it
+ * does nothing. read_end passes ret through. */
+int sl_db_read_begin(sl_db *db, int *started, sl_error *err);
+int sl_db_read_end(sl_db *db, int started, int ret);
 #endif

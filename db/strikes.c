@@ -361,8 +361,8 @@ static int bind_filter(sqlite3_stmt *st, const sl_db_strike_filter *f) {
     return rc;
 }
 
-int sl_db_strike_list(sl_db *db, const sl_db_strike_filter *f, int64_t *total, sl_db_strike_cb cb,
-                      void *ctx, sl_error *err) {
+static int strike_list_snapshot(sl_db *db, const sl_db_strike_filter *f, int64_t *total,
+                                sl_db_strike_cb cb, void *ctx, sl_error *err) {
     int sort = 0;
     if (f->sort) {
         for (sort = 0; sort < NSORT && strcmp(f->sort, sort_names[sort]); sort++)
@@ -394,6 +394,15 @@ int sl_db_strike_list(sl_db *db, const sl_db_strike_filter *f, int64_t *total, s
     SL_BIND_CHECK(rc, st, db, err);
     int n;
     return each_row(db, st, f->want_indicators, cb, ctx, &n, err);
+}
+
+int sl_db_strike_list(sl_db *db, const sl_db_strike_filter *f, int64_t *total, sl_db_strike_cb cb,
+                      void *ctx, sl_error *err) {
+    int started;
+    int ret = sl_db_read_begin(db, &started, err);
+    if (ret != SL_OK)
+        return ret;
+    return sl_db_read_end(db, started, strike_list_snapshot(db, f, total, cb, ctx, err));
 }
 
 int sl_db_strike_patch(sl_db *db, int64_t id, int excluded, int set_label, const char *label,

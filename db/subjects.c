@@ -121,8 +121,8 @@ int sl_db_subject_get(sl_db *db, int64_t id, sl_db_subject_cb cb, void *ctx, sl_
     return ret;
 }
 
-int sl_db_subject_list(sl_db *db, const char *q, int64_t limit, int64_t offset, int64_t *total,
-                       sl_db_subject_cb cb, void *ctx, sl_error *err) {
+static int subject_list_snapshot(sl_db *db, const char *q, int64_t limit, int64_t offset,
+                                 int64_t *total, sl_db_subject_cb cb, void *ctx, sl_error *err) {
     /* instr() rather than LIKE: % and _ in q are plain characters */
     static const char count[] =
         "SELECT count(*) FROM subjects s WHERE ?1 IS NULL OR instr(lower(s.code), lower(?1)) > 0"
@@ -148,6 +148,16 @@ int sl_db_subject_list(sl_db *db, const char *q, int64_t limit, int64_t offset, 
     SL_BIND_CHECK(rc, st, db, err);
     int nrows;
     return each_row(db, st, cb, ctx, &nrows, err);
+}
+
+int sl_db_subject_list(sl_db *db, const char *q, int64_t limit, int64_t offset, int64_t *total,
+                       sl_db_subject_cb cb, void *ctx, sl_error *err) {
+    int started;
+    int ret = sl_db_read_begin(db, &started, err);
+    if (ret != SL_OK)
+        return ret;
+    return sl_db_read_end(db, started,
+                          subject_list_snapshot(db, q, limit, offset, total, cb, ctx, err));
 }
 
 int sl_db_subject_find(sl_db *db, const char *code, int64_t *id, sl_error *err) {

@@ -193,8 +193,8 @@ static int bind_filter(sqlite3_stmt *st, const sl_db_trial_filter *f) {
     return rc;
 }
 
-int sl_db_trial_list(sl_db *db, const sl_db_trial_filter *f, int64_t *total, sl_db_trial_cb cb,
-                     void *ctx, sl_error *err) {
+static int trial_list_snapshot(sl_db *db, const sl_db_trial_filter *f, int64_t *total,
+                               sl_db_trial_cb cb, void *ctx, sl_error *err) {
     static const char count[] =
         "SELECT count(*) FROM trials t JOIN subjects s ON s.id = t.subject_id" TRIAL_WHERE;
     int sort = 0;
@@ -221,6 +221,15 @@ int sl_db_trial_list(sl_db *db, const sl_db_trial_filter *f, int64_t *total, sl_
     SL_BIND_CHECK(rc, st, db, err);
     int nrows;
     return each_row(db, st, cb, ctx, &nrows, err);
+}
+
+int sl_db_trial_list(sl_db *db, const sl_db_trial_filter *f, int64_t *total, sl_db_trial_cb cb,
+                     void *ctx, sl_error *err) {
+    int started;
+    int ret = sl_db_read_begin(db, &started, err);
+    if (ret != SL_OK)
+        return ret;
+    return sl_db_read_end(db, started, trial_list_snapshot(db, f, total, cb, ctx, err));
 }
 
 int sl_db_trial_set_result(sl_db *db, int64_t id, const char *status, const char *reason,

@@ -494,11 +494,15 @@ int sl_http_serve(const sl_http_config *cfg) {
         fprintf(stderr, "strikelab serve: --bind %s is not an IPv4 or IPv6 address\n", cfg->bind);
         goto stop_workers;
     }
+    /* 16 KiB of connection memory, not 64: MHD clears the pool between the
+     * requests of a keep-alive connection, and at 64 KiB that clearing cost a
+     * quarter of the small-read throughput (measured with bench_http.sh).
+     * Bodies are copied out as they arrive, so the pool only holds headers. */
     srv->daemon = MHD_start_daemon(
         flags, (uint16_t)cfg->port, NULL, NULL, on_request, srv, MHD_OPTION_SOCK_ADDR, sa,
         MHD_OPTION_THREAD_POOL_SIZE, (unsigned)(cfg->threads < 1 ? 1 : cfg->threads),
         MHD_OPTION_CONNECTION_LIMIT, (unsigned)1024, MHD_OPTION_PER_IP_CONNECTION_LIMIT,
-        (unsigned)256, MHD_OPTION_CONNECTION_MEMORY_LIMIT, (size_t)(64 * 1024),
+        (unsigned)256, MHD_OPTION_CONNECTION_MEMORY_LIMIT, (size_t)(16 * 1024),
         MHD_OPTION_CONNECTION_TIMEOUT, (unsigned)30, MHD_OPTION_LISTEN_BACKLOG_SIZE, (unsigned)512,
         MHD_OPTION_NOTIFY_COMPLETED, on_completed, srv, MHD_OPTION_END);
     if (!srv->daemon) {

@@ -152,6 +152,17 @@ static void test_subjects(void **state) {
     assert_int_equal(sl_db_subject_list(f->db, NULL, 10, 0, &total, count_cb, &n, &err), SL_OK);
     assert_int_equal(total, 2);
     assert_int_equal(n, 2);
+    /* inside a write transaction the listing reads that transaction (it must
+     * neither commit nor end it), and the rollback then removes the row */
+    assert_int_equal(sl_db_begin(f->db, &err), SL_OK);
+    sl_db_subject tmp = {.code = "T-1", .mass = NAN, .height = NAN};
+    assert_int_equal(sl_db_subject_create(f->db, &tmp, NULL, &err), SL_OK);
+    assert_int_equal(sl_db_subject_list(f->db, NULL, 1, 0, &total, count_cb, &n, &err), SL_OK);
+    assert_int_equal(total, 3);
+    assert_int_equal(sl_db_subject_list(f->db, NULL, 1, 0, &total, count_cb, &n, &err), SL_OK);
+    sl_db_rollback(f->db);
+    assert_int_equal(sl_db_subject_list(f->db, NULL, 10, 0, &total, count_cb, &n, &err), SL_OK);
+    assert_int_equal(total, 2);
     sl_db_subject upd = {.code = "A-2", .mass = 60, .height = NAN};
     assert_int_equal(sl_db_subject_update(f->db, a, &upd, &err), SL_OK);
     assert_int_equal(sl_db_subject_update(f->db, 9999, &upd, &err), SL_ENOTFOUND);
