@@ -103,8 +103,8 @@ static double time_eval(const sl_model *m, const sl_variant *v, const strike *s,
     return (now_ns() - t0) / reps;
 }
 
-static double time_sweep(const sl_model *m, const sl_variant *v, const strike *s,
-                         const double *si, int baseline) {
+static double time_sweep(const sl_model *m, const sl_variant *v, const strike *s, const double *si,
+                         int baseline) {
     static sl_indicators rows[NSI];
     int hf = m->foot_segment[0];
     sl_tree trees[NVAR];
@@ -217,8 +217,8 @@ int sl_cmd_bench(int argc, char **argv) {
     printf("%-8s %11s %14s %8s %16s\n", "variant", "eval (ns)", "baseline (ns)", "ratio",
            "from scratch (ns)");
     for (int j = 0; j < NVAR; j++)
-        printf("%-8s %11.0f %14.0f %7.1fx %16.0f\n", variants[j], fast.eval_ns[j],
-               base.eval_ns[j], base.eval_ns[j] / fast.eval_ns[j], fast.chain_ns[j]);
+        printf("%-8s %11.0f %14.0f %7.1fx %16.0f\n", variants[j], fast.eval_ns[j], base.eval_ns[j],
+               base.eval_ns[j] / fast.eval_ns[j], fast.chain_ns[j]);
     printf("\neval: 13 points -> state, M, LTDL factor, every indicator and qdot_plus, with the\n"
            "variant's tree built once; from scratch adds the model check and the tree build.\n");
     printf("\nsweep 101 SI x 30 strikes x 5 variants: %.3f ms (baseline %.1f ms, %.0fx)\n",

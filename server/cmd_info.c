@@ -134,7 +134,8 @@ int sl_cmd_info(int argc, char **argv) {
     cJSON_AddItemToObject(root, "labels", labels_json(t.labels, t.npoints));
     const char *axes[3] = {"X", "Y", "Z"};
     cJSON_AddStringToObject(root, "vertical_axis",
-                            t.vertical_axis >= 0 && t.vertical_axis <= 2 ? axes[t.vertical_axis] : "?");
+                            t.vertical_axis >= 0 && t.vertical_axis <= 2 ? axes[t.vertical_axis]
+                                                                         : "?");
     cJSON_AddNumberToObject(root, "analog_rate", t.analog_rate);
     cJSON_AddNumberToObject(root, "analog_channels", t.nanalog);
     cJSON_AddNumberToObject(root, "analog_samples", (double)t.nanalog_samples);

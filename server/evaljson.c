@@ -57,8 +57,8 @@ static int check_known(const cJSON *obj, const char *const *known, const char *w
 
 /* points / velocities: an object of [x, y] pairs keyed by point name. Points
  * the variant does not use may be absent; absent ones become NaN. */
-static int parse_points(double (*out)[2], const cJSON *obj, const char *what,
-                        const sl_model *m, const sl_variant *v, sl_error *err) {
+static int parse_points(double (*out)[2], const cJSON *obj, const char *what, const sl_model *m,
+                        const sl_variant *v, sl_error *err) {
     char field[SL_ERROR_FIELD_LEN];
     for (int p = 0; p < SL_NPOINT; p++)
         out[p][0] = out[p][1] = NAN;
@@ -86,8 +86,7 @@ static int parse_points(double (*out)[2], const cJSON *obj, const char *what,
     return SL_OK;
 }
 
-static int parse_segment(sl_segment_params *sp, const cJSON *obj, const char *name,
-                         sl_error *err) {
+static int parse_segment(sl_segment_params *sp, const cJSON *obj, const char *name, sl_error *err) {
     static const char *const known[] = {"length", "com", "mass", "inertia", NULL};
     char where[SL_ERROR_FIELD_LEN], field[SL_ERROR_FIELD_LEN];
     snprintf(where, sizeof where, "anthropometrics.%.23s", name);
@@ -234,8 +233,7 @@ static int parse_variant(sl_variant *v, const sl_model *m, const cJSON *item, in
         }
     }
     if (!((v->kept >> m->foot_segment[foot]) & 1u))
-        return bad(err, "model.segments", "%s must include the contact hindfoot",
-                   "model.segments");
+        return bad(err, "model.segments", "%s must include the contact hindfoot", "model.segments");
     return SL_OK;
 }
 
@@ -271,11 +269,11 @@ static int parse_si_range(sl_eval_request *req, const cJSON *si, sl_error *err) 
 
 static int parse_tree(sl_eval_request *req, const cJSON *root, int sweep, sl_error *err) {
     static const char *const known_eval[] = {
-        "model", "contact_foot", "strike_index", "contact", "points", "velocities",
-        "anthropometrics", "body_mass", "sole", NULL};
+        "model",      "contact_foot",    "strike_index", "contact", "points",
+        "velocities", "anthropometrics", "body_mass",    "sole",    NULL};
     static const char *const known_sweep[] = {
-        "model", "contact_foot", "strike_index", "contact", "points", "velocities",
-        "anthropometrics", "body_mass", "sole", "si", NULL};
+        "model",           "contact_foot", "strike_index", "contact", "points", "velocities",
+        "anthropometrics", "body_mass",    "sole",         "si",      NULL};
     if (!cJSON_IsObject(root))
         return bad(err, "", "%s", "the request body must be a JSON object");
     int rc = check_known(root, sweep ? known_sweep : known_eval, "", err);
@@ -302,8 +300,7 @@ static int parse_tree(sl_eval_request *req, const cJSON *root, int sweep, sl_err
         return rc;
     for (int f = 0; f < 2; f++)
         if (hf_changed[f] && !sole_given[f])
-            sl_sole_default(&req->model.sole[f],
-                            req->model.seg[req->model.foot_segment[f]].length);
+            sl_sole_default(&req->model.sole[f], req->model.seg[req->model.foot_segment[f]].length);
     double mass = 0.0;
     for (int s = 0; s < req->model.nseg; s++)
         mass += req->model.seg[s].mass;
@@ -438,18 +435,22 @@ char *sl_evaljson_pretty(const char *json) {
 
 static int status_of(int code) {
     switch (code) {
-    case SL_ERANGE: return 413;
-    case SL_ESINGULAR: return 422;
-    case SL_ENOMEM: return 500;
-    default: return 400;
+    case SL_ERANGE:
+        return 413;
+    case SL_ESINGULAR:
+        return 422;
+    case SL_ENOMEM:
+        return 500;
+    default:
+        return 400;
     }
 }
 
 static int answer(const sl_eval_request *req, int sweep, cJSON *out, sl_error *err) {
     sl_strike_prep p;
     int rc = sl_prepare_points(&p, &req->model, &req->variant, req->foot,
-                               (const double(*)[2])req->points,
-                               (const double(*)[2])req->velocities, err);
+                               (const double(*)[2])req->points, (const double(*)[2])req->velocities,
+                               err);
     if (rc)
         return rc;
     cJSON_AddStringToObject(out, "model", req->variant.name);

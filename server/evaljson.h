@@ -21,14 +21,13 @@ typedef struct sl_eval_request {
     double velocities[SL_NPOINT][2];
     int has_strike_index;
     double strike_index;
-    sl_contact contact;     /* from strike_index via the sole, or given */
+    sl_contact contact;             /* from strike_index via the sole, or given */
     double si_from, si_to, si_step; /* sweep only */
 } sl_eval_request;
 
 /* Parse body[0..len) (not NUL-terminated necessarily). sweep != 0 also reads
  * "si". On error, err->field names the JSON field. */
-int sl_evaljson_parse(sl_eval_request *req, const char *body, size_t len, int sweep,
-                      sl_error *err);
+int sl_evaljson_parse(sl_eval_request *req, const char *body, size_t len, int sweep, sl_error *err);
 
 /* Answer a request body. Returns the HTTP status (200, 400, 413, 422, 500)
  * and sets *out_json (caller frees) to the response or error body. */

@@ -587,12 +587,18 @@ static const char *const sweep_names[NSWEEPQ] = {"Tc", "xi", "m_eff", "chi", "mu
 
 static double sweep_value(const sl_indicators *r, int q) {
     switch (q) {
-    case 0: return r->Tc;
-    case 1: return r->xi;
-    case 2: return r->m_eff;
-    case 3: return r->chi;
-    case 4: return r->mu_c;
-    default: return r->Tc_tilde;
+    case 0:
+        return r->Tc;
+    case 1:
+        return r->xi;
+    case 2:
+        return r->m_eff;
+    case 3:
+        return r->chi;
+    case 4:
+        return r->mu_c;
+    default:
+        return r->Tc_tilde;
     }
 }
 
@@ -751,8 +757,9 @@ int sl_http_analysis_sweep(sl_http_req *req) {
             snprintf(name, sizeof name, "%s_sd", sweep_names[q]);
             cJSON *sda = cJSON_AddArrayToObject(go, name);
             for (int i = 0; i < x->nsi; i++)
-                cJSON_AddItemToArray(sda, g->n > 1 ? cJSON_CreateNumber(sqrt(g->m2[q][i] / (g->n - 1)))
-                                                   : cJSON_CreateNull());
+                cJSON_AddItemToArray(sda, g->n > 1
+                                              ? cJSON_CreateNumber(sqrt(g->m2[q][i] / (g->n - 1)))
+                                              : cJSON_CreateNull());
         }
         for (int i = 0; i < x->nsi; i++) {
             tput_cell(&csv, g->key);

@@ -10,17 +10,25 @@ static const struct {
     int (*run)(int argc, char **argv);
     const char *help;
 } commands[] = {
-    {"eval", sl_cmd_eval, "eval [FILE]        indicators of one state (evaluate body, stdin if no FILE)"},
+    {"eval", sl_cmd_eval,
+     "eval [FILE]        indicators of one state (evaluate body, stdin if no FILE)"},
     {"sweep", sl_cmd_sweep, "sweep [FILE]       indicators along the sole (sweep body)"},
     {"bench", sl_cmd_bench, "bench [--json]     speed of the indicator core"},
-    {"analyze", sl_cmd_analyze, "analyze FILE... [--subject S.json] [--map M.json] [--belt-speed V]  analysed strikes as JSON"},
-    {"synth", sl_cmd_synth, "synth --pattern RFS --format c3d|csv|csv-force ... -o FILE  synthetic trial"},
-    {"bench-trial", sl_cmd_bench_trial, "bench-trial [--json]  speed of a 10 s trial, bytes to strikes"},
-    {"serve", sl_cmd_serve, "serve [--db PATH] [--port N] [--bind ADDR] [--web DIR]  the lab server"},
+    {"analyze", sl_cmd_analyze,
+     "analyze FILE... [--subject S.json] [--map M.json] [--belt-speed V]  analysed strikes as "
+     "JSON"},
+    {"synth", sl_cmd_synth,
+     "synth --pattern RFS --format c3d|csv|csv-force ... -o FILE  synthetic trial"},
+    {"bench-trial", sl_cmd_bench_trial,
+     "bench-trial [--json]  speed of a 10 s trial, bytes to strikes"},
+    {"serve", sl_cmd_serve,
+     "serve [--db PATH] [--port N] [--bind ADDR] [--web DIR]  the lab server"},
     {"user", sl_cmd_user, "user add NAME --role R | passwd NAME | list | del NAME  accounts"},
     {"backup", sl_cmd_backup, "backup DEST [--db PATH]  online copy of the lab database"},
-    {"info", sl_cmd_info, "info FILE          what a lab file holds (frames, rates, labels, plates) as JSON"},
-    {"bench-read", sl_cmd_bench_read, "bench-read [--json] [-n N] [FILE...]  reader throughput, MB/s (default: every real .c3d)"},
+    {"info", sl_cmd_info,
+     "info FILE          what a lab file holds (frames, rates, labels, plates) as JSON"},
+    {"bench-read", sl_cmd_bench_read,
+     "bench-read [--json] [-n N] [FILE...]  reader throughput, MB/s (default: every real .c3d)"},
 };
 
 static void usage(FILE *f) {
