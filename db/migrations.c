@@ -135,6 +135,20 @@ static const char *const migrations[] = {
     "CREATE INDEX strikes_si ON strikes(excluded, si);"
     "CREATE INDEX strikes_foot ON strikes(foot, excluded);"
     "CREATE INDEX trials_created ON trials(created);",
+    /* 3: uploads staged while their bodies arrive (uploads.c): the parts in
+     * arrival order, moved to trial_files by the upload's transaction */
+    "CREATE TABLE uploads ("
+    " id INTEGER PRIMARY KEY,"
+    " trial_id INTEGER NOT NULL REFERENCES trials(id) ON DELETE CASCADE,"
+    " name TEXT NOT NULL CHECK (length(name) BETWEEN 1 AND 200),"
+    " received INTEGER NOT NULL DEFAULT 0 CHECK (received >= 0),"
+    " created TEXT NOT NULL DEFAULT " NOW ");"
+    "CREATE TABLE upload_parts ("
+    " id INTEGER PRIMARY KEY,"
+    " upload_id INTEGER NOT NULL REFERENCES uploads(id) ON DELETE CASCADE,"
+    " data BLOB NOT NULL);"
+    "CREATE INDEX upload_parts_upload ON upload_parts(upload_id, id);"
+    "CREATE INDEX uploads_trial ON uploads(trial_id);",
 };
 
 #define NMIGRATION ((int)(sizeof migrations / sizeof migrations[0]))

@@ -200,6 +200,24 @@ int sl_db_file_list(sl_db *db, int64_t trial_id, int with_data, sl_db_file_cb cb
 int sl_db_file_get(sl_db *db, int64_t trial_id, int64_t file_id, sl_db_file_cb cb, void *ctx,
                    sl_error *err);
 
+/* ---- uploads staged while they arrive (uploads.c) --------------------- */
+
+/* A new staging row for a file named name of trial trial_id: SL_ENOTFOUND
+ * if there is no such trial, SL_DB_ECONFLICT if it has a file of that name
+ * (both known before the body is sent). */
+int sl_db_upload_start(sl_db *db, int64_t trial_id, const char *name, int64_t *id, sl_error *err);
+/* Append n bytes (one part, its own transaction unless one is open). */
+int sl_db_upload_append(sl_db *db, int64_t id, const void *data, size_t n, sl_error *err);
+/* All the bytes received so far, in order, in a malloc'd buffer (NUL after
+ * the last byte; the caller frees it). */
+int sl_db_upload_read(sl_db *db, int64_t id, char **data, size_t *n, sl_error *err);
+/* Remove a staging row and its parts (inside the upload's transaction once
+ * the file is stored; alone for an abandoned upload). Absent: SL_OK. */
+int sl_db_upload_discard(sl_db *db, int64_t id, sl_error *err);
+/* Remove every staging row (at server start: uploads cut off by a crash or
+ * a kill); *n receives how many, may be NULL. */
+int sl_db_upload_discard_all(sl_db *db, int64_t *n, sl_error *err);
+
 /* ---- strikes (strikes.c) ---------------------------------------------- */
 
 #define SL_DB_NVARIANT 5

@@ -30,6 +30,7 @@
 #define SL_HTTP_UPLOAD_MAX (64u << 20)     /* one uploaded file: 64 MiB */
 #define SL_HTTP_SMALL_MAX (64u << 10)      /* bodies of routes taking none */
 #define SL_HTTP_BODY_BUDGET (512ull << 20) /* all request bodies held at once */
+#define SL_HTTP_UPLOAD_PART (256u << 10)   /* raw bodies staged in the database in parts */
 #define SL_HTTP_SESSION_TTL (12 * 3600)    /* s */
 
 enum sl_http_role { SL_ROLE_NONE = 0, SL_ROLE_VIEWER = 1, SL_ROLE_MEMBER = 2, SL_ROLE_ADMIN = 3 };
@@ -52,6 +53,12 @@ typedef struct sl_http_route {
     int role;            /* minimum role (ignored with SL_R_PUBLIC) */
     unsigned flags;
     sl_http_handler fn;
+    /* SL_R_RAW routes that stream their body to the database: called on a
+     * worker with each part (req->body, req->len <= about UPLOAD_PART) while
+     * the body arrives, after authorization; 0, or -1 with the error
+     * response set (the rest of the body is then read and dropped). fn runs
+     * when the body is complete, with the last part in req->body. */
+    sl_http_handler stage;
 } sl_http_route;
 
 extern const sl_http_route sl_http_routes[];
@@ -81,7 +88,9 @@ struct sl_http_req {
     char *body;
     size_t len, cap, limit;
     int too_large, too_busy, bad_type;
-    uint64_t seen; /* body bytes received, kept or not */
+    uint64_t seen;     /* body bytes received, kept or not */
+    int64_t upload_id; /* staging row of a streamed body (0: none, or moved) */
+    int early;         /* response set while the body arrives: drop the rest */
     /* auth */
     int auth;        /* enum sl_http_auth */
     int role;        /* enum sl_http_role */
@@ -91,6 +100,7 @@ struct sl_http_req {
     char ip[64];
     /* lifecycle */
     int state; /* 0 receiving, 1 queued to worker, 2 response ready */
+    int job;   /* what the worker does: 0 the route's fn, 1 stage a part */
     sl_db *db; /* taken from the pool on demand */
     sl_http_resp resp;
     double t_start;
@@ -272,6 +282,7 @@ int sl_http_trials_delete(sl_http_req *req);
 int sl_http_files_list(sl_http_req *req);
 int sl_http_trials_forces(sl_http_req *req);
 int sl_http_files_upload(sl_http_req *req);
+int sl_http_files_stage(sl_http_req *req);
 int sl_http_files_download(sl_http_req *req);
 int sl_http_trials_reanalyse(sl_http_req *req);
 int sl_http_reanalyse_all(sl_http_req *req);

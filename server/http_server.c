@@ -21,6 +21,7 @@
 
 #define QUEUE_MAX 256
 #define MAX_WORKERS 16
+#define DISCARD_MAX 64
 
 struct sl_http_server {
     sl_http_config cfg;
@@ -39,6 +40,10 @@ struct sl_http_server {
     pthread_cond_t qcv;
     sl_http_req *queue[QUEUE_MAX];
     int qhead, qlen, stopping;
+    /* staging rows of uploads cut off by their clients, for a worker to
+     * delete (beyond DISCARD_MAX they wait for the next start) */
+    int64_t discard[DISCARD_MAX];
+    int ndiscard;
 };
 
 const char *sl_http_web_dir(const sl_http_server *srv) {
@@ -118,8 +123,8 @@ static void route(sl_http_req *r, const char *url) {
     const char *m = !strcmp(r->method, "HEAD") ? "GET" : r->method;
     int path_found = 0;
     if (strncmp(url, "/api/", 5) != 0) { /* everything else is the front end */
-        static const sl_http_route static_route = {"GET", "/", SL_ROLE_NONE, SL_R_PUBLIC,
-                                                   sl_http_static};
+        static const sl_http_route static_route = {"GET",          "/", SL_ROLE_NONE, SL_R_PUBLIC,
+                                                   sl_http_static, NULL};
         if (!strcmp(m, "GET"))
             r->route = &static_route;
         else
@@ -179,12 +184,48 @@ static enum MHD_Result send_response(sl_http_req *r) {
 
 /* ---- analysis workers ------------------------------------------------------ */
 
+/* One part of a streamed body into its staging row; the first part is
+ * authorized first. A failure sets the response and drops the rest. */
+static void stage_part(sl_http_req *r) {
+    if (!r->early && !r->upload_id && sl_http_authorize(r) != 0)
+        r->early = 1;
+    if (!r->early && r->route->stage(r) != 0)
+        r->early = 1;
+    r->len = 0;
+    if (r->body)
+        r->body[0] = '\0';
+}
+
+static void discard_upload(sl_http_server *srv, int64_t id) {
+    sl_db *db = sl_db_pool_get(srv->pool);
+    sl_error err;
+    if (sl_db_upload_discard(db, id, &err) != SL_OK && !srv->cfg.quiet)
+        fprintf(stderr, "strikelab: unfinished upload %lld left for the next start: %s\n",
+                (long long)id, err.message);
+    sl_db_pool_put(srv->pool, db);
+}
+
+static void discard_later(sl_http_server *srv, int64_t id) {
+    pthread_mutex_lock(&srv->qmu);
+    if (srv->ndiscard < DISCARD_MAX) {
+        srv->discard[srv->ndiscard++] = id;
+        pthread_cond_signal(&srv->qcv);
+    }
+    pthread_mutex_unlock(&srv->qmu);
+}
+
 static void *worker_main(void *arg) {
     sl_http_server *srv = arg;
     for (;;) {
         pthread_mutex_lock(&srv->qmu);
-        while (!srv->qlen && !srv->stopping)
+        while (!srv->qlen && !srv->ndiscard && !srv->stopping)
             pthread_cond_wait(&srv->qcv, &srv->qmu);
+        if (srv->ndiscard) {
+            int64_t id = srv->discard[--srv->ndiscard];
+            pthread_mutex_unlock(&srv->qmu);
+            discard_upload(srv, id);
+            continue;
+        }
         if (!srv->qlen && srv->stopping) {
             pthread_mutex_unlock(&srv->qmu);
             return NULL;
@@ -193,12 +234,17 @@ static void *worker_main(void *arg) {
         srv->qhead = (srv->qhead + 1) % QUEUE_MAX;
         srv->qlen--;
         pthread_mutex_unlock(&srv->qmu);
-        r->route->fn(r);
+        int staging = r->job == 1;
+        if (staging)
+            stage_part(r);
+        else
+            r->route->fn(r);
         if (r->db) { /* give the connection back before the response goes out */
             sl_db_pool_put(srv->pool, r->db);
             r->db = NULL;
         }
-        r->state = 2;
+        r->job = 0;
+        r->state = staging ? 0 : 2;
         MHD_resume_connection(r->conn);
     }
 }
@@ -276,7 +322,9 @@ static sl_http_req *new_request(sl_http_server *srv, struct MHD_Connection *c, c
  * (-1). All bodies together stay within SL_HTTP_BODY_BUDGET (503 beyond). */
 static int append(sl_http_req *r, const char *data, size_t n) {
     r->seen += n;
-    if (r->too_large || r->too_busy || n > r->limit - r->len) {
+    if (r->early) /* answered already: read and dropped */
+        return r->seen > 2 * (uint64_t)r->limit + (1u << 20) ? -1 : 0;
+    if (r->too_large || r->too_busy || r->seen > r->limit) {
         r->too_large |= !r->too_busy;
         return r->seen > 2 * (uint64_t)r->limit + (1u << 20) ? -1 : 0;
     }
@@ -286,6 +334,10 @@ static int append(sl_http_req *r, const char *data, size_t n) {
             cap *= 2;
         if (cap > r->limit + 1)
             cap = r->limit + 1;
+        /* a streamed body holds one part and the chunk that completed it */
+        size_t part_cap = SL_HTTP_UPLOAD_PART + (64u << 10);
+        if (r->route && r->route->stage && cap > part_cap)
+            cap = r->len + n + 1 > part_cap ? r->len + n + 1 : part_cap;
         size_t grow = cap - r->cap;
         if (atomic_fetch_add(&r->srv->buffered, (long long)grow) + (long long)grow >
             (long long)SL_HTTP_BODY_BUDGET) {
@@ -305,6 +357,25 @@ static int append(sl_http_req *r, const char *data, size_t n) {
     r->len += n;
     r->body[r->len] = '\0';
     return 0;
+}
+
+/* Hand the part held in r->body to a worker (the connection waits, so a
+ * fast client cannot outrun the database); queue full: 503 at the end. */
+static void stage(sl_http_req *r) {
+    if (r->db) {
+        sl_db_pool_put(r->srv->pool, r->db);
+        r->db = NULL;
+    }
+    r->state = 1;
+    r->job = 1;
+    MHD_suspend_connection(r->conn);
+    if (enqueue(r->srv, r) == 0)
+        return;
+    r->state = 0;
+    r->job = 0;
+    r->early = 1;
+    sl_http_error(r, 503, "busy", "", "the analysis queue is full: try again shortly");
+    MHD_resume_connection(r->conn);
 }
 
 static enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const char *url,
@@ -336,6 +407,9 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const cha
         if (r->state == 0 && append(r, upload_data, *upload_data_size) < 0)
             return MHD_NO;
         *upload_data_size = 0;
+        if (r->state == 0 && r->len >= SL_HTTP_UPLOAD_PART && r->route && r->route->stage &&
+            !r->bad_type && !r->bad_path)
+            stage(r); /* a full part: into the database before more is read */
         return MHD_YES;
     }
     if (r->state == 1)
@@ -349,6 +423,8 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const cha
                       url);
     else if (r->too_large)
         sl_http_error(r, 413, "too_large", "body", "request body larger than %zu bytes", r->limit);
+    else if (r->early)
+        ; /* the response was set when the body began */
     else if (r->bad_type && r->len)
         sl_http_error(r, 415, "unsupported_media_type", "Content-Type",
                       (r->route->flags & SL_R_RAW)
@@ -385,6 +461,8 @@ static void on_completed(void *cls, struct MHD_Connection *c, void **con_cls,
         return;
     if (r->db)
         sl_db_pool_put(srv->pool, r->db);
+    if (r->upload_id) /* cut off, or failed before its file was stored */
+        discard_later(srv, r->upload_id);
     atomic_fetch_sub(&srv->buffered, (long long)r->cap);
     free(r->body);
     free(r->resp.body);
@@ -454,6 +532,12 @@ int sl_http_serve(const sl_http_config *cfg) {
         if (nsub == 0 && sl_http_demo_load(db, &err) != SL_OK)
             fprintf(stderr, "strikelab serve: demo data not loaded: %s\n", err.message);
     }
+    int64_t stale = 0;
+    if (sl_db_upload_discard_all(db, &stale, &err) != SL_OK)
+        fprintf(stderr, "strikelab serve: %s\n", err.message);
+    else if (stale && !cfg->quiet)
+        fprintf(stderr, "strikelab serve: removed %lld unfinished upload(s) of a previous run\n",
+                (long long)stale);
     (void)sl_db_optimize(db, NULL); /* planner statistics for the data there is */
     sl_db_pool_put(srv->pool, db);
     if (!srv->loopback && !atomic_load(&srv->has_users)) {

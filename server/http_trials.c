@@ -272,30 +272,90 @@ static int one_file(void *ctx, const sl_db_file *f, const void *data) {
     return 0;
 }
 
+static int check_name(sl_http_req *req, const char **name) {
+    *name = sl_http_query(req, "name");
+    if (*name && valid_name(*name))
+        return 0;
+    return sl_http_error(req, 400, "invalid", "name",
+                         "give the file name as ?name=run.c3d: 1-200 letters, digits, "
+                         "space, . _ - ( ) + , no path, ending in .c3d .trc .mot .sto "
+                         ".csv or .txt");
+}
+
+/* A part of a large upload into its staging row (the first part creates
+ * it, after the trial and the name are checked). */
+int sl_http_files_stage(sl_http_req *req) {
+    sl_db *db = sl_http_db(req);
+    sl_error err;
+    if (req->upload_id) {
+        if (sl_db_upload_append(db, req->upload_id, req->body, req->len, &err) != SL_OK)
+            return sl_http_fail(req, &err);
+        return 0;
+    }
+    const char *name;
+    if (check_name(req, &name))
+        return -1;
+    int64_t id = 0;
+    int ret = sl_db_begin(db, &err); /* the row and its first part together */
+    if (ret == SL_OK)
+        ret = sl_db_upload_start(db, req->id[0], name, &id, &err);
+    if (ret == SL_OK)
+        ret = sl_db_upload_append(db, id, req->body, req->len, &err);
+    if (ret == SL_OK)
+        ret = sl_db_commit(db, &err);
+    if (ret != SL_OK) {
+        sl_db_rollback(db);
+        return sl_http_fail(req, &err);
+    }
+    req->upload_id = id;
+    return 0;
+}
+
+/* The whole body: in memory, or the staged parts followed by the last one. */
+static int upload_bytes(sl_http_req *req, sl_db *db, char **data, size_t *n, sl_error *err) {
+    if (!req->upload_id) {
+        *data = req->body ? req->body : "";
+        *n = req->len;
+        return SL_OK;
+    }
+    int ret = sl_db_upload_append(db, req->upload_id, req->body, req->len, err);
+    if (ret == SL_OK)
+        ret = sl_db_upload_read(db, req->upload_id, data, n, err);
+    return ret;
+}
+
 int sl_http_files_upload(sl_http_req *req) {
-    const char *name = sl_http_query(req, "name");
-    if (!name || !valid_name(name))
-        return sl_http_error(req, 400, "invalid", "name",
-                             "give the file name as ?name=run.c3d: 1-200 letters, digits, "
-                             "space, . _ - ( ) + , no path, ending in .c3d .trc .mot .sto "
-                             ".csv or .txt");
-    if (req->len == 0)
+    const char *name;
+    if (check_name(req, &name))
+        return -1;
+    if (req->len == 0 && !req->upload_id)
         return sl_http_error(req, 400, "invalid", "body",
                              "the request body is the file: it is empty");
     sl_db *db = sl_http_db(req);
     sl_error err;
     int64_t fid = 0;
-    int ret = sl_db_begin(db, &err);
+    char *data = NULL;
+    size_t n = 0;
+    int ret = upload_bytes(req, db, &data, &n, &err);
     if (ret == SL_OK)
-        ret = sl_db_file_add(db, req->id[0], name, req->body, req->len, &fid, NULL, &err);
+        ret = sl_db_begin(db, &err);
+    if (ret == SL_OK)
+        ret = sl_db_file_add(db, req->id[0], name, data, n, &fid, NULL, &err);
     if (ret == SL_OK)
         ret = sl_http_analyse_trial(db, req->id[0], &err);
     if (ret == SL_OK)
         ret = sl_db_audit(db, req->user.id, "upload", "trial", req->id[0], name, &err);
+    if (ret == SL_OK && req->upload_id) /* staged: moved, in the same transaction */
+        ret = sl_db_upload_discard(db, req->upload_id, &err);
     if (ret == SL_OK)
         ret = sl_db_commit(db, &err);
+    if (req->upload_id) {
+        free(data);
+        if (ret == SL_OK)
+            req->upload_id = 0;
+    }
     if (ret != SL_OK) {
-        sl_db_rollback(db);
+        sl_db_rollback(db); /* a staging row left is discarded when the request ends */
         return sl_http_fail(req, &err);
     }
     cJSON *o = analysed_reply(db, req->id[0], &err);

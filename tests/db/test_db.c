@@ -101,13 +101,14 @@ static void test_migrations(void **state) {
     assert_int_equal(sl_db_open(&newer, f->path, &err), SL_ERANGE);
     assert_null(newer);
     assert_non_null(strstr(err.message, "newer"));
-    /* a version-1 database (migration 2's indexes absent) is brought up to
-     * date on open, keeping its rows */
+    /* a version-1 database (migration 2's indexes and 3's staging tables
+     * absent) is brought up to date on open, keeping its rows */
     assert_int_equal(sqlite3_open(f->path, &h), SQLITE_OK);
     assert_int_equal(sqlite3_exec(h,
                                   "DROP INDEX strikes_excluded; DROP INDEX strikes_pattern;"
                                   "DROP INDEX strikes_si; DROP INDEX strikes_foot;"
-                                  "DROP INDEX trials_created; PRAGMA user_version = 1;",
+                                  "DROP INDEX trials_created; DROP TABLE upload_parts;"
+                                  "DROP TABLE uploads; PRAGMA user_version = 1;",
                                   NULL, NULL, NULL),
                      SQLITE_OK);
     sqlite3_close(h);
@@ -118,8 +119,10 @@ static void test_migrations(void **state) {
     sl_db_close(newer);
     assert_int_equal(sqlite3_open(f->path, &h), SQLITE_OK);
     sqlite3_stmt *st;
-    assert_int_equal(sqlite3_prepare_v2(h, "SELECT count(*) FROM sqlite_schema WHERE name = "
-                                           "'strikes_si'", -1, &st, NULL),
+    assert_int_equal(sqlite3_prepare_v2(h,
+                                        "SELECT count(*) FROM sqlite_schema WHERE name = "
+                                        "'strikes_si'",
+                                        -1, &st, NULL),
                      SQLITE_OK);
     assert_int_equal(sqlite3_step(st), SQLITE_ROW);
     assert_int_equal(sqlite3_column_int(st, 0), 1);
@@ -251,6 +254,80 @@ static void test_files(void **state) {
     assert_int_equal(sl_db_file_add(f->db, t, "bin.c3d", bin, sizeof bin, &fid, NULL, &err), SL_OK);
     assert_int_equal(sl_db_file_get(f->db, t, fid, file_cb, &seen, &err), SL_OK);
     assert_int_equal(seen.size, 256);
+}
+
+static int64_t count_rows(fixture *f, const char *table) {
+    sqlite3 *h;
+    assert_int_equal(sqlite3_open(f->path, &h), SQLITE_OK);
+    char sql[96];
+    snprintf(sql, sizeof sql, "SELECT count(*) FROM %s", table);
+    sqlite3_stmt *st;
+    assert_int_equal(sqlite3_prepare_v2(h, sql, -1, &st, NULL), SQLITE_OK);
+    assert_int_equal(sqlite3_step(st), SQLITE_ROW);
+    int64_t n = sqlite3_column_int64(st, 0);
+    sqlite3_finalize(st);
+    sqlite3_close(h);
+    return n;
+}
+
+static void test_uploads(void **state) {
+    fixture *f = *state;
+    sl_error err;
+    int64_t t = trial(f->db, subject(f->db, "U-1"), NULL);
+    assert_int_equal(sl_db_file_add(f->db, t, "taken.c3d", "x", 1, NULL, NULL, &err), SL_OK);
+    int64_t id = 0;
+    /* what the first part can know: the trial and the name */
+    assert_int_equal(sl_db_upload_start(f->db, 9999, "a.c3d", &id, &err), SL_ENOTFOUND);
+    assert_string_equal(err.field, "id");
+    assert_int_equal(sl_db_upload_start(f->db, t, "taken.c3d", &id, &err), SL_DB_ECONFLICT);
+    assert_string_equal(err.field, "name");
+    assert_int_equal(sl_db_upload_start(f->db, t, "a.c3d", &id, &err), SL_OK);
+    assert_true(id > 0);
+    /* parts of different sizes, binary, read back in arrival order */
+    static unsigned char bytes[70000];
+    for (size_t i = 0; i < sizeof bytes; i++)
+        bytes[i] = (unsigned char)(i * 7 + i / 251);
+    size_t cuts[] = {0, 1, 4096, 4097, 65536, sizeof bytes};
+    for (size_t k = 0; k + 1 < sizeof cuts / sizeof cuts[0]; k++)
+        assert_int_equal(
+            sl_db_upload_append(f->db, id, bytes + cuts[k], cuts[k + 1] - cuts[k], &err), SL_OK);
+    assert_int_equal(count_rows(f, "upload_parts"), 5);
+    char *data = NULL;
+    size_t n = 0;
+    assert_int_equal(sl_db_upload_read(f->db, id, &data, &n, &err), SL_OK);
+    assert_int_equal(n, sizeof bytes);
+    assert_memory_equal(data, bytes, sizeof bytes);
+    assert_int_equal(data[n], '\0');
+    free(data);
+    assert_int_equal(sl_db_upload_append(f->db, id + 1, "x", 1, &err), SL_ENOTFOUND);
+    assert_int_equal(sl_db_upload_read(f->db, id + 1, &data, &n, &err), SL_ENOTFOUND);
+    assert_null(data);
+    /* discarding removes the row and its parts; twice is fine */
+    assert_int_equal(sl_db_upload_discard(f->db, id, &err), SL_OK);
+    assert_int_equal(sl_db_upload_discard(f->db, id, &err), SL_OK);
+    assert_int_equal(count_rows(f, "upload_parts"), 0);
+    /* a rolled-back discard keeps them (the upload's transaction failed) */
+    assert_int_equal(sl_db_upload_start(f->db, t, "b.c3d", &id, &err), SL_OK);
+    assert_int_equal(sl_db_upload_append(f->db, id, "abc", 3, &err), SL_OK);
+    assert_int_equal(sl_db_begin(f->db, &err), SL_OK);
+    assert_int_equal(sl_db_upload_discard(f->db, id, &err), SL_OK);
+    sl_db_rollback(f->db);
+    assert_int_equal(sl_db_upload_read(f->db, id, &data, &n, &err), SL_OK);
+    assert_int_equal(n, 3);
+    free(data);
+    /* a second upload, then the start-up sweep removes both */
+    int64_t id2 = 0;
+    assert_int_equal(sl_db_upload_start(f->db, t, "c.c3d", &id2, &err), SL_OK);
+    assert_int_equal(sl_db_upload_append(f->db, id2, "de", 2, &err), SL_OK);
+    int64_t swept = 0;
+    assert_int_equal(sl_db_upload_discard_all(f->db, &swept, &err), SL_OK);
+    assert_int_equal(swept, 2);
+    assert_int_equal(count_rows(f, "uploads") + count_rows(f, "upload_parts"), 0);
+    /* deleting the trial removes an upload in progress */
+    assert_int_equal(sl_db_upload_start(f->db, t, "d.c3d", &id, &err), SL_OK);
+    assert_int_equal(sl_db_upload_append(f->db, id, "fg", 2, &err), SL_OK);
+    assert_int_equal(sl_db_trial_delete(f->db, t, &err), SL_OK);
+    assert_int_equal(count_rows(f, "uploads") + count_rows(f, "upload_parts"), 0);
 }
 
 static sl_db_strike a_strike(int foot, double si, const char *pattern) {
@@ -484,6 +561,7 @@ int main(void) {
         cmocka_unit_test_setup_teardown(test_subjects, setup, teardown),
         cmocka_unit_test_setup_teardown(test_trials_and_tags, setup, teardown),
         cmocka_unit_test_setup_teardown(test_files, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_uploads, setup, teardown),
         cmocka_unit_test_setup_teardown(test_strikes, setup, teardown),
         cmocka_unit_test_setup_teardown(test_rollback_stores_nothing, setup, teardown),
         cmocka_unit_test_setup_teardown(test_users_sessions_tokens, setup, teardown),

@@ -154,6 +154,17 @@ def test_roles():
     st, s = S.json("POST", "/api/v1/subjects", {"code": "M1"}, headers=member, expect=201)
     st, t = S.json("POST", "/api/v1/trials", {"subject_id": s["id"], "condition": "overground"},
                    headers=member, expect=201)
+    # a body large enough to be staged in parts: nobody but a member stages it
+    big = os.urandom(600 << 10)
+    for who, status in ((viewer, 403), ({}, 401)):
+        st, h, body = S.request("POST", "/api/v1/trials/%d/files?name=big.c3d" % t["id"], big,
+                                headers=who, ctype="application/octet-stream")
+        check(st == status and json.loads(body)["error"], (st, body[:200]))
+    con = sqlite3.connect(S.db)
+    check(con.execute("SELECT count(*) FROM uploads").fetchone()[0] == 0 and
+          con.execute("SELECT count(*) FROM upload_parts").fetchone()[0] == 0,
+          "an unauthorized upload was staged")
+    con.close()
     for m, p in (("GET", "/api/v1/users"), ("POST", "/api/v1/reanalyse"), ("GET", "/api/v1/audit")):
         st, d = S.json(m, p, {} if m == "POST" else None, headers=member)
         assert_error(st, d, 403, "forbidden", None, "member %s %s" % (m, p))

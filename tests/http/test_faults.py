@@ -1,7 +1,11 @@
 """test_faults.py: the server killed with SIGKILL mid-upload (body half sent)
 and during a burst of uploads restarts on the same database, which passes
 PRAGMA integrity_check and foreign_key_check and holds no half-stored
-trial; concurrent uploads from several clients lose nothing."""
+trial; concurrent uploads from several clients lose nothing. Large bodies
+are staged in the database in parts while they arrive: a staged part is
+visible mid-upload, a dropped client's parts are removed, a restart removes
+a killed run's, errors found at the first part (no trial, name taken) are
+answered with the rest of the body dropped, and chunked bodies work."""
 import json
 import os
 import random
@@ -48,20 +52,110 @@ def consistent(db):
         con.close()
 
 
-def test_sigkill_mid_upload():
-    tid = new_trial()
+PART = 256 << 10  # SL_HTTP_UPLOAD_PART
+
+
+def staged(db):
+    """(staging rows, bytes in their parts)"""
+    con = sqlite3.connect(db)
+    try:
+        return con.execute("SELECT (SELECT count(*) FROM uploads),"
+                           " (SELECT coalesce(sum(length(data)), 0) FROM upload_parts)").fetchone()
+    finally:
+        con.close()
+
+
+def wait_for(what, cond, seconds=10):
+    t0 = time.time()
+    while time.time() - t0 < seconds:
+        v = cond()
+        if v:
+            return v
+        time.sleep(0.05)
+    raise AssertionError("timed out waiting for " + what)
+
+
+def half_upload(tid, name, nbytes, total=None):
+    """A socket that sent the headers of an upload of total bytes and the first nbytes."""
     sock = socket.create_connection(("127.0.0.1", S.port), timeout=10)
-    sock.sendall(("POST /api/v1/trials/%d/files?name=half.c3d HTTP/1.1\r\nHost: x\r\n"
+    sock.sendall(("POST /api/v1/trials/%d/files?name=%s HTTP/1.1\r\nHost: x\r\n"
                   "Content-Type: application/octet-stream\r\nContent-Length: %d\r\n\r\n"
-                  % (tid, len(PAYLOAD))).encode())
-    sock.sendall(PAYLOAD[:len(PAYLOAD) // 2])
-    time.sleep(0.3)
+                  % (tid, name, total or len(PAYLOAD))).encode())
+    sock.sendall(PAYLOAD[:nbytes])
+    return sock
+
+
+def test_sigkill_mid_upload():
+    check(len(PAYLOAD) > 2 * PART, "demo file smaller than two parts")
+    tid = new_trial()
+    sock = half_upload(tid, "half.c3d", len(PAYLOAD) // 2)
+    n, nbytes = wait_for("a staged part", lambda: staged(S.db)[1] and staged(S.db))
+    # a part is what had arrived when PART bytes were reached: PART plus the
+    # rest of the chunk that crossed it
+    check(n == 1 and PART <= nbytes < len(PAYLOAD) // 2,
+          "staged mid-upload: %d rows, %d bytes" % (n, nbytes))
     S.kill()
     sock.close()
     consistent(S.db)
     S.start()
+    check(staged(S.db) == (0, 0), "a killed run's parts survive the restart")
     st, t = S.json("GET", "/api/v1/trials/%d" % tid, expect=200)
     check(t["files"] == [] and t["status"] == "pending" and t["strikes"] == 0, t)
+
+
+def test_dropped_client_leaves_nothing():
+    tid = new_trial()
+    sock = half_upload(tid, "dropped.c3d", 2 * PART + 1000)
+    wait_for("a staged part", lambda: staged(S.db)[1] >= PART)
+    sock.close()
+    wait_for("the parts removed", lambda: staged(S.db) == (0, 0))
+    st, t = S.json("GET", "/api/v1/trials/%d" % tid, expect=200)
+    check(t["files"] == [] and t["status"] == "pending", t)
+
+
+def test_streamed_errors_at_the_first_part():
+    tid = new_trial()
+    st, doc = S.json("POST", "/api/v1/trials/999999/files?name=x.c3d", PAYLOAD,
+                     ctype="application/octet-stream")
+    check(st == 404 and doc["error"]["field"] == "id", (st, doc))
+    st, h, body = S.request("POST", "/api/v1/trials/%d/files?name=a.c3d" % tid, PAYLOAD,
+                            ctype="application/octet-stream")
+    check(st == 201, (st, body[:300]))
+    st, h, body = S.request("POST", "/api/v1/trials/%d/files?name=a.c3d" % tid, PAYLOAD,
+                            ctype="application/octet-stream")
+    doc = json.loads(body)
+    check(st == 409 and doc["error"]["field"] == "name", (st, doc))
+    st, h, body = S.request("POST", "/api/v1/trials/%d/files?name=..%%2Fa.c3d" % tid, PAYLOAD,
+                            ctype="application/octet-stream")
+    check(st == 400 and json.loads(body)["error"]["field"] == "name", (st, body))
+    check(staged(S.db) == (0, 0), "an answered error left parts")
+
+
+def test_chunked_upload():
+    """Transfer-Encoding: chunked (no Content-Length): staged the same way."""
+    tid = new_trial()
+    sock = socket.create_connection(("127.0.0.1", S.port), timeout=60)
+    sock.sendall(("POST /api/v1/trials/%d/files?name=chunked.c3d HTTP/1.1\r\nHost: x\r\n"
+                  "Content-Type: application/octet-stream\r\nTransfer-Encoding: chunked\r\n"
+                  "Connection: close\r\n\r\n" % tid).encode())
+    for i in range(0, len(PAYLOAD), 50000):
+        c = PAYLOAD[i:i + 50000]
+        sock.sendall(b"%x\r\n" % len(c) + c + b"\r\n")
+    sock.sendall(b"0\r\n\r\n")
+    data = b""
+    while True:
+        c = sock.recv(65536)
+        if not c:
+            break
+        data += c
+    sock.close()
+    check(data.startswith(b"HTTP/1.1 201"), data[:300])
+    import hashlib
+    st, t = S.json("GET", "/api/v1/trials/%d" % tid, expect=200)
+    check(len(t["files"]) == 1 and t["files"][0]["size"] == len(PAYLOAD) and
+          t["files"][0]["sha256"] == hashlib.sha256(PAYLOAD).hexdigest(), t["files"])
+    st, h, body = S.request("GET", "/api/v1/trials/%d/files/%d" % (tid, t["files"][0]["id"]))
+    check(st == 200 and body == PAYLOAD, "downloaded bytes differ")
 
 
 def upload(tid, out, i):
@@ -130,11 +224,14 @@ def test_concurrent_uploads_lose_nothing():
 def test_stop_and_check():
     check(S.stop() == 0, S.read_log())
     consistent(S.db)
+    check(staged(S.db) == (0, 0), "parts left after a clean stop")
 
 
 if __name__ == "__main__":
     try:
-        run([test_sigkill_mid_upload, test_sigkill_during_uploads,
+        run([test_sigkill_mid_upload, test_dropped_client_leaves_nothing,
+             test_streamed_errors_at_the_first_part, test_chunked_upload,
+             test_sigkill_during_uploads,
              test_concurrent_uploads_lose_nothing, test_stop_and_check])
     finally:
         S.cleanup()

@@ -1,0 +1,163 @@
+/* uploads.c: request bodies staged in the database while they arrive, so a
+ * large or slow upload holds a bounded amount of server memory. An upload is
+ * a row of uploads with its parts in upload_parts, in arrival order. When
+ * the body is complete its bytes are read back, analysed and stored in
+ * trial_files by the upload's transaction, which also deletes the staging
+ * rows: a trial never shows a half-received file. Rows left by a dropped
+ * client or a killed server are removed by sl_db_upload_discard(_all). */
+#include <stdlib.h>
+#include <string.h>
+
+#include "db_internal.h"
+
+int sl_db_upload_start(sl_db *db, int64_t trial_id, const char *name, int64_t *id, sl_error *err) {
+    static const char q_trial[] = "SELECT 1 FROM trials WHERE id = ?1";
+    static const char q_name[] = "SELECT 1 FROM trial_files WHERE trial_id = ?1 AND name = ?2";
+    static const char q_add[] = "INSERT INTO uploads (trial_id, name) VALUES (?1, ?2)";
+    sqlite3_stmt *st;
+    SL_STMT_OR_RETURN(st, db, q_trial, err);
+    int rc = sqlite3_bind_int64(st, 1, trial_id);
+    SL_BIND_CHECK(rc, st, db, err);
+    rc = sqlite3_step(st);
+    sl_db_done(st);
+    if (rc == SQLITE_DONE)
+        return sl_error_set(err, SL_ENOTFOUND, "id", "no trial %lld", (long long)trial_id);
+    if (rc != SQLITE_ROW)
+        return sl_db_fail(db, rc, "finding the trial", err);
+    SL_STMT_OR_RETURN(st, db, q_name, err);
+    rc = sqlite3_bind_int64(st, 1, trial_id);
+    SL_BIND(rc, sl_db_bind_text(st, 2, name));
+    SL_BIND_CHECK(rc, st, db, err);
+    rc = sqlite3_step(st);
+    sl_db_done(st);
+    if (rc == SQLITE_ROW)
+        return sl_error_set(err, SL_DB_ECONFLICT, "name",
+                            "trial %lld already has a file named \"%s\"", (long long)trial_id,
+                            name);
+    if (rc != SQLITE_DONE)
+        return sl_db_fail(db, rc, "checking file names", err);
+    SL_STMT_OR_RETURN(st, db, q_add, err);
+    rc = sqlite3_bind_int64(st, 1, trial_id);
+    SL_BIND(rc, sl_db_bind_text(st, 2, name));
+    SL_BIND_CHECK(rc, st, db, err);
+    int ret = sl_db_exec_stmt(db, st, "starting an upload", err);
+    if (ret == SL_OK && id)
+        *id = sqlite3_last_insert_rowid(db->h);
+    return ret;
+}
+
+static int append_part(sl_db *db, int64_t id, const void *data, size_t n, sl_error *err) {
+    static const char q_part[] = "INSERT INTO upload_parts (upload_id, data) VALUES (?1, ?2)";
+    static const char q_count[] = "UPDATE uploads SET received = received + ?2 WHERE id = ?1";
+    sqlite3_stmt *st;
+    SL_STMT_OR_RETURN(st, db, q_count, err);
+    int rc = sqlite3_bind_int64(st, 1, id);
+    SL_BIND(rc, sqlite3_bind_int64(st, 2, (sqlite3_int64)n));
+    SL_BIND_CHECK(rc, st, db, err);
+    int ret = sl_db_exec_stmt(db, st, "counting upload bytes", err);
+    if (ret != SL_OK)
+        return ret;
+    if (sqlite3_changes(db->h) == 0)
+        return sl_error_set(err, SL_ENOTFOUND, "upload", "no upload %lld in progress",
+                            (long long)id);
+    SL_STMT_OR_RETURN(st, db, q_part, err);
+    rc = sqlite3_bind_int64(st, 1, id);
+    /* static: the bytes outlive the step */
+    SL_BIND(rc, sqlite3_bind_blob64(st, 2, data, n, SQLITE_STATIC));
+    SL_BIND_CHECK(rc, st, db, err);
+    return sl_db_exec_stmt(db, st, "storing upload bytes", err);
+}
+
+int sl_db_upload_append(sl_db *db, int64_t id, const void *data, size_t n, sl_error *err) {
+    if (n == 0)
+        return SL_OK;
+    int started;
+    int ret = sl_db_tx_begin(db, &started, err);
+    if (ret != SL_OK)
+        return ret;
+    return sl_db_tx_end(db, started, append_part(db, id, data, n, err), err);
+}
+
+static int read_parts(sl_db *db, int64_t id, char **data, size_t *n, sl_error *err) {
+    static const char q_size[] = "SELECT received FROM uploads WHERE id = ?1";
+    static const char q_parts[] = "SELECT data FROM upload_parts WHERE upload_id = ?1 ORDER BY id";
+    sqlite3_stmt *st;
+    SL_STMT_OR_RETURN(st, db, q_size, err);
+    int rc = sqlite3_bind_int64(st, 1, id);
+    SL_BIND_CHECK(rc, st, db, err);
+    rc = sqlite3_step(st);
+    int64_t total = rc == SQLITE_ROW ? sqlite3_column_int64(st, 0) : -1;
+    sl_db_done(st);
+    if (rc == SQLITE_DONE)
+        return sl_error_set(err, SL_ENOTFOUND, "upload", "no upload %lld in progress",
+                            (long long)id);
+    if (rc != SQLITE_ROW)
+        return sl_db_fail(db, rc, "reading an upload", err);
+    SL_STMT_OR_RETURN(st, db, q_parts, err);
+    rc = sqlite3_bind_int64(st, 1, id);
+    SL_BIND_CHECK(rc, st, db, err);
+    char *buf = malloc((size_t)total + 1);
+    if (!buf) {
+        sl_db_done(st);
+        return sl_error_set(err, SL_ENOMEM, "", "out of memory for an upload of %lld bytes",
+                            (long long)total);
+    }
+    size_t got = 0;
+    int ret = SL_OK;
+    while ((rc = sqlite3_step(st)) == SQLITE_ROW) {
+        size_t len = (size_t)sqlite3_column_bytes(st, 0);
+        if (len > (size_t)total - got) {
+            ret = sl_error_set(err, SL_EFORMAT, "upload",
+                               "upload %lld is damaged: more bytes "
+                               "than counted",
+                               (long long)id);
+            break;
+        }
+        if (len)
+            memcpy(buf + got, sqlite3_column_blob(st, 0), len);
+        got += len;
+    }
+    if (ret == SL_OK && rc != SQLITE_DONE)
+        ret = sl_db_fail(db, rc, "reading an upload", err);
+    sl_db_done(st);
+    if (ret == SL_OK && got != (size_t)total)
+        ret = sl_error_set(err, SL_EFORMAT, "upload", "upload %lld is damaged: %zu of %lld bytes",
+                           (long long)id, got, (long long)total);
+    if (ret != SL_OK) {
+        free(buf);
+        return ret;
+    }
+    buf[got] = '\0';
+    *data = buf;
+    *n = got;
+    return SL_OK;
+}
+
+int sl_db_upload_read(sl_db *db, int64_t id, char **data, size_t *n, sl_error *err) {
+    *data = NULL;
+    *n = 0;
+    int started;
+    int ret = sl_db_read_begin(db, &started, err);
+    if (ret != SL_OK)
+        return ret;
+    return sl_db_read_end(db, started, read_parts(db, id, data, n, err));
+}
+
+int sl_db_upload_discard(sl_db *db, int64_t id, sl_error *err) {
+    static const char sql[] = "DELETE FROM uploads WHERE id = ?1"; /* parts: cascade */
+    sqlite3_stmt *st;
+    SL_STMT_OR_RETURN(st, db, sql, err);
+    int rc = sqlite3_bind_int64(st, 1, id);
+    SL_BIND_CHECK(rc, st, db, err);
+    return sl_db_exec_stmt(db, st, "discarding an upload", err);
+}
+
+int sl_db_upload_discard_all(sl_db *db, int64_t *n, sl_error *err) {
+    static const char sql[] = "DELETE FROM uploads";
+    sqlite3_stmt *st;
+    SL_STMT_OR_RETURN(st, db, sql, err);
+    int ret = sl_db_exec_stmt(db, st, "discarding unfinished uploads", err);
+    if (ret == SL_OK && n)
+        *n = sqlite3_changes(db->h);
+    return ret;
+}
