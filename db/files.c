@@ -5,17 +5,10 @@
 
 #include "db_internal.h"
 
-int sl_db_file_add(sl_db *db, int64_t trial_id, const char *name, const void *data, size_t n,
-                   int64_t *id, char sha256_out[65], sl_error *err) {
-    static const char sql[] =
-        "INSERT INTO trial_files (trial_id, name, size, sha256, data) VALUES (?1, ?2, ?3, ?4, ?5)";
-    static const char q_exists[] = "SELECT 1 FROM trial_files WHERE trial_id = ?1 AND name = ?2";
-    if (n > (size_t)sqlite3_limit(db->h, SQLITE_LIMIT_LENGTH, -1))
-        return sl_error_set(err, SL_ERANGE, "body", "file of %zu bytes is too large", n);
-    char sha[65];
-    sl_db_sha256_hex(sha, n ? data : "", n);
+int sl_db_file_name_free(sl_db *db, int64_t trial_id, const char *name, sl_error *err) {
+    static const char sql[] = "SELECT 1 FROM trial_files WHERE trial_id = ?1 AND name = ?2";
     sqlite3_stmt *st;
-    SL_STMT_OR_RETURN(st, db, q_exists, err);
+    SL_STMT_OR_RETURN(st, db, sql, err);
     int rc = sqlite3_bind_int64(st, 1, trial_id);
     SL_BIND(rc, sl_db_bind_text(st, 2, name));
     SL_BIND_CHECK(rc, st, db, err);
@@ -25,10 +18,23 @@ int sl_db_file_add(sl_db *db, int64_t trial_id, const char *name, const void *da
         return sl_error_set(err, SL_DB_ECONFLICT, "name",
                             "trial %lld already has a file named \"%s\"", (long long)trial_id,
                             name);
-    if (rc != SQLITE_DONE)
-        return sl_db_fail(db, rc, "checking file names", err);
+    return rc == SQLITE_DONE ? SL_OK : sl_db_fail(db, rc, "checking file names", err);
+}
+
+int sl_db_file_add(sl_db *db, int64_t trial_id, const char *name, const void *data, size_t n,
+                   int64_t *id, char sha256_out[65], sl_error *err) {
+    static const char sql[] =
+        "INSERT INTO trial_files (trial_id, name, size, sha256, data) VALUES (?1, ?2, ?3, ?4, ?5)";
+    if (n > (size_t)sqlite3_limit(db->h, SQLITE_LIMIT_LENGTH, -1))
+        return sl_error_set(err, SL_ERANGE, "body", "file of %zu bytes is too large", n);
+    char sha[65];
+    sl_db_sha256_hex(sha, n ? data : "", n);
+    int ret = sl_db_file_name_free(db, trial_id, name, err);
+    if (ret != SL_OK)
+        return ret;
+    sqlite3_stmt *st;
     SL_STMT_OR_RETURN(st, db, sql, err);
-    rc = sqlite3_bind_int64(st, 1, trial_id);
+    int rc = sqlite3_bind_int64(st, 1, trial_id);
     SL_BIND(rc, sl_db_bind_text(st, 2, name));
     SL_BIND(rc, sqlite3_bind_int64(st, 3, (sqlite3_int64)n));
     SL_BIND(rc, sl_db_bind_text(st, 4, sha));
@@ -38,7 +44,7 @@ int sl_db_file_add(sl_db *db, int64_t trial_id, const char *name, const void *da
         sl_db_done(st);
         return sl_db_fail(db, rc, "binding a file", err);
     }
-    int ret = sl_db_exec_stmt(db, st, "storing a file", err);
+    ret = sl_db_exec_stmt(db, st, "storing a file", err);
     if (ret == SL_DB_ECONFLICT)
         return sl_error_set(err, SL_ENOTFOUND, "id", "no trial %lld", (long long)trial_id);
     if (ret != SL_OK)

@@ -12,7 +12,6 @@
 
 int sl_db_upload_start(sl_db *db, int64_t trial_id, const char *name, int64_t *id, sl_error *err) {
     static const char q_trial[] = "SELECT 1 FROM trials WHERE id = ?1";
-    static const char q_name[] = "SELECT 1 FROM trial_files WHERE trial_id = ?1 AND name = ?2";
     static const char q_add[] = "INSERT INTO uploads (trial_id, name) VALUES (?1, ?2)";
     sqlite3_stmt *st;
     SL_STMT_OR_RETURN(st, db, q_trial, err);
@@ -24,23 +23,14 @@ int sl_db_upload_start(sl_db *db, int64_t trial_id, const char *name, int64_t *i
         return sl_error_set(err, SL_ENOTFOUND, "id", "no trial %lld", (long long)trial_id);
     if (rc != SQLITE_ROW)
         return sl_db_fail(db, rc, "finding the trial", err);
-    SL_STMT_OR_RETURN(st, db, q_name, err);
-    rc = sqlite3_bind_int64(st, 1, trial_id);
-    SL_BIND(rc, sl_db_bind_text(st, 2, name));
-    SL_BIND_CHECK(rc, st, db, err);
-    rc = sqlite3_step(st);
-    sl_db_done(st);
-    if (rc == SQLITE_ROW)
-        return sl_error_set(err, SL_DB_ECONFLICT, "name",
-                            "trial %lld already has a file named \"%s\"", (long long)trial_id,
-                            name);
-    if (rc != SQLITE_DONE)
-        return sl_db_fail(db, rc, "checking file names", err);
+    int ret = sl_db_file_name_free(db, trial_id, name, err);
+    if (ret != SL_OK)
+        return ret;
     SL_STMT_OR_RETURN(st, db, q_add, err);
     rc = sqlite3_bind_int64(st, 1, trial_id);
     SL_BIND(rc, sl_db_bind_text(st, 2, name));
     SL_BIND_CHECK(rc, st, db, err);
-    int ret = sl_db_exec_stmt(db, st, "starting an upload", err);
+    ret = sl_db_exec_stmt(db, st, "starting an upload", err);
     if (ret == SL_OK && id)
         *id = sqlite3_last_insert_rowid(db->h);
     return ret;
