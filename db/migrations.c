@@ -149,6 +149,13 @@ static const char *const migrations[] = {
     " data BLOB NOT NULL);"
     "CREATE INDEX upload_parts_upload ON upload_parts(upload_id, id);"
     "CREATE INDEX uploads_trial ON uploads(trial_id);",
+    /* 4: failed logins per client address (logins.c), shared by every
+     * server process on the database and kept across restarts */
+    "CREATE TABLE login_failures ("
+    " address TEXT PRIMARY KEY,"
+    " fails INTEGER NOT NULL CHECK (fails >= 0),"
+    " first INTEGER NOT NULL,"
+    " blocked_until INTEGER NOT NULL DEFAULT 0) WITHOUT ROWID;",
 };
 
 #define NMIGRATION ((int)(sizeof migrations / sizeof migrations[0]))

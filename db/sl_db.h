@@ -200,6 +200,22 @@ int sl_db_file_list(sl_db *db, int64_t trial_id, int with_data, sl_db_file_cb cb
 int sl_db_file_get(sl_db *db, int64_t trial_id, int64_t file_id, sl_db_file_cb cb, void *ctx,
                    sl_error *err);
 
+/* ---- failed-login throttle (logins.c) ---------------------------------- */
+
+typedef struct sl_db_throttle {
+    int max_fails; /* failures within window_s that block the address */
+    int window_s;  /* s */
+    int block_s;   /* s the address is then refused */
+} sl_db_throttle;
+
+/* Seconds address must still wait before it may try to log in (0: now). */
+int sl_db_login_wait(sl_db *db, const char *address, int64_t now, int64_t *wait_s, sl_error *err);
+/* Record a login attempt's outcome: success clears the address, the
+ * max_fails-th failure within the window blocks it. Rows older than the
+ * window and unblocked are pruned. */
+int sl_db_login_note(sl_db *db, const char *address, int ok, int64_t now,
+                     const sl_db_throttle *policy, sl_error *err);
+
 /* ---- uploads staged while they arrive (uploads.c) --------------------- */
 
 /* A new staging row for a file named name of trial trial_id: SL_ENOTFOUND

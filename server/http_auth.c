@@ -6,7 +6,6 @@
 #include <strings.h>
 
 #include <microhttpd.h>
-#include <pthread.h>
 #include <time.h>
 
 #include "http.h"
@@ -111,61 +110,9 @@ int sl_http_authorize(sl_http_req *req) {
 }
 
 /* ---- failed-login throttle ------------------------------------------------
- * Per client address: after MAX_FAILS failures within WINDOW_S seconds,
- * logins from it are refused (429) for BLOCK_S seconds. A fixed table; the
- * stalest entry is reused. */
-#define MAX_FAILS 10
-#define WINDOW_S 300
-#define BLOCK_S 60
-#define NTHROTTLE 256
-
-static struct {
-    char ip[64];
-    int fails;
-    time_t first, blocked_until;
-} throttle[NTHROTTLE];
-static pthread_mutex_t throttle_mu = PTHREAD_MUTEX_INITIALIZER;
-
-static int throttle_slot(const char *ip, time_t now) {
-    int stalest = 0;
-    for (int i = 0; i < NTHROTTLE; i++) {
-        if (!strcmp(throttle[i].ip, ip))
-            return i;
-        if (throttle[i].first < throttle[stalest].first)
-            stalest = i;
-    }
-    snprintf(throttle[stalest].ip, sizeof throttle[stalest].ip, "%s", ip);
-    throttle[stalest].fails = 0;
-    throttle[stalest].first = now;
-    throttle[stalest].blocked_until = 0;
-    return stalest;
-}
-
-/* Seconds the address must still wait, 0 if it may try. */
-static long throttle_wait(const char *ip) {
-    time_t now = time(NULL);
-    pthread_mutex_lock(&throttle_mu);
-    int i = throttle_slot(ip, now);
-    long wait = throttle[i].blocked_until > now ? (long)(throttle[i].blocked_until - now) : 0;
-    pthread_mutex_unlock(&throttle_mu);
-    return wait;
-}
-
-static void throttle_note(const char *ip, int ok) {
-    time_t now = time(NULL);
-    pthread_mutex_lock(&throttle_mu);
-    int i = throttle_slot(ip, now);
-    if (ok || now - throttle[i].first > WINDOW_S) {
-        throttle[i].fails = 0;
-        throttle[i].first = now;
-    }
-    if (!ok && ++throttle[i].fails >= MAX_FAILS) {
-        throttle[i].blocked_until = now + BLOCK_S;
-        throttle[i].fails = 0;
-        throttle[i].first = now;
-    }
-    pthread_mutex_unlock(&throttle_mu);
-}
+ * Per client address, kept in the database (db/logins.c): after 10 failures
+ * within 5 minutes, logins from it are refused (429) for 60 s. */
+static const sl_db_throttle login_policy = {.max_fails = 10, .window_s = 300, .block_s = 60};
 
 static cJSON *me_json(sl_http_req *req, const char *csrf) {
     cJSON *o = cJSON_CreateObject();
@@ -207,18 +154,26 @@ int sl_http_login(sl_http_req *req) {
         return sl_http_error(req, 400, "invalid", name ? "password" : "name",
                              "name and password are required");
     }
-    long wait = throttle_wait(req->ip);
+    sl_db *db = sl_http_db(req);
+    int64_t wait = 0, now = (int64_t)time(NULL);
+    if (sl_db_login_wait(db, req->ip, now, &wait, &err) != SL_OK) {
+        cJSON_Delete(root);
+        return sl_http_fail(req, &err);
+    }
     if (wait > 0) {
         cJSON_Delete(root);
         return sl_http_error(req, 429, "too_many_requests", "",
-                             "too many failed logins from this address: try again in %ld s", wait);
+                             "too many failed logins from this address: try again in %lld s",
+                             (long long)wait);
     }
-    sl_db *db = sl_http_db(req);
     sl_db_user u;
     int ret = sl_db_user_login(db, name, password, &u, &err);
     cJSON_Delete(root);
-    if (ret == SL_OK || ret == SL_DB_EAUTH)
-        throttle_note(req->ip, ret == SL_OK);
+    if (ret == SL_OK || ret == SL_DB_EAUTH) {
+        sl_error nerr;
+        if (sl_db_login_note(db, req->ip, ret == SL_OK, now, &login_policy, &nerr) != SL_OK)
+            return sl_http_fail(req, &nerr);
+    }
     if (ret == SL_DB_EAUTH)
         return sl_http_error(req, 401, "unauthorized", "password", "wrong user name or password");
     if (ret != SL_OK)

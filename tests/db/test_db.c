@@ -101,14 +101,15 @@ static void test_migrations(void **state) {
     assert_int_equal(sl_db_open(&newer, f->path, &err), SL_ERANGE);
     assert_null(newer);
     assert_non_null(strstr(err.message, "newer"));
-    /* a version-1 database (migration 2's indexes and 3's staging tables
-     * absent) is brought up to date on open, keeping its rows */
+    /* a version-1 database (the indexes of migration 2 and the tables of 3
+     * and 4 absent) is brought up to date on open, keeping its rows */
     assert_int_equal(sqlite3_open(f->path, &h), SQLITE_OK);
     assert_int_equal(sqlite3_exec(h,
                                   "DROP INDEX strikes_excluded; DROP INDEX strikes_pattern;"
                                   "DROP INDEX strikes_si; DROP INDEX strikes_foot;"
                                   "DROP INDEX trials_created; DROP TABLE upload_parts;"
-                                  "DROP TABLE uploads; PRAGMA user_version = 1;",
+                                  "DROP TABLE uploads; DROP TABLE login_failures;"
+                                  "PRAGMA user_version = 1;",
                                   NULL, NULL, NULL),
                      SQLITE_OK);
     sqlite3_close(h);
@@ -328,6 +329,46 @@ static void test_uploads(void **state) {
     assert_int_equal(sl_db_upload_append(f->db, id, "fg", 2, &err), SL_OK);
     assert_int_equal(sl_db_trial_delete(f->db, t, &err), SL_OK);
     assert_int_equal(count_rows(f, "uploads") + count_rows(f, "upload_parts"), 0);
+}
+
+static void test_login_throttle(void **state) {
+    fixture *f = *state;
+    sl_error err;
+    const sl_db_throttle p = {.max_fails = 3, .window_s = 300, .block_s = 60};
+    int64_t wait = -1, t0 = 1000000;
+    assert_int_equal(sl_db_login_wait(f->db, "10.0.0.1", t0, &wait, &err), SL_OK);
+    assert_int_equal(wait, 0);
+    /* two failures, a success clears them; three in the window block */
+    for (int i = 0; i < 2; i++)
+        assert_int_equal(sl_db_login_note(f->db, "10.0.0.1", 0, t0 + i, &p, &err), SL_OK);
+    assert_int_equal(sl_db_login_note(f->db, "10.0.0.1", 1, t0 + 2, &p, &err), SL_OK);
+    for (int i = 0; i < 2; i++)
+        assert_int_equal(sl_db_login_note(f->db, "10.0.0.1", 0, t0 + 3 + i, &p, &err), SL_OK);
+    assert_int_equal(sl_db_login_wait(f->db, "10.0.0.1", t0 + 5, &wait, &err), SL_OK);
+    assert_int_equal(wait, 0);
+    assert_int_equal(sl_db_login_note(f->db, "10.0.0.1", 0, t0 + 5, &p, &err), SL_OK);
+    assert_int_equal(sl_db_login_wait(f->db, "10.0.0.1", t0 + 5, &wait, &err), SL_OK);
+    assert_int_equal(wait, 60);
+    assert_int_equal(sl_db_login_wait(f->db, "10.0.0.1", t0 + 50, &wait, &err), SL_OK);
+    assert_int_equal(wait, 15);
+    assert_int_equal(sl_db_login_wait(f->db, "10.0.0.2", t0 + 50, &wait, &err), SL_OK);
+    assert_int_equal(wait, 0); /* another address is not affected */
+    /* seen by a second connection (another server process) */
+    sl_db *other = NULL;
+    assert_int_equal(sl_db_open(&other, f->path, &err), SL_OK);
+    assert_int_equal(sl_db_login_wait(other, "10.0.0.1", t0 + 6, &wait, &err), SL_OK);
+    assert_int_equal(wait, 59);
+    sl_db_close(other);
+    assert_int_equal(sl_db_login_wait(f->db, "10.0.0.1", t0 + 65, &wait, &err), SL_OK);
+    assert_int_equal(wait, 0);
+    /* failures further apart than the window never add up */
+    for (int i = 0; i < 5; i++)
+        assert_int_equal(sl_db_login_note(f->db, "10.0.0.3", 0, t0 + 301 * i, &p, &err), SL_OK);
+    assert_int_equal(sl_db_login_wait(f->db, "10.0.0.3", t0 + 1204, &wait, &err), SL_OK);
+    assert_int_equal(wait, 0);
+    /* old unblocked rows are pruned by the next failure */
+    assert_int_equal(sl_db_login_note(f->db, "10.0.0.4", 0, t0 + 100000, &p, &err), SL_OK);
+    assert_int_equal(count_rows(f, "login_failures"), 1);
 }
 
 static sl_db_strike a_strike(int foot, double si, const char *pattern) {
@@ -562,6 +603,7 @@ int main(void) {
         cmocka_unit_test_setup_teardown(test_trials_and_tags, setup, teardown),
         cmocka_unit_test_setup_teardown(test_files, setup, teardown),
         cmocka_unit_test_setup_teardown(test_uploads, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_login_throttle, setup, teardown),
         cmocka_unit_test_setup_teardown(test_strikes, setup, teardown),
         cmocka_unit_test_setup_teardown(test_rollback_stores_nothing, setup, teardown),
         cmocka_unit_test_setup_teardown(test_users_sessions_tokens, setup, teardown),

@@ -218,6 +218,13 @@ def test_stop():
 def test_secure_cookies_option():
     global S
     S = Server(["--secure-cookies"], db=DB, tmp=TMP).start()
+    # the block of the address outlives the restart (kept in the database)
+    st, d = S.json("POST", "/api/v1/auth/login", {"name": "mel", "password": PW["mel"]})
+    assert_error(st, d, 429, "too_many_requests", None, "login after a restart")
+    con = sqlite3.connect(DB)  # as if its 60 s had passed
+    con.execute("UPDATE login_failures SET blocked_until = 0")
+    con.commit()
+    con.close()
     cookie, csrf = login("mel")
     st, h, _ = S.request("POST", "/api/v1/auth/login", {"name": "mel", "password": PW["mel"]})
     check("; Secure" in h["set-cookie"], h["set-cookie"])
