@@ -228,7 +228,10 @@ static int read_indicators(sl_db *db, sl_db_strike *s, char reasons[][160], sl_e
             continue;
         sl_db_indicators *d = &s->ind[v];
         d->ok = sqlite3_column_int(st, 1);
-        snprintf(reasons[v], 160, "%s", sl_db_col_text(st, 2));
+        const char *why = sl_db_col_text(st, 2);
+        size_t n = strnlen(why, 159);
+        memcpy(reasons[v], why, n);
+        reasons[v][n] = '\0';
         d->reason = reasons[v];
         double *dst[] = {&d->T,
                          &d->Tc,

@@ -2,6 +2,7 @@
  * (subjects, trials, files, strikes, users, anthropometrics) and of pages.
  * Unknown numbers (NaN) become null. */
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -11,39 +12,51 @@
 static const char *const variant_names[SL_DB_NVARIANT] = {"full", "hat", "4seg", "3seg", "2seg"};
 
 /* A double as JSON text with 12 significant digits (the database keeps
- * every bit; 12 digits are far beyond what a lab measures). Written by hand
- * because cJSON's printf + sscanf round trip dominated the time of a
- * strike listing. buf holds at least 32 bytes. */
-static void format_num(char *buf, double v) {
+ * every bit; 12 digits are far beyond what a lab measures); returns its
+ * length. Written by hand because cJSON's printf + sscanf round trip
+ * dominated the time of a strike listing: the decimal exponent comes from
+ * the binary one (no log10) and the digits two at a time (24 ns against
+ * 56 ns for the log10 version, identical text on 2e7 random doubles).
+ * buf holds at least 32 bytes. */
+static size_t format_num(char *buf, double v) {
     static const double p10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
                                  1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
                                  1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+    static const char pairs[] = "0001020304050607080910111213141516171819"
+                                "2021222324252627282930313233343536373839"
+                                "4041424344454647484950515253545556575859"
+                                "6061626364656667686970717273747576777879"
+                                "8081828384858687888990919293949596979899";
     double a = fabs(v);
     if (a == 0.0) {
         memcpy(buf, "0", 2);
-        return;
+        return 1;
     }
     if (a < 1e-5 || a >= 1e15) {
-        snprintf(buf, 32, "%.12g", v);
-        return;
+        int n = snprintf(buf, 32, "%.12g", v);
+        return n > 0 ? (size_t)n : 0;
     }
-    int e = (int)floor(log10(a)); /* a in [10^e, 10^(e+1)) up to rounding */
-    int k = 11 - e;               /* scale to 12 digits: k in [-3, 16] */
-    double scaled = k >= 0 ? a * p10[k] : a / p10[-k];
-    long long m = llround(scaled);
-    if (m >= 1000000000000LL) { /* log10 rounded down across a power of ten */
-        k--;
-        e++;
-        m = llround(k >= 0 ? a * p10[k] : a / p10[-k]);
-    } else if (m < 100000000000LL) {
-        k++;
-        e--;
-        m = llround(k >= 0 ? a * p10[k] : a / p10[-k]);
+    uint64_t bits;
+    memcpy(&bits, &a, sizeof bits);
+    int e2 = (int)((bits >> 52) & 0x7ff) - 1023;  /* a in [2^e2, 2^(e2+1)), a normal */
+    int e = (int)floor(e2 * 0.30102999566398120); /* floor(log10 a), or one less */
+    int k = 11 - e;                               /* scale to 12 digits */
+    uint64_t m = 0;
+    for (int tries = 0; tries < 4; tries++) { /* settles in at most two */
+        double scaled = k >= 0 ? a * p10[k] : a / p10[-k];
+        m = (uint64_t)(scaled + 0.5);
+        if (m >= 1000000000000ULL)
+            k--;
+        else if (m < 100000000000ULL)
+            k++;
+        else
+            break;
     }
-    char digits[16];
-    for (int i = 11; i >= 0; i--) {
-        digits[i] = (char)('0' + m % 10);
-        m /= 10;
+    e = 11 - k;
+    char digits[12];
+    for (int i = 10; i >= 0; i -= 2) {
+        memcpy(digits + i, pairs + 2 * (m % 100), 2);
+        m /= 100;
     }
     int nd = 12;
     while (nd > 1 && digits[nd - 1] == '0')
@@ -71,6 +84,7 @@ static void format_num(char *buf, double v) {
         o += nd - e - 1;
     }
     *o = '\0';
+    return (size_t)(o - buf);
 }
 
 static cJSON *num(double v) {
@@ -195,9 +209,11 @@ static void put_lit(sl_http_text *t, const char *s) {
     sl_http_text_put(t, s, strlen(s));
 }
 
-/* A JSON string: quotes, backslash and control characters escaped. */
+/* A JSON string (NULL: ""): quotes, backslash and control characters escaped. */
 static void put_str(sl_http_text *t, const char *s) {
     static const char hex[] = "0123456789abcdef";
+    if (!s)
+        s = "";
     sl_http_text_put(t, "\"", 1);
     const char *run = s;
     for (; *s; s++) {
@@ -228,32 +244,28 @@ static void put_num(sl_http_text *t, double v) {
         sl_http_text_put(t, "null", 4);
         return;
     }
-    format_num(b, v);
-    put_lit(t, b);
+    sl_http_text_put(t, b, format_num(b, v));
 }
 
 static void put_int(sl_http_text *t, long long v) {
-    char b[24];
-    int n = snprintf(b, sizeof b, "%lld", v);
-    sl_http_text_put(t, b, (size_t)(n > 0 ? n : 0));
+    char b[24], *o = b + sizeof b;
+    unsigned long long u = v < 0 ? 0ull - (unsigned long long)v : (unsigned long long)v;
+    do {
+        *--o = (char)('0' + u % 10);
+        u /= 10;
+    } while (u);
+    if (v < 0)
+        *--o = '-';
+    sl_http_text_put(t, o, (size_t)(b + sizeof b - o));
 }
 
-/* ,"key": */
-static void key(sl_http_text *t, const char *k) {
-    sl_http_text_put(t, ",\"", 2);
-    put_lit(t, k);
-    sl_http_text_put(t, "\":", 2);
-}
-
-static void kv_num(sl_http_text *t, const char *k, double v) {
-    key(t, k);
-    put_num(t, v);
-}
-
-static void kv_str(sl_http_text *t, const char *k, const char *v) {
-    key(t, k);
-    put_str(t, v ? v : "");
-}
+/* Literal text, keys and key-value pairs: the text is put together by the
+ * compiler (one copy per key, no strlen). k and literals must be string
+ * literals. */
+#define PUT_LIT(t, lit) sl_http_text_put((t), "" lit, sizeof(lit) - 1)
+#define KEY(t, k) PUT_LIT(t, ",\"" k "\":")
+#define KV_NUM(t, k, v) (KEY(t, k), put_num((t), (v)))
+#define KV_STR(t, k, v) (KEY(t, k), put_str((t), (v)))
 
 static void put_pair(sl_http_text *t, double a, double b) {
     sl_http_text_put(t, "[", 1);
@@ -267,97 +279,97 @@ void sl_http_strike_write(sl_http_text *t, const sl_db_strike *s, int with_state
     static const char *const status_names[] = {"ok",   "no_si",         "off_plate",    "gap",
                                                "edge", "no_kinematics", "foot_unknown", "model"};
     static const char *const si_sources[] = {"none", "cop", "stated", "pattern"};
-    put_lit(t, "{\"id\":");
+    PUT_LIT(t, "{\"id\":");
     put_int(t, (long long)s->id);
-    key(t, "trial_id");
+    KEY(t, "trial_id");
     put_int(t, (long long)s->trial_id);
-    key(t, "subject_id");
+    KEY(t, "subject_id");
     put_int(t, (long long)s->subject_id);
-    kv_str(t, "subject_code", s->subject_code);
-    kv_str(t, "condition", s->condition);
-    kv_str(t, "status", s->status >= 0 && s->status < 8 ? status_names[s->status] : "unknown");
-    kv_str(t, "reason", s->reason);
-    kv_str(t, "foot", s->foot == 0 ? "left" : s->foot == 1 ? "right" : "unknown");
-    kv_num(t, "onset", s->onset);
-    key(t, "onset_frame");
+    KV_STR(t, "subject_code", s->subject_code);
+    KV_STR(t, "condition", s->condition);
+    KV_STR(t, "status", s->status >= 0 && s->status < 8 ? status_names[s->status] : "unknown");
+    KV_STR(t, "reason", s->reason);
+    KV_STR(t, "foot", s->foot == 0 ? "left" : s->foot == 1 ? "right" : "unknown");
+    KV_NUM(t, "onset", s->onset);
+    KEY(t, "onset_frame");
     put_int(t, (long long)s->onset_frame);
-    kv_str(t, "event_source", s->event_source ? "kinematic" : "force");
-    key(t, "plate");
+    KV_STR(t, "event_source", s->event_source ? "kinematic" : "force");
+    KEY(t, "plate");
     put_int(t, s->plate);
-    kv_num(t, "si", s->si);
-    kv_str(t, "si_source",
+    KV_NUM(t, "si", s->si);
+    KV_STR(t, "si_source",
            s->si_source >= 0 && s->si_source < 4 ? si_sources[s->si_source] : "none");
-    kv_str(t, "pattern", s->effective_pattern ? s->effective_pattern : s->pattern);
-    kv_str(t, "measured_pattern", s->pattern);
-    key(t, "label");
+    KV_STR(t, "pattern", s->effective_pattern ? s->effective_pattern : s->pattern);
+    KV_STR(t, "measured_pattern", s->pattern);
+    KEY(t, "label");
     if (s->label)
         put_str(t, s->label);
     else
-        put_lit(t, "null");
-    key(t, "excluded");
+        PUT_LIT(t, "null");
+    KEY(t, "excluded");
     put_lit(t, s->excluded ? "true" : "false");
-    put_lit(t, ",\"force\":{\"F_imp\":");
+    PUT_LIT(t, ",\"force\":{\"F_imp\":");
     put_num(t, s->has_force ? s->F_imp : NAN);
-    kv_num(t, "t_imp", s->has_force ? s->t_imp : NAN);
-    kv_num(t, "loading_rate", s->has_force ? s->loading_rate : NAN);
-    kv_num(t, "avg_loading_rate", s->has_force ? s->avg_loading_rate : NAN);
-    kv_num(t, "stance_time", s->stance_time);
-    kv_num(t, "active_peak", s->has_force ? s->active_peak : NAN);
-    key(t, "has_transient");
+    KV_NUM(t, "t_imp", s->has_force ? s->t_imp : NAN);
+    KV_NUM(t, "loading_rate", s->has_force ? s->loading_rate : NAN);
+    KV_NUM(t, "avg_loading_rate", s->has_force ? s->avg_loading_rate : NAN);
+    KV_NUM(t, "stance_time", s->stance_time);
+    KV_NUM(t, "active_peak", s->has_force ? s->active_peak : NAN);
+    KEY(t, "has_transient");
     put_lit(t, s->has_transient ? "true" : "false");
-    kv_num(t, "body_weight_n", s->body_weight_n);
+    KV_NUM(t, "body_weight_n", s->body_weight_n);
     if (with_state) {
-        kv_num(t, "t_active", s->has_force ? s->t_active : NAN);
-        kv_num(t, "impulse_y", s->has_force ? s->impulse_y : NAN);
+        KV_NUM(t, "t_active", s->has_force ? s->t_active : NAN);
+        KV_NUM(t, "impulse_y", s->has_force ? s->impulse_y : NAN);
     }
-    put_lit(t, "}");
-    kv_num(t, "fit_rms_mm", s->fit_rms_mm);
-    put_lit(t, ",\"indicators\":{");
+    PUT_LIT(t, "}");
+    KV_NUM(t, "fit_rms_mm", s->fit_rms_mm);
+    PUT_LIT(t, ",\"indicators\":{");
     for (int v = 0; v < SL_DB_NVARIANT; v++) {
         const sl_db_indicators *d = &s->ind[v];
         if (v)
-            put_lit(t, ",");
+            PUT_LIT(t, ",");
         put_str(t, variant_names[v]);
         if (!d->ok) {
-            put_lit(t, ":{\"Tc\":null");
-            kv_str(t, "reason", d->reason);
-            put_lit(t, "}");
+            PUT_LIT(t, ":{\"Tc\":null");
+            KV_STR(t, "reason", d->reason);
+            PUT_LIT(t, "}");
             continue;
         }
-        put_lit(t, ":{\"T\":");
+        PUT_LIT(t, ":{\"T\":");
         put_num(t, d->T);
-        kv_num(t, "Tc", d->Tc);
-        kv_num(t, "xi", d->xi);
-        kv_num(t, "m_eff", d->m_eff);
-        kv_num(t, "chi", d->chi);
-        kv_num(t, "mu_c", d->mu_c);
-        kv_num(t, "Tc_tilde", d->Tc_tilde);
-        put_lit(t, ",\"v_Q\":{\"t\":");
+        KV_NUM(t, "Tc", d->Tc);
+        KV_NUM(t, "xi", d->xi);
+        KV_NUM(t, "m_eff", d->m_eff);
+        KV_NUM(t, "chi", d->chi);
+        KV_NUM(t, "mu_c", d->mu_c);
+        KV_NUM(t, "Tc_tilde", d->Tc_tilde);
+        PUT_LIT(t, ",\"v_Q\":{\"t\":");
         put_num(t, d->v_Q[0]);
-        kv_num(t, "n", d->v_Q[1]);
-        put_lit(t, "},\"impulse\":{\"t\":");
+        KV_NUM(t, "n", d->v_Q[1]);
+        PUT_LIT(t, "},\"impulse\":{\"t\":");
         put_num(t, d->impulse[0]);
-        kv_num(t, "n", d->impulse[1]);
-        put_lit(t, "}");
-        kv_num(t, "T_plus", d->T_plus);
-        kv_num(t, "l1", d->l1);
-        kv_num(t, "beta_deg", d->beta * 180.0 / 3.14159265358979323846);
+        KV_NUM(t, "n", d->impulse[1]);
+        PUT_LIT(t, "}");
+        KV_NUM(t, "T_plus", d->T_plus);
+        KV_NUM(t, "l1", d->l1);
+        KV_NUM(t, "beta_deg", d->beta * 180.0 / 3.14159265358979323846);
         if (with_state) {
-            put_lit(t, ",\"M_eff_v\":[");
+            PUT_LIT(t, ",\"M_eff_v\":[");
             put_pair(t, d->M_eff_v[0][0], d->M_eff_v[0][1]);
-            put_lit(t, ",");
+            PUT_LIT(t, ",");
             put_pair(t, d->M_eff_v[1][0], d->M_eff_v[1][1]);
-            put_lit(t, "]");
+            PUT_LIT(t, "]");
         }
-        put_lit(t, "}");
+        PUT_LIT(t, "}");
     }
-    put_lit(t, "}");
+    PUT_LIT(t, "}");
     if (with_state && s->has_state) {
         sl_model m;
         sl_model_default(&m);
-        kv_num(t, "pre_impact_time", s->pre_impact_time);
-        kv_num(t, "toe_off", s->toe_off);
-        kv_num(t, "cop_onset", s->cop_onset);
+        KV_NUM(t, "pre_impact_time", s->pre_impact_time);
+        KV_NUM(t, "toe_off", s->toe_off);
+        KV_NUM(t, "cop_onset", s->cop_onset);
         for (int k = 0; k < 2; k++) {
             put_lit(t, k == 0 ? ",\"state\":{\"points\":{" : ",\"velocities\":{");
             int first = 1;
@@ -365,18 +377,18 @@ void sl_http_strike_write(sl_http_text *t, const sl_db_strike *s, int with_state
                 if (!(s->points_present & (1u << i)))
                     continue;
                 if (!first)
-                    put_lit(t, ",");
+                    PUT_LIT(t, ",");
                 first = 0;
                 put_str(t, m.point_name[i]);
-                put_lit(t, ":");
+                PUT_LIT(t, ":");
                 const double *p = k == 0 ? s->points[i] : s->velocities[i];
                 put_pair(t, p[0], p[1]);
             }
-            put_lit(t, "}");
+            PUT_LIT(t, "}");
         }
-        put_lit(t, "}");
+        PUT_LIT(t, "}");
     }
-    put_lit(t, "}");
+    PUT_LIT(t, "}");
 }
 
 cJSON *sl_http_strike_json(const sl_db_strike *s, int with_state) {

@@ -370,6 +370,55 @@ def test_strikes_and_export():
     assert_error(st, doc, 400, "invalid", "foot", "csv bad filter")
 
 
+def test_numbers_are_the_stored_values():
+    """Every number of a strike listing is the stored double to 12 significant
+    digits (server/http_json.c writes them by hand), ids and frames exact."""
+    path = os.path.join(S.tmp, "synth_ffs.c3d")
+    subprocess.run([BIN, "synth", "--pattern", "FFS", "--format", "c3d", "-o", path], check=True,
+                   stdout=subprocess.DEVNULL)
+    tid = new_trial(new_subject("S-NUM")["id"])["id"]
+    with open(path, "rb") as f:
+        S.json("POST", "/api/v1/trials/%d/files?name=ffs.c3d" % tid, f.read(),
+               ctype="application/octet-stream", expect=201)
+    st, doc = S.json("GET", "/api/v1/strikes?excluded=all&limit=1000", expect=200)
+    check(doc["items"], "no strikes to compare")
+    con = sqlite3.connect(S.db)
+    names = ["full", "hat", "4seg", "3seg", "2seg"]
+    compared = 0
+
+    def same(api, db, what):
+        nonlocal compared
+        if db is None:
+            check(api is None, "%s: %r for NULL" % (what, api))
+            return
+        check(isinstance(api, (int, float)) and abs(api - db) <= 5e-12 * abs(db),
+              "%s: JSON %r, stored %r" % (what, api, db))
+        compared += 1
+
+    for k in doc["items"]:
+        row = con.execute("SELECT trial_id, onset, onset_frame, si, stance_time, body_weight_n,"
+                          " fit_rms_mm, F_imp, loading_rate, has_force FROM strikes WHERE id = ?",
+                          (k["id"],)).fetchone()
+        check(row and row[0] == k["trial_id"] and row[2] == k["onset_frame"], (k["id"], row))
+        for name, i in (("onset", 1), ("si", 3), ("fit_rms_mm", 6)):
+            same(k[name], row[i], "strike %d %s" % (k["id"], name))
+        same(k["force"]["stance_time"], row[4], "stance_time")
+        same(k["force"]["body_weight_n"], row[5], "body_weight_n")
+        if row[9]:
+            same(k["force"]["F_imp"], row[7], "F_imp")
+            same(k["force"]["loading_rate"], row[8], "loading_rate")
+        for v, T, Tc, xi, m_eff, chi, mu_c, vq_n in con.execute(
+                "SELECT variant, T, Tc, xi, m_eff, chi, mu_c, vq_n FROM indicators"
+                " WHERE strike_id = ? AND ok = 1", (k["id"],)):
+            d = k["indicators"][names[v]]
+            for name, val in (("T", T), ("Tc", Tc), ("xi", xi), ("m_eff", m_eff), ("chi", chi),
+                              ("mu_c", mu_c)):
+                same(d[name], val, "strike %d %s %s" % (k["id"], names[v], name))
+            same(d["v_Q"]["n"], vq_n, "v_Q n")  # negative
+    con.close()
+    check(compared >= 50, "only %d numbers compared" % compared)
+
+
 def test_analyses_errors():
     for path in ("sweep", "models", "groups", "correlation"):
         st, doc = S.json("POST", "/api/v1/analyses/" + path, {"bogus": 1})
@@ -499,6 +548,7 @@ if __name__ == "__main__":
         run([test_health_and_me, test_routes_match_openapi, test_unknown_paths_and_methods,
              test_subjects_crud, test_bodies_malformed, test_oversized_upload_refused_early,
              test_anthropometrics, test_trials_crud, test_upload_download, test_strikes_and_export,
+             test_numbers_are_the_stored_values,
              test_analyses_errors, test_evaluate, test_static_files,
              test_hostile_strings_stored_verbatim, test_backup_while_serving, test_audit_log,
              test_keep_alive, test_graceful_stop])
