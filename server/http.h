@@ -35,6 +35,8 @@
 
 enum sl_http_role { SL_ROLE_NONE = 0, SL_ROLE_VIEWER = 1, SL_ROLE_MEMBER = 2, SL_ROLE_ADMIN = 3 };
 enum sl_http_auth { SL_AUTH_NONE = 0, SL_AUTH_OPEN, SL_AUTH_SESSION, SL_AUTH_TOKEN };
+/* run the route's fn (the body is complete), or stage one part of it */
+enum sl_http_job { SL_HTTP_JOB_ROUTE = 0, SL_HTTP_JOB_STAGE = 1 };
 
 /* route flags */
 #define SL_R_PUBLIC 1u /* no auth needed */
@@ -100,7 +102,7 @@ struct sl_http_req {
     char ip[64];
     /* lifecycle */
     int state; /* 0 receiving, 1 queued to worker, 2 response ready */
-    int job;   /* what the worker does: 0 the route's fn, 1 stage a part */
+    int job;   /* enum sl_http_job: what a worker does with the request */
     sl_db *db; /* taken from the pool on demand */
     sl_http_resp resp;
     double t_start;

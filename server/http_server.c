@@ -123,8 +123,11 @@ static void route(sl_http_req *r, const char *url) {
     const char *m = !strcmp(r->method, "HEAD") ? "GET" : r->method;
     int path_found = 0;
     if (strncmp(url, "/api/", 5) != 0) { /* everything else is the front end */
-        static const sl_http_route static_route = {"GET",          "/", SL_ROLE_NONE, SL_R_PUBLIC,
-                                                   sl_http_static, NULL};
+        static const sl_http_route static_route = {.method = "GET",
+                                                   .pattern = "/",
+                                                   .role = SL_ROLE_NONE,
+                                                   .flags = SL_R_PUBLIC,
+                                                   .fn = sl_http_static};
         if (!strcmp(m, "GET"))
             r->route = &static_route;
         else
@@ -234,7 +237,7 @@ static void *worker_main(void *arg) {
         srv->qhead = (srv->qhead + 1) % QUEUE_MAX;
         srv->qlen--;
         pthread_mutex_unlock(&srv->qmu);
-        int staging = r->job == 1;
+        int staging = r->job == SL_HTTP_JOB_STAGE;
         if (staging)
             stage_part(r);
         else
@@ -243,7 +246,7 @@ static void *worker_main(void *arg) {
             sl_db_pool_put(srv->pool, r->db);
             r->db = NULL;
         }
-        r->job = 0;
+        r->job = SL_HTTP_JOB_ROUTE;
         r->state = staging ? 0 : 2;
         MHD_resume_connection(r->conn);
     }
@@ -367,12 +370,12 @@ static void stage(sl_http_req *r) {
         r->db = NULL;
     }
     r->state = 1;
-    r->job = 1;
+    r->job = SL_HTTP_JOB_STAGE;
     MHD_suspend_connection(r->conn);
     if (enqueue(r->srv, r) == 0)
         return;
     r->state = 0;
-    r->job = 0;
+    r->job = SL_HTTP_JOB_ROUTE;
     r->early = 1;
     sl_http_error(r, 503, "busy", "", "the analysis queue is full: try again shortly");
     MHD_resume_connection(r->conn);
