@@ -63,9 +63,5 @@ static int audit_list_snapshot(sl_db *db, int64_t limit, int64_t offset, int64_t
 
 int sl_db_audit_list(sl_db *db, int64_t limit, int64_t offset, int64_t *total, sl_db_audit_cb cb,
                      void *ctx, sl_error *err) {
-    int started;
-    int ret = sl_db_read_begin(db, &started, err);
-    if (ret != SL_OK)
-        return ret;
-    return sl_db_read_end(db, started, audit_list_snapshot(db, limit, offset, total, cb, ctx, err));
+    SL_DB_RETURN_IN_SNAPSHOT(db, err, audit_list_snapshot(db, limit, offset, total, cb, ctx, err));
 }

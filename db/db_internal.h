@@ -105,4 +105,12 @@ int sl_db_file_name_free(sl_db *db, int64_t trial_id, const char *name, sl_error
  * does nothing. read_end passes ret through. */
 int sl_db_read_begin(sl_db *db, int *started, sl_error *err);
 int sl_db_read_end(sl_db *db, int started, int ret);
+/* return call (an expression giving an SL_ code) run inside one snapshot */
+#define SL_DB_RETURN_IN_SNAPSHOT(db, err, call)                                                    \
+    do {                                                                                           \
+        int started_, ret_ = sl_db_read_begin((db), &started_, (err));                             \
+        if (ret_ != SL_OK)                                                                         \
+            return ret_;                                                                           \
+        return sl_db_read_end((db), started_, (call));                                             \
+    } while (0)
 #endif

@@ -401,11 +401,7 @@ static int strike_list_snapshot(sl_db *db, const sl_db_strike_filter *f, int64_t
 
 int sl_db_strike_list(sl_db *db, const sl_db_strike_filter *f, int64_t *total, sl_db_strike_cb cb,
                       void *ctx, sl_error *err) {
-    int started;
-    int ret = sl_db_read_begin(db, &started, err);
-    if (ret != SL_OK)
-        return ret;
-    return sl_db_read_end(db, started, strike_list_snapshot(db, f, total, cb, ctx, err));
+    SL_DB_RETURN_IN_SNAPSHOT(db, err, strike_list_snapshot(db, f, total, cb, ctx, err));
 }
 
 int sl_db_strike_patch(sl_db *db, int64_t id, int excluded, int set_label, const char *label,

@@ -152,12 +152,8 @@ static int subject_list_snapshot(sl_db *db, const char *q, int64_t limit, int64_
 
 int sl_db_subject_list(sl_db *db, const char *q, int64_t limit, int64_t offset, int64_t *total,
                        sl_db_subject_cb cb, void *ctx, sl_error *err) {
-    int started;
-    int ret = sl_db_read_begin(db, &started, err);
-    if (ret != SL_OK)
-        return ret;
-    return sl_db_read_end(db, started,
-                          subject_list_snapshot(db, q, limit, offset, total, cb, ctx, err));
+    SL_DB_RETURN_IN_SNAPSHOT(db, err,
+                             subject_list_snapshot(db, q, limit, offset, total, cb, ctx, err));
 }
 
 int sl_db_subject_find(sl_db *db, const char *code, int64_t *id, sl_error *err) {

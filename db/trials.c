@@ -225,11 +225,7 @@ static int trial_list_snapshot(sl_db *db, const sl_db_trial_filter *f, int64_t *
 
 int sl_db_trial_list(sl_db *db, const sl_db_trial_filter *f, int64_t *total, sl_db_trial_cb cb,
                      void *ctx, sl_error *err) {
-    int started;
-    int ret = sl_db_read_begin(db, &started, err);
-    if (ret != SL_OK)
-        return ret;
-    return sl_db_read_end(db, started, trial_list_snapshot(db, f, total, cb, ctx, err));
+    SL_DB_RETURN_IN_SNAPSHOT(db, err, trial_list_snapshot(db, f, total, cb, ctx, err));
 }
 
 int sl_db_trial_set_result(sl_db *db, int64_t id, const char *status, const char *reason,

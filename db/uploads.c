@@ -126,11 +126,7 @@ static int read_parts(sl_db *db, int64_t id, char **data, size_t *n, sl_error *e
 int sl_db_upload_read(sl_db *db, int64_t id, char **data, size_t *n, sl_error *err) {
     *data = NULL;
     *n = 0;
-    int started;
-    int ret = sl_db_read_begin(db, &started, err);
-    if (ret != SL_OK)
-        return ret;
-    return sl_db_read_end(db, started, read_parts(db, id, data, n, err));
+    SL_DB_RETURN_IN_SNAPSHOT(db, err, read_parts(db, id, data, n, err));
 }
 
 int sl_db_upload_discard(sl_db *db, int64_t id, sl_error *err) {
