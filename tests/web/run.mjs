@@ -189,8 +189,23 @@ await step('upload synthetic', async () => {
   await page.click('text=Clear');
   await page.setInputFiles('#up-files', [kin, frc]);
   check('two files listed for one trial', (await page.$$eval('#up-list li[data-file]', (l) => l.length)) === 2);
+  // every status each file's row shows on the way: bytes sent, then analysing
+  await page.evaluate(() => {
+    window.__upStatuses = [];
+    new MutationObserver(() => {
+      for (const li of document.querySelectorAll('#up-list li[data-file]')) {
+        const t = li.querySelector('span.muted, span.okmsg, span.error');
+        if (t && window.__upStatuses[window.__upStatuses.length - 1] !== t.textContent) window.__upStatuses.push(t.textContent);
+      }
+    }).observe(document.querySelector('#up-list'), { subtree: true, childList: true, characterData: true });
+  });
   await page.click('#up-go');
   await page.waitForSelector('#up-result li[data-trial]', { timeout: 60000 });
+  const seen = await page.evaluate(() => window.__upStatuses);
+  check('upload shows bytes sent, then analysing, then stored',
+    seen.some((t) => t.startsWith('sending')) && seen.some((t) => t === 'analysing…') && seen.some((t) => t.startsWith('stored')),
+    seen.join(' | '));
+  check('file bars full after the upload', (await page.$$eval('#up-list progress', (b) => b.every((x) => x.value === 1))), '');
   synthTrialId = await page.getAttribute('#up-result li[data-trial]', 'data-trial');
   const strikes = (await api('GET', `/strikes?trial_id=${synthTrialId}&excluded=all`)).json.items;
   const txt = await page.textContent('#up-result');

@@ -1,4 +1,5 @@
-// api.js: the only module that talks to the server (the only fetch caller).
+// api.js: the only module that talks to the server (fetch, and XMLHttpRequest
+// for uploads whose progress is shown: fetch reports none).
 // Every route of the strikelab HTTP API (/api/v1, server/openapi.json) the
 // front end uses is a function here; views never build URLs. Errors come
 // back as ApiError carrying the server's {"error": {code, message, field}}.
@@ -52,20 +53,49 @@ async function request(method, path, { body, raw, contentType, params, signal } 
     if (e.name === 'AbortError') throw e;
     throw new ApiError(0, 'network', 'cannot reach the server: ' + e.message);
   }
-  const type = res.headers.get('Content-Type') || '';
-  if (!res.ok) {
+  return settle(res.status, res.statusText, res.headers.get('Content-Type') || '', await res.text());
+}
+
+// A response as the callers see it: the parsed JSON (or text), or an
+// ApiError carrying the server's {"error": {code, message, field}}.
+function settle(status, statusText, type, text) {
+  const json = type.includes('json');
+  if (status < 200 || status > 299) {
     let code, message, field;
-    if (type.includes('json')) {
+    if (json) {
       try {
-        const j = await res.json();
+        const j = JSON.parse(text);
         if (j && j.error) ({ code, message, field } = j.error);
       } catch { /* fall through to the status text */ }
     }
-    throw new ApiError(res.status, code, message || `${res.status} ${res.statusText}`, field);
+    throw new ApiError(status, code, message || `${status} ${statusText}`, field);
   }
-  if (res.status === 204) return null;
-  if (type.includes('json')) return res.json();
-  return res.text();
+  if (status === 204) return null;
+  return json ? JSON.parse(text) : text;
+}
+
+// POST a File as the raw body with upload progress: onProgress(sent, total)
+// while the bytes go out, then onProgress(total, total, true) when all are
+// sent and the server is storing and analysing.
+function uploadWithProgress(path, params, file, signal, onProgress) {
+  return new Promise((resolve, reject) => {
+    const xhr = new XMLHttpRequest();
+    xhr.open('POST', BASE + path + qs(params));
+    xhr.setRequestHeader('Accept', 'application/json');
+    xhr.setRequestHeader('Content-Type', 'application/octet-stream');
+    if (csrf) xhr.setRequestHeader('X-CSRF-Token', csrf);
+    xhr.upload.onprogress = (e) => { if (e.lengthComputable) onProgress(e.loaded, e.total, false); };
+    xhr.upload.onload = () => onProgress(file.size, file.size, true);
+    xhr.onload = () => {
+      try {
+        resolve(settle(xhr.status, xhr.statusText, xhr.getResponseHeader('Content-Type') || '', xhr.responseText));
+      } catch (e) { reject(e); }
+    };
+    xhr.onerror = () => reject(new ApiError(0, 'network', 'cannot reach the server (connection lost during the upload)'));
+    xhr.onabort = () => reject(new DOMException('the upload was cancelled', 'AbortError'));
+    if (signal) signal.addEventListener('abort', () => xhr.abort(), { once: true });
+    xhr.send(file);
+  });
 }
 
 const enc = encodeURIComponent;
@@ -118,11 +148,13 @@ export const updateTrial = (id, t) => request('PATCH', `/trials/${enc(id)}`, { b
 export const deleteTrial = (id) => request('DELETE', `/trials/${enc(id)}`);
 // one file per request, the raw bytes (a File) as the body, its name in the
 // URL; the server stores it and runs the pipeline before answering
-// {trial, file, strikes}
-export const uploadFile = (trialId, file, signal) =>
-  request('POST', `/trials/${enc(trialId)}/files`, {
-    raw: file, params: { name: file.name }, signal, contentType: 'application/octet-stream',
-  });
+// {trial, file, strikes}. With onProgress, the bytes sent are reported.
+export const uploadFile = (trialId, file, { signal, onProgress } = {}) =>
+  onProgress
+    ? uploadWithProgress(`/trials/${enc(trialId)}/files`, { name: file.name }, file, signal, onProgress)
+    : request('POST', `/trials/${enc(trialId)}/files`, {
+      raw: file, params: { name: file.name }, signal, contentType: 'application/octet-stream',
+    });
 export const reanalyseTrial = (id) => request('POST', `/trials/${enc(id)}/reanalyse`);
 export const fileUrl = (trialId, fileId) => `${BASE}/trials/${enc(trialId)}/files/${enc(fileId)}`;
 export const getFileText = (trialId, fileId) => request('GET', `/trials/${enc(trialId)}/files/${enc(fileId)}`);

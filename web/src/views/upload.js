@@ -2,9 +2,9 @@
 // CSV) with the trial's metadata. Each C3D becomes its own trial; the other
 // files of a drop form one trial together (a .trc with its .mot, a
 // kinematics CSV with its force CSV). Files go one per request as the raw
-// body (api.uploadFile); the server analyses before it answers, so each
-// file shows "sending and analysing" and then its result, and the overall
-// bar counts bytes done. Errors name the file and the server's message.
+// body (api.uploadFile); each file's bar shows the bytes sent, then
+// "analysing" while the server stores and analyses it, then its result; the
+// overall bar counts bytes sent. Errors name the file and the server's message.
 import * as api from '../api.js';
 import { h, errorBox } from '../dom.js';
 
@@ -84,11 +84,23 @@ export async function render(main) {
       }
       let last = null, failed = false, stored = 0;
       for (const f of g) {
-        f.bar.removeAttribute('value'); // indeterminate while sending and analysing
-        f.status.textContent = 'sending and analysing…';
+        f.bar.value = 0;
+        f.status.textContent = 'sending…';
         f.status.className = 'muted';
+        const before = done;
+        const progress = (sent, size, allSent) => {
+          if (allSent) {
+            f.bar.removeAttribute('value'); // indeterminate: stored and analysed on the server
+            f.status.textContent = 'analysing…';
+          } else {
+            f.bar.value = size ? sent / size : 0;
+            f.status.textContent = `sending… ${mb(sent)} of ${mb(size)}`;
+          }
+          overall.value = (before + sent) / total;
+          overallText.textContent = `${mb(before + sent)} of ${mb(total)}`;
+        };
         try {
-          last = await api.uploadFile(trial.id, f.file);
+          last = await api.uploadFile(trial.id, f.file, { onProgress: progress });
           stored++;
           f.bar.value = 1;
           f.status.textContent = `stored · ${last.trial ? last.trial.status : 'ok'}`;
