@@ -17,18 +17,40 @@ static int check_point(const sl_model *m, int p, const double (*pts)[2], const c
         return SL_OK;
     char field[SL_ERROR_FIELD_LEN];
     snprintf(field, sizeof field, "%s.%s", what, m->point_name[p]);
-    return sl_error_set(err, SL_EINVAL, field, "%s of point %s must be two finite numbers",
-                        what, m->point_name[p]);
+    return sl_error_set(err, SL_EINVAL, field, "%s of point %s must be two finite numbers", what,
+                        m->point_name[p]);
+}
+
+/* Every point the tree uses finite, in points and in velocities: one pass
+ * over the values, the message only on failure. */
+static int check_points(const sl_tree *t, const sl_model *m, const double (*points)[2],
+                        const double (*vels)[2], sl_error *err) {
+    double acc = 0.0; /* 0 * x is 0 for finite x, NaN for inf or NaN: acc is 0 iff all finite */
+    acc += 0.0 * points[t->root_point][0] + 0.0 * points[t->root_point][1];
+    acc += 0.0 * vels[t->root_point][0] + 0.0 * vels[t->root_point][1];
+    for (int i = 0; i < t->nseg; i++) {
+        int p = t->far_point[i];
+        acc += 0.0 * points[p][0] + 0.0 * points[p][1] + 0.0 * vels[p][0] + 0.0 * vels[p][1];
+    }
+    if (acc == 0.0)
+        return SL_OK;
+    int rc;
+    if ((rc = check_point(m, t->root_point, points, "points", err)) ||
+        (rc = check_point(m, t->root_point, vels, "velocities", err)))
+        return rc;
+    for (int i = 0; i < t->nseg; i++)
+        if ((rc = check_point(m, t->far_point[i], points, "points", err)) ||
+            (rc = check_point(m, t->far_point[i], vels, "velocities", err)))
+            return rc;
+    return SL_OK;
 }
 
 int sl_kin_state_from_points(sl_state *s, const sl_tree *t, const sl_model *m,
-                             const double (*points)[2], const double (*vels)[2],
-                             sl_error *err) {
-    int rc;
-    int r = t->root_point;
-    if ((rc = check_point(m, r, points, "points", err)) ||
-        (rc = check_point(m, r, vels, "velocities", err)))
+                             const double (*points)[2], const double (*vels)[2], sl_error *err) {
+    int rc = check_points(t, m, points, vels, err);
+    if (rc)
         return rc;
+    int r = t->root_point;
     s->nq = t->nq;
     s->q[0] = points[r][0];
     s->q[1] = points[r][1];
@@ -36,11 +58,6 @@ int sl_kin_state_from_points(sl_state *s, const sl_tree *t, const sl_model *m,
     s->qdot[1] = vels[r][1];
     for (int i = 0; i < t->nseg; i++) {
         int seg = t->seg[i], pp = m->proximal[seg], pd = m->distal[seg];
-        if ((rc = check_point(m, pp, points, "points", err)) ||
-            (rc = check_point(m, pd, points, "points", err)) ||
-            (rc = check_point(m, pp, vels, "velocities", err)) ||
-            (rc = check_point(m, pd, vels, "velocities", err)))
-            return rc;
         double rx = points[pd][0] - points[pp][0], ry = points[pd][1] - points[pp][1];
         double vx = vels[pd][0] - vels[pp][0], vy = vels[pd][1] - vels[pp][1];
         double r2 = rx * rx + ry * ry;
@@ -101,14 +118,14 @@ void sl_kin_points(double (*out)[2], const sl_tree *t, const sl_model *m, const 
 }
 
 /* Vector from tree segment i's near point to its local point p_local. */
-static void local_from_near(double r[2], const sl_tree *t, const sl_model *m,
-                            const sl_state *st, int i, const double p_local[2]) {
+static void local_from_near(double r[2], const sl_tree *t, const sl_model *m, const sl_state *st,
+                            int i, const double p_local[2]) {
     double x = p_local[0] - (t->reversed[i] ? m->seg[t->seg[i]].length : 0.0);
     sl_rot(r, st->cs[i], st->sn[i], x, p_local[1]);
 }
 
-void sl_kin_point_position(double out[2], const sl_tree *t, const sl_model *m,
-                           const sl_state *st, int s, const double p_local[2]) {
+void sl_kin_point_position(double out[2], const sl_tree *t, const sl_model *m, const sl_state *st,
+                           int s, const double p_local[2]) {
     int i = t->tree_of_seg[s];
     double r[2];
     local_from_near(r, t, m, st, i, p_local);

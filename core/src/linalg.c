@@ -73,12 +73,14 @@ int sl_linalg_ltdl(double H[SL_MAX_DOF][SL_MAX_DOF], const sl_dof_tree *t) {
     return SL_OK;
 }
 
-void sl_linalg_ltdl_solve(const double H[SL_MAX_DOF][SL_MAX_DOF], const sl_dof_tree *t,
-                          double *b) {
+void sl_linalg_ltdl_solve(const double H[SL_MAX_DOF][SL_MAX_DOF], const sl_dof_tree *t, double *b) {
     int n = t->n;
-    /* L^T y = b, leaves to root */
+    /* L^T y = b, leaves to root (b is often zero away from the root chain:
+     * impulses act through the contact foot's coordinates) */
     for (int k = n - 1; k >= 0; k--) {
         double bk = b[k];
+        if (bk == 0.0)
+            continue;
         for (int a = 0; a < t->nanc[k]; a++)
             b[t->anc[k][a]] -= H[k][t->anc[k][a]] * bk;
     }

@@ -2,6 +2,7 @@
  * from points (model.c, posture.c, kinematics.c). */
 #include "support.h"
 
+#include <stdio.h>
 #include <string.h>
 
 static void test_table4_defaults(void **state) {
@@ -117,6 +118,44 @@ static void test_points_state_round_trip(void **state) {
 
 /* Segment lengths come from the table, not from the points: points that
  * stretch a segment change nothing but the angles they imply. */
+/* A non-finite coordinate or velocity of any point the tree uses is named
+ * in the error; the points of segments outside the variant do not matter. */
+static void test_non_finite_points_named(void **state) {
+    (void)state;
+    sl_model m;
+    sl_model_default(&m);
+    sl_variant v;
+    sl_variant_all(&v, &m);
+    sl_tree t;
+    assert_int_equal(sl_tree_build(&t, &m, &v, m.proximal[m.foot_segment[SL_FOOT_LEFT]], NULL), 0);
+    double pts[SL_NPOINT][2], vel[SL_NPOINT][2];
+    for (int p = 0; p < SL_NPOINT; p++)
+        for (int k = 0; k < 4; k++) {
+            example_points(pts, vel, &m, "RFS", SL_FOOT_LEFT);
+            double bad = k % 2 ? INFINITY : NAN;
+            if (k < 2)
+                pts[p][k % 2] = bad;
+            else
+                vel[p][k % 2] = -bad;
+            sl_state s;
+            sl_error err;
+            assert_int_equal(sl_kin_state_from_points(&s, &t, &m, pts, vel, &err), SL_EINVAL);
+            char want[64];
+            snprintf(want, sizeof want, "%s.%s", k < 2 ? "points" : "velocities", m.point_name[p]);
+            assert_string_equal(err.field, want);
+        }
+    /* the 2-segment variant ignores the upper body's points */
+    sl_variant two;
+    assert_int_equal(sl_variant_builtin(&two, &m, "2seg", SL_FOOT_LEFT, NULL), 0);
+    assert_int_equal(sl_tree_build(&t, &m, &two, m.proximal[m.foot_segment[SL_FOOT_LEFT]], NULL),
+                     0);
+    example_points(pts, vel, &m, "RFS", SL_FOOT_LEFT);
+    int head = sl_model_point_index(&m, "head");
+    pts[head][0] = NAN;
+    sl_state s;
+    assert_int_equal(sl_kin_state_from_points(&s, &t, &m, pts, vel, NULL), SL_OK);
+}
+
 static void test_lengths_from_table(void **state) {
     (void)state;
     sl_model m;
@@ -145,10 +184,9 @@ static void test_lengths_from_table(void **state) {
 
 int main(void) {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_table4_defaults),
-        cmocka_unit_test(test_scaling),
-        cmocka_unit_test(test_points_state_round_trip),
-        cmocka_unit_test(test_lengths_from_table),
+        cmocka_unit_test(test_table4_defaults),         cmocka_unit_test(test_scaling),
+        cmocka_unit_test(test_points_state_round_trip), cmocka_unit_test(test_lengths_from_table),
+        cmocka_unit_test(test_non_finite_points_named),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
