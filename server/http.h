@@ -31,6 +31,7 @@
 #define SL_HTTP_SMALL_MAX (64u << 10)      /* bodies of routes taking none */
 #define SL_HTTP_BODY_BUDGET (512ull << 20) /* all request bodies held at once */
 #define SL_HTTP_UPLOAD_PART (256u << 10)   /* raw bodies staged in the database in parts */
+#define SL_HTTP_STAGED_BUDGET (4ull << 30) /* default --staging-max: staged by all uploads */
 #define SL_HTTP_SESSION_TTL (12 * 3600)    /* s */
 
 enum sl_http_role { SL_ROLE_NONE = 0, SL_ROLE_VIEWER = 1, SL_ROLE_MEMBER = 2, SL_ROLE_ADMIN = 3 };
@@ -92,6 +93,7 @@ struct sl_http_req {
     int too_large, too_busy, bad_type;
     uint64_t seen;     /* body bytes received, kept or not */
     int64_t upload_id; /* staging row of a streamed body (0: none, or moved) */
+    uint64_t staged;   /* bytes of it counted against SL_HTTP_STAGED_BUDGET */
     int early;         /* response set while the body arrives: drop the rest */
     /* auth */
     int auth;        /* enum sl_http_auth */
@@ -112,13 +114,14 @@ struct sl_http_req {
 
 typedef struct sl_http_config {
     const char *db_path;
-    const char *bind;    /* "127.0.0.1" */
-    int port;            /* 0: any free port (printed) */
-    const char *web_dir; /* static files, NULL: none */
-    int threads;         /* MHD thread pool size */
-    int workers;         /* analysis workers */
-    int demo;            /* load demo data into an empty database */
-    int secure_cookies;  /* mark the session cookie Secure (behind TLS) */
+    const char *bind;     /* "127.0.0.1" */
+    int port;             /* 0: any free port (printed) */
+    const char *web_dir;  /* static files, NULL: none */
+    int threads;          /* MHD thread pool size */
+    int workers;          /* analysis workers */
+    uint64_t staging_max; /* bytes staged in the database by uploads in progress */
+    int demo;             /* load demo data into an empty database */
+    int secure_cookies;   /* mark the session cookie Secure (behind TLS) */
     int quiet;
 } sl_http_config;
 

@@ -33,6 +33,7 @@ struct sl_http_server {
     atomic_int inflight;
     atomic_int draining;   /* SIGTERM seen: new requests get 503 */
     atomic_llong buffered; /* bytes of request bodies held, all requests */
+    atomic_llong staged;   /* bytes staged in the database by uploads in progress */
     /* analysis workers */
     pthread_t workers[MAX_WORKERS];
     int nworkers;
@@ -365,6 +366,15 @@ static int append(sl_http_req *r, const char *data, size_t n) {
 /* Hand the part held in r->body to a worker (the connection waits, so a
  * fast client cannot outrun the database); queue full: 503 at the end. */
 static void stage(sl_http_req *r) {
+    long long n = (long long)r->len;
+    if (atomic_fetch_add(&r->srv->staged, n) + n > (long long)r->srv->cfg.staging_max) {
+        atomic_fetch_sub(&r->srv->staged, n);
+        r->early = 1;
+        sl_http_error(r, 503, "busy", "",
+                      "too many large uploads in progress at once: try again shortly");
+        return;
+    }
+    r->staged += (uint64_t)n;
     if (r->db) {
         sl_db_pool_put(r->srv->pool, r->db);
         r->db = NULL;
@@ -466,6 +476,7 @@ static void on_completed(void *cls, struct MHD_Connection *c, void **con_cls,
         sl_db_pool_put(srv->pool, r->db);
     if (r->upload_id) /* cut off, or failed before its file was stored */
         discard_later(srv, r->upload_id);
+    atomic_fetch_sub(&srv->staged, (long long)r->staged);
     atomic_fetch_sub(&srv->buffered, (long long)r->cap);
     free(r->body);
     free(r->resp.body);
@@ -504,6 +515,8 @@ int sl_http_serve(const sl_http_config *cfg) {
     sl_http_server *srv = &srv_storage;
     memset(srv, 0, sizeof *srv);
     srv->cfg = *cfg;
+    if (!srv->cfg.staging_max)
+        srv->cfg.staging_max = SL_HTTP_STAGED_BUDGET;
     sl_error err;
     sl_error_clear(&err);
     int status = 1;

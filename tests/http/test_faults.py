@@ -131,6 +131,39 @@ def test_streamed_errors_at_the_first_part():
     check(staged(S.db) == (0, 0), "an answered error left parts")
 
 
+def test_staging_budget():
+    """--staging-max caps the bytes all uploads in progress stage: past it an
+    upload is answered 503 busy and leaves nothing; the others go on."""
+    T = Server(["--staging-max", "1"])
+    T.start()
+    try:
+        sid = T.json("POST", "/api/v1/subjects", {"code": "BUDGET"}, expect=201)[1]["id"]
+        tids = [T.json("POST", "/api/v1/trials", {"subject_id": sid, "condition": "overground"},
+                       expect=201)[1]["id"] for _ in range(2)]
+        # A stages two parts (of its 2.5) and waits; B's second part passes 1 MiB
+        a = socket.create_connection(("127.0.0.1", T.port), timeout=30)
+        a.sendall(("POST /api/v1/trials/%d/files?name=a.c3d HTTP/1.1\r\nHost: x\r\n"
+                   "Content-Length: %d\r\n\r\n" % (tids[0], len(PAYLOAD))).encode())
+        a.sendall(PAYLOAD[:2 * PART + 100000])
+        wait_for("A's two parts", lambda: staged(T.db)[1] >= 2 * PART)
+        st, h, body = T.request("POST", "/api/v1/trials/%d/files?name=b.c3d" % tids[1], PAYLOAD,
+                                ctype="application/octet-stream")
+        doc = json.loads(body)
+        check(st == 503 and doc["error"]["code"] == "busy" and "uploads" in doc["error"]["message"],
+              (st, doc))
+        a.sendall(PAYLOAD[2 * PART + 100000:])
+        data = b""
+        while b"\r\n\r\n" not in data:
+            data += a.recv(65536)
+        check(data.startswith(b"HTTP/1.1 201"), data[:200])
+        a.close()
+        wait_for("B's parts removed", lambda: staged(T.db) == (0, 0))
+        st, t = T.json("GET", "/api/v1/trials/%d" % tids[1], expect=200)
+        check(t["files"] == [], t)
+    finally:
+        T.cleanup()
+
+
 def test_chunked_upload():
     """Transfer-Encoding: chunked (no Content-Length): staged the same way."""
     tid = new_trial()
@@ -230,7 +263,7 @@ def test_stop_and_check():
 if __name__ == "__main__":
     try:
         run([test_sigkill_mid_upload, test_dropped_client_leaves_nothing,
-             test_streamed_errors_at_the_first_part, test_chunked_upload,
+             test_streamed_errors_at_the_first_part, test_staging_budget, test_chunked_upload,
              test_sigkill_during_uploads,
              test_concurrent_uploads_lose_nothing, test_stop_and_check])
     finally:
