@@ -160,6 +160,28 @@ static int two_groups(group_moments *g, const char *test, const double *a, size_
     return SL_OK;
 }
 
+/* A standard error that can divide: finite and positive. */
+static int check_se(double se, const char *test, sl_error *err) {
+    if (isfinite(se) && se > 0.0)
+        return SL_OK;
+    return sl_error_set(err, SL_EINVAL, "a",
+                        "%s t-test: the standard error is %s (values out of range)", test,
+                        isfinite(se) ? "zero" : "infinite");
+}
+
+/* t = diff / se and its two-sided p with df degrees of freedom. */
+static int ttest_result(sl_stats_ttest *out, double diff, double se, double df, sl_error *err) {
+    double t = diff / se, p;
+    int rc = p_from_t(t, df, &p, "p", err);
+    if (rc)
+        return rc;
+    out->t = t;
+    out->df = df;
+    out->p = p;
+    out->mean_diff = diff;
+    return SL_OK;
+}
+
 int sl_stats_ttest_student(sl_stats_ttest *out, const double *a, size_t na, const double *b,
                            size_t nb, sl_error *err) {
     sl_stats_init();
@@ -172,21 +194,9 @@ int sl_stats_ttest_student(sl_stats_ttest *out, const double *a, size_t na, cons
     double df = (double)na + (double)nb - 2.0;
     double pooled = ((double)(na - 1) * g.va + (double)(nb - 1) * g.vb) / df;
     double se = sqrt(pooled * (1.0 / (double)na + 1.0 / (double)nb));
-    if (!isfinite(se) || !(se > 0.0))
-        return sl_error_set(err, SL_EINVAL, "a",
-                            "Student t-test: the standard error is %s (values out of range)",
-                            isfinite(se) ? "zero" : "infinite");
-    double diff = g.ma - g.mb;
-    double t = diff / se;
-    double p;
-    rc = p_from_t(t, df, &p, "p", err);
-    if (rc)
+    if ((rc = check_se(se, "Student", err)))
         return rc;
-    out->t = t;
-    out->df = df;
-    out->p = p;
-    out->mean_diff = diff;
-    return SL_OK;
+    return ttest_result(out, g.ma - g.mb, se, df, err);
 }
 
 int sl_stats_ttest_welch(sl_stats_ttest *out, const double *a, size_t na, const double *b,
@@ -200,26 +210,14 @@ int sl_stats_ttest_welch(sl_stats_ttest *out, const double *a, size_t na, const 
         return rc;
     double sa = g.va / (double)na, sb = g.vb / (double)nb;
     double se = sqrt(sa + sb);
-    if (!isfinite(se) || !(se > 0.0))
-        return sl_error_set(err, SL_EINVAL, "a",
-                            "Welch t-test: the standard error is %s (values out of range)",
-                            isfinite(se) ? "zero" : "infinite");
+    if ((rc = check_se(se, "Welch", err)))
+        return rc;
     /* Satterthwaite df, scaled by the larger term so that squares of tiny
      * variances do not underflow to 0/0 */
     double m = sa > sb ? sa : sb;
     double ra = sa / m, rb = sb / m;
     double df = (ra + rb) * (ra + rb) / (ra * ra / (double)(na - 1) + rb * rb / (double)(nb - 1));
-    double diff = g.ma - g.mb;
-    double t = diff / se;
-    double p;
-    rc = p_from_t(t, df, &p, "p", err);
-    if (rc)
-        return rc;
-    out->t = t;
-    out->df = df;
-    out->p = p;
-    out->mean_diff = diff;
-    return SL_OK;
+    return ttest_result(out, g.ma - g.mb, se, df, err);
 }
 
 int sl_stats_pearson_r(sl_stats_pearson *out, const double *x, const double *y, size_t n,
