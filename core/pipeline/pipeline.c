@@ -792,6 +792,24 @@ static int sole_events(ctx *c, int foot, double *on, double *off, int max) {
     return n;
 }
 
+/* A new strike at the end of *strikes (grown by doubling), zeroed but for
+ * the values that are unknown until found: NULL when out of memory. */
+static sl_strike *append_strike(sl_strike **strikes, int *ns, int *cap) {
+    if (*ns == *cap) {
+        sl_strike *g = realloc(*strikes, (size_t)*cap * 2 * sizeof **strikes);
+        if (!g)
+            return NULL;
+        *strikes = g;
+        *cap *= 2;
+    }
+    sl_strike *s = &(*strikes)[(*ns)++];
+    memset(s, 0, sizeof *s);
+    s->strike_index = NAN;
+    s->cop_onset = NAN;
+    s->fit_rms_mm = NAN;
+    return s;
+}
+
 static int kinematic_events(ctx *c, int foot, double *on, double *off, int max) {
     return c->o.kin_event_method == SL_KEV_FVA ? fva_events(c, foot, on, off, max)
                                                : sole_events(c, foot, on, off, max);
@@ -1095,22 +1113,13 @@ int sl_pipeline_analyze(sl_analysis *out, const sl_trial *t, const sl_model *m,
                                      (size_t)ceil(c.o.min_stance_s * fr),
                                      (size_t)floor(c.o.max_stance_s * fr));
             for (int k = 0; k < ne && ns < MAX_EVENTS; k++) {
-                if (ns == cap) {
-                    sl_strike *g2 = realloc(strikes, (size_t)cap * 2 * sizeof *strikes);
-                    if (!g2) {
-                        status = sl_error_set(err, SL_ENOMEM, NULL, "out of memory");
-                        goto done;
-                    }
-                    strikes = g2;
-                    cap *= 2;
+                sl_strike *s = append_strike(&strikes, &ns, &cap);
+                if (!s) {
+                    status = sl_error_set(err, SL_ENOMEM, NULL, "out of memory");
+                    goto done;
                 }
-                sl_strike *s = &strikes[ns++];
-                memset(s, 0, sizeof *s);
                 s->plate = pl;
                 s->event_source = SL_EV_FORCE;
-                s->strike_index = NAN;
-                s->cop_onset = NAN;
-                s->fit_rms_mm = NAN;
                 s->foot = -1;
                 /* onset refined back to where the force leaves the baseline
                  * (a quarter of the threshold, at most 20 ms back) */
@@ -1221,26 +1230,17 @@ int sl_pipeline_analyze(sl_analysis *out, const sl_trial *t, const sl_model *m,
                     dup = fmatched_foot[q] == f && fabs(fmatched_on[q] - on[k]) < 0.12;
                 if (dup)
                     continue;
-                if (ns == cap) {
-                    sl_strike *g2 = realloc(strikes, (size_t)cap * 2 * sizeof *strikes);
-                    if (!g2) {
-                        status = sl_error_set(err, SL_ENOMEM, NULL, "out of memory");
-                        goto done;
-                    }
-                    strikes = g2;
-                    cap *= 2;
+                sl_strike *s = append_strike(&strikes, &ns, &cap);
+                if (!s) {
+                    status = sl_error_set(err, SL_ENOMEM, NULL, "out of memory");
+                    goto done;
                 }
-                sl_strike *s = &strikes[ns++];
-                memset(s, 0, sizeof *s);
                 s->foot = f;
                 s->plate = -1;
                 s->event_source = SL_EV_KINEMATIC;
                 s->onset = on[k];
                 s->toe_off = off[k];
                 s->stance_time = off[k] - on[k];
-                s->strike_index = NAN;
-                s->cop_onset = NAN;
-                s->fit_rms_mm = NAN;
                 s->F_imp = s->t_imp = s->loading_rate = s->avg_loading_rate = NAN;
                 s->active_peak = s->t_active = s->impulse_y = NAN;
                 s->body_weight_n = m->body_mass * 9.81;
