@@ -15,8 +15,9 @@ static const char *const variant_names[SL_DB_NVARIANT] = {"full", "hat", "4seg",
  * every bit; 12 digits are far beyond what a lab measures); returns its
  * length. Written by hand because cJSON's printf + sscanf round trip
  * dominated the time of a strike listing: the decimal exponent comes from
- * the binary one (no log10) and the digits two at a time (24 ns against
- * 56 ns for the log10 version, identical text on 2e7 random doubles).
+ * the binary one (no log10) and the digits two at a time. tests/http's
+ * test_numbers_are_the_stored_values checks the text against the stored
+ * doubles.
  * buf holds at least 32 bytes. */
 static size_t format_num(char *buf, double v) {
     static const double p10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,

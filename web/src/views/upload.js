@@ -147,7 +147,7 @@ export async function render(main) {
         h('label', { for: 'up-tags' }, 'tags'), tags,
         h('label', { for: 'up-notes' }, 'notes'), notes)),
       h('section.card', h('h2', 'Files'), drop, listEl,
-        h('div', h('label', { for: 'up-overall' }, 'overall (bytes sent and analysed)'), overall, overallText),
+        h('div', h('label', { for: 'up-overall' }, 'overall (bytes sent)'), overall, overallText),
         h('div.row', go, clear))),
     result);
 }
