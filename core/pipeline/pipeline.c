@@ -236,6 +236,19 @@ static double *S_at(const ctx *c, size_t f, int p) {
     return c->S + (f * SL_NPOINT + (size_t)p) * 2;
 }
 
+/* The first and last of nf frames in which point p is present (f0 = nf,
+ * f1 = 0 when it never is). */
+static void present_span(const double *P3, size_t nf, int p, size_t *f0, size_t *f1) {
+    *f0 = nf;
+    *f1 = 0;
+    for (size_t f = 0; f < nf; f++)
+        if (!isnan(P3[(f * SL_NPOINT + (size_t)p) * 3])) {
+            if (*f0 == nf)
+                *f0 = f;
+            *f1 = f;
+        }
+}
+
 static int pick_axes(ctx *c, const double *P3, sl_analysis *a) {
     const sl_trial *t = c->t;
     int v = c->o.vertical_axis >= 0 ? c->o.vertical_axis : t->vertical_axis;
@@ -259,13 +272,8 @@ static int pick_axes(ctx *c, const double *P3, sl_analysis *a) {
                 p = pref[k];
         double disp[2] = {0, 0}, var[2] = {0, 0};
         if (p >= 0) {
-            size_t f0 = c->nf, f1 = 0;
-            for (size_t f = 0; f < c->nf; f++)
-                if (!isnan(P3[(f * SL_NPOINT + (size_t)p) * 3])) {
-                    if (f0 == c->nf)
-                        f0 = f;
-                    f1 = f;
-                }
+            size_t f0, f1;
+            present_span(P3, c->nf, p, &f0, &f1);
             if (f0 < f1)
                 for (int k = 0; k < 2; k++)
                     disp[k] = P3[(f1 * SL_NPOINT + (size_t)p) * 3 + (size_t)h[k]] -
@@ -304,13 +312,8 @@ static int pick_axes(ctx *c, const double *P3, sl_analysis *a) {
         int p = (c->present & (1u << SL_P_HIP)) ? SL_P_HIP : -1;
         double d = 0;
         if (p >= 0) {
-            size_t f0 = c->nf, f1 = 0;
-            for (size_t f = 0; f < c->nf; f++)
-                if (!isnan(P3[(f * SL_NPOINT + (size_t)p) * 3])) {
-                    if (f0 == c->nf)
-                        f0 = f;
-                    f1 = f;
-                }
+            size_t f0, f1;
+            present_span(P3, c->nf, p, &f0, &f1);
             if (f0 < f1)
                 d = P3[(f1 * SL_NPOINT + (size_t)p) * 3 + (size_t)c->paxis] -
                     P3[(f0 * SL_NPOINT + (size_t)p) * 3 + (size_t)c->paxis];
