@@ -1,10 +1,12 @@
 /* db.c: opening the lab database (pragmas, migrations), the cache of
  * prepared statements, transactions, online backup, the integrity check
  * and the connection pool. */
+#include <errno.h>
 #include <math.h>
 #include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "db_internal.h"
 
@@ -256,12 +258,16 @@ int sl_db_backup(sl_db *db, const char *dest, sl_error *err) {
         sqlite3_close(to);
         return SL_EIO;
     }
-    /* 256 pages a step; writers may go on between steps */
+    /* One step of all pages: the copy is one consistent snapshot (the
+     * source's read lock is held for the step; in WAL mode writers go on).
+     * Steps of a few pages restart after every write of another connection,
+     * so under steady writes they never finish. */
+    int tries = 0;
     do {
-        rc = sqlite3_backup_step(b, 256);
+        rc = sqlite3_backup_step(b, -1);
         if (rc == SQLITE_BUSY || rc == SQLITE_LOCKED)
             sqlite3_sleep(20);
-    } while (rc == SQLITE_OK || rc == SQLITE_BUSY || rc == SQLITE_LOCKED);
+    } while ((rc == SQLITE_OK || rc == SQLITE_BUSY || rc == SQLITE_LOCKED) && ++tries < 1500);
     int frc = sqlite3_backup_finish(b);
     int ret = SL_OK;
     if (rc != SQLITE_DONE || frc != SQLITE_OK)
@@ -346,6 +352,26 @@ sl_db *sl_db_pool_get(sl_db_pool *p) {
     while (p->nfree == 0)
         pthread_cond_wait(&p->cv, &p->mu);
     sl_db *db = p->free_list[--p->nfree];
+    pthread_mutex_unlock(&p->mu);
+    return db;
+}
+
+sl_db *sl_db_pool_take(sl_db_pool *p, int timeout_ms) {
+    struct timespec until;
+    clock_gettime(CLOCK_REALTIME, &until);
+    until.tv_sec += timeout_ms / 1000;
+    until.tv_nsec += (long)(timeout_ms % 1000) * 1000000L;
+    if (until.tv_nsec >= 1000000000L) {
+        until.tv_sec++;
+        until.tv_nsec -= 1000000000L;
+    }
+    sl_db *db = NULL;
+    pthread_mutex_lock(&p->mu);
+    int rc = 0;
+    while (p->nfree == 0 && rc != ETIMEDOUT)
+        rc = pthread_cond_timedwait(&p->cv, &p->mu, &until);
+    if (p->nfree > 0)
+        db = p->free_list[--p->nfree];
     pthread_mutex_unlock(&p->mu);
     return db;
 }

@@ -122,3 +122,66 @@ int sl_db_file_get(sl_db *db, int64_t trial_id, int64_t file_id, sl_db_file_cb c
                             (long long)trial_id, (long long)file_id);
     return ret;
 }
+
+int sl_db_file_meta(sl_db *db, int64_t trial_id, int64_t file_id, sl_db_file_cb cb, void *ctx,
+                    sl_error *err) {
+    static const char sql[] = "SELECT id, trial_id, name, size, sha256, created FROM trial_files"
+                              " WHERE trial_id = ?1 AND id = ?2";
+    sqlite3_stmt *st;
+    SL_STMT_OR_RETURN(st, db, sql, err);
+    int rc = sqlite3_bind_int64(st, 1, trial_id);
+    SL_BIND(rc, sqlite3_bind_int64(st, 2, file_id));
+    SL_BIND_CHECK(rc, st, db, err);
+    int n, ret = each_row(db, st, 0, cb, ctx, &n, err);
+    if (ret == SL_OK && n == 0)
+        return sl_error_set(err, SL_ENOTFOUND, "file_id", "trial %lld has no file %lld",
+                            (long long)trial_id, (long long)file_id);
+    return ret;
+}
+
+/* One short read transaction: the row must still be the file whose SHA-256
+ * the download began with (a file deleted meanwhile, or its id taken by a
+ * new one, is SL_ENOTFOUND), then the bytes through the incremental blob
+ * API (no copy of the whole file). */
+int sl_db_file_read(sl_db *db, int64_t file_id, const char *sha256, uint64_t offset, void *buf,
+                    size_t n, sl_error *err) {
+    static const char sql[] = "SELECT size FROM trial_files WHERE id = ?1 AND sha256 = ?2";
+    int started = 0;
+    int ret = sl_db_read_begin(db, &started, err);
+    if (ret != SL_OK)
+        return ret;
+    sqlite3_stmt *st = sl_db_stmt(db, sql, err);
+    if (!st)
+        return sl_db_read_end(db, started, err ? err->code : SL_EIO);
+    int rc = sqlite3_bind_int64(st, 1, file_id);
+    SL_BIND(rc, sl_db_bind_text(st, 2, sha256));
+    if (rc == SQLITE_OK)
+        rc = sqlite3_step(st);
+    int64_t size = rc == SQLITE_ROW ? sqlite3_column_int64(st, 0) : -1;
+    sl_db_done(st);
+    if (rc != SQLITE_ROW && rc != SQLITE_DONE)
+        return sl_db_read_end(db, started, sl_db_fail(db, rc, "reading a file", err));
+    if (size < 0)
+        return sl_db_read_end(db, started,
+                              sl_error_set(err, SL_ENOTFOUND, "file_id",
+                                           "file %lld was deleted or replaced during the download",
+                                           (long long)file_id));
+    if (offset > (uint64_t)size || n > (uint64_t)size - offset)
+        return sl_db_read_end(db, started,
+                              sl_error_set(err, SL_ERANGE, "offset",
+                                           "bytes %llu..%llu are past the end of file %lld",
+                                           (unsigned long long)offset,
+                                           (unsigned long long)(offset + n),
+                                           (long long)file_id));
+    if (n == 0)
+        return sl_db_read_end(db, started, SL_OK);
+    sqlite3_blob *b = NULL;
+    rc = sqlite3_blob_open(db->h, "main", "trial_files", "data", file_id, 0, &b);
+    if (rc == SQLITE_OK)
+        rc = sqlite3_blob_read(b, buf, (int)n, (int)offset);
+    if (b)
+        sqlite3_blob_close(b);
+    if (rc != SQLITE_OK)
+        ret = sl_db_fail(db, rc, "reading a file", err);
+    return sl_db_read_end(db, started, ret);
+}

@@ -63,10 +63,13 @@ int sl_db_optimize(sl_db *db, sl_error *err);
  * first problem in err. */
 int sl_db_check(sl_db *db, sl_error *err);
 
-/* A fixed set of connections for threads. get blocks until one is free. */
+/* A fixed set of connections for threads. get blocks until one is free
+ * (for start-up and tools); take waits at most timeout_ms and returns NULL
+ * when none became free (a server answers 503 busy then, never hangs). */
 typedef struct sl_db_pool sl_db_pool;
 int sl_db_pool_open(sl_db_pool **out, const char *path, int n, sl_error *err);
 sl_db *sl_db_pool_get(sl_db_pool *p);
+sl_db *sl_db_pool_take(sl_db_pool *p, int timeout_ms);
 void sl_db_pool_put(sl_db_pool *p, sl_db *db);
 void sl_db_pool_close(sl_db_pool *p); /* all connections must be back; accepts NULL */
 
@@ -199,6 +202,14 @@ int sl_db_file_list(sl_db *db, int64_t trial_id, int with_data, sl_db_file_cb cb
                     sl_error *err);
 int sl_db_file_get(sl_db *db, int64_t trial_id, int64_t file_id, sl_db_file_cb cb, void *ctx,
                    sl_error *err);
+/* The file's row without its bytes (for a download that streams them). */
+int sl_db_file_meta(sl_db *db, int64_t trial_id, int64_t file_id, sl_db_file_cb cb, void *ctx,
+                    sl_error *err);
+/* n bytes at offset of file file_id into buf, in one short read
+ * transaction; SL_ENOTFOUND if the file is gone or its SHA-256 is no longer
+ * sha256 (deleted, or the id reused), SL_ERANGE past its end. */
+int sl_db_file_read(sl_db *db, int64_t file_id, const char *sha256, uint64_t offset, void *buf,
+                    size_t n, sl_error *err);
 
 /* ---- failed-login throttle (logins.c) ---------------------------------- */
 

@@ -24,6 +24,7 @@
 
 #include "sl_db.h"
 #include "strikelab/error.h"
+#include "strikelab/pipeline.h" /* sl_sha256_ctx */
 
 /* ---- limits ---------------------------------------------------------- */
 #define SL_HTTP_JSON_MAX (1u << 20)        /* JSON request bodies: 1 MiB */
@@ -32,7 +33,12 @@
 #define SL_HTTP_BODY_BUDGET (512ull << 20) /* all request bodies held at once */
 #define SL_HTTP_UPLOAD_PART (256u << 10)   /* raw bodies staged in the database in parts */
 #define SL_HTTP_STAGED_BUDGET (4ull << 30) /* default --staging-max: staged by all uploads */
+#define SL_HTTP_ANON_BUDGET (16ull << 20)  /* bodies of callers not (yet) known */
 #define SL_HTTP_SESSION_TTL (12 * 3600)    /* s */
+#define SL_HTTP_POOL_WAIT_MS 1000          /* longest wait for a database connection */
+#define SL_HTTP_RETRY_AFTER "2"            /* s, Retry-After of every 503 */
+#define SL_HTTP_DRAIN_S 3.0                /* SIGTERM: requests in flight may finish */
+#define SL_HTTP_STOP_S 4.5                 /* SIGTERM: exit within this, whatever runs */
 
 enum sl_http_role { SL_ROLE_NONE = 0, SL_ROLE_VIEWER = 1, SL_ROLE_MEMBER = 2, SL_ROLE_ADMIN = 3 };
 enum sl_http_auth { SL_AUTH_NONE = 0, SL_AUTH_OPEN, SL_AUTH_SESSION, SL_AUTH_TOKEN };
@@ -77,6 +83,12 @@ typedef struct sl_http_resp {
     char disposition[320]; /* Content-Disposition, "" if none */
     char etag[80];
     char location[128];
+    /* a stored file streamed in parts (file_id > 0): read from the database
+     * under a short read transaction per part while it is sent, so no
+     * connection is held and no copy of the file is kept */
+    int64_t file_id;
+    uint64_t file_size;
+    char file_sha256[65];
 } sl_http_resp;
 
 struct sl_http_req {
@@ -90,8 +102,12 @@ struct sl_http_req {
     /* body */
     char *body;
     size_t len, cap, limit;
-    int too_large, too_busy, bad_type;
+    int too_large, bad_type;
+    int admitted;      /* route, type and caller checked (on the first body bytes) */
+    int anon;          /* a public route's body from an unknown caller (small budget) */
     uint64_t seen;     /* body bytes received, kept or not */
+    uint64_t kept;     /* body bytes kept (held or staged), hashed into sha */
+    sl_sha256_ctx sha; /* SHA-256 of the kept bytes: an upload's stored file must match */
     int64_t upload_id; /* staging row of a streamed body (0: none, or moved) */
     uint64_t staged;   /* bytes of it counted against SL_HTTP_STAGED_BUDGET */
     int early;         /* response set while the body arrives: drop the rest */
@@ -120,6 +136,7 @@ typedef struct sl_http_config {
     int threads;          /* MHD thread pool size */
     int workers;          /* analysis workers */
     uint64_t staging_max; /* bytes staged in the database by uploads in progress */
+    uint64_t body_max;    /* bytes of request bodies held in memory, all requests */
     int demo;             /* load demo data into an empty database */
     int secure_cookies;   /* mark the session cookie Secure (behind TLS) */
     int quiet;
@@ -135,7 +152,9 @@ int sl_http_secure_cookies(const sl_http_server *srv);
 /* Re-read whether any user exists (after creating / deleting users). */
 void sl_http_refresh_mode(sl_http_server *srv, sl_db *db);
 
-/* The request's database connection (taken from the pool on first use). */
+/* The request's database connection. The server takes it from the pool
+ * (waiting at most SL_HTTP_POOL_WAIT_MS, else 503 busy) before a handler
+ * runs and gives it back before the response is sent. */
 sl_db *sl_http_db(sl_http_req *req);
 
 /* Request headers and query arguments (NULL if absent). */

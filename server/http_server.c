@@ -33,6 +33,9 @@ struct sl_http_server {
     atomic_int inflight;
     atomic_int draining;   /* SIGTERM seen: new requests get 503 */
     atomic_llong buffered; /* bytes of request bodies held, all requests */
+    atomic_llong anon_buffered; /* of them, bodies of callers not known */
+    atomic_int suspended;  /* connections suspended for a worker */
+    atomic_int busy;       /* workers running a job */
     atomic_llong staged;   /* bytes staged in the database by uploads in progress */
     /* analysis workers */
     pthread_t workers[MAX_WORKERS];
@@ -46,6 +49,9 @@ struct sl_http_server {
     int64_t discard[DISCARD_MAX];
     int ndiscard;
 };
+
+static void suspend(sl_http_server *srv, sl_http_req *r);
+static void resume(sl_http_server *srv, sl_http_req *r);
 
 const char *sl_http_web_dir(const sl_http_server *srv) {
     return srv->cfg.web_dir;
@@ -66,14 +72,43 @@ int sl_http_open_mode(sl_http_server *srv) {
     return srv->loopback && !atomic_load(&srv->has_users);
 }
 
+/* Take the request's connection, waiting at most SL_HTTP_POOL_WAIT_MS:
+ * 0, or -1 with 503 busy set. Never an unbounded wait: a thread that
+ * waited for ever for a connection held by responses it would itself send
+ * was how the server could hang. */
+static int take_db(sl_http_req *req) {
+    if (req->db)
+        return 0;
+    req->db = sl_db_pool_take(req->srv->pool, SL_HTTP_POOL_WAIT_MS);
+    if (req->db) {
+        /* the mode follows users added by another process, within 5 s */
+        long long now = (long long)time(NULL);
+        if (now - atomic_load(&req->srv->mode_checked) >= 5)
+            sl_http_refresh_mode(req->srv, req->db);
+        return 0;
+    }
+    sl_http_error(req, 503, "busy", "", "the server is busy (no database connection free): "
+                                        "try again shortly");
+    return -1;
+}
+
+static void put_db(sl_http_req *req) {
+    if (req->db) {
+        sl_db_pool_put(req->srv->pool, req->db);
+        req->db = NULL;
+    }
+}
+
 sl_db *sl_http_db(sl_http_req *req) {
+    /* taken before every handler that needs it (run_handler, stage_part) */
     if (!req->db)
-        req->db = sl_db_pool_get(req->srv->pool);
-    /* the mode follows users added by another process, within 5 s */
-    long long now = (long long)time(NULL);
-    if (now - atomic_load(&req->srv->mode_checked) >= 5)
-        sl_http_refresh_mode(req->srv, req->db);
+        (void)take_db(req);
     return req->db;
+}
+
+/* Routes that never touch the database: they answer even when it is busy. */
+static int needs_db(const sl_http_route *rt) {
+    return rt && rt->fn != sl_http_static && rt->fn != sl_http_openapi && rt->fn != sl_http_health;
 }
 
 const char *sl_http_header(sl_http_req *req, const char *name) {
@@ -152,15 +187,63 @@ static void route(sl_http_req *r, const char *url) {
 
 /* ---- responses ----------------------------------------------------------- */
 
+typedef struct file_stream {
+    sl_http_server *srv;
+    int64_t file_id;
+    uint64_t size;
+    char sha256[65];
+} file_stream;
+
+/* MHD asks for the next bytes of a streamed file: one short read of the
+ * database per call, on a connection taken for that read only. */
+static ssize_t read_file_part(void *cls, uint64_t pos, char *buf, size_t max) {
+    file_stream *fs = cls;
+    if (pos >= fs->size)
+        return MHD_CONTENT_READER_END_OF_STREAM;
+    size_t n = fs->size - pos < max ? (size_t)(fs->size - pos) : max;
+    sl_db *db = sl_db_pool_take(fs->srv->pool, SL_HTTP_POOL_WAIT_MS);
+    if (!db)
+        return MHD_CONTENT_READER_END_WITH_ERROR; /* the client sees a cut download */
+    sl_error err;
+    int ret = sl_db_file_read(db, fs->file_id, fs->sha256, pos, buf, n, &err);
+    sl_db_pool_put(fs->srv->pool, db);
+    if (ret != SL_OK) {
+        if (!fs->srv->cfg.quiet)
+            fprintf(stderr, "strikelab: download cut: %s\n", err.message);
+        return MHD_CONTENT_READER_END_WITH_ERROR;
+    }
+    return (ssize_t)n;
+}
+
+#define FILE_STREAM_BLOCK (64u << 10)
+
 static enum MHD_Result send_response(sl_http_req *r) {
     sl_http_resp *o = &r->resp;
     if (!o->status)
         sl_http_error(r, 500, "internal", "", "the handler produced no response");
-    struct MHD_Response *resp =
-        MHD_create_response_from_buffer(o->len, o->body, MHD_RESPMEM_MUST_FREE);
-    if (!resp)
-        return MHD_NO;
-    o->body = NULL; /* MHD owns it now */
+    /* the body is complete: nothing of the database is needed to send it */
+    put_db(r);
+    struct MHD_Response *resp = NULL;
+    if (o->file_id > 0 && o->status == 200) {
+        file_stream *fs = calloc(1, sizeof *fs);
+        if (!fs)
+            return MHD_NO;
+        fs->srv = r->srv;
+        fs->file_id = o->file_id;
+        fs->size = o->file_size;
+        memcpy(fs->sha256, o->file_sha256, sizeof fs->sha256);
+        resp = MHD_create_response_from_callback(o->file_size, FILE_STREAM_BLOCK, read_file_part,
+                                                 fs, free);
+        if (!resp) {
+            free(fs);
+            return MHD_NO;
+        }
+    } else {
+        resp = MHD_create_response_from_buffer(o->len, o->body, MHD_RESPMEM_MUST_FREE);
+        if (!resp)
+            return MHD_NO;
+        o->body = NULL; /* MHD owns it now */
+    }
     MHD_add_response_header(resp, MHD_HTTP_HEADER_CONTENT_TYPE,
                             o->type ? o->type : "application/json");
     MHD_add_response_header(resp, MHD_HTTP_HEADER_CACHE_CONTROL, o->cache ? o->cache : "no-store");
@@ -181,6 +264,8 @@ static enum MHD_Result send_response(sl_http_req *r) {
         MHD_add_response_header(resp, MHD_HTTP_HEADER_CONNECTION, "close");
     if (o->status == 405)
         MHD_add_response_header(resp, MHD_HTTP_HEADER_ALLOW, "GET, HEAD, POST, PUT, PATCH, DELETE");
+    if (o->status == 503)
+        MHD_add_response_header(resp, MHD_HTTP_HEADER_RETRY_AFTER, SL_HTTP_RETRY_AFTER);
     enum MHD_Result ret = MHD_queue_response(r->conn, (unsigned)o->status, resp);
     MHD_destroy_response(resp);
     return ret;
@@ -191,8 +276,11 @@ static enum MHD_Result send_response(sl_http_req *r) {
 /* One part of a streamed body into its staging row; the first part is
  * authorized first. A failure sets the response and drops the rest. */
 static void stage_part(sl_http_req *r) {
-    if (!r->early && !r->upload_id && sl_http_authorize(r) != 0)
+    if (!r->early && take_db(r) != 0)
         r->early = 1;
+    if (!r->early && !r->admitted && sl_http_authorize(r) != 0)
+        r->early = 1;
+    r->admitted = 1;
     if (!r->early && r->route->stage(r) != 0)
         r->early = 1;
     r->len = 0;
@@ -239,18 +327,27 @@ static void *worker_main(void *arg) {
         srv->qlen--;
         pthread_mutex_unlock(&srv->qmu);
         int staging = r->job == SL_HTTP_JOB_STAGE;
+        atomic_fetch_add(&srv->busy, 1);
         if (staging)
             stage_part(r);
-        else
+        else if (take_db(r) == 0)
             r->route->fn(r);
-        if (r->db) { /* give the connection back before the response goes out */
-            sl_db_pool_put(srv->pool, r->db);
-            r->db = NULL;
-        }
+        put_db(r); /* give the connection back before the response goes out */
+        atomic_fetch_sub(&srv->busy, 1);
         r->job = SL_HTTP_JOB_ROUTE;
         r->state = staging ? 0 : 2;
-        MHD_resume_connection(r->conn);
+        resume(srv, r);
     }
+}
+
+static void suspend(sl_http_server *srv, sl_http_req *r) {
+    atomic_fetch_add(&srv->suspended, 1);
+    MHD_suspend_connection(r->conn);
+}
+
+static void resume(sl_http_server *srv, sl_http_req *r) {
+    MHD_resume_connection(r->conn);
+    atomic_fetch_sub(&srv->suspended, 1);
 }
 
 static int enqueue(sl_http_server *srv, sl_http_req *r) {
@@ -289,6 +386,7 @@ static sl_http_req *new_request(sl_http_server *srv, struct MHD_Connection *c, c
     r->conn = c;
     r->url = url;
     r->t_start = now_s();
+    sl_sha256_init(&r->sha);
     snprintf(r->method, sizeof r->method, "%s", method);
     const union MHD_ConnectionInfo *ci =
         MHD_get_connection_info(c, MHD_CONNECTION_INFO_CLIENT_ADDRESS);
@@ -321,16 +419,52 @@ static sl_http_req *new_request(sl_http_server *srv, struct MHD_Connection *c, c
     return r;
 }
 
+/* Give back the memory of a body that will not be used (its budget too). */
+static void drop_body(sl_http_req *r) {
+    atomic_fetch_sub(&r->srv->buffered, (long long)r->cap);
+    if (r->anon)
+        atomic_fetch_sub(&r->srv->anon_buffered, (long long)r->cap);
+    free(r->body);
+    r->body = NULL;
+    r->len = r->cap = 0;
+}
+
+/* Answer now (the rest of the body is read and dropped). */
+static void answer_early(sl_http_req *r) {
+    r->early = 1;
+    drop_body(r);
+}
+
+/* Reserve grow more bytes of the body budgets: 0, or -1 (nothing reserved). */
+static int reserve(sl_http_req *r, size_t grow) {
+    sl_http_server *srv = r->srv;
+    long long g = (long long)grow;
+    if (atomic_fetch_add(&srv->buffered, g) + g > (long long)srv->cfg.body_max) {
+        atomic_fetch_sub(&srv->buffered, g);
+        return -1;
+    }
+    if (r->anon &&
+        atomic_fetch_add(&srv->anon_buffered, g) + g > (long long)SL_HTTP_ANON_BUDGET) {
+        atomic_fetch_sub(&srv->anon_buffered, g);
+        atomic_fetch_sub(&srv->buffered, g);
+        return -1;
+    }
+    return 0;
+}
+
 /* Append a body chunk. Bodies past the route's cap are counted, not kept
  * (413 at the end); a client that sends more than twice the cap is cut off
- * (-1). All bodies together stay within SL_HTTP_BODY_BUDGET (503 beyond). */
+ * (-1). All bodies together stay within cfg.body_max, those of unknown
+ * callers within SL_HTTP_ANON_BUDGET: beyond, 503 busy, never a body cut
+ * short and handled as if whole. Buffers grow geometrically. */
 static int append(sl_http_req *r, const char *data, size_t n) {
     r->seen += n;
-    if (r->early) /* answered already: read and dropped */
+    if (r->early || r->too_large) /* answered already: read and dropped */
         return r->seen > 2 * (uint64_t)r->limit + (1u << 20) ? -1 : 0;
-    if (r->too_large || r->too_busy || r->seen > r->limit) {
-        r->too_large |= !r->too_busy;
-        return r->seen > 2 * (uint64_t)r->limit + (1u << 20) ? -1 : 0;
+    if (r->seen > r->limit) {
+        r->too_large = 1;
+        drop_body(r);
+        return 0;
     }
     if (r->len + n + 1 > r->cap) {
         size_t cap = r->cap ? r->cap : 4096;
@@ -340,18 +474,21 @@ static int append(sl_http_req *r, const char *data, size_t n) {
             cap = r->limit + 1;
         /* a streamed body holds one part and the chunk that completed it */
         size_t part_cap = SL_HTTP_UPLOAD_PART + (64u << 10);
-        if (r->route && r->route->stage && cap > part_cap)
-            cap = r->len + n + 1 > part_cap ? r->len + n + 1 : part_cap;
-        size_t grow = cap - r->cap;
-        if (atomic_fetch_add(&r->srv->buffered, (long long)grow) + (long long)grow >
-            (long long)SL_HTTP_BODY_BUDGET) {
-            atomic_fetch_sub(&r->srv->buffered, (long long)grow);
-            r->too_busy = 1;
+        if (r->route && r->route->stage && cap > part_cap && r->len + n + 1 <= part_cap)
+            cap = part_cap;
+        if (cap < r->len + n + 1)
+            cap = r->len + n + 1;
+        if (reserve(r, cap - r->cap) != 0) {
+            sl_http_error(r, 503, "busy", "",
+                          "the server holds too many request bodies at once: try again shortly");
+            answer_early(r);
             return 0;
         }
         char *b = realloc(r->body, cap);
         if (!b) {
-            atomic_fetch_sub(&r->srv->buffered, (long long)grow);
+            atomic_fetch_sub(&r->srv->buffered, (long long)(cap - r->cap));
+            if (r->anon)
+                atomic_fetch_sub(&r->srv->anon_buffered, (long long)(cap - r->cap));
             return -1;
         }
         r->body = b;
@@ -360,6 +497,9 @@ static int append(sl_http_req *r, const char *data, size_t n) {
     memcpy(r->body + r->len, data, n);
     r->len += n;
     r->body[r->len] = '\0';
+    r->kept += n;
+    if (r->route && (r->route->flags & SL_R_RAW))
+        sl_sha256_update(&r->sha, data, n);
     return 0;
 }
 
@@ -375,20 +515,73 @@ static void stage(sl_http_req *r) {
         return;
     }
     r->staged += (uint64_t)n;
-    if (r->db) {
-        sl_db_pool_put(r->srv->pool, r->db);
-        r->db = NULL;
-    }
+    put_db(r);
     r->state = 1;
     r->job = SL_HTTP_JOB_STAGE;
-    MHD_suspend_connection(r->conn);
+    suspend(r->srv, r);
     if (enqueue(r->srv, r) == 0)
         return;
     r->state = 0;
     r->job = SL_HTTP_JOB_ROUTE;
-    r->early = 1;
     sl_http_error(r, 503, "busy", "", "the analysis queue is full: try again shortly");
-    MHD_resume_connection(r->conn);
+    answer_early(r);
+    resume(r->srv, r);
+}
+
+/* Check a request before its body is kept: the route exists, the body's
+ * type suits it and the caller may use it (on the first bytes of a body,
+ * or when a request without one is complete). 0 admitted, -1 answered
+ * (the response is set, and any body is read and dropped). The database
+ * connection of the check is given back: a body that arrives slowly holds
+ * none. */
+static int admit(sl_http_req *r, int has_body) {
+    if (r->admitted)
+        return r->early ? -1 : 0;
+    r->admitted = 1;
+    if (r->bad_path == 404)
+        sl_http_error(r, 404, "not_found", "path", "no such resource: %s", r->url);
+    else if (r->bad_path)
+        sl_http_error(r, 405, "method_not_allowed", "method", "%s is not allowed on %s",
+                      r->method, r->url);
+    else if (r->too_large)
+        sl_http_error(r, 413, "too_large", "body", "request body larger than %zu bytes", r->limit);
+    else if (r->bad_type && has_body)
+        sl_http_error(r, 415, "unsupported_media_type", "Content-Type",
+                      (r->route->flags & SL_R_RAW)
+                          ? "send the file as the raw request body (not a multipart form)"
+                          : "send the body as application/json");
+    else if (needs_db(r->route) && take_db(r) != 0)
+        ; /* 503 set */
+    else if (sl_http_authorize(r) == 0) {
+        if (r->auth == SL_AUTH_NONE && (r->route->flags & SL_R_PUBLIC)) {
+            r->anon = 1; /* e.g. a login: small bodies, a small shared budget */
+            if (r->limit > SL_HTTP_SMALL_MAX)
+                r->limit = SL_HTTP_SMALL_MAX;
+        }
+        return 0;
+    }
+    answer_early(r);
+    return -1;
+}
+
+/* Run the route's handler: on a worker (the connection is suspended until
+ * it is done) or here. */
+static enum MHD_Result run_handler(sl_http_server *srv, sl_http_req *r) {
+    if (r->route->flags & SL_R_WORKER) {
+        put_db(r); /* queued jobs must not hold the pool */
+        r->state = 1;
+        suspend(srv, r);
+        if (enqueue(srv, r) == 0)
+            return MHD_YES;
+        sl_http_error(r, 503, "busy", "", "the analysis queue is full: try again shortly");
+        r->state = 2;
+        resume(srv, r);
+        return MHD_YES;
+    }
+    if (!needs_db(r->route) || take_db(r) == 0)
+        r->route->fn(r);
+    r->state = 2;
+    return send_response(r);
 }
 
 static enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const char *url,
@@ -417,11 +610,15 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const cha
         return MHD_YES;
     }
     if (*upload_data_size) {
+        if (r->state == 0 && !r->admitted) {
+            (void)admit(r, 1); /* on the first bytes: nothing kept for a request refused */
+            put_db(r);
+        }
         if (r->state == 0 && append(r, upload_data, *upload_data_size) < 0)
             return MHD_NO;
         *upload_data_size = 0;
-        if (r->state == 0 && r->len >= SL_HTTP_UPLOAD_PART && r->route && r->route->stage &&
-            !r->bad_type && !r->bad_path)
+        if (r->state == 0 && !r->early && r->len >= SL_HTTP_UPLOAD_PART && r->route &&
+            r->route->stage)
             stage(r); /* a full part: into the database before more is read */
         return MHD_YES;
     }
@@ -429,39 +626,15 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const cha
         return MHD_YES;
     if (r->state == 2)
         return send_response(r);
-    if (r->bad_path == 404)
-        sl_http_error(r, 404, "not_found", "path", "no such resource: %s", url);
-    else if (r->bad_path)
-        sl_http_error(r, 405, "method_not_allowed", "method", "%s is not allowed on %s", r->method,
-                      url);
-    else if (r->too_large)
+    if (r->too_large && !r->early) { /* a chunked body past its cap */
         sl_http_error(r, 413, "too_large", "body", "request body larger than %zu bytes", r->limit);
-    else if (r->early)
-        ; /* the response was set when the body began */
-    else if (r->bad_type && r->len)
-        sl_http_error(r, 415, "unsupported_media_type", "Content-Type",
-                      (r->route->flags & SL_R_RAW)
-                          ? "send the file as the raw request body (not a multipart form)"
-                          : "send the body as application/json");
-    else if (sl_http_authorize(r) == 0) {
-        if (r->route->flags & SL_R_WORKER) {
-            if (r->db) { /* auth's connection: queued jobs must not hold the pool */
-                sl_db_pool_put(srv->pool, r->db);
-                r->db = NULL;
-            }
-            r->state = 1;
-            MHD_suspend_connection(c);
-            if (enqueue(srv, r) == 0)
-                return MHD_YES;
-            sl_http_error(r, 503, "busy", "", "the analysis queue is full: try again shortly");
-            r->state = 2;
-            MHD_resume_connection(c);
-            return MHD_YES;
-        }
-        r->route->fn(r);
+        r->early = 1;
     }
-    r->state = 2;
-    return send_response(r);
+    if (admit(r, 0) != 0 || r->early) {
+        r->state = 2;
+        return send_response(r);
+    }
+    return run_handler(srv, r);
 }
 
 static void on_completed(void *cls, struct MHD_Connection *c, void **con_cls,
@@ -472,13 +645,11 @@ static void on_completed(void *cls, struct MHD_Connection *c, void **con_cls,
     sl_http_req *r = *con_cls;
     if (!r)
         return;
-    if (r->db)
-        sl_db_pool_put(srv->pool, r->db);
+    put_db(r);
     if (r->upload_id) /* cut off, or failed before its file was stored */
         discard_later(srv, r->upload_id);
     atomic_fetch_sub(&srv->staged, (long long)r->staged);
-    atomic_fetch_sub(&srv->buffered, (long long)r->cap);
-    free(r->body);
+    drop_body(r);
     free(r->resp.body);
     free(r);
     *con_cls = NULL;
@@ -517,6 +688,8 @@ int sl_http_serve(const sl_http_config *cfg) {
     srv->cfg = *cfg;
     if (!srv->cfg.staging_max)
         srv->cfg.staging_max = SL_HTTP_STAGED_BUDGET;
+    if (!srv->cfg.body_max)
+        srv->cfg.body_max = SL_HTTP_BODY_BUDGET;
     sl_error err;
     sl_error_clear(&err);
     int status = 1;
@@ -626,9 +799,43 @@ int sl_http_serve(const sl_http_config *cfg) {
      * Connection: close. (MHD_quiesce_daemon panics in 0.9.75 with a thread
      * pool and epoll, so the listen socket stays open until the stop.) */
     atomic_store(&srv->draining, 1);
+    double t_stop = now_s();
+    /* jobs still waiting in the queue are answered 503 now */
+    pthread_mutex_lock(&srv->qmu);
+    srv->stopping = 1;
+    while (srv->qlen) {
+        sl_http_req *r = srv->queue[srv->qhead];
+        srv->qhead = (srv->qhead + 1) % QUEUE_MAX;
+        srv->qlen--;
+        sl_http_error(r, 503, "busy", "", "the server is shutting down");
+        if (r->job == SL_HTTP_JOB_STAGE) {
+            r->job = SL_HTTP_JOB_ROUTE;
+            r->state = 0;
+            answer_early(r);
+        } else {
+            r->state = 2;
+        }
+        resume(srv, r);
+    }
+    pthread_cond_broadcast(&srv->qcv);
+    pthread_mutex_unlock(&srv->qmu);
+    /* requests in flight may finish for a while; clients that do not read
+     * their responses are not waited for */
     struct timespec tick = {0, 10 * 1000 * 1000};
-    for (int i = 0; i < 3000 && atomic_load(&srv->inflight) > 0; i++)
+    while (atomic_load(&srv->inflight) > 0 && now_s() - t_stop < SL_HTTP_DRAIN_S)
         nanosleep(&tick, NULL);
+    while ((atomic_load(&srv->suspended) > 0 || atomic_load(&srv->busy) > 0) &&
+           now_s() - t_stop < SL_HTTP_STOP_S)
+        nanosleep(&tick, NULL);
+    if (atomic_load(&srv->suspended) > 0 || atomic_load(&srv->busy) > 0) {
+        /* an analysis still running: its transaction is not committed, so
+         * exiting loses nothing acknowledged (SQLite rolls it back) */
+        fprintf(stderr, "strikelab: stopping with %d analysis job(s) unfinished: nothing of "
+                        "them is stored; their clients get no answer and may retry\n",
+                atomic_load(&srv->busy));
+        fflush(stderr);
+        _exit(0);
+    }
     MHD_stop_daemon(srv->daemon);
     status = 0;
 stop_workers:

@@ -324,6 +324,36 @@ static int upload_bytes(sl_http_req *req, sl_db *db, char **data, size_t *n, sl_
     return ret;
 }
 
+/* The file about to be stored is every byte received: as many as the
+ * Content-Length announced, and no fewer than came in. */
+static int check_received(sl_http_req *req, size_t n, sl_error *err) {
+    const char *cl = sl_http_header(req, "Content-Length");
+    int64_t want = -1;
+    if (cl && sl_http_parse_int(cl, 0, INT64_MAX, &want) == 0 && (uint64_t)want != req->seen)
+        return sl_error_set(err, SL_EINVAL, "body",
+                            "the body has %llu bytes but Content-Length announced %lld: the "
+                            "upload was cut short, send it again",
+                            (unsigned long long)req->seen, (long long)want);
+    if ((uint64_t)n != req->kept || req->kept != req->seen)
+        return sl_error_set(err, SL_EIO, "body",
+                            "%zu bytes assembled from %llu received (%llu kept): nothing stored",
+                            n, (unsigned long long)req->seen, (unsigned long long)req->kept);
+    return SL_OK;
+}
+
+/* The stored SHA-256 is that of the bytes as they arrived. */
+static int check_stored(sl_http_req *req, const char *sha_stored, sl_error *err) {
+    char got[65];
+    sl_sha256_ctx c = req->sha;
+    sl_sha256_final(&c, got);
+    if (strcmp(got, sha_stored) != 0)
+        return sl_error_set(err, SL_EIO, "body",
+                            "the file to store (SHA-256 %.12s...) is not the body received "
+                            "(%.12s...): nothing stored",
+                            sha_stored, got);
+    return SL_OK;
+}
+
 int sl_http_files_upload(sl_http_req *req) {
     const char *name;
     if (check_name(req, &name))
@@ -336,11 +366,16 @@ int sl_http_files_upload(sl_http_req *req) {
     int64_t fid = 0;
     char *data = NULL;
     size_t n = 0;
+    char sha_stored[65] = "";
     int ret = upload_bytes(req, db, &data, &n, &err);
+    if (ret == SL_OK)
+        ret = check_received(req, n, &err);
     if (ret == SL_OK)
         ret = sl_db_begin(db, &err);
     if (ret == SL_OK)
-        ret = sl_db_file_add(db, req->id[0], name, data, n, &fid, NULL, &err);
+        ret = sl_db_file_add(db, req->id[0], name, data, n, &fid, sha_stored, &err);
+    if (ret == SL_OK)
+        ret = check_stored(req, sha_stored, &err);
     if (ret == SL_OK)
         ret = sl_http_analyse_trial(db, req->id[0], &err);
     if (ret == SL_OK)
@@ -372,8 +407,14 @@ typedef struct {
 } download_ctx;
 
 static int send_file(void *ctx, const sl_db_file *f, const void *data) {
+    (void)data;
     sl_http_req *req = ((download_ctx *)ctx)->req;
-    sl_http_bytes(req, 200, "application/octet-stream", data, (size_t)f->size);
+    /* the bytes are streamed from the database in parts as they are sent */
+    req->resp.status = 200;
+    req->resp.type = "application/octet-stream";
+    req->resp.file_id = f->id;
+    req->resp.file_size = (uint64_t)f->size;
+    snprintf(req->resp.file_sha256, sizeof req->resp.file_sha256, "%s", f->sha256);
     /* the name passed valid_name at upload: no quotes or separators */
     snprintf(req->resp.disposition, sizeof req->resp.disposition, "attachment; filename=\"%s\"",
              f->name);
@@ -385,7 +426,7 @@ static int send_file(void *ctx, const sl_db_file *f, const void *data) {
 int sl_http_files_download(sl_http_req *req) {
     download_ctx c = {req};
     sl_error err;
-    if (sl_db_file_get(sl_http_db(req), req->id[0], req->id[1], send_file, &c, &err) != SL_OK)
+    if (sl_db_file_meta(sl_http_db(req), req->id[0], req->id[1], send_file, &c, &err) != SL_OK)
         return sl_http_fail(req, &err);
     return 0;
 }

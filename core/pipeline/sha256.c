@@ -139,6 +139,60 @@ static void blocks(uint32_t h[8], const uint8_t *p, size_t nb) {
     blocks_c(h, p, nb);
 }
 
+void sl_sha256_init(sl_sha256_ctx *c) {
+    static const uint32_t h0[8] = {0x6a09e667, 0xbb67ae85, 0x3c6ef372, 0xa54ff53a,
+                                   0x510e527f, 0x9b05688c, 0x1f83d9ab, 0x5be0cd19};
+    memcpy(c->h, h0, sizeof h0);
+    c->nbuf = 0;
+    c->total = 0;
+}
+
+void sl_sha256_update(sl_sha256_ctx *c, const void *data, size_t n) {
+    const uint8_t *p = data;
+    c->total += n;
+    if (c->nbuf) {
+        size_t k = 64 - c->nbuf < n ? 64 - c->nbuf : n;
+        memcpy(c->buf + c->nbuf, p, k);
+        c->nbuf += k;
+        p += k;
+        n -= k;
+        if (c->nbuf < 64)
+            return;
+        blocks(c->h, c->buf, 1);
+        c->nbuf = 0;
+    }
+    if (n >= 64) {
+        blocks(c->h, p, n / 64);
+        p += (n / 64) * 64;
+        n %= 64;
+    }
+    if (n) {
+        memcpy(c->buf, p, n);
+        c->nbuf = n;
+    }
+}
+
+void sl_sha256_final(sl_sha256_ctx *c, char hex[65]) {
+    static const char d[] = "0123456789abcdef";
+    uint8_t tail[128];
+    size_t r = c->nbuf;
+    memset(tail, 0, sizeof tail);
+    memcpy(tail, c->buf, r);
+    tail[r] = 0x80;
+    size_t tl = r + 1 + 8 <= 64 ? 64 : 128;
+    uint64_t bits = c->total * 8u;
+    for (int k = 0; k < 8; k++)
+        tail[tl - 1 - (size_t)k] = (uint8_t)(bits >> (8 * k));
+    blocks(c->h, tail, tl / 64);
+    for (int k = 0; k < 8; k++)
+        for (int b = 0; b < 4; b++) {
+            uint8_t v = (uint8_t)(c->h[k] >> (24 - 8 * b));
+            hex[8 * k + 2 * b] = d[v >> 4];
+            hex[8 * k + 2 * b + 1] = d[v & 15];
+        }
+    hex[64] = '\0';
+}
+
 void sl_sha256(uint8_t digest[32], const void *data, size_t n) {
     uint32_t h[8] = {0x6a09e667, 0xbb67ae85, 0x3c6ef372, 0xa54ff53a,
                      0x510e527f, 0x9b05688c, 0x1f83d9ab, 0x5be0cd19};

@@ -275,8 +275,24 @@ static void sha_vectors(void) {
     assert_non_null(mil);
     memset(mil, 'a', 1000000);
     sl_sha256_hex(h, mil, 1000000);
+    assert_string_equal(h, "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
+    /* the incremental form over pieces of every size 0..130 (as an upload's
+     * body arrives) gives the same digest */
+    sl_sha256_ctx c;
+    sl_sha256_init(&c);
+    for (size_t off = 0, k = 0; off < 1000000; k = (k + 1) % 131) {
+        size_t piece = k < 1000000 - off ? k : 1000000 - off;
+        sl_sha256_update(&c, mil + off, piece);
+        off += piece;
+    }
+    sl_sha256_final(&c, h);
     free(mil);
     assert_string_equal(h, "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
+    sl_sha256_init(&c);
+    sl_sha256_update(&c, m3, 63);
+    sl_sha256_update(&c, m3 + 63, strlen(m3) - 63);
+    sl_sha256_final(&c, h);
+    assert_string_equal(h, "cf5b16a778af8380036ce59e7b0492370b249b11e8f07a51afac45037afee9d1");
 }
 
 static void test_sha256_fips(void **st) {

@@ -310,6 +310,17 @@ int sl_force_indices(sl_strike *s, const double *fy, size_t n, double rate, doub
 void sl_sha256(uint8_t digest[32], const void *data, size_t n);
 void sl_sha256_hex(char hex[65], const void *data, size_t n);
 
+/* The same hash over data that arrives in pieces (an upload's body). */
+typedef struct sl_sha256_ctx {
+    uint32_t h[8];
+    uint8_t buf[64];
+    size_t nbuf;
+    uint64_t total; /* bytes so far */
+} sl_sha256_ctx;
+void sl_sha256_init(sl_sha256_ctx *c);
+void sl_sha256_update(sl_sha256_ctx *c, const void *data, size_t n);
+void sl_sha256_final(sl_sha256_ctx *c, char hex[65]); /* 64 hex digits + NUL */
+
 /* ---- the synthetic runner ------------------------------------------------- */
 
 enum sl_synth_format {

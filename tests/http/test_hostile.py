@@ -1,0 +1,314 @@
+"""test_hostile.py: the server under hostile load (issue 9): clients that never
+read their answers must not hang it, a full body budget is 503 busy and never
+a 201 for a file not kept whole, requests are checked on their first bytes,
+SIGTERM stops it within 5 s whatever the clients do. Every scenario is bounded
+in time and in the number of connections, on loopback only."""
+import hashlib
+import json
+import os
+import socket
+import subprocess
+import tempfile
+import threading
+import time
+
+from slserver import BIN, Server, assert_error, check, run
+
+TMP = tempfile.mkdtemp(prefix="sl-hostile-")
+DB = os.path.join(TMP, "lab.db")
+S = None
+TOKEN = {}
+
+
+def user_add(name, role, password):
+    pf = os.path.join(TMP, name + ".pw")
+    with open(pf, "w") as f:
+        f.write(password + "\n")
+    r = subprocess.run([BIN, "user", "add", name, "--role", role, "--password-file", pf,
+                        "--db", DB], capture_output=True, timeout=60)
+    check(r.returncode == 0, r.stderr)
+
+
+def token(name, password):
+    st, h, body = S.request("POST", "/api/v1/auth/login", {"name": name, "password": password})
+    check(st == 200, (st, body))
+    cookie = h["set-cookie"].split(";")[0]
+    csrf = json.loads(body)["csrf_token"]
+    st, doc = S.json("POST", "/api/v1/tokens", {"name": "hostile"},
+                     headers={"Cookie": cookie, "X-CSRF-Token": csrf}, expect=201)
+    return doc["token"]
+
+
+def auth(name):
+    return {"Authorization": "Bearer " + TOKEN[name]}
+
+
+def health_within(seconds):
+    """/health answers within `seconds` (a fresh connection)."""
+    t0 = time.time()
+    conn = socket.create_connection(("127.0.0.1", S.port), timeout=seconds)
+    conn.settimeout(seconds)
+    conn.sendall(b"GET /api/v1/health HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n")
+    data = b""
+    try:
+        while b"\r\n\r\n" not in data:
+            chunk = conn.recv(4096)
+            if not chunk:
+                break
+            data += chunk
+    except socket.timeout:
+        pass
+    conn.close()
+    check(data.startswith(b"HTTP/1.1 200"), "/health did not answer within %.1f s (%.2f s): %r"
+          % (seconds, time.time() - t0, data[:100]))
+
+
+def synth(path, *args):
+    r = subprocess.run([BIN, "synth", "-o", path] + list(args), capture_output=True, timeout=120)
+    check(r.returncode == 0, r.stderr)
+    with open(path, "rb") as f:
+        return f.read()
+
+
+def setup():
+    global S
+    user_add("ada", "admin", "admin-pass-1")
+    user_add("mel", "member", "member-pass-1")
+    user_add("vic", "viewer", "viewer-pass-1")
+    # a small body budget (4 MiB) so the budget scenario stays small
+    S = Server(["--body-max", "4"], db=DB, tmp=TMP).start()
+    TOKEN["mel"] = token("mel", "member-pass-1")
+    TOKEN["vic"] = token("vic", "viewer-pass-1")
+
+
+def test_unread_pipelined_requests_do_not_hang():
+    """Issue 9, item 1: 8 connections x 2,000 pipelined requests with a bogus
+    token that are never read, then 4 more, then all closed: the server must
+    go on answering (it used to wait for ever for a database connection)."""
+    req = (b"GET /api/v1/subjects HTTP/1.1\r\nHost: 127.0.0.1\r\n"
+           b"Authorization: Bearer slt_bogus\r\n\r\n")
+    socks = []
+    for _ in range(8):
+        s = socket.create_connection(("127.0.0.1", S.port), timeout=5)
+        s.setblocking(False)
+        socks.append(s)
+    payload = req * 2000
+    deadline = time.time() + 10
+    sent = [0] * len(socks)
+    while time.time() < deadline and any(n < len(payload) for n in sent):
+        progress = False
+        for i, s in enumerate(socks):
+            if sent[i] >= len(payload):
+                continue
+            try:
+                k = s.send(payload[sent[i]:sent[i] + 65536])
+                sent[i] += k
+                progress = progress or k > 0
+            except BlockingIOError:
+                pass
+        if not progress:
+            time.sleep(0.05)  # the server stopped reading: its answers are not read
+    for _ in range(4):
+        s = socket.create_connection(("127.0.0.1", S.port), timeout=5)
+        s.sendall(req)
+        socks.append(s)
+    health_within(1.0)  # while they are all still open
+    st, doc = S.json("GET", "/api/v1/subjects", headers=auth("vic"), expect=200)
+    for s in socks:
+        s.close()
+    time.sleep(0.2)
+    health_within(1.0)
+    S.json("GET", "/api/v1/subjects", headers=auth("vic"), expect=200)
+
+
+def upload(trial_id, name, data, who="mel"):
+    return S.request("POST", "/api/v1/trials/%d/files?name=%s" % (trial_id, name), data,
+                     headers=auth(who), ctype="application/octet-stream")
+
+
+def new_trial(code):
+    st, subj = S.json("POST", "/api/v1/subjects", {"code": code}, headers=auth("mel"),
+                      expect=201)
+    st, trial = S.json("POST", "/api/v1/trials", {"subject_id": subj["id"],
+                                                  "condition": "treadmill", "belt_speed": 3.3},
+                       headers=auth("mel"), expect=201)
+    return trial["id"]
+
+
+def test_unread_downloads_do_not_hang():
+    """Issue 9, item 1: a viewer's 24 unread downloads of a large file, and 8
+    downloads read slowly: other requests and /health go on, the files come
+    out whole for a reader that reads them."""
+    data = synth(os.path.join(TMP, "big.c3d"), "--format", "c3d", "--treadmill", "--duration",
+                 "60", "--rate", "200")
+    tid = new_trial("DL-1")
+    st, h, body = upload(tid, "big.c3d", data)
+    check(st == 201, (st, body[:300]))
+    fid = json.loads(body)["file"]["id"]
+    path = "/api/v1/trials/%d/files/%d" % (tid, fid)
+    head = ("GET %s HTTP/1.1\r\nHost: 127.0.0.1\r\nAuthorization: Bearer %s\r\n\r\n"
+            % (path, TOKEN["vic"])).encode()
+    socks = []
+    for _ in range(24):
+        s = socket.create_connection(("127.0.0.1", S.port), timeout=5)
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
+        s.sendall(head * 2)  # two pipelined downloads each, never read
+        socks.append(s)
+    time.sleep(0.5)
+    health_within(1.0)
+    t0 = time.time()
+    for _ in range(20):
+        S.json("GET", "/api/v1/subjects", headers=auth("vic"), expect=200)
+    check(time.time() - t0 < 5, "20 small reads took %.1f s next to unread downloads"
+          % (time.time() - t0))
+
+    # slow readers: a few KiB each now and then
+    slow = []
+    for _ in range(8):
+        s = socket.create_connection(("127.0.0.1", S.port), timeout=5)
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
+        s.sendall(head)
+        slow.append(s)
+    for _ in range(5):
+        for s in slow:
+            s.recv(2048)
+        time.sleep(0.1)
+    health_within(1.0)
+    st, h, got = S.request("GET", path, headers=auth("vic"))
+    check(st == 200 and got == data, "download: %d, %d bytes of %d" % (st, len(got), len(data)))
+    check(h.get("etag") == '"%s"' % hashlib.sha256(data).hexdigest(), h.get("etag"))
+    for s in socks + slow:
+        s.close()
+    time.sleep(0.2)
+    health_within(1.0)
+
+
+class PartialBody:
+    """A request whose body is announced and only partly sent (held open)."""
+
+    def __init__(self, path, headers, length, send):
+        self.s = socket.create_connection(("127.0.0.1", S.port), timeout=10)
+        lines = ["POST %s HTTP/1.1" % path, "Host: 127.0.0.1", "Content-Length: %d" % length]
+        lines += ["%s: %s" % kv for kv in headers.items()]
+        self.s.sendall(("\r\n".join(lines) + "\r\n\r\n").encode())
+        self.s.sendall(b"{" + b" " * (send - 1))
+
+    def close(self):
+        self.s.close()
+
+
+def test_full_body_budget_is_busy_never_a_partial_file():
+    """Issue 9, item 2: with the body budget full of unfinished bodies, an
+    upload is 503 busy with Retry-After (it used to be 201 with a truncated
+    file) and a JSON POST 503 (it used to be 400); after, the same upload is
+    201 and the stored bytes are the bytes sent."""
+    tid = new_trial("BUDGET-1")
+    data = synth(os.path.join(TMP, "rfs.c3d"), "--format", "c3d", "--pattern", "RFS")
+    check(100_000 < len(data) < 256 * 1024, len(data))  # held in memory, not staged
+    # unfinished JSON bodies of a member: 5 x 900 KiB of a 4 MiB budget
+    fill = [PartialBody("/api/v1/subjects", {"Content-Type": "application/json",
+                                             "Authorization": "Bearer " + TOKEN["mel"]},
+                        1000 * 1024, 900 * 1024) for _ in range(5)]
+    # unauthenticated ones are refused on their first bytes and hold nothing
+    anon = [PartialBody("/api/v1/trials/%d/files?name=x.c3d" % tid,
+                        {"Content-Type": "application/octet-stream"}, 60 << 20, 200 * 1024)
+            for _ in range(4)]
+    time.sleep(0.5)
+    try:
+        st, h, body = upload(tid, "rfs.c3d", data)
+        doc = json.loads(body)
+        assert_error(st, doc, 503, "busy", None, "upload with the body budget full")
+        check(h.get("retry-after"), "503 without Retry-After: %s" % h)
+        st, doc = S.json("POST", "/api/v1/subjects", {"code": "BUSY-1"}, headers=auth("mel"))
+        assert_error(st, doc, 503, "busy", None, "JSON POST with the body budget full")
+        st, doc = S.json("GET", "/api/v1/trials/%d" % tid, headers=auth("mel"), expect=200)
+        check(not doc["files"], "a file was stored: %s" % doc["files"])
+    finally:
+        for p in fill + anon:
+            p.close()
+    time.sleep(0.3)
+    st, h, body = upload(tid, "rfs.c3d", data)
+    check(st == 201, (st, body[:300]))
+    f = json.loads(body)["file"]
+    check(f["size"] == len(data) and f["sha256"] == hashlib.sha256(data).hexdigest(), f)
+    st, h, got = S.request("GET", "/api/v1/trials/%d/files/%d" % (tid, f["id"]),
+                           headers=auth("vic"))
+    check(st == 200 and got == data, (st, len(got)))
+
+
+def test_refused_on_first_bytes():
+    """Issue 9, item 3: an unauthenticated upload and a body of the wrong type
+    are answered without their whole body being read into memory: the
+    server's resident memory does not grow by their size."""
+    tid = new_trial("EARLY-1")
+
+    def rss_kib():
+        with open("/proc/%d/status" % S.proc.pid) as f:
+            for line in f:
+                if line.startswith("VmRSS:"):
+                    return int(line.split()[1])
+        return 0
+
+    before = rss_kib()
+    conns = []
+    chunk = b"\0" * (1 << 20)
+    for hdr in ({"Content-Type": "multipart/form-data; boundary=x",
+                 "Authorization": "Bearer " + TOKEN["mel"]},
+                {"Content-Type": "application/octet-stream"}):
+        for _ in range(3):
+            p = PartialBody("/api/v1/trials/%d/files?name=x.c3d" % tid, hdr, 60 << 20, 1024)
+            for _ in range(30):  # 30 MiB each
+                p.s.sendall(chunk)
+            conns.append(p)
+    time.sleep(0.3)
+    grown = rss_kib() - before
+    for p in conns:
+        p.close()
+    check(grown < 64 * 1024, "resident memory grew by %d KiB for refused bodies" % grown)
+    # and the answers themselves, once a body is through: 415 and 401
+    st, h, body = S.request("POST", "/api/v1/trials/%d/files?name=x.c3d" % tid, b"--x--\r\n",
+                            headers=auth("mel"), ctype="multipart/form-data; boundary=x")
+    assert_error(st, json.loads(body), 415, "unsupported_media_type", "Content-Type", "multipart")
+    st, h, body = S.request("POST", "/api/v1/trials/%d/files?name=x.c3d" % tid, b"C3D" * 1000,
+                            ctype="application/octet-stream")
+    assert_error(st, json.loads(body), 401, "unauthorized", None, "anonymous upload")
+
+
+def test_sigterm_stops_within_5s_with_hostile_clients():
+    """Issue 9, item 1: SIGTERM stops the server within 5 s while clients do
+    not read, send bodies slowly and keep connections open."""
+    req = (b"GET /api/v1/subjects HTTP/1.1\r\nHost: 127.0.0.1\r\n"
+           b"Authorization: Bearer slt_bogus\r\n\r\n")
+    socks = []
+    for _ in range(8):
+        s = socket.create_connection(("127.0.0.1", S.port), timeout=5)
+        s.setblocking(False)
+        try:
+            s.send(req * 2000)
+        except BlockingIOError:
+            pass
+        socks.append(s)
+    slow = [PartialBody("/api/v1/subjects", {"Content-Type": "application/json",
+                                             "Authorization": "Bearer " + TOKEN["mel"]},
+                        10000, 10) for _ in range(4)]
+    time.sleep(0.3)
+    t0 = time.time()
+    rc = S.stop(timeout=10)
+    took = time.time() - t0
+    for s in socks:
+        s.close()
+    for p in slow:
+        p.close()
+    check(took < 5.0, "SIGTERM took %.1f s" % took)
+    check(rc == 0, "exit status %s" % rc)
+
+
+if __name__ == "__main__":
+    try:
+        setup()
+        run([test_unread_pipelined_requests_do_not_hang, test_unread_downloads_do_not_hang,
+             test_full_body_budget_is_busy_never_a_partial_file, test_refused_on_first_bytes,
+             test_sigterm_stops_within_5s_with_hostile_clients])
+    finally:
+        if S:
+            S.cleanup()
