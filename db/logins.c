@@ -76,3 +76,15 @@ int sl_db_login_note(sl_db *db, const char *address, int ok, int64_t now,
     ret = ok ? note_success(db, address, err) : note_failure(db, address, now, policy, err);
     return sl_db_tx_end(db, started, ret, err);
 }
+
+int sl_db_login_attempt(sl_db *db, const char *address, int64_t now,
+                        const sl_db_throttle *policy, int64_t *wait_s, sl_error *err) {
+    *wait_s = 0;
+    int started;
+    int ret = sl_db_tx_begin(db, &started, err); /* BEGIN IMMEDIATE: one writer at a time */
+    if (ret == SL_OK)
+        ret = sl_db_login_wait(db, address, now, wait_s, err);
+    if (ret == SL_OK && *wait_s == 0)
+        ret = note_failure(db, address, now, policy, err); /* cleared if it succeeds */
+    return sl_db_tx_end(db, started, ret, err);
+}

@@ -156,6 +156,8 @@ static const char *const migrations[] = {
     " fails INTEGER NOT NULL CHECK (fails >= 0),"
     " first INTEGER NOT NULL,"
     " blocked_until INTEGER NOT NULL DEFAULT 0) WITHOUT ROWID;",
+    /* 5: API tokens may expire (NULL: never) */
+    "ALTER TABLE tokens ADD COLUMN expires TEXT;",
 };
 
 #define NMIGRATION ((int)(sizeof migrations / sizeof migrations[0]))

@@ -226,6 +226,12 @@ int sl_db_login_wait(sl_db *db, const char *address, int64_t now, int64_t *wait_
  * window and unblocked are pruned. */
 int sl_db_login_note(sl_db *db, const char *address, int ok, int64_t now,
                      const sl_db_throttle *policy, sl_error *err);
+/* Check and count one login attempt in one transaction, before its password
+ * is verified: *wait_s > 0 if the address is refused now (nothing counted),
+ * else the attempt counts as a failure until sl_db_login_note(ok = 1) clears
+ * the address. Parallel attempts cannot pass the limit together. */
+int sl_db_login_attempt(sl_db *db, const char *address, int64_t now,
+                        const sl_db_throttle *policy, int64_t *wait_s, sl_error *err);
 
 /* ---- uploads staged while they arrive (uploads.c) --------------------- */
 
@@ -352,11 +358,13 @@ int sl_db_session_delete(sl_db *db, const char *secret, sl_error *err);
 typedef struct sl_db_token {
     int64_t id, user_id;
     const char *name, *prefix, *created, *last_used, *user; /* last_used may be NULL */
+    const char *expires; /* NULL: never */
 } sl_db_token;
 typedef int (*sl_db_token_cb)(void *ctx, const sl_db_token *t);
 
 /* A new API token "slt_<hex>"; the secret is only returned here. */
-int sl_db_token_create(sl_db *db, int64_t user_id, const char *name, char secret[SL_DB_SECRET_LEN],
+int sl_db_token_create(sl_db *db, int64_t user_id, const char *name, int expires_days,
+                       char secret[SL_DB_SECRET_LEN],
                        int64_t *id, sl_error *err);
 int sl_db_token_lookup(sl_db *db, const char *secret, sl_db_user *user, sl_error *err);
 /* user_id 0: tokens of every user. */

@@ -6,10 +6,15 @@
 
 #include "db_internal.h"
 
-int sl_db_token_create(sl_db *db, int64_t user_id, const char *name, char secret[SL_DB_SECRET_LEN],
-                       int64_t *id, sl_error *err) {
+int sl_db_token_create(sl_db *db, int64_t user_id, const char *name, int expires_days,
+                       char secret[SL_DB_SECRET_LEN], int64_t *id, sl_error *err) {
     static const char sql[] =
-        "INSERT INTO tokens (user_id, name, prefix, hash) VALUES (?1, ?2, ?3, ?4)";
+        "INSERT INTO tokens (user_id, name, prefix, hash, expires) VALUES (?1, ?2, ?3, ?4,"
+        " CASE WHEN ?5 > 0 THEN strftime('%Y-%m-%dT%H:%M:%fZ', 'now', '+' || ?5 || ' days')"
+        " END)";
+    if (expires_days < 0 || expires_days > 3650)
+        return sl_error_set(err, SL_EINVAL, "expires_in_days",
+                            "a token expires after 1 to 3650 days (or never: 0)");
     if (name && strlen(name) > 64)
         return sl_error_set(err, SL_EINVAL, "name", "token name must be at most 64 bytes");
     char hex[65];
@@ -27,6 +32,7 @@ int sl_db_token_create(sl_db *db, int64_t user_id, const char *name, char secret
     SL_BIND(rc, sl_db_bind_text(st, 2, name));
     SL_BIND(rc, sl_db_bind_text(st, 3, prefix));
     SL_BIND(rc, sl_db_bind_text(st, 4, hash));
+    SL_BIND(rc, sqlite3_bind_int(st, 5, expires_days));
     SL_BIND_CHECK(rc, st, db, err);
     ret = sl_db_exec_stmt(db, st, "creating a token", err);
     if (ret == SL_DB_ECONFLICT)
@@ -38,8 +44,13 @@ int sl_db_token_create(sl_db *db, int64_t user_id, const char *name, char secret
 
 int sl_db_token_lookup(sl_db *db, const char *secret, sl_db_user *user, sl_error *err) {
     static const char sql[] =
-        "SELECT u.id, u.name, u.role, u.created FROM tokens t JOIN users u ON u.id = t.user_id"
-        " WHERE t.hash = ?1";
+        "SELECT u.id, u.name, u.role, u.created, t.id,"
+        " t.last_used IS NULL OR t.last_used < strftime('%Y-%m-%dT%H:%M:%fZ', 'now', '-60 seconds')"
+        " FROM tokens t JOIN users u ON u.id = t.user_id"
+        " WHERE t.hash = ?1 AND (t.expires IS NULL OR t.expires > "
+        "strftime('%Y-%m-%dT%H:%M:%fZ', 'now'))";
+    static const char q_used[] =
+        "UPDATE tokens SET last_used = strftime('%Y-%m-%dT%H:%M:%fZ', 'now') WHERE id = ?1";
     char hash[65];
     sl_db_sha256_hex(hash, secret, strlen(secret));
     sqlite3_stmt *st;
@@ -47,24 +58,36 @@ int sl_db_token_lookup(sl_db *db, const char *secret, sl_db_user *user, sl_error
     int rc = sl_db_bind_text(st, 1, hash);
     SL_BIND_CHECK(rc, st, db, err);
     rc = sqlite3_step(st);
-    int ret = SL_OK;
+    int ret = SL_OK, stale = 0;
+    int64_t tid = 0;
     if (rc == SQLITE_ROW) {
         user->id = sqlite3_column_int64(st, 0);
         snprintf(user->name, sizeof user->name, "%s", sl_db_col_text(st, 1));
         snprintf(user->role, sizeof user->role, "%s", sl_db_col_text(st, 2));
         snprintf(user->created, sizeof user->created, "%s", sl_db_col_text(st, 3));
+        tid = sqlite3_column_int64(st, 4);
+        stale = sqlite3_column_int(st, 5);
     } else if (rc == SQLITE_DONE) {
-        ret = sl_error_set(err, SL_ENOTFOUND, "token", "unknown API token");
+        ret = sl_error_set(err, SL_ENOTFOUND, "token", "unknown or expired API token");
     } else {
         ret = sl_db_fail(db, rc, "reading a token", err);
     }
     sl_db_done(st);
+    /* last use, to the minute (one write per token and minute, not per
+     * request); inside a caller's read snapshot it waits for the next use */
+    if (ret == SL_OK && stale && sqlite3_get_autocommit(db->h)) {
+        sqlite3_stmt *u = sl_db_stmt(db, q_used, NULL);
+        if (u && sqlite3_bind_int64(u, 1, tid) == SQLITE_OK)
+            (void)sl_db_exec_stmt(db, u, "recording a token's use", NULL);
+        else if (u)
+            sl_db_done(u);
+    }
     return ret;
 }
 
 int sl_db_token_list(sl_db *db, int64_t user_id, sl_db_token_cb cb, void *ctx, sl_error *err) {
     static const char sql[] =
-        "SELECT t.id, t.user_id, t.name, t.prefix, t.created, t.last_used, u.name"
+        "SELECT t.id, t.user_id, t.name, t.prefix, t.created, t.last_used, u.name, t.expires"
         " FROM tokens t JOIN users u ON u.id = t.user_id WHERE ?1 IS NULL OR t.user_id = ?1"
         " ORDER BY t.id";
     sqlite3_stmt *st;
@@ -80,6 +103,7 @@ int sl_db_token_list(sl_db *db, int64_t user_id, sl_db_token_cb cb, void *ctx, s
             .created = sl_db_col_text(st, 4),
             .last_used = sqlite3_column_type(st, 5) == SQLITE_NULL ? NULL : sl_db_col_text(st, 5),
             .user = sl_db_col_text(st, 6),
+            .expires = sqlite3_column_type(st, 7) == SQLITE_NULL ? NULL : sl_db_col_text(st, 7),
         };
         if ((ret = cb(ctx, &t)) != 0)
             break;

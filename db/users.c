@@ -94,6 +94,7 @@ static int user_update(sl_db *db, int64_t id, const char *role, const char *pass
     static const char q_role[] = "UPDATE users SET role = ?2 WHERE id = ?1";
     static const char q_pw[] = "UPDATE users SET pw_hash = ?2 WHERE id = ?1";
     static const char q_sess[] = "DELETE FROM sessions WHERE user_id = ?1";
+    static const char q_tok[] = "DELETE FROM tokens WHERE user_id = ?1";
     sl_db_user u;
     int ret = sl_db_user_get(db, id, &u, err);
     if (ret != SL_OK)
@@ -125,12 +126,14 @@ static int user_update(sl_db *db, int64_t id, const char *role, const char *pass
         if ((ret = sl_db_exec_stmt(db, st, "updating a user", err)) != SL_OK)
             return ret;
     }
-    if (password) { /* a new password ends the user's sessions */
+    /* a new password ends the user's sessions and revokes their API tokens
+     * (whoever knew the old one may have made a token with it) */
+    for (int k = 0; password && k < 2 && ret == SL_OK; k++) {
         sqlite3_stmt *st;
-        SL_STMT_OR_RETURN(st, db, q_sess, err);
+        SL_STMT_OR_RETURN(st, db, k == 0 ? q_sess : q_tok, err);
         int rc = sqlite3_bind_int64(st, 1, id);
         SL_BIND_CHECK(rc, st, db, err);
-        ret = sl_db_exec_stmt(db, st, "ending sessions", err);
+        ret = sl_db_exec_stmt(db, st, k == 0 ? "ending sessions" : "revoking tokens", err);
     }
     return ret;
 }

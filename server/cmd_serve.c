@@ -16,7 +16,7 @@ static void usage(FILE *f) {
     fprintf(f,
             "usage: strikelab serve [--db PATH] [--port N] [--bind ADDR] [--web DIR]\n"
             "                       [--threads N] [--workers N] [--staging-max MIB]\n"
-            "                       [--body-max MIB] [--no-demo]\n"
+            "                       [--body-max MIB] [--allow-host NAME] [--no-demo]\n"
             "  --db PATH     database file (default ./data/strikelab.db, created if needed)\n"
             "  --port N      TCP port (default 8080; 0 picks a free one and prints it)\n"
             "  --bind ADDR   address (default 127.0.0.1); other than loopback needs users\n"
@@ -24,6 +24,8 @@ static void usage(FILE *f) {
             "  --threads N   HTTP threads (default: the number of CPUs)\n"
             "  --workers N   analysis workers for long requests (default 2)\n"
             "  --staging-max MIB  disk for uploads in progress, all together (default 4096)\n"
+            "  --allow-host NAME  a host name (Host, Origin) this server answers for,\n"
+            "                besides loopback and the bound address (repeatable)\n"
             "  --body-max MIB  memory for request bodies, all together (default 512)\n"
             "  --no-demo     do not load the demo data into an empty database\n"
             "  --secure-cookies  mark the session cookie Secure (when served over TLS)\n");
@@ -87,6 +89,12 @@ int sl_cmd_serve(int argc, char **argv) {
                 return 2;
             }
             cfg.staging_max = (uint64_t)n << 20;
+        } else if (!strcmp(a, "--allow-host")) {
+            if (cfg.nallow_hosts >= 8) {
+                fprintf(stderr, "strikelab serve: at most 8 --allow-host names\n");
+                return 2;
+            }
+            cfg.allow_hosts[cfg.nallow_hosts++] = v;
         } else if (!strcmp(a, "--body-max")) {
             if (sl_http_parse_int(v, 1, 1 << 16, &n)) {
                 fprintf(stderr, "strikelab serve: --body-max %s: give 1 to 65536 MiB\n", v);

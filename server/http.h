@@ -137,6 +137,8 @@ typedef struct sl_http_config {
     int workers;          /* analysis workers */
     uint64_t staging_max; /* bytes staged in the database by uploads in progress */
     uint64_t body_max;    /* bytes of request bodies held in memory, all requests */
+    const char *allow_hosts[8]; /* more names this server answers for (Host, Origin) */
+    int nallow_hosts;
     int demo;             /* load demo data into an empty database */
     int secure_cookies;   /* mark the session cookie Secure (behind TLS) */
     int quiet;

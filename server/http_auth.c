@@ -156,7 +156,7 @@ int sl_http_login(sl_http_req *req) {
     }
     sl_db *db = sl_http_db(req);
     int64_t wait = 0, now = (int64_t)time(NULL);
-    if (sl_db_login_wait(db, req->ip, now, &wait, &err) != SL_OK) {
+    if (sl_db_login_attempt(db, req->ip, now, &login_policy, &wait, &err) != SL_OK) {
         cJSON_Delete(root);
         return sl_http_fail(req, &err);
     }
@@ -169,9 +169,9 @@ int sl_http_login(sl_http_req *req) {
     sl_db_user u;
     int ret = sl_db_user_login(db, name, password, &u, &err);
     cJSON_Delete(root);
-    if (ret == SL_OK || ret == SL_DB_EAUTH) {
+    if (ret == SL_OK) { /* the attempt was counted as a failure in advance */
         sl_error nerr;
-        if (sl_db_login_note(db, req->ip, ret == SL_OK, now, &login_policy, &nerr) != SL_OK)
+        if (sl_db_login_note(db, req->ip, 1, now, &login_policy, &nerr) != SL_OK)
             return sl_http_fail(req, &nerr);
     }
     if (ret == SL_DB_EAUTH)

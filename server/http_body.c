@@ -23,6 +23,100 @@ int sl_http_parse_int(const char *s, int64_t lo, int64_t hi, int64_t *out) {
     return 0;
 }
 
+/* Length of the valid UTF-8 sequence at p (RFC 3629: no overlong forms, no
+ * surrogates, at most U+10FFFF), 0 if invalid. */
+static size_t utf8_len(const unsigned char *p, const unsigned char *end) {
+    unsigned c = p[0];
+    size_t k;
+    unsigned lo = 0x80, hi = 0xbf;
+    if (c < 0x80)
+        return 1;
+    if (c >= 0xc2 && c <= 0xdf)
+        k = 2;
+    else if (c >= 0xe0 && c <= 0xef) {
+        k = 3;
+        if (c == 0xe0)
+            lo = 0xa0;
+        else if (c == 0xed)
+            hi = 0x9f;
+    } else if (c >= 0xf0 && c <= 0xf4) {
+        k = 4;
+        if (c == 0xf0)
+            lo = 0x90;
+        else if (c == 0xf4)
+            hi = 0x8f;
+    } else
+        return 0;
+    if ((size_t)(end - p) < k || p[1] < lo || p[1] > hi)
+        return 0;
+    for (size_t i = 2; i < k; i++)
+        if (p[i] < 0x80 || p[i] > 0xbf)
+            return 0;
+    return k;
+}
+
+/* Before cJSON sees the text: every string must be valid UTF-8 and hold no
+ * \u0000 (cJSON would cut the string there, storing "a" for "a\u0000b").
+ * The field named is the key of the member holding the bad string. A
+ * lexical scan only: structure errors are left to the parser. */
+static int check_strings(const char *body, size_t n, sl_error *err) {
+    const unsigned char *p = (const unsigned char *)body, *end = p + n;
+    char key[64] = "", last[64] = "";
+    while (p < end) {
+        if (*p != '"') {
+            if (*p == ':')
+                memcpy(key, last, sizeof key); /* the string just read was a key */
+            else if (*p == ',' || *p == '{' || *p == '}')
+                key[0] = '\0';
+            p++;
+            continue;
+        }
+        const unsigned char *start = ++p;
+        int bad = 0; /* 1 invalid UTF-8, 2 NUL */
+        while (p < end && *p != '"') {
+            if (*p == '\\') {
+                if (p + 5 < end && p[1] == 'u' && !memcmp(p + 2, "0000", 4))
+                    bad = bad ? bad : 2;
+                p += p + 1 < end ? 2 : 1;
+                continue;
+            }
+            size_t k = utf8_len(p, end);
+            if (!k) {
+                bad = bad ? bad : 1;
+                k = 1;
+            }
+            p += k;
+        }
+        size_t len = (size_t)(p - start);
+        if (len >= sizeof last)
+            len = sizeof last - 1;
+        memcpy(last, start, len);
+        last[len] = '\0';
+        int is_key = 0;
+        for (const unsigned char *q = p + 1; q < end; q++) {
+            if (isspace(*q))
+                continue;
+            is_key = *q == ':';
+            break;
+        }
+        if (bad) {
+            const char *field = is_key || !key[0] ? "body" : key;
+            char shown[64];
+            snprintf(shown, sizeof shown, "%s", is_key ? "a key" : field);
+            if (bad == 1)
+                return sl_error_set(err, SL_EINVAL, field,
+                                    "%s: the string is not valid UTF-8 near byte %zu", shown,
+                                    (size_t)(start - (const unsigned char *)body));
+            return sl_error_set(err, SL_EINVAL, field,
+                                "%s: the string holds \\u0000 (a NUL), which is not allowed",
+                                shown);
+        }
+        if (p < end)
+            p++; /* the closing quote */
+    }
+    return SL_OK;
+}
+
 int sl_http_json_parse(cJSON **root, const char *body, size_t n, sl_error *err) {
     *root = NULL;
     if (!body || n == 0)
@@ -30,6 +124,8 @@ int sl_http_json_parse(cJSON **root, const char *body, size_t n, sl_error *err) 
     if (n > SL_HTTP_JSON_MAX)
         return sl_error_set(err, SL_ERANGE, "body", "JSON body larger than %u bytes",
                             SL_HTTP_JSON_MAX);
+    if (check_strings(body, n, err) != SL_OK)
+        return err ? err->code : SL_EINVAL;
     const char *end = NULL;
     cJSON *j = cJSON_ParseWithLengthOpts(body, n, &end, 0);
     if (!j) {

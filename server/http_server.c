@@ -3,6 +3,7 @@
  * request (headers, capped body) in its connection context, routing, the
  * analysis workers (suspend / resume) and graceful shutdown on SIGTERM. */
 #include <arpa/inet.h>
+#include <ctype.h>
 #include <errno.h>
 #include <microhttpd.h>
 #include <netinet/in.h>
@@ -377,6 +378,149 @@ static int type_is(const char *ct, const char *want) {
     return strncasecmp(ct, want, n) == 0 && (ct[n] == '\0' || ct[n] == ';' || ct[n] == ' ');
 }
 
+/* ---- strict request heads ----------------------------------------------
+ * What a proxy in front could read differently from us is refused (400):
+ * two Content-Length values, Transfer-Encoding with Content-Length or other
+ * than "chunked", no Host, NUL or control bytes in the path or a query
+ * argument. Host must name this server (DNS rebinding), and a browser's
+ * Origin on a write must be this server's (cross-site requests). */
+
+/* Percent-decoding of the path and arguments (MHD's unescape callback): as
+ * MHD's own, but a decoded NUL becomes DEL (0x7f) so the request is
+ * refused, never cut short at the NUL ("/subjects/1%00junk" is not
+ * subject 1). */
+static size_t unescape(void *cls, struct MHD_Connection *c, char *s) {
+    (void)cls;
+    (void)c;
+    char *w = s;
+    for (const char *r = s; *r; r++) {
+        if (r[0] == '%' && isxdigit((unsigned char)r[1]) && isxdigit((unsigned char)r[2])) {
+            char hex[3] = {r[1], r[2], 0};
+            int v = (int)strtol(hex, NULL, 16);
+            *w++ = (char)(v == 0 ? 0x7f : v);
+            r += 2;
+        } else {
+            *w++ = *r;
+        }
+    }
+    *w = '\0';
+    return (size_t)(w - s);
+}
+
+static int has_control(const char *s) {
+    for (; s && *s; s++)
+        if ((unsigned char)*s < 0x20 || *s == 0x7f)
+            return 1;
+    return 0;
+}
+
+typedef struct head_scan {
+    int n_length, lengths_differ, n_te;
+    const char *length, *te, *bad_arg;
+} head_scan;
+
+static enum MHD_Result scan_header(void *cls, enum MHD_ValueKind kind, const char *key,
+                                   const char *value) {
+    head_scan *h = cls;
+    if (kind == MHD_GET_ARGUMENT_KIND) {
+        if (!h->bad_arg && ((key && strchr(key, 0x7f)) || (value && strchr(value, 0x7f))))
+            h->bad_arg = key; /* a NUL (tabs and newlines are search text) */
+        return MHD_YES;
+    }
+    if (!strcasecmp(key, MHD_HTTP_HEADER_CONTENT_LENGTH)) {
+        if (h->n_length++ && (!value || !h->length || strcmp(value, h->length)))
+            h->lengths_differ = 1;
+        h->length = value;
+    } else if (!strcasecmp(key, MHD_HTTP_HEADER_TRANSFER_ENCODING)) {
+        h->n_te++;
+        h->te = value;
+    }
+    return MHD_YES;
+}
+
+/* The name part of a Host value or of an Origin's authority. */
+static void host_name(const char *hostport, char *out, size_t n) {
+    const char *e;
+    if (hostport[0] == '[') {
+        hostport++;
+        e = strchr(hostport, ']');
+    } else {
+        e = strchr(hostport, ':');
+    }
+    size_t k = e ? (size_t)(e - hostport) : strlen(hostport);
+    if (k >= n)
+        k = n - 1;
+    memcpy(out, hostport, k);
+    out[k] = '\0';
+}
+
+static int host_allowed(const sl_http_server *srv, const char *hostport) {
+    char name[256];
+    host_name(hostport, name, sizeof name);
+    if (!name[0])
+        return 0;
+    if (!strcasecmp(name, "localhost") || !strncmp(name, "127.", 4) || !strcmp(name, "::1"))
+        return 1;
+    if (!strcasecmp(name, srv->cfg.bind))
+        return 1;
+    for (int i = 0; i < srv->cfg.nallow_hosts; i++)
+        if (!strcasecmp(name, srv->cfg.allow_hosts[i]))
+            return 1;
+    /* a wildcard bind with no --allow-host: any name (accounts are required there) */
+    return srv->cfg.nallow_hosts == 0 && !srv->loopback &&
+           (!strcmp(srv->cfg.bind, "0.0.0.0") || !strcmp(srv->cfg.bind, "::"));
+}
+
+static int origin_allowed(const sl_http_server *srv, const char *origin) {
+    const char *p = strstr(origin, "://");
+    if (!p || strncasecmp(origin, "http", 4) != 0)
+        return 0; /* "null" (sandboxed frames, files) or another scheme */
+    char authority[256];
+    snprintf(authority, sizeof authority, "%s", p + 3);
+    char *slash = strchr(authority, '/');
+    if (slash)
+        *slash = '\0';
+    return host_allowed(srv, authority);
+}
+
+/* 0, or -1 with a 400/403 set (answered at once, the connection closed). */
+static int check_head(sl_http_req *r, struct MHD_Connection *c, const char *version) {
+    head_scan h = {0};
+    MHD_get_connection_values(c, MHD_HEADER_KIND | MHD_GET_ARGUMENT_KIND, scan_header, &h);
+    if (has_control(r->url))
+        return sl_http_error(r, 400, "invalid", "path",
+                             "the path holds a NUL or control character (percent-encoded)");
+    if (h.bad_arg)
+        return sl_http_error(r, 400, "invalid", h.bad_arg,
+                             "query argument %.40s holds a NUL or DEL byte", h.bad_arg);
+    if (h.lengths_differ)
+        return sl_http_error(r, 400, "invalid", "Content-Length",
+                             "two different Content-Length headers");
+    if (h.n_te && h.n_length)
+        return sl_http_error(r, 400, "invalid", "Transfer-Encoding",
+                             "Transfer-Encoding and Content-Length together");
+    if (h.n_te > 1 || (h.te && strcasecmp(h.te, "chunked") != 0))
+        return sl_http_error(r, 400, "invalid", "Transfer-Encoding",
+                             "only Transfer-Encoding: chunked is accepted (got %.40s)",
+                             h.te ? h.te : "several");
+    const char *host = MHD_lookup_connection_value(c, MHD_HEADER_KIND, MHD_HTTP_HEADER_HOST);
+    if (!host || !*host)
+        return sl_http_error(r, 400, "invalid", "Host", "a Host header is required (%s)",
+                             version ? version : "HTTP");
+    if (!host_allowed(r->srv, host))
+        return sl_http_error(r, 400, "invalid", "Host",
+                             "this server does not answer for host %.80s (start it with "
+                             "--allow-host NAME to add a name)",
+                             host);
+    const char *origin = MHD_lookup_connection_value(c, MHD_HEADER_KIND, "Origin");
+    int writes = strcmp(r->method, "GET") && strcmp(r->method, "HEAD") &&
+                 strcmp(r->method, "OPTIONS");
+    if (writes && origin && !origin_allowed(r->srv, origin))
+        return sl_http_error(r, 403, "forbidden", "Origin",
+                             "requests from the web page at %.80s are not accepted", origin);
+    return 0;
+}
+
 static sl_http_req *new_request(sl_http_server *srv, struct MHD_Connection *c, const char *url,
                                 const char *method) {
     sl_http_req *r = calloc(1, sizeof *r);
@@ -414,8 +558,8 @@ static sl_http_req *new_request(sl_http_server *srv, struct MHD_Connection *c, c
      * application/x-www-form-urlencoded; the bytes are taken as they are) */
     if ((flags & SL_R_RAW) && type_is(ct, "multipart/form-data"))
         r->bad_type = 1;
-    if ((flags & SL_R_JSON) && ct && !type_is(ct, "application/json"))
-        r->bad_type = 1;
+    if ((flags & SL_R_JSON) && !type_is(ct, "application/json"))
+        r->bad_type = 1; /* also none: a cross-site form or fetch cannot send this type */
     return r;
 }
 
@@ -587,7 +731,6 @@ static enum MHD_Result run_handler(sl_http_server *srv, sl_http_req *r) {
 static enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const char *url,
                                   const char *method, const char *version, const char *upload_data,
                                   size_t *upload_data_size, void **con_cls) {
-    (void)version;
     sl_http_server *srv = cls;
     sl_http_req *r = *con_cls;
     if (!r) {
@@ -598,6 +741,10 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const cha
         atomic_fetch_add(&srv->inflight, 1);
         if (atomic_load(&srv->draining)) {
             sl_http_error(r, 503, "busy", "", "the server is shutting down");
+            r->state = 2;
+            return send_response(r);
+        }
+        if (check_head(r, c, version) != 0) {
             r->state = 2;
             return send_response(r);
         }
@@ -777,7 +924,8 @@ int sl_http_serve(const sl_http_config *cfg) {
         MHD_OPTION_CONNECTION_LIMIT, (unsigned)1024, MHD_OPTION_PER_IP_CONNECTION_LIMIT,
         (unsigned)256, MHD_OPTION_CONNECTION_MEMORY_LIMIT, (size_t)(16 * 1024),
         MHD_OPTION_CONNECTION_TIMEOUT, (unsigned)30, MHD_OPTION_LISTEN_BACKLOG_SIZE, (unsigned)512,
-        MHD_OPTION_NOTIFY_COMPLETED, on_completed, srv, MHD_OPTION_END);
+        MHD_OPTION_NOTIFY_COMPLETED, on_completed, srv, MHD_OPTION_UNESCAPE_CALLBACK, unescape,
+        NULL, MHD_OPTION_END);
     if (!srv->daemon) {
         fprintf(stderr, "strikelab serve: cannot listen on %s port %d (in use, or not allowed)\n",
                 cfg->bind, cfg->port);

@@ -16,6 +16,10 @@ static int add_token(void *ctx, const sl_db_token *t) {
         cJSON_AddStringToObject(o, "last_used", t->last_used);
     else
         cJSON_AddNullToObject(o, "last_used");
+    if (t->expires)
+        cJSON_AddStringToObject(o, "expires", t->expires);
+    else
+        cJSON_AddNullToObject(o, "expires");
     cJSON_AddItemToArray(ctx, o);
     return 0;
 }
@@ -44,13 +48,15 @@ int sl_http_tokens_create(sl_http_req *req) {
         return sl_http_error(req, 409, "conflict", "",
                              "tokens belong to a user: create a user and log in first");
     const char *name = "";
+    int64_t days = 0;
     cJSON *root = NULL;
     sl_error err;
     if (req->len) {
-        static const char *const keys[] = {"name", NULL};
+        static const char *const keys[] = {"name", "expires_in_days", NULL};
         if (sl_http_json_parse(&root, req->body, req->len, &err) ||
             sl_http_only_keys(root, keys, &err) ||
-            sl_http_get_string(root, "name", &name, 64, 0, &err)) {
+            sl_http_get_string(root, "name", &name, 64, 0, &err) ||
+            sl_http_get_int(root, "expires_in_days", &days, 0, 3650, &err)) {
             cJSON_Delete(root);
             return sl_http_fail(req, &err);
         }
@@ -58,7 +64,7 @@ int sl_http_tokens_create(sl_http_req *req) {
     char secret[SL_DB_SECRET_LEN];
     int64_t id = 0;
     sl_db *db = sl_http_db(req);
-    int ret = sl_db_token_create(db, req->user.id, name, secret, &id, &err);
+    int ret = sl_db_token_create(db, req->user.id, name, (int)days, secret, &id, &err);
     cJSON *o = cJSON_CreateObject();
     cJSON_AddNumberToObject(o, "id", (double)id);
     cJSON_AddStringToObject(o, "name", name);

@@ -101,14 +101,16 @@ static void test_migrations(void **state) {
     assert_int_equal(sl_db_open(&newer, f->path, &err), SL_ERANGE);
     assert_null(newer);
     assert_non_null(strstr(err.message, "newer"));
-    /* a version-1 database (the indexes of migration 2 and the tables of 3
-     * and 4 absent) is brought up to date on open, keeping its rows */
+    /* a version-1 database (the indexes of migration 2, the tables of 3
+     * and 4 and the column of 5 absent) is brought up to date on open,
+     * keeping its rows */
     assert_int_equal(sqlite3_open(f->path, &h), SQLITE_OK);
     assert_int_equal(sqlite3_exec(h,
                                   "DROP INDEX strikes_excluded; DROP INDEX strikes_pattern;"
                                   "DROP INDEX strikes_si; DROP INDEX strikes_foot;"
                                   "DROP INDEX trials_created; DROP TABLE upload_parts;"
                                   "DROP TABLE uploads; DROP TABLE login_failures;"
+                                  "ALTER TABLE tokens DROP COLUMN expires;"
                                   "PRAGMA user_version = 1;",
                                   NULL, NULL, NULL),
                      SQLITE_OK);
@@ -536,7 +538,7 @@ static void test_users_sessions_tokens(void **state) {
     /* tokens: stored hashed, found by the secret */
     char tok[SL_DB_SECRET_LEN];
     int64_t tid = 0;
-    assert_int_equal(sl_db_token_create(f->db, viewer, "script", tok, &tid, &err), SL_OK);
+    assert_int_equal(sl_db_token_create(f->db, viewer, "script", 0, tok, &tid, &err), SL_OK);
     assert_memory_equal(tok, "slt_", 4);
     assert_int_equal(sl_db_token_lookup(f->db, tok, &u, &err), SL_OK);
     assert_string_equal(u.name, "vic");
@@ -544,7 +546,7 @@ static void test_users_sessions_tokens(void **state) {
     assert_int_equal(sl_db_token_delete(f->db, tid, viewer, &err), SL_OK);
     assert_int_equal(sl_db_token_lookup(f->db, tok, &u, &err), SL_ENOTFOUND);
     /* deleting a user takes their sessions and tokens */
-    assert_int_equal(sl_db_token_create(f->db, viewer, "", tok, &tid, &err), SL_OK);
+    assert_int_equal(sl_db_token_create(f->db, viewer, "", 0, tok, &tid, &err), SL_OK);
     assert_int_equal(sl_db_user_delete(f->db, viewer, &err), SL_OK);
     assert_int_equal(sl_db_token_lookup(f->db, tok, &u, &err), SL_ENOTFOUND);
     assert_int_equal(sl_db_check(f->db, &err), SL_OK);

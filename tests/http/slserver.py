@@ -119,7 +119,7 @@ class Server:
         return (status, body bytes) of the answer the server gives before any body."""
         import socket
         sock = socket.create_connection(("127.0.0.1", self.port), timeout=10)
-        lines = ["%s %s HTTP/1.1" % (method, path), "Host: x",
+        lines = ["%s %s HTTP/1.1" % (method, path), "Host: 127.0.0.1",
                  "Content-Length: %d" % content_length]
         lines += ["%s: %s" % kv for kv in headers.items()]
         sock.sendall(("\r\n".join(lines) + "\r\n\r\n").encode())

@@ -78,7 +78,7 @@ def wait_for(what, cond, seconds=10):
 def half_upload(tid, name, nbytes, total=None):
     """A socket that sent the headers of an upload of total bytes and the first nbytes."""
     sock = socket.create_connection(("127.0.0.1", S.port), timeout=10)
-    sock.sendall(("POST /api/v1/trials/%d/files?name=%s HTTP/1.1\r\nHost: x\r\n"
+    sock.sendall(("POST /api/v1/trials/%d/files?name=%s HTTP/1.1\r\nHost: 127.0.0.1\r\n"
                   "Content-Type: application/octet-stream\r\nContent-Length: %d\r\n\r\n"
                   % (tid, name, total or len(PAYLOAD))).encode())
     sock.sendall(PAYLOAD[:nbytes])
@@ -142,7 +142,7 @@ def test_staging_budget():
                        expect=201)[1]["id"] for _ in range(2)]
         # A stages two parts (of its 2.5) and waits; B's second part passes 1 MiB
         a = socket.create_connection(("127.0.0.1", T.port), timeout=30)
-        a.sendall(("POST /api/v1/trials/%d/files?name=a.c3d HTTP/1.1\r\nHost: x\r\n"
+        a.sendall(("POST /api/v1/trials/%d/files?name=a.c3d HTTP/1.1\r\nHost: 127.0.0.1\r\n"
                    "Content-Length: %d\r\n\r\n" % (tids[0], len(PAYLOAD))).encode())
         a.sendall(PAYLOAD[:2 * PART + 100000])
         wait_for("A's two parts", lambda: staged(T.db)[1] >= 2 * PART)
@@ -168,7 +168,7 @@ def test_chunked_upload():
     """Transfer-Encoding: chunked (no Content-Length): staged the same way."""
     tid = new_trial()
     sock = socket.create_connection(("127.0.0.1", S.port), timeout=60)
-    sock.sendall(("POST /api/v1/trials/%d/files?name=chunked.c3d HTTP/1.1\r\nHost: x\r\n"
+    sock.sendall(("POST /api/v1/trials/%d/files?name=chunked.c3d HTTP/1.1\r\nHost: 127.0.0.1\r\n"
                   "Content-Type: application/octet-stream\r\nTransfer-Encoding: chunked\r\n"
                   "Connection: close\r\n\r\n" % tid).encode())
     for i in range(0, len(PAYLOAD), 50000):

@@ -6,7 +6,9 @@ in time and in the number of connections, on loopback only."""
 import hashlib
 import json
 import os
+import re
 import socket
+import sqlite3
 import subprocess
 import tempfile
 import threading
@@ -274,6 +276,181 @@ def test_refused_on_first_bytes():
     assert_error(st, json.loads(body), 401, "unauthorized", None, "anonymous upload")
 
 
+def raw(data, timeout=5):
+    """Send raw bytes; (status, body) of the answer (0 if none in time)."""
+    s = socket.create_connection(("127.0.0.1", S.port), timeout=timeout)
+    s.sendall(data)
+    got = b""
+    t0 = time.time()
+    try:
+        while time.time() - t0 < timeout:
+            chunk = s.recv(65536)
+            if not chunk:
+                break
+            got += chunk
+            head, sep, body = got.partition(b"\r\n\r\n")
+            m = re.search(rb"Content-Length: (\d+)", head, re.I)
+            if sep and m and len(body) >= int(m.group(1)):
+                break
+    except socket.timeout:
+        pass
+    s.close()
+    head, _, body = got.partition(b"\r\n\r\n")
+    status = int(head.split(b" ")[1]) if head.startswith(b"HTTP/") else 0
+    return status, body
+
+
+def test_strict_request_heads():
+    """Issue 9, items 5 and 10: what a proxy could read otherwise is 400;
+    Host must be this server's, a foreign Origin may not write, JSON routes
+    need application/json."""
+    tok = "Authorization: Bearer %s\r\n" % TOKEN["mel"]
+    body = b'{"code": "HEAD-1"}'
+    cases = [
+        ("two Content-Length", "POST /api/v1/subjects HTTP/1.1\r\nHost: 127.0.0.1\r\n" + tok +
+         "Content-Type: application/json\r\nContent-Length: 18\r\nContent-Length: 5\r\n\r\n",
+         400, "Content-Length"),
+        ("TE and CL", "POST /api/v1/subjects HTTP/1.1\r\nHost: 127.0.0.1\r\n" + tok +
+         "Content-Type: application/json\r\nContent-Length: 18\r\n"
+         "Transfer-Encoding: chunked\r\n\r\n", 400, "Transfer-Encoding"),
+        ("TE gzip, chunked", "POST /api/v1/subjects HTTP/1.1\r\nHost: 127.0.0.1\r\n" + tok +
+         "Content-Type: application/json\r\nTransfer-Encoding: gzip, chunked\r\n\r\n",
+         400, "Transfer-Encoding"),
+        ("NUL in path", "GET /api/v1/subjects/1%00junk HTTP/1.1\r\nHost: 127.0.0.1\r\n" + tok +
+         "\r\n", 400, "path"),
+        ("no Host", "GET /api/v1/subjects HTTP/1.1\r\n" + tok + "\r\n", 400, "Host"),
+        ("foreign Host", "GET /api/v1/subjects HTTP/1.1\r\nHost: evil.example:8080\r\n" + tok +
+         "\r\n", 400, "Host"),
+        ("foreign Origin", "POST /api/v1/subjects HTTP/1.1\r\nHost: 127.0.0.1\r\n" + tok +
+         "Origin: http://evil.example\r\nContent-Type: application/json\r\n"
+         "Content-Length: 18\r\n\r\n", 403, "Origin"),
+        ("text/plain JSON", "POST /api/v1/subjects HTTP/1.1\r\nHost: 127.0.0.1\r\n" + tok +
+         "Content-Type: text/plain\r\nContent-Length: 18\r\n\r\n", 415, "Content-Type"),
+        ("JSON without a type", "POST /api/v1/subjects HTTP/1.1\r\nHost: 127.0.0.1\r\n" + tok +
+         "Content-Length: 18\r\n\r\n", 415, "Content-Type"),
+    ]
+    for what, head, status, field in cases:
+        st, got = raw(head.encode() + body)
+        check(st == status, "%s: status %d, expected %d: %r" % (what, st, status, got[:200]))
+        doc = json.loads(got)
+        assert_error(st, doc, status, None, field, what)
+    st, doc = S.json("GET", "/api/v1/subjects?code=HEAD-1", headers=auth("mel"), expect=200)
+    check(not any(x["code"] == "HEAD-1" for x in doc["items"]), "a refused request wrote")
+    # this server's own names and origin are fine
+    st, got = raw(b"POST /api/v1/subjects HTTP/1.1\r\nHost: localhost:%d\r\n" % S.port +
+                  tok.encode() + b"Origin: http://localhost:%d\r\n" % S.port +
+                  b"Content-Type: application/json\r\nContent-Length: 18\r\n\r\n" + body)
+    check(st == 201, (st, got[:200]))
+
+
+def test_json_strings_are_valid_utf8_without_nul():
+    """Issue 9, item 8: invalid UTF-8 and \\u0000 in a JSON string are 400
+    naming the field, and nothing is stored."""
+    for field, text in (("name", b'{"code": "U-1", "name": "caf\xe9"}'),
+                        ("name", b'{"code": "U-2", "name": "\xed\xa0\x80"}'),
+                        ("code", b'{"code": "a\\u0000b"}'),
+                        ("notes", b'{"code": "U-3", "notes": "ok \xc0\xaf"}')):
+        st, h, got = S.request("POST", "/api/v1/subjects", text, headers=auth("mel"),
+                               ctype="application/json")
+        assert_error(st, json.loads(got), 400, "invalid", field, repr(text))
+    st, h, got = S.request("GET", "/api/v1/subjects?limit=1000", headers=auth("mel"))
+    check(st == 200, st)
+    doc = json.loads(got.decode("utf-8"))  # strict: the listing is valid UTF-8
+    check(not any(x["code"].startswith("U-") or x["code"].startswith("a") for x in doc["items"]),
+          "a refused subject was stored")
+    st, h, got = S.request("POST", "/api/v1/subjects", '{"code": "U-4", "name": "Jos\u00e9 \u00fc"}'
+                           .encode(), headers=auth("mel"), ctype="application/json")
+    check(st == 201 and json.loads(got)["name"] == "Jos\u00e9 \u00fc", (st, got))
+
+
+def test_backup_finishes_under_8_writers():
+    """Issue 9, item 4: `strikelab backup` of a database that 8 clients write
+    to all the time finishes, and the copy is whole."""
+    stop = threading.Event()
+    counts = [0] * 8
+
+    def writer(k):
+        n = 0
+        while not stop.is_set():
+            st, doc = S.json("POST", "/api/v1/subjects", {"code": "BK-%d-%d" % (k, n)},
+                             headers=auth("mel"))
+            if st == 201:
+                counts[k] += 1
+            n += 1
+
+    threads = [threading.Thread(target=writer, args=(k,)) for k in range(8)]
+    for t in threads:
+        t.start()
+    time.sleep(0.5)
+    dest = os.path.join(TMP, "backup.db")
+    try:
+        t0 = time.time()
+        r = subprocess.run([BIN, "backup", dest, "--db", DB], capture_output=True, timeout=60)
+        took = time.time() - t0
+    finally:
+        stop.set()
+        for t in threads:
+            t.join()
+    check(r.returncode == 0, r.stderr)
+    check(b"integrity ok" in r.stdout, r.stdout)
+    check(sum(counts) > 50, "the writers wrote only %d subjects" % sum(counts))
+    check(took < 30, "backup took %.1f s" % took)
+
+
+def test_tokens_revoked_expiring_and_used():
+    """Issue 9, item 6: a new password revokes the user's tokens; tokens may
+    expire; their last use is recorded."""
+    user_add("tom", "member", "tom-pass-123")
+    tok = token("tom", "tom-pass-123")
+    hdr = {"Authorization": "Bearer " + tok}
+    S.json("GET", "/api/v1/subjects", headers=hdr, expect=200)
+    st, doc = S.json("GET", "/api/v1/tokens", headers=hdr, expect=200)
+    check(doc["items"][0]["last_used"], "last use not recorded: %s" % doc)
+    check(doc["items"][0]["expires"] is None, doc)
+    # an expiring token, then one whose time has passed
+    cookie_tok = token("tom", "tom-pass-123")
+    st, doc = S.json("POST", "/api/v1/tokens", {"name": "short", "expires_in_days": 1},
+                     headers={"Authorization": "Bearer " + cookie_tok}, expect=201)
+    short = doc["token"]
+    st, doc = S.json("GET", "/api/v1/tokens", headers=hdr, expect=200)
+    check(any(t["name"] == "short" and t["expires"] for t in doc["items"]), doc)
+    con = sqlite3.connect(DB)
+    con.execute("UPDATE tokens SET expires = '2000-01-01T00:00:00.000Z' WHERE name = 'short'")
+    con.commit()
+    con.close()
+    st, doc = S.json("GET", "/api/v1/subjects", headers={"Authorization": "Bearer " + short})
+    assert_error(st, doc, 401, "unauthorized", "Authorization", "expired token")
+    # the admin sets a new password: tom's tokens go
+    ada = token("ada", "admin-pass-1")
+    st, users = S.json("GET", "/api/v1/users", headers={"Authorization": "Bearer " + ada},
+                       expect=200)
+    tom = [u for u in users["items"] if u["name"] == "tom"][0]
+    S.json("PATCH", "/api/v1/users/%d" % tom["id"], {"password": "tom-pass-456"},
+           headers={"Authorization": "Bearer " + ada}, expect=200)
+    st, doc = S.json("GET", "/api/v1/subjects", headers=hdr)
+    assert_error(st, doc, 401, "unauthorized", "Authorization", "token after a new password")
+
+
+def test_login_throttle_under_parallel_guesses():
+    """Issue 9, item 9: 24 parallel wrong logins from one address: at most 10
+    are tried, the rest are 429."""
+    results = []
+
+    def guess(k):
+        st, doc = S.json("POST", "/api/v1/auth/login",
+                         {"name": "vic", "password": "wrong-guess-%d" % k})
+        results.append(st)
+
+    threads = [threading.Thread(target=guess, args=(k,)) for k in range(24)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    tried = results.count(401)
+    check(tried <= 10 and results.count(429) == 24 - tried,
+          "%d guesses tried, statuses %s" % (tried, sorted(results)))
+
+
 def test_sigterm_stops_within_5s_with_hostile_clients():
     """Issue 9, item 1: SIGTERM stops the server within 5 s while clients do
     not read, send bodies slowly and keep connections open."""
@@ -308,6 +485,9 @@ if __name__ == "__main__":
         setup()
         run([test_unread_pipelined_requests_do_not_hang, test_unread_downloads_do_not_hang,
              test_full_body_budget_is_busy_never_a_partial_file, test_refused_on_first_bytes,
+             test_strict_request_heads, test_json_strings_are_valid_utf8_without_nul,
+             test_backup_finishes_under_8_writers, test_tokens_revoked_expiring_and_used,
+             test_login_throttle_under_parallel_guesses,
              test_sigterm_stops_within_5s_with_hostile_clients])
     finally:
         if S:
