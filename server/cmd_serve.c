@@ -26,6 +26,8 @@ static void usage(FILE *f) {
             "  --staging-max MIB  disk for uploads in progress, all together (default 4096)\n"
             "  --allow-host NAME  a host name (Host, Origin) this server answers for,\n"
             "                besides loopback and the bound address (repeatable)\n"
+            "  --trusted-proxy ADDR  a reverse proxy whose X-Forwarded-For names the\n"
+            "                client (login throttle, audit); repeatable\n"
             "  --body-max MIB  memory for request bodies, all together (default 512)\n"
             "  --no-demo     do not load the demo data into an empty database\n"
             "  --secure-cookies  mark the session cookie Secure (when served over TLS)\n");
@@ -95,6 +97,12 @@ int sl_cmd_serve(int argc, char **argv) {
                 return 2;
             }
             cfg.allow_hosts[cfg.nallow_hosts++] = v;
+        } else if (!strcmp(a, "--trusted-proxy")) {
+            if (cfg.ntrusted_proxies >= 8) {
+                fprintf(stderr, "strikelab serve: at most 8 --trusted-proxy addresses\n");
+                return 2;
+            }
+            cfg.trusted_proxies[cfg.ntrusted_proxies++] = v;
         } else if (!strcmp(a, "--body-max")) {
             if (sl_http_parse_int(v, 1, 1 << 16, &n)) {
                 fprintf(stderr, "strikelab serve: --body-max %s: give 1 to 65536 MiB\n", v);

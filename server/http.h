@@ -139,6 +139,8 @@ typedef struct sl_http_config {
     uint64_t body_max;    /* bytes of request bodies held in memory, all requests */
     const char *allow_hosts[8]; /* more names this server answers for (Host, Origin) */
     int nallow_hosts;
+    const char *trusted_proxies[8]; /* peers whose X-Forwarded-For names the client */
+    int ntrusted_proxies;
     int demo;             /* load demo data into an empty database */
     int secure_cookies;   /* mark the session cookie Secure (behind TLS) */
     int quiet;

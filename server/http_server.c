@@ -14,6 +14,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <sys/socket.h>
 #include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
@@ -23,6 +24,17 @@
 #define QUEUE_MAX 256
 #define MAX_WORKERS 16
 #define DISCARD_MAX 64
+#define CONN_MAX 1024       /* connections in total */
+#define CONN_PER_IP_MAX 128 /* from one address: 8 addresses cannot take them all */
+#define HEAD_DEADLINE_S 10.0 /* the whole request head (and a keep-alive pause) */
+
+/* One open connection, for the request-head deadline: MHD's timeout counts
+ * idle time only, so a client sending a header byte every 20 s would keep
+ * a connection for ever (slowloris). */
+typedef struct conn_track {
+    int used, fd, in_request;
+    double since; /* accepted, or its last request ended */
+} conn_track;
 
 struct sl_http_server {
     sl_http_config cfg;
@@ -49,6 +61,9 @@ struct sl_http_server {
      * delete (beyond DISCARD_MAX they wait for the next start) */
     int64_t discard[DISCARD_MAX];
     int ndiscard;
+    /* open connections (on_connection), swept by the main thread */
+    pthread_mutex_t tmu;
+    conn_track tracks[CONN_MAX + 16];
 };
 
 static void suspend(sl_http_server *srv, sl_http_req *r);
@@ -371,6 +386,55 @@ static double now_s(void) {
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+static void on_connection(void *cls, struct MHD_Connection *c, void **socket_context,
+                          enum MHD_ConnectionNotificationCode code) {
+    sl_http_server *srv = cls;
+    pthread_mutex_lock(&srv->tmu);
+    if (code == MHD_CONNECTION_NOTIFY_STARTED) {
+        const union MHD_ConnectionInfo *ci =
+            MHD_get_connection_info(c, MHD_CONNECTION_INFO_CONNECTION_FD);
+        *socket_context = NULL;
+        for (size_t i = 0; ci && i < sizeof srv->tracks / sizeof srv->tracks[0]; i++)
+            if (!srv->tracks[i].used) {
+                srv->tracks[i] = (conn_track){1, ci->connect_fd, 0, now_s()};
+                *socket_context = &srv->tracks[i];
+                break;
+            }
+    } else if (*socket_context) { /* closed: before MHD closes the socket */
+        ((conn_track *)*socket_context)->used = 0;
+        *socket_context = NULL;
+    }
+    pthread_mutex_unlock(&srv->tmu);
+}
+
+static void track_request(sl_http_server *srv, struct MHD_Connection *c, int in_request) {
+    const union MHD_ConnectionInfo *ci =
+        MHD_get_connection_info(c, MHD_CONNECTION_INFO_SOCKET_CONTEXT);
+    conn_track *t = ci ? ci->socket_context : NULL;
+    if (!t)
+        return;
+    pthread_mutex_lock(&srv->tmu);
+    t->in_request = in_request;
+    t->since = now_s();
+    pthread_mutex_unlock(&srv->tmu);
+}
+
+/* Shut down connections whose request head has not come in time (MHD then
+ * sees the socket end and closes it). Under the mutex, so the socket is
+ * still MHD's: it is closed only after on_connection(CLOSED). */
+static void sweep_heads(sl_http_server *srv) {
+    double now = now_s();
+    pthread_mutex_lock(&srv->tmu);
+    for (size_t i = 0; i < sizeof srv->tracks / sizeof srv->tracks[0]; i++) {
+        conn_track *t = &srv->tracks[i];
+        if (t->used && !t->in_request && now - t->since > HEAD_DEADLINE_S) {
+            shutdown(t->fd, SHUT_RDWR);
+            t->since = now + 3600; /* once */
+        }
+    }
+    pthread_mutex_unlock(&srv->tmu);
+}
+
 static int type_is(const char *ct, const char *want) {
     if (!ct)
         return 0;
@@ -521,6 +585,46 @@ static int check_head(sl_http_req *r, struct MHD_Connection *c, const char *vers
     return 0;
 }
 
+static int trusted_proxy(const sl_http_server *srv, const char *addr) {
+    for (int i = 0; i < srv->cfg.ntrusted_proxies; i++)
+        if (!strcmp(addr, srv->cfg.trusted_proxies[i]))
+            return 1;
+    return 0;
+}
+
+/* Behind a trusted proxy the client is the right-most X-Forwarded-For entry
+ * that is not itself a trusted proxy; from any other peer the header is
+ * ignored (anyone can write it). */
+static void client_address(const sl_http_server *srv, struct MHD_Connection *c, char *ip,
+                           size_t n) {
+    if (!ip[0] || !trusted_proxy(srv, ip))
+        return;
+    const char *xff = MHD_lookup_connection_value(c, MHD_HEADER_KIND, "X-Forwarded-For");
+    if (!xff)
+        return;
+    char buf[512];
+    snprintf(buf, sizeof buf, "%s", xff);
+    for (;;) {
+        char *comma = strrchr(buf, ',');
+        char *item = comma ? comma + 1 : buf;
+        while (*item == ' ')
+            item++;
+        char *e = item + strlen(item);
+        while (e > item && e[-1] == ' ')
+            *--e = '\0';
+        struct in6_addr a6;
+        struct in_addr a4;
+        int valid = inet_pton(AF_INET, item, &a4) == 1 || inet_pton(AF_INET6, item, &a6) == 1;
+        if (!valid)
+            return; /* not an address: keep the proxy's */
+        if (!trusted_proxy(srv, item) || !comma) {
+            snprintf(ip, n, "%s", item);
+            return;
+        }
+        *comma = '\0';
+    }
+}
+
 static sl_http_req *new_request(sl_http_server *srv, struct MHD_Connection *c, const char *url,
                                 const char *method) {
     sl_http_req *r = calloc(1, sizeof *r);
@@ -531,6 +635,7 @@ static sl_http_req *new_request(sl_http_server *srv, struct MHD_Connection *c, c
     r->url = url;
     r->t_start = now_s();
     sl_sha256_init(&r->sha);
+    track_request(srv, c, 1);
     snprintf(r->method, sizeof r->method, "%s", method);
     const union MHD_ConnectionInfo *ci =
         MHD_get_connection_info(c, MHD_CONNECTION_INFO_CLIENT_ADDRESS);
@@ -543,6 +648,7 @@ static sl_http_req *new_request(sl_http_server *srv, struct MHD_Connection *c, c
             inet_ntop(AF_INET6, &((const struct sockaddr_in6 *)(const void *)sa)->sin6_addr, r->ip,
                       sizeof r->ip);
     }
+    client_address(srv, c, r->ip, sizeof r->ip);
     route(r, url);
     unsigned flags = r->route ? r->route->flags : 0;
     r->limit = flags & SL_R_RAW    ? SL_HTTP_UPLOAD_MAX
@@ -786,12 +892,12 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const cha
 
 static void on_completed(void *cls, struct MHD_Connection *c, void **con_cls,
                          enum MHD_RequestTerminationCode toe) {
-    (void)c;
     (void)toe;
     sl_http_server *srv = cls;
     sl_http_req *r = *con_cls;
     if (!r)
         return;
+    track_request(srv, c, 0);
     put_db(r);
     if (r->upload_id) /* cut off, or failed before its file was stored */
         discard_later(srv, r->upload_id);
@@ -886,6 +992,7 @@ int sl_http_serve(const sl_http_config *cfg) {
     }
 
     pthread_mutex_init(&srv->qmu, NULL);
+    pthread_mutex_init(&srv->tmu, NULL);
     pthread_cond_init(&srv->qcv, NULL);
     int nw = cfg->workers < 1 ? 1 : cfg->workers > MAX_WORKERS ? MAX_WORKERS : cfg->workers;
     for (int i = 0; i < nw; i++)
@@ -921,8 +1028,8 @@ int sl_http_serve(const sl_http_config *cfg) {
     srv->daemon = MHD_start_daemon(
         flags, (uint16_t)cfg->port, NULL, NULL, on_request, srv, MHD_OPTION_SOCK_ADDR, sa,
         MHD_OPTION_THREAD_POOL_SIZE, (unsigned)(cfg->threads < 1 ? 1 : cfg->threads),
-        MHD_OPTION_CONNECTION_LIMIT, (unsigned)1024, MHD_OPTION_PER_IP_CONNECTION_LIMIT,
-        (unsigned)256, MHD_OPTION_CONNECTION_MEMORY_LIMIT, (size_t)(16 * 1024),
+        MHD_OPTION_CONNECTION_LIMIT, (unsigned)CONN_MAX, MHD_OPTION_PER_IP_CONNECTION_LIMIT,
+        (unsigned)CONN_PER_IP_MAX, MHD_OPTION_NOTIFY_CONNECTION, on_connection, srv, MHD_OPTION_CONNECTION_MEMORY_LIMIT, (size_t)(16 * 1024),
         MHD_OPTION_CONNECTION_TIMEOUT, (unsigned)30, MHD_OPTION_LISTEN_BACKLOG_SIZE, (unsigned)512,
         MHD_OPTION_NOTIFY_COMPLETED, on_completed, srv, MHD_OPTION_UNESCAPE_CALLBACK, unescape,
         NULL, MHD_OPTION_END);
@@ -940,7 +1047,13 @@ int sl_http_serve(const sl_http_config *cfg) {
     fflush(stdout);
 
     int sig = 0;
-    sigwait(&sigs, &sig);
+    for (;;) { /* wait for the signal; sweep slow request heads every second */
+        struct timespec sec = {1, 0};
+        sig = sigtimedwait(&sigs, NULL, &sec);
+        if (sig > 0)
+            break;
+        sweep_heads(srv);
+    }
     if (!cfg->quiet)
         fprintf(stderr, "strikelab: signal %d: finishing requests in flight\n", sig);
     /* let requests in flight finish (at most 30 s); new ones get 503 and
@@ -994,6 +1107,7 @@ stop_workers:
     for (int i = 0; i < srv->nworkers; i++)
         pthread_join(srv->workers[i], NULL);
     pthread_mutex_destroy(&srv->qmu);
+    pthread_mutex_destroy(&srv->tmu);
     pthread_cond_destroy(&srv->qcv);
     sl_db_pool_close(srv->pool);
     return status;

@@ -449,6 +449,80 @@ def test_login_throttle_under_parallel_guesses():
     tried = results.count(401)
     check(tried <= 10 and results.count(429) == 24 - tried,
           "%d guesses tried, statuses %s" % (tried, sorted(results)))
+    # X-Forwarded-For from a peer that is not a trusted proxy changes nothing
+    st, doc = S.json("POST", "/api/v1/auth/login", {"name": "vic", "password": "viewer-pass-1"},
+                     headers={"X-Forwarded-For": "10.9.9.9"})
+    check(st == 429, "a forged X-Forwarded-For escaped the throttle: %d" % st)
+
+
+def test_trusted_proxy_names_the_client():
+    """Issue 9, item 9: behind a trusted proxy, one client's failed logins
+    block that client, not everyone behind the proxy."""
+    tmp = tempfile.mkdtemp(prefix="sl-proxy-")
+    db = os.path.join(tmp, "lab.db")
+    pf = os.path.join(tmp, "pw")
+    with open(pf, "w") as f:
+        f.write("proxy-pass-1\n")
+    r = subprocess.run([BIN, "user", "add", "pam", "--role", "member", "--password-file", pf,
+                        "--db", db], capture_output=True, timeout=60)
+    check(r.returncode == 0, r.stderr)
+    P = Server(["--trusted-proxy", "127.0.0.1"], db=db, tmp=tmp).start()
+    try:
+        for k in range(10):
+            P.json("POST", "/api/v1/auth/login", {"name": "pam", "password": "bad-%d-xx" % k},
+                   headers={"X-Forwarded-For": "198.51.100.7, 10.0.0.1"}, expect=401)
+        P.json("POST", "/api/v1/auth/login", {"name": "pam", "password": "proxy-pass-1"},
+               headers={"X-Forwarded-For": "10.0.0.1"}, expect=429)
+        P.json("POST", "/api/v1/auth/login", {"name": "pam", "password": "proxy-pass-1"},
+               headers={"X-Forwarded-For": "10.0.0.2"}, expect=200)
+    finally:
+        P.cleanup()
+
+
+def test_slow_request_heads():
+    """Issue 9, item 7 (slowloris): 4 addresses x 200 connections sending a
+    header byte now and then: the server stays reachable (128 per address
+    at most), and a head not complete in 10 s is cut."""
+    socks = []
+    for a in range(2, 6):
+        for _ in range(200):
+            s = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+            s.settimeout(2)
+            try:
+                s.bind(("127.0.0.%d" % a, 0))
+                s.connect(("127.0.0.1", S.port))
+                s.sendall(b"G")
+                socks.append(s)
+            except OSError:
+                s.close()
+    time.sleep(0.5)
+    health_within(1.0)
+    S.json("GET", "/api/v1/subjects", headers=auth("vic"), expect=200)
+    t0 = time.time()
+    open_ = list(socks)
+    while open_ and time.time() - t0 < 14:
+        still = []
+        for s in open_:
+            try:
+                s.setblocking(False)
+                s.send(b"E")
+                data = s.recv(1)
+                if data == b"":
+                    s.close()
+                    continue
+            except BlockingIOError:
+                pass
+            except OSError:
+                s.close()
+                continue
+            still.append(s)
+        open_ = still
+        time.sleep(1.0)
+    took = time.time() - t0
+    for s in open_:
+        s.close()
+    check(not open_, "%d slow heads still open after %.0f s" % (len(open_), took))
+    health_within(1.0)
 
 
 def test_sigterm_stops_within_5s_with_hostile_clients():
@@ -487,7 +561,8 @@ if __name__ == "__main__":
              test_full_body_budget_is_busy_never_a_partial_file, test_refused_on_first_bytes,
              test_strict_request_heads, test_json_strings_are_valid_utf8_without_nul,
              test_backup_finishes_under_8_writers, test_tokens_revoked_expiring_and_used,
-             test_login_throttle_under_parallel_guesses,
+             test_login_throttle_under_parallel_guesses, test_trusted_proxy_names_the_client,
+             test_slow_request_heads,
              test_sigterm_stops_within_5s_with_hostile_clients])
     finally:
         if S:
