@@ -289,6 +289,12 @@ int sl_c3d_plates(const c3d_file *f, sl_trial *t, double unit_m, int *flipped, i
         return SL_OK;
     if (!(used > 0))
         return sl_c3d_fail(f, err, SL_EFORMAT, pu->offset, "FORCE_PLATFORM:USED is %g (negative)", used);
+    /* plates declared but no analog data stored at all (e.g. a static
+     * calibration trial, RBDS001static.c3d): the points are still usable, the
+     * trial simply has no plates (smallest fix, branch jc; the readers branch
+     * adds the trial-level warning) */
+    if (t->nanalog == 0)
+        return SL_OK;
     /* every plate needs 6 or 8 channels of its own: this also bounds the
      * plates' memory (80 bytes per sample each) by the analog data's */
     if (used * 6 > (double)t->nanalog)
