@@ -12,6 +12,14 @@ static const char *const model_point[SL_NPOINT] = {
     "hip",    "shoulder", "head",   "elbow_r", "hand_r",  "elbow_l", "hand_l",
     "knee_r", "ankle_r",  "foot_r", "knee_l",  "ankle_l", "foot_l"};
 
+const char *sl_pipe_point_name(int p) {
+    return p >= 0 && p < SL_NPOINT ? model_point[p] : "?";
+}
+
+const char *sl_pipeline_point_name(int p) {
+    return p >= 0 && p < SL_NPOINT ? model_point[p] : NULL;
+}
+
 static void set_labels(sl_map_point *mp, int kind, const char *a, const char *b, const char *c,
                        const char *d) {
     const char *l[4] = {a, b, c, d};
@@ -240,6 +248,13 @@ int sl_pipe_map_apply(double *P, const sl_marker_map *map, const sl_trial *t, in
         missing[0] = 0;
     for (int p = 0; p < SL_NPOINT; p++) {
         const sl_map_point *mp = &map->point[p];
+        /* the joint-centre kinds other than a landmark mean are made by jc.c */
+        int simple = mp->kind == SL_MAP_MEAN || mp->kind == SL_MAP_HIP_BELL ||
+                     mp->kind == SL_MAP_LANDMARKS || mp->kind == SL_MAP_UNSET;
+        if (!simple) {
+            status[p] = SL_PT_UNMAPPED;
+            continue;
+        }
         int idx[SL_MAP_MAX_LABELS], ok = mp->kind != SL_MAP_UNSET && mp->nlabels > 0;
         for (int i = 0; i < mp->nlabels; i++) {
             idx[i] = sl_pipe_find_label(t, mp->labels[i]);

@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "pipeline_internal.h"
+#include "strikelab/jc.h"
 
 /* A trial whose kinematic fit leaves more than this RMS residual (mm) is
  * flagged: its points do not fit the model's lengths (docs/pipeline.md). */
@@ -859,6 +860,12 @@ static int cmp_strike(const void *a, const void *b) {
 
 int sl_pipeline_analyze(sl_analysis *out, const sl_trial *t, const sl_model *m,
                         const sl_pipeline_options *opt, sl_error *err) {
+    return sl_pipeline_analyze_with_static(out, t, NULL, m, opt, err);
+}
+
+int sl_pipeline_analyze_with_static(sl_analysis *out, const sl_trial *t, const sl_trial *st,
+                                    const sl_model *m, const sl_pipeline_options *opt,
+                                    sl_error *err) {
     sl_analysis_free(out);
     ctx c;
     memset(&c, 0, sizeof c);
@@ -927,14 +934,43 @@ int sl_pipeline_analyze(sl_analysis *out, const sl_trial *t, const sl_model *m,
         out->rms_residual_mm[p] = NAN;
         out->point_status[p] = SL_PT_UNMAPPED;
     }
+    /* joint centres (jc): the marker set, or the user's map */
+    memset(out->marker_set, 0, sizeof out->marker_set);
+    memset(out->jc_warnings, 0, sizeof out->jc_warnings);
+    memset(out->static_source, 0, sizeof out->static_source);
+    memset(out->hip_regression, 0, sizeof out->hip_regression);
+    memset(out->variant_estimated, 0, sizeof out->variant_estimated);
+    out->marker_set_labels = out->marker_set_size = 0;
+    out->estimated_points = 0;
+    for (int p = 0; p < SL_NPOINT; p++) {
+        out->point_method[p] = SL_JC_MISSING;
+        out->jc_residual_mm[p] = NAN;
+    }
+    if (st && !(st->npoints > 0 && st->nframes > 0 && st->xyz)) {
+        note(out->jc_warnings, sizeof out->jc_warnings,
+             "the static trial has no points: not used");
+        st = NULL;
+    }
+    if (st)
+        snprintf(out->static_source, sizeof out->static_source, "%s", st->source);
     if (!c.o.have_map) {
+        int set = -1;
         if (has_kin)
-            sl_map_auto(&c.o.map, t);
+            sl_jc_auto(&c.o.map, t, st, &set, &out->marker_set_labels, out->jc_warnings,
+                       sizeof out->jc_warnings);
         else
             sl_map_preset(&c.o.map, "joint-centres", NULL);
+        if (set >= 0) {
+            snprintf(out->marker_set, sizeof out->marker_set, "%s", sl_jc_set_name(set));
+            out->marker_set_size = sl_jc_set_size(set);
+        }
     }
     c.o.have_map = 1;
     snprintf(out->map_name, sizeof out->map_name, "%s", c.o.map.name);
+    for (int p = 0; p < SL_NPOINT; p++)
+        if (c.o.map.point[p].kind == SL_MAP_HIP_BELL || c.o.map.point[p].kind == SL_MAP_HIP_HARRINGTON)
+            snprintf(out->hip_regression, sizeof out->hip_regression, "%s",
+                     c.o.map.point[p].kind == SL_MAP_HIP_BELL ? "bell1990" : "harrington2007");
 
     double *P3 = NULL;
     size_t maxn = has_kin ? t->nframes : 0;
@@ -967,8 +1003,17 @@ int sl_pipeline_analyze(sl_analysis *out, const sl_trial *t, const sl_model *m,
         int vguess = c.o.vertical_axis >= 0 ? c.o.vertical_axis : t->vertical_axis;
         if (vguess < 0 || vguess > 2)
             vguess = 2;
-        sl_pipe_map_apply(P3, &c.o.map, t, vguess, out->point_status, out->missing_labels,
-                          sizeof out->missing_labels);
+        sl_jc_report jr;
+        status = sl_pipe_jc_apply(P3, &c.o.map, t, st, vguess, m, out->point_status,
+                                  out->missing_labels, sizeof out->missing_labels, &jr,
+                                  out->jc_warnings, sizeof out->jc_warnings);
+        if (status) {
+            sl_error_set(err, status, "joint centres", "out of memory in the joint centres");
+            goto done;
+        }
+        memcpy(out->point_method, jr.method, sizeof out->point_method);
+        memcpy(out->jc_residual_mm, jr.residual_mm, sizeof out->jc_residual_mm);
+        out->estimated_points = jr.estimated;
         size_t maxgap = (size_t)floor(c.o.max_gap_s * c.rate + 0.5);
         for (int p = 0; p < SL_NPOINT; p++) {
             if (out->point_status[p] == SL_PT_UNMAPPED)
@@ -1067,6 +1112,13 @@ int sl_pipeline_analyze(sl_analysis *out, const sl_trial *t, const sl_model *m,
                 miss_any |= need & ~c.present;
         }
         out->variant_available[v] = avail;
+        out->variant_estimated[v] = 0;
+        for (int f = 0; f < 2; f++) { /* jc: flagged if it uses an estimated point */
+            sl_variant var;
+            sl_variant_builtin(&var, m, variant_names[v], f, NULL);
+            if (variant_points(m, &var) & c.present & out->estimated_points)
+                out->variant_estimated[v] = 1;
+        }
         if (!avail) {
             char b[120];
             list_points(b, sizeof b, m, miss_any);

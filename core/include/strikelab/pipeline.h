@@ -42,22 +42,38 @@ const char *sl_pipeline_variant_name(int v);
 
 /* ---- marker map --------------------------------------------------------- */
 
-#define SL_MAP_MAX_LABELS 4
+#define SL_MAP_MAX_LABELS 10
 
 /* How one model point is made from file labels. */
 enum sl_map_kind {
     SL_MAP_UNSET = 0,   /* not mapped: the point is missing */
     SL_MAP_MEAN = 1,    /* mean of labels[0..nlabels-1] (one label = that marker) */
-    SL_MAP_HIP_BELL = 2 /* mid-hip joint centre from pelvis markers by the Bell et
+    SL_MAP_HIP_BELL = 2, /* mid-hip joint centre from pelvis markers by the Bell et
                            al. (1990) regression: labels = LASI, RASI, then one or
                            two posterior markers (LPSI, RPSI, or SACR); see
                            docs/pipeline.md */
+    /* joint centres (jc, strikelab/jc.h; docs/pipeline.md "Joint centres") */
+    SL_MAP_LANDMARKS = 3,      /* midpoint of a medial/lateral pair (labels[0..1]) */
+    SL_MAP_HIP_HARRINGTON = 4, /* as SL_MAP_HIP_BELL, Harrington et al. 2007 */
+    SL_MAP_SHOULDER_RAB = 5,   /* labels = left, right acromion (Rab et al. 2002) */
+    SL_MAP_STATIC = 6,         /* labels[0..nsplit-1]: landmarks of the static trial
+                                  (their mean), labels[nsplit..]: the segment's
+                                  cluster (3+ markers in both trials) */
+    SL_MAP_FUNCTIONAL = 7,     /* SCoRE: labels[0..nsplit-1] the proximal cluster,
+                                  labels[nsplit..] the distal cluster */
+    SL_MAP_ESTIMATED = 8,      /* no label: head from the trunk (hip -> shoulder),
+                                  hand from the arm (shoulder -> elbow) */
+    SL_MAP_LATERAL_OFFSET = 9  /* labels[0] lateral marker moved medially by offset_m
+                                  (half the knee / ankle width plus the marker
+                                  radius, Plug-in Gait style), toward labels[1] */
 };
 
 typedef struct sl_map_point {
     int kind;    /* enum sl_map_kind */
     int nlabels; /* 0..SL_MAP_MAX_LABELS */
     char labels[SL_MAP_MAX_LABELS][SL_LABEL_LEN];
+    int nsplit;      /* SL_MAP_STATIC / SL_MAP_FUNCTIONAL: see the kinds */
+    double offset_m; /* SL_MAP_LATERAL_OFFSET */
 } sl_map_point;
 
 /* File labels -> the 13 model points (model.h point order). */
@@ -82,6 +98,9 @@ void sl_map_auto(sl_marker_map *map, const sl_trial *trial);
  * more than SL_MAP_MAX_LABELS labels. */
 int sl_map_set(sl_marker_map *map, const char *point_name, const char *const *labels,
                int nlabels, sl_error *err);
+
+/* Model point p's name in maps ("hip", "knee_r", ...); NULL out of range. */
+const char *sl_pipeline_point_name(int p);
 
 /* ---- options ------------------------------------------------------------ */
 
@@ -261,6 +280,22 @@ typedef struct sl_analysis {
     double rms_residual_mm[SL_NPOINT]; /* RMS fit residual per point over the
                                           fitted frames, NaN if not fitted */
     double rms_residual_total_mm;
+    /* joint centres (jc): how each model point was made (docs/pipeline.md,
+     * "Joint centres"; strikelab/jc.h) */
+    char marker_set[SL_NAME_LEN];      /* built-in marker set detected, "" for a
+                                          user map or the joint-centres preset */
+    int marker_set_labels;             /* file labels the map uses */
+    int marker_set_size;               /* labels in the set's table (0: not a set) */
+    int point_method[SL_NPOINT];       /* enum sl_jc_method (strikelab/jc.h) */
+    double jc_residual_mm[SL_NPOINT];  /* SCoRE residual (RMS distance between the
+                                          two clusters' estimates), NaN if not
+                                          functional */
+    char hip_regression[16];           /* "bell1990", "harrington2007", "" */
+    unsigned estimated_points;         /* bit p: point p is estimated */
+    int variant_estimated[SL_NVARIANT]; /* 1: the variant uses an estimated point */
+    char static_source[256];           /* static trial used, "" none */
+    char jc_warnings[1024];            /* joint-centre problems, each naming the
+                                          file, the label and the point; "" none */
     int variant_available[SL_NVARIANT];  /* segments of the variant all present */
     char variant_skipped[SL_NVARIANT][SL_REASON_LEN]; /* why a variant is skipped for
                                                         the whole trial, "" if not */
@@ -290,6 +325,15 @@ int sl_analysis_add_input(sl_analysis *a, const char *name, const uint8_t *data,
  * bad options). On error out holds no strikes. */
 int sl_pipeline_analyze(sl_analysis *out, const sl_trial *trial, const sl_model *model,
                         const sl_pipeline_options *opt, sl_error *err);
+
+/* The same with a static calibration trial of the same subject (NULL: none):
+ * anatomical landmarks seen only in the static trial (epicondyles,
+ * malleoli) are rebuilt in the running trial from their segment's cluster
+ * (docs/pipeline.md, "Joint centres"). A static trial that does not fit the
+ * marker set is reported in jc_warnings, never an error. */
+int sl_pipeline_analyze_with_static(sl_analysis *out, const sl_trial *trial,
+                                    const sl_trial *static_trial, const sl_model *model,
+                                    const sl_pipeline_options *opt, sl_error *err);
 
 void sl_analysis_free(sl_analysis *a);
 

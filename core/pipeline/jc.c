@@ -1,0 +1,403 @@
+/* jc.c: the joint-centre stage of the pipeline. From a marker map whose
+ * points carry a method (marker, landmarks, regression, static, functional,
+ * estimated), the 13 model points in lab coordinates for every frame:
+ * P[nframes][SL_NPOINT][3]. The marker kinds go through sl_pipe_map_apply
+ * (map.c); this file makes the others from the building blocks of jc_*.c,
+ * and reports per point its method and, for SCoRE, its residual. Runs once
+ * per trial (not per strike); its only allocation is none: clusters are
+ * posed frame by frame on the stack. */
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "pipeline_internal.h"
+#include "strikelab/jc.h"
+
+void sl_pipe_note(char *buf, size_t n, const char *fmt, ...) {
+    if (!buf || !n)
+        return;
+    size_t l = strlen(buf);
+    if (l + 4 >= n)
+        return;
+    char msg[512];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    if (strstr(buf, msg)) /* said already */
+        return;
+    snprintf(buf + l, n - l, "%s%s", l ? "; " : "", msg);
+}
+
+static double *at(double *P, size_t f, int p) {
+    return P + (f * SL_NPOINT + (size_t)p) * 3;
+}
+
+static const double *xyz(const sl_trial *t, size_t f, int idx) {
+    return t->xyz + (f * (size_t)t->npoints + (size_t)idx) * 3;
+}
+
+static int finite3(const double *x) {
+    return isfinite(x[0]) && isfinite(x[1]) && isfinite(x[2]);
+}
+
+/* indices of labels[from..to-1] in t; the absent ones noted. Returns the
+ * number found. */
+static int find_all(const sl_trial *t, const sl_map_point *mp, int from, int to, int *idx,
+                    int point, char *missing, size_t nmissing, char *notes, size_t nnotes,
+                    const char *what) {
+    int n = 0;
+    for (int i = from; i < to; i++) {
+        idx[i - from] = sl_pipe_find_label(t, mp->labels[i]);
+        if (idx[i - from] >= 0) {
+            n++;
+            continue;
+        }
+        if (missing && nmissing && !strstr(missing, mp->labels[i])) {
+            size_t l = strlen(missing);
+            snprintf(missing + l, nmissing - l, "%s%s", l ? "," : "", mp->labels[i]);
+        }
+        sl_pipe_note(notes, nnotes, "%s: no label %s (%s of %s)", t->source, mp->labels[i], what,
+                     sl_pipe_point_name(point));
+    }
+    return n;
+}
+
+/* positions of cluster markers idx[0..n-1] in frame f ([n][3], NaN absent) */
+static void gather(const sl_trial *t, size_t f, const int *idx, int n, double *out) {
+    for (int i = 0; i < n; i++) {
+        if (idx[i] < 0) {
+            out[3 * i] = out[3 * i + 1] = out[3 * i + 2] = NAN;
+            continue;
+        }
+        memcpy(out + 3 * i, xyz(t, f, idx[i]), 3 * sizeof(double));
+    }
+}
+
+static void regression(double *P, const sl_map_point *mp, const sl_trial *t, int p, int vaxis,
+                       int *status, char *missing, size_t nmissing, char *notes, size_t nnotes) {
+    int idx[SL_MAP_MAX_LABELS];
+    int need = mp->kind == SL_MAP_HIP_HARRINGTON ? 3 : 2;
+    int n = find_all(t, mp, 0, mp->nlabels, idx, p, missing, nmissing, notes, nnotes,
+                     "a regression marker");
+    if (n < mp->nlabels || mp->nlabels < need) {
+        status[p] = SL_PT_UNMAPPED;
+        return;
+    }
+    status[p] = SL_PT_OK;
+    for (size_t f = 0; f < t->nframes; f++) {
+        double *o = at(P, f, p);
+        o[0] = o[1] = o[2] = NAN;
+        const double *a = xyz(t, f, idx[0]), *b = xyz(t, f, idx[1]);
+        if (!finite3(a) || !finite3(b))
+            continue;
+        if (mp->kind == SL_MAP_HIP_HARRINGTON) {
+            double post[3] = {0, 0, 0};
+            int np = mp->nlabels - 2, good = 1;
+            for (int i = 0; i < np; i++) {
+                const double *x = xyz(t, f, idx[2 + i]);
+                good &= finite3(x);
+                for (int k = 0; k < 3; k++)
+                    post[k] += x[k] / np;
+            }
+            if (good && sl_jc_hip_harrington(a, b, post, vaxis, o))
+                o[0] = o[1] = o[2] = NAN;
+        } else {
+            /* shoulder: down along the trunk (toward the hip) if known, else
+             * the lab vertical */
+            const double *hip = at(P, f, SL_P_HIP);
+            double down[3] = {0, 0, 0};
+            if (finite3(hip)) {
+                for (int k = 0; k < 3; k++)
+                    down[k] = hip[k] - 0.5 * (a[k] + b[k]);
+            } else {
+                down[vaxis] = -1;
+            }
+            if (sl_jc_shoulder_rab(a, b, down, o))
+                o[0] = o[1] = o[2] = NAN;
+        }
+    }
+}
+
+static void lateral_offset(double *P, const sl_map_point *mp, const sl_trial *t, int p,
+                           int *status, char *missing, size_t nmissing, char *notes,
+                           size_t nnotes) {
+    int idx[2];
+    if (mp->nlabels != 2 || find_all(t, mp, 0, 2, idx, p, missing, nmissing, notes, nnotes,
+                                     "a landmark") < 2) {
+        status[p] = SL_PT_UNMAPPED;
+        return;
+    }
+    status[p] = SL_PT_OK;
+    for (size_t f = 0; f < t->nframes; f++) {
+        double *o = at(P, f, p);
+        const double *l = xyz(t, f, idx[0]), *r = xyz(t, f, idx[1]);
+        double u[3] = {r[0] - l[0], r[1] - l[1], r[2] - l[2]};
+        double d = sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+        o[0] = o[1] = o[2] = NAN;
+        if (finite3(l) && finite3(r) && d > 1e-6)
+            for (int k = 0; k < 3; k++)
+                o[k] = l[k] + mp->offset_m * u[k] / d;
+    }
+}
+
+static void calibrated(double *P, const sl_map_point *mp, const sl_trial *t, const sl_trial *st,
+                       int p, int *status, char *missing, size_t nmissing, char *notes,
+                       size_t nnotes) {
+    status[p] = SL_PT_UNMAPPED;
+    if (!st) {
+        sl_pipe_note(notes, nnotes, "%s is mapped by a static calibration but no static trial "
+                                    "was given (--static)",
+                     sl_pipe_point_name(p));
+        return;
+    }
+    int nl = mp->nsplit, nc = mp->nlabels - mp->nsplit;
+    if (nl < 1 || nc < 3 || nc > SL_JC_MAX_CLUSTER) {
+        sl_pipe_note(notes, nnotes,
+                     "%s: a static calibration needs 1+ landmarks and a cluster of 3 to %d "
+                     "markers, not %d",
+                     sl_pipe_point_name(p), SL_JC_MAX_CLUSTER, nc);
+        return;
+    }
+    /* the landmark (mean of its labels) and the cluster in the static trial */
+    double lm[3] = {0, 0, 0}, ref[SL_JC_MAX_CLUSTER][3];
+    int sidx[SL_MAP_MAX_LABELS], ridx[SL_JC_MAX_CLUSTER];
+    if (find_all(st, mp, 0, nl, sidx, p, NULL, 0, notes, nnotes, "a landmark") < nl)
+        return;
+    for (int i = 0; i < nl; i++) {
+        double x[3];
+        if (sl_jc_mean_position(st, sidx[i], x)) {
+            sl_pipe_note(notes, nnotes, "static trial %s: landmark %s of %s is never visible",
+                         st->source, mp->labels[i], sl_pipe_point_name(p));
+            return;
+        }
+        for (int k = 0; k < 3; k++)
+            lm[k] += x[k] / nl;
+    }
+    find_all(st, mp, nl, mp->nlabels, sidx, p, NULL, 0, notes, nnotes,
+             "a cluster marker in the static trial");
+    find_all(t, mp, nl, mp->nlabels, ridx, p, missing, nmissing, notes, nnotes,
+             "a cluster marker");
+    for (int i = 0; i < nc; i++)
+        if (sidx[i] < 0 || ridx[i] < 0 || sl_jc_mean_position(st, sidx[i], ref[i]))
+            ref[i][0] = ref[i][1] = ref[i][2] = NAN;
+    sl_jc_cal cal;
+    sl_error e;
+    if (sl_jc_static_calibrate(&cal, &ref[0][0], nc, lm, &e)) {
+        sl_pipe_note(notes, nnotes, "static trial %s: cluster of %s (%s ...): %s", st->source,
+                     sl_pipe_point_name(p), mp->labels[nl], e.message);
+        return;
+    }
+    status[p] = SL_PT_OK;
+    for (size_t f = 0; f < t->nframes; f++) {
+        double cur[SL_JC_MAX_CLUSTER * 3];
+        gather(t, f, ridx, nc, cur);
+        if (sl_jc_static_rebuild(&cal, cur, at(P, f, p), NULL))
+            at(P, f, p)[0] = at(P, f, p)[1] = at(P, f, p)[2] = NAN;
+    }
+}
+
+/* pose of a cluster in frame f relative to its reference; -1 if not posed */
+static int pose(const sl_trial *t, size_t f, const int *idx, int n, const double *ref, double R[9],
+                double tr[3]) {
+    double cur[SL_JC_MAX_CLUSTER * 3];
+    gather(t, f, idx, n, cur);
+    return sl_jc_rigid_fit(ref, cur, n, R, tr, NULL, NULL) ? -1 : 0;
+}
+
+static void functional(double *P, const sl_map_point *mp, const sl_trial *t, int p, int *status,
+                       double *residual_mm, char *missing, size_t nmissing, char *notes,
+                       size_t nnotes) {
+    status[p] = SL_PT_UNMAPPED;
+    int na = mp->nsplit, nb = mp->nlabels - mp->nsplit;
+    if (na < 3 || nb < 3 || na > SL_JC_MAX_CLUSTER || nb > SL_JC_MAX_CLUSTER) {
+        sl_pipe_note(notes, nnotes,
+                     "%s: a functional centre needs two clusters of 3 to %d markers (%d and %d "
+                     "given)",
+                     sl_pipe_point_name(p), SL_JC_MAX_CLUSTER, na, nb);
+        return;
+    }
+    int ia[SL_JC_MAX_CLUSTER], ib[SL_JC_MAX_CLUSTER];
+    int fa = find_all(t, mp, 0, na, ia, p, missing, nmissing, notes, nnotes,
+                      "a proximal cluster marker");
+    int fb = find_all(t, mp, na, mp->nlabels, ib, p, missing, nmissing, notes, nnotes,
+                      "a distal cluster marker");
+    if (fa < 3 || fb < 3) {
+        sl_pipe_note(notes, nnotes, "%s: a cluster for %s has fewer than 3 markers (%d, %d)",
+                     t->source, sl_pipe_point_name(p), fa, fb);
+        return;
+    }
+    /* reference poses: the first frame where every found marker of both is seen */
+    size_t fref = t->nframes;
+    for (size_t f = 0; f < t->nframes && fref == t->nframes; f++) {
+        int all = 1;
+        for (int i = 0; i < na; i++)
+            all &= ia[i] < 0 || finite3(xyz(t, f, ia[i]));
+        for (int i = 0; i < nb; i++)
+            all &= ib[i] < 0 || finite3(xyz(t, f, ib[i]));
+        if (all)
+            fref = f;
+    }
+    if (fref == t->nframes) {
+        sl_pipe_note(notes, nnotes,
+                     "%s: the clusters of %s are never seen together in one frame: no "
+                     "functional centre",
+                     t->source, sl_pipe_point_name(p));
+        return;
+    }
+    double ra[SL_JC_MAX_CLUSTER * 3], rb[SL_JC_MAX_CLUSTER * 3], prior[3] = {0, 0, 0};
+    gather(t, fref, ia, na, ra);
+    gather(t, fref, ib, nb, rb);
+    /* prior: midway between the two clusters' centroids */
+    for (int k = 0; k < 3; k++) {
+        double sa = 0, sb = 0;
+        int ka = 0, kb = 0;
+        for (int i = 0; i < na; i++)
+            if (isfinite(ra[3 * i + k]))
+                sa += ra[3 * i + k], ka++;
+        for (int i = 0; i < nb; i++)
+            if (isfinite(rb[3 * i + k]))
+                sb += rb[3 * i + k], kb++;
+        prior[k] = 0.5 * (sa / ka + sb / kb);
+    }
+    sl_jc_score sc;
+    sl_jc_score_init(&sc, prior);
+    double Ra[9], ta[3], Rb[9], tb[3];
+    for (size_t f = 0; f < t->nframes; f++)
+        if (!pose(t, f, ia, na, ra, Ra, ta) && !pose(t, f, ib, nb, rb, Rb, tb))
+            sl_jc_score_add(&sc, Ra, ta, Rb, tb);
+    double ca[3], cb[3];
+    sl_error e;
+    if (sl_jc_score_solve(&sc, ca, cb, &e)) {
+        sl_pipe_note(notes, nnotes, "%s: functional %s (%s ... %s): %s", t->source,
+                     sl_pipe_point_name(p), mp->labels[0], mp->labels[na], e.message);
+        return;
+    }
+    status[p] = SL_PT_OK;
+    double ss = 0;
+    size_t nboth = 0;
+    for (size_t f = 0; f < t->nframes; f++) {
+        double *o = at(P, f, p), xa[3], xb[3];
+        int ga = !pose(t, f, ia, na, ra, Ra, ta), gb = !pose(t, f, ib, nb, rb, Rb, tb);
+        if (ga)
+            sl_jc_pose_apply(Ra, ta, ca, xa);
+        if (gb)
+            sl_jc_pose_apply(Rb, tb, cb, xb);
+        for (int k = 0; k < 3; k++)
+            o[k] = ga && gb ? 0.5 * (xa[k] + xb[k]) : ga ? xa[k] : gb ? xb[k] : NAN;
+        if (ga && gb) {
+            for (int k = 0; k < 3; k++)
+                ss += (xa[k] - xb[k]) * (xa[k] - xb[k]);
+            nboth++;
+        }
+    }
+    residual_mm[p] = nboth ? 1e3 * sqrt(ss / (double)nboth) : NAN;
+}
+
+static int seg_of(const sl_model *m, int distal) {
+    for (int s = 0; s < m->nseg; s++)
+        if (m->distal[s] == distal)
+            return s;
+    return -1;
+}
+
+static void estimated(double *P, const sl_trial *t, const sl_model *m, int p, int *status,
+                      char *notes, size_t nnotes) {
+    /* head: along hip -> shoulder; hand: along shoulder -> elbow */
+    int from = p == SL_P_HEAD ? SL_P_SHOULDER : p == SL_P_HAND_R ? SL_P_ELBOW_R : SL_P_ELBOW_L;
+    int base = p == SL_P_HEAD ? SL_P_HIP : SL_P_SHOULDER;
+    int s = seg_of(m, p);
+    status[p] = SL_PT_UNMAPPED;
+    if (s < 0 || (p != SL_P_HEAD && p != SL_P_HAND_R && p != SL_P_HAND_L)) {
+        sl_pipe_note(notes, nnotes, "only the head and the hands can be estimated, not %s",
+                     sl_pipe_point_name(p));
+        return;
+    }
+    double len = m->seg[s].length;
+    int any = 0;
+    for (size_t f = 0; f < t->nframes; f++) {
+        double *o = at(P, f, p);
+        const double *a = at(P, f, base), *b = at(P, f, from);
+        o[0] = o[1] = o[2] = NAN;
+        if (finite3(a) && finite3(b) && !sl_jc_estimate_along(a, b, len, o))
+            any = 1;
+        else
+            o[0] = o[1] = o[2] = NAN;
+    }
+    if (!any) {
+        sl_pipe_note(notes, nnotes, "%s cannot be estimated: %s or %s is missing",
+                     sl_pipe_point_name(p), sl_pipe_point_name(base), sl_pipe_point_name(from));
+        return;
+    }
+    status[p] = SL_PT_OK;
+}
+
+static int method_of(int kind, int nlabels) {
+    switch (kind) {
+    case SL_MAP_MEAN:
+        return SL_JC_MARKER;
+    case SL_MAP_LANDMARKS:
+    case SL_MAP_LATERAL_OFFSET:
+        return SL_JC_LANDMARKS;
+    case SL_MAP_HIP_BELL:
+    case SL_MAP_HIP_HARRINGTON:
+    case SL_MAP_SHOULDER_RAB:
+        return SL_JC_REGRESSION;
+    case SL_MAP_STATIC:
+        return SL_JC_STATIC;
+    case SL_MAP_FUNCTIONAL:
+        return SL_JC_FUNCTIONAL;
+    case SL_MAP_ESTIMATED:
+        return SL_JC_ESTIMATED;
+    default:
+        (void)nlabels;
+        return SL_JC_MISSING;
+    }
+}
+
+int sl_pipe_jc_apply(double *P, const sl_marker_map *map, const sl_trial *t, const sl_trial *st,
+                     int vaxis, const sl_model *m, int *status, char *missing, size_t nmissing,
+                     sl_jc_report *rep, char *notes, size_t nnotes) {
+    int rc = sl_pipe_map_apply(P, map, t, vaxis, status, missing, nmissing);
+    if (rc)
+        return rc;
+    memset(rep, 0, sizeof *rep);
+    for (int p = 0; p < SL_NPOINT; p++)
+        rep->residual_mm[p] = NAN;
+    /* regressions (the hip before the shoulder, which points toward it),
+     * then calibrated and functional centres, then the estimates which
+     * need the others */
+    for (int pass = 0; pass < 2; pass++)
+        for (int p = 0; p < SL_NPOINT; p++) {
+            const sl_map_point *mp = &map->point[p];
+            int k = mp->kind;
+            if (pass == 0 && (k == SL_MAP_HIP_HARRINGTON || k == SL_MAP_SHOULDER_RAB))
+                regression(P, mp, t, p, vaxis, status, missing, nmissing, notes, nnotes);
+            else if (pass == 0 && k == SL_MAP_STATIC)
+                calibrated(P, mp, t, st, p, status, missing, nmissing, notes, nnotes);
+            else if (pass == 0 && k == SL_MAP_FUNCTIONAL)
+                functional(P, mp, t, p, status, rep->residual_mm, missing, nmissing, notes,
+                           nnotes);
+            else if (pass == 0 && k == SL_MAP_LATERAL_OFFSET)
+                lateral_offset(P, mp, t, p, status, missing, nmissing, notes, nnotes);
+            else if (pass == 1 && k == SL_MAP_ESTIMATED)
+                estimated(P, t, m, p, status, notes, nnotes);
+            else
+                continue;
+            if (status[p] == SL_PT_UNMAPPED)
+                for (size_t f = 0; f < t->nframes; f++)
+                    at(P, f, p)[0] = at(P, f, p)[1] = at(P, f, p)[2] = NAN;
+        }
+    for (int p = 0; p < SL_NPOINT; p++) {
+        const sl_map_point *mp = &map->point[p];
+        int any = 0;
+        for (size_t f = 0; f < t->nframes && !any; f++)
+            any = finite3(at(P, f, p));
+        rep->method[p] = status[p] == SL_PT_UNMAPPED || !any ? SL_JC_MISSING
+                                                             : method_of(mp->kind, mp->nlabels);
+        if (rep->method[p] == SL_JC_ESTIMATED)
+            rep->estimated |= 1u << p;
+    }
+    return SL_OK;
+}

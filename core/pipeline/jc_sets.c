@@ -1,0 +1,350 @@
+/* jc_sets.c: marker sets recognised by their labels. Each set is a data
+ * table: per model point, rules in order of preference (the first whose
+ * labels the trial has wins): a static calibration, landmarks, a regression,
+ * a functional centre, an estimate. Detection: the set that maps the most
+ * model points (ties: the one using more of the file's labels). The
+ * resolution code below knows nothing of any particular set. */
+#include <stdio.h>
+#include <string.h>
+
+#include "pipeline_internal.h"
+#include "strikelab/jc.h"
+
+typedef struct jc_rule {
+    int point;
+    int kind;   /* enum sl_map_kind */
+    int nsplit; /* SL_MAP_STATIC: landmarks; SL_MAP_FUNCTIONAL: proximal cluster */
+    const char *l[SL_MAP_MAX_LABELS];
+} jc_rule;
+
+typedef struct jc_set {
+    const char *name;
+    const jc_rule *rule;
+    int nrule;
+} jc_set;
+
+#define H SL_P_HIP
+#define S SL_P_SHOULDER
+#define HD SL_P_HEAD
+#define ER SL_P_ELBOW_R
+#define EL SL_P_ELBOW_L
+#define HR SL_P_HAND_R
+#define HL SL_P_HAND_L
+#define KR SL_P_KNEE_R
+#define KL SL_P_KNEE_L
+#define AR SL_P_ANKLE_R
+#define AL SL_P_ANKLE_L
+#define FR SL_P_FOOT_R
+#define FL SL_P_FOOT_L
+
+/* Vicon Plug-in Gait / Helen Hayes, full body (the preset of map.c, with
+ * the estimate of a head / hand without markers) */
+static const jc_rule pig_full[] = {
+    {H, SL_MAP_HIP_BELL, 0, {"LASI", "RASI", "LPSI", "RPSI"}},
+    {H, SL_MAP_HIP_BELL, 0, {"LASI", "RASI", "SACR"}},
+    {S, SL_MAP_MEAN, 0, {"LSHO", "RSHO"}},
+    {HD, SL_MAP_MEAN, 0, {"LFHD", "RFHD", "LBHD", "RBHD"}},
+    {HD, SL_MAP_ESTIMATED, 0, {0}},
+    {ER, SL_MAP_MEAN, 0, {"RELB"}},
+    {EL, SL_MAP_MEAN, 0, {"LELB"}},
+    {HR, SL_MAP_LANDMARKS, 0, {"RWRA", "RWRB"}},
+    {HL, SL_MAP_LANDMARKS, 0, {"LWRA", "LWRB"}},
+    {HR, SL_MAP_ESTIMATED, 0, {0}},
+    {HL, SL_MAP_ESTIMATED, 0, {0}},
+    {KR, SL_MAP_MEAN, 0, {"RKNE"}},
+    {KL, SL_MAP_MEAN, 0, {"LKNE"}},
+    {AR, SL_MAP_MEAN, 0, {"RANK"}},
+    {AL, SL_MAP_MEAN, 0, {"LANK"}},
+    {FR, SL_MAP_MEAN, 0, {"RTOE"}},
+    {FL, SL_MAP_MEAN, 0, {"LTOE"}},
+};
+
+/* Plug-in Gait lower body: pelvis and legs only */
+static const jc_rule pig_lower[] = {
+    {H, SL_MAP_HIP_BELL, 0, {"LASI", "RASI", "LPSI", "RPSI"}},
+    {H, SL_MAP_HIP_BELL, 0, {"LASI", "RASI", "SACR"}},
+    {KR, SL_MAP_MEAN, 0, {"RKNE"}},
+    {KL, SL_MAP_MEAN, 0, {"LKNE"}},
+    {AR, SL_MAP_MEAN, 0, {"RANK"}},
+    {AL, SL_MAP_MEAN, 0, {"LANK"}},
+    {FR, SL_MAP_MEAN, 0, {"RTOE"}},
+    {FL, SL_MAP_MEAN, 0, {"LTOE"}},
+};
+
+/* Dorn, Schache & Pandy 2012 (the JA1 sprint files): lateral epicondyle and
+ * malleolus markers, thigh / tibia clusters, C7 and shoulder markers, no head */
+static const jc_rule ja1[] = {
+    {H, SL_MAP_HIP_HARRINGTON, 0, {"LASI", "RASI", "SACR"}},
+    {S, SL_MAP_SHOULDER_RAB, 0, {"LSH", "RSH"}},
+    {HD, SL_MAP_ESTIMATED, 0, {0}},
+    {ER, SL_MAP_MEAN, 0, {"RELB"}},
+    {EL, SL_MAP_MEAN, 0, {"LELB"}},
+    {HR, SL_MAP_MEAN, 0, {"RWR"}},
+    {HL, SL_MAP_MEAN, 0, {"LWR"}},
+    {KR, SL_MAP_MEAN, 0, {"RLEPI"}},
+    {KL, SL_MAP_MEAN, 0, {"LLEPI"}},
+    {AR, SL_MAP_MEAN, 0, {"RLMAL"}},
+    {AL, SL_MAP_MEAN, 0, {"LLMAL"}},
+    {FR, SL_MAP_LANDMARKS, 0, {"RP1MT", "RP5MT"}},
+    {FL, SL_MAP_LANDMARKS, 0, {"LP1MT", "LP5MT"}},
+};
+
+/* RBDS (Fukuchi et al. 2017, Motion Analysis Cortex, CAST): clusters of four
+ * on thigh and shank; the knee and ankle landmarks only in the static trial */
+#define RBDS_THIGH(s)                                                                            \
+    s ".Thigh.Top.Lateral", s ".Thigh.Top.Medial", s ".Thigh.Bottom.Lateral",                    \
+        s ".Thigh.Bottom.Medial"
+#define RBDS_SHANK(s)                                                                            \
+    s ".Shank.Top.Lateral", s ".Shank.Top.Medial", s ".Shank.Bottom.Lateral",                    \
+        s ".Shank.Bottom.Medial"
+#define RBDS_FOOT(s) s ".Heel.Bottom", s ".Heel.Lateral", s ".Heel.Top", s ".MT1", s ".MT5"
+static const jc_rule rbds[] = {
+    {H, SL_MAP_HIP_HARRINGTON, 0, {"L.ASIS", "R.ASIS", "L.PSIS", "R.PSIS"}},
+    {KR, SL_MAP_STATIC, 2, {"R.Knee", "R.Knee.Medial", RBDS_THIGH("R")}},
+    {KL, SL_MAP_STATIC, 2, {"L.Knee", "L.Knee.Medial", RBDS_THIGH("L")}},
+    {KR, SL_MAP_LANDMARKS, 0, {"R.Knee", "R.Knee.Medial"}},
+    {KL, SL_MAP_LANDMARKS, 0, {"L.Knee", "L.Knee.Medial"}},
+    {KR, SL_MAP_FUNCTIONAL, 4, {RBDS_THIGH("R"), RBDS_SHANK("R")}},
+    {KL, SL_MAP_FUNCTIONAL, 4, {RBDS_THIGH("L"), RBDS_SHANK("L")}},
+    {AR, SL_MAP_STATIC, 2, {"R.Ankle", "R.Ankle.Medial", RBDS_SHANK("R")}},
+    {AL, SL_MAP_STATIC, 2, {"L.Ankle", "L.Ankle.Medial", RBDS_SHANK("L")}},
+    {AR, SL_MAP_LANDMARKS, 0, {"R.Ankle", "R.Ankle.Medial"}},
+    {AL, SL_MAP_LANDMARKS, 0, {"L.Ankle", "L.Ankle.Medial"}},
+    {AR, SL_MAP_FUNCTIONAL, 4, {RBDS_SHANK("R"), RBDS_FOOT("R")}},
+    {AL, SL_MAP_FUNCTIONAL, 4, {RBDS_SHANK("L"), RBDS_FOOT("L")}},
+    {FR, SL_MAP_LANDMARKS, 0, {"R.MT1", "R.MT5"}},
+    {FL, SL_MAP_LANDMARKS, 0, {"L.MT1", "L.MT5"}},
+};
+
+/* Hamner & Delp 2013 / Rajagopal et al. 2016: clusters of three on thigh
+ * (TH1-3) and tibia (TB1-3), heel, toe and 5th metatarsal, acromia, elbow
+ * and forearm landmarks, no head markers */
+static const jc_rule hamner[] = {
+    {H, SL_MAP_HIP_HARRINGTON, 0, {"LASI", "RASI", "LPSI", "RPSI"}},
+    {S, SL_MAP_SHOULDER_RAB, 0, {"LACR", "RACR"}},
+    {HD, SL_MAP_ESTIMATED, 0, {0}},
+    {ER, SL_MAP_LANDMARKS, 0, {"RLEL", "RMEL"}},
+    {EL, SL_MAP_LANDMARKS, 0, {"LLEL", "LMEL"}},
+    {HR, SL_MAP_LANDMARKS, 0, {"RFAradius", "RFAulna"}},
+    {HL, SL_MAP_LANDMARKS, 0, {"LFAradius", "LFAulna"}},
+    {KR, SL_MAP_FUNCTIONAL, 3, {"RTH1", "RTH2", "RTH3", "RTB1", "RTB2", "RTB3"}},
+    {KL, SL_MAP_FUNCTIONAL, 3, {"LTH1", "LTH2", "LTH3", "LTB1", "LTB2", "LTB3"}},
+    {AR, SL_MAP_FUNCTIONAL, 3, {"RTB1", "RTB2", "RTB3", "RCAL", "RTOE", "RMT5"}},
+    {AL, SL_MAP_FUNCTIONAL, 3, {"LTB1", "LTB2", "LTB3", "LCAL", "LTOE", "LMT5"}},
+    {FR, SL_MAP_MEAN, 0, {"RTOE"}},
+    {FL, SL_MAP_MEAN, 0, {"LTOE"}},
+};
+
+/* OpenSim's Hamner 2010 example (subject02_running, gait2392 labels):
+ * clusters of three, sternum and acromia, temples and top of the head */
+#define OS_THIGH(s) s ".Thigh.Upper", s ".Thigh.Front", s ".Thigh.Rear"
+#define OS_SHANK(s) s ".Shank.Upper", s ".Shank.Front", s ".Shank.Rear"
+#define OS_FOOT(s) s ".Heel", s ".Midfoot.Sup", s ".Midfoot.Lat", s ".Toe.Lat", s ".Toe.Med"
+static const jc_rule opensim2010[] = {
+    {H, SL_MAP_HIP_HARRINGTON, 0, {"L.ASIS", "R.ASIS", "V.Sacral"}},
+    {S, SL_MAP_SHOULDER_RAB, 0, {"L.Acromium", "R.Acromium"}},
+    {HD, SL_MAP_MEAN, 0, {"R.Temple", "L.Temple", "Top.Head"}},
+    {HD, SL_MAP_ESTIMATED, 0, {0}},
+    {ER, SL_MAP_MEAN, 0, {"R.Elbow"}},
+    {EL, SL_MAP_MEAN, 0, {"L.Elbow"}},
+    {HR, SL_MAP_LANDMARKS, 0, {"R.Wrist.Med", "R.Wrist.Lat"}},
+    {HL, SL_MAP_LANDMARKS, 0, {"L.Wrist.Med", "L.Wrist.Lat"}},
+    {KR, SL_MAP_FUNCTIONAL, 3, {OS_THIGH("R"), OS_SHANK("R")}},
+    {KL, SL_MAP_FUNCTIONAL, 3, {OS_THIGH("L"), OS_SHANK("L")}},
+    {AR, SL_MAP_FUNCTIONAL, 3, {OS_SHANK("R"), OS_FOOT("R")}},
+    {AL, SL_MAP_FUNCTIONAL, 3, {OS_SHANK("L"), OS_FOOT("L")}},
+    {FR, SL_MAP_LANDMARKS, 0, {"R.Toe.Lat", "R.Toe.Med"}},
+    {FL, SL_MAP_LANDMARKS, 0, {"L.Toe.Lat", "L.Toe.Med"}},
+};
+
+/* Qualisys (PAF running / gait projects, IOR labels after Leardini et al.
+ * 2007): anatomical landmarks on both sides of each joint */
+static const jc_rule qualisys_ior[] = {
+    {H, SL_MAP_HIP_HARRINGTON, 0, {"L_IAS", "R_IAS", "L_IPS", "R_IPS"}},
+    {S, SL_MAP_SHOULDER_RAB, 0, {"L_SAE", "R_SAE"}},
+    {HD, SL_MAP_ESTIMATED, 0, {0}},
+    {ER, SL_MAP_LANDMARKS, 0, {"R_HLE", "R_HME"}},
+    {EL, SL_MAP_LANDMARKS, 0, {"L_HLE", "L_HME"}},
+    {HR, SL_MAP_LANDMARKS, 0, {"R_RSP", "R_USP"}},
+    {HL, SL_MAP_LANDMARKS, 0, {"L_RSP", "L_USP"}},
+    {KR, SL_MAP_LANDMARKS, 0, {"R_FLE", "R_FME"}},
+    {KL, SL_MAP_LANDMARKS, 0, {"L_FLE", "L_FME"}},
+    {AR, SL_MAP_LANDMARKS, 0, {"R_FAL", "R_TAM"}},
+    {AL, SL_MAP_LANDMARKS, 0, {"L_FAL", "L_TAM"}},
+    {FR, SL_MAP_LANDMARKS, 0, {"R_FM1", "R_FM5"}},
+    {FL, SL_MAP_LANDMARKS, 0, {"L_FM1", "L_FM5"}},
+    {FR, SL_MAP_MEAN, 0, {"R_FM2"}},
+    {FL, SL_MAP_MEAN, 0, {"L_FM2"}},
+};
+
+/* Qualisys Sports Marker Set (QTM's labelled skeleton set) */
+static const jc_rule qualisys_sports[] = {
+    {H, SL_MAP_HIP_HARRINGTON, 0, {"WaistLFront", "WaistRFront", "WaistLBack", "WaistRBack"}},
+    {S, SL_MAP_SHOULDER_RAB, 0, {"LShoulderTop", "RShoulderTop"}},
+    {HD, SL_MAP_MEAN, 0, {"HeadL", "HeadR", "HeadTop", "HeadFront"}},
+    {HD, SL_MAP_ESTIMATED, 0, {0}},
+    {ER, SL_MAP_LANDMARKS, 0, {"RElbowOut", "RElbowIn"}},
+    {EL, SL_MAP_LANDMARKS, 0, {"LElbowOut", "LElbowIn"}},
+    {HR, SL_MAP_LANDMARKS, 0, {"RWristOut", "RWristIn"}},
+    {HL, SL_MAP_LANDMARKS, 0, {"LWristOut", "LWristIn"}},
+    {KR, SL_MAP_LANDMARKS, 0, {"RKneeOut", "RKneeIn"}},
+    {KL, SL_MAP_LANDMARKS, 0, {"LKneeOut", "LKneeIn"}},
+    {AR, SL_MAP_LANDMARKS, 0, {"RAnkleOut", "RAnkleIn"}},
+    {AL, SL_MAP_LANDMARKS, 0, {"LAnkleOut", "LAnkleIn"}},
+    {FR, SL_MAP_MEAN, 0, {"RForefoot2"}},
+    {FL, SL_MAP_MEAN, 0, {"LForefoot2"}},
+};
+
+#define SET(n, t) {n, t, (int)(sizeof t / sizeof t[0])}
+static const jc_set sets[] = {
+    SET("plug-in-gait", pig_full),
+    SET("plug-in-gait-lower", pig_lower),
+    SET("ja1-dorn2012", ja1),
+    SET("rbds-cortex", rbds),
+    SET("hamner-rajagopal", hamner),
+    SET("opensim-hamner2010", opensim2010),
+    SET("qualisys-ior", qualisys_ior),
+    SET("qualisys-sports", qualisys_sports),
+};
+#define NSETS ((int)(sizeof sets / sizeof sets[0]))
+
+int sl_jc_nsets(void) {
+    return NSETS;
+}
+
+const char *sl_jc_set_name(int s) {
+    return s >= 0 && s < NSETS ? sets[s].name : NULL;
+}
+
+static int nl(const jc_rule *r) {
+    int n = 0;
+    while (n < SL_MAP_MAX_LABELS && r->l[n])
+        n++;
+    return n;
+}
+
+/* distinct labels of a list of rules */
+static int distinct(const char *const *seen, int nseen, const char *l) {
+    for (int i = 0; i < nseen; i++)
+        if (!strcmp(seen[i], l))
+            return 0;
+    return 1;
+}
+
+int sl_jc_set_size(int s) {
+    if (s < 0 || s >= NSETS)
+        return 0;
+    const char *seen[256];
+    int n = 0;
+    for (int k = 0; k < sets[s].nrule; k++)
+        for (int i = 0; i < nl(&sets[s].rule[k]); i++)
+            if (n < 256 && distinct(seen, n, sets[s].rule[k].l[i]))
+                seen[n++] = sets[s].rule[k].l[i];
+    return n;
+}
+
+static int has(const sl_trial *t, const char *l) {
+    return t && sl_pipe_find_label(t, l) >= 0;
+}
+
+/* does rule r apply to these trials; if not and why is worth a note, say so */
+static int applies(const jc_rule *r, const sl_trial *run, const sl_trial *st, const char *set,
+                   char *notes, size_t nnotes) {
+    int n = nl(r);
+    if (r->kind == SL_MAP_ESTIMATED)
+        return 1;
+    if (r->kind == SL_MAP_STATIC) {
+        if (!st)
+            return 0;
+        for (int i = 0; i < r->nsplit; i++)
+            if (!has(st, r->l[i])) {
+                sl_pipe_note(notes, nnotes, "static trial %s: no landmark %s for %s (%s)",
+                             st->source, r->l[i], sl_pipe_point_name(r->point), set);
+                return 0;
+            }
+        int both = 0;
+        const char *absent = NULL;
+        for (int i = r->nsplit; i < n; i++) {
+            if (has(st, r->l[i]) && has(run, r->l[i]))
+                both++;
+            else if (!absent)
+                absent = r->l[i];
+        }
+        if (both < 3) {
+            sl_pipe_note(notes, nnotes,
+                         "%s: the cluster for %s has %d markers in both trials (%s absent), 3 "
+                         "are needed",
+                         st->source, sl_pipe_point_name(r->point), both, absent ? absent : "");
+            return 0;
+        }
+        return 1;
+    }
+    for (int i = 0; i < n; i++)
+        if (!has(run, r->l[i]))
+            return 0;
+    return n > 0;
+}
+
+static int resolve(sl_marker_map *map, int s, const sl_trial *run, const sl_trial *st, int *used,
+                   char *notes, size_t nnotes) {
+    memset(map, 0, sizeof *map);
+    snprintf(map->name, sizeof map->name, "%s", sets[s].name);
+    int mapped = 0;
+    const char *seen[SL_NPOINT * SL_MAP_MAX_LABELS];
+    int nseen = 0;
+    for (int k = 0; k < sets[s].nrule; k++) {
+        const jc_rule *r = &sets[s].rule[k];
+        sl_map_point *mp = &map->point[r->point];
+        if (mp->kind != SL_MAP_UNSET || !applies(r, run, st, sets[s].name, notes, nnotes))
+            continue;
+        mp->kind = r->kind;
+        mp->nsplit = r->nsplit;
+        mp->nlabels = nl(r);
+        for (int i = 0; i < mp->nlabels; i++) {
+            snprintf(mp->labels[i], SL_LABEL_LEN, "%s", r->l[i]);
+            if (distinct(seen, nseen, r->l[i]) && (has(run, r->l[i]) || has(st, r->l[i])))
+                seen[nseen++] = r->l[i];
+        }
+        if (r->kind != SL_MAP_ESTIMATED)
+            mapped++;
+    }
+    if (used)
+        *used = nseen;
+    return mapped;
+}
+
+int sl_jc_set_resolve(sl_marker_map *map, int s, const sl_trial *run,
+                      const sl_trial *static_trial, int *used) {
+    if (s < 0 || s >= NSETS) {
+        memset(map, 0, sizeof *map);
+        if (used)
+            *used = 0;
+        return 0;
+    }
+    return resolve(map, s, run, static_trial, used, NULL, 0);
+}
+
+void sl_jc_auto(sl_marker_map *map, const sl_trial *run, const sl_trial *static_trial, int *set,
+                int *used, char *notes, size_t nnotes) {
+    /* the joint-centres preset: labels equal the point names */
+    sl_map_preset(map, "joint-centres", NULL);
+    int best = 0, best_used = 0, best_set = -1;
+    for (int p = 0; p < SL_NPOINT; p++)
+        if (has(run, map->point[p].labels[0]))
+            best++;
+    best_used = best;
+    for (int s = 0; s < NSETS; s++) {
+        sl_marker_map m;
+        int u = 0;
+        int n = resolve(&m, s, run, static_trial, &u, NULL, 0);
+        if (n > best || (n == best && n > 0 && u > best_used)) {
+            best = n, best_used = u, best_set = s;
+        }
+    }
+    if (best_set >= 0)
+        resolve(map, best_set, run, static_trial, &best_used, notes, nnotes);
+    if (set)
+        *set = best_set;
+    if (used)
+        *used = best_used;
+}
