@@ -1,4 +1,4 @@
-/* cmd_analyze.c: `strikelab analyze FILE... [--subject subject.json]
+/* cmd_analyze.c: `strikelab analyze FILE... [--static STATIC] [--subject subject.json]
  * [--map map.json] [--belt-speed V] [--si X | --pattern P] [--velocity M]`:
  * read the files as one trial, run the pipeline, print one JSON document
  * (trial summary, quality figures, parameters, strikes with force indices
@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "commands.h"
+#include "jc_json.h"
 #include "strikelab/pipeline.h"
 #include "strikelab/readers.h"
 
@@ -145,6 +146,7 @@ static cJSON *analysis_json(const sl_analysis *a, const sl_model *m) {
         if (!a->variant_available[v])
             cJSON_AddStringToObject(vs, sl_pipeline_variant_name(v), a->variant_skipped[v]);
     cJSON_AddStringToObject(q, "warnings", a->warnings);
+    sl_jc_json_add(q, a);
 
     const sl_pipeline_options *o = &a->options;
     cJSON *pa = cJSON_AddObjectToObject(root, "parameters");
@@ -173,9 +175,34 @@ static cJSON *analysis_json(const sl_analysis *a, const sl_model *m) {
         cJSON *arr = cJSON_CreateArray();
         for (int i = 0; i < e->nlabels; i++)
             cJSON_AddItemToArray(arr, cJSON_CreateString(e->labels[i]));
-        if (e->kind == SL_MAP_HIP_BELL) {
+        if (e->kind == SL_MAP_HIP_BELL || e->kind == SL_MAP_HIP_HARRINGTON ||
+            e->kind == SL_MAP_SHOULDER_RAB) {
             cJSON *h = cJSON_CreateObject();
-            cJSON_AddStringToObject(h, "regression", "bell1990");
+            cJSON_AddStringToObject(h, "regression",
+                                    e->kind == SL_MAP_HIP_BELL        ? "bell1990"
+                                    : e->kind == SL_MAP_HIP_HARRINGTON ? "harrington2007"
+                                                                       : "rab2002");
+            cJSON_AddItemToObject(h, "labels", arr);
+            cJSON_AddItemToObject(mp, m->point_name[p], h);
+        } else if (e->kind == SL_MAP_STATIC || e->kind == SL_MAP_FUNCTIONAL) {
+            int cal = e->kind == SL_MAP_STATIC;
+            cJSON *h = cJSON_CreateObject(), *a1 = cJSON_CreateArray(), *a2 = cJSON_CreateArray();
+            cJSON_AddStringToObject(h, "method", cal ? "static" : "functional");
+            for (int i = 0; i < e->nlabels; i++)
+                cJSON_AddItemToArray(i < e->nsplit ? a1 : a2, cJSON_CreateString(e->labels[i]));
+            cJSON_AddItemToObject(h, cal ? "landmarks" : "proximal", a1);
+            cJSON_AddItemToObject(h, cal ? "cluster" : "distal", a2);
+            cJSON_Delete(arr);
+            cJSON_AddItemToObject(mp, m->point_name[p], h);
+        } else if (e->kind == SL_MAP_ESTIMATED || e->kind == SL_MAP_LANDMARKS ||
+                   e->kind == SL_MAP_LATERAL_OFFSET) {
+            cJSON *h = cJSON_CreateObject();
+            cJSON_AddStringToObject(h, "method",
+                                    e->kind == SL_MAP_ESTIMATED   ? "estimated"
+                                    : e->kind == SL_MAP_LANDMARKS ? "landmarks"
+                                                                  : "lateral_offset");
+            if (e->kind == SL_MAP_LATERAL_OFFSET)
+                cJSON_AddNumberToObject(h, "offset_mm", 1e3 * e->offset_m);
             cJSON_AddItemToObject(h, "labels", arr);
             cJSON_AddItemToObject(mp, m->point_name[p], h);
         } else {
@@ -308,6 +335,127 @@ static int parse_subject(sl_model *m, const char *text, size_t len, const char *
     return rc;
 }
 
+/* append the label strings of arr (a string or a list) to labels[*n] */
+static int map_labels(const cJSON *arr, const char **labels, int *n, const char *point,
+                      const char *name, sl_error *err) {
+    if (cJSON_IsString(arr)) {
+        if (*n >= SL_MAP_MAX_LABELS)
+            return sl_error_set(err, SL_EINVAL, point, "%s: %s has more than %d labels", name,
+                                point, SL_MAP_MAX_LABELS);
+        labels[(*n)++] = arr->valuestring;
+        return SL_OK;
+    }
+    if (!cJSON_IsArray(arr))
+        return sl_error_set(err, SL_EINVAL, point, "%s: %s must be a label or a list of labels",
+                            name, point);
+    for (const cJSON *l = arr->child; l; l = l->next)
+        if (!cJSON_IsString(l) || *n >= SL_MAP_MAX_LABELS)
+            return sl_error_set(err, SL_EINVAL, point, "%s: %s must be 1 to %d label strings",
+                                name, point, SL_MAP_MAX_LABELS);
+        else
+            labels[(*n)++] = l->valuestring;
+    return SL_OK;
+}
+
+/* one point of a user map: "RKNE" | [labels] | {"regression": "bell1990" |
+ * "harrington2007" | "rab2002", "labels": [...]} | {"method": "static",
+ * "landmarks": [...], "cluster": [...]} | {"method": "functional",
+ * "proximal": [...], "distal": [...]} | {"method": "landmarks", "labels":
+ * [lateral, medial]} | {"method": "lateral_offset", "labels": [lateral,
+ * toward], "offset_mm": mm} | {"method": "estimated"} (head, hands) */
+static int parse_map_point(sl_marker_map *map, const cJSON *it, const char *name,
+                           sl_error *err) {
+    const char *pt = it->string, *labels[SL_MAP_MAX_LABELS];
+    int n = 0, kind = SL_MAP_MEAN, nsplit = 0, rc;
+    double offset_m = 0;
+    if (!cJSON_IsObject(it)) {
+        rc = map_labels(it, labels, &n, pt, name, err);
+    } else {
+        const cJSON *r = cJSON_GetObjectItemCaseSensitive(it, "regression");
+        const cJSON *me = cJSON_GetObjectItemCaseSensitive(it, "method");
+        const char *method = cJSON_IsString(me) ? me->valuestring : "";
+        rc = SL_OK;
+        if (cJSON_IsString(r)) {
+            const char *rg = r->valuestring;
+            int hip = !strcmp(pt, "hip"), sh = !strcmp(pt, "shoulder");
+            kind = hip && !strcmp(rg, "bell1990")         ? SL_MAP_HIP_BELL
+                   : hip && !strcmp(rg, "harrington2007") ? SL_MAP_HIP_HARRINGTON
+                   : sh && !strcmp(rg, "rab2002")         ? SL_MAP_SHOULDER_RAB
+                                                          : -1;
+            if (kind < 0)
+                return sl_error_set(err, SL_EINVAL, pt,
+                                    "%s: %s: the regressions are bell1990 or harrington2007 "
+                                    "(hip) and rab2002 (shoulder)",
+                                    name, pt);
+        } else if (!strcmp(method, "static") || !strcmp(method, "functional")) {
+            int st = !strcmp(method, "static");
+            const char *k1 = st ? "landmarks" : "proximal", *k2 = st ? "cluster" : "distal";
+            const cJSON *a1 = cJSON_GetObjectItemCaseSensitive(it, k1);
+            const cJSON *a2 = cJSON_GetObjectItemCaseSensitive(it, k2);
+            if (!a1 || !a2)
+                return sl_error_set(err, SL_EINVAL, pt, "%s: %s: method %s needs \"%s\" and \"%s\"",
+                                    name, pt, method, k1, k2);
+            rc = map_labels(a1, labels, &n, pt, name, err);
+            nsplit = n;
+            if (!rc)
+                rc = map_labels(a2, labels, &n, pt, name, err);
+            kind = st ? SL_MAP_STATIC : SL_MAP_FUNCTIONAL;
+            if (!rc && (n - nsplit < 3 || (!st && nsplit < 3)))
+                return sl_error_set(err, SL_EINVAL, pt,
+                                    "%s: %s: a cluster needs 3 or more markers (%s)", name, pt,
+                                    st ? "cluster" : "proximal and distal");
+        } else if (!strcmp(method, "estimated")) {
+            kind = SL_MAP_ESTIMATED;
+            if (strcmp(pt, "head") && strcmp(pt, "hand_r") && strcmp(pt, "hand_l"))
+                return sl_error_set(err, SL_EINVAL, pt,
+                                    "%s: %s: only head, hand_r and hand_l can be estimated", name,
+                                    pt);
+        } else if (!strcmp(method, "landmarks") || !strcmp(method, "lateral_offset") ||
+                   !method[0]) {
+            kind = !strcmp(method, "landmarks")        ? SL_MAP_LANDMARKS
+                   : !strcmp(method, "lateral_offset") ? SL_MAP_LATERAL_OFFSET
+                                                       : SL_MAP_MEAN;
+            const cJSON *off = cJSON_GetObjectItemCaseSensitive(it, "offset_mm");
+            if (kind == SL_MAP_LATERAL_OFFSET) {
+                if (!cJSON_IsNumber(off) || !(fabs(off->valuedouble) < 200))
+                    return sl_error_set(err, SL_EINVAL, pt,
+                                        "%s: %s: lateral_offset needs offset_mm (|mm| < 200)",
+                                        name, pt);
+                offset_m = 1e-3 * off->valuedouble;
+            }
+        } else {
+            return sl_error_set(err, SL_EINVAL, pt,
+                                "%s: %s: unknown method \"%.20s\" (static, functional, "
+                                "landmarks, lateral_offset, estimated)",
+                                name, pt, method);
+        }
+        if (!rc && kind != SL_MAP_STATIC && kind != SL_MAP_FUNCTIONAL && kind != SL_MAP_ESTIMATED)
+            rc = map_labels(cJSON_GetObjectItemCaseSensitive(it, "labels"), labels, &n, pt, name,
+                            err);
+        if (!rc && (kind == SL_MAP_HIP_BELL || kind == SL_MAP_HIP_HARRINGTON) && n < 3)
+            return sl_error_set(err, SL_EINVAL, pt,
+                                "%s: the hip regressions need LASI, RASI and 1-2 posterior "
+                                "markers",
+                                name);
+        if (!rc && (kind == SL_MAP_SHOULDER_RAB || kind == SL_MAP_LATERAL_OFFSET) && n != 2)
+            return sl_error_set(err, SL_EINVAL, pt, "%s: %s needs exactly 2 labels", name, pt);
+    }
+    if (!rc)
+        rc = sl_map_set(map, pt, labels, n, err);
+    if (!rc) {
+        int p = -1;
+        for (int i = 0; i < SL_NPOINT; i++)
+            if (!strcmp(pt, sl_pipeline_point_name(i)))
+                p = i;
+        if (p >= 0) {
+            map->point[p].kind = kind;
+            map->point[p].nsplit = nsplit;
+            map->point[p].offset_m = offset_m;
+        }
+    }
+    return rc;
+}
+
 /* map JSON: {"hip": "RHJC" | ["LASI", ...], "knee_r": "RKNE", ...} or
  * {"preset": "plug-in-gait", "points": {...}} (points override the preset);
  * "hip": {"regression": "bell1990", "labels": [LASI, RASI, LPSI, RPSI]} */
@@ -331,42 +479,7 @@ static int parse_map(sl_marker_map *map, const char *text, size_t len, const cha
     for (const cJSON *it = pts ? pts->child : NULL; !rc && it; it = it->next) {
         if (!it->string || !strcmp(it->string, "preset"))
             continue;
-        const char *labels[SL_MAP_MAX_LABELS];
-        int n = 0, bell = 0;
-        const cJSON *arr = it;
-        if (cJSON_IsObject(it)) {
-            const cJSON *r = cJSON_GetObjectItemCaseSensitive(it, "regression");
-            bell = cJSON_IsString(r) && !strcmp(r->valuestring, "bell1990");
-            arr = cJSON_GetObjectItemCaseSensitive(it, "labels");
-        }
-        if (cJSON_IsString(arr)) {
-            labels[n++] = arr->valuestring;
-        } else if (cJSON_IsArray(arr)) {
-            for (const cJSON *l = arr->child; l; l = l->next) {
-                if (!cJSON_IsString(l) || n >= SL_MAP_MAX_LABELS) {
-                    rc = sl_error_set(err, SL_EINVAL, it->string,
-                                      "%s: %s must be 1 to %d label strings", name, it->string,
-                                      SL_MAP_MAX_LABELS);
-                    break;
-                }
-                labels[n++] = l->valuestring;
-            }
-        } else {
-            rc = sl_error_set(err, SL_EINVAL, it->string,
-                              "%s: %s must be a label or a list of labels", name, it->string);
-        }
-        if (!rc)
-            rc = sl_map_set(map, it->string, labels, n, err);
-        if (!rc && bell) {
-            int p = !strcmp(it->string, "hip") ? SL_P_HIP : -1;
-            if (p >= 0 && n >= 3)
-                map->point[p].kind = SL_MAP_HIP_BELL;
-            else
-                rc = sl_error_set(err, SL_EINVAL, it->string,
-                                  "%s: the bell1990 regression is for hip, with LASI, RASI and 1-2 "
-                                  "posterior markers",
-                                  name);
-        }
+        rc = parse_map_point(map, it, name, err);
     }
     cJSON_Delete(j);
     return rc;
@@ -374,11 +487,14 @@ static int parse_map(sl_marker_map *map, const char *text, size_t len, const cha
 
 static void usage(void) {
     fprintf(stderr,
-            "usage: strikelab analyze FILE... [--subject subject.json] [--map map.json]\n"
+            "usage: strikelab analyze FILE... [--static STATIC] [--subject subject.json]\n"
+            "         [--map map.json]\n"
             "         [--belt-speed V] [--si X | --pattern RFS|MFS|FFS]\n"
             "         [--velocity prewindow|polyfit|naive] [--cutoff HZ] [--force-cutoff HZ]\n"
             "         [--threshold N] [--ssa] [--compact]\n"
-            "  A kinematics file and a force file given together are one trial.\n");
+            "  A kinematics file and a force file given together are one trial.\n"
+            "  --static: the subject's static calibration trial (anatomical landmarks\n"
+            "  rebuilt from the segment clusters, docs/pipeline.md \"Joint centres\").\n");
 }
 
 static int fail(const sl_error *e) {
@@ -407,7 +523,7 @@ static int parse_double(const char *s, double *out) {
 int sl_cmd_analyze(int argc, char **argv) {
     const char *files[SL_MAX_INPUTS];
     int nfiles = 0, compact = 0;
-    const char *subject = NULL, *mapf = NULL;
+    const char *subject = NULL, *mapf = NULL, *staticf = NULL;
     sl_pipeline_options o;
     sl_pipeline_options_default(&o);
     sl_error e;
@@ -430,6 +546,8 @@ int sl_cmd_analyze(int argc, char **argv) {
             subject = v, i++;
         } else if (!strcmp(a, "--map")) {
             mapf = v, i++;
+        } else if (!strcmp(a, "--static")) {
+            staticf = v, i++;
         } else if (!strcmp(a, "--pattern")) {
             if (strcmp(v, "RFS") && strcmp(v, "MFS") && strcmp(v, "FFS")) {
                 fprintf(stderr, "strikelab analyze: --pattern is RFS, MFS or FFS\n");
@@ -531,8 +649,24 @@ int sl_cmd_analyze(int argc, char **argv) {
             return fail(&e);
         }
     }
-    int rc = sl_pipeline_analyze(&an, &trial, &m, &o, &e);
+    sl_trial stat;
+    sl_trial_init(&stat);
+    if (staticf) {
+        if (read_file(staticf, &buf, &n, &e)) {
+            sl_trial_free(&trial);
+            return fail(&e);
+        }
+        sl_analysis_add_input(&an, staticf, buf, n, NULL);
+        int rs = sl_read_any(&stat, buf, n, staticf, &e);
+        free(buf);
+        if (rs) {
+            sl_trial_free(&trial);
+            return fail(&e);
+        }
+    }
+    int rc = sl_pipeline_analyze_with_static(&an, &trial, staticf ? &stat : NULL, &m, &o, &e);
     sl_trial_free(&trial);
+    sl_trial_free(&stat);
     if (rc)
         return fail(&e);
     cJSON *root = analysis_json(&an, &m);

@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "http.h"
+#include "jc_json.h"
 #include "strikelab/pipeline.h"
 #include "strikelab/readers.h"
 
@@ -174,6 +175,7 @@ static char *quality_json(const sl_analysis *a) {
     add_num(o, "rms_residual_total_mm", a->rms_residual_total_mm);
     cJSON_AddStringToObject(o, "missing_labels", a->missing_labels);
     cJSON_AddStringToObject(o, "warnings", a->warnings);
+    sl_jc_json_add(o, a);
     char *s = cJSON_PrintUnformatted(o);
     cJSON_Delete(o);
     return s;
