@@ -363,8 +363,17 @@ int sl_pipe_jc_apply(double *P, const sl_marker_map *map, const sl_trial *t, con
     if (rc)
         return rc;
     memset(rep, 0, sizeof *rep);
-    for (int p = 0; p < SL_NPOINT; p++)
+    for (int p = 0; p < SL_NPOINT; p++) {
         rep->residual_mm[p] = NAN;
+        const sl_map_point *mp = &map->point[p];
+        int simple = mp->kind == SL_MAP_MEAN || mp->kind == SL_MAP_HIP_BELL ||
+                     mp->kind == SL_MAP_LANDMARKS;
+        if (simple && status[p] == SL_PT_UNMAPPED) /* name what a map asked for in vain */
+            for (int i = 0; i < mp->nlabels; i++)
+                if (sl_pipe_find_label(t, mp->labels[i]) < 0)
+                    sl_pipe_note(notes, nnotes, "%s: no label %s (map %s, point %s)", t->source,
+                                 mp->labels[i], map->name, sl_pipe_point_name(p));
+    }
     /* regressions (the hip before the shoulder, which points toward it),
      * then calibrated and functional centres, then the estimates which
      * need the others */
