@@ -154,11 +154,13 @@ static void test_rbds_treadmill_c3d(void **st) {
     sl_trial_free(&t);
 }
 
-static void test_rbds_default_map_reasons(void **st) {
+static void test_rbds_default_map(void **st) {
     (void)st;
     if (!shared_present())
         skip();
-    /* no usable map: every strike still found on the plate, with a reason */
+    /* the default map: the RBDS marker set is recognised (knee and ankle
+     * functional from the clusters), every stance found on the plate, and
+     * the strikes analysed (no longer all `gap`, issue 10) */
     sl_trial t;
     sl_trial_init(&t);
     assert_int_equal(load(&t, "fukuchi-bmc-ric/RBDS001runT35.c3d", NULL), 0);
@@ -168,11 +170,14 @@ static void test_rbds_default_map_reasons(void **st) {
     sl_analysis_init(&a);
     assert_int_equal(sl_pipeline_analyze(&a, &t, &m, NULL, NULL), 0);
     assert_true(a.nstrikes >= 80);
+    int ok = 0;
     for (int i = 0; i < a.nstrikes; i++) {
-        assert_int_not_equal(a.strikes[i].status, SL_STRIKE_OK);
-        assert_true(strlen(a.strikes[i].reason) > 10);
+        ok += a.strikes[i].status == SL_STRIKE_OK;
+        if (a.strikes[i].status != SL_STRIKE_OK)
+            assert_true(strlen(a.strikes[i].reason) > 10);
         assert_true(a.strikes[i].active_peak > 1.5);
     }
+    assert_true(ok >= 80);
     sl_analysis_free(&a);
     sl_trial_free(&t);
 }
@@ -226,7 +231,7 @@ static void test_opensim_trc_mot(void **st) {
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_rbds_treadmill_c3d),
-        cmocka_unit_test(test_rbds_default_map_reasons),
+        cmocka_unit_test(test_rbds_default_map),
         cmocka_unit_test(test_opensim_trc_mot),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -1,0 +1,261 @@
+/* test_jc_real.c: the joint-centre stage on every shared real running file:
+ * the marker set detected, the method per model point, hip / knee / ankle /
+ * foot present, strikes analysed (no longer all `gap`), JA1's full and hat
+ * variants computed with the head flagged estimated, RBDS with its static
+ * trial, and the bad inputs of issue 10 (a static trial of another set or
+ * without landmarks, a cluster of fewer than 3 markers, a map naming absent
+ * labels), each reported with the file, the label and the point while the
+ * trial is still analysed. Skips when the shared folder is absent. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include "strikelab/jc.h"
+#include "strikelab/pipeline.h"
+#include "strikelab/readers.h"
+
+static int shared_present(void) {
+    char path[512];
+    snprintf(path, sizeof path, "%s/data/real/SOURCES.md", SL_SHARED_DIR);
+    FILE *f = fopen(path, "rb");
+    if (!f) {
+        printf("skip: %s is absent (real lab files live only in the development workspace)\n",
+               path);
+        return 0;
+    }
+    fclose(f);
+    return 1;
+}
+
+/* read rel (under data/real) into t, merged into t if t already has data */
+static int load(sl_trial *t, const char *rel) {
+    char path[512];
+    snprintf(path, sizeof path, "%s/data/real/%s", SL_SHARED_DIR, rel);
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return -1;
+    fseek(f, 0, SEEK_END);
+    long len = ftell(f);
+    rewind(f);
+    uint8_t *b = malloc((size_t)len);
+    size_t got = b ? fread(b, 1, (size_t)len, f) : 0;
+    fclose(f);
+    if (got != (size_t)len) {
+        free(b);
+        return -1;
+    }
+    sl_error e;
+    sl_trial tmp;
+    sl_trial_init(&tmp);
+    int merge = t->npoints || t->nplates;
+    int rc = sl_read_any(merge ? &tmp : t, b, (size_t)len, path, &e);
+    free(b);
+    if (rc) {
+        print_error("%s: %s\n", rel, e.message);
+        return rc;
+    }
+    if (merge) {
+        rc = sl_trial_merge(t, &tmp, &e);
+        sl_trial_free(&tmp);
+    }
+    return rc;
+}
+
+typedef struct expect {
+    const char *files[2];
+    const char *static_file;
+    const char *set;
+    int method[SL_NPOINT]; /* enum sl_jc_method */
+    int min_ok;            /* strikes with status ok */
+    int full;              /* full and hat computed */
+} expect;
+
+enum { MI = SL_JC_MISSING, MK = SL_JC_MARKER, LM = SL_JC_LANDMARKS, RG = SL_JC_REGRESSION,
+       ST = SL_JC_STATIC, FN = SL_JC_FUNCTIONAL, ES = SL_JC_ESTIMATED };
+
+/* point order: hip shoulder head elbow_r hand_r elbow_l hand_l knee_r ankle_r
+ * foot_r knee_l ankle_l foot_l */
+static const expect cases[] = {
+    {{"nimblephysics/JA1Gait35.c3d", NULL}, NULL, "ja1-dorn2012",
+     {RG, RG, ES, MK, MK, MK, MK, MK, MK, LM, MK, MK, LM}, 4, 1},
+    {{"nimblephysics/JA1Gait35.trc", "nimblephysics/JA1Gait35_grf.mot"}, NULL, "ja1-dorn2012",
+     {RG, RG, ES, MK, MK, MK, MK, MK, MK, LM, MK, MK, LM}, 4, 1},
+    {{"fukuchi-bmc-ric/RBDS001runT35.c3d", NULL}, NULL, "rbds-cortex",
+     {RG, MI, MI, MI, MI, MI, MI, FN, FN, LM, FN, FN, LM}, 80, 0},
+    {{"fukuchi-bmc-ric/RBDS001runT35.c3d", NULL}, "fukuchi-bmc-ric/RBDS001static.c3d",
+     "rbds-cortex", {RG, MI, MI, MI, MI, MI, MI, ST, ST, LM, ST, ST, LM}, 80, 0},
+    {{"zmp-opensim-hamner2013/Run_3.trc", "zmp-opensim-hamner2013/Run_3_grf.mot"}, NULL,
+     "hamner-rajagopal", {RG, RG, ES, LM, LM, LM, LM, FN, FN, MK, FN, FN, MK}, 10, 1},
+    {{"opensim-models/subject02_running.trc", "opensim-models/subject02_running_grf.mot"}, NULL,
+     "opensim-hamner2010", {RG, RG, MK, MK, LM, MK, LM, FN, FN, LM, FN, FN, LM}, 25, 1},
+};
+
+static void run_case(const expect *x, sl_analysis *a, const sl_pipeline_options *o) {
+    sl_trial t, s;
+    sl_trial_init(&t);
+    sl_trial_init(&s);
+    for (int k = 0; k < 2 && x->files[k]; k++)
+        assert_int_equal(load(&t, x->files[k]), 0);
+    if (x->static_file)
+        assert_int_equal(load(&s, x->static_file), 0);
+    sl_model m;
+    sl_model_default(&m);
+    sl_analysis_init(a);
+    sl_error e;
+    int rc = sl_pipeline_analyze_with_static(a, &t, x->static_file ? &s : NULL, &m, o, &e);
+    if (rc)
+        print_error("%s\n", e.message);
+    assert_int_equal(rc, 0);
+    sl_trial_free(&t);
+    sl_trial_free(&s);
+}
+
+static void test_every_file(void **st) {
+    (void)st;
+    if (!shared_present())
+        skip();
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+        const expect *x = &cases[c];
+        sl_analysis a;
+        run_case(x, &a, NULL);
+        int ok = 0, full = 0, gap = 0;
+        for (int i = 0; i < a.nstrikes; i++) {
+            ok += a.strikes[i].status == SL_STRIKE_OK;
+            gap += a.strikes[i].status == SL_STRIKE_GAP;
+            full += a.strikes[i].variant_ok[SL_PV_FULL] && a.strikes[i].variant_ok[SL_PV_HAT];
+        }
+        printf("# %s%s%s: set %s (%d of %d labels), fit %.1f mm, %d strikes, %d ok, %d gap, "
+               "full+hat %d; knee_r residual %.1f mm%s%s\n",
+               x->files[0], x->static_file ? " + " : "", x->static_file ? x->static_file : "",
+               a.marker_set, a.marker_set_labels, a.marker_set_size, a.rms_residual_total_mm,
+               a.nstrikes, ok, gap, full, a.jc_residual_mm[SL_P_KNEE_R],
+               a.jc_warnings[0] ? ", notes: " : "", a.jc_warnings);
+        assert_string_equal(a.marker_set, x->set);
+        assert_true(a.marker_set_labels >= 12);
+        for (int p = 0; p < SL_NPOINT; p++) {
+            if (a.point_method[p] != x->method[p])
+                print_error("%s: point %d is %s, expected %s\n", x->files[0], p,
+                            sl_jc_method_name(a.point_method[p]), sl_jc_method_name(x->method[p]));
+            assert_int_equal(a.point_method[p], x->method[p]);
+            if (x->method[p] == SL_JC_FUNCTIONAL)
+                assert_true(a.jc_residual_mm[p] >= 0 && a.jc_residual_mm[p] < 20);
+            else
+                assert_true(isnan(a.jc_residual_mm[p]));
+        }
+        static const int leg[] = {SL_P_HIP,  SL_P_KNEE_R, SL_P_ANKLE_R, SL_P_FOOT_R,
+                                  SL_P_KNEE_L, SL_P_ANKLE_L, SL_P_FOOT_L};
+        for (size_t i = 0; i < sizeof leg / sizeof leg[0]; i++)
+            assert_true(a.point_status[leg[i]] == SL_PT_OK ||
+                        a.point_status[leg[i]] == SL_PT_GAPFILLED);
+        assert_true(ok >= x->min_ok);
+        assert_true(gap < a.nstrikes);
+        assert_string_equal(a.hip_regression, "harrington2007");
+        if (x->full) {
+            assert_true(full >= x->min_ok);
+            int head_est = x->method[SL_P_HEAD] == SL_JC_ESTIMATED;
+            assert_int_equal(a.variant_estimated[SL_PV_FULL], head_est);
+            assert_int_equal(a.variant_estimated[SL_PV_HAT], head_est);
+            assert_int_equal(a.variant_estimated[SL_PV_2SEG], 0);
+            assert_int_equal(!!(a.estimated_points & (1u << SL_P_HEAD)), head_est);
+        }
+        if (x->static_file)
+            assert_non_null(strstr(a.static_source, "RBDS001static"));
+        sl_analysis_free(&a);
+    }
+}
+
+/* a static trial of another marker set, and a static trial without
+ * landmarks: notes naming the static file, the landmark and the point; the
+ * knee and ankle fall back to SCoRE and the strikes are still analysed */
+static void test_bad_static(void **st) {
+    (void)st;
+    if (!shared_present())
+        skip();
+    const char *stat[2] = {"nimblephysics/JA1Gait35.c3d", "fukuchi-bmc-ric/RBDS001runT35.c3d"};
+    for (int k = 0; k < 2; k++) {
+        expect x = cases[2];
+        x.static_file = stat[k];
+        sl_analysis a;
+        run_case(&x, &a, NULL);
+        printf("# static %s: %s\n", stat[k], a.jc_warnings);
+        assert_non_null(strstr(a.jc_warnings, stat[k]));
+        assert_non_null(strstr(a.jc_warnings, "R.Knee"));
+        assert_non_null(strstr(a.jc_warnings, "knee_r"));
+        assert_int_equal(a.point_method[SL_P_KNEE_R], SL_JC_FUNCTIONAL);
+        int ok = 0;
+        for (int i = 0; i < a.nstrikes; i++)
+            ok += a.strikes[i].status == SL_STRIKE_OK;
+        assert_true(ok >= 80);
+        sl_analysis_free(&a);
+    }
+}
+
+/* a user map: a label the file does not have, a functional point whose
+ * cluster has only 2 markers in the file, a static point without a static
+ * trial: each noted with the file, the label and the point, the rest of the
+ * trial analysed */
+static void test_bad_user_map(void **st) {
+    (void)st;
+    if (!shared_present())
+        skip();
+    sl_pipeline_options o;
+    sl_pipeline_options_default(&o);
+    sl_marker_map *m = &o.map;
+    o.have_map = 1;
+    snprintf(m->name, sizeof m->name, "user");
+    const char *hip[4] = {"L.ASIS", "R.ASIS", "L.PSIS", "R.PSIS"};
+    assert_int_equal(sl_map_set(m, "hip", hip, 4, NULL), 0);
+    m->point[SL_P_HIP].kind = SL_MAP_HIP_HARRINGTON;
+    const char *foot[2] = {"R.MT1", "R.MT5"}, *footl[2] = {"L.MT1", "L.NoSuchMT5"};
+    assert_int_equal(sl_map_set(m, "foot_r", foot, 2, NULL), 0);
+    assert_int_equal(sl_map_set(m, "foot_l", footl, 2, NULL), 0);
+    m->point[SL_P_FOOT_R].kind = SL_MAP_LANDMARKS;
+    const char *kr[8] = {"R.Thigh.Top.Lateral", "R.Thigh.Top.Medial", "R.Thigh.Bottom.Lateral",
+                         "R.Thigh.Bottom.Medial", "R.Shank.Top.Lateral", "R.Shank.Top.Medial",
+                         "R.Shank.Gone1", "R.Shank.Gone2"};
+    assert_int_equal(sl_map_set(m, "knee_r", kr, 8, NULL), 0);
+    m->point[SL_P_KNEE_R].kind = SL_MAP_FUNCTIONAL;
+    m->point[SL_P_KNEE_R].nsplit = 4;
+    const char *ar[6] = {"R.Ankle", "R.Ankle.Medial", "R.Shank.Top.Lateral", "R.Shank.Top.Medial",
+                         "R.Shank.Bottom.Lateral", "R.Shank.Bottom.Medial"};
+    assert_int_equal(sl_map_set(m, "ankle_r", ar, 6, NULL), 0);
+    m->point[SL_P_ANKLE_R].kind = SL_MAP_STATIC;
+    m->point[SL_P_ANKLE_R].nsplit = 2;
+    sl_analysis a;
+    expect x = cases[2];
+    run_case(&x, &a, &o);
+    printf("# user map: %s\n", a.jc_warnings);
+    assert_string_equal(a.marker_set, "");
+    assert_non_null(strstr(a.jc_warnings, "L.NoSuchMT5"));
+    assert_non_null(strstr(a.jc_warnings, "foot_l"));
+    assert_non_null(strstr(a.jc_warnings, "R.Shank.Gone1"));
+    assert_non_null(strstr(a.jc_warnings, "knee_r"));
+    assert_non_null(strstr(a.jc_warnings, "fewer than 3"));
+    assert_non_null(strstr(a.jc_warnings, "ankle_r"));
+    assert_non_null(strstr(a.jc_warnings, "--static"));
+    assert_non_null(strstr(a.jc_warnings, "RBDS001runT35.c3d"));
+    assert_int_equal(a.point_method[SL_P_FOOT_R], SL_JC_LANDMARKS);
+    assert_int_equal(a.point_method[SL_P_FOOT_L], SL_JC_MISSING);
+    assert_int_equal(a.point_method[SL_P_KNEE_R], SL_JC_MISSING);
+    assert_int_equal(a.point_method[SL_P_ANKLE_R], SL_JC_MISSING);
+    assert_true(a.nstrikes >= 80); /* still found on the plate, with reasons */
+    for (int i = 0; i < a.nstrikes; i++)
+        assert_true(a.strikes[i].status == SL_STRIKE_OK || strlen(a.strikes[i].reason) > 10);
+    sl_analysis_free(&a);
+}
+
+int main(void) {
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_every_file),
+        cmocka_unit_test(test_bad_static),
+        cmocka_unit_test(test_bad_user_map),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
