@@ -160,11 +160,69 @@ static void test_errors(void **st) {
     free(out);
 }
 
+/* --static and a user map with joint-centre methods (issue 10), on the
+ * shared RBDS files; skips without them */
+static void test_static_and_jc_map(void **st) {
+    (void)st;
+    need_prog();
+    char run_c3d[512], stat_c3d[512], cmd[2048], *out;
+    snprintf(run_c3d, sizeof run_c3d, "%s/data/real/fukuchi-bmc-ric/RBDS001runT35.c3d",
+             SL_SHARED_DIR);
+    snprintf(stat_c3d, sizeof stat_c3d, "%s/data/real/fukuchi-bmc-ric/RBDS001static.c3d",
+             SL_SHARED_DIR);
+    if (access(run_c3d, R_OK) || access(stat_c3d, R_OK)) {
+        printf("skip: %s is absent (real lab files live only in the development workspace)\n",
+               run_c3d);
+        skip();
+    }
+    snprintf(cmd, sizeof cmd, "'%s' analyze '%s' --static '%s' --compact", prog, run_c3d,
+             stat_c3d);
+    assert_int_equal(run(&out, cmd), 0);
+    assert_non_null(strstr(out, "\"marker_set\":\"rbds-cortex\""));
+    assert_non_null(strstr(out, "\"knee_r\":{\"method\":\"static\"}"));
+    assert_non_null(strstr(out, "\"hip_regression\":\"harrington2007\""));
+    assert_non_null(strstr(out, "RBDS001static.c3d"));
+    free(out);
+    /* a user map: functional knee, static ankle */
+    snprintf(cmd, sizeof cmd,
+             "printf '{\"preset\": \"joint-centres\", \"points\": {"
+             "\"hip\": {\"regression\": \"harrington2007\", \"labels\": [\"L.ASIS\", "
+             "\"R.ASIS\", \"L.PSIS\", \"R.PSIS\"]}, "
+             "\"knee_r\": {\"method\": \"functional\", \"proximal\": "
+             "[\"R.Thigh.Top.Lateral\", \"R.Thigh.Top.Medial\", \"R.Thigh.Bottom.Lateral\"], "
+             "\"distal\": [\"R.Shank.Top.Lateral\", \"R.Shank.Top.Medial\", "
+             "\"R.Shank.Bottom.Lateral\"]}, "
+             "\"ankle_r\": {\"method\": \"static\", \"landmarks\": [\"R.Ankle\", "
+             "\"R.Ankle.Medial\"], \"cluster\": [\"R.Shank.Top.Lateral\", "
+             "\"R.Shank.Top.Medial\", \"R.Shank.Bottom.Lateral\"]}, "
+             "\"foot_r\": {\"method\": \"landmarks\", \"labels\": [\"R.MT1\", "
+             "\"R.MT5\"]}}}' > %s/jc.json && "
+             "'%s' analyze '%s' --static '%s' --map %s/jc.json --compact",
+             dir, prog, run_c3d, stat_c3d, dir);
+    assert_int_equal(run(&out, cmd), 0);
+    assert_non_null(strstr(out, "\"knee_r\":{\"method\":\"functional\",\"residual_mm\""));
+    assert_non_null(strstr(out, "\"ankle_r\":{\"method\":\"static\"}"));
+    assert_non_null(strstr(out, "\"foot_r\":{\"method\":\"landmarks\"}"));
+    assert_non_null(strstr(out, "\"regression\":\"harrington2007\""));
+    free(out);
+    /* a functional point with a 2-marker cluster is refused, naming it */
+    snprintf(cmd, sizeof cmd,
+             "printf '{\"knee_r\": {\"method\": \"functional\", \"proximal\": [\"A\", "
+             "\"B\"], \"distal\": [\"C\", \"D\", \"E\"]}}' > %s/bad.json && "
+             "'%s' analyze '%s' --map %s/bad.json",
+             dir, prog, run_c3d, dir);
+    assert_int_equal(run(&out, cmd), 1);
+    assert_non_null(strstr(out, "knee_r"));
+    assert_non_null(strstr(out, "3 or more"));
+    free(out);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_csv_pair),
         cmocka_unit_test(test_c3d_treadmill),
         cmocka_unit_test(test_errors),
+        cmocka_unit_test(test_static_and_jc_map),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
