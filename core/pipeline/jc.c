@@ -398,6 +398,19 @@ int sl_pipe_jc_apply(double *P, const sl_marker_map *map, const sl_trial *t, con
                 for (size_t f = 0; f < t->nframes; f++)
                     at(P, f, p)[0] = at(P, f, p)[1] = at(P, f, p)[2] = NAN;
         }
+    int nstatic = 0;
+    for (int p = 0; p < SL_NPOINT; p++)
+        nstatic += map->point[p].kind == SL_MAP_STATIC && status[p] != SL_PT_UNMAPPED;
+    if (st && !nstatic) {
+        /* how much of the running trial's labels the static trial shares */
+        int shared = 0;
+        for (int i = 0; i < t->npoints; i++)
+            shared += sl_pipe_find_label(st, t->labels[i]) >= 0;
+        sl_pipe_note(notes, nnotes,
+                     "static trial %s was not used: no point of map %s is calibrated from it "
+                     "(it shares %d of the running trial's %d labels)",
+                     st->source, map->name, shared, t->npoints);
+    }
     for (int p = 0; p < SL_NPOINT; p++) {
         const sl_map_point *mp = &map->point[p];
         int any = 0;

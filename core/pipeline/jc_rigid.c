@@ -13,6 +13,7 @@
 
 /* markers closer than this to the line through the others are collinear */
 #define SL_JC_COLLINEAR_M 1e-3
+#define SL_JC_PI 3.14159265358979323846
 
 static const char *const method_names[SL_JC_NMETHOD] = {
     "missing", "marker", "landmarks", "regression", "static", "functional", "estimated"};
@@ -30,6 +31,27 @@ void sl_jc_pose_apply(const double R[9], const double t[3], const double x[3], d
 
 static int finite3(const double *x) {
     return isfinite(x[0]) && isfinite(x[1]) && isfinite(x[2]);
+}
+
+/* middle eigenvalue of a symmetric 3x3 matrix, closed form (the
+ * trigonometric solution of the characteristic cubic) */
+static double middle_eigenvalue(const double *A) {
+    double p1 = A[1] * A[1] + A[2] * A[2] + A[5] * A[5];
+    double q = (A[0] + A[4] + A[8]) / 3;
+    double d0 = A[0] - q, d1 = A[4] - q, d2 = A[8] - q;
+    double p2 = d0 * d0 + d1 * d1 + d2 * d2 + 2 * p1;
+    if (!(p2 > 0))
+        return q;
+    double p = sqrt(p2 / 6);
+    double B[9];
+    for (int i = 0; i < 9; i++)
+        B[i] = A[i] / p;
+    B[0] = d0 / p, B[4] = d1 / p, B[8] = d2 / p;
+    double r = 0.5 * (B[0] * (B[4] * B[8] - B[5] * B[7]) - B[1] * (B[3] * B[8] - B[5] * B[6]) +
+                      B[2] * (B[3] * B[7] - B[4] * B[6]));
+    double phi = r <= -1 ? SL_JC_PI / 3 : r >= 1 ? 0 : acos(r) / 3;
+    double e1 = q + 2 * p * cos(phi), e3 = q + 2 * p * cos(phi + 2 * SL_JC_PI / 3);
+    return 3 * q - e1 - e3;
 }
 
 int sl_jc_rigid_fit(const double *ref, const double *cur, int n, double R[9], double t[3],
@@ -61,19 +83,18 @@ int sl_jc_rigid_fit(const double *ref, const double *cur, int n, double R[9], do
             for (int c = 0; c < 3; c++)
                 H[3 * r + c] += a[r] * b[c], S[3 * r + c] += a[r] * a[c];
     }
-    double V[9], sv[3], wk[3];
-    gsl_matrix_view Sv = gsl_matrix_view_array(S, 3, 3);
-    gsl_matrix_view Vv = gsl_matrix_view_array(V, 3, 3);
-    gsl_vector_view sw = gsl_vector_view_array(sv, 3);
-    gsl_vector_view ww = gsl_vector_view_array(wk, 3);
-    gsl_linalg_SV_decomp(&Sv.matrix, &Vv.matrix, &sw.vector, &ww.vector);
     /* the second principal spread of the reference: RMS distance from its
      * principal line */
-    if (!(sqrt(sv[1] / m) > SL_JC_COLLINEAR_M))
+    double l2 = middle_eigenvalue(S);
+    if (!(sqrt(fmax(l2, 0) / m) > SL_JC_COLLINEAR_M))
         return sl_error_set(err, SL_EINVAL, "cluster",
                             "the cluster's markers are collinear (spread %.2g mm off their line): "
                             "no rotation can be fitted",
-                            1e3 * sqrt(fmax(sv[1], 0) / m));
+                            1e3 * sqrt(fmax(l2, 0) / m));
+    double V[9], sv[3], wk[3];
+    gsl_matrix_view Vv = gsl_matrix_view_array(V, 3, 3);
+    gsl_vector_view sw = gsl_vector_view_array(sv, 3);
+    gsl_vector_view ww = gsl_vector_view_array(wk, 3);
     /* H = U diag(s) V^T; R = V diag(1, 1, det(V U^T)) U^T */
     double U[9];
     memcpy(U, H, sizeof U);

@@ -193,8 +193,18 @@ static void test_bad_static(void **st) {
         for (int i = 0; i < a.nstrikes; i++)
             ok += a.strikes[i].status == SL_STRIKE_OK;
         assert_true(ok >= 80);
+        assert_non_null(strstr(a.jc_warnings, "was not used"));
         sl_analysis_free(&a);
     }
+    /* a set without static rules (JA1) given the RBDS static: said, not used */
+    expect x = cases[0];
+    x.static_file = "fukuchi-bmc-ric/RBDS001static.c3d";
+    sl_analysis a;
+    run_case(&x, &a, NULL);
+    printf("# JA1 + RBDS static: %s\n", a.jc_warnings);
+    assert_non_null(strstr(a.jc_warnings, "RBDS001static.c3d was not used"));
+    assert_string_equal(a.marker_set, "ja1-dorn2012");
+    sl_analysis_free(&a);
 }
 
 /* a user map: a label the file does not have, a functional point whose

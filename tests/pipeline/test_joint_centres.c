@@ -90,6 +90,17 @@ static void test_rigid_reflection_and_refusals(void **st) {
     const double line[3][3] = {{0, 0, 0}, {0, 0, 0.1}, {0, 0, 0.2}};
     assert_int_equal(sl_jc_rigid_fit(&line[0][0], &line[0][0], 3, R, t, NULL, &e), SL_EINVAL);
     assert_non_null(strstr(e.message, "collinear"));
+    /* the 1 mm limit on the spread off the principal line, in any direction */
+    double axis[3] = {0.3, 0.9, -0.2}, Rr[9], zero[3] = {0, 0, 0};
+    rot(axis, 0.7, Rr);
+    for (int k = 0; k < 2; k++) {
+        double off = k ? 0.005 : 0.0005; /* middle marker 5 mm / 0.5 mm off the line */
+        const double near[4][3] = {{0, 0, 0}, {off, 0, 0.1}, {-off, 0, 0.2}, {0, 0, 0.3}};
+        double moved[12];
+        move(Rr, zero, zero, &near[0][0], 4, moved);
+        assert_int_equal(sl_jc_rigid_fit(moved, moved, 4, R, t, NULL, NULL),
+                         k ? SL_OK : SL_EINVAL);
+    }
 }
 
 static void test_static_moved_rigidly(void **st) {
