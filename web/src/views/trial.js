@@ -154,13 +154,19 @@ export async function render(main, params) {
   // where the server reports them (trial.quality, the pipeline's record)
   const q = trial.quality;
   if (q && q.points) {
-    const rows = Object.entries(q.points).map(([point, x]) => ({ point, ...x }));
+    const jc = q.joint_centres || {};
+    const rows = Object.entries(q.points).map(([point, x]) => ({
+      point, ...x, method: jc.points?.[point]?.method ?? '', jc_residual_mm: jc.points?.[point]?.residual_mm }));
     main.append(h('section.card#quality', h('h3', 'Quality of the kinematics'),
       h('dl.kv', h('dt', 'duration'), h('dd', `${fmt(q.duration, 4)} s`), h('dt', 'rates'), h('dd', `points ${fmt(q.point_rate, 4)} Hz, forces ${fmt(q.force_rate, 4)} Hz, ${q.nplates ?? 0} plates`),
         h('dt', 'fit RMS (all points)'), h('dd', `${fmt(q.rms_residual_total_mm, 3)} mm`),
-        h('dt', 'missing labels'), h('dd', q.missing_labels || '–'), h('dt', 'warnings'), h('dd', q.warnings || '–')),
+        h('dt', 'missing labels'), h('dd', q.missing_labels || '–'), h('dt', 'warnings'), h('dd', q.warnings || '–'),
+        h('dt', 'marker set'), h('dd', jc.marker_set ? `${jc.marker_set} (${jc.labels_used} labels)${jc.static_trial ? `, static ${jc.static_trial}` : ''}` : '–'),
+        h('dt', 'estimated points'), h('dd', jc.estimated_points?.length ? `${jc.estimated_points.join(', ')} (used by ${(jc.variants_with_estimated_points || []).join(', ')})` : '–'),
+        h('dt', 'joint-centre notes'), h('dd', jc.warnings || '–')),
       dataTable({ title: 'Per point', name: `trial-${trial.id}-quality`, rows, columns: [
-        { key: 'point', label: 'point' }, { key: 'status', label: 'status' },
+        { key: 'point', label: 'point' }, { key: 'status', label: 'status' }, { key: 'method', label: 'joint centre' },
+        { key: 'jc_residual_mm', label: 'SCoRE residual (mm)', num: true },
         { key: 'gap_frames', label: 'gap-filled frames', num: true, fmt: (v) => v ?? '' }, { key: 'rms_mm', label: 'fit RMS (mm)', num: true },
       ] }).el));
   }
