@@ -158,6 +158,10 @@ static const char *const migrations[] = {
     " blocked_until INTEGER NOT NULL DEFAULT 0) WITHOUT ROWID;",
     /* 5: API tokens may expire (NULL: never) */
     "ALTER TABLE tokens ADD COLUMN expires TEXT;",
+    /* 6: static calibration trials (a subject's anatomical landmarks, used for
+     * the joint centres of its running trials) */
+    "ALTER TABLE trials ADD COLUMN kind TEXT NOT NULL DEFAULT 'running'"
+    " CHECK (kind IN ('running', 'static'));",
 };
 
 #define NMIGRATION ((int)(sizeof migrations / sizeof migrations[0]))

@@ -142,6 +142,7 @@ typedef struct sl_db_trial {
     const char *condition;                  /* "overground" / "treadmill" */
     double belt_speed;                      /* m/s, NaN unknown */
     const char *footwear, *pattern, *notes; /* pattern "", RFS, MFS, FFS */
+    const char *kind;                       /* "running" (NULL: running) or "static" */
     int ntags;
     const char *tags[SL_DB_MAX_TAGS];
     /* output only */
@@ -172,6 +173,9 @@ int sl_db_trial_list(sl_db *db, const sl_db_trial_filter *f, int64_t *total, sl_
 int sl_db_trial_set_result(sl_db *db, int64_t id, const char *status, const char *reason,
                            const char *pipeline_version, const char *params_json,
                            const char *quality_json, sl_error *err);
+/* The subject's static calibration trial: the newest trial of kind
+ * "static" with files; *trial_id 0 if it has none. */
+int sl_db_trial_static_of(sl_db *db, int64_t subject_id, int64_t *trial_id, sl_error *err);
 /* The processing record of the trial's last analysis (params and quality
  * are JSON text, borrowed). SL_ENOTFOUND if it was never analysed. */
 typedef struct sl_db_processing {

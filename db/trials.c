@@ -11,7 +11,7 @@
     " (SELECT json_group_array(tag) FROM (SELECT tag FROM trial_tags g"                            \
     "   WHERE g.trial_id = t.id ORDER BY tag)),"                                                   \
     " (SELECT count(*) FROM strikes k WHERE k.trial_id = t.id),"                                   \
-    " (SELECT count(*) FROM trial_files f WHERE f.trial_id = t.id)"                                \
+    " (SELECT count(*) FROM trial_files f WHERE f.trial_id = t.id), t.kind"                        \
     " FROM trials t JOIN subjects s ON s.id = t.subject_id"
 
 #define TRIAL_WHERE                                                                                \
@@ -62,6 +62,7 @@ static int bind_input(sqlite3_stmt *st, const sl_db_trial *in) {
     SL_BIND(rc, sl_db_bind_text(st, 4, in->footwear));
     SL_BIND(rc, sl_db_bind_text(st, 5, in->pattern));
     SL_BIND(rc, sl_db_bind_text(st, 6, in->notes));
+    SL_BIND(rc, sl_db_bind_text(st, 8, in->kind && *in->kind ? in->kind : "running"));
     return rc;
 }
 
@@ -74,8 +75,8 @@ static int subject_conflict(int ret, const sl_db_trial *in, sl_error *err) {
 
 static int trial_create(sl_db *db, const sl_db_trial *in, int64_t *id, sl_error *err) {
     static const char sql[] =
-        "INSERT INTO trials (subject_id, condition, belt_speed, footwear, pattern, notes)"
-        " VALUES (?1, ?2, ?3, ?4, ?5, ?6)";
+        "INSERT INTO trials (subject_id, condition, belt_speed, footwear, pattern, notes, kind)"
+        " VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?8)";
     sqlite3_stmt *st;
     SL_STMT_OR_RETURN(st, db, sql, err);
     int rc = bind_input(st, in);
@@ -84,6 +85,8 @@ static int trial_create(sl_db *db, const sl_db_trial *in, int64_t *id, sl_error 
         return sl_db_fail(db, rc, "binding a trial", err);
     }
     int ret = subject_conflict(sl_db_exec_stmt(db, st, "creating a trial", err), in, err);
+    if (ret == SL_ENOTFOUND && in->kind && strcmp(in->kind, "running") && strcmp(in->kind, "static"))
+        return sl_error_set(err, SL_EINVAL, "kind", "kind is running or static");
     if (ret != SL_OK)
         return ret;
     int64_t tid = sqlite3_last_insert_rowid(db->h);
@@ -102,7 +105,7 @@ int sl_db_trial_create(sl_db *db, const sl_db_trial *in, int64_t *id, sl_error *
 static int trial_update(sl_db *db, int64_t id, const sl_db_trial *in, sl_error *err) {
     static const char sql[] =
         "UPDATE trials SET subject_id = ?1, condition = ?2, belt_speed = ?3, footwear = ?4,"
-        " pattern = ?5, notes = ?6 WHERE id = ?7";
+        " pattern = ?5, notes = ?6, kind = ?8 WHERE id = ?7";
     sqlite3_stmt *st;
     SL_STMT_OR_RETURN(st, db, sql, err);
     int rc = bind_input(st, in);
@@ -160,6 +163,7 @@ static int each_row(sl_db *db, sqlite3_stmt *st, sl_db_trial_cb cb, void *ctx, i
         t.tags_json = sl_db_col_text(st, 12);
         t.nstrikes = sqlite3_column_int64(st, 13);
         t.nfiles = sqlite3_column_int64(st, 14);
+        t.kind = sl_db_col_text(st, 15);
         ++*nrows;
         if ((ret = cb(ctx, &t)) != 0)
             break;
@@ -280,6 +284,24 @@ int sl_db_trial_outdated(sl_db *db, const char *version, int64_t *ids, int max, 
         rc == SQLITE_DONE || rc == SQLITE_ROW ? SL_OK : sl_db_fail(db, rc, "listing trials", err);
     sl_db_done(st);
     return ret;
+}
+
+int sl_db_trial_static_of(sl_db *db, int64_t subject_id, int64_t *trial_id, sl_error *err) {
+    static const char sql[] =
+        "SELECT t.id FROM trials t WHERE t.subject_id = ?1 AND t.kind = 'static'"
+        " AND EXISTS (SELECT 1 FROM trial_files f WHERE f.trial_id = t.id)"
+        " ORDER BY t.id DESC LIMIT 1";
+    *trial_id = 0;
+    sqlite3_stmt *st;
+    SL_STMT_OR_RETURN(st, db, sql, err);
+    int rc = sqlite3_bind_int64(st, 1, subject_id);
+    SL_BIND_CHECK(rc, st, db, err);
+    rc = sqlite3_step(st);
+    if (rc == SQLITE_ROW)
+        *trial_id = sqlite3_column_int64(st, 0);
+    sl_db_done(st);
+    return rc == SQLITE_ROW || rc == SQLITE_DONE ? SL_OK
+                                                 : sl_db_fail(db, rc, "finding a static trial", err);
 }
 
 int sl_db_trial_processing(sl_db *db, int64_t id, int (*cb)(void *ctx, const sl_db_processing *p),

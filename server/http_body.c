@@ -277,6 +277,8 @@ int sl_http_body_subject(const cJSON *obj, sl_db_subject *out, sl_error *err) {
     return SL_OK;
 }
 
+static const char *const kinds[] = {"running", "static", NULL};
+
 int sl_http_body_trial(const cJSON *obj, sl_db_trial *out, sl_error *err) {
     memset(out, 0, sizeof *out);
     out->belt_speed = NAN;
@@ -286,7 +288,8 @@ int sl_http_body_trial(const cJSON *obj, sl_db_trial *out, sl_error *err) {
         sl_http_get_number(obj, "belt_speed", &out->belt_speed, 0, 30, 1, err) ||
         sl_http_get_string(obj, "footwear", &out->footwear, 200, 0, err) ||
         get_enum(obj, "pattern", &out->pattern, patterns, "\"\", RFS, MFS or FFS", err) ||
-        sl_http_get_string(obj, "notes", &out->notes, 10000, 0, err))
+        sl_http_get_string(obj, "notes", &out->notes, 10000, 0, err) ||
+        get_enum(obj, "kind", &out->kind, kinds, "running or static", err))
         return SL_EINVAL;
     if (!out->subject_id)
         return sl_error_set(err, SL_EINVAL, "subject_id", "subject_id is required");

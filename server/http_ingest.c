@@ -10,6 +10,7 @@
 
 #include "http.h"
 #include "jc_json.h"
+#include "strikelab/jc.h"
 #include "strikelab/pipeline.h"
 #include "strikelab/readers.h"
 
@@ -47,6 +48,7 @@ static int load_file(void *ctx, const sl_db_file *f, const void *data) {
 
 typedef struct {
     int64_t subject_id;
+    int is_static;
     int treadmill;
     double belt_speed;
     char pattern[4];
@@ -55,6 +57,7 @@ typedef struct {
 static int get_info(void *ctx, const sl_db_trial *t) {
     trial_info *ti = ctx;
     ti->subject_id = t->subject_id;
+    ti->is_static = t->kind && !strcmp(t->kind, "static");
     ti->treadmill = !strcmp(t->condition, "treadmill");
     ti->belt_speed = t->belt_speed;
     snprintf(ti->pattern, sizeof ti->pattern, "%s", t->pattern);
@@ -119,7 +122,9 @@ static void add_num(cJSON *o, const char *k, double v) {
         cJSON_AddNullToObject(o, k);
 }
 
-static char *params_json(const sl_analysis *a) {
+static void add_static_params(cJSON *o, const void *static_ctx);
+
+static char *params_json(const sl_analysis *a, const void *static_trial) {
     const sl_pipeline_options *p = &a->options;
     cJSON *o = cJSON_CreateObject();
     cJSON_AddStringToObject(o, "core_version", a->core_version);
@@ -149,6 +154,7 @@ static char *params_json(const sl_analysis *a) {
         cJSON_AddStringToObject(x, "sha256", a->input_sha256[i]);
         cJSON_AddItemToArray(in, x);
     }
+    add_static_params(o, static_trial);
     char *s = cJSON_PrintUnformatted(o);
     cJSON_Delete(o);
     return s;
@@ -181,6 +187,116 @@ static char *quality_json(const sl_analysis *a) {
     return s;
 }
 
+/* ---- static calibration trials ---------------------------------------------
+ * A trial of kind "static" holds the subject standing with the anatomical
+ * landmarks (epicondyles, malleoli, ...) that the running trials do not
+ * carry. It has no strikes; the subject's newest static trial is read with
+ * every running trial of the subject and given to the pipeline, and its id
+ * and files' SHA-256 are recorded in the running trial's processing record. */
+
+typedef struct {
+    sl_trial trial; /* the static trial's files, merged */
+    int64_t id;     /* 0: the subject has none */
+    int n;
+    char name[SL_MAX_INPUTS][128];
+    char sha256[SL_MAX_INPUTS][65];
+    sl_error *err;
+} static_ctx;
+
+static int load_static_file(void *ctx, const sl_db_file *f, const void *data) {
+    static_ctx *c = ctx;
+    if (c->n >= SL_MAX_INPUTS)
+        return SL_OK;
+    sl_trial t;
+    sl_trial_init(&t);
+    int ret = sl_read_any(c->n ? &t : &c->trial, data, (size_t)f->size, f->name, c->err);
+    if (ret == SL_OK && c->n)
+        ret = sl_trial_merge(&c->trial, &t, c->err);
+    if (c->n)
+        sl_trial_free(&t);
+    if (ret != SL_OK)
+        return ret;
+    snprintf(c->name[c->n], sizeof c->name[0], "%s", f->name);
+    snprintf(c->sha256[c->n], sizeof c->sha256[0], "%s", f->sha256);
+    c->n++;
+    return SL_OK;
+}
+
+/* The subject's static trial, read; a static trial that cannot be read is
+ * not an error of the running trial: it is analysed without, with a note. */
+static void load_static(sl_db *db, int64_t subject_id, static_ctx *c, char *note, size_t nnote) {
+    sl_error err;
+    sl_error_clear(&err);
+    c->err = &err;
+    sl_trial_init(&c->trial);
+    if (sl_db_trial_static_of(db, subject_id, &c->id, &err) != SL_OK || !c->id)
+        return;
+    if (sl_db_file_list(db, c->id, 1, load_static_file, c, &err) != SL_OK) {
+        snprintf(note, nnote, "the static trial %lld could not be read (%s): analysed without it",
+                 (long long)c->id, err.message);
+        sl_trial_free(&c->trial);
+        sl_trial_init(&c->trial);
+        c->id = 0;
+        c->n = 0;
+    }
+}
+
+static void add_static_params(cJSON *o, const void *ctx) {
+    const static_ctx *c = ctx;
+    if (!c || !c->id) {
+        cJSON_AddNullToObject(o, "static_trial");
+        return;
+    }
+    cJSON *s = cJSON_AddObjectToObject(o, "static_trial");
+    cJSON_AddNumberToObject(s, "id", (double)c->id);
+    cJSON *in = cJSON_AddArrayToObject(s, "inputs");
+    for (int i = 0; i < c->n; i++) {
+        cJSON *x = cJSON_CreateObject();
+        cJSON_AddStringToObject(x, "name", c->name[i]);
+        cJSON_AddStringToObject(x, "sha256", c->sha256[i]);
+        cJSON_AddItemToArray(in, x);
+    }
+}
+
+/* A static trial's own record: what it holds, no strikes. */
+static int store_static(sl_db *db, int64_t trial_id, const sl_trial *t, const sl_analysis *a,
+                        sl_error *err) {
+    sl_marker_map map;
+    int set = -1, used = 0;
+    sl_jc_auto(&map, t, t, &set, &used, NULL, 0);
+    cJSON *q = cJSON_CreateObject();
+    cJSON_AddStringToObject(q, "kind", "static");
+    add_num(q, "point_rate", t->point_rate);
+    cJSON_AddNumberToObject(q, "nframes", (double)t->nframes);
+    cJSON_AddNumberToObject(q, "labels", t->npoints);
+    cJSON_AddStringToObject(q, "marker_set", set >= 0 ? sl_jc_set_name(set) : "joint-centres");
+    cJSON_AddNumberToObject(q, "labels_used", used);
+    cJSON *p = cJSON_CreateObject();
+    cJSON_AddStringToObject(p, "core_version", sl_core_version());
+    cJSON *in = cJSON_AddArrayToObject(p, "inputs");
+    for (int i = 0; i < a->ninputs; i++) {
+        cJSON *x = cJSON_CreateObject();
+        cJSON_AddStringToObject(x, "name", a->input_name[i]);
+        cJSON_AddStringToObject(x, "sha256", a->input_sha256[i]);
+        cJSON_AddItemToArray(in, x);
+    }
+    char *qs = cJSON_PrintUnformatted(q), *ps = cJSON_PrintUnformatted(p);
+    cJSON_Delete(q);
+    cJSON_Delete(p);
+    char reason[200];
+    snprintf(reason, sizeof reason,
+             "static calibration trial (%d labels, marker set %s): used for the joint centres "
+             "of this subject's running trials",
+             t->npoints, set >= 0 ? sl_jc_set_name(set) : "joint-centres");
+    int ret = sl_db_strike_delete_trial(db, trial_id, err);
+    if (ret == SL_OK)
+        ret = sl_db_trial_set_result(db, trial_id, "analysed", reason, sl_http_pipeline_version(),
+                                     ps, qs, err);
+    cJSON_free(qs);
+    cJSON_free(ps);
+    return ret;
+}
+
 int sl_http_analyse_trial(sl_db *db, int64_t trial_id, sl_error *err) {
     trial_info ti;
     memset(&ti, 0, sizeof ti);
@@ -207,13 +323,28 @@ int sl_http_analyse_trial(sl_db *db, int64_t trial_id, sl_error *err) {
             snprintf(err->field, sizeof err->field, "%s", "body");
         }
     }
+    static_ctx *sc = NULL;
+    char static_note[SL_ERROR_MESSAGE_LEN + 80] = "";
+    if (ret == SL_OK && c->n > 0 && ti.is_static) {
+        ret = store_static(db, trial_id, &c->trial[0], &a, err);
+        goto done;
+    }
+    if (ret == SL_OK && c->n > 0 && !(sc = calloc(1, sizeof *sc)))
+        ret = sl_error_set(err, SL_ENOMEM, "", "out of memory");
+    if (ret == SL_OK && sc)
+        load_static(db, ti.subject_id, sc, static_note, sizeof static_note);
     if (ret == SL_OK && c->n > 0) {
         sl_pipeline_options opt;
         sl_pipeline_options_default(&opt);
         opt.belt_speed = ti.treadmill ? (isfinite(ti.belt_speed) ? ti.belt_speed : NAN) : 0.0;
         if (ti.pattern[0])
             snprintf(opt.stated_pattern, sizeof opt.stated_pattern, "%s", ti.pattern);
-        ret = sl_pipeline_analyze(&a, &c->trial[0], &model, &opt, err);
+        ret = sl_pipeline_analyze_with_static(&a, &c->trial[0], sc->id ? &sc->trial : NULL,
+                                              &model, &opt, err);
+        if (ret == SL_OK && static_note[0]) {
+            size_t k = strlen(a.warnings);
+            snprintf(a.warnings + k, sizeof a.warnings - k, "%s%s", k ? "; " : "", static_note);
+        }
         if (ret != SL_OK && ret != SL_ENOMEM && err) {
             err->code = ret = SL_EFORMAT; /* unusable content: 422, nothing stored */
             if (!err->field[0])
@@ -228,7 +359,8 @@ int sl_http_analyse_trial(sl_db *db, int64_t trial_id, sl_error *err) {
         ret = sl_db_strike_add(db, trial_id, &s, NULL, err);
     }
     if (ret == SL_OK) {
-        char *params = c->n ? params_json(&a) : NULL, *quality = c->n ? quality_json(&a) : NULL;
+        char *params = c->n ? params_json(&a, sc) : NULL,
+             *quality = c->n ? quality_json(&a) : NULL;
         const char *status = c->n == 0 ? "pending" : a.nstrikes ? "analysed" : "no_strikes";
         const char *reason = c->n == 0       ? "no files yet"
                              : a.warnings[0] ? a.warnings
@@ -240,10 +372,14 @@ int sl_http_analyse_trial(sl_db *db, int64_t trial_id, sl_error *err) {
         cJSON_free(params);
         cJSON_free(quality);
     }
+done:
     sl_analysis_free(&a);
     for (int i = 0; i < c->n; i++)
         sl_trial_free(&c->trial[i]);
     free(c);
+    if (sc)
+        sl_trial_free(&sc->trial);
+    free(sc);
     (void)source;
     return ret;
 }

@@ -159,6 +159,7 @@ cJSON *sl_http_trial_json(const sl_db_trial *t) {
     add_plain(o, "belt_speed", t->belt_speed);
     cJSON_AddStringToObject(o, "footwear", t->footwear);
     cJSON_AddStringToObject(o, "pattern", t->pattern);
+    cJSON_AddStringToObject(o, "kind", t->kind && *t->kind ? t->kind : "running");
     cJSON *tags = t->tags_json ? cJSON_Parse(t->tags_json) : NULL;
     cJSON_AddItemToObject(o, "tags", tags && cJSON_IsArray(tags) ? tags : cJSON_CreateArray());
     if (tags && !cJSON_IsArray(tags))

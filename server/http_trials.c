@@ -10,7 +10,8 @@
 #include "http.h"
 
 static const char *const trial_keys[] = {"subject_id", "condition", "belt_speed", "footwear",
-                                         "pattern",    "tags",      "notes",      NULL};
+                                         "pattern",    "tags",      "notes",      "kind",
+                                         NULL};
 
 static int add_trial(void *ctx, const sl_db_trial *t) {
     cJSON_AddItemToArray(ctx, sl_http_trial_json(t));

@@ -102,7 +102,7 @@ static void test_migrations(void **state) {
     assert_null(newer);
     assert_non_null(strstr(err.message, "newer"));
     /* a version-1 database (the indexes of migration 2, the tables of 3
-     * and 4 and the column of 5 absent) is brought up to date on open,
+     * and 4 and the columns of 5 and 6 absent) is brought up to date on open,
      * keeping its rows */
     assert_int_equal(sqlite3_open(f->path, &h), SQLITE_OK);
     assert_int_equal(sqlite3_exec(h,
@@ -111,6 +111,7 @@ static void test_migrations(void **state) {
                                   "DROP INDEX trials_created; DROP TABLE upload_parts;"
                                   "DROP TABLE uploads; DROP TABLE login_failures;"
                                   "ALTER TABLE tokens DROP COLUMN expires;"
+                                  "ALTER TABLE trials DROP COLUMN kind;"
                                   "PRAGMA user_version = 1;",
                                   NULL, NULL, NULL),
                      SQLITE_OK);
