@@ -1,7 +1,8 @@
 /* cmd_info.c: `strikelab info FILE`: what a lab file holds, as JSON on
  * stdout: frames, first frame, rates, points and their labels, analog
  * channels, force plates (count, type, geometry, peak vertical force) and,
- * for C3D, the processor, storage and declared versus present frames.
+ * for C3D, the processor, storage and declared versus present frames, and
+ * the reader's warnings (frames missing, plates without data).
  * Any format sl_read_any reads (C3D, TRC, MOT/STO, CSV). On an unreadable
  * file: {"error":{"code","message","field"}} on stdout, exit status 1. */
 #include <cjson/cJSON.h>
@@ -174,6 +175,8 @@ int sl_cmd_info(int argc, char **argv) {
     if (t.condition[0])
         cJSON_AddStringToObject(root, "condition", t.condition);
     add_number_or_null(root, "belt_speed", t.belt_speed);
+    /* what the reader read differently from what the file declares */
+    cJSON_AddStringToObject(root, "warnings", t.warnings);
     if (is_c3d) {
         cJSON *c = cJSON_AddObjectToObject(root, "c3d");
         cJSON_AddStringToObject(c, "processor", proc_name(ci.processor));

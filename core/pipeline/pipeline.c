@@ -913,6 +913,8 @@ int sl_pipeline_analyze(sl_analysis *out, const sl_trial *t, const sl_model *m,
                             : (double)(t->nforce - 1) / t->force_rate;
     out->body_mass = m->body_mass;
     out->warnings[0] = 0;
+    if (t->warnings[0]) /* the reader's: frames missing, plates dropped */
+        note(out->warnings, sizeof out->warnings, t->warnings);
     c.belt = isfinite(c.o.belt_speed)  ? c.o.belt_speed
              : isfinite(t->belt_speed) ? t->belt_speed
                                        : 0.0;

@@ -15,7 +15,9 @@
  * is point rate x samples per frame (the layout), which is what
  * ANALOG:RATE says in every consistent file. A data section shorter than
  * declared gives the complete frames present (Optotrak.c3d holds 29 of its
- * declared 1149); sl_c3d_info reports both counts.
+ * declared 1149) with a warning in t->warnings naming both counts;
+ * sl_c3d_info reports both counts too. A file with no points keeps its
+ * frame rate in t->point_rate (Kistler.c3d: 60 Hz, analog only).
  */
 #include "strikelab/c3d.h"
 #include "strikelab/readers.h"
@@ -242,7 +244,7 @@ int sl_c3d_read_info(sl_trial *t, sl_c3d_info *info, const uint8_t *d, size_t n,
     t->nframes = nframes;
     t->npoints = (int)npoints;
     t->first_frame = first > (size_t)INT_MAX ? INT_MAX : (int)first;
-    t->point_rate = npoints ? rate : 0.0;
+    t->point_rate = rate; /* also without points: the header's frame rate */
     t->nanalog = (int)nanalog;
     t->nanalog_samples = nanalog ? nframes * ratio : 0;
     t->analog_rate = analog_rate;
@@ -297,6 +299,12 @@ int sl_c3d_read_info(sl_trial *t, sl_c3d_info *info, const uint8_t *d, size_t n,
     rc = sl_c3d_plates(&F, t, unit_m, info->plate_flipped, 16, err);
     if (rc)
         goto fail;
+    if (nframes < declared)
+        sl_trial_warn(t,
+                      "%s: the file holds %zu complete frames but declares %zu (truncated, or its "
+                      "frame count is wrong): only the %zu frames present are read; re-export "
+                      "the trial if frames are missing",
+                      F.name, nframes, declared, nframes);
 
     info->processor = F.proc;
     info->float_storage = is_float;

@@ -289,6 +289,17 @@ int sl_c3d_plates(const c3d_file *f, sl_trial *t, double unit_m, int *flipped, i
         return SL_OK;
     if (!(used > 0))
         return sl_c3d_fail(f, err, SL_EFORMAT, pu->offset, "FORCE_PLATFORM:USED is %g (negative)", used);
+    /* plates declared but no analog data stored at all (RBDS001static.c3d,
+     * a static trial exported with the lab's plate setup): the points are
+     * still the trial; the plates are dropped with a warning */
+    if (t->nanalog == 0) {
+        sl_trial_warn(t,
+                      "%s: FORCE_PLATFORM:USED declares %g plate%s but the file stores no analog "
+                      "channels: the plates have no data and are dropped (points only; export "
+                      "the trial with its analog data for forces)",
+                      f->name, used, used == 1 ? "" : "s");
+        return SL_OK;
+    }
     /* every plate needs 6 or 8 channels of its own: this also bounds the
      * plates' memory (80 bytes per sample each) by the analog data's */
     if (used * 6 > (double)t->nanalog)

@@ -313,6 +313,8 @@ int sl_trial_merge(sl_trial *dst, sl_trial *src, sl_error *err) {
         memcpy(dst->format + la + 1, src->format, lb);
         dst->format[la + 1 + lb] = '\0';
     }
+    if (src->warnings[0])
+        sl_trial_warn(dst, "%s", src->warnings);
     sl_trial_free(src);
     return SL_OK;
 }

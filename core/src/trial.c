@@ -2,6 +2,8 @@
 #include "strikelab/trial.h"
 
 #include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -34,4 +36,18 @@ int sl_trial_point_index(const sl_trial *t, const char *label) {
         if (strcmp(t->labels[i], label) == 0)
             return i;
     return -1;
+}
+
+void sl_trial_warn(sl_trial *t, const char *fmt, ...) {
+    size_t l = strnlen(t->warnings, sizeof t->warnings);
+    if (l + 3 >= sizeof t->warnings)
+        return;
+    if (l) {
+        memcpy(t->warnings + l, "; ", 3);
+        l += 2;
+    }
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(t->warnings + l, sizeof t->warnings - l, fmt, ap);
+    va_end(ap);
 }

@@ -354,10 +354,66 @@ static void test_truncate_every_byte(void **st) {
             assert_int_equal(rc, SL_OK);
             assert_int_equal(t.nframes, frames);
             assert_int_equal(t.nplates, 2);
+            /* fewer frames than declared: a warning naming both counts */
+            if (frames < 4) {
+                char want[96];
+                snprintf(want, sizeof want, "cut.c3d: the file holds %zu complete frames but declares 4",
+                         frames);
+                if (!strstr(t.warnings, want))
+                    print_error("cut at %zu: warnings \"%s\"\n", cut, t.warnings);
+                assert_non_null(strstr(t.warnings, want));
+            } else {
+                assert_string_equal(t.warnings, "");
+            }
         }
         sl_trial_free(&t);
         free(c);
     }
+    free(d);
+}
+
+/* FORCE_PLATFORM:USED with no analog channel stored at all (as in
+ * RBDS001static.c3d): the points, no plates, a warning naming the file */
+static void test_plates_without_analog(void **st) {
+    (void)st;
+    synth s = {.proc = 84, .is_float = 1, .npoints = 3, .nframes = 10, .nanalog = 0, .ratio = 1, .rate = 100,
+               .plates = 1};
+    size_t n;
+    uint8_t *d = synth_build(&s, &n);
+    sl_trial t;
+    sl_trial_init(&t);
+    sl_error e;
+    sl_error_clear(&e);
+    int rc = sl_c3d_read(&t, d, n, "static.c3d", &e);
+    if (rc)
+        print_error("%s\n", e.message);
+    assert_int_equal(rc, SL_OK);
+    assert_int_equal(t.npoints, 3);
+    assert_int_equal(t.nframes, 10);
+    assert_int_equal(t.nplates, 0);
+    assert_int_equal(t.nanalog, 0);
+    assert_non_null(strstr(t.warnings, "static.c3d: FORCE_PLATFORM:USED declares 2 plates but the file "
+                                       "stores no analog channels"));
+    assert_non_null(strstr(t.warnings, "dropped"));
+    sl_trial_free(&t);
+    free(d);
+}
+
+/* a file with analog channels and no points keeps the header's frame rate */
+static void test_no_points_rate(void **st) {
+    (void)st;
+    synth s = {.proc = 84, .is_float = 0, .npoints = 0, .nframes = 12, .nanalog = 6, .ratio = 4, .rate = 60};
+    size_t n;
+    uint8_t *d = synth_build(&s, &n);
+    sl_trial t;
+    sl_trial_init(&t);
+    assert_int_equal(sl_c3d_read(&t, d, n, "analog.c3d", NULL), SL_OK);
+    assert_int_equal(t.npoints, 0);
+    assert_int_equal(t.nframes, 12);
+    assert_true(fabs(t.point_rate - 60) < 1e-9);
+    assert_true(fabs(t.analog_rate - 240) < 1e-9);
+    assert_string_equal(t.warnings, "");
+    sl_trial_free(&t);
     free(d);
 }
 
@@ -492,6 +548,8 @@ int main(void) {
         cmocka_unit_test(test_plates),
         cmocka_unit_test(test_hostile),
         cmocka_unit_test(test_truncate_every_byte),
+        cmocka_unit_test(test_plates_without_analog),
+        cmocka_unit_test(test_no_points_rate),
         cmocka_unit_test(test_flips),
         cmocka_unit_test(test_many_records),
         cmocka_unit_test(test_write_seeds),

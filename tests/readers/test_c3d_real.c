@@ -145,7 +145,16 @@ static void test_real(void **state) {
     assert_int_equal(in.frames_declared, c->declared);
     assert_int_equal(t.first_frame, c->first);
     assert_true(fabs(in.frame_rate - c->rate) < 1e-3);
-    assert_true(fabs(t.point_rate - (c->points ? c->rate : 0)) < 1e-3);
+    /* the frame rate also without points (Kistler.c3d: 60 Hz, analog only) */
+    assert_true(fabs(t.point_rate - c->rate) < 1e-3);
+    /* fewer frames than declared: said, with both counts */
+    if (c->frames < c->declared) {
+        char want[96];
+        snprintf(want, sizeof want, "holds %zu complete frames but declares %zu", c->frames, c->declared);
+        assert_non_null(strstr(t.warnings, want));
+    } else {
+        assert_null(strstr(t.warnings, "complete frames"));
+    }
     assert_int_equal(t.npoints, c->points);
     assert_int_equal(t.nanalog, c->analog);
     assert_true(fabs(t.analog_rate - c->analog_rate) < 1e-3);
@@ -419,6 +428,30 @@ static void test_vicon_vs_csv(void **state) {
     free(csv);
 }
 
+/* RBDS001static.c3d declares a plate but stores no analog data: its 48
+ * points, no plate, a warning that names the file and says so */
+static void test_rbds_static(void **state) {
+    (void)state;
+    sl_trial t;
+    sl_c3d_info in;
+    uint8_t *d;
+    size_t n;
+    assert_int_equal(read_file("fukuchi-bmc-ric/RBDS001static.c3d", &t, &in, &d, &n), SL_OK);
+    assert_int_equal(t.npoints, 48);
+    assert_int_equal(t.nframes, 150);
+    assert_true(fabs(t.point_rate - 150) < 1e-9);
+    assert_int_equal(t.nplates, 0);
+    assert_int_equal(t.vertical_axis, 1);
+    assert_non_null(strstr(t.warnings, "fukuchi-bmc-ric/RBDS001static.c3d: FORCE_PLATFORM:USED declares 1 "
+                                       "plate but the file stores no analog channels"));
+    size_t finite = 0;
+    for (size_t k = 0; k < t.nframes * (size_t)t.npoints * 3; k++)
+        finite += isfinite(t.xyz[k]) != 0;
+    assert_true(finite > t.nframes * (size_t)t.npoints * 3 / 2);
+    sl_trial_free(&t);
+    free(d);
+}
+
 /* every file cut at many offsets: an error naming the file and byte before
  * the first complete frame, the complete frames present after it */
 static void test_truncated(void **state) {
@@ -508,7 +541,7 @@ static void test_flipped(void **state) {
 }
 
 int main(void) {
-    struct CMUnitTest tests[NCASES + 7];
+    struct CMUnitTest tests[NCASES + 8];
     for (size_t i = 0; i < NCASES; i++) {
         tests[i] = (struct CMUnitTest)cmocka_unit_test_prestate(test_real, (void *)&CASES[i]);
         tests[i].name = CASES[i].path;
@@ -520,5 +553,6 @@ int main(void) {
     tests[NCASES + 4] = (struct CMUnitTest)cmocka_unit_test(test_vicon_vs_csv);
     tests[NCASES + 5] = (struct CMUnitTest)cmocka_unit_test(test_truncated);
     tests[NCASES + 6] = (struct CMUnitTest)cmocka_unit_test(test_flipped);
-    return _cmocka_run_group_tests("c3d_real", tests, NCASES + 7, NULL, NULL);
+    tests[NCASES + 7] = (struct CMUnitTest)cmocka_unit_test(test_rbds_static);
+    return _cmocka_run_group_tests("c3d_real", tests, NCASES + 8, NULL, NULL);
 }

@@ -44,7 +44,8 @@ typedef struct sl_trial {
     char format[8];          /* "c3d", "trc", "mot", "csv" */
 
     /* kinematics */
-    double point_rate;       /* Hz; 0 if the file has no points */
+    double point_rate;       /* Hz, the file's frame rate (a C3D states it also when it
+                                holds no points, e.g. analog only); 0 if unknown */
     size_t nframes;
     int first_frame;         /* C3D first frame number (1-based in C3D), else 1 */
     int npoints;
@@ -69,10 +70,24 @@ typedef struct sl_trial {
     double belt_speed;       /* m/s, NaN if not given */
     char subject[64];
     char condition[32];
+
+    /* what the reader read differently from what the file declares (frames
+     * missing, plates dropped, ...): "; "-separated sentences, each naming
+     * the file; "" if none. Shown by `strikelab info` and carried into the
+     * analysis' warnings. */
+    char warnings[512];
 } sl_trial;
 
 void sl_trial_init(sl_trial *t);
 void sl_trial_free(sl_trial *t);
+
+/* Append one sentence to t->warnings ("; " between sentences; cut, never
+ * overflowing, when the buffer is full). */
+void sl_trial_warn(sl_trial *t, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
 
 /* Index of a label in the trial's points, -1 if absent. */
 int sl_trial_point_index(const sl_trial *t, const char *label);
