@@ -145,6 +145,14 @@ static cJSON *analysis_json(const sl_analysis *a, const sl_model *m) {
         if (!a->variant_available[v])
             cJSON_AddStringToObject(vs, sl_pipeline_variant_name(v), a->variant_skipped[v]);
     cJSON_AddStringToObject(q, "warnings", a->warnings);
+    /* gait (readers) */
+    cJSON_AddStringToObject(tr, "gait", sl_gait_name(a->gait));
+    cJSON *g = cJSON_AddObjectToObject(q, "gait");
+    cJSON_AddStringToObject(g, "gait", sl_gait_name(a->gait));
+    cJSON_AddStringToObject(g, "reason", a->gait_reason);
+    add_num(g, "median_stance_s", a->gait_median_stance_s);
+    cJSON_AddNumberToObject(g, "double_support", a->gait_double_support);
+    cJSON_AddNumberToObject(g, "flight_phases", a->gait_flights);
 
     const sl_pipeline_options *o = &a->options;
     cJSON *pa = cJSON_AddObjectToObject(root, "parameters");
@@ -155,6 +163,7 @@ static cJSON *analysis_json(const sl_analysis *a, const sl_model *m) {
     add_num(pa, "force_threshold_n", o->force_threshold_n);
     add_num(pa, "min_stance_s", o->min_stance_s);
     add_num(pa, "max_stance_s", o->max_stance_s);
+    cJSON_AddBoolToObject(pa, "analyse_walking", o->analyse_walking);
     static const char *const vm[] = {"prewindow", "polyfit", "naive"};
     cJSON_AddStringToObject(
         pa, "velocity_method",
@@ -377,8 +386,10 @@ static void usage(void) {
             "usage: strikelab analyze FILE... [--subject subject.json] [--map map.json]\n"
             "         [--belt-speed V] [--si X | --pattern RFS|MFS|FFS]\n"
             "         [--velocity prewindow|polyfit|naive] [--cutoff HZ] [--force-cutoff HZ]\n"
-            "         [--threshold N] [--ssa] [--compact]\n"
-            "  A kinematics file and a force file given together are one trial.\n");
+            "         [--threshold N] [--ssa] [--walking] [--compact]\n"
+            "  A kinematics file and a force file given together are one trial.\n"
+            "  --walking: analyse a trial classified as walking as if it were running\n"
+            "  (by default its strikes are flagged 'walking', without running indicators).\n");
 }
 
 static int fail(const sl_error *e) {
@@ -423,6 +434,8 @@ int sl_cmd_analyze(int argc, char **argv) {
             compact = 1;
         } else if (!strcmp(a, "--ssa")) {
             o.use_ssa = 1;
+        } else if (!strcmp(a, "--walking")) {
+            o.analyse_walking = 1;
         } else if (a[0] == '-' && a[1] == '-' && !v) {
             fprintf(stderr, "strikelab analyze: %s needs a value\n", a);
             return 2;

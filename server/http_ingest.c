@@ -129,6 +129,7 @@ static char *params_json(const sl_analysis *a) {
     add_num(o, "force_threshold_n", p->force_threshold_n);
     add_num(o, "min_stance_s", p->min_stance_s);
     add_num(o, "max_stance_s", p->max_stance_s);
+    cJSON_AddBoolToObject(o, "analyse_walking", p->analyse_walking);
     add_num(o, "belt_speed", p->belt_speed);
     cJSON_AddNumberToObject(o, "vertical_axis", a->vertical_axis);
     cJSON_AddNumberToObject(o, "progression_axis", a->progression_axis);
@@ -174,6 +175,12 @@ static char *quality_json(const sl_analysis *a) {
     add_num(o, "rms_residual_total_mm", a->rms_residual_total_mm);
     cJSON_AddStringToObject(o, "missing_labels", a->missing_labels);
     cJSON_AddStringToObject(o, "warnings", a->warnings);
+    /* gait (readers) */
+    cJSON_AddStringToObject(o, "gait", sl_gait_name(a->gait));
+    cJSON_AddStringToObject(o, "gait_reason", a->gait_reason);
+    add_num(o, "gait_median_stance_s", a->gait_median_stance_s);
+    cJSON_AddNumberToObject(o, "gait_double_support", a->gait_double_support);
+    cJSON_AddNumberToObject(o, "gait_flight_phases", a->gait_flights);
     char *s = cJSON_PrintUnformatted(o);
     cJSON_Delete(o);
     return s;

@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "http.h"
+#include "strikelab/pipeline.h"
 
 static const char *const variant_names[SL_DB_NVARIANT] = {"full", "hat", "4seg", "3seg", "2seg"};
 
@@ -277,8 +278,6 @@ static void put_pair(sl_http_text *t, double a, double b) {
 }
 
 void sl_http_strike_write(sl_http_text *t, const sl_db_strike *s, int with_state) {
-    static const char *const status_names[] = {"ok",   "no_si",         "off_plate",    "gap",
-                                               "edge", "no_kinematics", "foot_unknown", "model"};
     static const char *const si_sources[] = {"none", "cop", "stated", "pattern"};
     PUT_LIT(t, "{\"id\":");
     put_int(t, (long long)s->id);
@@ -288,7 +287,7 @@ void sl_http_strike_write(sl_http_text *t, const sl_db_strike *s, int with_state
     put_int(t, (long long)s->subject_id);
     KV_STR(t, "subject_code", s->subject_code);
     KV_STR(t, "condition", s->condition);
-    KV_STR(t, "status", s->status >= 0 && s->status < 8 ? status_names[s->status] : "unknown");
+    KV_STR(t, "status", sl_strike_status_name(s->status)); /* "unknown" out of range */
     KV_STR(t, "reason", s->reason);
     KV_STR(t, "foot", s->foot == 0 ? "left" : s->foot == 1 ? "right" : "unknown");
     KV_NUM(t, "onset", s->onset);

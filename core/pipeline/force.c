@@ -1,39 +1,12 @@
-/* force.c: contact events in a vertical force signal (threshold) and the
- * force indices of one stance after Lieberman et al. 2010 (docs/pipeline.md:
- * transient peak or F at 8% of stance, loading rates, active peak). */
+/* force.c: the force indices of one stance after Lieberman et al. 2010
+ * (docs/pipeline.md: transient peak or F at 8% of stance, loading rates,
+ * active peak). The contact events themselves are found in events.c. */
 #include <math.h>
 #include <string.h>
 
 #include "pipeline_internal.h"
 
 #define G 9.81
-
-int sl_force_events(sl_force_event *ev, int max, const double *fy, size_t stride, size_t n,
-                    double threshold, size_t min_len, size_t max_len) {
-    int k = 0;
-    size_t i = 0;
-    /* a contact already under way at the start is not a strike */
-    while (i < n && fy[i * stride] > threshold)
-        i++;
-    while (i < n && k < max) {
-        while (i < n && !(fy[i * stride] > threshold))
-            i++;
-        if (i >= n)
-            break;
-        size_t on = i;
-        while (i < n && fy[i * stride] > threshold)
-            i++;
-        size_t len = i - on;
-        int complete = i < n;
-        if (len >= min_len && (len <= max_len || !complete)) {
-            ev[k].on = on;
-            ev[k].off = i;
-            ev[k].complete = complete;
-            k++;
-        }
-    }
-    return k;
-}
 
 /* time (s from sample 0) at which f first reaches level, searching samples
  * [from, to) upward, linear interpolation; NaN if never */

@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "events.h"
 #include "pipeline_internal.h"
 
 /* A trial whose kinematic fit leaves more than this RMS residual (mm) is
@@ -25,7 +26,8 @@ const char *sl_pipeline_variant_name(int v) {
 
 const char *sl_strike_status_name(int status) {
     static const char *const n[] = {"ok",   "no_si",         "off_plate",    "gap",
-                                    "edge", "no_kinematics", "foot_unknown", "model"};
+                                    "edge", "no_kinematics", "foot_unknown", "model",
+                                    "walking"};
     return status >= 0 && status < (int)(sizeof n / sizeof n[0]) ? n[status] : "unknown";
 }
 
@@ -36,7 +38,7 @@ void sl_pipeline_options_default(sl_pipeline_options *o) {
     o->filter_order = 4;
     o->force_threshold_n = 20.0;
     o->min_stance_s = 0.08;
-    o->max_stance_s = 1.5;
+    o->max_stance_s = 3.0;
     o->belt_speed = NAN;
     o->vertical_axis = -1;
     o->progression_axis = -1;
@@ -1088,12 +1090,16 @@ int sl_pipeline_analyze(sl_analysis *out, const sl_trial *t, const sl_model *m,
     if (has_force) {
         size_t n = t->nforce;
         double fr = t->force_rate;
-        fyf = malloc(n * 2 * sizeof *fyf);
+        fyf = malloc(n * 3 * sizeof *fyf);
         if (!fyf) {
             status = sl_error_set(err, SL_ENOMEM, NULL, "out of memory");
             goto done;
         }
-        double *raw = fyf + n;
+        double *raw = fyf + n, *evwork = fyf + 2 * n;
+        int nshort = 0, nlight = 0;
+        char nobase[64] = "";
+        sl_plate_event_params ep;
+        sl_pipe_event_params(&ep, &c.o, fr, m->body_mass);
         for (int pl = 0; pl < t->nplates && ns < MAX_EVENTS; pl++) {
             const sl_trial_plate *P = &t->plates[pl];
             if (!P->force)
@@ -1109,14 +1115,24 @@ int sl_pipeline_analyze(sl_analysis *out, const sl_trial *t, const sl_model *m,
             if (!finite)
                 note(out->warnings, sizeof out->warnings,
                      "non-finite force samples were read as 0 N");
+            /* events on the baseline-corrected force (raw is corrected in
+             * place); the force indices use the same corrected signal */
+            sl_force_event ev[MAX_EVENTS];
+            sl_plate_event_stats est;
+            int ne = 0;
+            status = sl_plate_events(ev, MAX_EVENTS, &ne, &est, raw, n, &ep, evwork, err);
+            if (status)
+                goto done;
+            nshort += est.rejected_short;
+            nlight += est.rejected_light;
+            if (!est.baseline_ok) {
+                size_t l = strlen(nobase);
+                snprintf(nobase + l, sizeof nobase - l, "%s%d", l ? ", " : "", pl + 1);
+            }
             memcpy(fyf, raw, n * sizeof *fyf);
             double fc = c.o.force_cutoff_hz;
             if (fc > 0 && fc < 0.5 * fr && n > SL_FILTER_PADLEN + 1)
                 sl_filter_lowpass(fyf, 1, fyf, 1, n, fr, fc, c.work, c.nwork, NULL);
-            sl_force_event ev[MAX_EVENTS];
-            int ne = sl_force_events(ev, MAX_EVENTS, raw, 1, n, c.o.force_threshold_n,
-                                     (size_t)ceil(c.o.min_stance_s * fr),
-                                     (size_t)floor(c.o.max_stance_s * fr));
             for (int k = 0; k < ne && ns < MAX_EVENTS; k++) {
                 sl_strike *s = append_strike(&strikes, &ns, &cap);
                 if (!s) {
@@ -1223,6 +1239,7 @@ int sl_pipeline_analyze(sl_analysis *out, const sl_trial *t, const sl_model *m,
                 }
             }
         }
+        sl_pipe_event_notes(out->warnings, sizeof out->warnings, nshort, nlight, nobase);
     }
     /* kinematic events not on a plate */
     if (has_kin) {
@@ -1263,6 +1280,7 @@ int sl_pipeline_analyze(sl_analysis *out, const sl_trial *t, const sl_model *m,
         note(out->warnings, sizeof out->warnings,
              "more than 512 strikes: only the first 512 found are analysed (split the trial)");
     qsort(strikes, (size_t)ns, sizeof *strikes, cmp_strike);
+    sl_pipe_gait(out, strikes, ns, &c.o, NULL); /* gait.c: running, walking, unknown */
     /* the trial's fit quality: about 100 frames spread evenly over it */
     if (has_kin && c.o.kinematic_fit) {
         size_t step = c.nf / 100 > 0 ? c.nf / 100 : 1;

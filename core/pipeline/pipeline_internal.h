@@ -18,15 +18,10 @@ int sl_pipe_map_apply(double *P, const sl_marker_map *map, const sl_trial *t, in
 /* One contact found in a vertical force signal. */
 typedef struct sl_force_event {
     size_t on, off;   /* sample of onset (first above threshold), of toe-off (first
-                         below after it); off = n when the signal ends loaded */
+                         below after it); off = n when the signal ends loaded
+                         (found by sl_plate_events, events.h) */
     int complete;     /* 0 if the contact runs past the end */
 } sl_force_event;
-
-/* Contacts in fy[0..n-1] (stride in doubles): runs above threshold lasting
- * min_len..max_len samples, not loaded at sample 0. Returns the count
- * (at most max). */
-int sl_force_events(sl_force_event *ev, int max, const double *fy, size_t stride, size_t n,
-                    double threshold, size_t min_len, size_t max_len);
 
 /* SHA-256 implementation choice (tests): 1 forces the portable C code even
  * where the CPU has the SHA extensions; accelerated() says which runs. */

@@ -128,10 +128,13 @@ typedef struct sl_pipeline_options {
     int ssa_window;           /* frames, SSA embedding window (0: rate / 10, at most
                                  half the window) */
     int ssa_components;       /* reconstruction components (0: 3) */
-    double force_threshold_n; /* 20: onset where Fy first exceeds it, toe-off where it
-                                 falls back below */
-    double min_stance_s;      /* 0.08: shorter contacts are rejected as noise */
-    double max_stance_s;      /* 1.5: longer ones (standing) are rejected */
+    double force_threshold_n; /* 20: onset where Fy, less the plate's unloaded level
+                                 (baseline), first exceeds it, toe-off where it falls
+                                 back below for the last time; the contact ends (hysteresis)
+                                 below half of it. docs/pipeline.md "Contact events" */
+    double min_stance_s;      /* 0.08: shorter contacts are rejected as noise (spikes) */
+    double max_stance_s;      /* 3.0: longer ones (standing) are rejected; slow walking
+                                 stances reach 2 s (Eb015pi.c3d) */
     double belt_speed;        /* m/s; NaN: the trial's metadata; 0 = overground */
     int vertical_axis;        /* -1 auto (trial->vertical_axis), else 0 X, 1 Y, 2 Z */
     int progression_axis;     /* -1 auto, else 0 X, 1 Y, 2 Z (not the vertical) */
@@ -152,11 +155,22 @@ typedef struct sl_pipeline_options {
     double foot_vel_threshold; /* 0.2 m/s: SL_KEV_FVA onset needs the foot centre's
                                  vertical velocity below -this */
     int kin_event_method;     /* enum sl_kin_event_method, for strikes without a plate */
+    int analyse_walking;      /* 0: a trial classified as walking (sl_analysis.gait) is
+                                 stored and flagged, its strikes SL_STRIKE_WALKING without
+                                 impact or model indicators; 1: analysed as running */
 } sl_pipeline_options;
 
 void sl_pipeline_options_default(sl_pipeline_options *opt);
 
 /* ---- results ------------------------------------------------------------ */
+
+/* The trial's gait (docs/pipeline.md "Contact events and gait"): running
+ * (flight phases, short stances), walking (double support, no flight, long
+ * stances) or unknown. */
+enum sl_gait { SL_GAIT_UNKNOWN = 0, SL_GAIT_RUNNING = 1, SL_GAIT_WALKING = 2 };
+
+/* "unknown", "running", "walking" */
+const char *sl_gait_name(int gait);
 
 /* Strike status: SL_STRIKE_OK, or why it could not be (fully) analysed. */
 enum sl_strike_status {
@@ -168,7 +182,9 @@ enum sl_strike_status {
     SL_STRIKE_EDGE = 4,         /* too close to the start of the recording */
     SL_STRIKE_NO_KINEMATICS = 5,/* force-only trial: force indices only */
     SL_STRIKE_FOOT_UNKNOWN = 6, /* no foot near the centre of pressure */
-    SL_STRIKE_MODEL = 7         /* the core refused the state (see reason) */
+    SL_STRIKE_MODEL = 7,        /* the core refused the state (see reason) */
+    SL_STRIKE_WALKING = 8       /* the trial is walking (sl_analysis.gait): no running
+                                   indicators unless options.analyse_walking */
 };
 
 #define SL_REASON_LEN 160
@@ -265,6 +281,12 @@ typedef struct sl_analysis {
     char variant_skipped[SL_NVARIANT][SL_REASON_LEN]; /* why a variant is skipped for
                                                         the whole trial, "" if not */
     char warnings[512];       /* trial-level notes, "" if none */
+    /* gait (readers) */
+    int gait;                 /* enum sl_gait, from the trial's contacts */
+    char gait_reason[SL_REASON_LEN]; /* what decided it, in words */
+    double gait_median_stance_s; /* s, NaN if no complete stance */
+    int gait_double_support;  /* contact pairs loaded together (other foot or plate) */
+    int gait_flights;         /* gaps of SL_GAIT flight length with nothing loaded */
 
     /* every parameter used (the map used is in options.map) */
     sl_pipeline_options options;
@@ -294,7 +316,7 @@ int sl_pipeline_analyze(sl_analysis *out, const sl_trial *trial, const sl_model 
 void sl_analysis_free(sl_analysis *a);
 
 /* Status name: "ok", "no_si", "off_plate", "gap", "edge", "no_kinematics",
- * "foot_unknown", "model". */
+ * "foot_unknown", "model", "walking". */
 const char *sl_strike_status_name(int status);
 
 /* ---- force indices on one curve (exposed for tests) ---------------------- */
