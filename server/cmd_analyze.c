@@ -164,6 +164,9 @@ static cJSON *analysis_json(const sl_analysis *a, const sl_model *m) {
     add_num(pa, "min_stance_s", o->min_stance_s);
     add_num(pa, "max_stance_s", o->max_stance_s);
     cJSON_AddBoolToObject(pa, "analyse_walking", o->analyse_walking);
+    static const char *const ksi[] = {"never", "auto", "prefer"};
+    cJSON_AddStringToObject(pa, "kinematic_si",
+                            o->kinematic_si >= 0 && o->kinematic_si < 3 ? ksi[o->kinematic_si] : "?");
     static const char *const vm[] = {"prewindow", "polyfit", "naive"};
     cJSON_AddStringToObject(
         pa, "velocity_method",
@@ -216,9 +219,10 @@ static cJSON *analysis_json(const sl_analysis *a, const sl_model *m) {
         add_num(j, "toe_off", s->toe_off);
         add_num(j, "stance_time", s->stance_time);
         add_num(j, "strike_index", s->strike_index);
-        static const char *const srcs[] = {"none", "cop", "stated", "pattern"};
+        static const char *const srcs[] = {"none", "cop", "stated", "pattern", "kinematic"};
         cJSON_AddStringToObject(j, "si_source",
-                                s->si_source >= 0 && s->si_source < 4 ? srcs[s->si_source] : "?");
+                                s->si_source >= 0 && s->si_source < 5 ? srcs[s->si_source] : "?");
+        add_num(j, "foot_strike_angle_deg", s->foot_strike_angle);
         if (s->pattern[0])
             cJSON_AddStringToObject(j, "pattern", s->pattern);
         else
@@ -386,10 +390,14 @@ static void usage(void) {
             "usage: strikelab analyze FILE... [--subject subject.json] [--map map.json]\n"
             "         [--belt-speed V] [--si X | --pattern RFS|MFS|FFS]\n"
             "         [--velocity prewindow|polyfit|naive] [--cutoff HZ] [--force-cutoff HZ]\n"
-            "         [--threshold N] [--ssa] [--walking] [--compact]\n"
+            "         [--threshold N] [--ssa] [--walking] [--kinematic-si never|auto|prefer]\n"
+            "         [--compact]\n"
             "  A kinematics file and a force file given together are one trial.\n"
             "  --walking: analyse a trial classified as walking as if it were running\n"
-            "  (by default its strikes are flagged 'walking', without running indicators).\n");
+            "  (by default its strikes are flagged 'walking', without running indicators).\n"
+            "  --kinematic-si: SI from the foot strike angle for strikes without a plate:\n"
+            "  never, auto (default: when no --si / --pattern is given) or prefer (also\n"
+            "  over a stated SI or pattern).\n");
 }
 
 static int fail(const sl_error *e) {
@@ -457,6 +465,16 @@ int sl_cmd_analyze(int argc, char **argv) {
                                                           : -1;
             if (o.velocity_method < 0) {
                 fprintf(stderr, "strikelab analyze: --velocity is prewindow, polyfit or naive\n");
+                return 2;
+            }
+            i++;
+        } else if (!strcmp(a, "--kinematic-si")) {
+            o.kinematic_si = !strcmp(v, "never")    ? SL_KSI_NEVER
+                             : !strcmp(v, "auto")   ? SL_KSI_AUTO
+                             : !strcmp(v, "prefer") ? SL_KSI_PREFER
+                                                    : -1;
+            if (o.kinematic_si < 0) {
+                fprintf(stderr, "strikelab analyze: --kinematic-si is never, auto or prefer\n");
                 return 2;
             }
             i++;

@@ -130,6 +130,7 @@ static char *params_json(const sl_analysis *a) {
     add_num(o, "min_stance_s", p->min_stance_s);
     add_num(o, "max_stance_s", p->max_stance_s);
     cJSON_AddBoolToObject(o, "analyse_walking", p->analyse_walking);
+    cJSON_AddNumberToObject(o, "kinematic_si", p->kinematic_si);
     add_num(o, "belt_speed", p->belt_speed);
     cJSON_AddNumberToObject(o, "vertical_axis", a->vertical_axis);
     cJSON_AddNumberToObject(o, "progression_axis", a->progression_axis);

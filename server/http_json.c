@@ -278,7 +278,7 @@ static void put_pair(sl_http_text *t, double a, double b) {
 }
 
 void sl_http_strike_write(sl_http_text *t, const sl_db_strike *s, int with_state) {
-    static const char *const si_sources[] = {"none", "cop", "stated", "pattern"};
+    static const char *const si_sources[] = {"none", "cop", "stated", "pattern", "kinematic"};
     PUT_LIT(t, "{\"id\":");
     put_int(t, (long long)s->id);
     KEY(t, "trial_id");
@@ -298,7 +298,7 @@ void sl_http_strike_write(sl_http_text *t, const sl_db_strike *s, int with_state
     put_int(t, s->plate);
     KV_NUM(t, "si", s->si);
     KV_STR(t, "si_source",
-           s->si_source >= 0 && s->si_source < 4 ? si_sources[s->si_source] : "none");
+           s->si_source >= 0 && s->si_source < 5 ? si_sources[s->si_source] : "none");
     KV_STR(t, "pattern", s->effective_pattern ? s->effective_pattern : s->pattern);
     KV_STR(t, "measured_pattern", s->pattern);
     KEY(t, "label");

@@ -124,4 +124,23 @@ int sl_gait_classify(sl_gait_result *out, const sl_gait_contact *c, int n, sl_er
 int sl_pipe_gait(sl_analysis *a, sl_strike *s, int ns, const sl_pipeline_options *o,
                  sl_error *err);
 
+/* ---- foot strike angle (fsa.c) ------------------------------------------ */
+
+/* Mo et al. 2021's cut-offs (deg): FSA above RFS_MIN is a rearfoot strike,
+ * below FFS_MAX a forefoot strike, between a midfoot strike */
+#define SL_FSA_RFS_MIN_DEG 7.4
+#define SL_FSA_FFS_MAX_DEG (-0.8)
+/* the SI given for each pattern (as for a stated pattern) */
+#define SL_SI_TYPICAL_RFS 0.15
+#define SL_SI_TYPICAL_MFS 0.50
+#define SL_SI_TYPICAL_FFS 0.73
+
+/* The FSA (deg, toe up positive) of the model sole at the given ankle and
+ * foot points (sagittal frame, X forward, Y up). */
+int sl_foot_strike_angle(double *fsa_deg, const sl_sole *sole, const double ankle[2],
+                         const double foot[2], sl_error *err);
+
+/* SI and pattern from an FSA (the cut-offs above). */
+int sl_fsa_strike_index(double *si, const char **pattern, double fsa_deg, sl_error *err);
+
 #endif

@@ -49,6 +49,7 @@ void sl_pipeline_options_default(sl_pipeline_options *o) {
     o->kinematic_fit = 1;
     o->max_gap_s = 0.1;
     o->foot_vel_threshold = 0.2;
+    o->kinematic_si = SL_KSI_AUTO;
 }
 
 void sl_analysis_init(sl_analysis *a) {
@@ -556,6 +557,20 @@ static void analyse_strike(ctx *c, sl_strike *s, double cop_onset_x, double cop_
             s->si_source = SL_SI_COP;
         }
     }
+    /* the foot strike angle at onset (fsa.c), and the SI from it where asked */
+    {
+        double dt = s->onset - s->pre_impact_time;
+        double A[2] = {s->points[pa][0] + lab_vel[pa][0] * dt,
+                       s->points[pa][1] + lab_vel[pa][1] * dt};
+        double F[2] = {s->points[pf][0] + lab_vel[pf][0] * dt,
+                       s->points[pf][1] + lab_vel[pf][1] * dt};
+        if (sl_foot_strike_angle(&s->foot_strike_angle, &m->sole[foot], A, F, NULL))
+            s->foot_strike_angle = NAN;
+        const char *kp;
+        if (s->si_source == SL_SI_NONE && c->o.kinematic_si == SL_KSI_PREFER &&
+            sl_fsa_strike_index(&s->strike_index, &kp, s->foot_strike_angle, NULL) == SL_OK)
+            s->si_source = SL_SI_KINEMATIC;
+    }
     if (s->si_source == SL_SI_NONE) {
         if (!isnan(c->o.stated_si)) {
             s->strike_index = c->o.stated_si;
@@ -564,6 +579,10 @@ static void analyse_strike(ctx *c, sl_strike *s, double cop_onset_x, double cop_
             const char *sp = c->o.stated_pattern;
             s->strike_index = !strcmp(sp, "FFS") ? 0.73 : !strcmp(sp, "MFS") ? 0.50 : 0.15;
             s->si_source = SL_SI_PATTERN;
+        } else if (c->o.kinematic_si == SL_KSI_AUTO) {
+            const char *kp;
+            if (sl_fsa_strike_index(&s->strike_index, &kp, s->foot_strike_angle, NULL) == SL_OK)
+                s->si_source = SL_SI_KINEMATIC;
         }
     }
     if (s->si_source == SL_SI_NONE) {
@@ -811,6 +830,7 @@ static sl_strike *append_strike(sl_strike **strikes, int *ns, int *cap) {
     memset(s, 0, sizeof *s);
     s->strike_index = NAN;
     s->cop_onset = NAN;
+    s->foot_strike_angle = NAN;
     s->fit_rms_mm = NAN;
     return s;
 }
@@ -879,7 +899,8 @@ int sl_pipeline_analyze(sl_analysis *out, const sl_trial *t, const sl_model *m,
     if (!(c.o.kin_cutoff_hz > 0) || !(c.o.force_cutoff_hz >= 0) || !(c.o.force_threshold_n > 0) ||
         !(c.o.vel_window_s > 0 && c.o.vel_window_s <= 2.0) || !(c.o.min_stance_s >= 0) ||
         !(c.o.max_stance_s > c.o.min_stance_s) || !(c.o.max_gap_s >= 0) ||
-        c.o.velocity_method < 0 || c.o.velocity_method > 2 ||
+        c.o.velocity_method < 0 || c.o.velocity_method > 2 || c.o.kinematic_si < 0 ||
+        c.o.kinematic_si > 2 ||
         (!isnan(c.o.stated_si) && !(c.o.stated_si >= 0 && c.o.stated_si <= 1)) ||
         (isfinite(c.o.belt_speed) && fabs(c.o.belt_speed) > 30))
         return sl_error_set(err, SL_EINVAL, "options",
@@ -1269,8 +1290,8 @@ int sl_pipeline_analyze(sl_analysis *out, const sl_trial *t, const sl_model *m,
                 if (has_force) {
                     s->status = SL_STRIKE_OFF_PLATE;
                     snprintf(s->reason, sizeof s->reason,
-                             "not on a force plate (kinematic event); indicators only with a "
-                             "stated SI");
+                             "not on a force plate (kinematic event): SI from a stated SI or "
+                             "pattern, else from the foot strike angle");
                 }
                 analyse_strike(&c, s, NAN, 0.0, win);
             }

@@ -349,7 +349,9 @@ static void test_no_plate_stated_pattern(void **st) {
     sl_pipeline_options_default(&o);
     sl_analysis a;
     sl_analysis_init(&a);
-    /* without a stated pattern: strikes found, reason given */
+    /* without a stated pattern and without the SI from the foot strike
+     * angle (test_fsa.c tests that): strikes found, reason given */
+    o.kinematic_si = SL_KSI_NEVER;
     assert_int_equal(sl_pipeline_analyze(&a, &t, &m, &o, NULL), 0);
     assert_true(a.nstrikes >= truth->nstrikes - 2);
     int nosi = 0;

@@ -103,7 +103,17 @@ enum sl_si_source {
     SL_SI_NONE = 0,     /* no SI: indicators not computed */
     SL_SI_COP = 1,      /* centre of pressure at onset (force plate) */
     SL_SI_STATED = 2,   /* options.stated_si */
-    SL_SI_PATTERN = 3   /* options.stated_pattern: RFS 0.15, MFS 0.50, FFS 0.73 */
+    SL_SI_PATTERN = 3,  /* options.stated_pattern: RFS 0.15, MFS 0.50, FFS 0.73 */
+    SL_SI_KINEMATIC = 4 /* from the foot strike angle at contact (strikes without a
+                           plate; options.kinematic_si; docs/pipeline.md) */
+};
+
+/* When a strike without a centre of pressure takes its SI from the foot
+ * strike angle. */
+enum sl_kinematic_si {
+    SL_KSI_NEVER = 0,  /* never: no SI without a plate or a stated SI / pattern */
+    SL_KSI_AUTO = 1,   /* default: when no SI or pattern is stated */
+    SL_KSI_PREFER = 2  /* asked for: also over a stated SI or pattern */
 };
 
 /* How strikes are found from kinematics (docs/pipeline.md compares them). */
@@ -155,6 +165,7 @@ typedef struct sl_pipeline_options {
     double foot_vel_threshold; /* 0.2 m/s: SL_KEV_FVA onset needs the foot centre's
                                  vertical velocity below -this */
     int kin_event_method;     /* enum sl_kin_event_method, for strikes without a plate */
+    int kinematic_si;         /* enum sl_kinematic_si, SL_KSI_AUTO */
     int analyse_walking;      /* 0: a trial classified as walking (sl_analysis.gait) is
                                  stored and flagged, its strikes SL_STRIKE_WALKING without
                                  impact or model indicators; 1: analysed as running */
@@ -213,6 +224,9 @@ typedef struct sl_strike {
     int si_source;            /* enum sl_si_source */
     char pattern[4];          /* "RFS"/"MFS"/"FFS", "" if no SI */
     double cop_onset;         /* m, X of the centre of pressure at onset (NaN) */
+    double foot_strike_angle; /* deg, the model sole's angle to the ground at onset, toe
+                                 up positive (Altman and Davis 2012); NaN without the
+                                 contact foot's ankle and foot points */
 
     /* force indices (NaN without a plate), after Lieberman et al. 2010 */
     int has_force;
