@@ -1301,7 +1301,9 @@ int sl_pipeline_analyze(sl_analysis *out, const sl_trial *t, const sl_model *m,
         note(out->warnings, sizeof out->warnings,
              "more than 512 strikes: only the first 512 found are analysed (split the trial)");
     qsort(strikes, (size_t)ns, sizeof *strikes, cmp_strike);
-    sl_pipe_gait(out, strikes, ns, &c.o, NULL); /* gait.c: running, walking, unknown */
+    status = sl_pipe_gait(out, strikes, ns, &c.o, err); /* gait.c: running, walking, unknown */
+    if (status)
+        goto done;
     /* the trial's fit quality: about 100 frames spread evenly over it */
     if (has_kin && c.o.kinematic_fit) {
         size_t step = c.nf / 100 > 0 ? c.nf / 100 : 1;

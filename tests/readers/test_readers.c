@@ -110,6 +110,23 @@ static void test_rbds_fixture(void **state) {
     assert_non_null(strstr(e.message, "7 values, expected 8"));
 }
 
+/* warnings append with "; " and never overflow */
+static void test_warn(void **state) {
+    (void)state;
+    sl_trial t;
+    sl_trial_init(&t);
+    assert_string_equal(t.warnings, "");
+    sl_trial_warn(&t, "one");
+    sl_trial_warn(&t, "two %s", "x");
+    assert_string_equal(t.warnings, "one; two x");
+    for (int i = 0; i < 100; i++)
+        sl_trial_warn(&t, "a long sentence to fill the warnings buffer, number %d", i);
+    assert_true(strlen(t.warnings) < sizeof t.warnings);
+    assert_int_equal(strncmp(t.warnings, "one; two x; a long", 18), 0);
+    sl_trial_free(&t);
+    assert_string_equal(t.warnings, "");
+}
+
 static void test_merge(void **state) {
     (void)state;
     sl_trial k, f, g;
@@ -119,7 +136,11 @@ static void test_merge(void **state) {
     sl_trial_init(&g);
     assert_int_equal(any(&k, TRC, "a.trc", &e), SL_OK);
     assert_int_equal(any(&f, MOT, "a.mot", &e), SL_OK);
+    /* the merged file's warnings come along, after dst's own */
+    sl_trial_warn(&k, "a.trc: first");
+    sl_trial_warn(&f, "a.mot: second %d", 2);
     assert_int_equal(sl_trial_merge(&k, &f, &e), SL_OK);
+    assert_string_equal(k.warnings, "a.trc: first; a.mot: second 2");
     assert_int_equal(k.npoints, 1);
     assert_int_equal(k.nplates, 1);
     assert_true(k.force_rate == 1000 && k.point_rate == 100);
@@ -320,6 +341,7 @@ int main(void) {
         cmocka_unit_test(test_number_parser_matches_strtod),
         cmocka_unit_test(test_dispatch_text),
         cmocka_unit_test(test_rbds_fixture),
+        cmocka_unit_test(test_warn),
         cmocka_unit_test(test_merge),
         cmocka_unit_test(test_real_rbds),
         cmocka_unit_test(test_real_dispatch_c3d_and_pairs),
