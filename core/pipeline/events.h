@@ -1,7 +1,8 @@
-/* events.h: contact events on a force plate (events.c) and the gait of a
- * trial from its contacts (gait.c). Internal to the pipeline (not public
- * API); decisions and measurements in docs/pipeline.md, "Contact events and
- * gait". */
+/* events.h: contact events on a force plate (events.c), the gait of a
+ * trial from its contacts (gait.c) and the foot strike angle with the SI
+ * from it (fsa.c). Internal to the pipeline (not public API); decisions and
+ * measurements in docs/pipeline.md, "Contact events and gait" and
+ * "Kinematics-only trials". */
 #ifndef SL_PIPELINE_EVENTS_H
 #define SL_PIPELINE_EVENTS_H
 
