@@ -135,6 +135,8 @@ static char *params_json(const sl_analysis *a, const void *static_trial) {
     add_num(o, "force_threshold_n", p->force_threshold_n);
     add_num(o, "min_stance_s", p->min_stance_s);
     add_num(o, "max_stance_s", p->max_stance_s);
+    cJSON_AddBoolToObject(o, "analyse_walking", p->analyse_walking);
+    cJSON_AddNumberToObject(o, "kinematic_si", p->kinematic_si);
     add_num(o, "belt_speed", p->belt_speed);
     cJSON_AddNumberToObject(o, "vertical_axis", a->vertical_axis);
     cJSON_AddNumberToObject(o, "progression_axis", a->progression_axis);
@@ -182,6 +184,12 @@ static char *quality_json(const sl_analysis *a) {
     cJSON_AddStringToObject(o, "missing_labels", a->missing_labels);
     cJSON_AddStringToObject(o, "warnings", a->warnings);
     sl_jc_json_add(o, a);
+    /* gait (readers) */
+    cJSON_AddStringToObject(o, "gait", sl_gait_name(a->gait));
+    cJSON_AddStringToObject(o, "gait_reason", a->gait_reason);
+    add_num(o, "gait_median_stance_s", a->gait_median_stance_s);
+    cJSON_AddNumberToObject(o, "gait_double_support", a->gait_double_support);
+    cJSON_AddNumberToObject(o, "gait_flight_phases", a->gait_flights);
     char *s = cJSON_PrintUnformatted(o);
     cJSON_Delete(o);
     return s;

@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "http.h"
+#include "strikelab/pipeline.h"
 
 static const char *const variant_names[SL_DB_NVARIANT] = {"full", "hat", "4seg", "3seg", "2seg"};
 
@@ -278,9 +279,7 @@ static void put_pair(sl_http_text *t, double a, double b) {
 }
 
 void sl_http_strike_write(sl_http_text *t, const sl_db_strike *s, int with_state) {
-    static const char *const status_names[] = {"ok",   "no_si",         "off_plate",    "gap",
-                                               "edge", "no_kinematics", "foot_unknown", "model"};
-    static const char *const si_sources[] = {"none", "cop", "stated", "pattern"};
+    static const char *const si_sources[] = {"none", "cop", "stated", "pattern", "kinematic"};
     PUT_LIT(t, "{\"id\":");
     put_int(t, (long long)s->id);
     KEY(t, "trial_id");
@@ -289,7 +288,7 @@ void sl_http_strike_write(sl_http_text *t, const sl_db_strike *s, int with_state
     put_int(t, (long long)s->subject_id);
     KV_STR(t, "subject_code", s->subject_code);
     KV_STR(t, "condition", s->condition);
-    KV_STR(t, "status", s->status >= 0 && s->status < 8 ? status_names[s->status] : "unknown");
+    KV_STR(t, "status", sl_strike_status_name(s->status)); /* "unknown" out of range */
     KV_STR(t, "reason", s->reason);
     KV_STR(t, "foot", s->foot == 0 ? "left" : s->foot == 1 ? "right" : "unknown");
     KV_NUM(t, "onset", s->onset);
@@ -300,7 +299,7 @@ void sl_http_strike_write(sl_http_text *t, const sl_db_strike *s, int with_state
     put_int(t, s->plate);
     KV_NUM(t, "si", s->si);
     KV_STR(t, "si_source",
-           s->si_source >= 0 && s->si_source < 4 ? si_sources[s->si_source] : "none");
+           s->si_source >= 0 && s->si_source < 5 ? si_sources[s->si_source] : "none");
     KV_STR(t, "pattern", s->effective_pattern ? s->effective_pattern : s->pattern);
     KV_STR(t, "measured_pattern", s->pattern);
     KEY(t, "label");

@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "events.h"
 #include "pipeline_internal.h"
 #include "strikelab/jc.h"
 
@@ -26,7 +27,8 @@ const char *sl_pipeline_variant_name(int v) {
 
 const char *sl_strike_status_name(int status) {
     static const char *const n[] = {"ok",   "no_si",         "off_plate",    "gap",
-                                    "edge", "no_kinematics", "foot_unknown", "model"};
+                                    "edge", "no_kinematics", "foot_unknown", "model",
+                                    "walking"};
     return status >= 0 && status < (int)(sizeof n / sizeof n[0]) ? n[status] : "unknown";
 }
 
@@ -37,7 +39,7 @@ void sl_pipeline_options_default(sl_pipeline_options *o) {
     o->filter_order = 4;
     o->force_threshold_n = 20.0;
     o->min_stance_s = 0.08;
-    o->max_stance_s = 1.5;
+    o->max_stance_s = 3.0;
     o->belt_speed = NAN;
     o->vertical_axis = -1;
     o->progression_axis = -1;
@@ -48,6 +50,7 @@ void sl_pipeline_options_default(sl_pipeline_options *o) {
     o->kinematic_fit = 1;
     o->max_gap_s = 0.1;
     o->foot_vel_threshold = 0.2;
+    o->kinematic_si = SL_KSI_AUTO;
 }
 
 void sl_analysis_init(sl_analysis *a) {
@@ -555,6 +558,20 @@ static void analyse_strike(ctx *c, sl_strike *s, double cop_onset_x, double cop_
             s->si_source = SL_SI_COP;
         }
     }
+    /* the foot strike angle at onset (fsa.c), and the SI from it where asked */
+    {
+        double dt = s->onset - s->pre_impact_time;
+        double A[2] = {s->points[pa][0] + lab_vel[pa][0] * dt,
+                       s->points[pa][1] + lab_vel[pa][1] * dt};
+        double F[2] = {s->points[pf][0] + lab_vel[pf][0] * dt,
+                       s->points[pf][1] + lab_vel[pf][1] * dt};
+        if (sl_foot_strike_angle(&s->foot_strike_angle, &m->sole[foot], A, F, NULL))
+            s->foot_strike_angle = NAN;
+        const char *kp;
+        if (s->si_source == SL_SI_NONE && c->o.kinematic_si == SL_KSI_PREFER &&
+            sl_fsa_strike_index(&s->strike_index, &kp, s->foot_strike_angle, NULL) == SL_OK)
+            s->si_source = SL_SI_KINEMATIC;
+    }
     if (s->si_source == SL_SI_NONE) {
         if (!isnan(c->o.stated_si)) {
             s->strike_index = c->o.stated_si;
@@ -563,6 +580,10 @@ static void analyse_strike(ctx *c, sl_strike *s, double cop_onset_x, double cop_
             const char *sp = c->o.stated_pattern;
             s->strike_index = !strcmp(sp, "FFS") ? 0.73 : !strcmp(sp, "MFS") ? 0.50 : 0.15;
             s->si_source = SL_SI_PATTERN;
+        } else if (c->o.kinematic_si == SL_KSI_AUTO) {
+            const char *kp;
+            if (sl_fsa_strike_index(&s->strike_index, &kp, s->foot_strike_angle, NULL) == SL_OK)
+                s->si_source = SL_SI_KINEMATIC;
         }
     }
     if (s->si_source == SL_SI_NONE) {
@@ -810,6 +831,7 @@ static sl_strike *append_strike(sl_strike **strikes, int *ns, int *cap) {
     memset(s, 0, sizeof *s);
     s->strike_index = NAN;
     s->cop_onset = NAN;
+    s->foot_strike_angle = NAN;
     s->fit_rms_mm = NAN;
     return s;
 }
@@ -884,7 +906,8 @@ int sl_pipeline_analyze_with_static(sl_analysis *out, const sl_trial *t, const s
     if (!(c.o.kin_cutoff_hz > 0) || !(c.o.force_cutoff_hz >= 0) || !(c.o.force_threshold_n > 0) ||
         !(c.o.vel_window_s > 0 && c.o.vel_window_s <= 2.0) || !(c.o.min_stance_s >= 0) ||
         !(c.o.max_stance_s > c.o.min_stance_s) || !(c.o.max_gap_s >= 0) ||
-        c.o.velocity_method < 0 || c.o.velocity_method > 2 ||
+        c.o.velocity_method < 0 || c.o.velocity_method > 2 || c.o.kinematic_si < 0 ||
+        c.o.kinematic_si > 2 ||
         (!isnan(c.o.stated_si) && !(c.o.stated_si >= 0 && c.o.stated_si <= 1)) ||
         (isfinite(c.o.belt_speed) && fabs(c.o.belt_speed) > 30))
         return sl_error_set(err, SL_EINVAL, "options",
@@ -920,6 +943,8 @@ int sl_pipeline_analyze_with_static(sl_analysis *out, const sl_trial *t, const s
                             : (double)(t->nforce - 1) / t->force_rate;
     out->body_mass = m->body_mass;
     out->warnings[0] = 0;
+    if (t->warnings[0]) /* the reader's: frames missing, plates dropped */
+        note(out->warnings, sizeof out->warnings, t->warnings);
     c.belt = isfinite(c.o.belt_speed)  ? c.o.belt_speed
              : isfinite(t->belt_speed) ? t->belt_speed
                                        : 0.0;
@@ -1138,12 +1163,16 @@ int sl_pipeline_analyze_with_static(sl_analysis *out, const sl_trial *t, const s
     if (has_force) {
         size_t n = t->nforce;
         double fr = t->force_rate;
-        fyf = malloc(n * 2 * sizeof *fyf);
+        fyf = malloc(n * 3 * sizeof *fyf);
         if (!fyf) {
             status = sl_error_set(err, SL_ENOMEM, NULL, "out of memory");
             goto done;
         }
-        double *raw = fyf + n;
+        double *raw = fyf + n, *evwork = fyf + 2 * n;
+        int nshort = 0, nlight = 0;
+        char nobase[64] = "";
+        sl_plate_event_params ep;
+        sl_pipe_event_params(&ep, &c.o, fr, m->body_mass);
         for (int pl = 0; pl < t->nplates && ns < MAX_EVENTS; pl++) {
             const sl_trial_plate *P = &t->plates[pl];
             if (!P->force)
@@ -1159,14 +1188,24 @@ int sl_pipeline_analyze_with_static(sl_analysis *out, const sl_trial *t, const s
             if (!finite)
                 note(out->warnings, sizeof out->warnings,
                      "non-finite force samples were read as 0 N");
+            /* events on the baseline-corrected force (raw is corrected in
+             * place); the force indices use the same corrected signal */
+            sl_force_event ev[MAX_EVENTS];
+            sl_plate_event_stats est;
+            int ne = 0;
+            status = sl_plate_events(ev, MAX_EVENTS, &ne, &est, raw, n, &ep, evwork, err);
+            if (status)
+                goto done;
+            nshort += est.rejected_short;
+            nlight += est.rejected_light;
+            if (!est.baseline_ok) {
+                size_t l = strlen(nobase);
+                snprintf(nobase + l, sizeof nobase - l, "%s%d", l ? ", " : "", pl + 1);
+            }
             memcpy(fyf, raw, n * sizeof *fyf);
             double fc = c.o.force_cutoff_hz;
             if (fc > 0 && fc < 0.5 * fr && n > SL_FILTER_PADLEN + 1)
                 sl_filter_lowpass(fyf, 1, fyf, 1, n, fr, fc, c.work, c.nwork, NULL);
-            sl_force_event ev[MAX_EVENTS];
-            int ne = sl_force_events(ev, MAX_EVENTS, raw, 1, n, c.o.force_threshold_n,
-                                     (size_t)ceil(c.o.min_stance_s * fr),
-                                     (size_t)floor(c.o.max_stance_s * fr));
             for (int k = 0; k < ne && ns < MAX_EVENTS; k++) {
                 sl_strike *s = append_strike(&strikes, &ns, &cap);
                 if (!s) {
@@ -1273,6 +1312,7 @@ int sl_pipeline_analyze_with_static(sl_analysis *out, const sl_trial *t, const s
                 }
             }
         }
+        sl_pipe_event_notes(out->warnings, sizeof out->warnings, nshort, nlight, nobase);
     }
     /* kinematic events not on a plate */
     if (has_kin) {
@@ -1302,8 +1342,8 @@ int sl_pipeline_analyze_with_static(sl_analysis *out, const sl_trial *t, const s
                 if (has_force) {
                     s->status = SL_STRIKE_OFF_PLATE;
                     snprintf(s->reason, sizeof s->reason,
-                             "not on a force plate (kinematic event); indicators only with a "
-                             "stated SI");
+                             "not on a force plate (kinematic event): SI from a stated SI or "
+                             "pattern, else from the foot strike angle");
                 }
                 analyse_strike(&c, s, NAN, 0.0, win);
             }
@@ -1313,6 +1353,9 @@ int sl_pipeline_analyze_with_static(sl_analysis *out, const sl_trial *t, const s
         note(out->warnings, sizeof out->warnings,
              "more than 512 strikes: only the first 512 found are analysed (split the trial)");
     qsort(strikes, (size_t)ns, sizeof *strikes, cmp_strike);
+    status = sl_pipe_gait(out, strikes, ns, &c.o, err); /* gait.c: running, walking, unknown */
+    if (status)
+        goto done;
     /* the trial's fit quality: about 100 frames spread evenly over it */
     if (has_kin && c.o.kinematic_fit) {
         size_t step = c.nf / 100 > 0 ? c.nf / 100 : 1;
