@@ -299,6 +299,10 @@ int sl_trial_merge(sl_trial *dst, sl_trial *src, sl_error *err) {
         dst->vertical_axis = src->vertical_axis;
     if (isnan(dst->belt_speed))
         dst->belt_speed = src->belt_speed;
+    if (isnan(dst->body_mass))
+        dst->body_mass = src->body_mass;
+    if (isnan(dst->height))
+        dst->height = src->height;
     if (!dst->subject[0])
         memcpy(dst->subject, src->subject, sizeof dst->subject);
     if (!dst->condition[0])

@@ -10,6 +10,8 @@ void sl_trial_init(sl_trial *t) {
     t->first_frame = 1;
     t->vertical_axis = 2;
     t->belt_speed = NAN;
+    t->body_mass = NAN;
+    t->height = NAN;
 }
 
 void sl_trial_free(sl_trial *t) {

@@ -67,6 +67,8 @@ typedef struct sl_trial {
 
     /* metadata the file carries (CSV "# key: value", C3D SUBJECTS, ...) */
     double belt_speed;       /* m/s, NaN if not given */
+    double body_mass;        /* kg, NaN if not given (C3D PROCESSING:Bodymass ...) */
+    double height;           /* m, NaN if not given (C3D PROCESSING:Height ...) */
     char subject[64];
     char condition[32];
 } sl_trial;
