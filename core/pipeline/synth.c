@@ -27,16 +27,17 @@ typedef struct pattern_par {
     double vq[2];    /* m/s, pre-impact velocity of the contact point (belt frame) */
     double omega;    /* rad/s, pre-impact angular rate of the foot */
     double f_trans;  /* BW, amplitude of the impact transient */
-    double f_active; /* BW, active peak */
     double hip_h0;   /* m, mean hip height */
 } pattern_par;
 
 static const pattern_par PAT_RFS = {0.15, 0.16, 21.0 * DEG, 0.16, {0.77, -0.58},
-                                    -3.0, 1.0,  2.4,        0.88};
+                                    -3.0, 1.0,  0.88};
 static const pattern_par PAT_MFS = {0.50, 0.20, 3.0 * DEG, 0.10, {0.45, -0.65},
-                                    -1.0, 0.4,  2.45,      0.85};
+                                    -1.0, 0.4,  0.85};
 static const pattern_par PAT_FFS = {0.73, 0.22, -10.0 * DEG, 0.22, {0.18, -0.72},
-                                    2.0,  0.0,  2.5,         0.815};
+                                    2.0,  0.0,  0.815};
+
+static double transient_shape(double t, double ti);
 
 typedef struct gen {
     sl_synth_params p;
@@ -53,6 +54,8 @@ typedef struct gen {
     double sole_dir_local; /* angle of the sole (heel->toe) in the hindfoot frame */
     double sole_len[2];
     double duration;
+    double f_active; /* BW, the active peak's coefficient: set so that the mean
+                        vertical force over a step is the body weight */
 } gen;
 
 static double onset_of(const gen *g, int k) {
@@ -306,6 +309,17 @@ static int setup(gen *g, const sl_synth_params *p, sl_error *err) {
      * a frame, which is never within 30% of a frame of a sample */
     double fr = 1.0 / p->point_rate;
     g->Ts = floor(g->Ts / fr + 0.5) * fr;
+    /* the plates see the body weight: over one step (a stance and a flight)
+     * the vertical impulse is bw Ts (the runner's vertical momentum repeats
+     * every step), so the active part carries what the transient does not:
+     * f_active tc 2/pi + f_trans I_tr = Ts (the 8% ripple integrates to 0) */
+    {
+        const int nq = 4000;
+        double itr = 0;
+        for (int q = 0; q < nq; q++)
+            itr += transient_shape((q + 0.5) * g->tc / nq, 0.12 * g->tc) * g->tc / nq;
+        g->f_active = (g->Ts - g->pat.f_trans * itr) / (g->tc * 2.0 / PI);
+    }
     int n = p->nstrikes;
     if (p->duration > 0) {
         if (p->duration > 600)
@@ -384,7 +398,7 @@ static void grf(const gen *g, double t, double *fy, double *fx) {
     double u = t / g->tc;
     double act = sin(PI * u);
     double tr = transient_shape(t, 0.12 * g->tc);
-    *fy = g->bw * (g->pat.f_active * act * (1.0 + 0.08 * sin(2 * PI * u)) + g->pat.f_trans * tr);
+    *fy = g->bw * (g->f_active * act * (1.0 + 0.08 * sin(2 * PI * u)) + g->pat.f_trans * tr);
     *fx = g->bw * (-0.35 * sin(2 * PI * u) - 0.25 * g->pat.f_trans * tr);
 }
 
@@ -397,7 +411,13 @@ static double cop_x(const gen *g, int k, double t) {
     if (u > 1)
         u = 1;
     double sm = u * u * (3 - 2 * u);
-    double s = g->si + (0.95 - g->si) * sm;
+    /* blend in a uniform roll so that the COP leaves the contact point at
+     * cop_onset_speed (m/s along the sole; 0: from rest) */
+    double run = (0.95 - g->si) * g->sole_len[g->foot_of[k + 2]];
+    double w = run > 0 ? g->p.cop_onset_speed * g->tc / run : 0.0;
+    if (w > 1)
+        w = 1;
+    double s = g->si + (0.95 - g->si) * ((1 - w) * sm + w * u);
     double P2[2], th, loc[2];
     stance_pose(g, k, u, P2, &th);
     sole_local(g, g->foot_of[k + 2], s, loc);

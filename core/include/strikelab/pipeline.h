@@ -343,6 +343,9 @@ typedef struct sl_synth_params {
     int first_foot;         /* SL_FOOT_RIGHT */
     unsigned seed;          /* noise seed (1) */
     double body_mass;       /* kg; 0: the default model's 71.439 */
+    double cop_onset_speed; /* m/s, forward speed of the centre of pressure along
+                               the sole at onset (0: it starts from rest; real heel
+                               strikes: 0.5-1) */
 } sl_synth_params;
 
 void sl_synth_params_default(sl_synth_params *p);
