@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "pipeline_internal.h"
+#include "strikelab/runner.h"
 
 /* A trial whose kinematic fit leaves more than this RMS residual (mm) is
  * flagged: its points do not fit the model's lengths (docs/pipeline.md). */
@@ -443,8 +444,8 @@ static void list_points(char *buf, size_t n, const sl_model *m, unsigned mask) {
 
 /* the pre-impact state, SI and indicators of one strike whose onset,
  * foot and (maybe) COP are set */
-static void analyse_strike(ctx *c, sl_strike *s, double cop_onset_x, double cop_ground_y,
-                           double *win) {
+static void analyse_strike(ctx *c, sl_strike *s, double cop_onset_x, double cop_sd,
+                           double cop_ground_y, double *win) {
     const sl_model *m = c->m;
     int foot = s->foot;
     for (int p = 0; p < SL_NPOINT; p++)
@@ -552,6 +553,11 @@ static void analyse_strike(ctx *c, sl_strike *s, double cop_onset_x, double cop_
             double loc[2] = {dx * ux + dy * uy, -dx * uy + dy * ux};
             s->strike_index = sl_sole_strike_index(&m->sole[foot], loc);
             s->si_source = SL_SI_COP;
+            /* the COP's uncertainty carried through the projection */
+            if (isfinite(cop_sd)) {
+                double loc2[2] = {loc[0] + cop_sd * ux, loc[1] - cop_sd * uy};
+                s->si_sd = fabs(sl_sole_strike_index(&m->sole[foot], loc2) - s->strike_index);
+            }
         }
     }
     if (s->si_source == SL_SI_NONE) {
@@ -810,6 +816,7 @@ static sl_strike *append_strike(sl_strike **strikes, int *ns, int *cap) {
     s->strike_index = NAN;
     s->cop_onset = NAN;
     s->fit_rms_mm = NAN;
+    s->si_sd = NAN;
     return s;
 }
 
@@ -850,6 +857,29 @@ static int foot_on_plate(const sl_trial_plate *P, const double *A, const double 
             return 0;
     }
     return 1;
+}
+
+/* squared fit residuals of about 100 frames spread over the trial with
+ * model fm, summed per point into res_sum / res_n */
+static void fit_quality(const ctx *c, const sl_model *fm, double res_sum[SL_NPOINT],
+                        long res_n[SL_NPOINT]) {
+    size_t step = c->nf / 100 > 0 ? c->nf / 100 : 1;
+    for (size_t f = 0; f < c->nf; f += step) {
+        double meas[SL_NPOINT][2], fo[SL_NPOINT][2], res2[SL_NPOINT];
+        unsigned okf = 0;
+        for (int p = 0; p < SL_NPOINT; p++) {
+            meas[p][0] = S_at(c, f, p)[0];
+            meas[p][1] = S_at(c, f, p)[1];
+            if ((c->present & (1u << p)) && !isnan(meas[p][0]) && !isnan(meas[p][1]))
+                okf |= 1u << p;
+        }
+        if (fit_frame(fm, (const double(*)[2])meas, okf, fo, res2) > 1)
+            for (int p = 0; p < SL_NPOINT; p++)
+                if ((okf & (1u << p)) && !isnan(res2[p])) {
+                    res_sum[p] += res2[p];
+                    res_n[p]++;
+                }
+    }
 }
 
 static int cmp_strike(const void *a, const void *b) {
@@ -919,6 +949,8 @@ int sl_pipeline_analyze(sl_analysis *out, const sl_trial *t, const sl_model *m,
     out->belt_speed = c.belt;
     out->treadmill = c.belt != 0.0;
     out->rms_residual_total_mm = NAN;
+    out->fit_rms_given_mm = NAN;
+    const sl_model *given_model = m;
     memset(out->point_gap_frames, 0, sizeof out->point_gap_frames);
     memset(out->variant_skipped, 0, sizeof out->variant_skipped);
     memset(out->missing_labels, 0, sizeof out->missing_labels);
@@ -993,10 +1025,6 @@ int sl_pipeline_analyze(sl_analysis *out, const sl_trial *t, const sl_model *m,
             }
         }
         pick_axes(&c, P3, out);
-        if (c.stationary && c.belt == 0.0)
-            note(out->warnings, sizeof out->warnings,
-                 "the hip travels less than 0.5 m/s: a treadmill? without its belt speed the "
-                 "velocities are in the lab frame (give the belt speed)");
         for (size_t f = 0; f < c.nf; f++)
             for (int p = 0; p < SL_NPOINT; p++) {
                 const double *x = P3 + (f * SL_NPOINT + (size_t)p) * 3;
@@ -1052,6 +1080,20 @@ int sl_pipeline_analyze(sl_analysis *out, const sl_trial *t, const sl_model *m,
     out->vertical_axis = c.vaxis;
     out->progression_axis = c.paxis;
     out->progression_sign = c.psign;
+
+    /* runner model (runner): body mass, belt speed and the model used, each
+     * with its source (runner_stage.c) */
+    sl_model rm;
+    {
+        double mass;
+        sl_pipe_body_mass(out, &mass, t, m, &c.o, c.vaxis);
+        sl_pipe_belt_speed(out, &c.belt, t, &c.o, c.stationary, c.S, c.nf, c.rate);
+        status = sl_pipe_runner_model(out, &rm, m, mass, t, &c.o, P3, c.nf, c.vaxis, c.paxis, err);
+        if (status)
+            goto done;
+        given_model = m;
+        m = c.m = &rm;
+    }
 
     /* trial-level variant availability (either foot) */
     for (int v = 0; v < SL_NVARIANT; v++) {
@@ -1140,27 +1182,29 @@ int sl_pipeline_analyze(sl_analysis *out, const sl_trial *t, const sl_model *m,
                     s->F_imp = s->t_imp = s->loading_rate = s->avg_loading_rate = NAN;
                     s->active_peak = s->t_active = s->impulse_y = NAN;
                 }
-                /* COP at onset: median X over the first 5 ms loaded */
-                double cx[64], cy = NAN, cl = NAN;
+                /* COP at onset: the first loaded samples, back to the
+                 * refined onset (si_onset.c, c.o.si_method) */
+                double cx[SL_SI_MAX_SAMPLES], ct[SL_SI_MAX_SAMPLES], cy = NAN, cl = NAN;
+                double cop_sd = NAN;
                 int ncx = 0;
-                size_t k1 = ev[k].on + (size_t)ceil(0.005 * fr);
-                for (size_t q = ev[k].on; q <= k1 && q < n && ncx < 64; q++) {
+                size_t k1 = ev[k].on + (size_t)ceil(SL_SI_FIT_WINDOW_S * fr);
+                if (k1 < ev[k].on + SL_SI_MIN_SAMPLES - 1)
+                    k1 = ev[k].on + SL_SI_MIN_SAMPLES - 1;
+                for (size_t q = ev[k].on; q <= k1 && q < n && ncx < SL_SI_MAX_SAMPLES; q++) {
                     const double *cp = P->cop ? P->cop + 3 * q : NULL;
                     if (cp && isfinite(cp[c.paxis]) && isfinite(cp[c.vaxis])) {
                         /* in the belt frame: on a treadmill the COP travels
                          * backward with the belt */
-                        cx[ncx++] = c.psign * cp[c.paxis] + c.belt * ((double)q - (double)on) / fr;
+                        ct[ncx] = ((double)q - (double)on) / fr;
+                        cx[ncx] = c.psign * cp[c.paxis] + c.belt * ct[ncx];
+                        ncx++;
                         cy = cp[c.vaxis];
                         cl = cp[c.laxis];
                     }
                 }
-                for (int a = 1; a < ncx; a++)
-                    for (int b = a; b > 0 && cx[b - 1] > cx[b]; b--) {
-                        double tmp = cx[b];
-                        cx[b] = cx[b - 1];
-                        cx[b - 1] = tmp;
-                    }
-                s->cop_onset = ncx ? cx[ncx / 2] : NAN;
+                s->cop_onset = NAN;
+                if (ncx > 0)
+                    sl_cop_onset_fit(&s->cop_onset, &cop_sd, ct, cx, ncx, c.o.si_method, NULL);
                 if (!has_kin) {
                     s->status = SL_STRIKE_NO_KINEMATICS;
                     snprintf(s->reason, sizeof s->reason,
@@ -1204,7 +1248,7 @@ int sl_pipeline_analyze(sl_analysis *out, const sl_trial *t, const sl_model *m,
                 fmatched_foot[nfm++] = s->foot;
                 double keep = s->onset;
                 s->onset = onset_refined; /* the pre-impact frame precedes the true contact */
-                analyse_strike(&c, s, s->cop_onset, isnan(cy) ? 0.0 : cy, win);
+                analyse_strike(&c, s, s->cop_onset, cop_sd, isnan(cy) ? 0.0 : cy, win);
                 s->onset = keep;
                 int fr_foot = s->foot == SL_FOOT_RIGHT;
                 const double *A =
@@ -1253,7 +1297,7 @@ int sl_pipeline_analyze(sl_analysis *out, const sl_trial *t, const sl_model *m,
                              "not on a force plate (kinematic event); indicators only with a "
                              "stated SI");
                 }
-                analyse_strike(&c, s, NAN, 0.0, win);
+                analyse_strike(&c, s, NAN, NAN, 0.0, win);
             }
         }
     }
@@ -1261,25 +1305,16 @@ int sl_pipeline_analyze(sl_analysis *out, const sl_trial *t, const sl_model *m,
         note(out->warnings, sizeof out->warnings,
              "more than 512 strikes: only the first 512 found are analysed (split the trial)");
     qsort(strikes, (size_t)ns, sizeof *strikes, cmp_strike);
-    /* the trial's fit quality: about 100 frames spread evenly over it */
+    /* the trial's fit quality: about 100 frames spread evenly over it, with
+     * the model used and (for the record) with the caller's lengths */
     if (has_kin && c.o.kinematic_fit) {
-        size_t step = c.nf / 100 > 0 ? c.nf / 100 : 1;
-        for (size_t f = 0; f < c.nf; f += step) {
-            double meas[SL_NPOINT][2], fo[SL_NPOINT][2], res2[SL_NPOINT];
-            unsigned okf = 0;
-            for (int p = 0; p < SL_NPOINT; p++) {
-                meas[p][0] = S_at(&c, f, p)[0];
-                meas[p][1] = S_at(&c, f, p)[1];
-                if ((c.present & (1u << p)) && !isnan(meas[p][0]) && !isnan(meas[p][1]))
-                    okf |= 1u << p;
-            }
-            if (fit_frame(m, (const double(*)[2])meas, okf, fo, res2) > 1)
-                for (int p = 0; p < SL_NPOINT; p++)
-                    if ((okf & (1u << p)) && !isnan(res2[p])) {
-                        c.res_sum[p] += res2[p];
-                        c.res_n[p]++;
-                    }
-        }
+        fit_quality(&c, m, c.res_sum, c.res_n);
+        double gs[SL_NPOINT] = {0}, gt = 0;
+        long gn[SL_NPOINT] = {0}, gtn = 0;
+        fit_quality(&c, given_model, gs, gn);
+        for (int p = 0; p < SL_NPOINT; p++)
+            gt += gs[p], gtn += gn[p];
+        out->fit_rms_given_mm = gtn ? 1000.0 * sqrt(gt / gtn) : NAN;
     }
     double tot = 0;
     long totn = 0;

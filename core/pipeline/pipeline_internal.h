@@ -33,4 +33,25 @@ int sl_force_events(sl_force_event *ev, int max, const double *fy, size_t stride
 void sl_pipe_sha256_force_portable(int on);
 int sl_pipe_sha256_accelerated(void);
 
+/* The runner stage (runner_stage.c, docs/pipeline.md): the body mass and
+ * its source (out->body_mass_source, out->body_mass_grf ...; warnings
+ * appended to out->warnings). vaxis: the lab's vertical axis. */
+int sl_pipe_body_mass(sl_analysis *out, double *mass, const sl_trial *t, const sl_model *given,
+                      const sl_pipeline_options *o, int vaxis);
+
+/* The belt speed and its source; S[nf][SL_NPOINT][2] the sagittal lab-frame
+ * points (NULL without kinematics); stationary: the hip hardly travels. Sets
+ * out->belt_speed, out->treadmill. */
+int sl_pipe_belt_speed(sl_analysis *out, double *belt, const sl_trial *t,
+                       const sl_pipeline_options *o, int stationary, const double *S, size_t nf,
+                       double rate);
+
+/* The model the analysis uses: the caller's (given) or the runner's own from
+ * the trajectories P3[nf][SL_NPOINT][3] (NULL without kinematics), with
+ * body mass mass. Sets out->model_source, segment_length, measured_length*,
+ * lengths_robust, body_mass. */
+int sl_pipe_runner_model(sl_analysis *out, sl_model *rm, const sl_model *given, double mass,
+                         const sl_trial *t, const sl_pipeline_options *o, const double *P3,
+                         size_t nf, int vaxis, int paxis, sl_error *err);
+
 #endif

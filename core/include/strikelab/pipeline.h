@@ -152,7 +152,31 @@ typedef struct sl_pipeline_options {
     double foot_vel_threshold; /* 0.2 m/s: SL_KEV_FVA onset needs the foot centre's
                                  vertical velocity below -this */
     int kin_event_method;     /* enum sl_kin_event_method, for strikes without a plate */
+    /* runner model (runner): docs/pipeline.md "The runner's own model" */
+    int si_method;            /* enum sl_si_method (strikelab/runner.h): how the COP
+                                 at onset is taken; 0 extrapolated back to onset */
+    int runner_model;         /* enum sl_runner_model_mode */
+    int model_origin;         /* enum sl_model_origin: what the caller's model is */
+    int body_mass_given;      /* 1: the model's body_mass is the subject's (from the
+                                 --subject file or the server's subject record) */
+    int sex;                  /* enum sl_sex, for de Leva's proportions (0 male) */
 } sl_pipeline_options;
+
+/* When the pipeline replaces the caller's model by the runner's own. */
+enum sl_runner_model_mode {
+    SL_RM_AUTO = 0,    /* default: the runner's own (de Leva, measured lengths) when
+                          the kinematics give the lengths robustly and the table's
+                          lengths do not fit them; else the caller's model */
+    SL_RM_GIVEN = 1,   /* always the caller's model (Table 4: the paper's figures) */
+    SL_RM_MEASURED = 2 /* the runner's own whenever a length is measured */
+};
+
+/* What the model passed to sl_pipeline_analyze is. */
+enum sl_model_origin {
+    SL_MO_TABLE4 = 0,  /* sl_model_default */
+    SL_MO_SCALED = 1,  /* Table 4 scaled to the subject (sl_model_scale) */
+    SL_MO_ENTERED = 2  /* the subject's own table: never replaced in SL_RM_AUTO */
+};
 
 void sl_pipeline_options_default(sl_pipeline_options *opt);
 
@@ -197,6 +221,8 @@ typedef struct sl_strike {
     int si_source;            /* enum sl_si_source */
     char pattern[4];          /* "RFS"/"MFS"/"FFS", "" if no SI */
     double cop_onset;         /* m, X of the centre of pressure at onset (NaN) */
+    double si_sd;             /* standard error of strike_index from the COP fit
+                                 (options.si_method; NaN when not from the COP) */
 
     /* force indices (NaN without a plate), after Lieberman et al. 2010 */
     int has_force;
@@ -251,6 +277,25 @@ typedef struct sl_analysis {
     int treadmill;            /* 1 if belt_speed > 0 */
     double belt_speed;        /* m/s used (0 overground) */
     double body_mass;         /* kg, from the model */
+    /* runner model (runner): the model, body mass and belt speed used and where
+     * each came from (docs/pipeline.md) */
+    char model_source[24];    /* "table4", "table4-scaled", "entered",
+                                 "de-leva-measured" (all 12 lengths measured) or
+                                 "de-leva-partial" (the unmeasured ones from the
+                                 caller's table) */
+    double segment_length[SL_NSEG];    /* m, the lengths of the model used */
+    double measured_length[SL_NSEG];   /* m, median sagittal length from the data
+                                          (NaN where a point is absent) */
+    double measured_length_3d[SL_NSEG]; /* m, median 3D distance */
+    unsigned lengths_robust;  /* bit s: measured_length[s] is robust */
+    double fit_rms_given_mm;  /* RMS fit residual with the caller's lengths (NaN if
+                                 not computed: no kinematics or no fit) */
+    char body_mass_source[12]; /* "subject", "file", "grf", "default" */
+    double body_mass_grf;     /* kg, the GRF estimate (NaN without whole strides) */
+    double body_mass_grf_sd;  /* kg, SD over its strides */
+    int body_mass_strides;    /* strides integrated for it */
+    char belt_speed_source[12]; /* "option", "file", "estimated", "none" */
+    double belt_speed_estimated; /* m/s, the stance-foot estimate (NaN if not made) */
 
     /* quality */
     char map_name[SL_NAME_LEN];

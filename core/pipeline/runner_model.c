@@ -1,0 +1,198 @@
+/* runner_model.c: the runner's own model (issue 10, item 3): segment lengths
+ * from the joint-centre trajectories of any trial (the running trial, or a
+ * static one), and masses, centres of mass and inertias from the body mass
+ * by de Leva (1996) proportions. docs/model.md maps de Leva's segments on
+ * the model's 12 and says why the lengths are sagittal-plane ones. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "strikelab/runner.h"
+
+/* de Leva P. (1996) Adjustments to Zatsiorsky-Seluyanov's segment inertia
+ * parameters. J Biomech 29(9):1223-1230, Table 4: mass (% body mass),
+ * centre of mass (% of the segment length from the first endpoint named)
+ * and sagittal radius of gyration (% of the length), for the segments the
+ * model uses. Endpoints: head VERT-CERV (vertex to C7), trunk CERV-MIDH
+ * (C7 to the mid hip joint centre), upper arm SJC-EJC, forearm EJC-WJC,
+ * hand WJC-MET3, thigh HJC-KJC, shank KJC-LMAL, foot HEEL-TTIP. */
+typedef struct deleva_seg {
+    double mass_pct, com_pct, rgyr_pct;
+} deleva_seg;
+
+enum { DL_HEAD, DL_TRUNK, DL_UPPERARM, DL_FOREARM, DL_HAND, DL_THIGH, DL_SHANK, DL_FOOT, DL_N };
+
+static const deleva_seg deleva[2][DL_N] = {
+    /* male */
+    {{6.94, 50.02, 30.3},
+     {43.46, 51.38, 32.8},
+     {2.71, 57.72, 28.5},
+     {1.62, 45.74, 27.6},
+     {0.61, 79.00, 62.8},
+     {14.16, 40.95, 32.9},
+     {4.33, 44.59, 25.5},
+     {1.37, 44.15, 25.7}},
+    /* female */
+    {{6.68, 48.41, 27.1},
+     {42.57, 49.64, 30.7},
+     {2.55, 57.54, 27.8},
+     {1.38, 45.59, 26.1},
+     {0.56, 74.74, 53.1},
+     {14.78, 36.12, 36.9},
+     {4.81, 44.16, 27.1},
+     {1.29, 40.14, 29.9}},
+};
+
+/* de Leva's mean hand (WJC-MET3) and forearm (EJC-WJC) lengths, mm: the
+ * model's forearm ends at the wrist, so the hand's length is taken in this
+ * proportion to the forearm's. */
+static const double deleva_hand_mm[2] = {86.2, 78.0};
+static const double deleva_forearm_mm[2] = {268.9, 264.3};
+
+#define PCT 0.01
+
+static int cmp_double(const void *a, const void *b) {
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* quantile q of sorted v[0..n-1] (linear interpolation) */
+static double quantile(const double *v, long n, double q) {
+    double pos = q * (double)(n - 1);
+    long i = (long)floor(pos);
+    if (i >= n - 1)
+        return v[n - 1];
+    return v[i] + (pos - (double)i) * (v[i + 1] - v[i]);
+}
+
+/* the standard model's segment endpoints, without building a model */
+static void seg_points(int s, int *pr, int *di) {
+    static const int prox[SL_NSEG] = {SL_P_HIP,     SL_P_SHOULDER, SL_P_SHOULDER, SL_P_ELBOW_R,
+                                      SL_P_SHOULDER, SL_P_ELBOW_L,  SL_P_HIP,      SL_P_KNEE_R,
+                                      SL_P_ANKLE_R,  SL_P_HIP,      SL_P_KNEE_L,   SL_P_ANKLE_L};
+    static const int dist[SL_NSEG] = {SL_P_SHOULDER, SL_P_HEAD,    SL_P_ELBOW_R, SL_P_HAND_R,
+                                      SL_P_ELBOW_L,  SL_P_HAND_L,  SL_P_KNEE_R,  SL_P_ANKLE_R,
+                                      SL_P_FOOT_R,   SL_P_KNEE_L,  SL_P_ANKLE_L, SL_P_FOOT_L};
+    *pr = prox[s];
+    *di = dist[s];
+}
+
+int sl_runner_segment_lengths(sl_seg_lengths *out, const double *P, size_t nframes, int vaxis,
+                              int paxis, sl_error *err) {
+    memset(out, 0, sizeof *out);
+    for (int s = 0; s < SL_NSEG; s++)
+        out->length[s] = out->length_3d[s] = out->spread[s] = NAN;
+    if (vaxis < 0 || vaxis > 2 || paxis < 0 || paxis > 2 || vaxis == paxis)
+        return sl_error_set(err, SL_EINVAL, "axes",
+                            "vertical (%d) and progression (%d) axes must be two of 0, 1, 2",
+                            vaxis, paxis);
+    if (nframes == 0)
+        return SL_OK;
+    double *d2 = malloc(nframes * 2 * sizeof *d2);
+    if (!d2)
+        return sl_error_set(err, SL_ENOMEM, NULL, "out of memory for %zu frames", nframes);
+    double *d3 = d2 + nframes;
+    for (int s = 0; s < SL_NSEG; s++) {
+        int pr, di;
+        seg_points(s, &pr, &di);
+        long n = 0;
+        for (size_t f = 0; f < nframes; f++) {
+            const double *a = P + (f * SL_NPOINT + (size_t)pr) * 3;
+            const double *b = P + (f * SL_NPOINT + (size_t)di) * 3;
+            double dx[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+            if (!isfinite(dx[0]) || !isfinite(dx[1]) || !isfinite(dx[2]))
+                continue;
+            d2[n] = hypot(dx[paxis], dx[vaxis]);
+            d3[n] = sqrt(dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2]);
+            n++;
+        }
+        out->nframes[s] = n;
+        if (n == 0)
+            continue;
+        qsort(d2, (size_t)n, sizeof *d2, cmp_double);
+        qsort(d3, (size_t)n, sizeof *d3, cmp_double);
+        out->length[s] = quantile(d2, n, 0.5);
+        out->length_3d[s] = quantile(d3, n, 0.5);
+        out->spread[s] = out->length[s] > 0
+                             ? (quantile(d2, n, 0.75) - quantile(d2, n, 0.25)) / out->length[s]
+                             : INFINITY;
+        if (n >= SL_RM_MIN_FRAMES && out->length[s] > 0 && out->spread[s] < SL_RM_MAX_SPREAD)
+            out->robust |= 1u << s;
+    }
+    free(d2);
+    return SL_OK;
+}
+
+/* one model segment from de Leva's proportions: com_frac of the length from
+ * the model's proximal point, radius of gyration rg_frac of the length */
+static void set_seg(sl_segment_params *p, double L, double mass, double com_frac, double rg_frac) {
+    p->length = L;
+    p->com[0] = com_frac * L;
+    p->com[1] = 0.0;
+    p->mass = mass;
+    p->inertia = mass * (rg_frac * L) * (rg_frac * L);
+}
+
+int sl_model_de_leva(sl_model *m, const double length[SL_NSEG], double body_mass, int sex,
+                     sl_error *err) {
+    if (!(body_mass > 0) || !isfinite(body_mass))
+        return sl_error_set(err, SL_EINVAL, "body_mass", "body mass %g kg must be positive",
+                            body_mass);
+    if (sex != SL_SEX_MALE && sex != SL_SEX_FEMALE)
+        return sl_error_set(err, SL_EINVAL, "sex", "sex is 0 (male) or 1 (female), not %d", sex);
+    sl_model_default(m);
+    for (int s = 0; s < SL_NSEG; s++)
+        if (!(length[s] > 0) || !isfinite(length[s]))
+            return sl_error_set(err, SL_EINVAL, m->seg_name[s],
+                                "segment %s: length %g m must be positive", m->seg_name[s],
+                                length[s]);
+    const deleva_seg *d = deleva[sex];
+    double M = body_mass;
+    /* trunk: hip (MIDH) to shoulder; de Leva's CM is measured from CERV */
+    set_seg(&m->seg[SL_S_TRUNK], length[SL_S_TRUNK], d[DL_TRUNK].mass_pct * PCT * M,
+            1.0 - d[DL_TRUNK].com_pct * PCT, d[DL_TRUNK].rgyr_pct * PCT);
+    /* head: shoulder to the head's tip; de Leva's CM is measured from the vertex */
+    set_seg(&m->seg[SL_S_HEAD], length[SL_S_HEAD], d[DL_HEAD].mass_pct * PCT * M,
+            1.0 - d[DL_HEAD].com_pct * PCT, d[DL_HEAD].rgyr_pct * PCT);
+    for (int side = 0; side < 2; side++) {
+        int arm = side ? SL_S_ARM_R : SL_S_ARM_L, fa = side ? SL_S_FOREARM_R : SL_S_FOREARM_L;
+        int th = side ? SL_S_THIGH_R : SL_S_THIGH_L, sh = side ? SL_S_SHANK_R : SL_S_SHANK_L;
+        int hf = side ? SL_S_HINDFOOT_R : SL_S_HINDFOOT_L;
+        set_seg(&m->seg[arm], length[arm], d[DL_UPPERARM].mass_pct * PCT * M,
+                d[DL_UPPERARM].com_pct * PCT, d[DL_UPPERARM].rgyr_pct * PCT);
+        set_seg(&m->seg[th], length[th], d[DL_THIGH].mass_pct * PCT * M, d[DL_THIGH].com_pct * PCT,
+                d[DL_THIGH].rgyr_pct * PCT);
+        set_seg(&m->seg[sh], length[sh], d[DL_SHANK].mass_pct * PCT * M, d[DL_SHANK].com_pct * PCT,
+                d[DL_SHANK].rgyr_pct * PCT);
+        /* forearm + hand as one rigid body from the elbow to the wrist (the
+         * model's hand point): the hand hangs beyond the wrist along the
+         * forearm's axis; parallel-axis theorem about the composite CM */
+        double L = length[fa], Lh = L * deleva_hand_mm[sex] / deleva_forearm_mm[sex];
+        double mf = d[DL_FOREARM].mass_pct * PCT * M, mh = d[DL_HAND].mass_pct * PCT * M;
+        double cf = d[DL_FOREARM].com_pct * PCT * L, ch = L + d[DL_HAND].com_pct * PCT * Lh;
+        double mt = mf + mh, c = (mf * cf + mh * ch) / mt;
+        double rf = d[DL_FOREARM].rgyr_pct * PCT * L, rh = d[DL_HAND].rgyr_pct * PCT * Lh;
+        m->seg[fa].length = L;
+        m->seg[fa].mass = mt;
+        m->seg[fa].com[0] = c;
+        m->seg[fa].com[1] = 0.0;
+        m->seg[fa].inertia =
+            mf * (rf * rf + (cf - c) * (cf - c)) + mh * (rh * rh + (ch - c) * (ch - c));
+        /* hindfoot: ankle to P1; de Leva's foot (heel to toe tip) lies along
+         * the model's sole line, so its CM and radius of gyration are placed
+         * on the sole of the hindfoot's length */
+        int foot = side ? SL_FOOT_RIGHT : SL_FOOT_LEFT;
+        sl_sole_default(&m->sole[foot], length[hf]);
+        const sl_sole *so = &m->sole[foot];
+        double fl = hypot(so->toe[0] - so->heel[0], so->toe[1] - so->heel[1]);
+        double fc = d[DL_FOOT].com_pct * PCT, mfoot = d[DL_FOOT].mass_pct * PCT * M;
+        double rg = d[DL_FOOT].rgyr_pct * PCT * fl;
+        m->seg[hf].length = length[hf];
+        m->seg[hf].mass = mfoot;
+        m->seg[hf].com[0] = so->heel[0] + fc * (so->toe[0] - so->heel[0]);
+        m->seg[hf].com[1] = so->heel[1] + fc * (so->toe[1] - so->heel[1]);
+        m->seg[hf].inertia = mfoot * rg * rg;
+    }
+    m->body_mass = body_mass;
+    return sl_model_validate(m, err);
+}

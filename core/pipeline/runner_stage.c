@@ -1,0 +1,193 @@
+/* runner_stage.c: the pipeline stage that decides the runner's model, body
+ * mass and belt speed for one trial, each with its source (issue 10, items
+ * 3 and 4), from the caller's model and options, the file's metadata, the
+ * force plates and the mapped joint-centre trajectories. The rules and why:
+ * docs/pipeline.md, "The runner's own model, body mass and belt speed". */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "pipeline_internal.h"
+#include "strikelab/runner.h"
+
+/* A body mass outside this range is not a runner's: a GRF estimate there
+ * means the plates did not see the whole body weight. */
+#define SL_BM_MIN_KG 30.0
+#define SL_BM_MAX_KG 200.0
+/* The table's segment masses are rescaled only when the runner's mass
+ * differs from their sum by more than this fraction (the GRF estimate's
+ * accuracy on the synthetic runner is well inside it). */
+#define SL_BM_SCALE_TOL 0.02
+/* A subject's or file's mass that differs from the GRF estimate by more
+ * than this fraction is worth a warning. */
+#define SL_BM_DISAGREE 0.10
+/* In SL_RM_AUTO the caller's table is kept when every robustly measured
+ * length is within this of the table's (m): the table then describes the
+ * runner to within joint-centre precision, and stays the paper's reference. */
+#define SL_RM_TABLE_TOL_M 0.01
+/* Table 4's reference height (m), for sl_model_scale when only the mass is known. */
+#define SL_TABLE4_HEIGHT_M 1.75
+
+static void note(char *buf, size_t n, const char *msg) {
+    size_t l = strlen(buf);
+    if (l + 3 < n)
+        snprintf(buf + l, n - l, "%s%s", l ? "; " : "", msg);
+}
+
+static double seg_mass_sum(const sl_model *m) {
+    double s = 0;
+    for (int k = 0; k < m->nseg; k++)
+        s += m->seg[k].mass;
+    return s;
+}
+
+int sl_pipe_body_mass(sl_analysis *out, double *mass, const sl_trial *t, const sl_model *given,
+                      const sl_pipeline_options *o, int vaxis) {
+    sl_grf_mass g;
+    out->body_mass_grf = out->body_mass_grf_sd = NAN;
+    out->body_mass_strides = 0;
+    if (t->nplates > 0 && t->nforce > 0 &&
+        sl_body_mass_from_grf(&g, t, vaxis, o->force_threshold_n, o->min_stance_s,
+                              o->max_stance_s, NULL) == SL_OK &&
+        g.mass >= SL_BM_MIN_KG && g.mass <= SL_BM_MAX_KG) {
+        out->body_mass_grf = g.mass;
+        out->body_mass_grf_sd = g.sd;
+        out->body_mass_strides = g.nstrides;
+    }
+    const char *src;
+    if (o->body_mass_given) {
+        *mass = given->body_mass;
+        src = "subject";
+    } else if (isfinite(t->body_mass) && t->body_mass > 0) {
+        *mass = t->body_mass;
+        src = "file";
+    } else if (isfinite(out->body_mass_grf)) {
+        *mass = out->body_mass_grf;
+        src = "grf";
+    } else {
+        *mass = given->body_mass;
+        src = "default";
+        char w[200];
+        snprintf(w, sizeof w,
+                 "body mass unknown (no subject mass, none in the file, no whole stride on the "
+                 "plates): the table's %.1f kg is used; give the subject's mass",
+                 given->body_mass);
+        note(out->warnings, sizeof out->warnings, w);
+    }
+    snprintf(out->body_mass_source, sizeof out->body_mass_source, "%s", src);
+    if (strcmp(src, "grf") && isfinite(out->body_mass_grf) &&
+        fabs(out->body_mass_grf - *mass) > SL_BM_DISAGREE * *mass) {
+        char w[200];
+        snprintf(w, sizeof w,
+                 "the body mass used (%.1f kg, %s) and the force plates' (%.1f kg over %d "
+                 "strides) differ by more than %.0f%%",
+                 *mass, src, out->body_mass_grf, out->body_mass_strides, 100 * SL_BM_DISAGREE);
+        note(out->warnings, sizeof out->warnings, w);
+    }
+    return SL_OK;
+}
+
+int sl_pipe_belt_speed(sl_analysis *out, double *belt, const sl_trial *t,
+                       const sl_pipeline_options *o, int stationary, const double *S, size_t nf,
+                       double rate) {
+    const char *src = "none";
+    *belt = 0.0;
+    out->belt_speed_estimated = NAN;
+    if (isfinite(o->belt_speed)) {
+        *belt = o->belt_speed;
+        src = o->belt_speed != 0.0 ? "option" : "none";
+    } else if (isfinite(t->belt_speed)) {
+        *belt = t->belt_speed;
+        src = t->belt_speed != 0.0 ? "file" : "none";
+    } else if (stationary && S) {
+        sl_belt_estimate b;
+        sl_error e;
+        if (sl_belt_speed_estimate(&b, S, nf, rate, &e) == SL_OK && b.speed > 0) {
+            *belt = b.speed;
+            out->belt_speed_estimated = b.speed;
+            src = "estimated";
+            char w[160];
+            snprintf(w, sizeof w,
+                     "treadmill with no belt speed given: %.2f m/s estimated from the stance "
+                     "foot (%ld frames)",
+                     b.speed, b.nframes);
+            note(out->warnings, sizeof out->warnings, w);
+        } else {
+            char w[300];
+            snprintf(w, sizeof w,
+                     "the hip travels less than 0.5 m/s: a treadmill? its belt speed could not "
+                     "be estimated (%.150s): velocities are in the lab frame (give the belt "
+                     "speed)",
+                     e.message);
+            note(out->warnings, sizeof out->warnings, w);
+        }
+    }
+    snprintf(out->belt_speed_source, sizeof out->belt_speed_source, "%s", src);
+    out->belt_speed = *belt;
+    out->treadmill = *belt != 0.0;
+    return SL_OK;
+}
+
+int sl_pipe_runner_model(sl_analysis *out, sl_model *rm, const sl_model *given, double mass,
+                         const sl_trial *t, const sl_pipeline_options *o, const double *P3,
+                         size_t nf, int vaxis, int paxis, sl_error *err) {
+    *rm = *given;
+    static const char *const origin_name[] = {"table4", "table4-scaled", "entered"};
+    int origin = o->model_origin >= 0 && o->model_origin <= SL_MO_ENTERED ? o->model_origin : 0;
+    sl_seg_lengths L;
+    for (int s = 0; s < SL_NSEG; s++)
+        out->measured_length[s] = out->measured_length_3d[s] = NAN;
+    out->lengths_robust = 0;
+    if (P3 && nf > 0) {
+        int rc = sl_runner_segment_lengths(&L, P3, nf, vaxis, paxis, err);
+        if (rc)
+            return rc;
+        memcpy(out->measured_length, L.length, sizeof L.length);
+        memcpy(out->measured_length_3d, L.length_3d, sizeof L.length_3d);
+        out->lengths_robust = L.robust;
+    }
+    unsigned use = 0;
+    if (P3 && nf > 0 && o->runner_model != SL_RM_GIVEN) {
+        if (o->runner_model == SL_RM_MEASURED) {
+            for (int s = 0; s < SL_NSEG; s++)
+                if (isfinite(L.length[s]) && L.length[s] > 0)
+                    use |= 1u << s;
+        } else if (origin != SL_MO_ENTERED) {
+            int misfit = 0;
+            for (int s = 0; s < SL_NSEG; s++)
+                if ((L.robust & (1u << s)) &&
+                    fabs(L.length[s] - given->seg[s].length) > SL_RM_TABLE_TOL_M)
+                    misfit = 1;
+            if (misfit)
+                use = L.robust;
+        }
+    }
+    if (use) {
+        double len[SL_NSEG];
+        for (int s = 0; s < SL_NSEG; s++)
+            len[s] = (use & (1u << s)) ? L.length[s] : given->seg[s].length;
+        int rc = sl_model_de_leva(rm, len, mass, o->sex, err);
+        if (rc)
+            return rc;
+        unsigned all = (1u << SL_NSEG) - 1;
+        snprintf(out->model_source, sizeof out->model_source, "%s",
+                 (use & all) == all ? "de-leva-measured" : "de-leva-partial");
+    } else {
+        snprintf(out->model_source, sizeof out->model_source, "%s", origin_name[origin]);
+        double sum = seg_mass_sum(given);
+        if (origin == SL_MO_TABLE4 && o->runner_model != SL_RM_GIVEN &&
+            fabs(mass - sum) > SL_BM_SCALE_TOL * sum) {
+            /* Table 4 to the runner's mass (and height when the file gives it) */
+            double h = isfinite(t->height) ? t->height : SL_TABLE4_HEIGHT_M;
+            int rc = sl_model_scale(rm, mass, h, err);
+            if (rc)
+                return rc;
+            snprintf(out->model_source, sizeof out->model_source, "table4-scaled");
+        }
+        rm->body_mass = mass;
+    }
+    for (int s = 0; s < SL_NSEG; s++)
+        out->segment_length[s] = rm->seg[s].length;
+    out->body_mass = rm->body_mass;
+    return SL_OK;
+}

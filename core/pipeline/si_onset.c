@@ -1,0 +1,105 @@
+/* si_onset.c: the centre of pressure at the instant of contact (issue 10,
+ * item 7). The COP travels forward at 0.5-1 m/s in early stance, so any
+ * value taken after the force crosses its threshold is late and forward;
+ * this fits a robust line (Theil-Sen: the median of the pairwise slopes,
+ * then the median intercept) through the first loaded samples and
+ * evaluates it at the onset. docs/pipeline.md compares the choices. */
+#include <math.h>
+
+#include "strikelab/runner.h"
+
+/* Theil-Sen needs at most n(n-1)/2 slopes. */
+#define SL_SI_MAX_PAIRS (SL_SI_MAX_SAMPLES * (SL_SI_MAX_SAMPLES - 1) / 2)
+/* MAD to SD of a normal distribution. */
+#define SL_MAD_TO_SD 1.4826
+
+/* median of v[0..n-1], reordering v (insertion sort: n is small) */
+static double median_inplace(double *v, int n) {
+    for (int a = 1; a < n; a++)
+        for (int b = a; b > 0 && v[b - 1] > v[b]; b--) {
+            double tmp = v[b];
+            v[b] = v[b - 1];
+            v[b - 1] = tmp;
+        }
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+/* Theil-Sen line through (t[i], x[i]), i < n (n >= 2, times ascending and
+ * not all equal): its value at t = 0 and the robust scale of its residuals;
+ * buf holds SL_SI_MAX_PAIRS scratch values */
+static void theil_sen(const double *t, const double *x, int n, double *buf, double *at0,
+                      double *slope_out, double *scale) {
+    int np = 0;
+    for (int i = 0; i < n; i++)
+        for (int j = i + 1; j < n; j++)
+            if (t[j] - t[i] > 0)
+                buf[np++] = (x[j] - x[i]) / (t[j] - t[i]);
+    double slope = median_inplace(buf, np);
+    for (int i = 0; i < n; i++)
+        buf[i] = x[i] - slope * t[i];
+    double icpt = median_inplace(buf, n);
+    for (int i = 0; i < n; i++)
+        buf[i] = fabs(x[i] - (icpt + slope * t[i]));
+    *scale = SL_MAD_TO_SD * median_inplace(buf, n);
+    *at0 = icpt;
+    *slope_out = slope;
+}
+
+int sl_cop_onset_fit(double *x0, double *sd, const double *t, const double *x, int n, int method,
+                     sl_error *err) {
+    *x0 = NAN;
+    *sd = NAN;
+    if (n < 1 || n > SL_SI_MAX_SAMPLES)
+        return sl_error_set(err, SL_EINVAL, "cop", "%d centre-of-pressure samples (1..%d fit)", n,
+                            SL_SI_MAX_SAMPLES);
+    for (int i = 0; i < n; i++)
+        if (!isfinite(t[i]) || !isfinite(x[i]))
+            return sl_error_set(err, SL_EINVAL, "cop", "centre-of-pressure sample %d is not finite",
+                                i);
+    double buf[SL_SI_MAX_PAIRS];
+    if (method == SL_SIM_FIRST) {
+        *x0 = x[0];
+        return SL_OK;
+    }
+    if (method == SL_SIM_MEDIAN || n < 2) {
+        int m = 0;
+        for (int i = 0; i < n; i++)
+            if (t[i] <= t[0] + SL_SI_MEDIAN_WINDOW_S + 1e-9)
+                buf[m++] = x[i];
+        double med = median_inplace(buf, m);
+        for (int i = 0; i < m; i++)
+            buf[i] = fabs(buf[i] - med);
+        *x0 = med;
+        if (m > 1)
+            *sd = SL_MAD_TO_SD * median_inplace(buf, m) / sqrt((double)m);
+        return SL_OK;
+    }
+    if (method != SL_SIM_EXTRAPOLATE)
+        return sl_error_set(err, SL_EINVAL, "si_method", "unknown SI method %d", method);
+    if (!(t[n - 1] > t[0]))
+        return sl_error_set(err, SL_EINVAL, "cop", "centre-of-pressure samples share one time");
+    double icpt, slope, s;
+    theil_sen(t, x, n, buf, &icpt, &slope, &s);
+    /* random part: the standard error at t = 0 of a line with the
+     * residuals' robust scale, s sqrt(1/n + tbar^2 / Stt) */
+    double tbar = 0, stt = 0, var = 0;
+    for (int i = 0; i < n; i++)
+        tbar += t[i];
+    tbar /= n;
+    for (int i = 0; i < n; i++)
+        stt += (t[i] - tbar) * (t[i] - tbar);
+    if (n > 2 && stt > 0)
+        var = s * s * (1.0 / n + tbar * tbar / stt);
+    /* systematic part: a COP that accelerates bends away from the line;
+     * the line through the first half of the samples shows by how much */
+    int nh = n / 2;
+    if (nh >= SL_SI_MIN_SAMPLES && t[nh - 1] > t[0]) {
+        double ih, sh, sc;
+        theil_sen(t, x, nh, buf, &ih, &sh, &sc);
+        var += (ih - icpt) * (ih - icpt);
+    }
+    *x0 = icpt;
+    if (n > 2)
+        *sd = sqrt(var);
+    return SL_OK;
+}

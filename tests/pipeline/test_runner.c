@@ -1,0 +1,460 @@
+/* test_runner.c: what the pipeline learns about the runner from the trial
+ * (issue 10, items 3, 4, 7): de Leva's model on closed-form checks, the
+ * segment lengths recovered on the synthetic runner, the body mass from the
+ * GRF and the belt speed from the stance foot on the synthetic runner, the
+ * strike index at onset against the synthetic truth (and the table of
+ * docs/pipeline.md, printed), and the body mass from the GRF on the shared
+ * real running files (skipped with a message when the folder is absent). */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include "strikelab/pipeline.h"
+#include "strikelab/readers.h"
+#include "strikelab/runner.h"
+
+/* ---- de Leva ------------------------------------------------------------- */
+
+static void test_de_leva_closed_form(void **st) {
+    (void)st;
+    sl_model t4, m;
+    sl_model_default(&t4);
+    double len[SL_NSEG];
+    for (int s = 0; s < SL_NSEG; s++)
+        len[s] = t4.seg[s].length;
+    for (int sex = 0; sex < 2; sex++) {
+        const double M = 80.0;
+        assert_int_equal(sl_model_de_leva(&m, len, M, sex, NULL), 0);
+        double sum = 0;
+        for (int s = 0; s < SL_NSEG; s++) {
+            sum += m.seg[s].mass;
+            assert_true(fabs(m.seg[s].length - len[s]) < 1e-12);
+        }
+        /* de Leva's percentages add up to 100 (99.99 for women) */
+        assert_true(fabs(sum - M) < 2e-4 * M);
+        assert_true(fabs(m.body_mass - M) < 1e-12);
+        /* left and right alike for equal lengths of a symmetric table */
+        double th = m.seg[SL_S_THIGH_R].mass, sh = m.seg[SL_S_SHANK_R].mass;
+        if (sex == SL_SEX_MALE) {
+            /* Table 4 of de Leva: thigh 14.16 %, shank 4.33 %, trunk 43.46 % */
+            assert_true(fabs(th - 0.1416 * M) < 1e-9);
+            assert_true(fabs(sh - 0.0433 * M) < 1e-9);
+            assert_true(fabs(m.seg[SL_S_TRUNK].mass - 0.4346 * M) < 1e-9);
+            /* thigh CM 40.95 % from the hip, radius of gyration 32.9 % */
+            double L = len[SL_S_THIGH_R];
+            assert_true(fabs(m.seg[SL_S_THIGH_R].com[0] - 0.4095 * L) < 1e-12);
+            assert_true(fabs(m.seg[SL_S_THIGH_R].inertia - th * (0.329 * L) * (0.329 * L)) <
+                        1e-12);
+            /* trunk CM 51.38 % from C7, so 48.62 % from the hip */
+            assert_true(fabs(m.seg[SL_S_TRUNK].com[0] - 0.4862 * len[SL_S_TRUNK]) < 1e-12);
+            /* forearm + hand: the composite CM lies between the forearm's and
+             * the hand's and beyond the forearm's own */
+            double Lf = len[SL_S_FOREARM_R];
+            assert_true(fabs(m.seg[SL_S_FOREARM_R].mass - 0.0223 * M) < 1e-9);
+            assert_true(m.seg[SL_S_FOREARM_R].com[0] > 0.4574 * Lf);
+            assert_true(m.seg[SL_S_FOREARM_R].com[0] < Lf);
+        }
+        /* inertia scales with m L^2: double every length, four times the inertia */
+        double len2[SL_NSEG];
+        for (int s = 0; s < SL_NSEG; s++)
+            len2[s] = 2 * len[s];
+        sl_model m2;
+        assert_int_equal(sl_model_de_leva(&m2, len2, M, sex, NULL), 0);
+        for (int s = 0; s < SL_NSEG; s++)
+            assert_true(fabs(m2.seg[s].inertia - 4 * m.seg[s].inertia) < 1e-9 * m.seg[s].inertia);
+    }
+    /* bad input is named */
+    sl_error e;
+    len[SL_S_SHANK_L] = 0;
+    assert_int_equal(sl_model_de_leva(&m, len, 70, 0, &e), SL_EINVAL);
+    assert_string_equal(e.field, "shank_l");
+    assert_int_equal(sl_model_de_leva(&m, len, -1, 0, &e), SL_EINVAL);
+}
+
+/* ---- the synthetic runner -------------------------------------------------- */
+
+/* P[nf][13][3] of a synthetic trial (its labels are the model's point names) */
+static double *points_of(const sl_trial *t) {
+    sl_model m;
+    sl_model_default(&m);
+    double *P = malloc(t->nframes * SL_NPOINT * 3 * sizeof *P);
+    assert_non_null(P);
+    for (int p = 0; p < SL_NPOINT; p++) {
+        int i = sl_trial_point_index(t, m.point_name[p]);
+        assert_true(i >= 0);
+        for (size_t f = 0; f < t->nframes; f++)
+            for (int a = 0; a < 3; a++)
+                P[(f * SL_NPOINT + (size_t)p) * 3 + (size_t)a] =
+                    t->xyz[(f * (size_t)t->npoints + (size_t)i) * 3 + (size_t)a];
+    }
+    return P;
+}
+
+static void test_lengths_synthetic(void **st) {
+    (void)st;
+    sl_synth_params p;
+    sl_synth_params_default(&p);
+    p.noise_mm = 1.0;
+    sl_trial t;
+    assert_int_equal(sl_synth_trial(&t, &p, NULL, NULL), 0);
+    double *P = points_of(&t);
+    sl_seg_lengths L;
+    /* the synthetic runner: X forward, Z up */
+    assert_int_equal(sl_runner_segment_lengths(&L, P, t.nframes, 2, 0, NULL), 0);
+    sl_model m;
+    sl_model_default(&m);
+    for (int s = 0; s < SL_NSEG; s++) {
+        /* 1 mm noise on each point: the median is within 1 mm */
+        assert_true(fabs(L.length[s] - m.seg[s].length) < 0.001);
+        assert_true(L.robust & (1u << s));
+        assert_true(L.nframes[s] == (long)t.nframes);
+    }
+    /* on the synthetic runner Table 4 fits: the table is kept */
+    sl_analysis a;
+    sl_analysis_init(&a);
+    assert_int_equal(sl_pipeline_analyze(&a, &t, &m, NULL, NULL), 0);
+    assert_string_equal(a.model_source, "table4");
+    /* a runner with 8% longer shanks: the runner's own model, fit exact */
+    for (size_t f = 0; f < t.nframes; f++)
+        for (int side = 0; side < 2; side++) {
+            int kn = side ? SL_P_KNEE_R : SL_P_KNEE_L;
+            int an = side ? SL_P_ANKLE_R : SL_P_ANKLE_L, fo = side ? SL_P_FOOT_R : SL_P_FOOT_L;
+            double *K = P + (f * SL_NPOINT + (size_t)kn) * 3, *A = P + (f * SL_NPOINT + (size_t)an) * 3;
+            double *F = P + (f * SL_NPOINT + (size_t)fo) * 3;
+            double d[3] = {0.08 * (A[0] - K[0]), 0.08 * (A[1] - K[1]), 0.08 * (A[2] - K[2])};
+            for (int k = 0; k < 3; k++)
+                A[k] += d[k], F[k] += d[k];
+        }
+    assert_int_equal(sl_runner_segment_lengths(&L, P, t.nframes, 2, 0, NULL), 0);
+    assert_true(fabs(L.length[SL_S_SHANK_R] - 1.08 * m.seg[SL_S_SHANK_R].length) < 0.002);
+    free(P);
+    sl_analysis_free(&a);
+    sl_trial_free(&t);
+}
+
+static void test_body_mass_grf_synthetic(void **st) {
+    (void)st;
+    for (int tread = 0; tread < 2; tread++) {
+        sl_synth_params p;
+        sl_synth_params_default(&p);
+        p.treadmill = tread;
+        p.nplates = tread ? 2 : 6;
+        p.nstrikes = 10;
+        p.body_mass = 64.0;
+        p.force_noise_n = 3.0;
+        sl_synth_truth *truth = malloc(sizeof *truth);
+        sl_trial t;
+        assert_int_equal(sl_synth_trial(&t, &p, truth, NULL), 0);
+        sl_grf_mass g;
+        sl_error e;
+        int rc = sl_body_mass_from_grf(&g, &t, 2, 20.0, 0.08, 1.5, &e);
+        if (rc)
+            print_error("grf: %s\n", e.message);
+        assert_int_equal(rc, 0);
+        printf("# synthetic %s: body mass from GRF %.2f kg (truth %.2f) over %d strides\n",
+               tread ? "treadmill" : "overground", g.mass, truth->body_mass, g.nstrides);
+        assert_true(fabs(g.mass - truth->body_mass) < 0.02 * truth->body_mass);
+        assert_true(g.nstrides >= 1);
+        /* the pipeline takes it when nothing else gives the mass */
+        sl_model m;
+        sl_model_default(&m);
+        sl_analysis a;
+        sl_analysis_init(&a);
+        assert_int_equal(sl_pipeline_analyze(&a, &t, &m, NULL, NULL), 0);
+        assert_string_equal(a.body_mass_source, "grf");
+        assert_true(fabs(a.body_mass - truth->body_mass) < 0.02 * truth->body_mass);
+        assert_string_equal(a.model_source, "table4-scaled");
+        /* a subject's mass wins */
+        sl_pipeline_options o;
+        sl_pipeline_options_default(&o);
+        o.body_mass_given = 1;
+        m.body_mass = 70.0;
+        assert_int_equal(sl_pipeline_analyze(&a, &t, &m, &o, NULL), 0);
+        assert_string_equal(a.body_mass_source, "subject");
+        assert_true(a.body_mass == 70.0);
+        sl_analysis_free(&a);
+        sl_trial_free(&t);
+        free(truth);
+    }
+    /* two plates overground hold no whole stride: the default, with a warning */
+    sl_synth_params p;
+    sl_synth_params_default(&p);
+    sl_trial t;
+    assert_int_equal(sl_synth_trial(&t, &p, NULL, NULL), 0);
+    sl_grf_mass g;
+    assert_int_equal(sl_body_mass_from_grf(&g, &t, 2, 20.0, 0.08, 1.5, NULL), SL_ENODATA);
+    sl_model m;
+    sl_model_default(&m);
+    sl_analysis a;
+    sl_analysis_init(&a);
+    assert_int_equal(sl_pipeline_analyze(&a, &t, &m, NULL, NULL), 0);
+    assert_string_equal(a.body_mass_source, "default");
+    assert_non_null(strstr(a.warnings, "body mass unknown"));
+    sl_analysis_free(&a);
+    sl_trial_free(&t);
+}
+
+static void test_belt_speed_synthetic(void **st) {
+    (void)st;
+    const double speeds[2] = {3.3, 4.0};
+    for (int k = 0; k < 2; k++) {
+        sl_synth_params p;
+        sl_synth_params_default(&p);
+        p.treadmill = 1;
+        p.speed = speeds[k];
+        p.contact_time = k ? 0.18 : 0.22;
+        p.noise_mm = 0.5;
+        sl_synth_truth *truth = malloc(sizeof *truth);
+        sl_trial t;
+        assert_int_equal(sl_synth_trial(&t, &p, truth, NULL), 0);
+        t.belt_speed = NAN; /* as a C3D without it */
+        sl_model m;
+        sl_model_default(&m);
+        sl_analysis a;
+        sl_analysis_init(&a);
+        assert_int_equal(sl_pipeline_analyze(&a, &t, &m, NULL, NULL), 0);
+        printf("# synthetic treadmill %.1f m/s: belt speed estimated %.3f m/s\n", truth->belt_speed,
+               a.belt_speed_estimated);
+        assert_string_equal(a.belt_speed_source, "estimated");
+        assert_true(fabs(a.belt_speed - truth->belt_speed) < 0.03 * truth->belt_speed);
+        /* the strikes on the plates have their SI and indicators */
+        int ok = 0;
+        for (int i = 0; i < a.nstrikes; i++)
+            ok += a.strikes[i].status == SL_STRIKE_OK && a.strikes[i].variant_ok[SL_PV_FULL];
+        assert_true(ok >= 2);
+        /* a given speed wins */
+        sl_pipeline_options o;
+        sl_pipeline_options_default(&o);
+        o.belt_speed = 3.0;
+        assert_int_equal(sl_pipeline_analyze(&a, &t, &m, &o, NULL), 0);
+        assert_string_equal(a.belt_speed_source, "option");
+        sl_analysis_free(&a);
+        sl_trial_free(&t);
+        free(truth);
+    }
+}
+
+/* ---- SI at onset ------------------------------------------------------------- */
+
+static void test_cop_fit_closed_form(void **st) {
+    (void)st;
+    double t[20], x[20], x0, sd;
+    for (int i = 0; i < 20; i++) {
+        t[i] = 0.003 + 0.001 * i;
+        x[i] = 0.25 + 0.8 * t[i];
+    }
+    x[5] += 0.05; /* one outlier: Theil-Sen ignores it */
+    assert_int_equal(sl_cop_onset_fit(&x0, &sd, t, x, 20, SL_SIM_EXTRAPOLATE, NULL), 0);
+    assert_true(fabs(x0 - 0.25) < 1e-9);
+    assert_int_equal(sl_cop_onset_fit(&x0, &sd, t, x, 20, SL_SIM_FIRST, NULL), 0);
+    assert_true(fabs(x0 - x[0]) < 1e-12);
+    assert_int_equal(sl_cop_onset_fit(&x0, &sd, t, x, 20, SL_SIM_MEDIAN, NULL), 0);
+    assert_true(x0 > 0.25 + 0.8 * 0.003); /* late and forward */
+    assert_int_equal(sl_cop_onset_fit(&x0, &sd, t, x, 0, 0, NULL), SL_EINVAL);
+    x[3] = NAN;
+    assert_int_equal(sl_cop_onset_fit(&x0, &sd, t, x, 20, 0, NULL), SL_EINVAL);
+}
+
+/* mean SI and mean Tc (full) of the plate strikes and of their truth */
+static void si_tc(const char *pattern, int method, int treadmill, double noise_n, double cop_v,
+                  double *si, double *si_true, double *tc, double *tc_true, double *si_sd) {
+    sl_synth_params p;
+    sl_synth_params_default(&p);
+    p.cop_onset_speed = cop_v;
+    snprintf(p.pattern, sizeof p.pattern, "%s", pattern);
+    p.treadmill = treadmill;
+    p.nstrikes = 8;
+    p.force_noise_n = noise_n;
+    sl_synth_truth *truth = malloc(sizeof *truth);
+    sl_trial t;
+    assert_int_equal(sl_synth_trial(&t, &p, truth, NULL), 0);
+    sl_model m;
+    sl_model_default(&m);
+    sl_pipeline_options o;
+    sl_pipeline_options_default(&o);
+    o.si_method = method;
+    sl_analysis a;
+    sl_analysis_init(&a);
+    assert_int_equal(sl_pipeline_analyze(&a, &t, &m, &o, NULL), 0);
+    int n = 0;
+    *si = *si_true = *tc = *tc_true = *si_sd = 0;
+    for (int i = 0; i < a.nstrikes; i++) {
+        const sl_strike *s = &a.strikes[i];
+        if (s->status != SL_STRIKE_OK || s->si_source != SL_SI_COP)
+            continue;
+        for (int k = 0; k < truth->nstrikes; k++) {
+            const sl_synth_strike *ts = &truth->strike[k];
+            if (fabs(ts->onset - s->onset) > 0.01)
+                continue;
+            sl_variant v;
+            sl_contact c;
+            sl_indicators I;
+            assert_int_equal(sl_variant_builtin(&v, &m, "full", ts->foot, NULL), 0);
+            assert_int_equal(sl_sole_contact(&c, &m.sole[ts->foot], ts->strike_index, NULL), 0);
+            assert_int_equal(sl_evaluate_points(&I, &m, &v, ts->foot,
+                                                (const double(*)[2])ts->points,
+                                                (const double(*)[2])ts->velocities, &c, NULL),
+                             0);
+            /* Tc of the pipeline's state at the true SI and at its SI: the
+             * difference is what the SI choice does */
+            *si += s->strike_index;
+            *si_true += ts->strike_index;
+            *tc += s->ind[SL_PV_FULL].Tc;
+            *tc_true += I.Tc;
+            *si_sd += isfinite(s->si_sd) ? s->si_sd : 0;
+            n++;
+        }
+    }
+    assert_true(n >= 2);
+    *si /= n, *si_true /= n, *tc /= n, *tc_true /= n, *si_sd /= n;
+    sl_analysis_free(&a);
+    sl_trial_free(&t);
+    free(truth);
+}
+
+static void test_si_at_onset_synthetic(void **st) {
+    (void)st;
+    static const char *const mname[3] = {"extrapolate", "median-5ms", "first-sample"};
+    static const char *const pats[3] = {"RFS", "MFS", "FFS"};
+    static const double copv[2] = {0.0, 0.75};
+    printf("# SI at onset on the synthetic runner (mean over the plate strikes)\n");
+    printf("# pattern cop_onset_speed treadmill force_noise_N method SI SI_true SI_err si_sd "
+           "Tc_J Tc_true_J\n");
+    double err[2][3][3];
+    for (int ci = 0; ci < 2; ci++)
+        for (int pi = 0; pi < 3; pi++)
+            for (int tr = 0; tr < 2; tr++)
+                for (int mth = 0; mth < 3; mth++) {
+                    double si, sit, tc, tct, sd;
+                    si_tc(pats[pi], mth, tr, 0.0, copv[ci], &si, &sit, &tc, &tct, &sd);
+                    if (!tr)
+                        err[ci][pi][mth] = si - sit;
+                    printf("%s %.2f %d 0 %s %.4f %.4f %+.4f %.4f %.3f %.3f\n", pats[pi], copv[ci],
+                           tr, mname[mth], si, sit, si - sit, sd, tc, tct);
+                }
+    for (int mth = 0; mth < 3; mth++) {
+        double si, sit, tc, tct, sd;
+        si_tc("RFS", mth, 0, 3.0, 0.75, &si, &sit, &tc, &tct, &sd);
+        printf("RFS 0.75 0 3 %s %.4f %.4f %+.4f %.4f %.3f %.3f\n", mname[mth], si, sit, si - sit,
+               sd, tc, tct);
+    }
+    /* a heel strike whose COP leaves the heel at 0.75 m/s: the extrapolated
+     * COP is closer to the truth than the 5 ms median and within 0.004 */
+    assert_true(fabs(err[1][0][SL_SIM_EXTRAPOLATE]) < fabs(err[1][0][SL_SIM_MEDIAN]));
+    assert_true(fabs(err[1][0][SL_SIM_EXTRAPOLATE]) < 0.004);
+    for (int ci = 0; ci < 2; ci++)
+        for (int pi = 0; pi < 3; pi++)
+            assert_true(fabs(err[ci][pi][SL_SIM_EXTRAPOLATE]) < 0.006);
+}
+
+/* ---- real files ------------------------------------------------------------- */
+
+static uint8_t *slurp(const char *path, size_t *n) {
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return NULL;
+    fseek(f, 0, SEEK_END);
+    long len = ftell(f);
+    rewind(f);
+    uint8_t *b = len > 0 ? malloc((size_t)len) : NULL;
+    if (b && fread(b, 1, (size_t)len, f) != (size_t)len) {
+        free(b);
+        b = NULL;
+    }
+    fclose(f);
+    *n = (size_t)len;
+    return b;
+}
+
+/* read one or two files of the shared folder into t; -1 if absent */
+static int load_real(sl_trial *t, const char *rel1, const char *rel2) {
+    const char *rels[2] = {rel1, rel2};
+    sl_trial_init(t);
+    for (int k = 0; k < 2 && rels[k]; k++) {
+        char path[512];
+        snprintf(path, sizeof path, "%s/data/real/%s", SL_SHARED_DIR, rels[k]);
+        size_t n;
+        uint8_t *b = slurp(path, &n);
+        if (!b)
+            return -1;
+        sl_trial tmp;
+        sl_trial_init(&tmp);
+        sl_error e;
+        int rc = sl_read_any(k ? &tmp : t, b, n, path, &e);
+        free(b);
+        if (!rc && k)
+            rc = sl_trial_merge(t, &tmp, &e);
+        sl_trial_free(&tmp);
+        if (rc) {
+            print_error("%s: %s\n", rels[k], e.message);
+            return rc;
+        }
+    }
+    return 0;
+}
+
+static void test_real_body_mass(void **st) {
+    (void)st;
+    static const char *const files[][2] = {
+        {"fukuchi-bmc-ric/RBDS001runT35.c3d", NULL},
+        {"zmp-opensim-hamner2013/Run_3.trc", "zmp-opensim-hamner2013/Run_3_grf.mot"},
+        {"nimblephysics/JA1Gait35.c3d", NULL},
+        {"opensim-models/subject02_running.trc", "opensim-models/subject02_running_grf.mot"},
+    };
+    int done = 0;
+    for (size_t k = 0; k < sizeof files / sizeof files[0]; k++) {
+        sl_trial t;
+        int rc = load_real(&t, files[k][0], files[k][1]);
+        if (rc == -1) {
+            printf("# skipped %s: not in %s/data/real (the shared data folder)\n", files[k][0],
+                   SL_SHARED_DIR);
+            sl_trial_free(&t);
+            continue;
+        }
+        assert_int_equal(rc, 0);
+        sl_model m;
+        sl_model_default(&m);
+        sl_analysis a;
+        sl_analysis_init(&a);
+        sl_error e;
+        rc = sl_pipeline_analyze(&a, &t, &m, NULL, &e);
+        if (rc)
+            print_error("%s: %s\n", files[k][0], e.message);
+        assert_int_equal(rc, 0);
+        printf("# %s: body mass %.1f kg (%s; GRF %.1f kg +- %.1f over %d strides), belt %.2f m/s "
+               "(%s), model %s, fit %.1f mm (with the caller's lengths %.1f mm)\n",
+               files[k][0], a.body_mass, a.body_mass_source, a.body_mass_grf, a.body_mass_grf_sd,
+               a.body_mass_strides, a.belt_speed, a.belt_speed_source, a.model_source,
+               a.rms_residual_total_mm, a.fit_rms_given_mm);
+        /* the three files the issue names must give a plausible GRF mass */
+        if (k < 3) {
+            assert_string_equal(a.body_mass_source, "grf");
+            assert_true(a.body_mass_grf > 40.0 && a.body_mass_grf < 110.0);
+        }
+        sl_analysis_free(&a);
+        sl_trial_free(&t);
+        done++;
+    }
+    if (!done)
+        printf("# test_real_body_mass: no shared real files under %s: skipped\n", SL_SHARED_DIR);
+}
+
+int main(void) {
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_de_leva_closed_form),
+        cmocka_unit_test(test_lengths_synthetic),
+        cmocka_unit_test(test_body_mass_grf_synthetic),
+        cmocka_unit_test(test_belt_speed_synthetic),
+        cmocka_unit_test(test_cop_fit_closed_form),
+        cmocka_unit_test(test_si_at_onset_synthetic),
+        cmocka_unit_test(test_real_body_mass),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
