@@ -13,6 +13,7 @@
 #include "commands.h"
 #include "strikelab/pipeline.h"
 #include "strikelab/readers.h"
+#include "strikelab/runner.h"
 
 #define PI 3.14159265358979323846
 #define MAX_FILE_BYTES ((size_t)1 << 30)
@@ -117,6 +118,24 @@ static cJSON *analysis_json(const sl_analysis *a, const sl_model *m) {
     cJSON_AddBoolToObject(tr, "treadmill", a->treadmill);
     add_num(tr, "belt_speed", a->belt_speed);
     add_num(tr, "body_mass", a->body_mass);
+    /* runner model (runner) */
+    cJSON_AddStringToObject(tr, "body_mass_source", a->body_mass_source);
+    add_num(tr, "body_mass_grf", a->body_mass_grf);
+    add_num(tr, "body_mass_grf_sd", a->body_mass_grf_sd);
+    cJSON_AddNumberToObject(tr, "body_mass_strides", a->body_mass_strides);
+    cJSON_AddStringToObject(tr, "belt_speed_source", a->belt_speed_source);
+    add_num(tr, "belt_speed_estimated", a->belt_speed_estimated);
+    cJSON *rmj = cJSON_AddObjectToObject(tr, "model");
+    cJSON_AddStringToObject(rmj, "model_source", a->model_source);
+    add_num(rmj, "fit_rms_given_mm", a->fit_rms_given_mm);
+    cJSON *lens = cJSON_AddObjectToObject(rmj, "segments");
+    for (int sg = 0; sg < SL_NSEG; sg++) {
+        cJSON *x = cJSON_AddObjectToObject(lens, m->seg_name[sg]);
+        add_num(x, "length", a->segment_length[sg]);
+        add_num(x, "measured_length", a->measured_length[sg]);
+        add_num(x, "measured_length_3d", a->measured_length_3d[sg]);
+        cJSON_AddBoolToObject(x, "robust", (a->lengths_robust >> sg) & 1u);
+    }
     cJSON *files = cJSON_AddArrayToObject(tr, "files");
     for (int i = 0; i < a->ninputs; i++) {
         cJSON *f = cJSON_CreateObject();
@@ -165,6 +184,13 @@ static cJSON *analysis_json(const sl_analysis *a, const sl_model *m) {
     add_num(pa, "foot_vel_threshold", o->foot_vel_threshold);
     add_num(pa, "stated_si", o->stated_si);
     cJSON_AddStringToObject(pa, "stated_pattern", o->stated_pattern);
+    static const char *const sim[] = {"extrapolate", "median", "first"};
+    cJSON_AddStringToObject(pa, "si_method",
+                            o->si_method >= 0 && o->si_method < 3 ? sim[o->si_method] : "?");
+    static const char *const rmn[] = {"auto", "table4", "measured"};
+    cJSON_AddStringToObject(pa, "runner_model",
+                            o->runner_model >= 0 && o->runner_model < 3 ? rmn[o->runner_model]
+                                                                        : "?");
     cJSON *mp = cJSON_AddObjectToObject(pa, "marker_map");
     for (int p = 0; p < SL_NPOINT; p++) {
         const sl_map_point *e = &o->map.point[p];
@@ -207,6 +233,7 @@ static cJSON *analysis_json(const sl_analysis *a, const sl_model *m) {
         add_num(j, "toe_off", s->toe_off);
         add_num(j, "stance_time", s->stance_time);
         add_num(j, "strike_index", s->strike_index);
+        add_num(j, "si_sd", s->si_sd);
         static const char *const srcs[] = {"none", "cop", "stated", "pattern"};
         cJSON_AddStringToObject(j, "si_source",
                                 s->si_source >= 0 && s->si_source < 4 ? srcs[s->si_source] : "?");
@@ -258,8 +285,8 @@ static cJSON *analysis_json(const sl_analysis *a, const sl_model *m) {
 
 /* subject JSON: {"mass": kg, "height": m, "body_mass": kg,
  * "anthropometrics": {"thigh_l": {"length", "com": [x, y], "mass", "inertia"}}} */
-static int parse_subject(sl_model *m, const char *text, size_t len, const char *name,
-                         sl_error *err) {
+static int parse_subject(sl_model *m, sl_pipeline_options *o, const char *text, size_t len,
+                         const char *name, sl_error *err) {
     cJSON *j = cJSON_ParseWithLength(text, len);
     if (!j || !cJSON_IsObject(j)) {
         cJSON_Delete(j);
@@ -272,12 +299,19 @@ static int parse_subject(sl_model *m, const char *text, size_t len, const char *
         double mass = cJSON_IsNumber(ms) ? ms->valuedouble : 72.0;
         double h = cJSON_IsNumber(hs) ? hs->valuedouble : 1.75;
         rc = sl_model_scale(m, mass, h, err);
+        o->model_origin = SL_MO_SCALED;
+        o->body_mass_given = cJSON_IsNumber(ms);
     }
+    const cJSON *sx = cJSON_GetObjectItemCaseSensitive(j, "sex");
+    if (cJSON_IsString(sx))
+        o->sex = (sx->valuestring[0] == 'f' || sx->valuestring[0] == 'F') ? SL_SEX_FEMALE
+                                                                            : SL_SEX_MALE;
     const cJSON *an = cJSON_GetObjectItemCaseSensitive(j, "anthropometrics");
     if (!rc && an) {
         if (!cJSON_IsObject(an))
             rc = sl_error_set(err, SL_EINVAL, "anthropometrics",
                               "%s: anthropometrics must be an object keyed by segment", name);
+        o->model_origin = SL_MO_ENTERED;
         for (const cJSON *it = an ? an->child : NULL; !rc && it; it = it->next) {
             int s = it->string ? sl_model_segment_index(m, it->string) : -1;
             if (s < 0) {
@@ -300,8 +334,10 @@ static int parse_subject(sl_model *m, const char *text, size_t len, const char *
         }
     }
     const cJSON *bm = cJSON_GetObjectItemCaseSensitive(j, "body_mass");
-    if (!rc && cJSON_IsNumber(bm))
+    if (!rc && cJSON_IsNumber(bm)) {
         m->body_mass = bm->valuedouble;
+        o->body_mass_given = 1;
+    }
     cJSON_Delete(j);
     if (!rc)
         rc = sl_model_validate(m, err);
@@ -378,7 +414,11 @@ static void usage(void) {
             "         [--belt-speed V] [--si X | --pattern RFS|MFS|FFS]\n"
             "         [--velocity prewindow|polyfit|naive] [--cutoff HZ] [--force-cutoff HZ]\n"
             "         [--threshold N] [--ssa] [--compact]\n"
-            "  A kinematics file and a force file given together are one trial.\n");
+            "         [--model auto|table4|measured] [--si-method extrapolate|median|first]\n"
+            "  A kinematics file and a force file given together are one trial.\n"
+            "  --model: auto (default) uses the runner's own segment lengths with de Leva\n"
+            "  (1996) masses when the kinematics measure them and the table does not fit;\n"
+            "  table4 keeps the --subject table (else the paper's Table 4).\n");
 }
 
 static int fail(const sl_error *e) {
@@ -437,6 +477,28 @@ int sl_cmd_analyze(int argc, char **argv) {
             }
             snprintf(o.stated_pattern, sizeof o.stated_pattern, "%s", v);
             i++;
+        } else if (!strcmp(a, "--model")) {
+            o.runner_model = !strcmp(v, "auto")       ? SL_RM_AUTO
+                             : !strcmp(v, "table4")   ? SL_RM_GIVEN
+                             : !strcmp(v, "given")    ? SL_RM_GIVEN
+                             : !strcmp(v, "measured") ? SL_RM_MEASURED
+                                                      : -1;
+            if (o.runner_model < 0) {
+                fprintf(stderr, "strikelab analyze: --model is auto, table4 (the --subject "
+                                "file's table, else Table 4) or measured\n");
+                return 2;
+            }
+            i++;
+        } else if (!strcmp(a, "--si-method")) {
+            o.si_method = !strcmp(v, "extrapolate") ? SL_SIM_EXTRAPOLATE
+                          : !strcmp(v, "median")    ? SL_SIM_MEDIAN
+                          : !strcmp(v, "first")     ? SL_SIM_FIRST
+                                                    : -1;
+            if (o.si_method < 0) {
+                fprintf(stderr, "strikelab analyze: --si-method is extrapolate, median or first\n");
+                return 2;
+            }
+            i++;
         } else if (!strcmp(a, "--velocity")) {
             o.velocity_method = !strcmp(v, "polyfit")     ? SL_VEL_POLYFIT
                                 : !strcmp(v, "naive")     ? SL_VEL_NAIVE
@@ -488,7 +550,7 @@ int sl_cmd_analyze(int argc, char **argv) {
     if (subject) {
         if (read_file(subject, &buf, &n, &e))
             return fail(&e);
-        int rc = parse_subject(&m, (const char *)buf, n, subject, &e);
+        int rc = parse_subject(&m, &o, (const char *)buf, n, subject, &e);
         free(buf);
         if (rc)
             return fail(&e);
