@@ -134,6 +134,7 @@ static cJSON *analysis_json(const sl_analysis *a, const sl_model *m) {
         add_num(x, "length", a->segment_length[sg]);
         add_num(x, "measured_length", a->measured_length[sg]);
         add_num(x, "measured_length_3d", a->measured_length_3d[sg]);
+        add_num(x, "measured_spread", a->measured_spread[sg]);
         cJSON_AddBoolToObject(x, "robust", (a->lengths_robust >> sg) & 1u);
     }
     cJSON *files = cJSON_AddArrayToObject(tr, "files");

@@ -130,29 +130,30 @@ int sl_belt_speed_estimate(sl_belt_estimate *out, const double *S, size_t nf, do
     double *tmp = v + nf * 2;
     size_t nv = 0;
     for (int foot = 0; foot < 2; foot++) {
-        int pa = foot ? SL_P_ANKLE_R : SL_P_ANKLE_L, pf = foot ? SL_P_FOOT_R : SL_P_FOOT_L;
+        /* the foot's tracked points among the ankle and the forefoot (a
+         * marker set may give only one of them) */
+        int cand[2] = {foot ? SL_P_ANKLE_R : SL_P_ANKLE_L, foot ? SL_P_FOOT_R : SL_P_FOOT_L};
+        int pts[2], npt = 0;
         double low[2];
-        int pts[2] = {pa, pf}, ok = 1;
-        for (int k = 0; k < 2 && ok; k++) {
+        for (int k = 0; k < 2; k++) {
             size_t m = 0;
             for (size_t f = 0; f < nf; f++) {
-                double y = S[(f * SL_NPOINT + (size_t)pts[k]) * 2 + 1];
+                double y = S[(f * SL_NPOINT + (size_t)cand[k]) * 2 + 1];
                 if (isfinite(y))
                     tmp[m++] = y;
             }
-            if (m < SL_BELT_MIN_FRAMES) {
-                ok = 0;
-                break;
-            }
+            if (m < SL_BELT_MIN_FRAMES)
+                continue;
             qsort(tmp, m, sizeof *tmp, cmp_double);
-            low[k] = tmp[m / 20]; /* the 5th percentile */
+            low[npt] = tmp[m / 20]; /* the 5th percentile */
+            pts[npt++] = cand[k];
         }
-        if (!ok)
+        if (npt == 0)
             continue;
         for (size_t f = 1; f + 1 < nf; f++) {
             double vx = 0;
             int good = 1;
-            for (int k = 0; k < 2 && good; k++) {
+            for (int k = 0; k < npt && good; k++) {
                 const double *a = S + ((f - 1) * SL_NPOINT + (size_t)pts[k]) * 2;
                 const double *b = S + ((f + 1) * SL_NPOINT + (size_t)pts[k]) * 2;
                 const double *c = S + (f * SL_NPOINT + (size_t)pts[k]) * 2;
@@ -163,7 +164,7 @@ int sl_belt_speed_estimate(sl_belt_estimate *out, const double *S, size_t nf, do
                 double vy = (b[1] - a[1]) * rate / 2;
                 if (c[1] > low[k] + SL_BELT_LOW_M || fabs(vy) > SL_BELT_VY_MAX)
                     good = 0;
-                vx += 0.5 * (b[0] - a[0]) * rate / 2;
+                vx += (b[0] - a[0]) * rate / 2 / npt;
             }
             if (good)
                 v[nv++] = vx;

@@ -136,7 +136,7 @@ int sl_pipe_runner_model(sl_analysis *out, sl_model *rm, const sl_model *given, 
     int origin = o->model_origin >= 0 && o->model_origin <= SL_MO_ENTERED ? o->model_origin : 0;
     sl_seg_lengths L;
     for (int s = 0; s < SL_NSEG; s++)
-        out->measured_length[s] = out->measured_length_3d[s] = NAN;
+        out->measured_length[s] = out->measured_length_3d[s] = out->measured_spread[s] = NAN;
     out->lengths_robust = 0;
     if (P3 && nf > 0) {
         int rc = sl_runner_segment_lengths(&L, P3, nf, vaxis, paxis, err);
@@ -144,6 +144,7 @@ int sl_pipe_runner_model(sl_analysis *out, sl_model *rm, const sl_model *given, 
             return rc;
         memcpy(out->measured_length, L.length, sizeof L.length);
         memcpy(out->measured_length_3d, L.length_3d, sizeof L.length_3d);
+        memcpy(out->measured_spread, L.spread, sizeof L.spread);
         out->lengths_robust = L.robust;
     }
     unsigned use = 0;

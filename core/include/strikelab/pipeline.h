@@ -287,6 +287,8 @@ typedef struct sl_analysis {
     double measured_length[SL_NSEG];   /* m, median sagittal length from the data
                                           (NaN where a point is absent) */
     double measured_length_3d[SL_NSEG]; /* m, median 3D distance */
+    double measured_spread[SL_NSEG];    /* interquartile range / median of
+                                           measured_length */
     unsigned lengths_robust;  /* bit s: measured_length[s] is robust */
     double fit_rms_given_mm;  /* RMS fit residual with the caller's lengths (NaN if
                                  not computed: no kinematics or no fit) */

@@ -38,10 +38,11 @@ typedef struct sl_seg_lengths {
 
 /* A length counts as robust with at least this many frames ... */
 #define SL_RM_MIN_FRAMES 20
-/* ... and an interquartile range under this fraction of the median (a rigid
- * segment between two well-placed joint centres varies by a few %; a point
- * from a marker that slides on the skin or a wrong label varies by more). */
-#define SL_RM_MAX_SPREAD 0.10
+/* ... and an interquartile range under this fraction of the median. The
+ * sagittal projection of a segment that swings out of the plane varies by
+ * itself (thighs and forearms of the shared real files: 12-15 %); a point on
+ * a sliding marker or a wrong label varies by more. */
+#define SL_RM_MAX_SPREAD 0.20
 
 /* Segment lengths of m's 12 segments from the 13 model points of any trial
  * (the running trial, or a static trial): P[nframes][SL_NPOINT][3] in the lab
