@@ -156,6 +156,10 @@ static const char *const migrations[] = {
     " fails INTEGER NOT NULL CHECK (fails >= 0),"
     " first INTEGER NOT NULL,"
     " blocked_until INTEGER NOT NULL DEFAULT 0) WITHOUT ROWID;",
+    /* 5: the standard error of each strike's SI from the centre-of-pressure
+     * fit at onset (issue 10; NULL for strikes stored before, and for SIs
+     * not from the COP) */
+    "ALTER TABLE strikes ADD COLUMN si_sd REAL;",
 };
 
 #define NMIGRATION ((int)(sizeof migrations / sizeof migrations[0]))

@@ -256,6 +256,7 @@ typedef struct sl_db_strike {
     int64_t onset_frame;
     double pre_impact_time, toe_off, stance_time; /* s, NaN unknown */
     double si;                                    /* NaN none */
+    double si_sd;                                 /* SE of si from the COP fit, NaN none */
     int si_source;
     const char *pattern; /* measured: "" RFS MFS FFS */
     double cop_onset;

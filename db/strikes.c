@@ -61,9 +61,10 @@ int sl_db_strike_add(sl_db *db, int64_t trial_id, const sl_db_strike *s, int64_t
         "INSERT INTO strikes (trial_id, status, reason, foot, event_source, plate, onset,"
         " onset_frame, pre_impact_time, toe_off, stance_time, si, si_source, pattern, cop_onset,"
         " has_force, has_transient, body_weight_n, F_imp, t_imp, loading_rate, avg_loading_rate,"
-        " active_peak, t_active, impulse_y, points_present, state, fit_rms_mm, excluded, label)"
+        " active_peak, t_active, impulse_y, points_present, state, fit_rms_mm, excluded, label,"
+        " si_sd)"
         " VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17,"
-        " ?18, ?19, ?20, ?21, ?22, ?23, ?24, ?25, ?26, ?27, ?28, ?29, ?30)";
+        " ?18, ?19, ?20, ?21, ?22, ?23, ?24, ?25, ?26, ?27, ?28, ?29, ?30, ?31)";
     if (!isfinite(s->onset))
         return sl_error_set(err, SL_EINVAL, "onset", "strike onset is not a number");
     double state[NSTATE];
@@ -101,6 +102,7 @@ int sl_db_strike_add(sl_db *db, int64_t trial_id, const sl_db_strike *s, int64_t
     SL_BIND(rc, sl_db_bind_real(st, 28, s->fit_rms_mm));
     SL_BIND(rc, sqlite3_bind_int(st, 29, s->excluded ? 1 : 0));
     SL_BIND(rc, sl_db_bind_text_or_null(st, 30, s->label));
+    SL_BIND(rc, sl_db_bind_real(st, 31, s->si_sd));
     if (rc != SQLITE_OK) {
         sl_db_done(st);
         return sl_db_fail(db, rc, "binding a strike", err);
@@ -135,7 +137,7 @@ int sl_db_strike_delete_trial(sl_db *db, int64_t trial_id, sl_error *err) {
     " k.pattern, k.cop_onset, k.has_force, k.has_transient, k.body_weight_n, k.F_imp,"             \
     " k.t_imp, k.loading_rate, k.avg_loading_rate, k.active_peak, k.t_active, k.impulse_y,"        \
     " k.points_present, k.fit_rms_mm, k.excluded, k.label, t.subject_id, s.code,"                  \
-    " t.condition, t.created, coalesce(k.label, k.pattern), k.state"
+    " t.condition, t.created, coalesce(k.label, k.pattern), k.state, k.si_sd"
 #define STRIKE_JOIN " JOIN trials t ON t.id = k.trial_id JOIN subjects s ON s.id = t.subject_id"
 #define STRIKE_SELECT STRIKE_COLS " FROM strikes k" STRIKE_JOIN
 
@@ -283,6 +285,7 @@ static int each_row(sl_db *db, sqlite3_stmt *st, int want_ind, sl_db_strike_cb c
         s.si_source = sqlite3_column_int(st, 13);
         s.pattern = sl_db_col_text(st, 14);
         s.cop_onset = sl_db_col_real(st, 15);
+        s.si_sd = sl_db_col_real(st, 36);
         s.has_force = sqlite3_column_int(st, 16);
         s.has_transient = sqlite3_column_int(st, 17);
         s.body_weight_n = sl_db_col_real(st, 18);

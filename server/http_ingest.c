@@ -11,6 +11,7 @@
 #include "http.h"
 #include "strikelab/pipeline.h"
 #include "strikelab/readers.h"
+#include "strikelab/runner.h"
 
 const char *sl_http_pipeline_version(void) {
     return sl_core_version();
@@ -60,6 +61,53 @@ static int get_info(void *ctx, const sl_db_trial *t) {
     return 0;
 }
 
+/* the subject record's mass, height and sex */
+typedef struct {
+    double mass, height;
+    int female;
+} subject_info;
+
+static int get_subject(void *ctx, const sl_db_subject *s) {
+    subject_info *si = ctx;
+    si->mass = s->mass;
+    si->height = s->height;
+    si->female = s->sex && s->sex[0] == 'f';
+    return 0;
+}
+
+/* The subject's mass and height enter the analysis when the record has
+ * them (body_mass_source "subject"): Table 4 is scaled to them, a stored
+ * table keeps its segments and takes the record's mass as m_s. */
+static int subject_model(sl_db *db, int64_t subject_id, sl_model *model, const char *source,
+                         sl_pipeline_options *opt, sl_error *err) {
+    subject_info si = {NAN, NAN, 0};
+    int ret = sl_db_subject_get(db, subject_id, get_subject, &si, err);
+    if (ret != SL_OK)
+        return ret;
+    opt->sex = si.female ? SL_SEX_FEMALE : SL_SEX_MALE;
+    int have_m = isfinite(si.mass) && si.mass > 0, have_h = isfinite(si.height) && si.height > 0;
+    if (!strcmp(source, "default")) {
+        opt->model_origin = SL_MO_TABLE4;
+        if (have_m || have_h) {
+            double table_mass = model->body_mass;
+            /* 72 kg keeps Table 4's masses when only the height is known */
+            ret = sl_model_scale(model, have_m ? si.mass : 72.0, have_h ? si.height : 1.75, err);
+            if (ret != SL_OK)
+                return ret;
+            if (!have_m)
+                model->body_mass = table_mass;
+            opt->model_origin = SL_MO_SCALED;
+        }
+    } else {
+        opt->model_origin = !strcmp(source, "entered") ? SL_MO_ENTERED : SL_MO_SCALED;
+    }
+    if (have_m) {
+        model->body_mass = si.mass;
+        opt->body_mass_given = 1;
+    }
+    return SL_OK;
+}
+
 static void to_db_strike(sl_db_strike *d, const sl_strike *s) {
     memset(d, 0, sizeof *d);
     d->status = s->status;
@@ -73,6 +121,7 @@ static void to_db_strike(sl_db_strike *d, const sl_strike *s) {
     d->toe_off = s->toe_off;
     d->stance_time = s->stance_time;
     d->si = s->strike_index;
+    d->si_sd = s->si_sd;
     d->si_source = s->si_source;
     d->pattern = s->pattern;
     d->cop_onset = s->cop_onset;
@@ -141,6 +190,8 @@ static char *params_json(const sl_analysis *a) {
     cJSON_AddBoolToObject(o, "kinematic_fit", p->kinematic_fit);
     add_num(o, "max_gap_s", p->max_gap_s);
     add_num(o, "foot_vel_threshold", p->foot_vel_threshold);
+    cJSON_AddNumberToObject(o, "si_method", p->si_method);
+    cJSON_AddNumberToObject(o, "runner_model", p->runner_model);
     cJSON *in = cJSON_AddArrayToObject(o, "inputs");
     for (int i = 0; i < a->ninputs; i++) {
         cJSON *x = cJSON_CreateObject();
@@ -163,6 +214,17 @@ static char *quality_json(const sl_analysis *a) {
     add_num(o, "force_rate", a->force_rate);
     cJSON_AddNumberToObject(o, "nplates", a->nplates);
     add_num(o, "body_mass", a->body_mass);
+    /* runner model (runner) */
+    cJSON_AddStringToObject(o, "body_mass_source", a->body_mass_source);
+    add_num(o, "body_mass_grf", a->body_mass_grf);
+    add_num(o, "belt_speed", a->belt_speed);
+    cJSON_AddStringToObject(o, "belt_speed_source", a->belt_speed_source);
+    add_num(o, "belt_speed_estimated", a->belt_speed_estimated);
+    cJSON_AddStringToObject(o, "model_source", a->model_source);
+    add_num(o, "fit_rms_given_mm", a->fit_rms_given_mm);
+    cJSON *lens = cJSON_AddObjectToObject(o, "segment_length");
+    for (int i = 0; i < SL_NSEG; i++)
+        add_num(lens, m.seg_name[i], a->segment_length[i]);
     cJSON *pts = cJSON_AddObjectToObject(o, "points");
     for (int i = 0; i < SL_NPOINT; i++) {
         cJSON *x = cJSON_AddObjectToObject(pts, m.point_name[i]);
@@ -208,10 +270,12 @@ int sl_http_analyse_trial(sl_db *db, int64_t trial_id, sl_error *err) {
     if (ret == SL_OK && c->n > 0) {
         sl_pipeline_options opt;
         sl_pipeline_options_default(&opt);
+        ret = subject_model(db, ti.subject_id, &model, source, &opt, err);
         opt.belt_speed = ti.treadmill ? (isfinite(ti.belt_speed) ? ti.belt_speed : NAN) : 0.0;
         if (ti.pattern[0])
             snprintf(opt.stated_pattern, sizeof opt.stated_pattern, "%s", ti.pattern);
-        ret = sl_pipeline_analyze(&a, &c->trial[0], &model, &opt, err);
+        if (ret == SL_OK)
+            ret = sl_pipeline_analyze(&a, &c->trial[0], &model, &opt, err);
         if (ret != SL_OK && ret != SL_ENOMEM && err) {
             err->code = ret = SL_EFORMAT; /* unusable content: 422, nothing stored */
             if (!err->field[0])
@@ -242,7 +306,6 @@ int sl_http_analyse_trial(sl_db *db, int64_t trial_id, sl_error *err) {
     for (int i = 0; i < c->n; i++)
         sl_trial_free(&c->trial[i]);
     free(c);
-    (void)source;
     return ret;
 }
 

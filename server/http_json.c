@@ -298,6 +298,7 @@ void sl_http_strike_write(sl_http_text *t, const sl_db_strike *s, int with_state
     KEY(t, "plate");
     put_int(t, s->plate);
     KV_NUM(t, "si", s->si);
+    KV_NUM(t, "si_sd", s->si_sd);
     KV_STR(t, "si_source",
            s->si_source >= 0 && s->si_source < 4 ? si_sources[s->si_source] : "none");
     KV_STR(t, "pattern", s->effective_pattern ? s->effective_pattern : s->pattern);

@@ -101,14 +101,16 @@ static void test_migrations(void **state) {
     assert_int_equal(sl_db_open(&newer, f->path, &err), SL_ERANGE);
     assert_null(newer);
     assert_non_null(strstr(err.message, "newer"));
-    /* a version-1 database (the indexes of migration 2 and the tables of 3
-     * and 4 absent) is brought up to date on open, keeping its rows */
+    /* a version-1 database (the indexes of migration 2, the tables of 3
+     * and 4 and the strikes' si_sd column of 5 absent) is brought up to date
+     * on open, keeping its rows */
     assert_int_equal(sqlite3_open(f->path, &h), SQLITE_OK);
     assert_int_equal(sqlite3_exec(h,
                                   "DROP INDEX strikes_excluded; DROP INDEX strikes_pattern;"
                                   "DROP INDEX strikes_si; DROP INDEX strikes_foot;"
                                   "DROP INDEX trials_created; DROP TABLE upload_parts;"
                                   "DROP TABLE uploads; DROP TABLE login_failures;"
+                                  "ALTER TABLE strikes DROP COLUMN si_sd;"
                                   "PRAGMA user_version = 1;",
                                   NULL, NULL, NULL),
                      SQLITE_OK);
