@@ -105,6 +105,26 @@ def test_truncated_files():
                 check(t["files"] == [], "%s: stored after 422" % name)
 
 
+def test_subject_mass_and_estimated_belt():
+    """issue 10: the subject record's mass is the analysis's (source subject),
+    a treadmill trial without a belt speed gets one from the stance foot,
+    and each strike carries si_sd"""
+    path = os.path.join(REAL, "fukuchi-bmc-ric", "RBDS001runT35.c3d")
+    if not os.path.isfile(path):
+        raise Skip("%s is absent" % path)
+    st, subj = S.json("POST", "/api/v1/subjects", {"code": "RBDS-M", "mass": 63.5,
+                                                   "height": 1.70}, expect=201)
+    tid = trial(subj["id"], condition="treadmill")
+    st, doc, _ = upload(tid, path)
+    check(st == 201, (st, doc))
+    st, t = S.json("GET", "/api/v1/trials/%d" % tid, expect=200)
+    q = t["quality"]
+    check(q["body_mass_source"] == "subject" and q["body_mass"] == 63.5, q)
+    check(40 < q["body_mass_grf"] < 110, q)
+    check(q["belt_speed_source"] == "estimated" and abs(q["belt_speed"] - 3.5) < 0.1, q)
+    check(all("si_sd" in k for k in doc["strikes"]), doc["strikes"][:1])
+
+
 def test_stop():
     check(S.stop() == 0, S.read_log())
 
@@ -113,6 +133,6 @@ if __name__ == "__main__":
     S = Server().start()
     try:
         run([test_every_real_file, test_trc_mot_pairs_make_one_trial, test_truncated_files,
-             test_stop])
+             test_subject_mass_and_estimated_belt, test_stop])
     finally:
         S.cleanup()
