@@ -185,9 +185,9 @@ static cJSON *analysis_json(const sl_analysis *a, const sl_model *m) {
     add_num(pa, "foot_vel_threshold", o->foot_vel_threshold);
     add_num(pa, "stated_si", o->stated_si);
     cJSON_AddStringToObject(pa, "stated_pattern", o->stated_pattern);
-    static const char *const sim[] = {"extrapolate", "median", "first"};
+    static const char *const sim[] = {"extrapolate", "median", "first", "theil-sen"};
     cJSON_AddStringToObject(pa, "si_method",
-                            o->si_method >= 0 && o->si_method < 3 ? sim[o->si_method] : "?");
+                            o->si_method >= 0 && o->si_method < 4 ? sim[o->si_method] : "?");
     static const char *const rmn[] = {"auto", "table4", "measured"};
     cJSON_AddStringToObject(pa, "runner_model",
                             o->runner_model >= 0 && o->runner_model < 3 ? rmn[o->runner_model]
@@ -415,7 +415,8 @@ static void usage(void) {
             "         [--belt-speed V] [--si X | --pattern RFS|MFS|FFS]\n"
             "         [--velocity prewindow|polyfit|naive] [--cutoff HZ] [--force-cutoff HZ]\n"
             "         [--threshold N] [--ssa] [--compact]\n"
-            "         [--model auto|table4|measured] [--si-method extrapolate|median|first]\n"
+            "         [--model auto|table4|measured]\n"
+            "         [--si-method extrapolate|median|first|theil-sen]\n"
             "  A kinematics file and a force file given together are one trial.\n"
             "  --model: auto (default) uses the runner's own segment lengths with de Leva\n"
             "  (1996) masses when the kinematics measure them and the table does not fit;\n"
@@ -494,9 +495,11 @@ int sl_cmd_analyze(int argc, char **argv) {
             o.si_method = !strcmp(v, "extrapolate") ? SL_SIM_EXTRAPOLATE
                           : !strcmp(v, "median")    ? SL_SIM_MEDIAN
                           : !strcmp(v, "first")     ? SL_SIM_FIRST
+                          : !strcmp(v, "theil-sen") ? SL_SIM_THEIL_SEN
                                                     : -1;
             if (o.si_method < 0) {
-                fprintf(stderr, "strikelab analyze: --si-method is extrapolate, median or first\n");
+                fprintf(stderr, "strikelab analyze: --si-method is extrapolate, median, first or "
+                                "theil-sen\n");
                 return 2;
             }
             i++;

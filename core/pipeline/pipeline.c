@@ -1184,7 +1184,8 @@ int sl_pipeline_analyze(sl_analysis *out, const sl_trial *t, const sl_model *m,
                 }
                 /* COP at onset: the first loaded samples, back to the
                  * refined onset (si_onset.c, c.o.si_method) */
-                double cx[SL_SI_MAX_SAMPLES], ct[SL_SI_MAX_SAMPLES], cy = NAN, cl = NAN;
+                double cx[SL_SI_MAX_SAMPLES], ct[SL_SI_MAX_SAMPLES], cf[SL_SI_MAX_SAMPLES];
+                double cy = NAN, cl = NAN;
                 double cop_sd = NAN;
                 int ncx = 0;
                 size_t k1 = ev[k].on + (size_t)ceil(SL_SI_FIT_WINDOW_S * fr);
@@ -1197,6 +1198,7 @@ int sl_pipeline_analyze(sl_analysis *out, const sl_trial *t, const sl_model *m,
                          * backward with the belt */
                         ct[ncx] = ((double)q - (double)on) / fr;
                         cx[ncx] = c.psign * cp[c.paxis] + c.belt * ct[ncx];
+                        cf[ncx] = raw[q];
                         ncx++;
                         cy = cp[c.vaxis];
                         cl = cp[c.laxis];
@@ -1204,7 +1206,8 @@ int sl_pipeline_analyze(sl_analysis *out, const sl_trial *t, const sl_model *m,
                 }
                 s->cop_onset = NAN;
                 if (ncx > 0)
-                    sl_cop_onset_fit(&s->cop_onset, &cop_sd, ct, cx, ncx, c.o.si_method, NULL);
+                    sl_cop_onset_fit(&s->cop_onset, &cop_sd, ct, cx, cf, ncx, c.o.si_method,
+                                     NULL);
                 if (!has_kin) {
                     s->status = SL_STRIKE_NO_KINEMATICS;
                     snprintf(s->reason, sizeof s->reason,

@@ -1,9 +1,12 @@
 /* si_onset.c: the centre of pressure at the instant of contact (issue 10,
  * item 7). The COP travels forward at 0.5-1 m/s in early stance, so any
  * value taken after the force crosses its threshold is late and forward;
- * this fits a robust line (Theil-Sen: the median of the pairwise slopes,
- * then the median intercept) through the first loaded samples and
- * evaluates it at the onset. docs/pipeline.md compares the choices. */
+ * this fits a robust line through the first loaded samples and evaluates
+ * it at the onset: iteratively reweighted least squares with weights Fz^2
+ * (a plate's COP error is its moment noise over the vertical force, so the
+ * first, lightly loaded samples are the noisiest) times Tukey's bisquare,
+ * or Theil-Sen (the median of the pairwise slopes, then the median
+ * intercept). docs/pipeline.md compares the choices. */
 #include <math.h>
 
 #include "strikelab/runner.h"
@@ -45,15 +48,67 @@ static void theil_sen(const double *t, const double *x, int n, double *buf, doub
     *slope_out = slope;
 }
 
-int sl_cop_onset_fit(double *x0, double *sd, const double *t, const double *x, int n, int method,
-                     sl_error *err) {
+/* weighted least-squares line x = a + b t; returns 0 if singular. *var0
+ * gets [(X^T W X)^-1]_00 (the variance factor of a) */
+static int wls_line(const double *t, const double *x, const double *w, int n, double *a,
+                    double *b, double *var0) {
+    double sw = 0, st = 0, sx = 0, stt = 0, stx = 0;
+    for (int i = 0; i < n; i++) {
+        sw += w[i];
+        st += w[i] * t[i];
+        sx += w[i] * x[i];
+        stt += w[i] * t[i] * t[i];
+        stx += w[i] * t[i] * x[i];
+    }
+    double det = sw * stt - st * st;
+    if (!(sw > 0) || !(fabs(det) > 1e-300 * (1 + stt * sw)))
+        return 0;
+    *b = (sw * stx - st * sx) / det;
+    *a = (sx - *b * st) / sw;
+    *var0 = stt / det;
+    return 1;
+}
+
+/* IRLS line through n samples with prior weights w0 (Fz^2): its value at
+ * t = 0, the variance of that value; buf holds 2 n scratch values */
+static int irls_line(const double *t, const double *x, const double *w0, int n, double *buf,
+                     double *at0, double *var_at0) {
+    double *w = buf, *r = buf + n;
+    for (int i = 0; i < n; i++)
+        w[i] = w0[i];
+    double a = 0, b = 0, v0 = 0, scale = 0;
+    for (int it = 0; it < SL_SI_IRLS_ITER; it++) {
+        if (!wls_line(t, x, w, n, &a, &b, &v0))
+            return 0;
+        /* standardized residuals: r sqrt(w0), whose spread is the plate's
+         * moment noise; their robust scale */
+        for (int i = 0; i < n; i++)
+            r[i] = fabs(x[i] - a - b * t[i]) * sqrt(w0[i]);
+        double med = median_inplace(r, n);
+        scale = SL_MAD_TO_SD * med;
+        if (!(scale > 0))
+            break;
+        for (int i = 0; i < n; i++) {
+            double u = fabs(x[i] - a - b * t[i]) * sqrt(w0[i]) / (SL_SI_TUKEY_C * scale);
+            w[i] = u < 1 ? w0[i] * (1 - u * u) * (1 - u * u) : 0.0;
+        }
+    }
+    if (!wls_line(t, x, w, n, &a, &b, &v0))
+        return 0;
+    *at0 = a;
+    *var_at0 = scale * scale * v0;
+    return 1;
+}
+
+int sl_cop_onset_fit(double *x0, double *sd, const double *t, const double *x, const double *fz,
+                     int n, int method, sl_error *err) {
     *x0 = NAN;
     *sd = NAN;
     if (n < 1 || n > SL_SI_MAX_SAMPLES)
         return sl_error_set(err, SL_EINVAL, "cop", "%d centre-of-pressure samples (1..%d fit)", n,
                             SL_SI_MAX_SAMPLES);
     for (int i = 0; i < n; i++)
-        if (!isfinite(t[i]) || !isfinite(x[i]))
+        if (!isfinite(t[i]) || !isfinite(x[i]) || (fz && !isfinite(fz[i])))
             return sl_error_set(err, SL_EINVAL, "cop", "centre-of-pressure sample %d is not finite",
                                 i);
     double buf[SL_SI_MAX_PAIRS];
@@ -74,29 +129,42 @@ int sl_cop_onset_fit(double *x0, double *sd, const double *t, const double *x, i
             *sd = SL_MAD_TO_SD * median_inplace(buf, m) / sqrt((double)m);
         return SL_OK;
     }
-    if (method != SL_SIM_EXTRAPOLATE)
+    if (method != SL_SIM_EXTRAPOLATE && method != SL_SIM_THEIL_SEN)
         return sl_error_set(err, SL_EINVAL, "si_method", "unknown SI method %d", method);
     if (!(t[n - 1] > t[0]))
         return sl_error_set(err, SL_EINVAL, "cop", "centre-of-pressure samples share one time");
-    double icpt, slope, s;
-    theil_sen(t, x, n, buf, &icpt, &slope, &s);
-    /* random part: the standard error at t = 0 of a line with the
-     * residuals' robust scale, s sqrt(1/n + tbar^2 / Stt) */
-    double tbar = 0, stt = 0, var = 0;
-    for (int i = 0; i < n; i++)
-        tbar += t[i];
-    tbar /= n;
-    for (int i = 0; i < n; i++)
-        stt += (t[i] - tbar) * (t[i] - tbar);
-    if (n > 2 && stt > 0)
-        var = s * s * (1.0 / n + tbar * tbar / stt);
-    /* systematic part: a COP that accelerates bends away from the line;
-     * the line through the first half of the samples shows by how much */
+    double icpt, var = 0;
     int nh = n / 2;
-    if (nh >= SL_SI_MIN_SAMPLES && t[nh - 1] > t[0]) {
-        double ih, sh, sc;
-        theil_sen(t, x, nh, buf, &ih, &sh, &sc);
-        var += (ih - icpt) * (ih - icpt);
+    int half = nh >= SL_SI_MIN_SAMPLES && t[nh - 1] > t[0];
+    if (method == SL_SIM_EXTRAPOLATE) {
+        double w0[SL_SI_MAX_SAMPLES];
+        for (int i = 0; i < n; i++)
+            w0[i] = fz ? fmax(fz[i], 0.0) * fmax(fz[i], 0.0) : 1.0;
+        if (!irls_line(t, x, w0, n, buf, &icpt, &var))
+            return sl_error_set(err, SL_EINVAL, "cop",
+                                "no line fits the centre-of-pressure samples (zero forces?)");
+        double ih, vh;
+        if (half && irls_line(t, x, w0, nh, buf, &ih, &vh))
+            var += (ih - icpt) * (ih - icpt);
+    } else {
+        double slope, s;
+        theil_sen(t, x, n, buf, &icpt, &slope, &s);
+        /* random part: the standard error at t = 0 of a line with the
+         * residuals' robust scale, s sqrt(1/n + tbar^2 / Stt) */
+        double tbar = 0, stt = 0;
+        for (int i = 0; i < n; i++)
+            tbar += t[i];
+        tbar /= n;
+        for (int i = 0; i < n; i++)
+            stt += (t[i] - tbar) * (t[i] - tbar);
+        if (n > 2 && stt > 0)
+            var = s * s * (1.0 / n + tbar * tbar / stt);
+        /* systematic part: the line through the first half of the samples */
+        if (half) {
+            double ih, sh, sc;
+            theil_sen(t, x, nh, buf, &ih, &sh, &sc);
+            var += (ih - icpt) * (ih - icpt);
+        }
     }
     *x0 = icpt;
     if (n > 2)

@@ -20,6 +20,8 @@
 #include "strikelab/readers.h"
 #include "strikelab/runner.h"
 
+#define TEST_PI 3.14159265358979323846
+
 /* ---- de Leva ------------------------------------------------------------- */
 
 static void test_de_leva_closed_form(void **st) {
@@ -251,30 +253,51 @@ static void test_cop_fit_closed_form(void **st) {
         x[i] = 0.25 + 0.8 * t[i];
     }
     x[5] += 0.05; /* one outlier: Theil-Sen ignores it */
-    assert_int_equal(sl_cop_onset_fit(&x0, &sd, t, x, 20, SL_SIM_EXTRAPOLATE, NULL), 0);
+    assert_int_equal(sl_cop_onset_fit(&x0, &sd, t, x, NULL, 20, SL_SIM_EXTRAPOLATE, NULL), 0);
     assert_true(fabs(x0 - 0.25) < 1e-9);
-    assert_int_equal(sl_cop_onset_fit(&x0, &sd, t, x, 20, SL_SIM_FIRST, NULL), 0);
+    assert_int_equal(sl_cop_onset_fit(&x0, &sd, t, x, NULL, 20, SL_SIM_FIRST, NULL), 0);
     assert_true(fabs(x0 - x[0]) < 1e-12);
-    assert_int_equal(sl_cop_onset_fit(&x0, &sd, t, x, 20, SL_SIM_MEDIAN, NULL), 0);
+    assert_int_equal(sl_cop_onset_fit(&x0, &sd, t, x, NULL, 20, SL_SIM_MEDIAN, NULL), 0);
     assert_true(x0 > 0.25 + 0.8 * 0.003); /* late and forward */
-    assert_int_equal(sl_cop_onset_fit(&x0, &sd, t, x, 0, 0, NULL), SL_EINVAL);
+    assert_int_equal(sl_cop_onset_fit(&x0, &sd, t, x, NULL, 0, 0, NULL), SL_EINVAL);
     x[3] = NAN;
-    assert_int_equal(sl_cop_onset_fit(&x0, &sd, t, x, 20, 0, NULL), SL_EINVAL);
+    assert_int_equal(sl_cop_onset_fit(&x0, &sd, t, x, NULL, 20, 0, NULL), SL_EINVAL);
 }
 
 /* mean SI and mean Tc (full) of the plate strikes and of their truth */
-static void si_tc(const char *pattern, int method, int treadmill, double noise_n, double cop_v,
-                  double *si, double *si_true, double *tc, double *tc_true, double *si_sd) {
+/* COP noise of a real plate: a moment noise of cop_noise_nm N m over the
+ * vertical force (25 mm at 20 N, 2.5 mm at 200 N for 0.5 N m); a fixed
+ * linear congruential generator and Box-Muller keep it reproducible */
+static void add_cop_noise(sl_trial *t, double cop_noise_nm) {
+    uint64_t r = 12345;
+    for (int pl = 0; pl < t->nplates; pl++)
+        for (size_t k = 0; k < t->nforce; k++) {
+            double *c = t->plates[pl].cop + 3 * k;
+            double fz = t->plates[pl].force[3 * k + 2];
+            if (!isfinite(c[0]) || !(fz > 1))
+                continue;
+            r = r * 6364136223846793005ull + 1442695040888963407ull;
+            double u1 = ((double)(r >> 11) + 0.5) / 9007199254740992.0;
+            r = r * 6364136223846793005ull + 1442695040888963407ull;
+            double u2 = ((double)(r >> 11) + 0.5) / 9007199254740992.0;
+            c[0] += cop_noise_nm / fz * sqrt(-2 * log(u1)) * cos(2 * TEST_PI * u2);
+        }
+}
+
+static void si_tc(const char *pattern, int method, int treadmill, double cop_noise_nm,
+                  double cop_v, double *si, double *si_true, double *tc, double *tc_true,
+                  double *si_sd, double *tc_at_true_si, double *si_rms, int *nstrikes) {
     sl_synth_params p;
     sl_synth_params_default(&p);
     p.cop_onset_speed = cop_v;
     snprintf(p.pattern, sizeof p.pattern, "%s", pattern);
     p.treadmill = treadmill;
-    p.nstrikes = 8;
-    p.force_noise_n = noise_n;
+    p.nstrikes = 12;
     sl_synth_truth *truth = malloc(sizeof *truth);
     sl_trial t;
     assert_int_equal(sl_synth_trial(&t, &p, truth, NULL), 0);
+    if (cop_noise_nm > 0)
+        add_cop_noise(&t, cop_noise_nm);
     sl_model m;
     sl_model_default(&m);
     sl_pipeline_options o;
@@ -284,7 +307,7 @@ static void si_tc(const char *pattern, int method, int treadmill, double noise_n
     sl_analysis_init(&a);
     assert_int_equal(sl_pipeline_analyze(&a, &t, &m, &o, NULL), 0);
     int n = 0;
-    *si = *si_true = *tc = *tc_true = *si_sd = 0;
+    *si = *si_true = *tc = *tc_true = *si_sd = *tc_at_true_si = *si_rms = 0;
     for (int i = 0; i < a.nstrikes; i++) {
         const sl_strike *s = &a.strikes[i];
         if (s->status != SL_STRIKE_OK || s->si_source != SL_SI_COP)
@@ -309,11 +332,20 @@ static void si_tc(const char *pattern, int method, int treadmill, double noise_n
             *tc += s->ind[SL_PV_FULL].Tc;
             *tc_true += I.Tc;
             *si_sd += isfinite(s->si_sd) ? s->si_sd : 0;
+            sl_indicators J;
+            assert_int_equal(sl_evaluate_points(&J, &m, &v, ts->foot,
+                                                (const double(*)[2])s->points,
+                                                (const double(*)[2])s->velocities, &c, NULL),
+                             0);
+            *tc_at_true_si += J.Tc;
+            *si_rms += (s->strike_index - ts->strike_index) * (s->strike_index - ts->strike_index);
             n++;
         }
     }
     assert_true(n >= 2);
-    *si /= n, *si_true /= n, *tc /= n, *tc_true /= n, *si_sd /= n;
+    *si /= n, *si_true /= n, *tc /= n, *tc_true /= n, *si_sd /= n, *tc_at_true_si /= n;
+    *si_rms = sqrt(*si_rms / n);
+    *nstrikes = n;
     sl_analysis_free(&a);
     sl_trial_free(&t);
     free(truth);
@@ -321,37 +353,51 @@ static void si_tc(const char *pattern, int method, int treadmill, double noise_n
 
 static void test_si_at_onset_synthetic(void **st) {
     (void)st;
-    static const char *const mname[3] = {"extrapolate", "median-5ms", "first-sample"};
+    static const char *const mname[4] = {"extrapolate", "median-5ms", "first-sample",
+                                         "theil-sen"};
     static const char *const pats[3] = {"RFS", "MFS", "FFS"};
     static const double copv[2] = {0.0, 0.75};
-    printf("# SI at onset on the synthetic runner (mean over the plate strikes)\n");
-    printf("# pattern cop_onset_speed treadmill force_noise_N method SI SI_true SI_err si_sd "
-           "Tc_J Tc_true_J\n");
-    double err[2][3][3];
+    printf("# SI at onset on the synthetic runner (treadmill: a plate under every strike;\n"
+           "# means over the strikes; Tc_J at the SI found, Tc_trueSI_J the same state at\n"
+           "# the true SI, Tc_truth_J the true state at the true SI)\n");
+    printf("# pattern cop_onset_speed cop_noise_Nm method n SI SI_true SI_err SI_rms_err si_sd "
+           "Tc_J Tc_trueSI_J Tc_truth_J\n");
+    double err[2][3][4], rms_noise[4], si, sit, tc, tct, sd, tcs, rms;
+    int n;
     for (int ci = 0; ci < 2; ci++)
         for (int pi = 0; pi < 3; pi++)
-            for (int tr = 0; tr < 2; tr++)
-                for (int mth = 0; mth < 3; mth++) {
-                    double si, sit, tc, tct, sd;
-                    si_tc(pats[pi], mth, tr, 0.0, copv[ci], &si, &sit, &tc, &tct, &sd);
-                    if (!tr)
-                        err[ci][pi][mth] = si - sit;
-                    printf("%s %.2f %d 0 %s %.4f %.4f %+.4f %.4f %.3f %.3f\n", pats[pi], copv[ci],
-                           tr, mname[mth], si, sit, si - sit, sd, tc, tct);
-                }
-    for (int mth = 0; mth < 3; mth++) {
-        double si, sit, tc, tct, sd;
-        si_tc("RFS", mth, 0, 3.0, 0.75, &si, &sit, &tc, &tct, &sd);
-        printf("RFS 0.75 0 3 %s %.4f %.4f %+.4f %.4f %.3f %.3f\n", mname[mth], si, sit, si - sit,
-               sd, tc, tct);
+            for (int mth = 0; mth < 4; mth++) {
+                si_tc(pats[pi], mth, 1, 0.0, copv[ci], &si, &sit, &tc, &tct, &sd, &tcs, &rms, &n);
+                err[ci][pi][mth] = si - sit;
+                printf("%s %.2f 0 %s %d %.4f %.4f %+.4f %.4f %.4f %.3f %.3f %.3f\n", pats[pi],
+                       copv[ci], mname[mth], n, si, sit, si - sit, rms, sd, tc, tcs, tct);
+            }
+    for (int mth = 0; mth < 4; mth++) {
+        si_tc("RFS", mth, 1, 0.5, 0.75, &si, &sit, &tc, &tct, &sd, &tcs, &rms, &n);
+        rms_noise[mth] = rms;
+        printf("RFS 0.75 0.5 %s %d %.4f %.4f %+.4f %.4f %.4f %.3f %.3f %.3f\n", mname[mth], n, si,
+               sit, si - sit, rms, sd, tc, tcs, tct);
     }
+    /* overground (COP in the lab frame) gives the same SI as the treadmill
+     * (COP moved into the belt frame) */
+    double si_over;
+    si_tc("RFS", SL_SIM_EXTRAPOLATE, 0, 0.0, 0.75, &si_over, &sit, &tc, &tct, &sd, &tcs, &rms, &n);
+    si_tc("RFS", SL_SIM_EXTRAPOLATE, 1, 0.0, 0.75, &si, &sit, &tc, &tct, &sd, &tcs, &rms, &n);
+    assert_true(fabs(si_over - si) < 1e-3);
     /* a heel strike whose COP leaves the heel at 0.75 m/s: the extrapolated
      * COP is closer to the truth than the 5 ms median and within 0.004 */
     assert_true(fabs(err[1][0][SL_SIM_EXTRAPOLATE]) < fabs(err[1][0][SL_SIM_MEDIAN]));
     assert_true(fabs(err[1][0][SL_SIM_EXTRAPOLATE]) < 0.004);
-    for (int ci = 0; ci < 2; ci++)
-        for (int pi = 0; pi < 3; pi++)
-            assert_true(fabs(err[ci][pi][SL_SIM_EXTRAPOLATE]) < 0.006);
+    for (int pi = 0; pi < 3; pi++)
+        assert_true(fabs(err[1][pi][SL_SIM_EXTRAPOLATE]) < 0.004);
+    /* a COP that starts from rest bends away from the line: the
+     * extrapolation lands behind it, by less than 0.008 */
+    for (int pi = 0; pi < 3; pi++)
+        assert_true(fabs(err[0][pi][SL_SIM_EXTRAPOLATE]) < 0.008);
+    /* with a plate's COP noise the force-weighted fit scatters less than one
+     * sample and than the 5 ms median */
+    assert_true(rms_noise[SL_SIM_EXTRAPOLATE] < rms_noise[SL_SIM_FIRST]);
+    assert_true(rms_noise[SL_SIM_EXTRAPOLATE] < rms_noise[SL_SIM_MEDIAN]);
 }
 
 /* ---- real files ------------------------------------------------------------- */

@@ -118,25 +118,35 @@ int sl_belt_speed_estimate(sl_belt_estimate *out, const double *S, size_t nframe
 
 /* How the COP at onset is taken from the first loaded samples. */
 enum sl_si_method {
-    SL_SIM_EXTRAPOLATE = 0, /* default: a Theil-Sen line through the samples of the
+    SL_SIM_EXTRAPOLATE = 0, /* default: a robust line through the samples of the
                                first SL_SI_FIT_WINDOW_S above the threshold,
-                               evaluated at the onset */
+                               evaluated at the onset: iteratively reweighted
+                               least squares with weights Fz^2 (a plate's COP
+                               error is its moment noise over Fz) times Tukey's
+                               bisquare (outliers) */
     SL_SIM_MEDIAN = 1,      /* the median over the first 5 ms above the threshold
                                (before issue 10) */
-    SL_SIM_FIRST = 2        /* the first sample above the threshold */
+    SL_SIM_FIRST = 2,       /* the first sample above the threshold */
+    SL_SIM_THEIL_SEN = 3    /* the line of SL_SIM_EXTRAPOLATE by Theil-Sen (the
+                               median of pairwise slopes), every sample alike */
 };
 
-#define SL_SI_FIT_WINDOW_S 0.010  /* s of samples after the threshold crossing fitted */
+#define SL_SI_FIT_WINDOW_S 0.015  /* s of samples after the threshold crossing fitted */
 #define SL_SI_MEDIAN_WINDOW_S 0.005 /* s, SL_SIM_MEDIAN's window */
 #define SL_SI_MIN_SAMPLES 4       /* at least this many samples are fitted */
 #define SL_SI_MAX_SAMPLES 40      /* at most (the first ones are kept) */
+#define SL_SI_IRLS_ITER 6         /* reweighting passes of SL_SIM_EXTRAPOLATE */
+#define SL_SI_TUKEY_C 4.685       /* Tukey bisquare tuning constant (in robust SDs) */
 
 /* COP along the progression at t = 0 from n samples x[i] at times t[i]
- * (s from the onset, ascending). *x0 the estimate, *sd its standard error
- * (NaN where the method has none). SL_EINVAL for n < 1 or n >
+ * (s from the onset, ascending) under vertical forces fz[i] (N; NULL: all
+ * alike). *x0 the estimate, *sd its standard error: the line's random error
+ * at t = 0 plus, for the line methods, how far the line through the first
+ * half of the samples lands from it (a COP that accelerates bends away from
+ * a line); NaN where the method has none. SL_EINVAL for n < 1 or n >
  * SL_SI_MAX_SAMPLES or a non-finite sample. No allocation. */
-int sl_cop_onset_fit(double *x0, double *sd, const double *t, const double *x, int n, int method,
-                     sl_error *err);
+int sl_cop_onset_fit(double *x0, double *sd, const double *t, const double *x, const double *fz,
+                     int n, int method, sl_error *err);
 
 #ifdef __cplusplus
 }
