@@ -48,8 +48,7 @@ int sl_body_mass_from_grf(sl_grf_mass *out, const sl_trial *t, int vaxis, double
             sorted[nb++] = F[k];
     double base = 0.0;
     if (nb > 0) {
-        qsort(sorted, nb, sizeof *sorted, cmp_double);
-        base = sorted[nb / 2];
+        base = sl_pipe_quantile(sorted, nb, 0.5);
     }
     for (size_t k = 0; k < n; k++)
         F[k] -= base;
@@ -144,8 +143,7 @@ int sl_belt_speed_estimate(sl_belt_estimate *out, const double *S, size_t nf, do
             }
             if (m < SL_BELT_MIN_FRAMES)
                 continue;
-            qsort(tmp, m, sizeof *tmp, cmp_double);
-            low[npt] = tmp[m / 20]; /* the 5th percentile */
+            low[npt] = sl_pipe_quantile(tmp, m, 0.05);
             pts[npt++] = cand[k];
         }
         if (npt == 0)
@@ -177,13 +175,11 @@ int sl_belt_speed_estimate(sl_belt_estimate *out, const double *S, size_t nf, do
                             "still) in %d frames or more",
                             SL_BELT_MIN_FRAMES);
     }
-    qsort(v, nv, sizeof *v, cmp_double);
-    double med = v[nv / 2];
+    double med = sl_pipe_quantile(v, nv, 0.5);
     for (size_t i = 0; i < nv; i++)
         tmp[i] = fabs(v[i] - med);
-    qsort(tmp, nv, sizeof *tmp, cmp_double);
     out->speed = -med;
-    out->sd = 1.4826 * tmp[nv / 2];
+    out->sd = 1.4826 * sl_pipe_quantile(tmp, nv, 0.5);
     out->nframes = (long)nv;
     free(v);
     return SL_OK;

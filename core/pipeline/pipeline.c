@@ -1314,7 +1314,15 @@ int sl_pipeline_analyze(sl_analysis *out, const sl_trial *t, const sl_model *m,
         fit_quality(&c, m, c.res_sum, c.res_n);
         double gs[SL_NPOINT] = {0}, gt = 0;
         long gn[SL_NPOINT] = {0}, gtn = 0;
-        fit_quality(&c, given_model, gs, gn);
+        int same = 1;
+        for (int sg = 0; sg < SL_NSEG; sg++)
+            same = same && m->seg[sg].length == given_model->seg[sg].length;
+        if (same) {
+            memcpy(gs, c.res_sum, sizeof gs);
+            memcpy(gn, c.res_n, sizeof gn);
+        } else {
+            fit_quality(&c, given_model, gs, gn);
+        }
         for (int p = 0; p < SL_NPOINT; p++)
             gt += gs[p], gtn += gn[p];
         out->fit_rms_given_mm = gtn ? 1000.0 * sqrt(gt / gtn) : NAN;

@@ -33,6 +33,10 @@ int sl_force_events(sl_force_event *ev, int max, const double *fy, size_t stride
 void sl_pipe_sha256_force_portable(int on);
 int sl_pipe_sha256_accelerated(void);
 
+/* Quantile q (0..1, linear between order statistics) of v[0..n-1], n > 0;
+ * reorders v. Linear time on average (runner_model.c). */
+double sl_pipe_quantile(double *v, size_t n, double q);
+
 /* The runner stage (runner_stage.c, docs/pipeline.md): the body mass and
  * its source (out->body_mass_source, out->body_mass_grf ...; warnings
  * appended to out->warnings). vaxis: the lab's vertical axis. */

@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "pipeline_internal.h"
 #include "strikelab/runner.h"
 
 /* de Leva P. (1996) Adjustments to Zatsiorsky-Seluyanov's segment inertia
@@ -51,18 +52,52 @@ static const double deleva_forearm_mm[2] = {268.9, 264.3};
 
 #define PCT 0.01
 
-static int cmp_double(const void *a, const void *b) {
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
+/* the k-th smallest of v[0..n-1] (0-based), reordering v so that v[k] is
+ * in place, smaller ones before and larger ones after (Hoare's selection:
+ * linear on average, where a full sort of every segment's frames was the
+ * trial's largest cost) */
+static double select_kth(double *v, size_t n, size_t k) {
+    size_t lo = 0, hi = n - 1;
+    while (lo < hi) {
+        double pivot = v[lo + (hi - lo) / 2];
+        size_t i = lo, j = hi;
+        while (i <= j) {
+            while (v[i] < pivot)
+                i++;
+            while (v[j] > pivot)
+                j--;
+            if (i <= j) {
+                double tmp = v[i];
+                v[i] = v[j];
+                v[j] = tmp;
+                i++;
+                if (j == 0)
+                    break;
+                j--;
+            }
+        }
+        if (k <= j)
+            hi = j;
+        else if (k >= i)
+            lo = i;
+        else
+            break;
+    }
+    return v[k];
 }
 
-/* quantile q of sorted v[0..n-1] (linear interpolation) */
-static double quantile(const double *v, long n, double q) {
+double sl_pipe_quantile(double *v, size_t n, double q) {
     double pos = q * (double)(n - 1);
-    long i = (long)floor(pos);
-    if (i >= n - 1)
-        return v[n - 1];
-    return v[i] + (pos - (double)i) * (v[i + 1] - v[i]);
+    size_t i = (size_t)floor(pos);
+    double a = select_kth(v, n, i);
+    if (i + 1 >= n || pos == (double)i)
+        return a;
+    /* the next order statistic is the smallest of the upper part */
+    double b = v[i + 1];
+    for (size_t k = i + 2; k < n; k++)
+        if (v[k] < b)
+            b = v[k];
+    return a + (pos - (double)i) * (b - a);
 }
 
 /* the standard model's segment endpoints, without building a model */
@@ -109,13 +144,10 @@ int sl_runner_segment_lengths(sl_seg_lengths *out, const double *P, size_t nfram
         out->nframes[s] = n;
         if (n == 0)
             continue;
-        qsort(d2, (size_t)n, sizeof *d2, cmp_double);
-        qsort(d3, (size_t)n, sizeof *d3, cmp_double);
-        out->length[s] = quantile(d2, n, 0.5);
-        out->length_3d[s] = quantile(d3, n, 0.5);
-        out->spread[s] = out->length[s] > 0
-                             ? (quantile(d2, n, 0.75) - quantile(d2, n, 0.25)) / out->length[s]
-                             : INFINITY;
+        out->length[s] = sl_pipe_quantile(d2, (size_t)n, 0.5);
+        out->length_3d[s] = sl_pipe_quantile(d3, (size_t)n, 0.5);
+        double q1 = sl_pipe_quantile(d2, (size_t)n, 0.25), q3 = sl_pipe_quantile(d2, (size_t)n, 0.75);
+        out->spread[s] = out->length[s] > 0 ? (q3 - q1) / out->length[s] : INFINITY;
         if (n >= SL_RM_MIN_FRAMES && out->length[s] > 0 && out->spread[s] < SL_RM_MAX_SPREAD)
             out->robust |= 1u << s;
     }
