@@ -107,7 +107,13 @@ static void test_csv_pair(void **st) {
                                        "\"beta_deg\"",
                                        "\"sha256\"",
                                        "\"core_version\"",
-                                       "\"parameters\""};
+                                       "\"parameters\"",
+                                       /* issue 10: sources and SI uncertainty */
+                                       "\"body_mass_source\"",
+                                       "\"belt_speed_source\"",
+                                       "\"model_source\":\t\"table4\"",
+                                       "\"si_sd\"",
+                                       "\"si_method\":\t\"extrapolate\""};
     for (size_t i = 0; i < sizeof want / sizeof want[0]; i++) {
         if (!strstr(out, want[i]))
             print_error("missing %s\n", want[i]);

@@ -484,6 +484,19 @@ static void test_real_body_mass(void **st) {
             assert_string_equal(a.body_mass_source, "grf");
             assert_true(a.body_mass_grf > 40.0 && a.body_mass_grf < 110.0);
         }
+        /* the treadmill files get their belt speed from the stance foot
+         * (RBDS001 at 3.5 m/s, Run_3 at 3 m/s: SOURCES.md) */
+        if (k == 0 || k == 1) {
+            assert_string_equal(a.belt_speed_source, "estimated");
+            assert_true(fabs(a.belt_speed - (k == 0 ? 3.5 : 3.0)) < 0.03 * (k == 0 ? 3.5 : 3.0));
+        }
+        /* where the kinematics give joint centres the runner's own lengths
+         * fit far better than Table 4's (62 -> 11 mm, 51 -> 16 mm, 50 -> 13 mm) */
+        if (k >= 1) {
+            assert_true(!strncmp(a.model_source, "de-leva", 7));
+            assert_true(a.rms_residual_total_mm < 20.0);
+            assert_true(a.rms_residual_total_mm < 0.5 * a.fit_rms_given_mm);
+        }
         sl_analysis_free(&a);
         sl_trial_free(&t);
         done++;
