@@ -61,6 +61,10 @@ static int get_info(void *ctx, const sl_db_trial *t) {
     return 0;
 }
 
+/* Table 4's subject (model.md): sl_model_scale with these keeps its masses or lengths */
+#define TABLE4_MASS_KG 72.0
+#define TABLE4_HEIGHT_M 1.75
+
 /* the subject record's mass, height and sex */
 typedef struct {
     double mass, height;
@@ -90,8 +94,9 @@ static int subject_model(sl_db *db, int64_t subject_id, sl_model *model, const c
         opt->model_origin = SL_MO_TABLE4;
         if (have_m || have_h) {
             double table_mass = model->body_mass;
-            /* 72 kg keeps Table 4's masses when only the height is known */
-            ret = sl_model_scale(model, have_m ? si.mass : 72.0, have_h ? si.height : 1.75, err);
+            /* Table 4's 72 kg keeps its masses when only the height is known */
+            ret = sl_model_scale(model, have_m ? si.mass : TABLE4_MASS_KG,
+                                 have_h ? si.height : TABLE4_HEIGHT_M, err);
             if (ret != SL_OK)
                 return ret;
             if (!have_m)

@@ -10,6 +10,8 @@
 #include "strikelab/runner.h"
 
 #define MAX_STEPS 1024
+/* MAD to SD of a normal distribution */
+#define MAD_TO_SD 1.4826
 /* a contact found on the summed force is an onset of one step */
 #define MIN_STEPS_PER_STRIDE 2
 
@@ -179,7 +181,7 @@ int sl_belt_speed_estimate(sl_belt_estimate *out, const double *S, size_t nf, do
     for (size_t i = 0; i < nv; i++)
         tmp[i] = fabs(v[i] - med);
     out->speed = -med;
-    out->sd = 1.4826 * sl_pipe_quantile(tmp, nv, 0.5);
+    out->sd = MAD_TO_SD * sl_pipe_quantile(tmp, nv, 0.5);
     out->nframes = (long)nv;
     free(v);
     return SL_OK;
