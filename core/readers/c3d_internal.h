@@ -121,8 +121,9 @@ void sl_c3d_params_free(c3d_file *f);
 const c3d_param *sl_c3d_param(const c3d_file *f, const char *group, const char *name);
 /* Element i (0-based, < p->count) as a number; NaN for char parameters. */
 double sl_c3d_num(const c3d_file *f, const c3d_param *p, size_t i);
-/* Body mass and height of the subject from the parameters (c3d_subject.c):
- * fills t->body_mass / t->height when the file has plausible values. */
+/* Body mass and height of the subject and the belt speed from the
+ * parameters (c3d_subject.c): fills t->body_mass / t->height / t->belt_speed
+ * when the file has plausible values. */
 void sl_c3d_subject_meta(const c3d_file *f, sl_trial *t);
 /* Number of items: strings for char parameters (count / dims[0]), values otherwise. */
 size_t sl_c3d_items(const c3d_param *p);

@@ -88,7 +88,7 @@ static void run_case(const char *pattern, int src, int treadmill, double noise_m
     sl_pipeline_options o;
     sl_pipeline_options_default(&o);
     if (treadmill && src == SRC_C3D)
-        o.belt_speed = p.speed; /* our C3D reader does not carry belt speed */
+        o.belt_speed = p.speed; /* as a lab gives it (the file's TRIAL:BELT_SPEED agrees) */
     sl_analysis a;
     sl_analysis_init(&a);
     sl_error e;
