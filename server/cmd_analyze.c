@@ -127,6 +127,7 @@ static cJSON *analysis_json(const sl_analysis *a, const sl_model *m) {
     add_num(tr, "belt_speed_estimated", a->belt_speed_estimated);
     cJSON *rmj = cJSON_AddObjectToObject(tr, "model");
     cJSON_AddStringToObject(rmj, "model_source", a->model_source);
+    cJSON_AddStringToObject(rmj, "lengths_source", a->lengths_source);
     add_num(rmj, "fit_rms_given_mm", a->fit_rms_given_mm);
     cJSON *lens = cJSON_AddObjectToObject(rmj, "segments");
     for (int sg = 0; sg < SL_NSEG; sg++) {

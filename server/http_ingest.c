@@ -226,6 +226,7 @@ static char *quality_json(const sl_analysis *a) {
     cJSON_AddStringToObject(o, "belt_speed_source", a->belt_speed_source);
     add_num(o, "belt_speed_estimated", a->belt_speed_estimated);
     cJSON_AddStringToObject(o, "model_source", a->model_source);
+    cJSON_AddStringToObject(o, "lengths_source", a->lengths_source);
     add_num(o, "fit_rms_given_mm", a->fit_rms_given_mm);
     cJSON *lens = cJSON_AddObjectToObject(o, "segment_length");
     for (int i = 0; i < SL_NSEG; i++)

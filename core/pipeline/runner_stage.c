@@ -147,8 +147,32 @@ int sl_pipe_runner_model(sl_analysis *out, sl_model *rm, const sl_model *given, 
         memcpy(out->measured_spread, L.spread, sizeof L.spread);
         out->lengths_robust = L.robust;
     }
+    out->lengths_source[0] = 0;
+    int have_lengths = P3 && nf > 0;
+    if (have_lengths)
+        snprintf(out->lengths_source, sizeof out->lengths_source, "running");
+    if (o->static_robust) {
+        /* a static trial's lengths (its own call of sl_runner_segment_lengths)
+         * win where given: a standing runner's joint centres are the best
+         * measured, as in OpenSim's scaling */
+        if (!have_lengths)
+            memset(&L, 0, sizeof L);
+        for (int s = 0; s < SL_NSEG; s++)
+            if (o->static_robust & (1u << s)) {
+                if (!(o->static_length[s] > 0) || !isfinite(o->static_length[s]))
+                    return sl_error_set(err, SL_EINVAL, "static_length",
+                                        "static length of segment %s is %g m: must be positive",
+                                        given->seg_name[s], o->static_length[s]);
+                L.length[s] = o->static_length[s];
+                L.robust |= 1u << s;
+            } else if (!have_lengths) {
+                L.length[s] = NAN;
+            }
+        have_lengths = 1;
+        snprintf(out->lengths_source, sizeof out->lengths_source, "static");
+    }
     unsigned use = 0;
-    if (P3 && nf > 0 && o->runner_model != SL_RM_GIVEN) {
+    if (have_lengths && o->runner_model != SL_RM_GIVEN) {
         if (o->runner_model == SL_RM_MEASURED) {
             for (int s = 0; s < SL_NSEG; s++)
                 if (isfinite(L.length[s]) && L.length[s] > 0)

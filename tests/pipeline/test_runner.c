@@ -136,6 +136,23 @@ static void test_lengths_synthetic(void **st) {
         }
     assert_int_equal(sl_runner_segment_lengths(&L, P, t.nframes, 2, 0, NULL), 0);
     assert_true(fabs(L.length[SL_S_SHANK_R] - 1.08 * m.seg[SL_S_SHANK_R].length) < 0.002);
+    /* a static trial's lengths (options.static_length) win over the running
+     * trial's: a model 5% longer than the synthetic runner's */
+    sl_pipeline_options o;
+    sl_pipeline_options_default(&o);
+    o.static_robust = (1u << SL_NSEG) - 1;
+    for (int s = 0; s < SL_NSEG; s++)
+        o.static_length[s] = 1.05 * m.seg[s].length;
+    assert_int_equal(sl_pipeline_analyze(&a, &t, &m, &o, NULL), 0);
+    assert_string_equal(a.lengths_source, "static");
+    assert_string_equal(a.model_source, "de-leva-measured");
+    for (int s = 0; s < SL_NSEG; s++)
+        assert_true(fabs(a.segment_length[s] - 1.05 * m.seg[s].length) < 1e-12);
+    assert_true(a.rms_residual_total_mm > a.fit_rms_given_mm);
+    o.static_length[SL_S_HEAD] = -1;
+    sl_error e;
+    assert_int_equal(sl_pipeline_analyze(&a, &t, &m, &o, &e), SL_EINVAL);
+    assert_non_null(strstr(e.message, "head"));
     free(P);
     sl_analysis_free(&a);
     sl_trial_free(&t);

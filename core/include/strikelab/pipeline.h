@@ -160,6 +160,10 @@ typedef struct sl_pipeline_options {
     int body_mass_given;      /* 1: the model's body_mass is the subject's (from the
                                  --subject file or the server's subject record) */
     int sex;                  /* enum sl_sex, for de Leva's proportions (0 male) */
+    unsigned static_robust;   /* bit s: static_length[s] is given (0: none), e.g.
+                                 from sl_runner_segment_lengths on a static trial's
+                                 points; given lengths replace the running trial's */
+    double static_length[SL_NSEG]; /* m, sagittal segment lengths of a static trial */
 } sl_pipeline_options;
 
 /* When the pipeline replaces the caller's model by the runner's own. */
@@ -290,6 +294,8 @@ typedef struct sl_analysis {
     double measured_spread[SL_NSEG];    /* interquartile range / median of
                                            measured_length */
     unsigned lengths_robust;  /* bit s: measured_length[s] is robust */
+    char lengths_source[12];  /* "static" (options.static_length), "running" (this
+                                 trial's joint centres) or "" (none measured) */
     double fit_rms_given_mm;  /* RMS fit residual with the caller's lengths (NaN if
                                  not computed: no kinematics or no fit) */
     char body_mass_source[12]; /* "subject", "file", "grf", "default" */
