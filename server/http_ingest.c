@@ -228,9 +228,11 @@ static char *quality_json(const sl_analysis *a) {
     cJSON_AddStringToObject(o, "model_source", a->model_source);
     cJSON_AddStringToObject(o, "lengths_source", a->lengths_source);
     add_num(o, "fit_rms_given_mm", a->fit_rms_given_mm);
-    cJSON *lens = cJSON_AddObjectToObject(o, "segment_length");
-    for (int i = 0; i < SL_NSEG; i++)
-        add_num(lens, m.seg_name[i], a->segment_length[i]);
+    /* the model the strikes were computed with, in the anthropometrics
+     * shape: the what-if view re-evaluates a stored strike with it */
+    cJSON *mod = sl_http_anthro_json(0, a->model_source, &a->model);
+    cJSON_DeleteItemFromObjectCaseSensitive(mod, "subject_id");
+    cJSON_AddItemToObject(o, "model", mod);
     cJSON *pts = cJSON_AddObjectToObject(o, "points");
     for (int i = 0; i < SL_NPOINT; i++) {
         cJSON *x = cJSON_AddObjectToObject(pts, m.point_name[i]);

@@ -214,5 +214,6 @@ int sl_pipe_runner_model(sl_analysis *out, sl_model *rm, const sl_model *given, 
     for (int s = 0; s < SL_NSEG; s++)
         out->segment_length[s] = rm->seg[s].length;
     out->body_mass = rm->body_mass;
+    out->model = *rm;
     return SL_OK;
 }

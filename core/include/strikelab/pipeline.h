@@ -287,6 +287,9 @@ typedef struct sl_analysis {
                                  "de-leva-measured" (all 12 lengths measured) or
                                  "de-leva-partial" (the unmeasured ones from the
                                  caller's table) */
+    sl_model model;           /* the model used (the caller's, scaled, or the
+                                 runner's own): what a re-evaluation of a stored
+                                 strike needs */
     double segment_length[SL_NSEG];    /* m, the lengths of the model used */
     double measured_length[SL_NSEG];   /* m, median sagittal length from the data
                                           (NaN where a point is absent) */

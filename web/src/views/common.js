@@ -85,10 +85,22 @@ export async function strikeState(id) {
   if (!s.state || !s.state.points) throw new Error(`strike ${id} has no pre-impact state (no kinematics)`);
   let anthro = null, body_mass = null;
   try {
-    const a = await api.getAnthropometrics(s.subject_id);
-    anthro = a.segments || null;
-    body_mass = a.body_mass || null;
-  } catch { /* the default table */ }
+    // the model the strike was computed with (the runner's own, or the
+    // subject's table as the analysis used it), else the subject's table
+    const t = await api.getTrial(s.trial_id);
+    const m = t && t.quality && t.quality.model;
+    if (m && m.segments) {
+      anthro = m.segments;
+      body_mass = m.body_mass || null;
+    }
+  } catch { /* the subject's table below */ }
+  if (!anthro) {
+    try {
+      const a = await api.getAnthropometrics(s.subject_id);
+      anthro = a.segments || null;
+      body_mass = a.body_mass || null;
+    } catch { /* the default table */ }
+  }
   return {
     points: s.state.points, velocities: s.state.velocities, contact_foot: s.foot,
     strike_index: Number.isFinite(s.si) ? s.si : 0.15, anthropometrics: anthro, body_mass, label: 'strike ' + id,
