@@ -133,6 +133,11 @@ static cJSON *analysis_json(const sl_analysis *a, const sl_model *m) {
     for (int sg = 0; sg < SL_NSEG; sg++) {
         cJSON *x = cJSON_AddObjectToObject(lens, m->seg_name[sg]);
         add_num(x, "length", a->segment_length[sg]);
+        cJSON *com = cJSON_AddArrayToObject(x, "com");
+        cJSON_AddItemToArray(com, num(a->model.seg[sg].com[0]));
+        cJSON_AddItemToArray(com, num(a->model.seg[sg].com[1]));
+        add_num(x, "mass", a->model.seg[sg].mass);
+        add_num(x, "inertia", a->model.seg[sg].inertia);
         add_num(x, "measured_length", a->measured_length[sg]);
         add_num(x, "measured_length_3d", a->measured_length_3d[sg]);
         add_num(x, "measured_spread", a->measured_spread[sg]);
