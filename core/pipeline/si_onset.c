@@ -136,13 +136,12 @@ int sl_cop_onset_fit(double *x0, double *sd, const double *t, const double *x, c
     double icpt, var = 0;
     int nh = n / 2;
     int half = nh >= SL_SI_MIN_SAMPLES && t[nh - 1] > t[0];
-    if (method == SL_SIM_EXTRAPOLATE) {
-        double w0[SL_SI_MAX_SAMPLES];
-        for (int i = 0; i < n; i++)
-            w0[i] = fz ? fmax(fz[i], 0.0) * fmax(fz[i], 0.0) : 1.0;
-        if (!irls_line(t, x, w0, n, buf, &icpt, &var))
-            return sl_error_set(err, SL_EINVAL, "cop",
-                                "no line fits the centre-of-pressure samples (zero forces?)");
+    double w0[SL_SI_MAX_SAMPLES];
+    for (int i = 0; i < n; i++)
+        w0[i] = fz ? fmax(fz[i], 0.0) * fmax(fz[i], 0.0) : 1.0;
+    /* (forces that give no weighted line, all zero or of the wrong sign,
+     * fall back to Theil-Sen) */
+    if (method == SL_SIM_EXTRAPOLATE && irls_line(t, x, w0, n, buf, &icpt, &var)) {
         double ih, vh;
         if (half && irls_line(t, x, w0, nh, buf, &ih, &vh))
             var += (ih - icpt) * (ih - icpt);

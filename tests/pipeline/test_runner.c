@@ -272,6 +272,17 @@ static void test_cop_fit_closed_form(void **st) {
     x[5] += 0.05; /* one outlier: Theil-Sen ignores it */
     assert_int_equal(sl_cop_onset_fit(&x0, &sd, t, x, NULL, 20, SL_SIM_EXTRAPOLATE, NULL), 0);
     assert_true(fabs(x0 - 0.25) < 1e-9);
+    /* forces of the wrong sign give no weights: Theil-Sen's answer */
+    double fneg[20];
+    for (int i = 0; i < 20; i++)
+        fneg[i] = -100.0 * (i + 1);
+    assert_int_equal(sl_cop_onset_fit(&x0, &sd, t, x, fneg, 20, SL_SIM_EXTRAPOLATE, NULL), 0);
+    assert_true(fabs(x0 - 0.25) < 1e-9);
+    /* force weights: the same line through exact samples */
+    for (int i = 0; i < 20; i++)
+        fneg[i] = 20.0 + 50.0 * i;
+    assert_int_equal(sl_cop_onset_fit(&x0, &sd, t, x, fneg, 20, SL_SIM_EXTRAPOLATE, NULL), 0);
+    assert_true(fabs(x0 - 0.25) < 1e-6);
     assert_int_equal(sl_cop_onset_fit(&x0, &sd, t, x, NULL, 20, SL_SIM_FIRST, NULL), 0);
     assert_true(fabs(x0 - x[0]) < 1e-12);
     assert_int_equal(sl_cop_onset_fit(&x0, &sd, t, x, NULL, 20, SL_SIM_MEDIAN, NULL), 0);
