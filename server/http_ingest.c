@@ -104,7 +104,9 @@ static int subject_model(sl_db *db, int64_t subject_id, sl_model *model, const c
             opt->model_origin = SL_MO_SCALED;
         }
     } else {
+        /* a table stored for this subject carries the subject's mass */
         opt->model_origin = !strcmp(source, "entered") ? SL_MO_ENTERED : SL_MO_SCALED;
+        opt->body_mass_given = 1;
     }
     if (have_m) {
         model->body_mass = si.mass;
