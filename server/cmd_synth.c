@@ -1,7 +1,7 @@
 /* cmd_synth.c: `strikelab synth --pattern RFS --format c3d|csv|csv-force
  * [--si X] [--contact-time S] [--speed V] [--noise MM] [--force-noise N]
  * [--strikes N] [--duration S] [--treadmill] [--plates N] [--rate HZ]
- * [--analog-rate HZ] [--seed N] [--truth FILE] -o FILE`: write a synthetic
+ * [--analog-rate HZ] [--seed N] [--cop-speed V] [--truth FILE] -o FILE`: write a synthetic
  * trial (the runner of core/pipeline/synth.c) and optionally its truth. */
 #include <errno.h>
 #include <math.h>
@@ -27,7 +27,8 @@ static void usage(void) {
             "usage: strikelab synth [--pattern RFS|MFS|FFS] [--format c3d|csv|csv-force]\n"
             "         [--si X] [--contact-time S] [--speed V] [--flight-time S] [--noise MM]\n"
             "         [--force-noise N] [--strikes N] [--duration S] [--treadmill] [--plates N]\n"
-            "         [--rate HZ] [--analog-rate HZ] [--seed N] [--truth FILE] -o FILE\n"
+            "         [--rate HZ] [--analog-rate HZ] [--seed N] [--cop-speed V] [--truth FILE]\n"
+            "         -o FILE\n"
             "  csv writes the kinematics file; csv-force the matching force file.\n");
 }
 
@@ -107,6 +108,8 @@ int sl_cmd_synth(int argc, char **argv) {
             p.contact_time = d;
         } else if (!strcmp(a, "--flight-time")) {
             p.flight_time = d;
+        } else if (!strcmp(a, "--cop-speed")) {
+            p.cop_onset_speed = d;
         } else if (!strcmp(a, "--speed")) {
             p.speed = d;
         } else if (!strcmp(a, "--noise")) {

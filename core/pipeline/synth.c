@@ -277,6 +277,10 @@ static int setup(gen *g, const sl_synth_params *p, sl_error *err) {
     if (!(p->speed >= 1.5 && p->speed <= 7.0))
         return sl_error_set(err, SL_EINVAL, "speed", "speed must be 1.5 to 7 m/s (got %g)",
                             p->speed);
+    if (!(p->cop_onset_speed >= 0.0 && p->cop_onset_speed <= 5.0))
+        return sl_error_set(err, SL_EINVAL, "cop_onset_speed",
+                            "the COP's speed at onset must be 0 to 5 m/s (got %g)",
+                            p->cop_onset_speed);
     if (!(p->flight_time >= 0.02 && p->flight_time <= 0.3))
         return sl_error_set(err, SL_EINVAL, "flight_time",
                             "flight time must be 0.02 to 0.3 s (got %g)", p->flight_time);
