@@ -311,8 +311,8 @@ static int parse_subject(sl_model *m, sl_pipeline_options *o, const char *text, 
     }
     const cJSON *sx = cJSON_GetObjectItemCaseSensitive(j, "sex");
     if (cJSON_IsString(sx))
-        o->sex = (sx->valuestring[0] == 'f' || sx->valuestring[0] == 'F') ? SL_SEX_FEMALE
-                                                                            : SL_SEX_MALE;
+        o->sex =
+            (sx->valuestring[0] == 'f' || sx->valuestring[0] == 'F') ? SL_SEX_FEMALE : SL_SEX_MALE;
     const cJSON *an = cJSON_GetObjectItemCaseSensitive(j, "anthropometrics");
     if (!rc && an) {
         if (!cJSON_IsObject(an))

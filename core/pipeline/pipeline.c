@@ -1206,8 +1206,7 @@ int sl_pipeline_analyze(sl_analysis *out, const sl_trial *t, const sl_model *m,
                 }
                 s->cop_onset = NAN;
                 if (ncx > 0)
-                    sl_cop_onset_fit(&s->cop_onset, &cop_sd, ct, cx, cf, ncx, c.o.si_method,
-                                     NULL);
+                    sl_cop_onset_fit(&s->cop_onset, &cop_sd, ct, cx, cf, ncx, c.o.si_method, NULL);
                 if (!has_kin) {
                     s->status = SL_STRIKE_NO_KINEMATICS;
                     snprintf(s->reason, sizeof s->reason,

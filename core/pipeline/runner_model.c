@@ -102,12 +102,12 @@ double sl_pipe_quantile(double *v, size_t n, double q) {
 
 /* the standard model's segment endpoints, without building a model */
 static void seg_points(int s, int *pr, int *di) {
-    static const int prox[SL_NSEG] = {SL_P_HIP,     SL_P_SHOULDER, SL_P_SHOULDER, SL_P_ELBOW_R,
+    static const int prox[SL_NSEG] = {SL_P_HIP,      SL_P_SHOULDER, SL_P_SHOULDER, SL_P_ELBOW_R,
                                       SL_P_SHOULDER, SL_P_ELBOW_L,  SL_P_HIP,      SL_P_KNEE_R,
                                       SL_P_ANKLE_R,  SL_P_HIP,      SL_P_KNEE_L,   SL_P_ANKLE_L};
-    static const int dist[SL_NSEG] = {SL_P_SHOULDER, SL_P_HEAD,    SL_P_ELBOW_R, SL_P_HAND_R,
-                                      SL_P_ELBOW_L,  SL_P_HAND_L,  SL_P_KNEE_R,  SL_P_ANKLE_R,
-                                      SL_P_FOOT_R,   SL_P_KNEE_L,  SL_P_ANKLE_L, SL_P_FOOT_L};
+    static const int dist[SL_NSEG] = {SL_P_SHOULDER, SL_P_HEAD,   SL_P_ELBOW_R, SL_P_HAND_R,
+                                      SL_P_ELBOW_L,  SL_P_HAND_L, SL_P_KNEE_R,  SL_P_ANKLE_R,
+                                      SL_P_FOOT_R,   SL_P_KNEE_L, SL_P_ANKLE_L, SL_P_FOOT_L};
     *pr = prox[s];
     *di = dist[s];
 }
@@ -119,8 +119,8 @@ int sl_runner_segment_lengths(sl_seg_lengths *out, const double *P, size_t nfram
         out->length[s] = out->length_3d[s] = out->spread[s] = NAN;
     if (vaxis < 0 || vaxis > 2 || paxis < 0 || paxis > 2 || vaxis == paxis)
         return sl_error_set(err, SL_EINVAL, "axes",
-                            "vertical (%d) and progression (%d) axes must be two of 0, 1, 2",
-                            vaxis, paxis);
+                            "vertical (%d) and progression (%d) axes must be two of 0, 1, 2", vaxis,
+                            paxis);
     if (nframes == 0)
         return SL_OK;
     double *d2 = malloc(nframes * 2 * sizeof *d2);
@@ -146,7 +146,8 @@ int sl_runner_segment_lengths(sl_seg_lengths *out, const double *P, size_t nfram
             continue;
         out->length[s] = sl_pipe_quantile(d2, (size_t)n, 0.5);
         out->length_3d[s] = sl_pipe_quantile(d3, (size_t)n, 0.5);
-        double q1 = sl_pipe_quantile(d2, (size_t)n, 0.25), q3 = sl_pipe_quantile(d2, (size_t)n, 0.75);
+        double q1 = sl_pipe_quantile(d2, (size_t)n, 0.25),
+               q3 = sl_pipe_quantile(d2, (size_t)n, 0.75);
         out->spread[s] = out->length[s] > 0 ? (q3 - q1) / out->length[s] : INFINITY;
         if (n >= SL_RM_MIN_FRAMES && out->length[s] > 0 && out->spread[s] < SL_RM_MAX_SPREAD)
             out->robust |= 1u << s;

@@ -47,8 +47,8 @@ int sl_pipe_body_mass(sl_analysis *out, double *mass, const sl_trial *t, const s
     out->body_mass_grf = out->body_mass_grf_sd = NAN;
     out->body_mass_strides = 0;
     if (t->nplates > 0 && t->nforce > 0 &&
-        sl_body_mass_from_grf(&g, t, vaxis, o->force_threshold_n, o->min_stance_s,
-                              o->max_stance_s, NULL) == SL_OK &&
+        sl_body_mass_from_grf(&g, t, vaxis, o->force_threshold_n, o->min_stance_s, o->max_stance_s,
+                              NULL) == SL_OK &&
         g.mass >= SL_BM_MIN_KG && g.mass <= SL_BM_MAX_KG) {
         out->body_mass_grf = g.mass;
         out->body_mass_grf_sd = g.sd;

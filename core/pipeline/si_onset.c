@@ -50,8 +50,8 @@ static void theil_sen(const double *t, const double *x, int n, double *buf, doub
 
 /* weighted least-squares line x = a + b t; returns 0 if singular. *var0
  * gets [(X^T W X)^-1]_00 (the variance factor of a) */
-static int wls_line(const double *t, const double *x, const double *w, int n, double *a,
-                    double *b, double *var0) {
+static int wls_line(const double *t, const double *x, const double *w, int n, double *a, double *b,
+                    double *var0) {
     double sw = 0, st = 0, sx = 0, stt = 0, stx = 0;
     for (int i = 0; i < n; i++) {
         sw += w[i];

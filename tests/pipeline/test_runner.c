@@ -52,8 +52,7 @@ static void test_de_leva_closed_form(void **st) {
             /* thigh CM 40.95 % from the hip, radius of gyration 32.9 % */
             double L = len[SL_S_THIGH_R];
             assert_true(fabs(m.seg[SL_S_THIGH_R].com[0] - 0.4095 * L) < 1e-12);
-            assert_true(fabs(m.seg[SL_S_THIGH_R].inertia - th * (0.329 * L) * (0.329 * L)) <
-                        1e-12);
+            assert_true(fabs(m.seg[SL_S_THIGH_R].inertia - th * (0.329 * L) * (0.329 * L)) < 1e-12);
             /* trunk CM 51.38 % from C7, so 48.62 % from the hip */
             assert_true(fabs(m.seg[SL_S_TRUNK].com[0] - 0.4862 * len[SL_S_TRUNK]) < 1e-12);
             /* forearm + hand: the composite CM lies between the forearm's and
@@ -128,7 +127,8 @@ static void test_lengths_synthetic(void **st) {
         for (int side = 0; side < 2; side++) {
             int kn = side ? SL_P_KNEE_R : SL_P_KNEE_L;
             int an = side ? SL_P_ANKLE_R : SL_P_ANKLE_L, fo = side ? SL_P_FOOT_R : SL_P_FOOT_L;
-            double *K = P + (f * SL_NPOINT + (size_t)kn) * 3, *A = P + (f * SL_NPOINT + (size_t)an) * 3;
+            double *K = P + (f * SL_NPOINT + (size_t)kn) * 3,
+                   *A = P + (f * SL_NPOINT + (size_t)an) * 3;
             double *F = P + (f * SL_NPOINT + (size_t)fo) * 3;
             double d[3] = {0.08 * (A[0] - K[0]), 0.08 * (A[1] - K[1]), 0.08 * (A[2] - K[2])};
             for (int k = 0; k < 3; k++)
@@ -312,9 +312,9 @@ static void add_cop_noise(sl_trial *t, double cop_noise_nm) {
         }
 }
 
-static void si_tc(const char *pattern, int method, int treadmill, double cop_noise_nm,
-                  double cop_v, double *si, double *si_true, double *tc, double *tc_true,
-                  double *si_sd, double *tc_at_true_si, double *si_rms, int *nstrikes) {
+static void si_tc(const char *pattern, int method, int treadmill, double cop_noise_nm, double cop_v,
+                  double *si, double *si_true, double *tc, double *tc_true, double *si_sd,
+                  double *tc_at_true_si, double *si_rms, int *nstrikes) {
     sl_synth_params p;
     sl_synth_params_default(&p);
     p.cop_onset_speed = cop_v;
@@ -361,8 +361,7 @@ static void si_tc(const char *pattern, int method, int treadmill, double cop_noi
             *tc_true += I.Tc;
             *si_sd += isfinite(s->si_sd) ? s->si_sd : 0;
             sl_indicators J;
-            assert_int_equal(sl_evaluate_points(&J, &m, &v, ts->foot,
-                                                (const double(*)[2])s->points,
+            assert_int_equal(sl_evaluate_points(&J, &m, &v, ts->foot, (const double(*)[2])s->points,
                                                 (const double(*)[2])s->velocities, &c, NULL),
                              0);
             *tc_at_true_si += J.Tc;
@@ -381,8 +380,7 @@ static void si_tc(const char *pattern, int method, int treadmill, double cop_noi
 
 static void test_si_at_onset_synthetic(void **st) {
     (void)st;
-    static const char *const mname[4] = {"extrapolate", "median-5ms", "first-sample",
-                                         "theil-sen"};
+    static const char *const mname[4] = {"extrapolate", "median-5ms", "first-sample", "theil-sen"};
     static const char *const pats[3] = {"RFS", "MFS", "FFS"};
     static const double copv[2] = {0.0, 0.75};
     printf("# SI at onset on the synthetic runner (treadmill: a plate under every strike;\n"

@@ -95,9 +95,9 @@ int sl_body_mass_from_grf(sl_grf_mass *out, const sl_trial *t, int vaxis, double
 /* ---- belt speed from the stance foot (body_mass.c) --------------------------- */
 
 typedef struct sl_belt_estimate {
-    double speed;  /* m/s, > 0: the belt moves backward at this speed */
-    double sd;     /* m/s, robust SD of the per-frame foot speeds used */
-    long nframes;  /* mid-stance frames used */
+    double speed; /* m/s, > 0: the belt moves backward at this speed */
+    double sd;    /* m/s, robust SD of the per-frame foot speeds used */
+    long nframes; /* mid-stance frames used */
 } sl_belt_estimate;
 
 /* Belt speed of a treadmill trial from S[nframes][SL_NPOINT][2] (sagittal,
@@ -110,8 +110,8 @@ typedef struct sl_belt_estimate {
 int sl_belt_speed_estimate(sl_belt_estimate *out, const double *S, size_t nframes, double rate,
                            sl_error *err);
 
-#define SL_BELT_LOW_M 0.02   /* m above the point's low level (its 5th percentile) */
-#define SL_BELT_VY_MAX 0.10  /* m/s */
+#define SL_BELT_LOW_M 0.02  /* m above the point's low level (its 5th percentile) */
+#define SL_BELT_VY_MAX 0.10 /* m/s */
 #define SL_BELT_MIN_FRAMES 10
 
 /* ---- centre of pressure at onset (si_onset.c) ------------------------------- */
@@ -131,12 +131,12 @@ enum sl_si_method {
                                median of pairwise slopes), every sample alike */
 };
 
-#define SL_SI_FIT_WINDOW_S 0.015  /* s of samples after the threshold crossing fitted */
+#define SL_SI_FIT_WINDOW_S 0.015    /* s of samples after the threshold crossing fitted */
 #define SL_SI_MEDIAN_WINDOW_S 0.005 /* s, SL_SIM_MEDIAN's window */
-#define SL_SI_MIN_SAMPLES 4       /* at least this many samples are fitted */
-#define SL_SI_MAX_SAMPLES 40      /* at most (the first ones are kept) */
-#define SL_SI_IRLS_ITER 6         /* reweighting passes of SL_SIM_EXTRAPOLATE */
-#define SL_SI_TUKEY_C 4.685       /* Tukey bisquare tuning constant (in robust SDs) */
+#define SL_SI_MIN_SAMPLES 4         /* at least this many samples are fitted */
+#define SL_SI_MAX_SAMPLES 40        /* at most (the first ones are kept) */
+#define SL_SI_IRLS_ITER 6           /* reweighting passes of SL_SIM_EXTRAPOLATE */
+#define SL_SI_TUKEY_C 4.685         /* Tukey bisquare tuning constant (in robust SDs) */
 
 /* COP along the progression at t = 0 from n samples x[i] at times t[i]
  * (s from the onset, ascending) under vertical forces fz[i] (N; NULL: all
