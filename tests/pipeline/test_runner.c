@@ -16,6 +16,7 @@
 
 #include <cmocka.h>
 
+#include "../../core/pipeline/pipeline_internal.h"
 #include "strikelab/pipeline.h"
 #include "strikelab/readers.h"
 #include "strikelab/runner.h"
@@ -77,6 +78,42 @@ static void test_de_leva_closed_form(void **st) {
     assert_int_equal(sl_model_de_leva(&m, len, 70, 0, &e), SL_EINVAL);
     assert_string_equal(e.field, "shank_l");
     assert_int_equal(sl_model_de_leva(&m, len, -1, 0, &e), SL_EINVAL);
+}
+
+/* ---- quantiles by selection ---------------------------------------------------- */
+
+static int cmp_dbl(const void *a, const void *b) {
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* sl_pipe_quantile against a full sort, on arrays with ties and runs */
+static void test_quantile_selection(void **st) {
+    (void)st;
+    enum { N = 257 };
+    double v[N], w[N], sorted[N];
+    uint64_t r = 99;
+    static const double qs[] = {0.0, 0.05, 0.25, 0.5, 0.75, 1.0};
+    for (int trial = 0; trial < 60; trial++) {
+        int n = 1 + trial * 4 % N;
+        for (int i = 0; i < n; i++) {
+            r = r * 6364136223846793005ull + 1442695040888963407ull;
+            /* few distinct values (ties) every third trial, sorted input every fifth */
+            v[i] = trial % 3 == 0 ? (double)((r >> 33) % 5) : (double)(r >> 11) / 9.0e15;
+            if (trial % 5 == 0)
+                v[i] = i;
+        }
+        memcpy(sorted, v, (size_t)n * sizeof *v);
+        qsort(sorted, (size_t)n, sizeof *sorted, cmp_dbl);
+        for (size_t k = 0; k < sizeof qs / sizeof qs[0]; k++) {
+            memcpy(w, v, (size_t)n * sizeof *v);
+            double pos = qs[k] * (n - 1);
+            int i = (int)floor(pos);
+            double want =
+                i + 1 < n ? sorted[i] + (pos - i) * (sorted[i + 1] - sorted[i]) : sorted[n - 1];
+            assert_true(fabs(sl_pipe_quantile(w, (size_t)n, qs[k]) - want) < 1e-12);
+        }
+    }
 }
 
 /* ---- the synthetic runner -------------------------------------------------- */
@@ -534,6 +571,7 @@ static void test_real_body_mass(void **st) {
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_de_leva_closed_form),
+        cmocka_unit_test(test_quantile_selection),
         cmocka_unit_test(test_lengths_synthetic),
         cmocka_unit_test(test_body_mass_grf_synthetic),
         cmocka_unit_test(test_belt_speed_synthetic),
