@@ -177,14 +177,23 @@ int sl_pipe_runner_model(sl_analysis *out, sl_model *rm, const sl_model *given, 
             for (int s = 0; s < SL_NSEG; s++)
                 if (isfinite(L.length[s]) && L.length[s] > 0)
                     use |= 1u << s;
-        } else if (origin != SL_MO_ENTERED) {
-            int misfit = 0;
-            for (int s = 0; s < SL_NSEG; s++)
+        } else {
+            int misfit = -1;
+            for (int s = 0; s < SL_NSEG && misfit < 0; s++)
                 if ((L.robust & (1u << s)) &&
                     fabs(L.length[s] - given->seg[s].length) > SL_RM_TABLE_TOL_M)
-                    misfit = 1;
-            if (misfit)
+                    misfit = s;
+            if (misfit >= 0 && origin != SL_MO_ENTERED) {
                 use = L.robust;
+            } else if (misfit >= 0) {
+                char w[240];
+                snprintf(w, sizeof w,
+                         "the subject's entered table is kept although the joint centres measure "
+                         "%s at %.3f m (table %.3f m); --model measured (options.runner_model) "
+                         "uses the runner's own lengths",
+                         given->seg_name[misfit], L.length[misfit], given->seg[misfit].length);
+                note(out->warnings, sizeof out->warnings, w);
+            }
         }
     }
     if (use) {
