@@ -162,6 +162,10 @@ static const char *const migrations[] = {
      * the joint centres of its running trials) */
     "ALTER TABLE trials ADD COLUMN kind TEXT NOT NULL DEFAULT 'running'"
     " CHECK (kind IN ('running', 'static'));",
+    /* 7: the standard error of each strike's SI from the centre-of-pressure
+     * fit at onset (issue 10; NULL for strikes stored before, and for SIs
+     * not from the COP) */
+    "ALTER TABLE strikes ADD COLUMN si_sd REAL;",
 };
 
 #define NMIGRATION ((int)(sizeof migrations / sizeof migrations[0]))

@@ -13,6 +13,7 @@
 #include "strikelab/jc.h"
 #include "strikelab/pipeline.h"
 #include "strikelab/readers.h"
+#include "strikelab/runner.h"
 
 const char *sl_http_pipeline_version(void) {
     return sl_core_version();
@@ -64,6 +65,60 @@ static int get_info(void *ctx, const sl_db_trial *t) {
     return 0;
 }
 
+/* Table 4's subject (model.md): sl_model_scale with these keeps its masses or lengths */
+#define TABLE4_MASS_KG 72.0
+#define TABLE4_HEIGHT_M 1.75
+
+/* the subject record's mass, height and sex */
+typedef struct {
+    double mass, height;
+    int female;
+} subject_info;
+
+static int get_subject(void *ctx, const sl_db_subject *s) {
+    subject_info *si = ctx;
+    si->mass = s->mass;
+    si->height = s->height;
+    si->female = s->sex && s->sex[0] == 'f';
+    return 0;
+}
+
+/* The subject's mass and height enter the analysis when the record has
+ * them (body_mass_source "subject"): Table 4 is scaled to them, a stored
+ * table keeps its segments and takes the record's mass as m_s. */
+static int subject_model(sl_db *db, int64_t subject_id, sl_model *model, const char *source,
+                         sl_pipeline_options *opt, sl_error *err) {
+    subject_info si = {NAN, NAN, 0};
+    int ret = sl_db_subject_get(db, subject_id, get_subject, &si, err);
+    if (ret != SL_OK)
+        return ret;
+    opt->sex = si.female ? SL_SEX_FEMALE : SL_SEX_MALE;
+    int have_m = isfinite(si.mass) && si.mass > 0, have_h = isfinite(si.height) && si.height > 0;
+    if (!strcmp(source, "default")) {
+        opt->model_origin = SL_MO_TABLE4;
+        if (have_m || have_h) {
+            double table_mass = model->body_mass;
+            /* Table 4's 72 kg keeps its masses when only the height is known */
+            ret = sl_model_scale(model, have_m ? si.mass : TABLE4_MASS_KG,
+                                 have_h ? si.height : TABLE4_HEIGHT_M, err);
+            if (ret != SL_OK)
+                return ret;
+            if (!have_m)
+                model->body_mass = table_mass;
+            opt->model_origin = SL_MO_SCALED;
+        }
+    } else {
+        /* a table stored for this subject carries the subject's mass */
+        opt->model_origin = !strcmp(source, "entered") ? SL_MO_ENTERED : SL_MO_SCALED;
+        opt->body_mass_given = 1;
+    }
+    if (have_m) {
+        model->body_mass = si.mass;
+        opt->body_mass_given = 1;
+    }
+    return SL_OK;
+}
+
 static void to_db_strike(sl_db_strike *d, const sl_strike *s) {
     memset(d, 0, sizeof *d);
     d->status = s->status;
@@ -77,6 +132,7 @@ static void to_db_strike(sl_db_strike *d, const sl_strike *s) {
     d->toe_off = s->toe_off;
     d->stance_time = s->stance_time;
     d->si = s->strike_index;
+    d->si_sd = s->si_sd;
     d->si_source = s->si_source;
     d->pattern = s->pattern;
     d->cop_onset = s->cop_onset;
@@ -149,6 +205,8 @@ static char *params_json(const sl_analysis *a, const void *static_trial) {
     cJSON_AddBoolToObject(o, "kinematic_fit", p->kinematic_fit);
     add_num(o, "max_gap_s", p->max_gap_s);
     add_num(o, "foot_vel_threshold", p->foot_vel_threshold);
+    cJSON_AddNumberToObject(o, "si_method", p->si_method);
+    cJSON_AddNumberToObject(o, "runner_model", p->runner_model);
     cJSON *in = cJSON_AddArrayToObject(o, "inputs");
     for (int i = 0; i < a->ninputs; i++) {
         cJSON *x = cJSON_CreateObject();
@@ -172,6 +230,20 @@ static char *quality_json(const sl_analysis *a) {
     add_num(o, "force_rate", a->force_rate);
     cJSON_AddNumberToObject(o, "nplates", a->nplates);
     add_num(o, "body_mass", a->body_mass);
+    /* runner model (runner) */
+    cJSON_AddStringToObject(o, "body_mass_source", a->body_mass_source);
+    add_num(o, "body_mass_grf", a->body_mass_grf);
+    add_num(o, "belt_speed", a->belt_speed);
+    cJSON_AddStringToObject(o, "belt_speed_source", a->belt_speed_source);
+    add_num(o, "belt_speed_estimated", a->belt_speed_estimated);
+    cJSON_AddStringToObject(o, "model_source", a->model_source);
+    cJSON_AddStringToObject(o, "lengths_source", a->lengths_source);
+    add_num(o, "fit_rms_given_mm", a->fit_rms_given_mm);
+    /* the model the strikes were computed with, in the anthropometrics
+     * shape: the what-if view re-evaluates a stored strike with it */
+    cJSON *mod = sl_http_anthro_json(0, a->model_source, &a->model);
+    cJSON_DeleteItemFromObjectCaseSensitive(mod, "subject_id");
+    cJSON_AddItemToObject(o, "model", mod);
     cJSON *pts = cJSON_AddObjectToObject(o, "points");
     for (int i = 0; i < SL_NPOINT; i++) {
         cJSON *x = cJSON_AddObjectToObject(pts, m.point_name[i]);
@@ -344,11 +416,13 @@ int sl_http_analyse_trial(sl_db *db, int64_t trial_id, sl_error *err) {
     if (ret == SL_OK && c->n > 0) {
         sl_pipeline_options opt;
         sl_pipeline_options_default(&opt);
+        ret = subject_model(db, ti.subject_id, &model, source, &opt, err);
         opt.belt_speed = ti.treadmill ? (isfinite(ti.belt_speed) ? ti.belt_speed : NAN) : 0.0;
         if (ti.pattern[0])
             snprintf(opt.stated_pattern, sizeof opt.stated_pattern, "%s", ti.pattern);
-        ret = sl_pipeline_analyze_with_static(&a, &c->trial[0], sc->id ? &sc->trial : NULL,
-                                              &model, &opt, err);
+        if (ret == SL_OK)
+            ret = sl_pipeline_analyze_with_static(&a, &c->trial[0], sc->id ? &sc->trial : NULL,
+                                                  &model, &opt, err);
         if (ret == SL_OK && static_note[0]) {
             size_t k = strlen(a.warnings);
             snprintf(a.warnings + k, sizeof a.warnings - k, "%s%s", k ? "; " : "", static_note);
@@ -388,7 +462,6 @@ done:
     if (sc)
         sl_trial_free(&sc->trial);
     free(sc);
-    (void)source;
     return ret;
 }
 

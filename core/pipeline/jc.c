@@ -401,6 +401,7 @@ int sl_pipe_jc_apply(double *P, const sl_marker_map *map, const sl_trial *t, con
     int nstatic = 0;
     for (int p = 0; p < SL_NPOINT; p++)
         nstatic += map->point[p].kind == SL_MAP_STATIC && status[p] != SL_PT_UNMAPPED;
+    rep->static_used = nstatic;
     if (st && !nstatic) {
         /* how much of the running trial's labels the static trial shares */
         int shared = 0;

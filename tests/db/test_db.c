@@ -102,7 +102,7 @@ static void test_migrations(void **state) {
     assert_null(newer);
     assert_non_null(strstr(err.message, "newer"));
     /* a version-1 database (the indexes of migration 2, the tables of 3
-     * and 4 and the columns of 5 and 6 absent) is brought up to date on open,
+     * and 4, the columns of 5, 6 and 7 absent) is brought up to date on open,
      * keeping its rows */
     assert_int_equal(sqlite3_open(f->path, &h), SQLITE_OK);
     assert_int_equal(sqlite3_exec(h,
@@ -112,6 +112,7 @@ static void test_migrations(void **state) {
                                   "DROP TABLE uploads; DROP TABLE login_failures;"
                                   "ALTER TABLE tokens DROP COLUMN expires;"
                                   "ALTER TABLE trials DROP COLUMN kind;"
+                                  "ALTER TABLE strikes DROP COLUMN si_sd;"
                                   "PRAGMA user_version = 1;",
                                   NULL, NULL, NULL),
                      SQLITE_OK);

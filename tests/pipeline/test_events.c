@@ -316,8 +316,16 @@ static void test_synth_unchanged(void **s) {
                 if (!hit)
                     print_error("case %d plate %d: old onset %zu not found\n", c, pl, ev[k].on);
                 assert_non_null(hit);
-                if (ev[k].complete)
+                /* noise-free: the same toe-off sample. With force noise the
+                 * hysteresis may carry a contact across a dip below 20 N that
+                 * ended it for the old detector (the synthetic force curve's
+                 * tail changed with the runner's body-weight scaling), so the
+                 * toe-off may only be later, and by little */
+                if (ev[k].complete && p.force_noise_n == 0.0)
                     assert_true(fabs(hit->toe_off - (double)ev[k].off / fr) < 0.5 / fr);
+                else if (ev[k].complete)
+                    assert_true(hit->toe_off > (double)ev[k].off / fr - 0.5 / fr &&
+                                hit->toe_off < (double)ev[k].off / fr + 0.010);
             }
             free(fy);
         }

@@ -228,7 +228,9 @@ static void test_eb015_walking(void **s) {
         assert_string_equal(sl_strike_status_name(k->status), "walking");
         assert_non_null(strstr(k->reason, "walking"));
         assert_true(isnan(k->F_imp) && isnan(k->loading_rate));
-        assert_true(k->active_peak > 1.0 && k->active_peak < 1.3);
+        /* in body weights of the file's own mass (82.7 kg, PROCESSING
+         * parameters; body_mass_source "file"): a walking peak of about 1 BW */
+        assert_true(k->active_peak > 0.8 && k->active_peak < 1.3);
         assert_true(k->stance_time > 1.5);
         assert_true(fabs(k->onset - onsets[i]) < 0.05);
         for (int v = 0; v < SL_NVARIANT; v++)

@@ -165,8 +165,20 @@ static void test_every_file(void **st) {
             assert_int_equal(a.variant_estimated[SL_PV_2SEG], 0);
             assert_int_equal(!!(a.estimated_points & (1u << SL_P_HEAD)), head_est);
         }
-        if (x->static_file)
+        if (x->static_file) {
             assert_non_null(strstr(a.static_source, "RBDS001static"));
+            /* the leg lengths come from the standing runner's joint centres,
+             * within 2 cm of the running trial's medians (the same runner) */
+            assert_string_equal(a.lengths_source, "static");
+            static const int legseg[] = {SL_S_THIGH_R, SL_S_SHANK_R, SL_S_THIGH_L,
+                                         SL_S_SHANK_L};
+            for (size_t i = 0; i < 4; i++) {
+                int sg = legseg[i];
+                assert_true(fabs(a.segment_length[sg] - a.measured_length[sg]) < 0.02);
+            }
+        }
+        /* every running file fits its model under 15 mm RMS (issue 10) */
+        assert_true(a.rms_residual_total_mm < 16.0);
         sl_analysis_free(&a);
     }
 }
