@@ -145,50 +145,41 @@ int sl_belt_speed_estimate(sl_belt_estimate *out, const double *S, size_t nf, do
         return sl_error_set(err, SL_ENOMEM, NULL, "out of memory for %zu frames", nf);
     double *tmp = v + nf * 2;
     size_t nv = 0;
-    for (int foot = 0; foot < 2; foot++) {
-        /* the foot's tracked points among the ankle and the forefoot (a
-         * marker set may give only one of them) */
-        int cand[2] = {foot ? SL_P_ANKLE_R : SL_P_ANKLE_L, foot ? SL_P_FOOT_R : SL_P_FOOT_L};
-        int pts[2], npt = 0;
-        double low[2];
-        for (int k = 0; k < 2; k++) {
+    /* The forefoot (the model's foot point) of the stance foot lies flat on
+     * the belt in mid-stance and moves with it; the ankle rolls over the foot
+     * and does not, so it is the fallback for marker sets without a forefoot
+     * point. Each point alone: frames where it is low (within SL_BELT_LOW_M
+     * of its 5th percentile) and still vertically. */
+    static const int order[2][2] = {{SL_P_FOOT_L, SL_P_FOOT_R}, {SL_P_ANKLE_L, SL_P_ANKLE_R}};
+    for (int kind = 0; kind < 2 && nv < SL_BELT_MIN_FRAMES; kind++) {
+        nv = 0;
+        for (int foot = 0; foot < 2; foot++) {
+            int pt = order[kind][foot];
             size_t m = 0;
             for (size_t f = 0; f < nf; f++) {
-                double y = S[(f * SL_NPOINT + (size_t)cand[k]) * 2 + 1];
+                double y = S[(f * SL_NPOINT + (size_t)pt) * 2 + 1];
                 if (isfinite(y))
                     tmp[m++] = y;
             }
             if (m < SL_BELT_MIN_FRAMES)
                 continue;
-            low[npt] = sl_pipe_quantile(tmp, m, 0.05);
-            pts[npt++] = cand[k];
-        }
-        if (npt == 0)
-            continue;
-        for (size_t f = 1; f + 1 < nf; f++) {
-            double vx = 0;
-            int good = 1;
-            for (int k = 0; k < npt && good; k++) {
-                const double *a = S + ((f - 1) * SL_NPOINT + (size_t)pts[k]) * 2;
-                const double *b = S + ((f + 1) * SL_NPOINT + (size_t)pts[k]) * 2;
-                const double *c = S + (f * SL_NPOINT + (size_t)pts[k]) * 2;
-                if (!isfinite(a[0] + a[1] + b[0] + b[1] + c[1])) {
-                    good = 0;
-                    break;
-                }
+            double low = sl_pipe_quantile(tmp, m, 0.05);
+            for (size_t f = 1; f + 1 < nf; f++) {
+                const double *a = S + ((f - 1) * SL_NPOINT + (size_t)pt) * 2;
+                const double *b = S + ((f + 1) * SL_NPOINT + (size_t)pt) * 2;
+                const double *c = S + (f * SL_NPOINT + (size_t)pt) * 2;
+                if (!isfinite(a[0] + a[1] + b[0] + b[1] + c[1]))
+                    continue;
                 double vy = (b[1] - a[1]) * rate / 2;
-                if (c[1] > low[k] + SL_BELT_LOW_M || fabs(vy) > SL_BELT_VY_MAX)
-                    good = 0;
-                vx += (b[0] - a[0]) * rate / 2 / npt;
+                if (c[1] <= low + SL_BELT_LOW_M && fabs(vy) <= SL_BELT_VY_MAX)
+                    v[nv++] = (b[0] - a[0]) * rate / 2;
             }
-            if (good)
-                v[nv++] = vx;
         }
     }
     if (nv < SL_BELT_MIN_FRAMES) {
         free(v);
         return sl_error_set(err, SL_ENODATA, "points",
-                            "no foot is tracked flat on the belt (ankle and forefoot low and "
+                            "no foot is tracked flat on the belt (forefoot, else ankle, low and "
                             "still) in %d frames or more",
                             SL_BELT_MIN_FRAMES);
     }

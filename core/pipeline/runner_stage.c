@@ -104,7 +104,14 @@ int sl_pipe_belt_speed(sl_analysis *out, double *belt, const sl_trial *t,
     } else if (stationary && S) {
         sl_belt_estimate b;
         sl_error e;
-        if (sl_belt_speed_estimate(&b, S, nf, rate, &e) == SL_OK && b.speed > 0) {
+        sl_error_clear(&e);
+        int rc = sl_belt_speed_estimate(&b, S, nf, rate, &e);
+        if (rc == SL_OK && !(b.speed >= SL_BELT_MIN_SPEED))
+            rc = sl_error_set(&e, SL_ENODATA, "points",
+                              "the stance foot moves at %.2f m/s against the lab, below %.1f m/s: "
+                              "no moving belt (standing, or not a treadmill)",
+                              b.speed, SL_BELT_MIN_SPEED);
+        if (rc == SL_OK) {
             *belt = b.speed;
             out->belt_speed_estimated = b.speed;
             src = "estimated";

@@ -72,7 +72,8 @@ def wait_for(what, cond, seconds=10):
         if v:
             return v
         time.sleep(0.05)
-    raise AssertionError("timed out waiting for " + what)
+    raise AssertionError("timed out waiting for %s (last value %r); server log: %s"
+                         % (what, cond(), S.read_log()[-1500:] if S else ""))
 
 
 def half_upload(tid, name, nbytes, total=None):
