@@ -1,6 +1,7 @@
 /* stats.c: the statistics of the analyses (model.md): descriptive summaries
  * for box plots, Student's and Welch's two-sample t-tests with exact two-sided
- * p-values, Pearson r with its p-value and the least-squares line.
+ * p-values, Pearson r with its p-value and the least-squares line, one-way
+ * ANOVA (F test) and Kruskal-Wallis (chi-squared approximation).
  * GSL provides the mean, SD, sorting, type-7 quantiles and the incomplete
  * beta function; its abort-on-error handler is turned off once (see
  * sl_stats_init in strikelab/stats.h). */
@@ -9,11 +10,13 @@
 #include <math.h>
 #include <pthread.h>
 #include <stdint.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_sf_gamma.h>
 #include <gsl/gsl_sort.h>
+#include <gsl/gsl_sort_double.h>
 #include <gsl/gsl_statistics_double.h>
 
 static pthread_once_t gsl_quiet_once = PTHREAD_ONCE_INIT;
@@ -287,5 +290,198 @@ int sl_stats_pearson_r(sl_stats_pearson *out, const double *x, const double *y, 
     out->p = p;
     out->slope = slope;
     out->intercept = intercept;
+    return SL_OK;
+}
+
+/* ---- more than two groups ------------------------------------------------- */
+
+/* Shared checks of k groups: k >= 2, every group non-empty, finite values.
+ * *total gets N. */
+static int k_groups(const char *test, const double *const *groups, const size_t *n, size_t k,
+                    size_t *total, sl_error *err) {
+    if (!groups || !n)
+        return sl_error_set(err, SL_EINVAL, "groups", "%s: groups and n must not be NULL", test);
+    if (k < 2)
+        return sl_error_set(err, SL_EINVAL, "groups", "%s: %zu group%s; need at least 2", test,
+                            k, k == 1 ? "" : "s");
+    size_t N = 0;
+    for (size_t i = 0; i < k; i++) {
+        if (n[i] < 1 || !groups[i])
+            return sl_error_set(err, SL_EINVAL, "groups",
+                                "%s: group %zu is empty; every group needs a value", test, i);
+        int rc = check_finite(groups[i], n[i], "groups", err);
+        if (rc)
+            return rc;
+        N += n[i];
+    }
+    *total = N;
+    return SL_OK;
+}
+
+/* Upper tail of F(d1, d2) at F >= 0: Q = I_x(d2/2, d1/2) with
+ * x = d2 / (d2 + d1 F); its complement z = d1 F / (d2 + d1 F) is formed
+ * directly, and p = 1 - I_z(d1/2, d2/2) only where p is large (no
+ * cancellation), as two_sided_p does for t. */
+static int f_upper(double F, double d1, double d2, double *p, sl_error *err) {
+    if (isinf(F)) {
+        *p = 0.0;
+        return SL_OK;
+    }
+    double den = d2 + d1 * F;
+    double x = d2 / den, z = d1 * F / den;
+    gsl_sf_result r;
+    int tail = z >= d1 / (d1 + d2); /* beyond the mean of Beta(d1/2, d2/2) */
+    int status = tail ? gsl_sf_beta_inc_e(0.5 * d2, 0.5 * d1, x, &r)
+                      : gsl_sf_beta_inc_e(0.5 * d1, 0.5 * d2, z, &r);
+    if (status == GSL_EUNDRFLW) {
+        r.val = 0.0;
+        status = GSL_SUCCESS;
+    }
+    if (status == GSL_SUCCESS && !tail)
+        r.val = 1.0 - r.val;
+    if (status != GSL_SUCCESS || !isfinite(r.val))
+        return sl_error_set(err, SL_EINVAL, "p",
+                            "p-value of F = %.6g with (%.6g, %.6g) degrees of freedom could not "
+                            "be computed (GSL: %s)",
+                            F, d1, d2, gsl_strerror(status));
+    *p = r.val < 0.0 ? 0.0 : (r.val > 1.0 ? 1.0 : r.val);
+    return SL_OK;
+}
+
+int sl_stats_anova_oneway(sl_stats_anova *out, const double *const *groups, const size_t *n,
+                          size_t k, sl_error *err) {
+    sl_stats_init();
+    if (!out)
+        return sl_error_set(err, SL_EINVAL, "out", "one-way ANOVA: out must not be NULL");
+    size_t N = 0;
+    int rc = k_groups("one-way ANOVA", groups, n, k, &N, err);
+    if (rc)
+        return rc;
+    if (N <= k)
+        return sl_error_set(err, SL_EINVAL, "groups",
+                            "one-way ANOVA: %zu values in %zu groups leave no degree of freedom "
+                            "within groups (need more values than groups)",
+                            N, k);
+    /* every value relative to the first one (exact for values of one
+     * magnitude), so that group means near a large offset keep their
+     * differences: the group means m_i of x - shift, the grand mean as their
+     * weighted mean, then the centred sums of squares */
+    double shift = groups[0][0];
+    double grand = 0.0;
+    for (size_t i = 0; i < k; i++) {
+        double m = 0.0;
+        for (size_t j = 0; j < n[i]; j++)
+            m += ((groups[i][j] - shift) - m) / (double)(j + 1);
+        grand += m * ((double)n[i] / (double)N);
+    }
+    double ssb = 0.0, ssw = 0.0;
+    for (size_t i = 0; i < k; i++) {
+        double m = 0.0;
+        for (size_t j = 0; j < n[i]; j++)
+            m += ((groups[i][j] - shift) - m) / (double)(j + 1);
+        double d = m - grand;
+        ssb += (double)n[i] * d * d;
+        for (size_t j = 0; j < n[i]; j++) {
+            double e = (groups[i][j] - shift) - m;
+            ssw += e * e;
+        }
+    }
+    if (!isfinite(grand) || !isfinite(ssb) || !isfinite(ssw))
+        return sl_error_set(err, SL_EINVAL, "groups",
+                            "one-way ANOVA: values too large in magnitude (sums of squares "
+                            "overflow)");
+    if (ssw == 0.0)
+        return sl_error_set(err, SL_EINVAL, "groups",
+                            "one-way ANOVA: no variance within groups (every value equal to "
+                            "its group's mean), so F is undefined");
+    double df1 = (double)(k - 1), df2 = (double)(N - k);
+    double F = (ssb / df1) / (ssw / df2);
+    double p = NAN;
+    if ((rc = f_upper(F, df1, df2, &p, err)))
+        return rc;
+    out->F = F;
+    out->df1 = df1;
+    out->df2 = df2;
+    out->p = p;
+    out->ss_between = ssb;
+    out->ss_within = ssw;
+    return SL_OK;
+}
+
+int sl_stats_kruskal_wallis(sl_stats_kruskal *out, const double *const *groups, const size_t *n,
+                     size_t k, sl_error *err) {
+    sl_stats_init();
+    if (!out)
+        return sl_error_set(err, SL_EINVAL, "out", "Kruskal-Wallis: out must not be NULL");
+    size_t N = 0;
+    int rc = k_groups("Kruskal-Wallis", groups, n, k, &N, err);
+    if (rc)
+        return rc;
+    if (N < 3)
+        return sl_error_set(err, SL_EINVAL, "groups",
+                            "Kruskal-Wallis: %zu values; need at least 3", N);
+    double *v = malloc(N * sizeof *v);
+    size_t *perm = malloc(N * sizeof *perm);
+    size_t *gi = malloc(N * sizeof *gi);
+    double *rsum = calloc(k, sizeof *rsum);
+    if (!v || !perm || !gi || !rsum) {
+        free(v);
+        free(perm);
+        free(gi);
+        free(rsum);
+        return sl_error_set(err, SL_ENOMEM, "groups", "Kruskal-Wallis: out of memory");
+    }
+    size_t m = 0;
+    for (size_t i = 0; i < k; i++)
+        for (size_t j = 0; j < n[i]; j++) {
+            v[m] = groups[i][j];
+            gi[m++] = i;
+        }
+    gsl_sort_index(perm, v, 1, N);
+    /* mid-ranks over runs of ties; tie term sum(t^3 - t) */
+    double ties = 0.0;
+    for (size_t a = 0; a < N;) {
+        size_t b = a + 1;
+        while (b < N && v[perm[b]] == v[perm[a]])
+            b++;
+        double rank = 0.5 * ((double)a + 1.0 + (double)b); /* mean of ranks a+1..b */
+        for (size_t c = a; c < b; c++)
+            rsum[gi[perm[c]]] += rank;
+        double t = (double)(b - a);
+        ties += t * t * t - t;
+        a = b;
+    }
+    double Nd = (double)N;
+    double corr = 1.0 - ties / (Nd * Nd * Nd - Nd);
+    /* H as sum n_i (mean rank_i - (N+1)/2)^2 * 12 / (N (N+1)): centred, so
+     * no large terms cancel */
+    double h = 0.0, mid = 0.5 * (Nd + 1.0);
+    for (size_t i = 0; i < k; i++) {
+        double d = rsum[i] / (double)n[i] - mid;
+        h += (double)n[i] * d * d;
+    }
+    free(v);
+    free(perm);
+    free(gi);
+    free(rsum);
+    if (!(corr > 0.0))
+        return sl_error_set(err, SL_EINVAL, "groups",
+                            "Kruskal-Wallis: all %zu values are equal, so H is undefined", N);
+    h = 12.0 * h / (Nd * (Nd + 1.0)) / corr;
+    double df = (double)(k - 1);
+    gsl_sf_result r;
+    int status = gsl_sf_gamma_inc_Q_e(0.5 * df, 0.5 * h, &r);
+    if (status == GSL_EUNDRFLW) {
+        r.val = 0.0;
+        status = GSL_SUCCESS;
+    }
+    if (status != GSL_SUCCESS || !isfinite(r.val))
+        return sl_error_set(err, SL_EINVAL, "p",
+                            "Kruskal-Wallis: p-value of H = %.6g with %.0f degrees of freedom "
+                            "could not be computed (GSL: %s)",
+                            h, df, gsl_strerror(status));
+    out->H = h;
+    out->df = df;
+    out->p = r.val < 0.0 ? 0.0 : (r.val > 1.0 ? 1.0 : r.val);
     return SL_OK;
 }

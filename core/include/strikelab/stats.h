@@ -1,5 +1,6 @@
 /* strikelab statistics for the analyses of model.md: descriptive figures,
- * two-sample t-tests, Pearson correlation with its least-squares line.
+ * two-sample t-tests, Pearson correlation with its least-squares line,
+ * one-way ANOVA and the Kruskal-Wallis test of more than two groups.
  *
  * Special functions (Student's t distribution) come from GSL. Inputs are
  * plain arrays the caller owns; nothing is allocated except where stated.
@@ -76,6 +77,44 @@ typedef struct sl_stats_pearson {
  * p = 0; r is clamped to [-1, 1] against rounding. */
 int sl_stats_pearson_r(sl_stats_pearson *out, const double *x, const double *y, size_t n,
                        sl_error *err);
+
+/* ---- more than two groups ------------------------------------------------
+ * groups[i] points at n[i] values of group i, i < k. */
+
+typedef struct sl_stats_anova {
+    double F;             /* between-group mean square / within-group mean square */
+    double df1, df2;      /* k - 1, N - k */
+    double p;             /* upper tail of F(df1, df2) */
+    double ss_between, ss_within;
+} sl_stats_anova;
+
+/* One-way ANOVA of k >= 2 groups, each with n[i] >= 1 values and N > k in
+ * all (so the within-group variance has N - k >= 1 degrees of freedom).
+ * F and its sums of squares are computed here (group means first, then the
+ * centred sums); p = Q_F(F; k - 1, N - k) from GSL's incomplete beta
+ * function (the same evaluation as the t-test's, exact to ~1e-14).
+ * Errors (SL_EINVAL): fewer than 2 groups, an empty group, N <= k,
+ * non-finite values, zero within-group variance (F undefined). */
+int sl_stats_anova_oneway(sl_stats_anova *out, const double *const *groups, const size_t *n,
+                          size_t k, sl_error *err);
+
+typedef struct sl_stats_kruskal {
+    double H;             /* Kruskal-Wallis statistic, corrected for ties */
+    double df;            /* k - 1 */
+    double p;             /* upper tail of chi-squared(k - 1) (large-sample) */
+} sl_stats_kruskal;
+
+/* Kruskal-Wallis rank test of k >= 2 groups (n[i] >= 1, N >= 3): mid-ranks
+ * of the pooled values, H = 12/(N(N+1)) sum R_i^2/n_i - 3(N+1), divided by
+ * the tie correction 1 - sum(t^3 - t)/(N^3 - N); p from the chi-squared
+ * distribution with k - 1 degrees of freedom (GSL gsl_sf_gamma_inc_Q_e),
+ * as R's kruskal.test and scipy.stats.kruskal do (no exact small-sample
+ * distribution: with fewer than ~5 values per group p is approximate).
+ * Allocates 2N words of scratch (freed before return; SL_ENOMEM if it
+ * cannot). Errors (SL_EINVAL): fewer than 2 groups, an empty group, N < 3,
+ * non-finite values, all values equal (H undefined). */
+int sl_stats_kruskal_wallis(sl_stats_kruskal *out, const double *const *groups, const size_t *n,
+                     size_t k, sl_error *err);
 
 #ifdef __cplusplus
 }
