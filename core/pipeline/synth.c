@@ -53,6 +53,10 @@ typedef struct gen {
     double sole_dir_local; /* angle of the sole (heel->toe) in the hindfoot frame */
     double sole_len[2];
     double duration;
+    /* per strike (index k + 2): the pattern's values, varied from stride to
+     * stride when p.stride_variability > 0 */
+    double k_si[MAXK], k_trans[MAXK], k_active[MAXK], k_vq[MAXK][2], k_omega[MAXK],
+        k_sigma0[MAXK];
 } gen;
 
 static double onset_of(const gen *g, int k) {
@@ -86,15 +90,15 @@ static void pose_from_pivot(const gen *g, int f, double s, double px, double sig
 static void stance_pose(const gen *g, int k, double u, double P2[2], double *theta) {
     int f = g->foot_of[k + 2];
     double qx = g->qx[k + 2];
-    double uf = g->pat.u_flat;
+    double uf = g->pat.u_flat, si = g->k_si[k + 2];
     if (u < uf) {
         double a = 1.0 - u / uf;
-        pose_from_pivot(g, f, g->si, qx, g->pat.sigma0 * a * a, P2, theta);
+        pose_from_pivot(g, f, si, qx, g->k_sigma0[k + 2] * a * a, P2, theta);
     } else if (u < U_HEEL) {
-        pose_from_pivot(g, f, g->si, qx, 0.0, P2, theta);
+        pose_from_pivot(g, f, si, qx, 0.0, P2, theta);
     } else {
         double a = (u - U_HEEL) / (1.0 - U_HEEL);
-        double px = qx + (S_BALL - g->si) * g->sole_len[f];
+        double px = qx + (S_BALL - si) * g->sole_len[f];
         pose_from_pivot(g, f, S_BALL, px, SIGMA_TO * a * a, P2, theta);
     }
 }
@@ -103,12 +107,12 @@ static void stance_pose(const gen *g, int k, double u, double P2[2], double *the
 static void contact_pose_and_rate(const gen *g, int k, double P2[2], double *theta, double vP2[2],
                                   double *omega) {
     int f = g->foot_of[k + 2];
-    pose_from_pivot(g, f, g->si, g->qx[k + 2], g->pat.sigma0, P2, theta);
-    *omega = g->pat.omega;
+    pose_from_pivot(g, f, g->k_si[k + 2], g->qx[k + 2], g->k_sigma0[k + 2], P2, theta);
+    *omega = g->k_omega[k + 2];
     /* v_P2 = v_Q - omega x (Q - P2) */
     double r[2] = {g->qx[k + 2] - P2[0], -P2[1]};
-    vP2[0] = g->pat.vq[0] + *omega * r[1];
-    vP2[1] = g->pat.vq[1] - *omega * r[0];
+    vP2[0] = g->k_vq[k + 2][0] + *omega * r[1];
+    vP2[1] = g->k_vq[k + 2][1] - *omega * r[0];
 }
 
 static double hermite(double s, double h, double p0, double v0, double p1, double v1) {
@@ -231,6 +235,25 @@ static int all_points(const gen *g, double t, double P[SL_NPOINT][2]) {
     return clipped;
 }
 
+/* ---- random numbers (reproducible on every platform) ---------------------- */
+
+typedef struct rng {
+    uint64_t s;
+} rng;
+
+static uint64_t rng_next(rng *r) {
+    uint64_t z = (r->s += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+}
+
+static double rng_gauss(rng *r) {
+    double u1 = ((double)(rng_next(r) >> 11) + 0.5) / 9007199254740992.0;
+    double u2 = ((double)(rng_next(r) >> 11) + 0.5) / 9007199254740992.0;
+    return sqrt(-2.0 * log(u1)) * cos(2 * PI * u2);
+}
+
 static int pattern_index(const char *s) {
     if (!strcmp(s, "RFS") || !s[0])
         return 0;
@@ -331,6 +354,39 @@ static int setup(gen *g, const sl_synth_params *p, sl_error *err) {
         g->qx[i] = g->v * onset_of(g, k) + g->pat.ahead;
         g->plate_of[i] = -1;
     }
+    if (!(p->stride_variability >= 0 && p->stride_variability <= 3))
+        return sl_error_set(err, SL_EINVAL, "stride_variability",
+                            "stride variability must be 0 (off) to 3 (three times the "
+                            "typical)");
+    if (!(p->impact_scale >= 0 && p->impact_scale <= 3))
+        return sl_error_set(err, SL_EINVAL, "impact_scale",
+                            "impact scale must be 0 (the pattern's) to 3");
+    /* stride-to-stride variability (docs/pipeline.md, "Variability"): at 1,
+     * SDs of 0.03 in SI, 2 deg in the sole angle at contact, 8% in the
+     * impact transient, 3% in the active peak, 6% in each component of v_Q
+     * and 10% in the foot's angular rate; every draw is cut at 2 SD, and SI
+     * kept inside the pattern's range. Seeded by p->seed, its own stream. */
+    rng rv = {0x57121DEull + p->seed * 0x10001ull};
+    double vs = p->stride_variability, isc = p->impact_scale > 0 ? p->impact_scale : 1.0;
+    for (int k = -2; k <= n + 1; k++) {
+        int i = k + 2;
+        double z[7];
+        for (int j = 0; j < 7; j++) {
+            z[j] = vs > 0 ? rng_gauss(&rv) : 0.0;
+            z[j] = z[j] > 2.0 ? 2.0 : z[j] < -2.0 ? -2.0 : z[j];
+        }
+        double si = g->si + vs * 0.03 * z[0];
+        double lo = pi == 0 ? 0.02 : pi == 1 ? 0.36 : 0.69, hi = pi == 0 ? 0.31 : pi == 1 ? 0.64 : 0.98;
+        if (vs > 0)
+            si = si < lo ? lo : si > hi ? hi : si;
+        g->k_si[i] = si;
+        g->k_sigma0[i] = g->pat.sigma0 + vs * 2.0 * DEG * z[1];
+        g->k_trans[i] = isc * g->pat.f_trans * (1.0 + vs * 0.08 * z[2]);
+        g->k_active[i] = g->pat.f_active * (1.0 + vs * 0.03 * z[3]);
+        g->k_vq[i][0] = g->pat.vq[0] * (1.0 + vs * 0.06 * z[4]);
+        g->k_vq[i][1] = g->pat.vq[1] * (1.0 + vs * 0.06 * z[5]);
+        g->k_omega[i] = g->pat.omega * (1.0 + vs * 0.10 * z[6]);
+    }
     if (p->nplates > 0) {
         if (p->treadmill) {
             for (int k = 0; k < n; k++)
@@ -375,8 +431,8 @@ static double transient_shape(double t, double ti) {
     return pow(r, 6.0) * exp(6.0 * (1.0 - r));
 }
 
-/* vertical and forward force (N) at time t from onset in stance of tc */
-static void grf(const gen *g, double t, double *fy, double *fx) {
+/* vertical and forward force (N) of strike k at time t from onset in stance of tc */
+static void grf(const gen *g, int k, double t, double *fy, double *fx) {
     if (t < 0 || t > g->tc) {
         *fy = *fx = 0.0;
         return;
@@ -384,8 +440,9 @@ static void grf(const gen *g, double t, double *fy, double *fx) {
     double u = t / g->tc;
     double act = sin(PI * u);
     double tr = transient_shape(t, 0.12 * g->tc);
-    *fy = g->bw * (g->pat.f_active * act * (1.0 + 0.08 * sin(2 * PI * u)) + g->pat.f_trans * tr);
-    *fx = g->bw * (-0.35 * sin(2 * PI * u) - 0.25 * g->pat.f_trans * tr);
+    double ftr = g->k_trans[k + 2];
+    *fy = g->bw * (g->k_active[k + 2] * act * (1.0 + 0.08 * sin(2 * PI * u)) + ftr * tr);
+    *fx = g->bw * (-0.35 * sin(2 * PI * u) - 0.25 * ftr * tr);
 }
 
 /* COP X of strike k at time t from onset: a sole point rolling from SI to
@@ -397,30 +454,12 @@ static double cop_x(const gen *g, int k, double t) {
     if (u > 1)
         u = 1;
     double sm = u * u * (3 - 2 * u);
-    double s = g->si + (0.95 - g->si) * sm;
+    double si = g->k_si[k + 2];
+    double s = si + (0.95 - si) * sm;
     double P2[2], th, loc[2];
     stance_pose(g, k, u, P2, &th);
     sole_local(g, g->foot_of[k + 2], s, loc);
     return P2[0] + cos(th) * loc[0] - sin(th) * loc[1];
-}
-
-/* ---- random numbers (reproducible on every platform) ---------------------- */
-
-typedef struct rng {
-    uint64_t s;
-} rng;
-
-static uint64_t rng_next(rng *r) {
-    uint64_t z = (r->s += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-}
-
-static double rng_gauss(rng *r) {
-    double u1 = ((double)(rng_next(r) >> 11) + 0.5) / 9007199254740992.0;
-    double u2 = ((double)(rng_next(r) >> 11) + 0.5) / 9007199254740992.0;
-    return sqrt(-2.0 * log(u1)) * cos(2 * PI * u2);
 }
 
 /* ---- the trial --------------------------------------------------------------- */
@@ -558,7 +597,7 @@ int sl_synth_trial(sl_trial *t, const sl_synth_params *p, sl_synth_truth *truth,
                    s1 = (size_t)floor((on + g->tc) * p->analog_rate);
             for (size_t s = s0; s <= s1 && s < na; s++) {
                 double tt = (double)s / p->analog_rate, fy, fx;
-                grf(g, tt - on, &fy, &fx);
+                grf(g, k, tt - on, &fy, &fx);
                 pl->force[3 * s] = fx;
                 pl->force[3 * s + 2] = fy;
                 double shift = p->treadmill ? -g->v * tt : 0.0;
@@ -600,7 +639,7 @@ int sl_synth_trial(sl_trial *t, const sl_synth_params *p, sl_synth_truth *truth,
             ts->pre_frame = (long)floor(on * p->point_rate);
             if ((double)ts->pre_frame / p->point_rate >= on)
                 ts->pre_frame--;
-            ts->strike_index = g->si;
+            ts->strike_index = g->k_si[k + 2];
             double tf = (double)ts->pre_frame / p->point_rate, P0[SL_NPOINT][2], P1[SL_NPOINT][2];
             const double h = 1e-6;
             all_points(g, tf, ts->points);
@@ -610,14 +649,14 @@ int sl_synth_trial(sl_trial *t, const sl_synth_params *p, sl_synth_truth *truth,
                 for (int a = 0; a < 2; a++)
                     ts->velocities[q][a] = (P1[q][a] - P0[q][a]) / (2 * h);
             /* F_imp of the noise-free curve */
-            if (g->pat.f_trans > 0) {
+            if (g->k_trans[k + 2] > 0) {
                 double best = 0;
                 for (int s = 1; s < 2000; s++) {
                     double fy, fx;
-                    grf(g, g->tc * 0.3 * s / 2000.0, &fy, &fx);
+                    grf(g, k, g->tc * 0.3 * s / 2000.0, &fy, &fx);
                     double fy2, fy0;
-                    grf(g, g->tc * 0.3 * (s + 1) / 2000.0, &fy2, &fx);
-                    grf(g, g->tc * 0.3 * (s - 1) / 2000.0, &fy0, &fx);
+                    grf(g, k, g->tc * 0.3 * (s + 1) / 2000.0, &fy2, &fx);
+                    grf(g, k, g->tc * 0.3 * (s - 1) / 2000.0, &fy0, &fx);
                     if (fy >= fy0 && fy >= fy2) {
                         best = fy;
                         break;
@@ -627,7 +666,7 @@ int sl_synth_trial(sl_trial *t, const sl_synth_params *p, sl_synth_truth *truth,
             }
             if (!(ts->F_imp > 0)) {
                 double fy, fx;
-                grf(g, 0.08 * g->tc, &fy, &fx);
+                grf(g, k, 0.08 * g->tc, &fy, &fx);
                 ts->F_imp = fy / g->bw;
             }
         }

@@ -434,6 +434,13 @@ typedef struct sl_synth_params {
     int first_foot;         /* SL_FOOT_RIGHT */
     unsigned seed;          /* noise seed (1) */
     double body_mass;       /* kg; 0: the default model's 71.439 */
+    double stride_variability; /* 0 (default): every strike the same, the exact
+                               truth of the tests; 1: realistic stride-to-stride
+                               variability (SDs: SI 0.03, sole angle 2 deg, impact
+                               transient 8%, active peak 3%, v_Q 6%, foot rate 10%;
+                               docs/pipeline.md); 0..3 scales them. Seeded by seed */
+    double impact_scale;    /* multiplier of the pattern's impact transient (a
+                               runner's own impact peak); 0: 1 */
 } sl_synth_params;
 
 void sl_synth_params_default(sl_synth_params *p);
