@@ -8,6 +8,10 @@
 #include "db_internal.h"
 
 #define NOW "(strftime('%Y-%m-%dT%H:%M:%fZ','now'))"
+/* A migration that starts with REBUILD rebuilds a table that others refer
+ * to: it runs with foreign keys off (a DROP TABLE would otherwise cascade)
+ * and PRAGMA foreign_key_check must find nothing before it commits. */
+#define REBUILD "/* rebuild */ "
 
 static const char *const migrations[] = {
     /* 1: the first schema */
@@ -162,6 +166,35 @@ static const char *const migrations[] = {
      * the joint centres of its running trials) */
     "ALTER TABLE trials ADD COLUMN kind TEXT NOT NULL DEFAULT 'running'"
     " CHECK (kind IN ('running', 'static'));",
+    /* 7: conditions are free text (1-64 characters), not only overground /
+     * treadmill. SQLite cannot change a CHECK in place: the table is rebuilt
+     * (SQLite's "making other kinds of table schema changes" procedure) with
+     * every row and id, so the foreign keys of trial_tags, processing,
+     * trial_files, strikes and uploads still hold; the runner turns foreign
+     * keys off around it and checks them before the commit. */
+    REBUILD "CREATE TABLE trials_new ("
+    " id INTEGER PRIMARY KEY,"
+    " subject_id INTEGER NOT NULL REFERENCES subjects(id) ON DELETE RESTRICT,"
+    " condition TEXT NOT NULL CHECK (length(condition) BETWEEN 1 AND 64),"
+    " belt_speed REAL,"
+    " footwear TEXT NOT NULL DEFAULT '',"
+    " pattern TEXT NOT NULL DEFAULT '' CHECK (pattern IN ('', 'RFS', 'MFS', 'FFS')),"
+    " notes TEXT NOT NULL DEFAULT '',"
+    " created TEXT NOT NULL DEFAULT " NOW ","
+    " status TEXT NOT NULL DEFAULT 'pending'"
+    "   CHECK (status IN ('pending', 'analysed', 'no_strikes', 'failed')),"
+    " reason TEXT NOT NULL DEFAULT '',"
+    " pipeline_version TEXT,"
+    " analysed TEXT,"
+    " kind TEXT NOT NULL DEFAULT 'running' CHECK (kind IN ('running', 'static')));"
+    "INSERT INTO trials_new (id, subject_id, condition, belt_speed, footwear, pattern, notes,"
+    " created, status, reason, pipeline_version, analysed, kind)"
+    " SELECT id, subject_id, condition, belt_speed, footwear, pattern, notes, created, status,"
+    " reason, pipeline_version, analysed, kind FROM trials;"
+    "DROP TABLE trials;"
+    "ALTER TABLE trials_new RENAME TO trials;"
+    "CREATE INDEX trials_subject ON trials(subject_id);"
+    "CREATE INDEX trials_created ON trials(created);",
 };
 
 #define NMIGRATION ((int)(sizeof migrations / sizeof migrations[0]))
@@ -182,6 +215,14 @@ static int run(sl_db *db, const char *sql, sl_error *err, const char *what) {
     return SL_OK;
 }
 
+static int count_row(void *ctx, int ncol, char **vals, char **names) {
+    (void)ncol;
+    (void)vals;
+    (void)names;
+    ++*(int *)ctx;
+    return 0;
+}
+
 int sl_db_migrate(sl_db *db, sl_error *err) {
     int v = sl_db_user_version(db);
     if (v < 0)
@@ -192,13 +233,24 @@ int sl_db_migrate(sl_db *db, sl_error *err) {
                             "database schema version %d is newer than this strikelab (%d)", v,
                             NMIGRATION);
     while (v < NMIGRATION) {
+        int rebuild = !strncmp(migrations[v], REBUILD, strlen(REBUILD));
+        if (rebuild) { /* outside a transaction, where the pragma has effect */
+            int ret = run(db, "PRAGMA foreign_keys = OFF", err, "a table rebuild");
+            if (ret != SL_OK)
+                return ret;
+        }
         int ret = run(db, "BEGIN IMMEDIATE", err, "starting a migration");
-        if (ret != SL_OK)
+        if (ret != SL_OK) {
+            if (rebuild)
+                run(db, "PRAGMA foreign_keys = ON", NULL, "");
             return ret;
+        }
         /* re-read under the write lock: another process may have migrated */
         int now = sl_db_user_version(db);
         if (now != v) {
             run(db, "ROLLBACK", NULL, "");
+            if (rebuild)
+                run(db, "PRAGMA foreign_keys = ON", NULL, "");
             v = now;
             continue;
         }
@@ -206,14 +258,26 @@ int sl_db_migrate(sl_db *db, sl_error *err) {
         snprintf(what, sizeof what, "migration %d", v + 1);
         snprintf(bump, sizeof bump, "PRAGMA user_version = %d", v + 1);
         ret = run(db, migrations[v], err, what);
+        if (ret == SL_OK && rebuild) {
+            int bad = 0;
+            char *msg = NULL;
+            int rc = sqlite3_exec(db->h, "PRAGMA foreign_key_check", count_row, &bad, &msg);
+            sqlite3_free(msg);
+            if (rc != SQLITE_OK || bad)
+                ret = sl_error_set(err, SL_EIO, "db",
+                                   "%s: %d rows would lose their foreign key; not migrated",
+                                   what, bad);
+        }
         if (ret == SL_OK)
             ret = run(db, bump, err, what);
         if (ret == SL_OK)
             ret = run(db, "COMMIT", err, what);
-        if (ret != SL_OK) {
+        if (ret != SL_OK)
             run(db, "ROLLBACK", NULL, "");
+        if (rebuild)
+            run(db, "PRAGMA foreign_keys = ON", NULL, "");
+        if (ret != SL_OK)
             return ret;
-        }
         v++;
     }
     return SL_OK;

@@ -208,6 +208,8 @@ int sl_http_only_keys(const cJSON *obj, const char *const *keys, sl_error *err);
 /* A subject / trial from a JSON object (strings borrowed from obj). */
 int sl_http_body_subject(const cJSON *obj, sl_db_subject *out, sl_error *err);
 int sl_http_body_trial(const cJSON *obj, sl_db_trial *out, sl_error *err);
+/* A trial condition: free text of 1-64 bytes, no control characters, no space at either end. */
+int sl_http_valid_condition(const char *v);
 /* Anthropometrics input: source and, for "entered", segments over Table 4;
  * for "scaled" the subject's mass and height (NaN: missing -> SL_EFORMAT). */
 int sl_http_body_anthro(const cJSON *obj, double mass, double height, sl_model *m, char source[16],

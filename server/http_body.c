@@ -252,7 +252,29 @@ static int get_enum(const cJSON *obj, const char *key, const char **out, const c
 }
 
 static const char *const sexes[] = {"", "f", "m", "x", NULL};
-static const char *const conditions[] = {"overground", "treadmill", NULL};
+/* A condition is free text (1-64 bytes, no control characters): the lab's
+ * own words, e.g. "overground", "treadmill", "treadmill 5% incline",
+ * "fatigued". "treadmill" (or text starting with it) tells the pipeline the
+ * trial is on a treadmill. */
+int sl_http_valid_condition(const char *v) {
+    size_t n = strlen(v);
+    if (n < 1 || n > 64)
+        return 0;
+    for (const unsigned char *p = (const unsigned char *)v; *p; p++)
+        if (*p < 0x20 || *p == 0x7f)
+            return 0;
+    return v[0] != ' ' && v[n - 1] != ' ';
+}
+
+static int get_condition(const cJSON *obj, const char **out, sl_error *err) {
+    if (sl_http_get_string(obj, "condition", out, 64, 0, err))
+        return SL_EINVAL;
+    if (*out && !sl_http_valid_condition(*out))
+        return sl_error_set(err, SL_EINVAL, "condition",
+                            "condition must be 1 to 64 characters of text without control "
+                            "characters or spaces at either end (e.g. overground, treadmill)");
+    return SL_OK;
+}
 static const char *const patterns[] = {"", "RFS", "MFS", "FFS", NULL};
 static const char *const patterns3[] = {"RFS", "MFS", "FFS", NULL};
 
@@ -284,7 +306,7 @@ int sl_http_body_trial(const cJSON *obj, sl_db_trial *out, sl_error *err) {
     out->belt_speed = NAN;
     out->footwear = out->pattern = out->notes = "";
     if (sl_http_get_int(obj, "subject_id", &out->subject_id, 1, INT64_MAX / 2, err) ||
-        get_enum(obj, "condition", &out->condition, conditions, "overground or treadmill", err) ||
+        get_condition(obj, &out->condition, err) ||
         sl_http_get_number(obj, "belt_speed", &out->belt_speed, 0, 30, 1, err) ||
         sl_http_get_string(obj, "footwear", &out->footwear, 200, 0, err) ||
         get_enum(obj, "pattern", &out->pattern, patterns, "\"\", RFS, MFS or FFS", err) ||
@@ -295,7 +317,7 @@ int sl_http_body_trial(const cJSON *obj, sl_db_trial *out, sl_error *err) {
         return sl_error_set(err, SL_EINVAL, "subject_id", "subject_id is required");
     if (!out->condition)
         return sl_error_set(err, SL_EINVAL, "condition",
-                            "condition (overground or treadmill) is required");
+                            "condition (e.g. overground or treadmill) is required");
     const cJSON *tags = cJSON_GetObjectItemCaseSensitive(obj, "tags");
     if (tags && !cJSON_IsNull(tags)) {
         if (!cJSON_IsArray(tags))
@@ -465,9 +487,9 @@ int sl_http_parse_filter(sl_db_strike_filter *f, sl_http_lookup get, void *ctx, 
         f->pattern = v;
     }
     if ((v = get(ctx, "condition"))) {
-        if (!one_of(v, conditions))
+        if (!sl_http_valid_condition(v))
             return sl_error_set(err, SL_EINVAL, "condition",
-                                "condition must be overground or treadmill");
+                                "condition must be 1 to 64 characters of text");
         f->condition = v;
     }
     if ((v = get(ctx, "foot"))) {

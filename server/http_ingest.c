@@ -7,6 +7,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 
 #include "http.h"
 #include "jc_json.h"
@@ -58,7 +59,8 @@ static int get_info(void *ctx, const sl_db_trial *t) {
     trial_info *ti = ctx;
     ti->subject_id = t->subject_id;
     ti->is_static = t->kind && !strcmp(t->kind, "static");
-    ti->treadmill = !strcmp(t->condition, "treadmill");
+    /* free-text conditions: "treadmill" or any text starting with it */
+    ti->treadmill = !strncasecmp(t->condition, "treadmill", 9);
     ti->belt_speed = t->belt_speed;
     snprintf(ti->pattern, sizeof ti->pattern, "%s", t->pattern);
     return 0;

@@ -91,12 +91,17 @@ int sl_http_trials_list(sl_http_req *req) {
     static const struct {
         const char *key;
         const char *const opts[5];
-    } enums[] = {{"condition", {"overground", "treadmill", NULL}},
-                 {"pattern", {"RFS", "MFS", "FFS", NULL}},
+    } enums[] = {{"pattern", {"RFS", "MFS", "FFS", NULL}},
                  {"status", {"pending", "analysed", "no_strikes", "failed", NULL}},
                  {"sort", {"id", "created", "subject", NULL}},
                  {"order", {"asc", "desc", NULL}}};
-    const char **dst[] = {&f.condition, &f.pattern, &f.status, &f.sort, NULL};
+    if ((v = sl_http_query(req, "condition"))) {
+        if (!sl_http_valid_condition(v))
+            return sl_http_error(req, 400, "invalid", "condition",
+                                 "condition must be 1 to 64 characters of text");
+        f.condition = v;
+    }
+    const char **dst[] = {&f.pattern, &f.status, &f.sort, NULL};
     for (size_t i = 0; i < sizeof enums / sizeof enums[0]; i++) {
         if (!(v = sl_http_query(req, enums[i].key)))
             continue;

@@ -206,7 +206,8 @@ static void test_trials_and_tags(void **state) {
     sl_db_trial bad = {.subject_id = 999, .condition = "overground"};
     assert_int_equal(sl_db_trial_create(f->db, &bad, NULL, &err), SL_ENOTFOUND);
     assert_string_equal(err.field, "subject_id");
-    sl_db_trial wrong = {.subject_id = s, .condition = "swimming"};
+    /* conditions are free text (migration 7), but never empty */
+    sl_db_trial wrong = {.subject_id = s, .condition = ""};
     assert_int_not_equal(sl_db_trial_create(f->db, &wrong, NULL, &err), SL_OK);
     flt.tag = NULL;
     flt.sort = "nonsense";
@@ -599,9 +600,84 @@ static void test_backup_and_audit(void **state) {
     assert_string_equal(err.field, "dest");
 }
 
+static int count_h(sqlite3 *h, const char *sql) {
+    sqlite3_stmt *st;
+    assert_int_equal(sqlite3_prepare_v2(h, sql, -1, &st, NULL), SQLITE_OK);
+    int n = -1;
+    if (sqlite3_step(st) == SQLITE_ROW)
+        n = sqlite3_column_int(st, 0);
+    sqlite3_finalize(st);
+    return n;
+}
+
+/* migration 7 rebuilds trials (free-text conditions): a version-6 database
+ * (the old CHECK on condition) keeps every trial, id, tag and file, and the
+ * foreign keys still cascade afterwards */
+static void test_migration_free_conditions(void **state) {
+    fixture *f = *state;
+    int64_t sid = subject(f->db, "MIG");
+    int64_t t1 = trial(f->db, sid, "a"), t2 = trial(f->db, sid, "b");
+    sl_error err;
+    static const uint8_t bytes[] = "x,y\n1,2\n";
+    assert_int_equal(sl_db_file_add(f->db, t2, "f.csv", bytes, sizeof bytes, NULL, NULL, &err),
+                     SL_OK);
+    sl_db_close(f->db);
+    f->db = NULL;
+    sqlite3 *h;
+    assert_int_equal(sqlite3_open(f->path, &h), SQLITE_OK);
+    /* back to version 6: the trials table with migration 1's CHECK */
+    assert_int_equal(
+        sqlite3_exec(h,
+                     "PRAGMA foreign_keys = OFF; BEGIN;"
+                     "CREATE TABLE t6 AS SELECT * FROM trials; DROP TABLE trials;"
+                     "CREATE TABLE trials (id INTEGER PRIMARY KEY, subject_id INTEGER NOT NULL"
+                     " REFERENCES subjects(id) ON DELETE RESTRICT, condition TEXT NOT NULL"
+                     " CHECK (condition IN ('overground', 'treadmill')), belt_speed REAL,"
+                     " footwear TEXT NOT NULL DEFAULT '', pattern TEXT NOT NULL DEFAULT '',"
+                     " notes TEXT NOT NULL DEFAULT '', created TEXT NOT NULL, status TEXT NOT"
+                     " NULL DEFAULT 'pending', reason TEXT NOT NULL DEFAULT '',"
+                     " pipeline_version TEXT, analysed TEXT, kind TEXT NOT NULL DEFAULT"
+                     " 'running' CHECK (kind IN ('running', 'static')));"
+                     "INSERT INTO trials SELECT * FROM t6; DROP TABLE t6;"
+                     "CREATE INDEX trials_subject ON trials(subject_id);"
+                     "CREATE INDEX trials_created ON trials(created);"
+                     "PRAGMA user_version = 6; COMMIT;",
+                     NULL, NULL, NULL),
+        SQLITE_OK);
+    assert_int_not_equal(
+        sqlite3_exec(h, "UPDATE trials SET condition = 'fatigued'", NULL, NULL, NULL), SQLITE_OK);
+    sqlite3_close(h);
+    assert_int_equal(sl_db_open(&f->db, f->path, &err), SL_OK);
+    assert_int_equal(sl_db_user_version(f->db), sl_db_schema_version());
+    assert_int_equal(sqlite3_open(f->path, &h), SQLITE_OK);
+    assert_int_equal(count_h(h, "SELECT count(*) FROM trials"), 2);
+    char q[160];
+    snprintf(q, sizeof q, "SELECT count(*) FROM trial_tags WHERE trial_id IN (%lld, %lld)",
+             (long long)t1, (long long)t2);
+    assert_int_equal(count_h(h, q), 2);
+    snprintf(q, sizeof q, "SELECT count(*) FROM trial_files WHERE trial_id = %lld", (long long)t2);
+    assert_int_equal(count_h(h, q), 1);
+    assert_int_equal(count_h(h, "SELECT count(*) FROM pragma_foreign_key_check"), 0);
+    assert_int_equal(count_h(h, "SELECT count(*) FROM sqlite_schema WHERE name IN"
+                                   " ('trials_subject', 'trials_created', 'trials_new')"),
+                     2);
+    sqlite3_close(h);
+    /* free text now; foreign keys on again in the library's connection */
+    sl_db_trial t = {.subject_id = sid, .condition = "treadmill 5% incline", .belt_speed = 3.0,
+                     .footwear = "", .pattern = "", .notes = ""};
+    int64_t t3 = 0;
+    assert_int_equal(sl_db_trial_create(f->db, &t, &t3, &err), SL_OK);
+    assert_true(t3 > t2);
+    assert_int_equal(sl_db_trial_delete(f->db, t2, &err), SL_OK);
+    assert_int_equal(sqlite3_open(f->path, &h), SQLITE_OK);
+    assert_int_equal(count_h(h, "SELECT count(*) FROM trial_files"), 0); /* cascaded */
+    sqlite3_close(h);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test_setup_teardown(test_migrations, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_migration_free_conditions, setup, teardown),
         cmocka_unit_test_setup_teardown(test_subjects, setup, teardown),
         cmocka_unit_test_setup_teardown(test_trials_and_tags, setup, teardown),
         cmocka_unit_test_setup_teardown(test_files, setup, teardown),
