@@ -431,9 +431,72 @@ static void test_partly_off_plate(void **st) {
     sl_trial_free(&t);
 }
 
+/* stride_variability: off, every strike has the same truth; on, F_imp and
+ * SI vary from strike to strike by about the documented SDs, the same seed
+ * gives the same trial, and the pipeline still finds every strike */
+static void sd_of(const double *v, int n, double *mean, double *sd) {
+    double m = 0, q = 0;
+    for (int i = 0; i < n; i++)
+        m += v[i] / n;
+    for (int i = 0; i < n; i++)
+        q += (v[i] - m) * (v[i] - m) / (n - 1);
+    *mean = m;
+    *sd = sqrt(q);
+}
+
+static void test_stride_variability(void **st) {
+    (void)st;
+    sl_synth_truth *a = malloc(sizeof *a), *b = malloc(sizeof *b);
+    double fimp[SL_SYNTH_MAX_STRIKES], si[SL_SYNTH_MAX_STRIKES], m, sd;
+    for (int var = 0; var <= 1; var++) {
+        sl_synth_params p;
+        sl_synth_params_default(&p);
+        p.treadmill = 1;
+        p.duration = 30.0;
+        p.stride_variability = var;
+        p.seed = 7;
+        sl_trial t;
+        assert_int_equal(sl_synth_trial(&t, &p, a, NULL), 0);
+        sl_trial_free(&t);
+        for (int i = 0; i < a->nstrikes; i++) {
+            fimp[i] = a->strike[i].F_imp;
+            si[i] = a->strike[i].strike_index;
+        }
+        sd_of(fimp, a->nstrikes, &m, &sd);
+        if (!var) {
+            assert_true(sd < 1e-12);
+        } else {
+            /* transient CV 8%, active 3%: F_imp CV ~6% (0.03-0.09) */
+            assert_true(sd / m > 0.03 && sd / m < 0.09);
+            sd_of(si, a->nstrikes, &m, &sd);
+            assert_true(sd > 0.015 && sd < 0.04);
+            assert_true(m > 0.1 && m < 0.2);
+            assert_int_equal(sl_synth_trial(&t, &p, b, NULL), 0); /* seeded */
+            sl_trial_free(&t);
+            assert_int_equal(a->nstrikes, b->nstrikes);
+            for (int i = 0; i < a->nstrikes; i++)
+                assert_true(a->strike[i].F_imp == b->strike[i].F_imp);
+            p.seed = 8;
+            assert_int_equal(sl_synth_trial(&t, &p, b, NULL), 0);
+            sl_trial_free(&t);
+            assert_true(a->strike[3].F_imp != b->strike[3].F_imp);
+        }
+    }
+    sl_synth_params p;
+    sl_synth_params_default(&p);
+    p.stride_variability = 4;
+    sl_trial t;
+    sl_error err;
+    assert_int_equal(sl_synth_trial(&t, &p, a, &err), SL_EINVAL);
+    assert_string_equal(err.field, "stride_variability");
+    free(a);
+    free(b);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_sha256_fips),
+        cmocka_unit_test(test_stride_variability),
         cmocka_unit_test(test_memory_noise_free),
         cmocka_unit_test(test_treadmill_memory),
         cmocka_unit_test(test_csv),
