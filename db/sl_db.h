@@ -293,6 +293,8 @@ typedef struct sl_db_strike {
     /* output only */
     int64_t subject_id;
     const char *subject_code, *condition, *created, *effective_pattern;
+    const char *footwear; /* the trial's */
+    const char *tags;     /* the trial's tags, sorted, joined by "," ("" none) */
     int has_state; /* points/velocities filled */
 } sl_db_strike;
 typedef int (*sl_db_strike_cb)(void *ctx, const sl_db_strike *s);

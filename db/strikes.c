@@ -135,7 +135,9 @@ int sl_db_strike_delete_trial(sl_db *db, int64_t trial_id, sl_error *err) {
     " k.pattern, k.cop_onset, k.has_force, k.has_transient, k.body_weight_n, k.F_imp,"             \
     " k.t_imp, k.loading_rate, k.avg_loading_rate, k.active_peak, k.t_active, k.impulse_y,"        \
     " k.points_present, k.fit_rms_mm, k.excluded, k.label, t.subject_id, s.code,"                  \
-    " t.condition, t.created, coalesce(k.label, k.pattern), k.state"
+    " t.condition, t.created, coalesce(k.label, k.pattern), k.state, t.footwear,"                 \
+    " (SELECT group_concat(tag, ',') FROM (SELECT tag FROM trial_tags g"                           \
+    " WHERE g.trial_id = k.trial_id ORDER BY tag))"
 #define STRIKE_JOIN " JOIN trials t ON t.id = k.trial_id JOIN subjects s ON s.id = t.subject_id"
 #define STRIKE_SELECT STRIKE_COLS " FROM strikes k" STRIKE_JOIN
 
@@ -302,6 +304,8 @@ static int each_row(sl_db *db, sqlite3_stmt *st, int want_ind, sl_db_strike_cb c
         s.condition = sl_db_col_text(st, 32);
         s.created = sl_db_col_text(st, 33);
         s.effective_pattern = sl_db_col_text(st, 34);
+        s.footwear = sl_db_col_text(st, 36);
+        s.tags = sl_db_col_text(st, 37);
         const void *blob = sqlite3_column_blob(st, 35);
         if (blob && sqlite3_column_bytes(st, 35) == (int)(NSTATE * sizeof(double))) {
             double state[NSTATE];

@@ -1,8 +1,13 @@
 /* http_analyses.c: analyses over any filtered set of stored strikes, run on
  * the analysis workers: SI sweeps per group (core: sl_variant_builtin,
  * sl_prepare_points, sl_sweep_run),
- * model comparisons, group statistics with t-tests and correlations
- * (core: stats.h) of the stored indicators. ?format=csv gives CSV. */
+ * model comparisons, group statistics with t-tests, one-way ANOVA and
+ * Kruskal-Wallis on strikes or on per-subject means, and correlations
+ * (core: stats.h) of the stored indicators. ?format=csv gives CSV.
+ *
+ * Only complete strikes enter an analysis unless the filter says
+ * include_incomplete: status ok, a known foot and a pattern (measured or
+ * labelled); the others are counted in left_out.incomplete. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -81,13 +86,21 @@ typedef struct {
     cJSON *root;
     sl_db_strike_filter filter;
     sl_http_json_lookup lookup;
-    int group_by; /* 0 none 1 pattern 2 subject 3 condition 4 foot 5 trial */
+    int group_by; /* 0 none 1 pattern 2 subject 3 condition 4 foot 5 trial 6 footwear 7 tag */
     int variant;
     int csv;
+    int include_incomplete;
 } common;
 
-static const char *const group_names[] = {"none", "pattern", "subject", "condition",
-                                          "foot", "trial",   NULL};
+static const char *const group_names[] = {"none",  "pattern",  "subject", "condition", "foot",
+                                          "trial", "footwear", "tag",     NULL};
+
+/* A strike fit for the figures and tests: analysed without a problem, its
+ * foot known, a pattern measured or labelled. */
+static int complete(const sl_db_strike *s) {
+    return s->status == SL_STRIKE_OK && (s->foot == 0 || s->foot == 1) && s->effective_pattern &&
+           s->effective_pattern[0];
+}
 
 static int parse_common(sl_http_req *req, common *c, const char *const *keys, int default_group,
                         sl_error *err) {
@@ -107,8 +120,10 @@ static int parse_common(sl_http_req *req, common *c, const char *const *keys, in
     const cJSON *f = cJSON_GetObjectItemCaseSensitive(c->root, "filter");
     if (f && !cJSON_IsObject(f))
         return sl_error_set(err, SL_EINVAL, "filter", "filter must be an object");
-    static const char *const fkeys[] = {"subject_id", "trial_id", "pattern", "condition", "foot",
-                                        "tag",        "from",     "to",      "excluded",  NULL};
+    static const char *const fkeys[] = {"subject_id", "trial_id", "pattern",
+                                        "condition",  "foot",     "tag",
+                                        "from",       "to",       "excluded",
+                                        "include_incomplete",     NULL};
     if (f && sl_http_only_keys(f, fkeys, err) != SL_OK) {
         char field[SL_ERROR_FIELD_LEN];
         snprintf(field, sizeof field, "filter.%.80s", err ? err->field : "");
@@ -117,6 +132,10 @@ static int parse_common(sl_http_req *req, common *c, const char *const *keys, in
         return SL_EINVAL;
     }
     c->lookup.obj = f;
+    if (f && sl_http_get_bool(f, "include_incomplete", &c->include_incomplete, err) != SL_OK) {
+        snprintf(err->field, sizeof err->field, "filter.include_incomplete");
+        return SL_EINVAL;
+    }
     if (sl_http_parse_filter(&c->filter, sl_http_lookup_json, &c->lookup, err) != SL_OK)
         return SL_EINVAL;
     c->filter.sort = "id";
@@ -133,7 +152,8 @@ static int parse_common(sl_http_req *req, common *c, const char *const *keys, in
         if (!group_names[k])
             return sl_error_set(
                 err, SL_EINVAL, "group_by",
-                "group_by must be none, pattern, subject, condition, foot or trial");
+                "group_by must be none, pattern, subject, condition, foot, trial, footwear or "
+                "tag");
         c->group_by = k;
     }
     c->variant = 0;
@@ -166,6 +186,12 @@ static void group_key(char key[72], const sl_db_strike *s, int group_by) {
     case 5:
         snprintf(key, 72, "trial %lld", (long long)s->trial_id);
         break;
+    case 6:
+        snprintf(key, 72, "%.71s", s->footwear && s->footwear[0] ? s->footwear : "(none)");
+        break;
+    case 7: /* the trial's whole set of tags, so that groups do not overlap */
+        snprintf(key, 72, "%.71s", s->tags && s->tags[0] ? s->tags : "(no tags)");
+        break;
     default:
         snprintf(key, 72, "all");
         break;
@@ -178,6 +204,7 @@ typedef struct {
     char key[72];
     size_t n, cap;
     double *x, *y;
+    int64_t *sid; /* the subject of each value */
 } group;
 
 typedef struct {
@@ -187,6 +214,7 @@ typedef struct {
     group g[MAX_GROUPS];
     int ng;
     int oom, too_many;
+    int incomplete, missing; /* strikes left out: incomplete, without the quantity */
 } collect;
 
 static group *group_for(collect *col, const char *key) {
@@ -203,7 +231,7 @@ static group *group_for(collect *col, const char *key) {
     return g;
 }
 
-static int push(group *g, double x, double y) {
+static int push(group *g, double x, double y, int64_t sid) {
     if (g->n == g->cap) {
         size_t cap = g->cap ? 2 * g->cap : 64;
         double *nx = realloc(g->x, cap * sizeof *nx);
@@ -214,26 +242,37 @@ static int push(group *g, double x, double y) {
         if (!ny)
             return -1;
         g->y = ny;
+        int64_t *ns = realloc(g->sid, cap * sizeof *ns);
+        if (!ns)
+            return -1;
+        g->sid = ns;
         g->cap = cap;
     }
     g->x[g->n] = x;
     g->y[g->n] = y;
+    g->sid[g->n] = sid;
     g->n++;
     return 0;
 }
 
 static int collect_row(void *ctx, const sl_db_strike *s) {
     collect *col = ctx;
+    if (!col->c->include_incomplete && !complete(s)) {
+        col->incomplete++;
+        return 0;
+    }
     double x = quantity(s, col->variant, col->qx);
     double y = col->qy >= 0 ? quantity(s, col->variant, col->qy) : 0.0;
-    if (!isfinite(x) || !isfinite(y))
-        return 0; /* strikes without the quantity are left out (counted as skipped) */
+    if (!isfinite(x) || !isfinite(y)) {
+        col->missing++; /* strikes without the quantity are left out (counted) */
+        return 0;
+    }
     char key[72];
     group_key(key, s, col->c->group_by);
     group *g = group_for(col, key);
     if (!g)
         return 0;
-    if (push(g, x, y) != 0) {
+    if (push(g, x, y, s->subject_id) != 0) {
         col->oom = 1;
         return SL_ENOMEM;
     }
@@ -244,7 +283,14 @@ static void collect_free(collect *col) {
     for (int i = 0; i < col->ng; i++) {
         free(col->g[i].x);
         free(col->g[i].y);
+        free(col->g[i].sid);
     }
+}
+
+static void left_out_json(cJSON *o, const collect *col) {
+    cJSON *l = cJSON_AddObjectToObject(o, "left_out");
+    cJSON_AddNumberToObject(l, "incomplete", col->incomplete);
+    cJSON_AddNumberToObject(l, "missing", col->missing);
 }
 
 static cJSON *summary_json(const double *x, size_t n) {
@@ -423,21 +469,100 @@ static cJSON *ttest_json(const sl_stats_ttest *t) {
     return o;
 }
 
+/* One group's values in the unit of a test: its strikes, or one mean per
+ * subject (the subjects in ascending id order). */
+typedef struct {
+    double *v;
+    size_t n;
+} unit_values;
+
+typedef struct {
+    int64_t sid;
+    double x;
+} sid_value;
+
+static int by_sid(const void *a, const void *b) {
+    const sid_value *p = a, *q = b;
+    return p->sid < q->sid ? -1 : p->sid > q->sid;
+}
+
+/* Per-subject means of group g (out->v malloc'd). */
+static int subject_means(const group *g, unit_values *out) {
+    out->v = NULL;
+    out->n = 0;
+    if (!g->n)
+        return 0;
+    sid_value *tmp = malloc(g->n * sizeof *tmp);
+    out->v = malloc(g->n * sizeof *out->v);
+    if (!tmp || !out->v) {
+        free(tmp);
+        free(out->v);
+        out->v = NULL;
+        return -1;
+    }
+    for (size_t i = 0; i < g->n; i++) {
+        tmp[i].sid = g->sid[i];
+        tmp[i].x = g->x[i];
+    }
+    qsort(tmp, g->n, sizeof *tmp, by_sid);
+    for (size_t a = 0; a < g->n;) {
+        size_t b = a;
+        double m = 0.0;
+        for (; b < g->n && tmp[b].sid == tmp[a].sid; b++)
+            m += (tmp[b].x - m) / (double)(b - a + 1);
+        out->v[out->n++] = m;
+        a = b;
+    }
+    free(tmp);
+    return 0;
+}
+
+static const char *const unit_names[] = {"auto", "strikes", "subjects", NULL};
+
+/* The unit a test over groups[0..k-1] uses: the one asked for, or (auto)
+ * per-subject means when every group has at least 2 subjects, else strikes.
+ * note explains an automatic choice of strikes. */
+static int test_unit(int asked, group *const *gs, const unit_values *subj, int k, char *note,
+                     size_t note_len) {
+    note[0] = '\0';
+    if (asked != 0)
+        return asked;
+    for (int i = 0; i < k; i++)
+        if (subj[i].n < 2) {
+            snprintf(note, note_len,
+                     "group \"%.64s\" has strikes of %zu subject%s: the test is on strikes, "
+                     "which are not independent (strikes of one runner); p is optimistic",
+                     gs[i]->key, subj[i].n, subj[i].n == 1 ? "" : "s");
+            return 1;
+        }
+    return 2;
+}
+
 int sl_http_analysis_groups(sl_http_req *req) {
-    static const char *const keys[] = {"filter", "group_by", "model", "indicator", "a", "b", NULL};
+    static const char *const keys[] = {"filter", "group_by", "model", "indicator",
+                                       "a",      "b",        "unit",  NULL};
     common c;
     sl_error err;
     if (parse_common(req, &c, keys, 1, &err) != SL_OK)
         return fail(req, &c, &err);
-    const char *ind = "Tc", *a = NULL, *b = NULL;
+    const char *ind = "Tc", *a = NULL, *b = NULL, *un = NULL;
     if (sl_http_get_string(c.root, "indicator", &ind, 32, 0, &err) ||
         sl_http_get_string(c.root, "a", &a, 72, 0, &err) ||
-        sl_http_get_string(c.root, "b", &b, 72, 0, &err))
+        sl_http_get_string(c.root, "b", &b, 72, 0, &err) ||
+        sl_http_get_string(c.root, "unit", &un, 16, 0, &err))
         return fail(req, &c, &err);
     int q = quantity_index(ind);
     if (q < 0)
         return sl_error_set(&err, SL_EINVAL, "indicator", "unknown indicator \"%.32s\"", ind),
                fail(req, &c, &err);
+    int unit = 0;
+    if (un) {
+        for (unit = 0; unit_names[unit] && strcmp(unit_names[unit], un); unit++)
+            ;
+        if (!unit_names[unit])
+            return sl_error_set(&err, SL_EINVAL, "unit", "unit must be auto, strikes or subjects"),
+                   fail(req, &c, &err);
+    }
     collect col;
     memset(&col, 0, sizeof col);
     col.c = &c;
@@ -451,17 +576,32 @@ int sl_http_analysis_groups(sl_http_req *req) {
             sl_error_set(&err, SL_ENOMEM, "", "out of memory");
         return fail(req, &c, &err);
     }
+    unit_values subj[MAX_GROUPS];
+    memset(subj, 0, sizeof subj);
+    for (int i = 0; i < col.ng; i++)
+        if (subject_means(&col.g[i], &subj[i]) != 0) {
+            for (int j = 0; j < i; j++)
+                free(subj[j].v);
+            collect_free(&col);
+            sl_error_set(&err, SL_ENOMEM, "", "out of memory");
+            return fail(req, &c, &err);
+        }
     cJSON *o = cJSON_CreateObject();
     cJSON_AddStringToObject(o, "indicator", ind);
     cJSON_AddStringToObject(o, "model", variants[c.variant]);
     cJSON_AddStringToObject(o, "group_by", group_names[c.group_by]);
+    cJSON_AddStringToObject(o, "unit", unit_names[unit]);
+    left_out_json(o, &col);
     cJSON *gs = cJSON_AddArrayToObject(o, "groups");
     text csv = {0};
-    tput(&csv, "group,n,mean,sd,min,q1,median,q3,max\n");
+    tput(&csv, "group,n,mean,sd,min,q1,median,q3,max,n_subjects,subject_mean,subject_sd\n");
     for (int i = 0; i < col.ng; i++) {
         cJSON *g = cJSON_CreateObject();
         cJSON_AddStringToObject(g, "key", col.g[i].key);
+        cJSON_AddNumberToObject(g, "n_strikes", (double)col.g[i].n);
+        cJSON_AddNumberToObject(g, "n_subjects", (double)subj[i].n);
         cJSON *s = summary_json(col.g[i].x, col.g[i].n);
+        cJSON *ss = summary_json(subj[i].v, subj[i].n);
         static const char *const k[] = {"mean", "sd", "min", "q1", "median", "q3", "max"};
         tput_cell(&csv, col.g[i].key);
         tput(&csv, ",%zu", col.g[i].n);
@@ -472,43 +612,116 @@ int sl_http_analysis_groups(sl_http_req *req) {
             else
                 tput(&csv, ",");
         }
+        tput(&csv, ",%zu", subj[i].n);
+        for (int j = 0; j < 2; j++) {
+            cJSON *x = cJSON_GetObjectItem(ss, k[j]);
+            if (cJSON_IsNumber(x))
+                tput(&csv, ",%.9g", x->valuedouble);
+            else
+                tput(&csv, ",");
+        }
         tput(&csv, "\n");
         cJSON_AddItemToObject(g, "summary", s);
+        cJSON_AddItemToObject(g, "subject_summary", ss);
         cJSON_AddItemToArray(gs, g);
     }
     /* t-test between a and b (default: the first two groups) */
-    group *ga = NULL, *gb = NULL;
+    int ia = -1, ib = -1;
     for (int i = 0; i < col.ng; i++) {
-        if (a ? !strcmp(col.g[i].key, a) : !ga)
-            ga = ga ? ga : &col.g[i];
-        else if (b ? !strcmp(col.g[i].key, b) : !gb)
-            gb = gb ? gb : &col.g[i];
+        if (a ? !strcmp(col.g[i].key, a) : ia < 0)
+            ia = ia >= 0 ? ia : i;
+        else if (b ? !strcmp(col.g[i].key, b) : ib < 0)
+            ib = ib >= 0 ? ib : i;
     }
-    if ((a && !ga) || (b && !gb)) {
+    if ((a && ia < 0) || (b && ib < 0)) {
+        for (int i = 0; i < col.ng; i++)
+            free(subj[i].v);
         collect_free(&col);
         cJSON_Delete(o);
         free(csv.s);
-        sl_error_set(&err, SL_ENODATA, a && !ga ? "a" : "b", "no strikes in group \"%s\"",
-                     a && !ga ? a : b);
+        sl_error_set(&err, SL_ENODATA, a && ia < 0 ? "a" : "b", "no strikes in group \"%s\"",
+                     a && ia < 0 ? a : b);
         return fail(req, &c, &err);
     }
-    if (ga && gb && ga->n >= 2 && gb->n >= 2) {
-        sl_stats_ttest w, s;
-        sl_error e1, e2;
+    char note[256];
+    if (ia >= 0 && ib >= 0) {
+        group *pair[2] = {&col.g[ia], &col.g[ib]};
+        unit_values ps[2] = {subj[ia], subj[ib]};
+        int u = test_unit(unit, pair, ps, 2, note, sizeof note);
+        const double *xa = u == 2 ? ps[0].v : pair[0]->x, *xb = u == 2 ? ps[1].v : pair[1]->x;
+        size_t na = u == 2 ? ps[0].n : pair[0]->n, nb = u == 2 ? ps[1].n : pair[1]->n;
         cJSON *t = cJSON_AddObjectToObject(o, "ttest");
-        cJSON_AddStringToObject(t, "a", ga->key);
-        cJSON_AddStringToObject(t, "b", gb->key);
-        if (sl_stats_ttest_welch(&w, ga->x, ga->n, gb->x, gb->n, &e1) == SL_OK)
+        cJSON_AddStringToObject(t, "a", pair[0]->key);
+        cJSON_AddStringToObject(t, "b", pair[1]->key);
+        cJSON_AddStringToObject(t, "unit", unit_names[u]);
+        cJSON_AddNumberToObject(t, "n_a", (double)na);
+        cJSON_AddNumberToObject(t, "n_b", (double)nb);
+        sl_stats_ttest w, st;
+        sl_error e1, e2;
+        sl_error_clear(&e1);
+        sl_error_clear(&e2);
+        if (sl_stats_ttest_welch(&w, xa, na, xb, nb, &e1) == SL_OK)
             cJSON_AddItemToObject(t, "welch", ttest_json(&w));
         else
             cJSON_AddNullToObject(t, "welch");
-        if (sl_stats_ttest_student(&s, ga->x, ga->n, gb->x, gb->n, &e2) == SL_OK)
-            cJSON_AddItemToObject(t, "student", ttest_json(&s));
+        if (sl_stats_ttest_student(&st, xa, na, xb, nb, &e2) == SL_OK)
+            cJSON_AddItemToObject(t, "student", ttest_json(&st));
         else
             cJSON_AddNullToObject(t, "student");
+        if (e1.code != SL_OK && !note[0])
+            snprintf(note, sizeof note, "%s", e1.message);
+        cJSON_AddStringToObject(t, "note", note);
     } else {
         cJSON_AddNullToObject(o, "ttest");
     }
+    /* more than two groups: one-way ANOVA and Kruskal-Wallis over all */
+    if (col.ng > 2) {
+        group *all[MAX_GROUPS];
+        for (int i = 0; i < col.ng; i++)
+            all[i] = &col.g[i];
+        int u = test_unit(unit, all, subj, col.ng, note, sizeof note);
+        const double *vals[MAX_GROUPS];
+        size_t ns[MAX_GROUPS];
+        cJSON *om = cJSON_AddObjectToObject(o, "omnibus");
+        cJSON_AddStringToObject(om, "unit", unit_names[u]);
+        cJSON *keys_a = cJSON_AddArrayToObject(om, "groups");
+        cJSON *n_a = cJSON_AddArrayToObject(om, "n");
+        for (int i = 0; i < col.ng; i++) {
+            vals[i] = u == 2 ? subj[i].v : col.g[i].x;
+            ns[i] = u == 2 ? subj[i].n : col.g[i].n;
+            cJSON_AddItemToArray(keys_a, cJSON_CreateString(col.g[i].key));
+            cJSON_AddItemToArray(n_a, cJSON_CreateNumber((double)ns[i]));
+        }
+        sl_stats_anova an;
+        sl_stats_kruskal kw;
+        sl_error e1, e2;
+        sl_error_clear(&e1);
+        sl_error_clear(&e2);
+        if (sl_stats_anova_oneway(&an, vals, ns, (size_t)col.ng, &e1) == SL_OK) {
+            cJSON *x = cJSON_AddObjectToObject(om, "anova");
+            cJSON_AddNumberToObject(x, "F", an.F);
+            cJSON_AddNumberToObject(x, "df1", an.df1);
+            cJSON_AddNumberToObject(x, "df2", an.df2);
+            cJSON_AddNumberToObject(x, "p", an.p);
+        } else {
+            cJSON_AddNullToObject(om, "anova");
+        }
+        if (sl_stats_kruskal_wallis(&kw, vals, ns, (size_t)col.ng, &e2) == SL_OK) {
+            cJSON *x = cJSON_AddObjectToObject(om, "kruskal");
+            cJSON_AddNumberToObject(x, "H", kw.H);
+            cJSON_AddNumberToObject(x, "df", kw.df);
+            cJSON_AddNumberToObject(x, "p", kw.p);
+        } else {
+            cJSON_AddNullToObject(om, "kruskal");
+        }
+        if (e1.code != SL_OK && !note[0])
+            snprintf(note, sizeof note, "%s", e1.message);
+        cJSON_AddStringToObject(om, "note", note);
+    } else {
+        cJSON_AddNullToObject(o, "omnibus");
+    }
+    for (int i = 0; i < col.ng; i++)
+        free(subj[i].v);
     collect_free(&col);
     return finish(req, &c, o, csv.s, csv.len);
 }
@@ -560,6 +773,8 @@ int sl_http_analysis_correlation(sl_http_req *req) {
     cJSON_AddStringToObject(o, "model", variants[c.variant]);
     cJSON_AddStringToObject(o, "x", xs);
     cJSON_AddStringToObject(o, "y", ys);
+    cJSON_AddStringToObject(o, "unit", "strikes");
+    left_out_json(o, &col);
     cJSON_AddNumberToObject(o, "n", (double)r.n);
     cJSON_AddNumberToObject(o, "r", r.r);
     cJSON_AddNumberToObject(o, "p", r.p);
@@ -616,7 +831,7 @@ typedef struct {
     int nsi;
     sweep_group *g;
     int ng;
-    int skipped;
+    int skipped, incomplete;
     sl_indicators rows[MAX_SI];
     /* the model of the last subject seen (strikes come ordered by id) */
     sl_db *db;
@@ -654,6 +869,10 @@ static int sweep_strike(sweep_ctx *x, const sl_db_strike *s) {
 
 static int sweep_row(void *ctx, const sl_db_strike *s) {
     sweep_ctx *x = ctx;
+    if (!x->c->include_incomplete && !complete(s)) {
+        x->incomplete++;
+        return 0;
+    }
     int r = sweep_strike(x, s);
     if (r == -2)
         return SL_ENOMEM;
@@ -739,6 +958,9 @@ int sl_http_analysis_sweep(sl_http_req *req) {
     cJSON_AddStringToObject(o, "group_by", group_names[c.group_by]);
     cJSON_AddItemToObject(o, "si", cJSON_CreateDoubleArray(x->si, x->nsi));
     cJSON_AddNumberToObject(o, "skipped", x->skipped);
+    cJSON *lo = cJSON_AddObjectToObject(o, "left_out");
+    cJSON_AddNumberToObject(lo, "incomplete", x->incomplete);
+    cJSON_AddNumberToObject(lo, "missing", x->skipped);
     cJSON *gs = cJSON_AddArrayToObject(o, "groups");
     text csv = {0};
     tput(&csv, "group,n,si");

@@ -1,7 +1,9 @@
 /* http_demo.c: the demo data loaded into an empty database on first start:
- * a demo subject with an RFS and an FFS overground trial and a 10 s RFS
- * treadmill trial made by the core's synthetic runner (C3D files with force
- * plates), analysed like uploads. */
+ * four demo runners (different body mass, speed, contact time, strike index
+ * and impact peak), each with an RFS and an FFS overground trial, the first
+ * also with a 10 s RFS treadmill trial, made by the core's synthetic runner
+ * with stride-to-stride variability (C3D files with force plates), analysed
+ * like uploads. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -10,8 +12,33 @@
 #include "http.h"
 #include "strikelab/pipeline.h"
 
-static int demo_trial(sl_db *db, int64_t subject, const char *pattern, const char *name,
-                      int treadmill, sl_error *err) {
+/* The demo runners: runner-to-runner differences in body mass, speed,
+ * contact time, strike index and impact peak (docs/server.md, "Demo data"),
+ * each with stride-to-stride variability on. */
+typedef struct demo_runner {
+    const char *code, *name, *sex;
+    double mass, height;   /* kg, m */
+    double speed;          /* m/s */
+    double contact_time;   /* s */
+    double si_rfs, si_ffs; /* the runner's typical strike index per pattern */
+    double impact_scale;   /* the runner's impact transient */
+    const char *footwear;
+} demo_runner;
+
+static const demo_runner runners[] = {
+    {"DEMO-01", "Demo runner 1 (synthetic)", "f", 58.0, 1.66, 3.3, 0.22, 0.15, 0.73, 1.00,
+     "neutral trainer"},
+    {"DEMO-02", "Demo runner 2 (synthetic)", "m", 74.0, 1.80, 3.6, 0.20, 0.10, 0.78, 1.20,
+     "neutral trainer"},
+    {"DEMO-03", "Demo runner 3 (synthetic)", "m", 82.0, 1.84, 3.0, 0.24, 0.20, 0.70, 0.85,
+     "minimal shoe"},
+    {"DEMO-04", "Demo runner 4 (synthetic)", "f", 63.0, 1.70, 3.4, 0.21, 0.13, 0.75, 1.10,
+     "minimal shoe"},
+};
+#define NRUNNER ((int)(sizeof runners / sizeof runners[0]))
+
+static int demo_trial(sl_db *db, int64_t subject, const demo_runner *r, unsigned seed,
+                      const char *pattern, const char *name, int treadmill, sl_error *err) {
     sl_synth_params p;
     sl_synth_params_default(&p);
     snprintf(p.pattern, sizeof p.pattern, "%s", pattern);
@@ -25,6 +52,13 @@ static int demo_trial(sl_db *db, int64_t subject, const char *pattern, const cha
     }
     p.noise_mm = 0.5;
     p.force_noise_n = 2.0;
+    p.body_mass = r->mass;
+    p.speed = r->speed;
+    p.contact_time = r->contact_time;
+    p.strike_index = !strcmp(pattern, "FFS") ? r->si_ffs : r->si_rfs;
+    p.impact_scale = r->impact_scale;
+    p.stride_variability = 1.0;
+    p.seed = seed;
     uint8_t *bytes = NULL;
     size_t n = 0;
     int ret = sl_synth_generate(&bytes, &n, &p, SL_SYNTH_C3D, NULL, err);
@@ -35,7 +69,7 @@ static int demo_trial(sl_db *db, int64_t subject, const char *pattern, const cha
     t.subject_id = subject;
     t.condition = treadmill ? "treadmill" : "overground";
     t.belt_speed = treadmill ? p.speed : NAN;
-    t.footwear = "demo shoes";
+    t.footwear = r->footwear;
     t.pattern = "";
     t.notes = "synthetic runner (core/pipeline synth): demo data";
     t.tags[0] = "demo";
@@ -55,24 +89,28 @@ int sl_http_demo_load(sl_db *db, sl_error *err) {
     int ret = sl_db_begin(db, err);
     if (ret != SL_OK)
         return ret;
-    sl_db_subject s;
-    memset(&s, 0, sizeof s);
-    s.code = "DEMO-01";
-    s.name = "Demo runner (synthetic)";
-    s.sex = "";
-    s.notes = "made by the synthetic runner; delete freely";
-    s.mass = NAN;
-    s.height = NAN;
-    int64_t sid = 0;
-    ret = sl_db_subject_create(db, &s, &sid, err);
-    if (ret == SL_OK)
-        ret = demo_trial(db, sid, "RFS", "demo_rfs.c3d", 0, err);
-    if (ret == SL_OK)
-        ret = demo_trial(db, sid, "FFS", "demo_ffs.c3d", 0, err);
-    if (ret == SL_OK)
-        ret = demo_trial(db, sid, "RFS", "demo_treadmill_10s.c3d", 1, err);
-    if (ret == SL_OK)
-        ret = sl_db_audit(db, 0, "demo", "subject", sid, NULL, err);
+    for (int i = 0; i < NRUNNER && ret == SL_OK; i++) {
+        const demo_runner *r = &runners[i];
+        sl_db_subject s;
+        memset(&s, 0, sizeof s);
+        s.code = r->code;
+        s.name = r->name;
+        s.sex = r->sex;
+        s.notes = "made by the synthetic runner; delete freely";
+        s.mass = r->mass;
+        s.height = r->height;
+        int64_t sid = 0;
+        ret = sl_db_subject_create(db, &s, &sid, err);
+        unsigned seed = 1 + 10 * (unsigned)i;
+        if (ret == SL_OK)
+            ret = demo_trial(db, sid, r, seed, "RFS", "demo_rfs.c3d", 0, err);
+        if (ret == SL_OK)
+            ret = demo_trial(db, sid, r, seed + 1, "FFS", "demo_ffs.c3d", 0, err);
+        if (ret == SL_OK && i == 0)
+            ret = demo_trial(db, sid, r, seed + 2, "RFS", "demo_treadmill_10s.c3d", 1, err);
+        if (ret == SL_OK)
+            ret = sl_db_audit(db, 0, "demo", "subject", sid, NULL, err);
+    }
     if (ret == SL_OK)
         ret = sl_db_commit(db, err);
     if (ret != SL_OK)

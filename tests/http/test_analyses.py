@@ -1,7 +1,10 @@
-"""test_analyses.py: strikes and analyses on the demo data (synthetic RFS
-and FFS trials): filters, sorting, pages, exclusion and relabelling, the
-CSV export, SI sweeps per group, model comparison, group t-tests and the
-Tc vs F_imp correlation, checked against an independent computation here."""
+"""test_analyses.py: strikes and analyses on the demo data (four synthetic
+runners, RFS and FFS trials with stride-to-stride variability): filters,
+sorting, pages, exclusion and relabelling, the CSV export, SI sweeps per
+group, model comparison, group t-tests on per-subject means or strikes,
+one-way ANOVA and Kruskal-Wallis, grouping by footwear, tags and free-text
+conditions, incomplete strikes left out, and the Tc vs F_imp correlation,
+checked against an independent computation here."""
 import csv
 import io
 import math
@@ -16,9 +19,16 @@ def strikes(q=""):
     return doc["items"]
 
 
+def complete(s):
+    """what the analyses use unless asked: status ok, known foot, a pattern"""
+    return s["status"] == "ok" and s["foot"] in ("left", "right") and bool(s["pattern"])
+
+
 def test_demo_loaded():
     st, doc = S.json("GET", "/api/v1/trials", expect=200)
-    check(doc["total"] == 3 and all(t["status"] == "analysed" for t in doc["items"]), doc)
+    check(doc["total"] == 9 and all(t["status"] == "analysed" for t in doc["items"]), doc)
+    st, subj = S.json("GET", "/api/v1/subjects", expect=200)
+    check([x["code"] for x in subj["items"]] == ["DEMO-01", "DEMO-02", "DEMO-03", "DEMO-04"], subj)
     rfs, ffs = strikes("&pattern=RFS"), strikes("&pattern=FFS")
     check(len(rfs) >= 4 and len(ffs) >= 4, (len(rfs), len(ffs)))
     check(all(s["si"] < 0.335 for s in rfs) and all(s["si"] >= 0.675 for s in ffs), "SI vs pattern")
@@ -51,8 +61,10 @@ def test_filters_sort_pages():
     st, p2 = S.json("GET", "/api/v1/strikes?limit=3&offset=3&sort=id", expect=200)
     ids = [s["id"] for s in p1["items"] + p2["items"]]
     check(ids == sorted(ids) and len(set(ids)) == 6 and p1["total"] == p2["total"], ids)
-    tagged = strikes("&tag=FFS")  # the demo's FFS trial is tagged FFS
-    check(tagged and [s["id"] for s in tagged] == [s["id"] for s in strikes("&trial_id=2")],
+    tagged = strikes("&tag=FFS")  # the demo's FFS trials are tagged FFS
+    st, tr = S.json("GET", "/api/v1/trials?tag=FFS", expect=200)
+    want = sorted(s["id"] for t in tr["items"] for s in strikes("&trial_id=%d" % t["id"]))
+    check(tagged and len(tr["items"]) == 4 and sorted(s["id"] for s in tagged) == want,
           "tag filter")
     check(strikes("&tag=nosuchtag") == [], "unknown tag")
     check(strikes("&from=2999-01-01") == [] and len(strikes("&to=2999-01-01&excluded=all")) == len(all_),
@@ -117,15 +129,16 @@ def test_groups_ttest():
                      expect=200)
     keys = {g["key"]: g["summary"] for g in doc["groups"]}
     check({"RFS", "FFS"} <= set(keys), keys)
-    rfs = [s["indicators"]["full"]["Tc"] for s in strikes("&pattern=RFS")]
+    rfs = [s["indicators"]["full"]["Tc"] for s in strikes("&pattern=RFS") if complete(s)]
     check(keys["RFS"]["n"] == len(rfs) and abs(keys["RFS"]["mean"] - sum(rfs) / len(rfs)) < 1e-10,
           keys["RFS"])
     st, doc = S.json("POST", "/api/v1/analyses/groups",
-                     {"indicator": "Tc", "a": "RFS", "b": "FFS"}, expect=200)
+                     {"indicator": "Tc", "a": "RFS", "b": "FFS", "unit": "strikes"}, expect=200)
     t = doc["ttest"]
     check(t["a"] == "RFS" and t["b"] == "FFS" and t["welch"]["p"] < 0.05 and t["student"]["df"] > 0, t)
+    check(t["unit"] == "strikes" and t["n_a"] == len(rfs), t)
     # Welch's t from the two groups, computed here
-    ffs = [s["indicators"]["full"]["Tc"] for s in strikes("&pattern=FFS")]
+    ffs = [s["indicators"]["full"]["Tc"] for s in strikes("&pattern=FFS") if complete(s)]
     ma, mb = sum(rfs) / len(rfs), sum(ffs) / len(ffs)
     va = sum((v - ma) ** 2 for v in rfs) / (len(rfs) - 1)
     vb = sum((v - mb) ** 2 for v in ffs) / (len(ffs) - 1)
@@ -135,6 +148,142 @@ def test_groups_ttest():
     assert_error(st, doc, 422, "no_data", "a", "unknown group")
     st, h, body = S.request("POST", "/api/v1/analyses/groups?format=csv", {})
     check(body.startswith(b"group,n,mean,sd"), body[:60])
+
+
+def mean(v):
+    return sum(v) / len(v)
+
+
+def welch_t(a, b):
+    ma, mb = mean(a), mean(b)
+    va = sum((x - ma) ** 2 for x in a) / (len(a) - 1)
+    vb = sum((x - mb) ** 2 for x in b) / (len(b) - 1)
+    return (ma - mb) / math.sqrt(va / len(a) + vb / len(b))
+
+
+def anova_f(groups):
+    allv = [x for g in groups for x in g]
+    gm = mean(allv)
+    ssb = sum(len(g) * (mean(g) - gm) ** 2 for g in groups)
+    ssw = sum((x - mean(g)) ** 2 for g in groups for x in g)
+    return (ssb / (len(groups) - 1)) / (ssw / (len(allv) - len(groups)))
+
+
+def kruskal_h(groups):
+    pooled = sorted(x for g in groups for x in g)
+    n = len(pooled)
+    rank, ties, i = {}, 0.0, 0
+    while i < n:
+        j = i
+        while j < n and pooled[j] == pooled[i]:
+            j += 1
+        rank[pooled[i]] = (i + 1 + j) / 2.0
+        ties += (j - i) ** 3 - (j - i)
+        i = j
+    h = 12.0 / (n * (n + 1)) * sum(sum(rank[x] for x in g) ** 2 / len(g) for g in groups) - 3 * (n + 1)
+    return h / (1 - ties / (n ** 3 - n))
+
+
+def test_incomplete_strikes_left_out():
+    """strikes off the plates (status not ok), of unknown foot or without a
+    pattern stay out of every analysis unless filter.include_incomplete"""
+    every = strikes()
+    good = [s for s in every if complete(s)]
+    check(len(good) < len(every), "the demo has off-plate strikes")
+    st, doc = S.json("POST", "/api/v1/analyses/groups", {"indicator": "Tc", "group_by": "pattern"},
+                     expect=200)
+    n = sum(g["n_strikes"] for g in doc["groups"])
+    check(n == len(good) and doc["left_out"]["incomplete"] == len(every) - len(good),
+          (n, len(good), doc["left_out"]))
+    check("none" not in [g["key"] for g in doc["groups"]], doc["groups"])
+    st, doc = S.json("POST", "/api/v1/analyses/groups",
+                     {"indicator": "Tc", "group_by": "pattern", "filter": {"include_incomplete": True}},
+                     expect=200)
+    with_tc = [s for s in every if s["indicators"]["full"].get("Tc") is not None]
+    check(sum(g["n_strikes"] for g in doc["groups"]) == len(with_tc), doc["left_out"])
+    st, doc = S.json("POST", "/api/v1/analyses/correlation", {}, expect=200)
+    check(doc["unit"] == "strikes" and doc["left_out"]["incomplete"] == len(every) - len(good), doc["left_out"])
+    st, doc = S.json("POST", "/api/v1/analyses/sweep", {"si": {"from": 0, "to": 1, "step": 0.5}},
+                     expect=200)
+    check(sum(g["n"] for g in doc["groups"]) == len(good), doc["left_out"])
+    st, doc = S.json("POST", "/api/v1/analyses/groups", {"filter": {"include_incomplete": 1}})
+    assert_error(st, doc, 400, "invalid", "filter.include_incomplete", "not a boolean")
+
+
+def test_per_subject_means_are_the_default_unit():
+    """2+ subjects in each group: the t-test compares per-subject means
+    (one value per runner and group); unit strikes on request"""
+    good = [s for s in strikes() if complete(s)]
+    st, doc = S.json("POST", "/api/v1/analyses/groups", {"indicator": "F_imp", "group_by": "pattern"},
+                     expect=200)
+    t = doc["ttest"]
+    check(doc["unit"] == "auto" and t["unit"] == "subjects" and t["n_a"] == 4 and t["n_b"] == 4, t)
+    per = {}
+    for s in good:
+        per.setdefault(s["pattern"], {}).setdefault(s["subject_id"], []).append(s["force"]["F_imp"])
+    a = [mean(v) for _, v in sorted(per[t["a"]].items())]
+    b = [mean(v) for _, v in sorted(per[t["b"]].items())]
+    tw = welch_t(a, b)
+    check(abs(t["welch"]["t"] - tw) < 1e-8 * abs(tw), (t["welch"]["t"], tw))
+    check(t["student"]["df"] == 6 and 0 < t["welch"]["p"] < 1, t)
+    g = {x["key"]: x for x in doc["groups"]}[t["a"]]
+    check(g["n_subjects"] == 4 and abs(g["subject_summary"]["mean"] - mean(a)) < 1e-9, g)
+    # the demo is not "too perfect": strike-to-strike SD of F_imp over 2% of its mean
+    sd = g["summary"]["sd"] / g["summary"]["mean"]
+    check(0.02 < sd < 0.6 and t["welch"]["p"] > 1e-12, (sd, t["welch"]["p"]))
+    st, doc = S.json("POST", "/api/v1/analyses/groups",
+                     {"indicator": "F_imp", "group_by": "pattern", "unit": "strikes"}, expect=200)
+    check(doc["ttest"]["unit"] == "strikes" and doc["ttest"]["n_a"] == len(
+        [s for s in good if s["pattern"] == doc["ttest"]["a"]]), doc["ttest"])
+    st, doc = S.json("POST", "/api/v1/analyses/groups", {"unit": "runners"})
+    assert_error(st, doc, 400, "invalid", "unit", "bad unit")
+    st, h, body = S.request("POST", "/api/v1/analyses/groups?format=csv", {"indicator": "F_imp"})
+    check(body.split(b"\n")[0].endswith(b",n_subjects,subject_mean,subject_sd"), body[:120])
+
+
+def test_more_than_two_groups_anova_kruskal():
+    """group_by subject: one subject per group, so the tests are on strikes
+    (and say so); one-way ANOVA and Kruskal-Wallis over the four runners"""
+    good = [s for s in strikes() if complete(s) and s["pattern"] == "RFS"]
+    st, doc = S.json("POST", "/api/v1/analyses/groups",
+                     {"indicator": "Tc", "group_by": "subject", "filter": {"pattern": "RFS"}}, expect=200)
+    om = doc["omnibus"]
+    check(om["unit"] == "strikes" and "not independent" in om["note"], om)
+    groups = [[s["indicators"]["full"]["Tc"] for s in good if s["subject_code"] == k] for k in om["groups"]]
+    check(om["n"] == [len(g) for g in groups] and len(groups) == 4, (om["n"], om["groups"]))
+    f = anova_f(groups)
+    h = kruskal_h(groups)
+    check(abs(om["anova"]["F"] - f) < 1e-7 * f and om["anova"]["df1"] == 3
+          and om["anova"]["df2"] == sum(map(len, groups)) - 4, (om["anova"], f))
+    check(abs(om["kruskal"]["H"] - h) < 1e-7 * h and om["kruskal"]["df"] == 3, (om["kruskal"], h))
+    check(0 <= om["anova"]["p"] <= 1 and 0 <= om["kruskal"]["p"] <= 1, om)
+    st, doc = S.json("POST", "/api/v1/analyses/groups", {"indicator": "Tc", "group_by": "pattern"},
+                     expect=200)
+    check(doc["omnibus"] is None, "two groups: the t-test only")
+
+
+def test_group_by_footwear_tags_condition():
+    st, doc = S.json("POST", "/api/v1/analyses/groups", {"indicator": "F_imp", "group_by": "footwear"},
+                     expect=200)
+    check(sorted(g["key"] for g in doc["groups"]) == ["minimal shoe", "neutral trainer"], doc["groups"])
+    check(doc["ttest"]["unit"] == "subjects" and doc["ttest"]["n_a"] == 2, doc["ttest"])
+    st, doc = S.json("POST", "/api/v1/analyses/groups", {"indicator": "F_imp", "group_by": "tag"},
+                     expect=200)
+    check(sorted(g["key"] for g in doc["groups"]) == ["FFS,demo", "RFS,demo"], doc["groups"])
+    # free-text conditions: stored, filtered, grouped
+    st, t = S.json("POST", "/api/v1/trials", {"subject_id": 2, "condition": "treadmill, 5% incline",
+                                              "belt_speed": 3.2}, expect=201)
+    check(t["condition"] == "treadmill, 5% incline", t)
+    st, lst = S.json("GET", "/api/v1/trials?condition=treadmill,%205%25%20incline", expect=200)
+    check([x["id"] for x in lst["items"]] == [t["id"]], lst)
+    st, doc = S.json("POST", "/api/v1/trials", {"subject_id": 2, "condition": "a\u0001b"})
+    assert_error(st, doc, 400, "invalid", "condition", "control character")
+    st, doc = S.json("POST", "/api/v1/trials", {"subject_id": 2, "condition": "x" * 65})
+    assert_error(st, doc, 400, "invalid", "condition", "too long")
+    S.json("DELETE", "/api/v1/trials/%d" % t["id"], expect=204)
+    st, doc = S.json("POST", "/api/v1/analyses/groups", {"indicator": "Tc", "group_by": "condition"},
+                     expect=200)
+    check(sorted(g["key"] for g in doc["groups"]) == ["overground", "treadmill"], doc["groups"])
 
 
 def test_models():
@@ -154,11 +303,12 @@ def test_sweep_per_group():
                       "filter": {"pattern": "RFS"}}, expect=200)
     check(len(doc["si"]) == 11 and doc["skipped"] == 0, doc["si"])
     g = doc["groups"][0]
-    check(g["key"] == "RFS" and g["n"] == len(strikes("&pattern=RFS")), g)
+    check(g["key"] == "RFS" and g["n"] == len([s for s in strikes("&pattern=RFS") if complete(s)]), g)
     check(all(v > 0 for v in g["Tc_mean"]) and all(0 < v < 1 for v in g["xi_mean"]), g)
     check(len(g["Tc_sd"]) == 11, g)
     st, doc = S.json("POST", "/api/v1/analyses/sweep", {"group_by": "subject"}, expect=200)
-    check([x["key"] for x in doc["groups"]] == ["DEMO-01"], doc["groups"])
+    check([x["key"] for x in doc["groups"]] == ["DEMO-01", "DEMO-02", "DEMO-03", "DEMO-04"],
+          doc["groups"])
     st, h, body = S.request("POST", "/api/v1/analyses/sweep?format=csv", {"group_by": "foot"})
     check(st == 200 and body.startswith(b"group,n,si,Tc_mean"), body[:80])
 
@@ -174,7 +324,7 @@ def test_sweep_matches_per_strike_evaluation():
     g = doc["groups"][0]
     names = ["Tc", "xi", "m_eff", "chi", "mu_c", "Tc_tilde"]
     rows = []
-    for s in strikes("&pattern=RFS"):
+    for s in [s for s in strikes("&pattern=RFS") if complete(s)]:
         st, one = S.json("GET", "/api/v1/strikes/%d" % s["id"], expect=200)
         body = {"model": "full", "contact_foot": one["foot"], "points": one["state"]["points"],
                 "velocities": one["state"]["velocities"], "si": si}
@@ -202,7 +352,7 @@ def test_reanalyse():
 def test_strike_rows_escape_text():
     code = 'D"\\<\'; DROP TABLE strikes;--\u00e9\u2028'
     S.json("PATCH", "/api/v1/subjects/1", {"code": code}, expect=200)
-    rows = strikes("&limit=5")  # json.loads inside: the text must be valid JSON
+    rows = strikes("&limit=5&subject_id=1")  # json.loads inside: the text must be valid JSON
     check(rows and all(r["subject_code"] == code for r in rows), rows[:1])
     st, one = S.json("GET", "/api/v1/strikes/%d" % rows[0]["id"], expect=200)
     check(one["subject_code"] == code, one["subject_code"])
@@ -282,7 +432,10 @@ def test_sigterm_finishes_requests_in_flight():
 if __name__ == "__main__":
     try:
         run([test_demo_loaded, test_trial_record_and_forces, test_filters_sort_pages, test_exclude_and_relabel, test_export_csv,
-             test_correlation_matches_independent_computation, test_groups_ttest, test_models,
+             test_correlation_matches_independent_computation, test_groups_ttest,
+             test_incomplete_strikes_left_out, test_per_subject_means_are_the_default_unit,
+             test_more_than_two_groups_anova_kruskal, test_group_by_footwear_tags_condition,
+             test_models,
              test_sweep_per_group, test_sweep_matches_per_strike_evaluation, test_reanalyse,
              test_strike_rows_escape_text,
              test_long_analyses_do_not_block_quick_reads,
