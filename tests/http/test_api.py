@@ -263,7 +263,7 @@ def test_trials_crud():
     st, doc = S.json("PATCH", "/api/v1/trials/%d" % tid, {"tags": ["post"], "belt_speed": 4.0},
                      expect=200)
     check(doc["tags"] == ["post"] and doc["belt_speed"] == 4.0 and doc["footwear"] == "racing flats", doc)
-    for q, field in (("condition=swim", "condition"), ("sort=name", "sort"), ("limit=0", "limit"),
+    for q, field in (("condition=%01swim", "condition"), ("sort=name", "sort"), ("limit=0", "limit"),
                      ("limit=abc", "limit"), ("offset=-1", "offset"), ("from=yesterday", "from"),
                      ("subject_id=x", "subject_id"), ("status=done", "status")):
         st, doc = S.json("GET", "/api/v1/trials?" + q)
