@@ -1,7 +1,8 @@
 // views/common.js: pieces several views share: the strike filter bar (the
 // keys of GET /strikes), the indicator catalogue with units, loading a
 // strike's pre-impact state for the what-if page, and the group key of a
-// strike.
+// strike. Conditions are free text (suggestions in a datalist); analyses
+// leave incomplete strikes out unless the filter's checkbox says otherwise.
 import * as api from '../api.js';
 import { h } from '../dom.js';
 
@@ -30,9 +31,37 @@ export function valueOf(strike, key, model = 'full') {
   return ind ? ind[key] : null;
 }
 
-export const GROUP_BY = { pattern: 'pattern', subject: 'subject', condition: 'condition', foot: 'foot', trial: 'trial', none: 'none' };
-export function groupKey(strike, by) {
+export const GROUP_BY = { pattern: 'pattern', subject: 'subject', condition: 'condition', footwear: 'footwear', tag: 'tags', foot: 'foot', trial: 'trial', none: 'none' };
+
+/** What the server's analyses use unless asked (filter.include_incomplete):
+ *  status ok, a known foot, a pattern. */
+export const isComplete = (s) => s.status === 'ok' && (s.foot === 'left' || s.foot === 'right') && !!s.pattern;
+
+/** Conditions to suggest: the usual two and every one already stored. */
+export const CONDITION_SUGGESTIONS = ['overground', 'treadmill'];
+export function conditionInput(attrs = {}) {
+  const id = 'conditions-' + Math.random().toString(36).slice(2, 8);
+  const list = h('datalist', { id }, CONDITION_SUGGESTIONS.map((c) => h('option', { value: c })));
+  const input = h('input', { type: 'text', maxlength: 64, list: id, autocomplete: 'off', ...attrs });
+  api.listTrials().then((ts) => {
+    const seen = new Set(CONDITION_SUGGESTIONS);
+    for (const t of ts) if (t.condition && !seen.has(t.condition)) { seen.add(t.condition); list.append(h('option', { value: t.condition })); }
+  }).catch(() => {});
+  return { input, list, el: h('span.condition-input', input, list) };
+}
+
+/** trial id -> {footwear, tags}, for grouping listed strikes as the server does */
+export async function trialInfo() {
+  const m = new Map();
+  for (const t of await api.listTrials()) m.set(t.id, { footwear: t.footwear || '', tags: (t.tags || []).slice().sort().join(',') });
+  return m;
+}
+
+export function groupKey(strike, by, trials = null) {
+  const ti = trials && trials.get(strike.trial_id);
   switch (by) {
+    case 'footwear': return (ti && ti.footwear) || '(none)';
+    case 'tag': return (ti && ti.tags) || '(no tags)';
     case 'pattern': return strike.pattern || 'none'; // as the server's analyses name it
     case 'subject': return strike.subject_code || String(strike.subject_id);
     case 'condition': return strike.condition || '(none)';
@@ -44,7 +73,7 @@ export function groupKey(strike, by) {
 
 /** The filter bar: subject, condition, foot, pattern, tag, dates, excluded;
  *  onChange(filter) with the non-empty keys. */
-export function filterBar(onChange, { groupBy = true, model = false, extra = [] } = {}) {
+export function filterBar(onChange, { groupBy = true, model = false, incomplete = true, extra = [] } = {}) {
   const subj = h('select', { name: 'subject_id' }, h('option', { value: '' }, 'all'));
   api.listSubjects().then((list) => {
     for (const s of list) subj.append(h('option', { value: s.id }, s.code + (s.name ? ' · ' + s.name : '')));
@@ -52,16 +81,17 @@ export function filterBar(onChange, { groupBy = true, model = false, extra = [] 
   const sel = (name, opts) => h('select', { name }, opts.map(([v, l]) => h('option', { value: v }, l)));
   const fields = [
     ['subject', subj],
-    ['condition', sel('condition', [['', 'all'], ['overground', 'overground'], ['treadmill', 'treadmill']])],
+    ['condition', conditionInput({ name: 'condition', size: 10, placeholder: 'any' }).el],
     ['foot', sel('foot', [['', 'both'], ['left', 'left'], ['right', 'right']])],
     ['pattern', sel('pattern', [['', 'all'], ['RFS', 'RFS'], ['MFS', 'MFS'], ['FFS', 'FFS']])],
     ['tag', h('input', { name: 'tag', type: 'text', size: 8, placeholder: 'any' })],
     ['from', h('input', { name: 'from', type: 'date' })],
     ['to', h('input', { name: 'to', type: 'date' })],
   ];
-  if (groupBy) fields.push(['group by', sel('group_by', [['pattern', 'pattern'], ['subject', 'subject'], ['condition', 'condition'], ['foot', 'foot'], ['trial', 'trial'], ['none', 'none']])]);
+  if (groupBy) fields.push(['group by', sel('group_by', [['pattern', 'pattern'], ['subject', 'subject'], ['condition', 'condition'], ['footwear', 'footwear'], ['tag', 'tags'], ['foot', 'foot'], ['trial', 'trial'], ['none', 'none']])]);
   if (model) fields.push(['model', sel('model', [['full', 'full'], ['hat', 'hat'], ['4seg', '4seg'], ['3seg', '3seg'], ['2seg', '2seg']])]);
   fields.push(...extra);
+  if (incomplete) fields.push(['incomplete strikes', h('input', { type: 'checkbox', name: 'include_incomplete', title: 'also strikes off the plates, of unknown foot or without a pattern (left out of figures and tests by default)' })]);
   const form = h('form.filters', { 'aria-label': 'Filters', on: { submit: (e) => { e.preventDefault(); fire(); } } },
     fields.map(([label, input]) => h('label', label, input)),
     h('button.primary', { type: 'submit' }, 'Apply'));
@@ -69,7 +99,8 @@ export function filterBar(onChange, { groupBy = true, model = false, extra = [] 
     const f = {}, opts = {};
     for (const el of form.elements) {
       if (!el.name || el.value === '') continue;
-      if (['group_by', 'model', 'indicator', 'x', 'y'].includes(el.name)) opts[el.name] = el.value;
+      if (el.type === 'checkbox') { if (el.checked) f[el.name] = true; continue; }
+      if (['group_by', 'model', 'indicator', 'x', 'y', 'unit'].includes(el.name)) opts[el.name] = el.value;
       else f[el.name] = el.name === 'subject_id' ? +el.value : el.value;
     }
     return { filter: f, ...opts };
@@ -78,6 +109,14 @@ export function filterBar(onChange, { groupBy = true, model = false, extra = [] 
   form.addEventListener('change', fire);
   return { el: form, value };
 }
+
+/** The analyses' filter as a GET /strikes query (include_incomplete is the
+ *  analyses' only), and the listed strikes the analyses would use. */
+export function listFilter(filter) {
+  const { include_incomplete: _, ...rest } = filter || {};
+  return rest;
+}
+export const analysedStrikes = (list, filter) => ((filter && filter.include_incomplete) ? list : list.filter(isComplete));
 
 /** A stored strike as a what-if starting state. */
 export async function strikeState(id) {

@@ -11,7 +11,7 @@ import { VARIANT_COLORS, VARIANT_DASH } from '../charts/palette.js';
 import { dataTable } from '../table.js';
 import { VARIANTS, VARIANT_LABEL } from '../model.js';
 import { mean, sd } from '../stats.js';
-import { filterBar, IND, scaleOf, groupKey, byGroupOrder } from './common.js';
+import { filterBar, IND, scaleOf, groupKey, byGroupOrder, listFilter, analysedStrikes } from './common.js';
 import { sweepGroups } from './sweepdata.js';
 
 export async function render(main) {
@@ -57,14 +57,14 @@ export async function render(main) {
         }).filter(Boolean);
         const n = (per.full.groups.find((x) => x.key === gk) || {}).n;
         c.update((w, ht) => siCurvePlot({ width: w, height: ht, series, ylabel: '↑ ' + IND[k].axis, band: false, ranges: [gk].filter((x) => x !== 'MFS') }),
-          `${gk}: n=${n ?? '–'} strikes; mean curves; full model solid, partial models dashed`);
+          `${gk}: n=${n ?? 0} strikes; mean curves; full model solid, partial models dashed`);
       }
     }
     status.textContent = `${groupKeys.length} groups · ${VARIANTS.length} models · source: ${per.full.source}`;
 
     // table 3: mu_c per model at the measured SI, from the strikes' stored indicators
     try {
-      const strikes = await api.listStrikes(filter);
+      const strikes = analysedStrikes(await api.listStrikes(listFilter(filter)), filter);
       const rows = VARIANTS.map((v) => {
         const r = { model: v, label: VARIANT_LABEL[v] };
         for (const gk of groupKeys) {
@@ -82,13 +82,16 @@ export async function render(main) {
       const m = await api.analysisModels({ filter });
       const rows = (m.models || []).map((x) => {
         const r = { model: x.model };
-        for (const k of ['Tc', 'xi', 'chi', 'm_eff']) { r[k] = x[k] && x[k].mean; r[k + '_sd'] = x[k] && x[k].sd; }
+        for (const k of ['Tc', 'xi', 'chi', 'm_eff']) { r[k] = x[k] ? x[k].mean : null; r[k + '_sd'] = x[k] ? x[k].sd : null; }
+        r.n = x.Tc ? x.Tc.n : 0;
         return r;
       });
-      const cell = (k, sc = 1) => (r) => h('span', `${fmt(r[k] * sc, 4)} ± ${fmt(r[k + '_sd'] * sc, 3)}`);
+      // no strikes with this model's indicators: "–", never "0 ± 0"
+      const num = (v) => v !== null && v !== undefined && Number.isFinite(+v);
+      const cell = (k, sc = 1) => (r) => h('span', !num(r[k]) ? '–' : num(r[k + '_sd']) ? `${fmt(r[k] * sc, 4)} ± ${fmt(r[k + '_sd'] * sc, 3)}` : fmt(r[k] * sc, 4));
       summary.replaceChildren(h('section.card', dataTable({
         title: `All strikes per model (n=${m.n})`, name: 'models-summary', rows, columns: [
-          { key: 'model', label: 'model' },
+          { key: 'model', label: 'model' }, { key: 'n', label: 'n', num: true, fmt: (v) => v ?? 0 },
           { key: 'Tc', label: 'Tc (J)', num: true, cell: cell('Tc') }, { key: 'Tc_sd', label: 'Tc SD', csvLabel: 'Tc_sd', num: true, cell: () => h('span') },
           { key: 'xi', label: 'ξ (%)', num: true, cell: cell('xi', 100) }, { key: 'm_eff', label: 'm_eff (kg)', num: true, cell: cell('m_eff') },
           { key: 'chi', label: 'χ (%)', num: true, cell: cell('chi', 100) },

@@ -9,7 +9,9 @@ import { groupStyles } from '../charts/palette.js';
 import { combinedCurve } from '../stats.js';
 import { PATTERN_RANGES } from '../model.js';
 import { dataTable } from '../table.js';
-import { filterBar, IND, scaleOf } from './common.js';
+import * as api from '../api.js';
+import { VARIANTS } from '../model.js';
+import { filterBar, IND, scaleOf, listFilter, analysedStrikes } from './common.js';
 import { sweepGroups } from './sweepdata.js';
 
 export const SI_FIGS = [
@@ -34,6 +36,7 @@ export async function render(main) {
       for (const c of charts) c.c.message(e.status === 422 ? 'too few strikes for this filter' : e.message);
       return;
     }
+    if (!data.groups.some((g) => g.n > 0)) { await noIndicators(filter, model, data.skipped); return; }
     const styles = groupStyles(data.groups.map((g) => g.key));
     const byPattern = group_by === 'pattern';
     const rangeGroups = data.groups.filter((g) => PATTERN_RANGES[g.key] && g.key !== 'MFS');
@@ -63,6 +66,24 @@ export async function render(main) {
     for (const f of SI_FIGS) cols.push({ key: f.key + '_mean', label: `${f.key} mean (${IND[f.key].unit})`, num: true }, { key: f.key + '_sd', label: `${f.key} SD`, num: true });
     const t = dataTable({ title: 'Sweep data (SI units; xi, chi as fractions)', name: `si-sweep-${model}`, columns: cols, rows });
     tableBox.replaceChildren(h('details', h('summary', 'Sweep data table'), t.el));
+  }
+  // the filtered strikes have no state this model can use: say so, and offer
+  // the variants they do have indicators for
+  async function noIndicators(filter, model, skipped) {
+    let have = [];
+    try {
+      const strikes = analysedStrikes(await api.listStrikes(listFilter(filter)), filter);
+      have = VARIANTS.filter((v) => v !== model && strikes.some((s) => s.indicators && s.indicators[v] && Number.isFinite(s.indicators[v].Tc)));
+    } catch { /* offer nothing */ }
+    const why = skipped
+      ? `None of the ${skipped} filtered strike${skipped === 1 ? '' : 's'} has the points the ${model} model needs, so there are no ${model} curves.`
+      : `No strikes match this filter, so there are no ${model} curves.`;
+    const modelSel = bar.el.querySelector('select[name=model]');
+    const offers = have.map((v) => h('button.secondary', { type: 'button', on: { click: () => { modelSel.value = v; load(bar.value()); } } }, `show the ${v} model`));
+    const box = h('div.notice#si-empty', { role: 'status' }, h('p', why), have.length ? h('p', 'The strikes have indicators for: ', ...offers) : h('p', 'No other model variant has indicators for them either.'));
+    status.replaceChildren(box);
+    for (const c of charts) c.c.message(`no ${model} indicators for these strikes`);
+    tableBox.replaceChildren();
   }
   load(bar.value());
 }

@@ -4,7 +4,7 @@
 // to sweeping each strike with POST /evaluate/sweep and grouping here.
 import * as api from '../api.js';
 import { groupCurves } from '../stats.js';
-import { groupKey, byGroupOrder } from './common.js';
+import { groupKey, byGroupOrder, listFilter, analysedStrikes } from './common.js';
 
 export const SI_STEP = 0.01;
 const MAX_FALLBACK = 300;
@@ -24,7 +24,8 @@ export async function sweepGroups({ filter, group_by = 'pattern', model = 'full'
       groups[i].sd[k] = Array.isArray(g[k + '_sd']) ? g[k + '_sd'].map((v) => (v === null ? NaN : v)) : null;
     }
   });
-  if (!missing.length || !groups.length) return { si, groups, source: 'server' };
+  const skipped = r.skipped || 0;
+  if (!missing.length || !groups.length) return { si, groups, skipped, source: 'server' };
   const local = await clientSweep({ filter, group_by, model, keys: missing, si });
   for (const g of groups) {
     const l = local.find((x) => x.key === g.key);
@@ -33,11 +34,11 @@ export async function sweepGroups({ filter, group_by = 'pattern', model = 'full'
       g.sd[k] = l ? l.sd[k] : null;
     }
   }
-  return { si, groups, source: `server; ${missing.join(', ')} from per-strike sweeps` };
+  return { si, groups, skipped, source: `server; ${missing.join(', ')} from per-strike sweeps` };
 }
 
 async function clientSweep({ filter, group_by, model, keys, si }) {
-  const strikes = (await api.listStrikes(filter)).slice(0, MAX_FALLBACK);
+  const strikes = analysedStrikes(await api.listStrikes(listFilter(filter)), filter).slice(0, MAX_FALLBACK);
   const anthro = new Map();
   const curves = [];
   const from = si.length ? si[0] : 0, to = si.length ? si[si.length - 1] : 1;

@@ -2,13 +2,15 @@
 import * as api from '../api.js';
 import { h } from '../dom.js';
 import { dataTable } from '../table.js';
+import { conditionInput } from './common.js';
 
 export async function render(main) {
   main.replaceChildren(h('h1', 'Trials'));
   const subjects = await api.listSubjects();
   const subj = h('select', { name: 'subject_id' }, h('option', { value: '' }, 'all'), subjects.map((s) => h('option', { value: s.id }, s.code)));
   const status = h('select', { name: 'status' }, ['', 'pending', 'analysed', 'no_strikes', 'failed'].map((s) => h('option', { value: s }, s || 'any')));
-  const condition = h('select', { name: 'condition' }, ['', 'overground', 'treadmill'].map((s) => h('option', { value: s }, s || 'any')));
+  const cond = conditionInput({ name: 'condition', size: 10, placeholder: 'any' });
+  const condition = cond.input;
   const tag = h('input', { name: 'tag', size: 8 });
   const table = dataTable({
     title: 'Trials', name: 'trials', rows: [], empty: 'No trials match. Upload some on the Upload page.',
@@ -25,7 +27,7 @@ export async function render(main) {
     table.update(await api.listTrials({ subject_id: subj.value, status: status.value, condition: condition.value, tag: tag.value, sort: 'id', order: 'desc' }));
   }
   const form = h('form.filters', { on: { submit: (e) => { e.preventDefault(); load(); }, change: load } },
-    h('label', 'subject', subj), h('label', 'condition', condition), h('label', 'status', status), h('label', 'tag', tag),
+    h('label', 'subject', subj), h('label', 'condition', cond.el), h('label', 'status', status), h('label', 'tag', tag),
     h('button.primary', { type: 'submit' }, 'Apply'));
   main.append(form, table.el, h('p', h('a.button', { href: '#/upload' }, 'Upload trials')));
   await load();

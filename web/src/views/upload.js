@@ -7,6 +7,7 @@
 // overall bar counts bytes sent. Errors name the file and the server's message.
 import * as api from '../api.js';
 import { h, errorBox } from '../dom.js';
+import { conditionInput } from './common.js';
 
 const EXT = /\.(c3d|trc|mot|sto|csv|txt)$/i;
 const mb = (n) => (n < 1048576 ? (n / 1024).toFixed(n < 10240 ? 1 : 0) + ' kB' : (n / 1048576).toFixed(1) + ' MB');
@@ -16,9 +17,12 @@ export async function render(main) {
   let subjects = [];
   try { subjects = await api.listSubjects(); } catch (e) { main.append(errorBox(e, 'subjects')); }
   const subj = h('select#up-subject', { required: true }, subjects.map((s) => h('option', { value: s.id }, s.code + (s.name ? ' · ' + s.name : ''))));
-  const condition = h('select#up-condition', h('option', { value: 'overground' }, 'overground'), h('option', { value: 'treadmill' }, 'treadmill'));
+  // free text (e.g. "treadmill 5% incline", "fatigued"), suggestions from the stored trials
+  const cond = conditionInput({ id: 'up-condition', required: true, value: 'overground', placeholder: 'overground, treadmill, …' });
+  const condition = cond.input;
+  const isTreadmill = () => /^treadmill/i.test(condition.value.trim());
   const belt = h('input#up-belt', { type: 'number', step: 0.01, min: 0, max: 15, placeholder: 'm/s', disabled: true });
-  condition.addEventListener('change', () => { belt.disabled = condition.value !== 'treadmill'; });
+  condition.addEventListener('input', () => { belt.disabled = !isTreadmill(); });
   const footwear = h('input#up-footwear', { placeholder: 'e.g. barefoot, racing flat' });
   const pattern = h('select#up-pattern', [['', 'from the force plate'], ['RFS', 'RFS'], ['MFS', 'MFS'], ['FFS', 'FFS']].map(([v, l]) => h('option', { value: v }, l)));
   const tags = h('input#up-tags', { placeholder: 'comma separated' });
@@ -68,8 +72,8 @@ export async function render(main) {
     const total = files.reduce((a, f) => a + f.file.size, 0) || 1;
     let done = 0;
     const meta = {
-      subject_id: +subj.value, condition: condition.value,
-      belt_speed: condition.value === 'treadmill' && belt.value !== '' ? +belt.value : null,
+      subject_id: +subj.value, condition: condition.value.trim() || 'overground',
+      belt_speed: isTreadmill() && belt.value !== '' ? +belt.value : null,
       footwear: footwear.value, pattern: pattern.value,
       tags: tags.value.split(',').map((t) => t.trim()).filter(Boolean), notes: notes.value,
     };
@@ -140,7 +144,7 @@ export async function render(main) {
     h('div.grid2',
       h('section.card', h('h2', 'Trial metadata'), h('div.form',
         h('label', { for: 'up-subject' }, 'subject'), subj,
-        h('label', { for: 'up-condition' }, 'condition'), condition,
+        h('label', { for: 'up-condition' }, 'condition'), cond.el,
         h('label', { for: 'up-belt' }, 'belt speed (m/s)'), belt,
         h('label', { for: 'up-footwear' }, 'footwear'), footwear,
         h('label', { for: 'up-pattern' }, 'pattern label'), pattern,
