@@ -364,7 +364,9 @@ await step('models page', async () => {
   check('model comparison: five variant curves', curves === 5);
   const t3 = await page.$$eval('[data-table="table3-mu_c"] tbody tr', (rows) => rows.map((r) => [...r.cells].map((c) => c.textContent)));
   const g = 'RFS', gi = groups.indexOf(g);
-  const vals = strikes.filter((s) => (s.pattern || 'none') === g).map((s) => s.indicators && s.indicators['2seg'] && s.indicators['2seg'].mu_c).filter(Number.isFinite);
+  // the complete strikes (status ok, known foot, a pattern): what the analyses use
+  const complete = (s) => s.status === 'ok' && (s.foot === 'left' || s.foot === 'right') && !!s.pattern;
+  const vals = strikes.filter(complete).filter((s) => s.pattern === g).map((s) => s.indicators && s.indicators['2seg'] && s.indicators['2seg'].mu_c).filter(Number.isFinite);
   const m = vals.reduce((a, b) => a + b, 0) / vals.length;
   const head = await page.$$eval('[data-table="table3-mu_c"] thead th', (c) => c.map((x) => x.textContent));
   const col = head.indexOf('RFS μ_c mean');
@@ -385,9 +387,16 @@ await step('statistics page', async () => {
   const byKey = Object.fromEntries(grp.groups.map((g) => [g.key, g.summary.median]));
   check('box plot medians are the API\'s', medians.length > 0 && medians.every(([k, v]) => close(+v, byKey[k], 1e-9)), medians.map((m) => m.join(' ')).join(', '));
   const trow = await page.$$eval('[data-table^="stats-"] tbody tr', (rows) => rows.map((r) => [...r.cells].map((c) => c.textContent)));
+  const heads = await page.$$eval('[data-table^="stats-"] thead th', (th) => th.map((c) => c.textContent));
   const tc = trow.find((r) => r[0].startsWith('Tc'));
-  if (grp.ttest) check('table: Student p of Tc matches the API', tc && close(+tc[tc.length - 2], grp.ttest.student.p, 1e-3, 1e-12), `${tc && tc[tc.length - 2]} vs ${grp.ttest.student.p}`);
-  else skip('t-test p', 'one group only');
+  const ip = heads.indexOf('p (Student)'), iu = heads.indexOf('unit'), inn = heads.indexOf('n');
+  if (grp.ttest && grp.ttest.student) {
+    check('table: Student p of Tc matches the API', tc && close(+tc[ip], grp.ttest.student.p, 1e-3, 1e-12), `${tc && tc[ip]} vs ${grp.ttest.student.p}`);
+    const unitWord = { subjects: 'per-subject means', strikes: 'strikes' }[grp.ttest.unit];
+    check('table: the test\'s unit and n per group are shown', tc && tc[iu] === unitWord && tc[inn] === `${grp.ttest.n_a} vs ${grp.ttest.n_b}`, `${tc && tc[iu]} / ${tc && tc[inn]}`);
+    check('box plot caption names the test and its unit', (await page.textContent('[data-chart="box-Tc"] .note')).includes(`on ${unitWord} (n = ${grp.ttest.n_a} vs ${grp.ttest.n_b})`));
+  } else skip('t-test p', 'one group only');
+  check('no group of incomplete strikes ("none")', !grp.groups.some((g) => g.key === 'none'), grp.groups.map((g) => g.key).join(', '));
   await shot('stats');
   // a filter: only RFS strikes leaves one box per plot
   await page.selectOption('form.filters select[name="pattern"]', 'RFS');
@@ -395,6 +404,27 @@ await step('statistics page', async () => {
   const rfsOnly = (await api('POST', '/analyses/groups', { filter: { pattern: 'RFS' }, group_by: 'pattern', model: 'full', indicator: 'Tc' })).json;
   const med = (await titles('box-Tc', 'median'))[0].split(': ');
   check('statistics filter by pattern: one box, the API\'s RFS median', med[0] === 'RFS' && close(+med[1], rfsOnly.groups[0].summary.median, 1e-9), med.join(' '));
+});
+
+await step('report', async () => {
+  if (!subjectId) { skip('report', 'no subject'); return; }
+  await page.goto('about:blank');
+  await page.goto(BASE + `/#/report?subject=${subjectId}`);
+  await page.waitForSelector('#report-title[data-ready]', { timeout: 60000 });
+  const listed = (await api('GET', `/strikes?subject_id=${subjectId}&limit=1000`)).json.items;
+  const rows = await page.$$eval('[data-table$="-strikes"] tbody tr[data-strike]', (tr) => tr.map((r) => +r.dataset.strike));
+  check('report: the subject\'s strikes, every one', listed.length > 0 && rows.length === listed.length && listed.every((s) => rows.includes(s.id)), `${rows.length} rows, ${listed.length} strikes`);
+  const subj = (await api('GET', `/subjects/${subjectId}`)).json;
+  check('report: names the subject', (await page.textContent('#report-title')).includes(subj.code));
+  check('report: SI figures drawn', (await page.$$('#report-figures figure.chart svg')).length >= 4);
+  check('report: parameters and versions', (await page.textContent('main')).includes('pipeline_version') && (await page.textContent('main')).includes('kin_cutoff_hz'));
+  await shot('report');
+  const pdf = await page.pdf({ format: 'A4', printBackground: true });
+  fs.writeFileSync(path.join(OUT, 'report.pdf'), pdf);
+  check('report: page.pdf() gives a PDF', pdf.length > 20000 && pdf.subarray(0, 5).toString() === '%PDF-', `${pdf.length} bytes`);
+  await page.emulateMedia({ media: 'print' });
+  check('report: navigation and buttons hidden in print', !(await page.isVisible('header.top')) && !(await page.isVisible('#report-print')));
+  await page.emulateMedia({ media: 'screen' });
 });
 
 await step('what-if page', async () => {

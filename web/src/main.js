@@ -11,12 +11,13 @@ import * as trial from './views/trial.js';
 import * as si from './views/si.js';
 import * as models from './views/models.js';
 import * as stats from './views/stats.js';
+import * as report from './views/report.js';
 import * as whatif from './views/whatif.js';
 import * as admin from './views/admin.js';
 import * as login from './views/login.js';
 
 const ROUTES = {
-  '': trials, subjects, upload, trials, trial, si, models, stats, whatif, admin, login,
+  '': trials, subjects, upload, trials, trial, si, models, stats, report, whatif, admin, login,
 };
 const ctx = { me: null, refreshWho };
 

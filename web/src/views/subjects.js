@@ -91,6 +91,7 @@ export async function render(main, params) {
     await api.deleteSubject(subject.id);
     location.hash = '#/subjects';
   }));
+  right.append(h('p', h('a.button#subject-report', { href: `#/report?subject=${subject.id}` }, 'Report (prints to PDF)')));
   right.append(await anthropometricsPanel(subject));
 }
 

@@ -87,7 +87,8 @@ export async function render(main, params) {
     h('dt', 'pipeline'), h('dd', trial.pipeline_version || '–'),
     h('dt', 'strikes'), h('dd', `${strikes.length} (${strikes.filter((s) => s.excluded).length} excluded)`),
     h('dt', 'files'), h('dd', (trial.files || []).map((f) => h('span', h('a', { href: api.fileUrl(trial.id, f.id), download: f.name }, f.name), ` ${(f.size / 1024).toFixed(0)} kB `))),
-    h('dt', 'notes'), h('dd', trial.notes || '–')),
+    h('dt', 'notes'), h('dd', trial.notes || '–'),
+    h('dt', 'report'), h('dd', h('a#trial-report', { href: `#/report?subject=${trial.subject_id}&trial=${trial.id}` }, 'session report (prints to PDF)'))),
   h('div.row', h('button', { type: 'button', on: { click: async () => {
     try { await api.reanalyseTrial(trial.id); toast('re-analysed'); render(main, params); } catch (e) { toast(e.message); }
   } } }, 'Re-analyse'), h('a.button', { href: api.strikesCsvUrl({ trial_id: trial.id, excluded: 'all' }) }, 'Strikes CSV (server)')));

@@ -1,0 +1,146 @@
+// views/report.js: the per-subject report (#/report?subject=ID, or one
+// session: &trial=ID), laid out to print to PDF from the browser (Print /
+// Save as PDF; the print style sheet hides the navigation and the buttons).
+// It holds the subject, its trials with their files (SHA-256), the strikes
+// table, the paper's figures for that subject (indicators against SI, box
+// plots per pattern, Tc against F_imp; the same chart code as the pages),
+// and the parameters and versions of every trial's last analysis.
+// Statistics of one subject are over its strikes (stated on each figure).
+import * as api from '../api.js';
+import { h, fmt, fmtP } from '../dom.js';
+import { chart } from '../charts/chart.js';
+import { siCurvePlot } from '../charts/sicurve.js';
+import { boxPlot } from '../charts/box.js';
+import { scatterPlot } from '../charts/scatter.js';
+import { groupStyles } from '../charts/palette.js';
+import { dataTable } from '../table.js';
+import { IND, scaleOf, valueOf, byGroupOrder, isComplete } from './common.js';
+import { sweepGroups } from './sweepdata.js';
+import { SI_FIGS } from './si.js';
+
+const BOXES = ['F_imp', 'loading_rate', 'Tc', 'm_eff', 'mu_c'];
+
+export async function render(main, params) {
+  const sid = +(params.subject || params.id);
+  const tid = params.trial ? +params.trial : null;
+  main.replaceChildren(h('h1', 'Report'));
+  if (!sid) {
+    const subjects = await api.listSubjects();
+    main.append(h('p', 'Choose a subject:'), h('ul', subjects.map((s) => h('li', h('a', { href: `#/report?subject=${s.id}` }, s.code + (s.name ? ' · ' + s.name : ''))))));
+    return;
+  }
+  const [subject, anthro, health, trials] = await Promise.all([
+    api.getSubject(sid), api.getAnthropometrics(sid).catch(() => null), api.health().catch(() => null),
+    api.listTrials({ subject_id: sid, sort: 'id', order: 'asc' }),
+  ]);
+  const chosen = trials.filter((t) => t.kind !== 'static' && (!tid || t.id === tid));
+  const details = await Promise.all(chosen.map((t) => api.getTrial(t.id)));
+  const filter = tid ? { subject_id: sid, trial_id: tid } : { subject_id: sid };
+  const all = await api.listStrikes(filter);
+  const strikes = all.filter(isComplete);
+
+  const title = `${tid ? 'Session report' : 'Subject report'}: ${subject.code}${subject.name ? ' · ' + subject.name : ''}`;
+  document.title = `strikelab · report ${subject.code}`;
+  const when = new Date().toISOString().replace('T', ' ').slice(0, 16) + ' UTC';
+  main.replaceChildren(
+    h('div.report-actions', h('button.primary#report-print', { type: 'button', on: { click: () => window.print() } }, 'Print / save as PDF'),
+      ' ', h('a', { href: `#/subjects/${sid}` }, 'back to the subject')),
+    h('h1#report-title', title),
+    h('p.muted', `made ${when} by strikelab ${health && health.version ? health.version : ''} from ${location.origin}`),
+  );
+  const sec = (name, ...kids) => h('section.report-section', h('h2', name), ...kids);
+
+  // the subject
+  const kv = (pairs) => h('dl.kv', pairs.flatMap(([k, v]) => [h('dt', k), h('dd', v === null || v === undefined || v === '' ? '–' : String(v))]));
+  main.append(sec('Subject', kv([
+    ['code', subject.code], ['name', subject.name], ['sex', subject.sex], ['birth year', subject.birth_year],
+    ['mass (kg)', subject.mass], ['height (m)', subject.height], ['anthropometrics', anthro ? anthro.source : ''],
+    ['model body mass (kg)', anthro && anthro.body_mass ? fmt(anthro.body_mass, 4) : ''], ['notes', subject.notes],
+  ])));
+
+  // trials and files
+  const trialRows = details.map((t) => ({ ...t, files_text: (t.files || []).map((f) => `${f.name} (${f.size} B, SHA-256 ${f.sha256.slice(0, 12)}…)`).join('; ') }));
+  main.append(sec(tid ? 'Trial' : 'Trials', dataTable({
+    title: 'Trials', showTitle: false, name: `report-${subject.code}-trials`, rows: trialRows, empty: 'No running trials.', columns: [
+      { key: 'id', label: 'trial' }, { key: 'condition', label: 'condition' }, { key: 'belt_speed', label: 'belt (m/s)', num: true },
+      { key: 'footwear', label: 'footwear' }, { key: 'tags', label: 'tags', fmt: (v) => (v || []).join(', ') }, { key: 'status', label: 'status' },
+      { key: 'strikes', label: 'strikes', num: true, fmt: (v) => v ?? 0 }, { key: 'created', label: 'created', fmt: (v) => (v ? String(v).replace('T', ' ').slice(0, 16) : '') },
+      { key: 'files_text', label: 'files', wrap: true },
+    ],
+  }).el));
+
+  // strikes
+  const left = all.length - strikes.length;
+  main.append(sec('Strikes', h('p.muted', `${all.length} strikes; ${strikes.length} complete (status ok, known foot, a pattern) enter the figures${left ? `, ${left} do not` : ''}.`),
+    dataTable({
+      title: 'Strikes', showTitle: false, name: `report-${subject.code}-strikes`, rows: all, empty: 'No strikes.', rowAttrs: (s) => ({ dataset: { strike: s.id } }), columns: [
+        { key: 'id', label: 'strike' }, { key: 'trial_id', label: 'trial' }, { key: 'foot', label: 'foot' },
+        { key: 'onset', label: 'onset (s)', num: true, digits: 4 }, { key: 'si', label: 'SI', num: true, digits: 3 },
+        { key: 'pattern', label: 'pattern' },
+        { key: 'F_imp', label: 'F_imp (BW)', num: true, cell: (s) => h('span', fmt(valueOf(s, 'F_imp'), 3)), csv: (s) => valueOf(s, 'F_imp') },
+        { key: 'loading_rate', label: 'γ (BW/s)', num: true, cell: (s) => h('span', fmt(valueOf(s, 'loading_rate'), 3)), csv: (s) => valueOf(s, 'loading_rate') },
+        { key: 'Tc', label: 'Tc (J)', num: true, cell: (s) => h('span', fmt(valueOf(s, 'Tc'), 3)), csv: (s) => valueOf(s, 'Tc') },
+        { key: 'm_eff', label: 'm_eff (kg)', num: true, cell: (s) => h('span', fmt(valueOf(s, 'm_eff'), 3)), csv: (s) => valueOf(s, 'm_eff') },
+        { key: 'mu_c', label: 'μ_c', num: true, cell: (s) => h('span', fmt(valueOf(s, 'mu_c'), 3)), csv: (s) => valueOf(s, 'mu_c') },
+        { key: 'status', label: 'status' }, { key: 'excluded', label: 'excluded', fmt: (v) => (v ? 'yes' : '') },
+      ],
+    }).el));
+
+  // figures
+  const figs = h('div.grid2#report-figures');
+  main.append(sec('Figures', h('p.muted', `Full model; ${subject.code}'s complete strikes grouped by pattern. One subject: every summary and test is over strikes, which are not independent.`), figs));
+  const styles = groupStyles([...new Set(strikes.map((s) => s.pattern))].sort(byGroupOrder));
+  const siCharts = SI_FIGS.map((f) => ({ ...f, c: chart({ title: `${IND[f.key].label} against SI (${f.fig})`, name: `report-${subject.code}-si-${f.key}` }) }));
+  const boxCharts = BOXES.map((k) => ({ key: k, c: chart({ title: `${IND[k].label} per pattern`, size: 'short', name: `report-${subject.code}-box-${k}` }) }));
+  const scatter = chart({ title: 'Tc against F_imp (fig. 7)', name: `report-${subject.code}-scatter` });
+  figs.append(...siCharts.map((c) => c.c.el), ...boxCharts.map((c) => c.c.el), scatter.el);
+  const jobs = [];
+  jobs.push(sweepGroups({ filter, group_by: 'pattern', model: 'full', keys: SI_FIGS.map((f) => f.key) }).then((data) => {
+    for (const f of siCharts) {
+      if (!data.groups.some((g) => g.n > 0)) { f.c.message('no strikes with a pre-impact state'); continue; }
+      const k = f.key, sc = scaleOf(k);
+      const series = data.groups.map((g) => ({ key: g.key, n: g.n, color: (styles[g.key] || {}).color, dash: (styles[g.key] || {}).dash, si: data.si, mean: g.mean[k].map((v) => v * sc), sd: g.sd[k] ? g.sd[k].map((v) => v * sc) : null }));
+      f.c.update((w, ht) => siCurvePlot({ width: w, height: ht, series, ylabel: '↑ ' + IND[k].axis }),
+        `${data.groups.map((g) => `${g.key} n=${g.n} strikes`).join(', ')}; band = mean ± 2 SD`);
+    }
+  }).catch((e) => { for (const f of siCharts) f.c.message(e.message); }));
+  for (const b of boxCharts) {
+    jobs.push(api.analysisGroups({ filter, group_by: 'pattern', model: 'full', indicator: b.key, unit: 'strikes' }).then((r) => {
+      const sc = scaleOf(b.key);
+      const m = (v) => (v === null || v === undefined ? NaN : v * sc);
+      const groups = r.groups.slice().sort((x, y) => byGroupOrder(x.key, y.key)).map((g) => ({ key: g.key, n: g.summary.n, min: m(g.summary.min), q1: m(g.summary.q1), median: m(g.summary.median), q3: m(g.summary.q3), max: m(g.summary.max) }));
+      const t = r.ttest;
+      b.c.update((w, ht) => boxPlot({ width: w, height: ht, groups, ylabel: '↑ ' + IND[b.key].axis, styles }),
+        t && t.welch ? `strikes; Welch t-test ${t.a} vs ${t.b} on strikes (n = ${t.n_a} vs ${t.n_b}): p = ${fmtP(t.welch.p)}` : 'strikes; no test (needs two patterns)');
+    }).catch((e) => b.c.message(e.status === 422 ? 'too few strikes' : e.message)));
+  }
+  const pts = strikes.map((s) => ({ x: valueOf(s, 'F_imp'), y: valueOf(s, 'Tc'), group: s.pattern, label: `strike ${s.id}` })).filter((p) => Number.isFinite(p.x) && Number.isFinite(p.y));
+  jobs.push(api.analysisCorrelation({ filter, model: 'full', x: 'F_imp', y: 'Tc' }).then((corr) => {
+    scatter.update((w, ht) => scatterPlot({ width: w, height: ht, points: pts, xlabel: 'F_imp (BW) →', ylabel: '↑ Tc (J)', styles, fit: corr }),
+      `n = ${corr.n} strikes; Pearson r = ${fmt(corr.r, 4)} (p = ${fmtP(corr.p)})`);
+  }).catch((e) => scatter.message(e.status === 422 ? 'too few strikes with both F_imp and Tc' : e.message)));
+
+  // parameters and versions: one row per parameter, one column per trial
+  const byKey = new Map();
+  const put = (k, t, v) => { if (!byKey.has(k)) byKey.set(k, { key: k }); byKey.get(k)['t' + t] = v; };
+  for (const t of details) {
+    const p = t.processing;
+    if (!p) { put('(not analysed)', t.id, 'yes'); continue; }
+    put('core_version', t.id, p.core_version);
+    put('pipeline_version', t.id, p.pipeline_version);
+    put('analysed', t.id, p.analysed || p.created || '');
+    for (const [k, v] of Object.entries(p.params || {})) {
+      if (k === 'core_version' || k === 'pipeline_version') continue;
+      put(k, t.id, v !== null && typeof v === 'object' ? JSON.stringify(v) : String(v));
+    }
+  }
+  const pcols = [{ key: 'key', label: 'parameter' }, ...details.map((t) => ({ key: 't' + t.id, label: `trial ${t.id}`, wrap: true }))];
+  main.append(sec('Parameters and versions', kv([
+    ['strikelab', health ? health.version : ''], ['pipeline', health && health.pipeline_version], ['database schema', health && health.schema_version],
+  ]), h('p.muted', 'Each trial\'s processing record: the versions and every parameter of its last analysis, and its inputs with their SHA-256.'),
+  dataTable({ title: 'Processing records', name: `report-${subject.code}-params`, rows: [...byKey.values()], columns: pcols, showTitle: false }).el));
+  await Promise.all(jobs);
+  main.querySelector('#report-title').dataset.ready = '1';
+}
+
+
