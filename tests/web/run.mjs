@@ -323,6 +323,22 @@ await step('second group', async () => {
   check('second (FFS-contact) synthetic trial analysed', s.length > 0, `${s.length} strikes, patterns ${[...new Set(s.map((x) => x.pattern))]}`);
 });
 
+await step('a trial without arm markers', async () => {
+  // the synthetic trial again, its elbow and hand cells empty: the full
+  // model has no indicators for its strikes, the partial ones do
+  const lines = synth.kinematics.split('\n');
+  const hi = lines.findIndex((l) => l.startsWith('time,'));
+  const cols = lines[hi].split(',');
+  const arm = cols.map((c) => /^(elbow|hand)_/.test(c));
+  // empty cells: the points are absent (a gap over the whole recording)
+  const kin = lines.map((l, j) => (j <= hi || !l ? l : l.split(',').map((v, i) => (arm[i] ? '' : v)).join(','))).join('\n');
+  const t = (await api('POST', '/trials', { subject_id: subjectId, condition: 'overground', tags: ['noarms'] })).json;
+  const up = async (name, body) => (await fetch(`${BASE}/api/v1/trials/${t.id}/files?name=${name}`, { method: 'POST', body })).status;
+  const s1 = await up('noarms_kinematics.csv', kin), s2 = await up('noarms_forces.csv', synth.forces);
+  const n = (await api('GET', `/strikes?trial_id=${t.id}`)).json.items.length;
+  check('a trial without arm markers is stored with strikes', s1 === 201 && s2 === 201 && n > 0, `${s1} ${s2}, ${n} strikes`);
+});
+
 await step('strike-index page', async () => {
   if (!(await haveStrikes('strike-index page', '#/si', 'si'))) return;
   await open('#/si', 'si');
@@ -345,6 +361,24 @@ await step('strike-index page', async () => {
   const tr = row.find((r) => Math.abs(+r[0] - 0.15) < 1e-9 && r[1] === g0.key);
   check('SI table matches the API sweep (Tc mean at SI 0.15)', tr && close(+tr[3], g0.Tc_mean[i15], 1e-3), tr ? `${tr[3]} vs ${g0.Tc_mean[i15]}` : 'row missing');
   await shot('si');
+  // strikes without the full model's indicators (the real trial's marker set
+  // has no arms): no four empty charts, but a notice offering their variants
+  const real = (await api('GET', '/strikes?tag=noarms&limit=1000')).json.items
+    .filter((s) => s.status === 'ok' && (s.foot === 'left' || s.foot === 'right') && s.pattern);
+  const hasFull = real.some((s) => Number.isFinite(s.indicators.full && s.indicators.full.Tc));
+  const other = ['hat', '4seg', '3seg', '2seg'].filter((v) => real.some((s) => Number.isFinite(s.indicators[v] && s.indicators[v].Tc)));
+  if (real.length && !hasFull && other.length) {
+    await page.fill('form.filters input[name="tag"]', 'noarms');
+    await page.press('form.filters input[name="tag"]', 'Enter');
+    await page.waitForSelector('#si-empty', { timeout: 30000 });
+    const offers = await page.$$eval('#si-empty button', (b) => b.map((x) => x.textContent));
+    check('SI page: says the model has no indicators and offers the strikes\' variants', offers.length === other.length && offers.every((t, i) => t.includes(other[i])), offers.join(', '));
+    await page.click('#si-empty button');
+    await page.waitForSelector('[data-chart="si-Tc"] svg', { timeout: 30000 });
+    check('SI page: the offered variant draws its curves', (await page.$$eval('[data-chart="si-Tc"] svg [aria-label^="mean "]', (e) => e.length)) >= 1
+      && (await page.$eval('form.filters select[name="model"]', (e) => e.value)) === other[0]);
+    await shot('si-no-full');
+  } else skip('SI page without full-model indicators', `real strikes ${real.length}, full ${hasFull}, others ${other}`);
 });
 
 await step('models page', async () => {
@@ -372,6 +406,16 @@ await step('models page', async () => {
   const col = head.indexOf('RFS μ_c mean');
   check('table 3: mu_c of 2seg (RFS) matches the strikes', t3.length === 5 && gi >= 0 && col > 0 && close(+t3[4][col], m, 1e-3), `${t3[4] && t3[4][col]} vs ${m}`);
   await shot('models');
+  // a model without indicators for the filtered strikes: "–" and n = 0, not "0 ± 0"
+  const noarms = (await api('POST', '/analyses/models', { filter: { tag: 'noarms' } })).json;
+  const noFull = noarms && noarms.models && noarms.models[0].Tc.n === 0;
+  if (noFull) {
+    await page.fill('form.filters input[name="tag"]', 'noarms');
+    await page.press('form.filters input[name="tag"]', 'Enter');
+    await page.waitForFunction(() => { const r = document.querySelector('[data-table="models-summary"] tbody tr'); return r && r.cells[1].textContent === '0'; }, null, { timeout: 30000 });
+    const row = await page.$eval('[data-table="models-summary"] tbody tr', (r) => [...r.cells].map((c) => c.textContent));
+    check('models summary: a model without indicators shows – and n = 0', row[0] === 'full' && row[1] === '0' && row.slice(2).every((c) => c === '–'), row.join(' | '));
+  } else skip('models summary without indicators', 'the armless strikes have full-model indicators');
 });
 
 await step('statistics page', async () => {
