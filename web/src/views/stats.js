@@ -24,7 +24,7 @@ export function testLine(r) {
   else if (t) parts.push(`no t-test ${t.a} vs ${t.b} on ${UNIT_WORD[t.unit]} (n = ${t.n_a} vs ${t.n_b})${t.note ? ': ' + t.note : ''}`);
   const o = r && r.omnibus;
   if (o) {
-    const n = o.n.join(', ');
+    const n = o.groups.map((g, i) => `${g} ${o.n[i]}`).join(', ');
     if (o.anova) parts.push(`one-way ANOVA on ${UNIT_WORD[o.unit]} (n = ${n}): F(${o.anova.df1}, ${o.anova.df2}) = ${fmt(o.anova.F, 3)}, p = ${fmtP(o.anova.p)}`);
     if (o.kruskal) parts.push(`Kruskal-Wallis: H = ${fmt(o.kruskal.H, 3)}, p = ${fmtP(o.kruskal.p)}`);
   }
@@ -97,7 +97,9 @@ export async function render(main) {
     const first = results.find((x) => x.r);
     if (first) {
       const lo = first.r.left_out || {};
+      const om = first.r.omnibus;
       testsNote.textContent = `Tests: ${testLine(first.r)} (${IND[first.key].label}; the same unit rule for every row). `
+        + (om && om.note ? `ANOVA and Kruskal-Wallis: ${om.note}. ` : '')
         + (lo.incomplete ? `${lo.incomplete} incomplete strike${lo.incomplete === 1 ? '' : 's'} (off the plates, unknown foot or no pattern) left out; tick “incomplete strikes” to include them.` : 'No strikes left out as incomplete.');
     } else testsNote.textContent = ' ';
 
