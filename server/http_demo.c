@@ -26,7 +26,7 @@ typedef struct demo_runner {
 } demo_runner;
 
 static const demo_runner runners[] = {
-    {"DEMO-01", "Demo runner 1 (synthetic)", "f", 58.0, 1.66, 3.3, 0.22, 0.15, 0.73, 1.00,
+    {"DEMO-01", "Demo runner 1 (synthetic)", "f", 58.0, 1.66, 3.2, 0.22, 0.15, 0.73, 1.00,
      "neutral trainer"},
     {"DEMO-02", "Demo runner 2 (synthetic)", "m", 74.0, 1.80, 3.6, 0.20, 0.10, 0.78, 1.20,
      "neutral trainer"},
@@ -53,6 +53,7 @@ static int demo_trial(sl_db *db, int64_t subject, const demo_runner *r, unsigned
     p.noise_mm = 0.5;
     p.force_noise_n = 2.0;
     p.body_mass = r->mass;
+    p.height = r->height;
     p.speed = r->speed;
     p.contact_time = r->contact_time;
     p.strike_index = !strcmp(pattern, "FFS") ? r->si_ffs : r->si_rfs;
@@ -101,6 +102,14 @@ int sl_http_demo_load(sl_db *db, sl_error *err) {
         s.height = r->height;
         int64_t sid = 0;
         ret = sl_db_subject_create(db, &s, &sid, err);
+        /* the runner's own anthropometrics: Table 4 scaled to its mass and
+         * height, as the synthetic runner made it */
+        sl_model m;
+        sl_model_default(&m);
+        if (ret == SL_OK)
+            ret = sl_model_scale(&m, r->mass, r->height, err);
+        if (ret == SL_OK)
+            ret = sl_db_anthro_set(db, sid, "scaled", &m, err);
         unsigned seed = 1 + 10 * (unsigned)i;
         if (ret == SL_OK)
             ret = demo_trial(db, sid, r, seed, "RFS", "demo_rfs.c3d", 0, err);

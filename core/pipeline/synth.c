@@ -313,8 +313,11 @@ static int setup(gen *g, const sl_synth_params *p, sl_error *err) {
         return sl_error_set(err, SL_EINVAL, "nplates",
                             "a synthetic treadmill has 0 or 2 plates (split belt)");
     sl_model_default(&g->m);
-    if (p->body_mass > 0) {
-        int rc = sl_model_scale(&g->m, p->body_mass, 1.75, err);
+    if (p->height != 0 && !(p->height >= 1.3 && p->height <= 2.3))
+        return sl_error_set(err, SL_EINVAL, "height", "height must be 1.3 to 2.3 m (or 0)");
+    if (p->body_mass > 0 || p->height > 0) {
+        int rc = sl_model_scale(&g->m, p->body_mass > 0 ? p->body_mass : g->m.body_mass,
+                                p->height > 0 ? p->height : 1.75, err);
         if (rc)
             return rc;
     }
@@ -323,7 +326,8 @@ static int setup(gen *g, const sl_synth_params *p, sl_error *err) {
     g->v = p->speed;
     g->Ts = p->contact_time + p->flight_time;
     g->hip_amp = 0.035;
-    g->hip_h0 = g->pat.hip_h0;
+    /* a taller or shorter runner: hip height (and so leg reach) scaled too */
+    g->hip_h0 = g->pat.hip_h0 * (p->height > 0 ? p->height / 1.75 : 1.0);
     g->t0 = 0.25;
     /* a whole number of frames per step: every onset keeps t0's fraction of
      * a frame, which is never within 30% of a frame of a sample */

@@ -45,7 +45,8 @@ def test_trial_record_and_forces():
     st, f = S.json("GET", "/api/v1/trials/1/forces", expect=200)
     check(len(f["t"]) == len(f["fy"]) > 1000 and f["rate"] > 0, (len(f["t"]), f["rate"]))
     bw = strikes("&trial_id=1")[1]["force"]["body_weight_n"]
-    check(2.5 * bw > max(f["fy"]) > 1.5 * bw, (max(f["fy"]), bw))  # active peak ~2-2.5 BW
+    # active peak ~2.4 BW, up to 2 SD (3% each) higher with stride-to-stride variability
+    check(2.7 * bw > max(f["fy"]) > 1.5 * bw, (max(f["fy"]), bw))
     st, d = S.json("GET", "/api/v1/trials/999999/forces")
     assert_error(st, d, 404, "not_found", "id", "forces of no trial")
 
@@ -328,6 +329,11 @@ def test_sweep_matches_per_strike_evaluation():
         st, one = S.json("GET", "/api/v1/strikes/%d" % s["id"], expect=200)
         body = {"model": "full", "contact_foot": one["foot"], "points": one["state"]["points"],
                 "velocities": one["state"]["velocities"], "si": si}
+        # the subject's own anthropometrics (the demo runners' are scaled), as the sweep uses
+        st, a = S.json("GET", "/api/v1/subjects/%d/anthropometrics" % one["subject_id"], expect=200)
+        if a["source"] != "default":
+            body["anthropometrics"] = a["segments"]
+            body["body_mass"] = a["body_mass"]
         st, sw = S.json("POST", "/api/v1/evaluate/sweep", body, expect=200)
         rows.append(sw["rows"])
     check(len(rows) == g["n"] and len(rows) >= 2, (len(rows), g["n"]))

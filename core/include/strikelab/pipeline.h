@@ -441,6 +441,8 @@ typedef struct sl_synth_params {
                                docs/pipeline.md); 0..3 scales them. Seeded by seed */
     double impact_scale;    /* multiplier of the pattern's impact transient (a
                                runner's own impact peak); 0: 1 */
+    double height;          /* m, the model scaled to it (with body_mass);
+                               0: 1.75 */
 } sl_synth_params;
 
 void sl_synth_params_default(sl_synth_params *p);
