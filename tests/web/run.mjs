@@ -323,6 +323,22 @@ await step('second group', async () => {
   check('second (FFS-contact) synthetic trial analysed', s.length > 0, `${s.length} strikes, patterns ${[...new Set(s.map((x) => x.pattern))]}`);
 });
 
+await step('a trial without arm markers', async () => {
+  // the synthetic trial again, its elbow and hand cells empty: the full
+  // model has no indicators for its strikes, the partial ones do
+  const lines = synth.kinematics.split('\n');
+  const hi = lines.findIndex((l) => l.startsWith('time,'));
+  const cols = lines[hi].split(',');
+  const arm = cols.map((c) => /^(elbow|hand)_/.test(c));
+  // empty cells: the points are absent (a gap over the whole recording)
+  const kin = lines.map((l, j) => (j <= hi || !l ? l : l.split(',').map((v, i) => (arm[i] ? '' : v)).join(','))).join('\n');
+  const t = (await api('POST', '/trials', { subject_id: subjectId, condition: 'overground', tags: ['noarms'] })).json;
+  const up = async (name, body) => (await fetch(`${BASE}/api/v1/trials/${t.id}/files?name=${name}`, { method: 'POST', body })).status;
+  const s1 = await up('noarms_kinematics.csv', kin), s2 = await up('noarms_forces.csv', synth.forces);
+  const n = (await api('GET', `/strikes?trial_id=${t.id}`)).json.items.length;
+  check('a trial without arm markers is stored with strikes', s1 === 201 && s2 === 201 && n > 0, `${s1} ${s2}, ${n} strikes`);
+});
+
 await step('strike-index page', async () => {
   if (!(await haveStrikes('strike-index page', '#/si', 'si'))) return;
   await open('#/si', 'si');
@@ -345,6 +361,24 @@ await step('strike-index page', async () => {
   const tr = row.find((r) => Math.abs(+r[0] - 0.15) < 1e-9 && r[1] === g0.key);
   check('SI table matches the API sweep (Tc mean at SI 0.15)', tr && close(+tr[3], g0.Tc_mean[i15], 1e-3), tr ? `${tr[3]} vs ${g0.Tc_mean[i15]}` : 'row missing');
   await shot('si');
+  // strikes without the full model's indicators (the real trial's marker set
+  // has no arms): no four empty charts, but a notice offering their variants
+  const real = (await api('GET', '/strikes?tag=noarms&limit=1000')).json.items
+    .filter((s) => s.status === 'ok' && (s.foot === 'left' || s.foot === 'right') && s.pattern);
+  const hasFull = real.some((s) => Number.isFinite(s.indicators.full && s.indicators.full.Tc));
+  const other = ['hat', '4seg', '3seg', '2seg'].filter((v) => real.some((s) => Number.isFinite(s.indicators[v] && s.indicators[v].Tc)));
+  if (real.length && !hasFull && other.length) {
+    await page.fill('form.filters input[name="tag"]', 'noarms');
+    await page.press('form.filters input[name="tag"]', 'Enter');
+    await page.waitForSelector('#si-empty', { timeout: 30000 });
+    const offers = await page.$$eval('#si-empty button', (b) => b.map((x) => x.textContent));
+    check('SI page: says the model has no indicators and offers the strikes\' variants', offers.length === other.length && offers.every((t, i) => t.includes(other[i])), offers.join(', '));
+    await page.click('#si-empty button');
+    await page.waitForSelector('[data-chart="si-Tc"] svg', { timeout: 30000 });
+    check('SI page: the offered variant draws its curves', (await page.$$eval('[data-chart="si-Tc"] svg [aria-label^="mean "]', (e) => e.length)) >= 1
+      && (await page.$eval('form.filters select[name="model"]', (e) => e.value)) === other[0]);
+    await shot('si-no-full');
+  } else skip('SI page without full-model indicators', `real strikes ${real.length}, full ${hasFull}, others ${other}`);
 });
 
 await step('models page', async () => {
@@ -364,12 +398,24 @@ await step('models page', async () => {
   check('model comparison: five variant curves', curves === 5);
   const t3 = await page.$$eval('[data-table="table3-mu_c"] tbody tr', (rows) => rows.map((r) => [...r.cells].map((c) => c.textContent)));
   const g = 'RFS', gi = groups.indexOf(g);
-  const vals = strikes.filter((s) => (s.pattern || 'none') === g).map((s) => s.indicators && s.indicators['2seg'] && s.indicators['2seg'].mu_c).filter(Number.isFinite);
+  // the complete strikes (status ok, known foot, a pattern): what the analyses use
+  const complete = (s) => s.status === 'ok' && (s.foot === 'left' || s.foot === 'right') && !!s.pattern;
+  const vals = strikes.filter(complete).filter((s) => s.pattern === g).map((s) => s.indicators && s.indicators['2seg'] && s.indicators['2seg'].mu_c).filter(Number.isFinite);
   const m = vals.reduce((a, b) => a + b, 0) / vals.length;
   const head = await page.$$eval('[data-table="table3-mu_c"] thead th', (c) => c.map((x) => x.textContent));
   const col = head.indexOf('RFS μ_c mean');
   check('table 3: mu_c of 2seg (RFS) matches the strikes', t3.length === 5 && gi >= 0 && col > 0 && close(+t3[4][col], m, 1e-3), `${t3[4] && t3[4][col]} vs ${m}`);
   await shot('models');
+  // a model without indicators for the filtered strikes: "–" and n = 0, not "0 ± 0"
+  const noarms = (await api('POST', '/analyses/models', { filter: { tag: 'noarms' } })).json;
+  const noFull = noarms && noarms.models && noarms.models[0].Tc.n === 0;
+  if (noFull) {
+    await page.fill('form.filters input[name="tag"]', 'noarms');
+    await page.press('form.filters input[name="tag"]', 'Enter');
+    await page.waitForFunction(() => { const r = document.querySelector('[data-table="models-summary"] tbody tr'); return r && r.cells[1].textContent === '0'; }, null, { timeout: 30000 });
+    const row = await page.$eval('[data-table="models-summary"] tbody tr', (r) => [...r.cells].map((c) => c.textContent));
+    check('models summary: a model without indicators shows – and n = 0', row[0] === 'full' && row[1] === '0' && row.slice(2).every((c) => c === '–'), row.join(' | '));
+  } else skip('models summary without indicators', 'the armless strikes have full-model indicators');
 });
 
 await step('statistics page', async () => {
@@ -385,9 +431,16 @@ await step('statistics page', async () => {
   const byKey = Object.fromEntries(grp.groups.map((g) => [g.key, g.summary.median]));
   check('box plot medians are the API\'s', medians.length > 0 && medians.every(([k, v]) => close(+v, byKey[k], 1e-9)), medians.map((m) => m.join(' ')).join(', '));
   const trow = await page.$$eval('[data-table^="stats-"] tbody tr', (rows) => rows.map((r) => [...r.cells].map((c) => c.textContent)));
+  const heads = await page.$$eval('[data-table^="stats-"] thead th', (th) => th.map((c) => c.textContent));
   const tc = trow.find((r) => r[0].startsWith('Tc'));
-  if (grp.ttest) check('table: Student p of Tc matches the API', tc && close(+tc[tc.length - 2], grp.ttest.student.p, 1e-3, 1e-12), `${tc && tc[tc.length - 2]} vs ${grp.ttest.student.p}`);
-  else skip('t-test p', 'one group only');
+  const ip = heads.indexOf('p (Student)'), iu = heads.indexOf('unit'), inn = heads.indexOf('n');
+  if (grp.ttest && grp.ttest.student) {
+    check('table: Student p of Tc matches the API', tc && close(+tc[ip], grp.ttest.student.p, 5e-3, 1e-12) /* shown to 3 significant digits */, `${tc && tc[ip]} vs ${grp.ttest.student.p}`);
+    const unitWord = { subjects: 'per-subject means', strikes: 'strikes' }[grp.ttest.unit];
+    check('table: the test\'s unit and n per group are shown', tc && tc[iu] === unitWord && tc[inn] === `${grp.ttest.n_a} vs ${grp.ttest.n_b}`, `${tc && tc[iu]} / ${tc && tc[inn]}`);
+    check('box plot caption names the test and its unit', (await page.textContent('[data-chart="box-Tc"] .note')).includes(`on ${unitWord} (n = ${grp.ttest.n_a} vs ${grp.ttest.n_b})`));
+  } else skip('t-test p', 'one group only');
+  check('no group of incomplete strikes ("none")', !grp.groups.some((g) => g.key === 'none'), grp.groups.map((g) => g.key).join(', '));
   await shot('stats');
   // a filter: only RFS strikes leaves one box per plot
   await page.selectOption('form.filters select[name="pattern"]', 'RFS');
@@ -395,6 +448,27 @@ await step('statistics page', async () => {
   const rfsOnly = (await api('POST', '/analyses/groups', { filter: { pattern: 'RFS' }, group_by: 'pattern', model: 'full', indicator: 'Tc' })).json;
   const med = (await titles('box-Tc', 'median'))[0].split(': ');
   check('statistics filter by pattern: one box, the API\'s RFS median', med[0] === 'RFS' && close(+med[1], rfsOnly.groups[0].summary.median, 1e-9), med.join(' '));
+});
+
+await step('report', async () => {
+  if (!subjectId) { skip('report', 'no subject'); return; }
+  await page.goto('about:blank');
+  await page.goto(BASE + `/#/report?subject=${subjectId}`);
+  await page.waitForSelector('#report-title[data-ready]', { timeout: 60000 });
+  const listed = (await api('GET', `/strikes?subject_id=${subjectId}&limit=1000`)).json.items;
+  const rows = await page.$$eval('[data-table$="-strikes"] tbody tr[data-strike]', (tr) => tr.map((r) => +r.dataset.strike));
+  check('report: the subject\'s strikes, every one', listed.length > 0 && rows.length === listed.length && listed.every((s) => rows.includes(s.id)), `${rows.length} rows, ${listed.length} strikes`);
+  const subj = (await api('GET', `/subjects/${subjectId}`)).json;
+  check('report: names the subject', (await page.textContent('#report-title')).includes(subj.code));
+  check('report: SI figures drawn', (await page.$$('#report-figures figure.chart svg')).length >= 4);
+  check('report: parameters and versions', (await page.textContent('main')).includes('pipeline_version') && (await page.textContent('main')).includes('kin_cutoff_hz'));
+  await shot('report');
+  const pdf = await page.pdf({ format: 'A4', printBackground: true });
+  fs.writeFileSync(path.join(OUT, 'report.pdf'), pdf);
+  check('report: page.pdf() gives a PDF', pdf.length > 20000 && pdf.subarray(0, 5).toString() === '%PDF-', `${pdf.length} bytes`);
+  await page.emulateMedia({ media: 'print' });
+  check('report: navigation and buttons hidden in print', !(await page.isVisible('header.top')) && !(await page.isVisible('#report-print')));
+  await page.emulateMedia({ media: 'screen' });
 });
 
 await step('what-if page', async () => {

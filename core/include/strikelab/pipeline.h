@@ -493,6 +493,15 @@ typedef struct sl_synth_params {
     double cop_onset_speed; /* m/s, forward speed of the centre of pressure along
                                the sole at onset (0: it starts from rest; real heel
                                strikes: 0.5-1) */
+    double stride_variability; /* 0 (default): every strike the same, the exact
+                               truth of the tests; 1: realistic stride-to-stride
+                               variability (SDs: SI 0.03, sole angle 2 deg, impact
+                               transient 8%, active peak 3%, v_Q 6%, foot rate 10%;
+                               docs/pipeline.md); 0..3 scales them. Seeded by seed */
+    double impact_scale;    /* multiplier of the pattern's impact transient (a
+                               runner's own impact peak); 0: 1 */
+    double height;          /* m, the model scaled to it (with body_mass);
+                               0: 1.75 */
 } sl_synth_params;
 
 void sl_synth_params_default(sl_synth_params *p);
