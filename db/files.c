@@ -185,3 +185,39 @@ int sl_db_file_read(sl_db *db, int64_t file_id, const char *sha256, uint64_t off
         ret = sl_db_fail(db, rc, "reading a file", err);
     return sl_db_read_end(db, started, ret);
 }
+
+static int find_sha_snapshot(sl_db *db, const char *sha256, int max,
+                             int (*cb)(void *ctx, const sl_db_file_where *w), void *ctx,
+                             sl_error *err) {
+    static const char sql[] =
+        "SELECT f.id, f.trial_id, t.subject_id, f.name, s.code, f.created FROM trial_files f"
+        " JOIN trials t ON t.id = f.trial_id JOIN subjects s ON s.id = t.subject_id"
+        " WHERE f.sha256 = ?1 ORDER BY f.id LIMIT ?2";
+    sqlite3_stmt *st;
+    SL_STMT_OR_RETURN(st, db, sql, err);
+    int rc = sl_db_bind_text(st, 1, sha256);
+    SL_BIND(rc, sqlite3_bind_int(st, 2, max));
+    SL_BIND_CHECK(rc, st, db, err);
+    int ret = SL_OK;
+    while ((rc = sqlite3_step(st)) == SQLITE_ROW) {
+        sl_db_file_where w;
+        w.file_id = sqlite3_column_int64(st, 0);
+        w.trial_id = sqlite3_column_int64(st, 1);
+        w.subject_id = sqlite3_column_int64(st, 2);
+        w.name = sl_db_col_text(st, 3);
+        w.subject_code = sl_db_col_text(st, 4);
+        w.created = sl_db_col_text(st, 5);
+        if ((ret = cb(ctx, &w)) != 0)
+            break;
+    }
+    if (ret == SL_OK && rc != SQLITE_DONE)
+        ret = sl_db_fail(db, rc, "finding files", err);
+    sl_db_done(st);
+    return ret;
+}
+
+int sl_db_file_find_sha256(sl_db *db, const char *sha256, int max,
+                           int (*cb)(void *ctx, const sl_db_file_where *w), void *ctx,
+                           sl_error *err) {
+    SL_DB_RETURN_IN_SNAPSHOT(db, err, find_sha_snapshot(db, sha256, max, cb, ctx, err));
+}

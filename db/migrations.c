@@ -162,6 +162,48 @@ static const char *const migrations[] = {
      * the joint centres of its running trials) */
     "ALTER TABLE trials ADD COLUMN kind TEXT NOT NULL DEFAULT 'running'"
     " CHECK (kind IN ('running', 'static'));",
+    /* 7: curation that survives re-analysis (strike_edits.c) and ids that are
+     * never reused. strike_ids holds the highest strike id ever given
+     * (strikes.id has no AUTOINCREMENT, and rebuilding the table would
+     * cascade through indicators): new strikes take last + 1. strike_edits
+     * are the lab's corrections, replayed in id order on every analysis,
+     * each naming its strike by foot and onset; the exclusions and labels
+     * already stored become edits so the next re-analysis keeps them.
+     * idempotency: the first answer to a POST with an Idempotency-Key. */
+    "CREATE TABLE strike_ids (one INTEGER PRIMARY KEY CHECK (one = 1),"
+    " last INTEGER NOT NULL CHECK (last >= 0));"
+    "INSERT INTO strike_ids VALUES (1, (SELECT coalesce(max(id), 0) FROM strikes));"
+    "CREATE TABLE strike_edits ("
+    " id INTEGER PRIMARY KEY AUTOINCREMENT,"
+    " trial_id INTEGER NOT NULL REFERENCES trials(id) ON DELETE CASCADE,"
+    " action TEXT NOT NULL CHECK (action IN ('exclude', 'label', 'move', 'delete', 'add')),"
+    " foot INTEGER NOT NULL CHECK (foot IN (-1, 0, 1)),"
+    " onset REAL," /* the strike edited (NULL for add) */
+    " new_onset REAL, new_toe_off REAL,"
+    " new_plate INTEGER CHECK (new_plate IS NULL OR new_plate >= -1),"
+    " excluded INTEGER CHECK (excluded IS NULL OR excluded IN (0, 1)),"
+    " label TEXT CHECK (label IS NULL OR label IN ('RFS', 'MFS', 'FFS')),"
+    " matched INTEGER NOT NULL DEFAULT 1 CHECK (matched IN (0, 1)),"
+    " note TEXT NOT NULL DEFAULT '',"
+    " user_id INTEGER REFERENCES users(id) ON DELETE SET NULL,"
+    " created TEXT NOT NULL DEFAULT " NOW ");"
+    "CREATE INDEX strike_edits_trial ON strike_edits(trial_id, id);"
+    "INSERT INTO strike_edits (trial_id, action, foot, onset, excluded)"
+    " SELECT trial_id, 'exclude', foot, onset, 1 FROM strikes WHERE excluded = 1 ORDER BY id;"
+    "INSERT INTO strike_edits (trial_id, action, foot, onset, label)"
+    " SELECT trial_id, 'label', foot, onset, label FROM strikes WHERE label IS NOT NULL"
+    " ORDER BY id;"
+    "CREATE TABLE idempotency ("
+    " user_id INTEGER NOT NULL," /* 0: open mode */
+    " key TEXT NOT NULL CHECK (length(key) BETWEEN 1 AND 200),"
+    " method TEXT NOT NULL, path TEXT NOT NULL,"
+    " body_sha256 TEXT NOT NULL,"
+    " status INTEGER NOT NULL, type TEXT NOT NULL DEFAULT '', location TEXT NOT NULL DEFAULT '',"
+    " body BLOB NOT NULL,"
+    " created INTEGER NOT NULL," /* unix s */
+    " PRIMARY KEY (user_id, key)) WITHOUT ROWID;"
+    "CREATE INDEX idempotency_created ON idempotency(created);"
+    "CREATE INDEX trial_files_sha256 ON trial_files(sha256);",
 };
 
 #define NMIGRATION ((int)(sizeof migrations / sizeof migrations[0]))

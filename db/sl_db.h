@@ -114,6 +114,9 @@ int sl_db_subject_create(sl_db *db, const sl_db_subject *in, int64_t *id, sl_err
 int sl_db_subject_update(sl_db *db, int64_t id, const sl_db_subject *in, sl_error *err);
 /* SL_DB_ECONFLICT if the subject has trials. */
 int sl_db_subject_delete(sl_db *db, int64_t id, sl_error *err);
+/* The subject with its trials, their files, strikes and edits (call inside
+ * a transaction); *ntrials receives how many trials went (may be NULL). */
+int sl_db_subject_delete_cascade(sl_db *db, int64_t id, int64_t *ntrials, sl_error *err);
 /* SL_ENOTFOUND if absent. */
 int sl_db_subject_get(sl_db *db, int64_t id, sl_db_subject_cb cb, void *ctx, sl_error *err);
 /* q: substring of code or name (NULL: all); ordered by code. */
@@ -215,6 +218,16 @@ int sl_db_file_meta(sl_db *db, int64_t trial_id, int64_t file_id, sl_db_file_cb 
 int sl_db_file_read(sl_db *db, int64_t file_id, const char *sha256, uint64_t offset, void *buf,
                     size_t n, sl_error *err);
 
+/* Stored files with this SHA-256 (64 hex digits), oldest first, at most
+ * max: where a file about to be uploaded is already kept. */
+typedef struct sl_db_file_where {
+    int64_t file_id, trial_id, subject_id;
+    const char *name, *subject_code, *created;
+} sl_db_file_where;
+int sl_db_file_find_sha256(sl_db *db, const char *sha256, int max,
+                           int (*cb)(void *ctx, const sl_db_file_where *w), void *ctx,
+                           sl_error *err);
+
 /* ---- failed-login throttle (logins.c) ---------------------------------- */
 
 typedef struct sl_db_throttle {
@@ -312,7 +325,10 @@ typedef struct sl_db_strike_filter {
 
 void sl_db_strike_filter_init(sl_db_strike_filter *f);
 
-/* Add one strike of a trial with its indicators (variants ind[v].ok). */
+/* Add one strike of a trial with its indicators (variants ind[v].ok). Its
+ * id: s->id > 0 keeps an id given before (a strike of the trial found again
+ * by a re-analysis, its old row deleted in the same transaction); else a
+ * new one, higher than every id ever given (ids are never reused). */
 int sl_db_strike_add(sl_db *db, int64_t trial_id, const sl_db_strike *s, int64_t *id,
                      sl_error *err);
 /* Delete every strike of a trial (before re-analysis). */
@@ -324,6 +340,64 @@ int sl_db_strike_list(sl_db *db, const sl_db_strike_filter *f, int64_t *total, s
  * (NULL clears). */
 int sl_db_strike_patch(sl_db *db, int64_t id, int excluded, int set_label, const char *label,
                        sl_error *err);
+
+/* ---- the lab's edits of strikes (strike_edits.c) ------------------------ */
+
+enum sl_db_edit_action {
+    SL_DB_EDIT_EXCLUDE = 0, /* excluded = 0/1 */
+    SL_DB_EDIT_LABEL = 1,   /* label (NULL clears) */
+    SL_DB_EDIT_MOVE = 2,    /* new onset / toe-off (NaN keep) / plate (set_plate) */
+    SL_DB_EDIT_DELETE = 3,  /* a false strike */
+    SL_DB_EDIT_ADD = 4,     /* a missed strike: foot, new_onset, new_toe_off, plate */
+    SL_DB_EDIT_NACTION = 5
+};
+
+typedef struct sl_db_edit {
+    int64_t id, trial_id;
+    int action;           /* enum sl_db_edit_action */
+    int foot;             /* 0 left, 1 right, -1 unknown: the strike's */
+    double onset;         /* s: the edited strike's onset when edited (add: NaN) */
+    double new_onset, new_toe_off; /* s, NaN: keep (move) / unknown (add toe-off) */
+    int set_plate, new_plate;      /* set_plate 0: keep; new_plate -1: none, else 0-based */
+    int excluded;                  /* exclude: 0/1 (-1 in other actions) */
+    const char *label;             /* label: RFS MFS FFS, NULL clears */
+    /* output only */
+    int matched; /* the last analysis found the edit's strike */
+    const char *note, *created, *user; /* user NULL: none */
+} sl_db_edit;
+typedef int (*sl_db_edit_cb)(void *ctx, const sl_db_edit *e);
+
+const char *sl_db_edit_action_name(int action);
+int sl_db_edit_action(const char *name); /* -1 if unknown */
+int sl_db_edit_add(sl_db *db, int64_t trial_id, int64_t user_id, const sl_db_edit *e, int64_t *id,
+                   sl_error *err);
+/* The trial's edits in the order they were made. */
+int sl_db_edit_list(sl_db *db, int64_t trial_id, sl_db_edit_cb cb, void *ctx, sl_error *err);
+/* SL_ENOTFOUND (field edit_id) unless the trial has that edit. */
+int sl_db_edit_delete(sl_db *db, int64_t trial_id, int64_t id, sl_error *err);
+/* Record what the last replay found: matched 0/1 and a note (why not). */
+int sl_db_edit_mark(sl_db *db, int64_t id, int matched, const char *note, sl_error *err);
+
+/* ---- idempotent POSTs (idempotency.c) ---------------------------------- */
+
+#define SL_DB_IDEM_TTL_S (24 * 3600)
+
+typedef struct sl_db_idem {
+    int status;
+    const char *method, *path, *body_sha256, *type, *location;
+    const void *body;
+    size_t len;
+} sl_db_idem;
+
+/* The stored answer of (user_id, key) younger than SL_DB_IDEM_TTL_S:
+ * cb is called with it (borrowed), *found 1; else *found 0. Older rows are
+ * pruned. */
+int sl_db_idem_get(sl_db *db, int64_t user_id, const char *key, int64_t now,
+                   int (*cb)(void *ctx, const sl_db_idem *r), void *ctx, int *found,
+                   sl_error *err);
+/* Store the first answer (an existing row of that key is kept). */
+int sl_db_idem_put(sl_db *db, int64_t user_id, const char *key, int64_t now, const sl_db_idem *r,
+                   sl_error *err);
 
 /* ---- users, sessions, API tokens (users.c, sessions.c, tokens.c) ------ */
 

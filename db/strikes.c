@@ -55,17 +55,59 @@ static int add_indicators(sl_db *db, int64_t strike_id, int v, const sl_db_indic
     return sl_db_exec_stmt(db, st, "storing indicators", err);
 }
 
+/* Strike ids are never reused: strike_ids (migration 7) keeps the highest
+ * id ever given, new strikes take the next. A strike kept through a
+ * re-analysis may keep its old id (sl_db_strike_add with s->id > 0). */
+static int next_strike_id(sl_db *db, int64_t *id, sl_error *err) {
+    static const char sql[] =
+        "UPDATE strike_ids SET last = max(last, (SELECT coalesce(max(id), 0) FROM strikes)) + 1"
+        " RETURNING last";
+    sqlite3_stmt *st;
+    SL_STMT_OR_RETURN(st, db, sql, err);
+    int rc = sqlite3_step(st);
+    if (rc != SQLITE_ROW) {
+        int ret = sl_db_fail(db, rc, "numbering a strike", err);
+        sl_db_done(st);
+        return ret;
+    }
+    *id = sqlite3_column_int64(st, 0);
+    while ((rc = sqlite3_step(st)) == SQLITE_ROW)
+        ;
+    sl_db_done(st);
+    return rc == SQLITE_DONE ? SL_OK : sl_db_fail(db, rc, "numbering a strike", err);
+}
+
+static int last_strike_id(sl_db *db, int64_t *last, sl_error *err) {
+    static const char sql[] = "SELECT max(last, (SELECT coalesce(max(id), 0) FROM strikes))"
+                              " FROM strike_ids";
+    sqlite3_stmt *st;
+    SL_STMT_OR_RETURN(st, db, sql, err);
+    return sl_db_count(db, st, last, "reading the last strike id", err);
+}
+
 int sl_db_strike_add(sl_db *db, int64_t trial_id, const sl_db_strike *s, int64_t *id,
                      sl_error *err) {
     static const char sql[] =
         "INSERT INTO strikes (trial_id, status, reason, foot, event_source, plate, onset,"
         " onset_frame, pre_impact_time, toe_off, stance_time, si, si_source, pattern, cop_onset,"
         " has_force, has_transient, body_weight_n, F_imp, t_imp, loading_rate, avg_loading_rate,"
-        " active_peak, t_active, impulse_y, points_present, state, fit_rms_mm, excluded, label)"
+        " active_peak, t_active, impulse_y, points_present, state, fit_rms_mm, excluded, label, id)"
         " VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17,"
-        " ?18, ?19, ?20, ?21, ?22, ?23, ?24, ?25, ?26, ?27, ?28, ?29, ?30)";
+        " ?18, ?19, ?20, ?21, ?22, ?23, ?24, ?25, ?26, ?27, ?28, ?29, ?30, ?31)";
     if (!isfinite(s->onset))
         return sl_error_set(err, SL_EINVAL, "onset", "strike onset is not a number");
+    int64_t new_id = s->id;
+    int ret;
+    if (new_id > 0) {
+        int64_t last = 0;
+        if ((ret = last_strike_id(db, &last, err)) != SL_OK)
+            return ret;
+        if (new_id > last)
+            return sl_error_set(err, SL_EINVAL, "id", "strike id %lld was never given",
+                                (long long)new_id);
+    } else if ((ret = next_strike_id(db, &new_id, err)) != SL_OK) {
+        return ret;
+    }
     double state[NSTATE];
     memcpy(state, s->points, sizeof s->points);
     memcpy(state + 2 * SL_NPOINT, s->velocities, sizeof s->velocities);
@@ -101,11 +143,12 @@ int sl_db_strike_add(sl_db *db, int64_t trial_id, const sl_db_strike *s, int64_t
     SL_BIND(rc, sl_db_bind_real(st, 28, s->fit_rms_mm));
     SL_BIND(rc, sqlite3_bind_int(st, 29, s->excluded ? 1 : 0));
     SL_BIND(rc, sl_db_bind_text_or_null(st, 30, s->label));
+    SL_BIND(rc, sqlite3_bind_int64(st, 31, new_id));
     if (rc != SQLITE_OK) {
         sl_db_done(st);
         return sl_db_fail(db, rc, "binding a strike", err);
     }
-    int ret = sl_db_exec_stmt(db, st, "storing a strike", err);
+    ret = sl_db_exec_stmt(db, st, "storing a strike", err);
     if (ret == SL_DB_ECONFLICT)
         return sl_error_set(err, SL_EINVAL, "strike", "strike refused by the schema: %s",
                             sqlite3_errmsg(db->h));

@@ -172,3 +172,17 @@ int sl_db_subject_find(sl_db *db, const char *code, int64_t *id, sl_error *err) 
     sl_db_done(st);
     return ret;
 }
+
+int sl_db_subject_delete_cascade(sl_db *db, int64_t id, int64_t *ntrials, sl_error *err) {
+    static const char sql[] = "DELETE FROM trials WHERE subject_id = ?1";
+    sqlite3_stmt *st;
+    SL_STMT_OR_RETURN(st, db, sql, err);
+    int rc = sqlite3_bind_int64(st, 1, id);
+    SL_BIND_CHECK(rc, st, db, err);
+    int ret = sl_db_exec_stmt(db, st, "deleting a subject's trials", err);
+    if (ret != SL_OK)
+        return ret;
+    if (ntrials)
+        *ntrials = sqlite3_changes(db->h);
+    return sl_db_subject_delete(db, id, err);
+}

@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "contacts.h"
 #include "events.h"
 #include "pipeline_internal.h"
 #include "strikelab/jc.h"
@@ -942,6 +943,8 @@ int sl_pipeline_analyze_with_static(sl_analysis *out, const sl_trial *t, const s
     out->duration = has_kin ? (double)(t->nframes - 1) / t->point_rate
                             : (double)(t->nforce - 1) / t->force_rate;
     out->body_mass = m->body_mass;
+    if ((rc = sl_pipe_contacts_check(&c.o, has_force ? t->nplates : 0, out->duration, err)))
+        return rc;
     out->warnings[0] = 0;
     if (t->warnings[0]) /* the reader's: frames missing, plates dropped */
         note(out->warnings, sizeof out->warnings, t->warnings);
@@ -1196,6 +1199,9 @@ int sl_pipeline_analyze_with_static(sl_analysis *out, const sl_trial *t, const s
             status = sl_plate_events(ev, MAX_EVENTS, &ne, &est, raw, n, &ep, evwork, err);
             if (status)
                 goto done;
+            int ufoot[MAX_EVENTS]; /* user contacts replace the events found (contacts.c) */
+            if (c.o.contacts)
+                ne = sl_pipe_contact_force_events(&c.o, pl, fr, n, ev, ufoot, MAX_EVENTS);
             nshort += est.rejected_short;
             nlight += est.rejected_light;
             if (!est.baseline_ok) {
@@ -1218,7 +1224,7 @@ int sl_pipeline_analyze_with_static(sl_analysis *out, const sl_trial *t, const s
                 /* onset refined back to where the force leaves the baseline
                  * (a quarter of the threshold, at most 20 ms back) */
                 size_t on = ev[k].on, lim = (size_t)ceil(0.02 * fr);
-                while (on > 0 && ev[k].on - on < lim && raw[on - 1] > 0.25 * c.o.force_threshold_n)
+                while (!c.o.contacts && on > 0 && ev[k].on - on < lim && raw[on - 1] > 0.25 * c.o.force_threshold_n)
                     on--;
                 s->onset = (double)ev[k].on / fr;
                 double onset_refined = (double)on / fr;
@@ -1252,6 +1258,8 @@ int sl_pipeline_analyze_with_static(sl_analysis *out, const sl_trial *t, const s
                         cx[b - 1] = tmp;
                     }
                 s->cop_onset = ncx ? cx[ncx / 2] : NAN;
+                if (c.o.contacts)
+                    s->foot = ufoot[k];
                 if (!has_kin) {
                     s->status = SL_STRIKE_NO_KINEMATICS;
                     snprintf(s->reason, sizeof s->reason,
@@ -1283,6 +1291,8 @@ int sl_pipeline_analyze_with_static(sl_analysis *out, const sl_trial *t, const s
                     if (score < best)
                         best = score, bestd = d, s->foot = f;
                 }
+                if (c.o.contacts && ufoot[k] >= 0) /* the user's foot */
+                    s->foot = ufoot[k], bestd = 0;
                 if (s->foot < 0 || bestd > 0.4) {
                     s->foot = -1;
                     s->status = SL_STRIKE_FOOT_UNKNOWN;
@@ -1318,10 +1328,11 @@ int sl_pipeline_analyze_with_static(sl_analysis *out, const sl_trial *t, const s
     if (has_kin) {
         for (int f = 0; f < 2; f++) {
             double on[MAX_EVENTS], off[MAX_EVENTS];
-            int ne = kinematic_events(&c, f, on, off, MAX_EVENTS);
+            int ne = c.o.contacts ? sl_pipe_contact_kin_events(&c.o, f, on, off, MAX_EVENTS)
+                                  : kinematic_events(&c, f, on, off, MAX_EVENTS);
             for (int k = 0; k < ne && ns < MAX_EVENTS; k++) {
                 int dup = 0;
-                for (int q = 0; q < nfm && !dup; q++)
+                for (int q = 0; !c.o.contacts && q < nfm && !dup; q++)
                     dup = fmatched_foot[q] == f && fabs(fmatched_on[q] - on[k]) < 0.12;
                 if (dup)
                     continue;

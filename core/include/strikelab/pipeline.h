@@ -147,6 +147,19 @@ enum sl_kin_event_method {
 /* Which signal found a strike's onset. */
 enum sl_event_source { SL_EV_FORCE = 0, SL_EV_KINEMATIC = 1 };
 
+/* A contact given by the user (curation, core/pipeline/contacts.c): with
+ * sl_pipeline_options.contacts set, the pipeline analyses exactly these
+ * contacts instead of detecting events; each gives one strike (same onset,
+ * in onset order) analysed as a detected one would be: force indices on
+ * its plate between onset and toe-off (baseline-corrected, no onset
+ * refinement), the COP at onset, the pre-impact state at onset. */
+typedef struct sl_user_contact {
+    int foot;       /* SL_FOOT_LEFT / SL_FOOT_RIGHT; -1: from the COP (plate contacts only) */
+    int plate;      /* 0-based plate index; -1: not on a plate (kinematic, foot needed) */
+    double onset;   /* s from the trial's first sample */
+    double toe_off; /* s, NaN: unknown (no force indices) */
+} sl_user_contact;
+
 typedef struct sl_pipeline_options {
     double kin_cutoff_hz;     /* 10: Butterworth cut-off for points */
     double force_cutoff_hz;   /* 50: Butterworth cut-off for forces; 0 = no filter */
@@ -188,6 +201,9 @@ typedef struct sl_pipeline_options {
     int analyse_walking;      /* 0: a trial classified as walking (sl_analysis.gait) is
                                  stored and flagged, its strikes SL_STRIKE_WALKING without
                                  impact or model indicators; 1: analysed as running */
+    const sl_user_contact *contacts; /* NULL: events detected; else analyse exactly these
+                                 ncontacts (borrowed: valid during the call only) */
+    int ncontacts;
 } sl_pipeline_options;
 
 void sl_pipeline_options_default(sl_pipeline_options *opt);

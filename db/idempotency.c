@@ -1,0 +1,69 @@
+/* idempotency.c: the first answer to a POST sent with an Idempotency-Key,
+ * kept 24 hours, so a client that retries (a lost answer, a double click)
+ * gets that answer again instead of a second upload or a second trial. */
+#include <string.h>
+
+#include "db_internal.h"
+
+int sl_db_idem_get(sl_db *db, int64_t user_id, const char *key, int64_t now,
+                   int (*cb)(void *ctx, const sl_db_idem *r), void *ctx, int *found,
+                   sl_error *err) {
+    static const char prune[] = "DELETE FROM idempotency WHERE created < ?1";
+    static const char sql[] =
+        "SELECT status, method, path, body_sha256, type, location, body FROM idempotency"
+        " WHERE user_id = ?1 AND key = ?2 AND created >= ?3";
+    *found = 0;
+    sqlite3_stmt *st;
+    SL_STMT_OR_RETURN(st, db, prune, err);
+    int rc = sqlite3_bind_int64(st, 1, now - SL_DB_IDEM_TTL_S);
+    SL_BIND_CHECK(rc, st, db, err);
+    int ret = sl_db_exec_stmt(db, st, "pruning idempotency keys", err);
+    if (ret != SL_OK)
+        return ret;
+    SL_STMT_OR_RETURN(st, db, sql, err);
+    rc = sqlite3_bind_int64(st, 1, user_id);
+    SL_BIND(rc, sl_db_bind_text(st, 2, key));
+    SL_BIND(rc, sqlite3_bind_int64(st, 3, now - SL_DB_IDEM_TTL_S));
+    SL_BIND_CHECK(rc, st, db, err);
+    rc = sqlite3_step(st);
+    if (rc == SQLITE_ROW) {
+        sl_db_idem r;
+        r.status = sqlite3_column_int(st, 0);
+        r.method = sl_db_col_text(st, 1);
+        r.path = sl_db_col_text(st, 2);
+        r.body_sha256 = sl_db_col_text(st, 3);
+        r.type = sl_db_col_text(st, 4);
+        r.location = sl_db_col_text(st, 5);
+        r.body = sqlite3_column_blob(st, 6);
+        r.len = (size_t)sqlite3_column_bytes(st, 6);
+        if (!r.body)
+            r.body = "";
+        *found = 1;
+        ret = cb ? cb(ctx, &r) : SL_OK;
+    } else if (rc != SQLITE_DONE) {
+        ret = sl_db_fail(db, rc, "reading an idempotency key", err);
+    }
+    sl_db_done(st);
+    return ret;
+}
+
+int sl_db_idem_put(sl_db *db, int64_t user_id, const char *key, int64_t now, const sl_db_idem *r,
+                   sl_error *err) {
+    static const char sql[] =
+        "INSERT OR IGNORE INTO idempotency (user_id, key, method, path, body_sha256, status,"
+        " type, location, body, created) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)";
+    sqlite3_stmt *st;
+    SL_STMT_OR_RETURN(st, db, sql, err);
+    int rc = sqlite3_bind_int64(st, 1, user_id);
+    SL_BIND(rc, sl_db_bind_text(st, 2, key));
+    SL_BIND(rc, sl_db_bind_text(st, 3, r->method));
+    SL_BIND(rc, sl_db_bind_text(st, 4, r->path));
+    SL_BIND(rc, sl_db_bind_text(st, 5, r->body_sha256));
+    SL_BIND(rc, sqlite3_bind_int(st, 6, r->status));
+    SL_BIND(rc, sl_db_bind_text(st, 7, r->type));
+    SL_BIND(rc, sl_db_bind_text(st, 8, r->location));
+    SL_BIND(rc, sqlite3_bind_blob(st, 9, r->len ? r->body : "", (int)r->len, SQLITE_TRANSIENT));
+    SL_BIND(rc, sqlite3_bind_int64(st, 10, now));
+    SL_BIND_CHECK(rc, st, db, err);
+    return sl_db_exec_stmt(db, st, "storing an idempotent answer", err);
+}
