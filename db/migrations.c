@@ -203,7 +203,9 @@ static const char *const migrations[] = {
     " created INTEGER NOT NULL," /* unix s */
     " PRIMARY KEY (user_id, key)) WITHOUT ROWID;"
     "CREATE INDEX idempotency_created ON idempotency(created);"
-    "CREATE INDEX trial_files_sha256 ON trial_files(sha256);",
+    "CREATE INDEX trial_files_sha256 ON trial_files(sha256);"
+    /* 1: the strike's events were given by a user edit (move, add) */
+    "ALTER TABLE strikes ADD COLUMN edited INTEGER NOT NULL DEFAULT 0 CHECK (edited IN (0, 1));",
 };
 
 #define NMIGRATION ((int)(sizeof migrations / sizeof migrations[0]))

@@ -301,6 +301,7 @@ typedef struct sl_db_strike {
     double fit_rms_mm;
     sl_db_indicators ind[SL_DB_NVARIANT]; /* pipeline.h variant order */
     /* editable */
+    int edited; /* the events (onset, toe-off, plate) were given by a user edit */
     int excluded;
     const char *label; /* NULL: none, else RFS MFS FFS */
     /* output only */

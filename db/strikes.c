@@ -91,9 +91,9 @@ int sl_db_strike_add(sl_db *db, int64_t trial_id, const sl_db_strike *s, int64_t
         "INSERT INTO strikes (trial_id, status, reason, foot, event_source, plate, onset,"
         " onset_frame, pre_impact_time, toe_off, stance_time, si, si_source, pattern, cop_onset,"
         " has_force, has_transient, body_weight_n, F_imp, t_imp, loading_rate, avg_loading_rate,"
-        " active_peak, t_active, impulse_y, points_present, state, fit_rms_mm, excluded, label, id)"
+        " active_peak, t_active, impulse_y, points_present, state, fit_rms_mm, excluded, label, id, edited)"
         " VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17,"
-        " ?18, ?19, ?20, ?21, ?22, ?23, ?24, ?25, ?26, ?27, ?28, ?29, ?30, ?31)";
+        " ?18, ?19, ?20, ?21, ?22, ?23, ?24, ?25, ?26, ?27, ?28, ?29, ?30, ?31, ?32)";
     if (!isfinite(s->onset))
         return sl_error_set(err, SL_EINVAL, "onset", "strike onset is not a number");
     int64_t new_id = s->id;
@@ -144,6 +144,7 @@ int sl_db_strike_add(sl_db *db, int64_t trial_id, const sl_db_strike *s, int64_t
     SL_BIND(rc, sqlite3_bind_int(st, 29, s->excluded ? 1 : 0));
     SL_BIND(rc, sl_db_bind_text_or_null(st, 30, s->label));
     SL_BIND(rc, sqlite3_bind_int64(st, 31, new_id));
+    SL_BIND(rc, sqlite3_bind_int(st, 32, s->edited ? 1 : 0));
     if (rc != SQLITE_OK) {
         sl_db_done(st);
         return sl_db_fail(db, rc, "binding a strike", err);
@@ -178,7 +179,7 @@ int sl_db_strike_delete_trial(sl_db *db, int64_t trial_id, sl_error *err) {
     " k.pattern, k.cop_onset, k.has_force, k.has_transient, k.body_weight_n, k.F_imp,"             \
     " k.t_imp, k.loading_rate, k.avg_loading_rate, k.active_peak, k.t_active, k.impulse_y,"        \
     " k.points_present, k.fit_rms_mm, k.excluded, k.label, t.subject_id, s.code,"                  \
-    " t.condition, t.created, coalesce(k.label, k.pattern), k.state"
+    " t.condition, t.created, coalesce(k.label, k.pattern), k.state, k.edited"
 #define STRIKE_JOIN " JOIN trials t ON t.id = k.trial_id JOIN subjects s ON s.id = t.subject_id"
 #define STRIKE_SELECT STRIKE_COLS " FROM strikes k" STRIKE_JOIN
 
@@ -353,6 +354,7 @@ static int each_row(sl_db *db, sqlite3_stmt *st, int want_ind, sl_db_strike_cb c
             memcpy(s.velocities, state + 2 * SL_NPOINT, sizeof s.velocities);
             s.has_state = 1;
         }
+        s.edited = sqlite3_column_int(st, 36);
         for (int v = 0; v < SL_DB_NVARIANT; v++)
             s.ind[v].reason = "";
         if (want_ind && (ret = read_indicators(db, &s, reasons, err)) != SL_OK)

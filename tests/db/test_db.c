@@ -112,6 +112,9 @@ static void test_migrations(void **state) {
                                   "DROP TABLE uploads; DROP TABLE login_failures;"
                                   "ALTER TABLE tokens DROP COLUMN expires;"
                                   "ALTER TABLE trials DROP COLUMN kind;"
+                                  "DROP TABLE strike_ids; DROP TABLE strike_edits;"
+                                  "DROP TABLE idempotency; DROP INDEX trial_files_sha256;"
+                                  "ALTER TABLE strikes DROP COLUMN edited;"
                                   "PRAGMA user_version = 1;",
                                   NULL, NULL, NULL),
                      SQLITE_OK);
@@ -477,6 +480,122 @@ static void test_strikes(void **state) {
     assert_int_equal(sl_db_check(f->db, &err), SL_OK);
 }
 
+typedef struct {
+    int n;
+    int64_t ids[8];
+    int actions[8];
+    int matched[8];
+} edits_seen;
+
+static int edit_cb(void *ctx, const sl_db_edit *e) {
+    edits_seen *x = ctx;
+    if (x->n < 8) {
+        x->ids[x->n] = e->id;
+        x->actions[x->n] = e->action;
+        x->matched[x->n] = e->matched;
+    }
+    x->n++;
+    return 0;
+}
+
+static int count_where(void *ctx, const sl_db_file_where *w) {
+    (void)w;
+    ++*(int *)ctx;
+    return 0;
+}
+
+static int idem_cb(void *ctx, const sl_db_idem *r) {
+    *(int *)ctx = r->status;
+    return 0;
+}
+
+/* Issue 11: strike ids are never reused (not even the highest one after
+ * it is deleted), a strike found again keeps its id, edits are stored in
+ * order and marked, idempotent answers expire after 24 h, a subject goes
+ * with its trials only when asked. */
+static void test_curation(void **state) {
+    fixture *f = *state;
+    sl_error err;
+    int64_t subj = subject(f->db, "CUR-1");
+    int64_t t = trial(f->db, subj, "c");
+    sl_db_strike s = a_strike(0, 0.2, "RFS");
+    int64_t a = 0, b = 0, c = 0;
+    assert_int_equal(sl_db_strike_add(f->db, t, &s, &a, &err), SL_OK);
+    assert_int_equal(sl_db_strike_add(f->db, t, &s, &b, &err), SL_OK);
+    assert_true(b > a);
+    assert_int_equal(sl_db_strike_delete_trial(f->db, t, &err), SL_OK);
+    assert_int_equal(sl_db_strike_add(f->db, t, &s, &c, &err), SL_OK);
+    assert_true(c > b); /* b was the highest and is gone: not given again */
+    s.id = a;           /* found again by a re-analysis: keeps its id */
+    int64_t again = 0;
+    assert_int_equal(sl_db_strike_add(f->db, t, &s, &again, &err), SL_OK);
+    assert_int_equal(again, a);
+    s.id = c + 1000; /* never given: refused */
+    assert_int_equal(sl_db_strike_add(f->db, t, &s, NULL, &err), SL_EINVAL);
+    s.id = 0;
+    /* edits, in order */
+    sl_db_edit e;
+    memset(&e, 0, sizeof e);
+    e.action = SL_DB_EDIT_EXCLUDE;
+    e.foot = 0;
+    e.onset = 1.0;
+    e.excluded = 1;
+    e.new_onset = e.new_toe_off = NAN;
+    int64_t e1 = 0, e2 = 0;
+    assert_int_equal(sl_db_edit_add(f->db, t, 0, &e, &e1, &err), SL_OK);
+    e.action = SL_DB_EDIT_ADD;
+    e.onset = NAN;
+    e.new_onset = 2.0;
+    e.set_plate = 1;
+    e.new_plate = 0;
+    assert_int_equal(sl_db_edit_add(f->db, t, 0, &e, &e2, &err), SL_OK);
+    e.action = SL_DB_EDIT_MOVE;
+    assert_int_equal(sl_db_edit_add(f->db, t, 0, &e, NULL, &err), SL_EINVAL); /* no onset */
+    assert_string_equal(err.field, "onset");
+    assert_int_equal(sl_db_edit_mark(f->db, e2, 0, "no strike there", &err), SL_OK);
+    edits_seen seen = {0};
+    assert_int_equal(sl_db_edit_list(f->db, t, edit_cb, &seen, &err), SL_OK);
+    assert_int_equal(seen.n, 2);
+    assert_int_equal(seen.ids[0], e1);
+    assert_int_equal(seen.actions[1], SL_DB_EDIT_ADD);
+    assert_int_equal(seen.matched[0], 1);
+    assert_int_equal(seen.matched[1], 0);
+    assert_int_equal(sl_db_edit_delete(f->db, t, e1, &err), SL_OK);
+    assert_int_equal(sl_db_edit_delete(f->db, t, e1, &err), SL_ENOTFOUND);
+    /* files by SHA-256 */
+    char sha[65];
+    assert_int_equal(sl_db_file_add(f->db, t, "a.csv", "xyz", 3, NULL, sha, &err), SL_OK);
+    int nwhere = 0;
+    assert_int_equal(sl_db_file_find_sha256(f->db, sha, 10, count_where, &nwhere, &err), SL_OK);
+    assert_int_equal(nwhere, 1);
+    /* idempotent answers */
+    sl_db_idem r = {201, "POST", "/api/v1/subjects", "abc", "application/json", "", "{}", 2};
+    int found = 0, status = 0;
+    assert_int_equal(sl_db_idem_put(f->db, 0, "k1", 1000, &r, &err), SL_OK);
+    assert_int_equal(sl_db_idem_get(f->db, 0, "k1", 1000 + 60, idem_cb, &status, &found, &err),
+                     SL_OK);
+    assert_int_equal(found, 1);
+    assert_int_equal(status, 201);
+    assert_int_equal(sl_db_idem_get(f->db, 7, "k1", 1000 + 60, idem_cb, &status, &found, &err),
+                     SL_OK);
+    assert_int_equal(found, 0); /* another user's key */
+    assert_int_equal(
+        sl_db_idem_get(f->db, 0, "k1", 1000 + SL_DB_IDEM_TTL_S + 1, idem_cb, &status, &found, &err),
+        SL_OK);
+    assert_int_equal(found, 0); /* expired */
+    /* a subject with trials: refused, or gone with them when asked */
+    assert_int_equal(sl_db_subject_delete(f->db, subj, &err), SL_DB_ECONFLICT);
+    int64_t ntrials = 0;
+    assert_int_equal(sl_db_begin(f->db, &err), SL_OK);
+    assert_int_equal(sl_db_subject_delete_cascade(f->db, subj, &ntrials, &err), SL_OK);
+    assert_int_equal(sl_db_commit(f->db, &err), SL_OK);
+    assert_int_equal(ntrials, 1);
+    seen.n = 0;
+    assert_int_equal(sl_db_edit_list(f->db, t, edit_cb, &seen, &err), SL_OK);
+    assert_int_equal(seen.n, 0);
+    assert_int_equal(sl_db_check(f->db, &err), SL_OK);
+}
+
 static void test_rollback_stores_nothing(void **state) {
     fixture *f = *state;
     sl_error err;
@@ -608,6 +727,7 @@ int main(void) {
         cmocka_unit_test_setup_teardown(test_uploads, setup, teardown),
         cmocka_unit_test_setup_teardown(test_login_throttle, setup, teardown),
         cmocka_unit_test_setup_teardown(test_strikes, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_curation, setup, teardown),
         cmocka_unit_test_setup_teardown(test_rollback_stores_nothing, setup, teardown),
         cmocka_unit_test_setup_teardown(test_users_sessions_tokens, setup, teardown),
         cmocka_unit_test_setup_teardown(test_anthropometrics, setup, teardown),
