@@ -275,10 +275,40 @@ int sl_http_analyse_trial(sl_db *db, int64_t trial_id, sl_error *err);
  * t[], fy[], fx[]} (N; fx empty if the progression axis is unknown).
  * SL_ENOTFOUND if the trial has no plate data. */
 int sl_http_trial_forces(sl_db *db, int64_t trial_id, cJSON **out, sl_error *err);
+/* The same, with how many of the trial's edits could not be applied
+ * (unmatched may be NULL). */
+int sl_http_analyse_trial_report(sl_db *db, int64_t trial_id, int *unmatched, sl_error *err);
+/* A pipeline strike as a db row (strings borrowed from s). */
+void sl_http_to_db_strike(sl_db_strike *d, const sl_strike *s);
+
+/* ---- curation (http_curation.c) --------------------------------------------- */
+
+#define SL_HTTP_MATCH_S 0.030 /* s: an edit's strike is found within the nearer of
+                                 this and half its stance */
+/* The matching tolerance (s) of a strike with these events. */
+double sl_http_match_tolerance(double onset, double toe_off);
+/* Replay the trial's edits on the analysis a (of trial t, static trial st,
+ * model m, options opt) and store the strikes (replacing the trial's old
+ * ones; strikes found again keep their ids). *nstored: strikes stored;
+ * *unmatched: edits not applied (kept, marked, with a note). */
+int sl_http_curate_store(sl_db *db, int64_t trial_id, const sl_analysis *a, const sl_trial *t,
+                         const sl_trial *st, const sl_model *m, const sl_pipeline_options *opt,
+                         int *nstored, int *unmatched, sl_error *err);
+cJSON *sl_http_edit_json(const sl_db_edit *e);
+/* {trial, strikes, edits, unmatched_edits} of an analysed trial (http_trials.c). */
+cJSON *sl_http_analysed_reply(sl_db *db, int64_t trial_id, sl_error *err);
+/* Files stored with this SHA-256 other than skip_file: [{file_id, trial_id,
+ * subject_id, subject_code, name, created}] (http_trials.c). */
+cJSON *sl_http_file_copies(sl_db *db, const char *sha256, int64_t skip_file, sl_error *err);
+
 /* Version string of the pipeline stored with results. */
 const char *sl_http_pipeline_version(void);
 /* Load the demo subject and trials (synthetic runner) into an empty database. */
 int sl_http_demo_load(sl_db *db, sl_error *err);
+
+/* Run the route's handler; a POST with an Idempotency-Key answers the
+ * first answer of that key again (http_idem.c). */
+void sl_http_call_route(sl_http_req *req);
 
 /* ---- handlers (one file per resource) ------------------------------------- */
 int sl_http_health(sl_http_req *req);
@@ -317,6 +347,10 @@ int sl_http_reanalyse_all(sl_http_req *req);
 int sl_http_strikes_list(sl_http_req *req);
 int sl_http_strikes_get(sl_http_req *req);
 int sl_http_strikes_patch(sl_http_req *req);
+int sl_http_edits_list(sl_http_req *req);
+int sl_http_edits_create(sl_http_req *req);
+int sl_http_edits_delete(sl_http_req *req);
+int sl_http_files_find(sl_http_req *req);
 int sl_http_export_strikes(sl_http_req *req);
 int sl_http_analysis_sweep(sl_http_req *req);
 int sl_http_analysis_models(sl_http_req *req);

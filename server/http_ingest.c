@@ -64,7 +64,7 @@ static int get_info(void *ctx, const sl_db_trial *t) {
     return 0;
 }
 
-static void to_db_strike(sl_db_strike *d, const sl_strike *s) {
+void sl_http_to_db_strike(sl_db_strike *d, const sl_strike *s) {
     memset(d, 0, sizeof *d);
     d->status = s->status;
     d->reason = s->reason;
@@ -306,6 +306,12 @@ static int store_static(sl_db *db, int64_t trial_id, const sl_trial *t, const sl
 }
 
 int sl_http_analyse_trial(sl_db *db, int64_t trial_id, sl_error *err) {
+    return sl_http_analyse_trial_report(db, trial_id, NULL, err);
+}
+
+int sl_http_analyse_trial_report(sl_db *db, int64_t trial_id, int *unmatched, sl_error *err) {
+    if (unmatched)
+        *unmatched = 0;
     trial_info ti;
     memset(&ti, 0, sizeof ti);
     int ret = sl_db_trial_get(db, trial_id, get_info, &ti, err);
@@ -359,20 +365,23 @@ int sl_http_analyse_trial(sl_db *db, int64_t trial_id, sl_error *err) {
                 snprintf(err->field, sizeof err->field, "%s", "body");
         }
     }
-    if (ret == SL_OK)
+    int nstored = 0;
+    if (ret == SL_OK && c->n == 0)
         ret = sl_db_strike_delete_trial(db, trial_id, err);
-    for (int i = 0; ret == SL_OK && c->n > 0 && i < a.nstrikes; i++) {
-        sl_db_strike s;
-        to_db_strike(&s, &a.strikes[i]);
-        ret = sl_db_strike_add(db, trial_id, &s, NULL, err);
+    else if (ret == SL_OK) { /* the lab's edits replayed (http_curation.c) */
+        sl_pipeline_options opt;
+        sl_pipeline_options_default(&opt);
+        opt = a.options;
+        ret = sl_http_curate_store(db, trial_id, &a, &c->trial[0], sc->id ? &sc->trial : NULL,
+                                   &model, &opt, &nstored, unmatched, err);
     }
     if (ret == SL_OK) {
         char *params = c->n ? params_json(&a, sc) : NULL,
              *quality = c->n ? quality_json(&a) : NULL;
-        const char *status = c->n == 0 ? "pending" : a.nstrikes ? "analysed" : "no_strikes";
+        const char *status = c->n == 0 ? "pending" : nstored ? "analysed" : "no_strikes";
         const char *reason = c->n == 0       ? "no files yet"
                              : a.warnings[0] ? a.warnings
-                             : a.nstrikes    ? ""
+                             : nstored       ? ""
                                              : "no strike found in the recording";
         ret =
             sl_db_trial_set_result(db, trial_id, status, reason,

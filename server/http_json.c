@@ -309,6 +309,8 @@ void sl_http_strike_write(sl_http_text *t, const sl_db_strike *s, int with_state
         PUT_LIT(t, "null");
     KEY(t, "excluded");
     put_lit(t, s->excluded ? "true" : "false");
+    KEY(t, "edited");
+    put_lit(t, s->edited ? "true" : "false");
     PUT_LIT(t, ",\"force\":{\"F_imp\":");
     put_num(t, s->has_force ? s->F_imp : NAN);
     KV_NUM(t, "t_imp", s->has_force ? s->t_imp : NAN);

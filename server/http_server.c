@@ -347,7 +347,7 @@ static void *worker_main(void *arg) {
         if (staging)
             stage_part(r);
         else if (take_db(r) == 0)
-            r->route->fn(r);
+            sl_http_call_route(r);
         put_db(r); /* give the connection back before the response goes out */
         atomic_fetch_sub(&srv->busy, 1);
         r->job = SL_HTTP_JOB_ROUTE;
@@ -829,7 +829,7 @@ static enum MHD_Result run_handler(sl_http_server *srv, sl_http_req *r) {
         return MHD_YES;
     }
     if (!needs_db(r->route) || take_db(r) == 0)
-        r->route->fn(r);
+        sl_http_call_route(r);
     r->state = 2;
     return send_response(r);
 }

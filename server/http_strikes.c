@@ -66,27 +66,7 @@ int sl_http_strikes_get(sl_http_req *req) {
     return sl_http_json(req, 200, o);
 }
 
-int sl_http_strikes_patch(sl_http_req *req) {
-    cJSON *root;
-    sl_error err;
-    int excluded, set_label;
-    const char *label;
-    if (sl_http_json_parse(&root, req->body, req->len, &err) ||
-        sl_http_body_strike_patch(root, &excluded, &set_label, &label, &err)) {
-        cJSON_Delete(root);
-        return sl_http_fail(req, &err);
-    }
-    sl_db *db = sl_http_db(req);
-    char detail[64];
-    snprintf(detail, sizeof detail, "excluded=%d label=%s", excluded,
-             set_label ? (label ? label : "null") : "-");
-    int ret = sl_db_strike_patch(db, req->id[0], excluded, set_label, label, &err);
-    cJSON_Delete(root);
-    if (ret != SL_OK)
-        return sl_http_fail(req, &err);
-    sl_db_audit(db, req->user.id, "update", "strike", req->id[0], detail, NULL);
-    return sl_http_strikes_get(req);
-}
+/* PATCH /strikes/{id}: http_edits.c (the change is also an edit). */
 
 /* ---- CSV ------------------------------------------------------------------ */
 

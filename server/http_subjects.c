@@ -100,9 +100,33 @@ int sl_http_subjects_patch(sl_http_req *req) {
 int sl_http_subjects_delete(sl_http_req *req) {
     sl_error err;
     sl_db *db = sl_http_db(req);
-    if (sl_db_subject_delete(db, req->id[0], &err) != SL_OK)
+    const char *cascade = sl_http_query(req, "cascade");
+    if (cascade && strcmp(cascade, "true") && strcmp(cascade, "false"))
+        return sl_http_error(req, 400, "invalid", "cascade", "cascade must be true or false");
+    int all = cascade && !strcmp(cascade, "true");
+    /* cascade=true: the subject with its trials (files, strikes, edits), one
+     * transaction with its audit row; without it a subject with trials is 409 */
+    int64_t ntrials = 0;
+    char detail[64] = "";
+    int ret = sl_db_begin(db, &err);
+    if (ret == SL_OK)
+        ret = all ? sl_db_subject_delete_cascade(db, req->id[0], &ntrials, &err)
+                  : sl_db_subject_delete(db, req->id[0], &err);
+    if (ret == SL_DB_ECONFLICT)
+        snprintf(err.message, sizeof err.message,
+                 "subject %lld has trials: delete them first, or delete the subject with them "
+                 "(?cascade=true)",
+                 (long long)req->id[0]);
+    if (all)
+        snprintf(detail, sizeof detail, "with %lld trials", (long long)ntrials);
+    if (ret == SL_OK)
+        ret = sl_db_audit(db, req->user.id, "delete", "subject", req->id[0], detail, &err);
+    if (ret == SL_OK)
+        ret = sl_db_commit(db, &err);
+    if (ret != SL_OK) {
+        sl_db_rollback(db);
         return sl_http_fail(req, &err);
-    sl_db_audit(db, req->user.id, "delete", "subject", req->id[0], NULL, NULL);
+    }
     return sl_http_no_content(req);
 }
 

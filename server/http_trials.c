@@ -183,9 +183,18 @@ int sl_http_trials_patch(sl_http_req *req) {
 int sl_http_trials_delete(sl_http_req *req) {
     sl_error err;
     sl_db *db = sl_http_db(req);
-    if (sl_db_trial_delete(db, req->id[0], &err) != SL_OK)
+    /* the trial, its files, strikes and edits, and the audit row: together */
+    int ret = sl_db_begin(db, &err);
+    if (ret == SL_OK)
+        ret = sl_db_trial_delete(db, req->id[0], &err);
+    if (ret == SL_OK)
+        ret = sl_db_audit(db, req->user.id, "delete", "trial", req->id[0], NULL, &err);
+    if (ret == SL_OK)
+        ret = sl_db_commit(db, &err);
+    if (ret != SL_OK) {
+        sl_db_rollback(db);
         return sl_http_fail(req, &err);
-    sl_db_audit(db, req->user.id, "delete", "trial", req->id[0], NULL, NULL);
+    }
     return sl_http_no_content(req);
 }
 
@@ -246,7 +255,15 @@ static int add_strike(void *ctx, const sl_db_strike *s) {
     return 0;
 }
 
-static cJSON *analysed_reply(sl_db *db, int64_t trial_id, sl_error *err) {
+static int add_edit(void *ctx, const sl_db_edit *e) {
+    cJSON *a = ctx;
+    cJSON_AddItemToArray(a, sl_http_edit_json(e));
+    return 0;
+}
+
+/* The trial, its strikes, and its edits with what the last analysis made
+ * of each (unmatched_edits: how many it could not apply). */
+cJSON *sl_http_analysed_reply(sl_db *db, int64_t trial_id, sl_error *err) {
     cJSON *o = cJSON_CreateObject();
     cJSON *t = trial_with_files(db, trial_id, err);
     if (!t) {
@@ -260,10 +277,16 @@ static cJSON *analysed_reply(sl_db *db, int64_t trial_id, sl_error *err) {
     f.trial_id = trial_id;
     f.excluded = 2;
     f.sort = "onset";
-    if (sl_db_strike_list(db, &f, NULL, add_strike, &sc, err) != SL_OK) {
+    cJSON *edits = cJSON_AddArrayToObject(o, "edits");
+    if (sl_db_strike_list(db, &f, NULL, add_strike, &sc, err) != SL_OK ||
+        sl_db_edit_list(db, trial_id, add_edit, edits, err) != SL_OK) {
         cJSON_Delete(o);
         return NULL;
     }
+    int unmatched = 0;
+    for (cJSON *e = edits->child; e; e = e->next)
+        unmatched += cJSON_IsFalse(cJSON_GetObjectItemCaseSensitive(e, "matched"));
+    cJSON_AddNumberToObject(o, "unmatched_edits", unmatched);
     return o;
 }
 
@@ -394,10 +417,14 @@ int sl_http_files_upload(sl_http_req *req) {
         sl_db_rollback(db); /* a staging row left is discarded when the request ends */
         return sl_http_fail(req, &err);
     }
-    cJSON *o = analysed_reply(db, req->id[0], &err);
+    cJSON *o = sl_http_analysed_reply(db, req->id[0], &err);
     cJSON *file = NULL;
     if (o && sl_db_file_get(db, req->id[0], fid, one_file, &file, &err) == SL_OK)
         cJSON_AddItemToObject(o, "file", file);
+    /* the same bytes stored before (other trials, other names): said, not refused */
+    cJSON *copies = o ? sl_http_file_copies(db, sha_stored, fid, &err) : NULL;
+    if (o)
+        cJSON_AddItemToObject(o, "duplicates", copies ? copies : cJSON_CreateArray());
     snprintf(req->resp.location, sizeof req->resp.location, "/api/v1/trials/%lld/files/%lld",
              (long long)req->id[0], (long long)fid);
     return o ? sl_http_json(req, 201, o) : sl_http_fail(req, &err);
@@ -450,7 +477,7 @@ int sl_http_trials_reanalyse(sl_http_req *req) {
         sl_db_rollback(db);
         return sl_http_fail(req, &err);
     }
-    cJSON *o = analysed_reply(db, req->id[0], &err);
+    cJSON *o = sl_http_analysed_reply(db, req->id[0], &err);
     return o ? sl_http_json(req, 200, o) : sl_http_fail(req, &err);
 }
 
@@ -458,17 +485,24 @@ int sl_http_reanalyse_all(sl_http_req *req) {
     sl_db *db = sl_http_db(req);
     sl_error err;
     int64_t ids[256];
-    int n = 0, done = 0, failed = 0;
+    int n = 0, done = 0, failed = 0, unmatched = 0;
+    cJSON *with_unmatched = cJSON_CreateArray();
     /* one trial per transaction; failures are recorded on the trial */
-    if (sl_db_trial_outdated(db, sl_http_pipeline_version(), ids, 256, &n, &err) != SL_OK)
+    if (sl_db_trial_outdated(db, sl_http_pipeline_version(), ids, 256, &n, &err) != SL_OK) {
+        cJSON_Delete(with_unmatched);
         return sl_http_fail(req, &err);
+    }
     for (int i = 0; i < n; i++) {
         sl_error e;
-        int ret = sl_db_begin(db, &e);
+        int ret = sl_db_begin(db, &e), um = 0;
         if (ret == SL_OK)
-            ret = sl_http_analyse_trial(db, ids[i], &e);
+            ret = sl_http_analyse_trial_report(db, ids[i], &um, &e);
         if (ret == SL_OK)
             ret = sl_db_commit(db, &e);
+        if (ret == SL_OK && um) {
+            unmatched += um;
+            cJSON_AddItemToArray(with_unmatched, cJSON_CreateNumber((double)ids[i]));
+        }
         if (ret != SL_OK) {
             sl_db_rollback(db);
             failed++;
@@ -483,5 +517,63 @@ int sl_http_reanalyse_all(sl_http_req *req) {
     cJSON_AddNumberToObject(o, "reanalysed", done);
     cJSON_AddNumberToObject(o, "failed", failed);
     cJSON_AddStringToObject(o, "pipeline_version", sl_http_pipeline_version());
+    /* edits that no strike of the new analysis matched: kept, listed per trial */
+    cJSON_AddNumberToObject(o, "unmatched_edits", unmatched);
+    cJSON_AddItemToObject(o, "trials_with_unmatched_edits", with_unmatched);
+    return sl_http_json(req, 200, o);
+}
+
+/* ---- where a file is already stored (GET /files?sha256=) ------------------ */
+
+typedef struct {
+    cJSON *items;
+    int64_t skip_file;
+} where_ctx;
+
+static int add_where(void *ctx, const sl_db_file_where *w) {
+    where_ctx *c = ctx;
+    if (w->file_id == c->skip_file)
+        return 0;
+    cJSON *o = cJSON_CreateObject();
+    cJSON_AddNumberToObject(o, "file_id", (double)w->file_id);
+    cJSON_AddNumberToObject(o, "trial_id", (double)w->trial_id);
+    cJSON_AddNumberToObject(o, "subject_id", (double)w->subject_id);
+    cJSON_AddStringToObject(o, "subject_code", w->subject_code);
+    cJSON_AddStringToObject(o, "name", w->name);
+    cJSON_AddStringToObject(o, "created", w->created);
+    cJSON_AddItemToArray(c->items, o);
+    return 0;
+}
+
+static int valid_sha256(const char *s) {
+    if (!s || strlen(s) != 64)
+        return 0;
+    for (int i = 0; i < 64; i++)
+        if (!isxdigit((unsigned char)s[i]) || isupper((unsigned char)s[i]))
+            return 0;
+    return 1;
+}
+
+/* The copies of a file already stored: [] if none (at most 20). */
+cJSON *sl_http_file_copies(sl_db *db, const char *sha256, int64_t skip_file, sl_error *err) {
+    where_ctx c = {cJSON_CreateArray(), skip_file};
+    if (sl_db_file_find_sha256(db, sha256, 21, add_where, &c, err) != SL_OK) {
+        cJSON_Delete(c.items);
+        return NULL;
+    }
+    return c.items;
+}
+
+int sl_http_files_find(sl_http_req *req) {
+    const char *sha = sl_http_query(req, "sha256");
+    if (!valid_sha256(sha))
+        return sl_http_error(req, 400, "invalid", "sha256",
+                             "give sha256: the file's SHA-256 as 64 lower-case hex digits");
+    sl_error err;
+    cJSON *items = sl_http_file_copies(sl_http_db(req), sha, 0, &err);
+    if (!items)
+        return sl_http_fail(req, &err);
+    cJSON *o = cJSON_CreateObject();
+    cJSON_AddItemToObject(o, "items", items);
     return sl_http_json(req, 200, o);
 }
