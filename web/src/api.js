@@ -33,8 +33,11 @@ function qs(params) {
   return s ? '?' + s : '';
 }
 
-async function request(method, path, { body, raw, contentType, params, signal } = {}) {
+async function request(method, path, { body, raw, contentType, params, signal, idempotencyKey } = {}) {
   const headers = { Accept: 'application/json' };
+  // a POST sent again with the same key (a retry, a double click) gets the
+  // first answer and changes nothing (server: http_idem.c)
+  if (idempotencyKey) headers['Idempotency-Key'] = idempotencyKey;
   if (csrf && UNSAFE.has(method)) headers['X-CSRF-Token'] = csrf;
   let payload;
   if (raw !== undefined) {
@@ -77,11 +80,12 @@ function settle(status, statusText, type, text) {
 // POST a File as the raw body with upload progress: onProgress(sent, total)
 // while the bytes go out, then onProgress(total, total, true) when all are
 // sent and the server is storing and analysing.
-function uploadWithProgress(path, params, file, signal, onProgress) {
+function uploadWithProgress(path, params, file, signal, onProgress, idempotencyKey) {
   return new Promise((resolve, reject) => {
     const xhr = new XMLHttpRequest();
     xhr.open('POST', BASE + path + qs(params));
     xhr.setRequestHeader('Accept', 'application/json');
+    if (idempotencyKey) xhr.setRequestHeader('Idempotency-Key', idempotencyKey);
     xhr.setRequestHeader('Content-Type', 'application/octet-stream');
     if (csrf) xhr.setRequestHeader('X-CSRF-Token', csrf);
     xhr.upload.onprogress = (e) => { if (e.lengthComputable) onProgress(e.loaded, e.total, false); };
@@ -135,7 +139,8 @@ export const listSubjects = async (params) => items(await request('GET', '/subje
 export const getSubject = (id) => request('GET', `/subjects/${enc(id)}`);
 export const createSubject = (s) => request('POST', '/subjects', { body: s });
 export const updateSubject = (id, s) => request('PATCH', `/subjects/${enc(id)}`, { body: s });
-export const deleteSubject = (id) => request('DELETE', `/subjects/${enc(id)}`);
+// cascade: the subject's trials (files, strikes, edits) go too
+export const deleteSubject = (id, { cascade } = {}) => request('DELETE', `/subjects/${enc(id)}`, { params: cascade ? { cascade: 'true' } : undefined });
 export const getAnthropometrics = (id) => request('GET', `/subjects/${enc(id)}/anthropometrics`);
 // body: {source: 'default' | 'scaled' | 'entered', segments?}
 export const putAnthropometrics = (id, a) => request('PUT', `/subjects/${enc(id)}/anthropometrics`, { body: a });
@@ -143,18 +148,20 @@ export const putAnthropometrics = (id, a) => request('PUT', `/subjects/${enc(id)
 /* ---- trials, files, strikes --------------------------------------------- */
 export const listTrials = async (filter) => items(await request('GET', '/trials', { params: { limit: 1000, ...filter } }));
 export const getTrial = (id) => request('GET', `/trials/${enc(id)}`);
-export const createTrial = (t) => request('POST', '/trials', { body: t });
+export const createTrial = (t, { idempotencyKey } = {}) => request('POST', '/trials', { body: t, idempotencyKey });
 export const updateTrial = (id, t) => request('PATCH', `/trials/${enc(id)}`, { body: t });
 export const deleteTrial = (id) => request('DELETE', `/trials/${enc(id)}`);
 // one file per request, the raw bytes (a File) as the body, its name in the
 // URL; the server stores it and runs the pipeline before answering
 // {trial, file, strikes}. With onProgress, the bytes sent are reported.
-export const uploadFile = (trialId, file, { signal, onProgress } = {}) =>
+export const uploadFile = (trialId, file, { signal, onProgress, idempotencyKey } = {}) =>
   onProgress
-    ? uploadWithProgress(`/trials/${enc(trialId)}/files`, { name: file.name }, file, signal, onProgress)
+    ? uploadWithProgress(`/trials/${enc(trialId)}/files`, { name: file.name }, file, signal, onProgress, idempotencyKey)
     : request('POST', `/trials/${enc(trialId)}/files`, {
-      raw: file, params: { name: file.name }, signal, contentType: 'application/octet-stream',
+      raw: file, params: { name: file.name }, signal, contentType: 'application/octet-stream', idempotencyKey,
     });
+// where a file with this SHA-256 (hex) is already stored: [{file_id, trial_id, subject_code, name, ...}]
+export const findFiles = async (sha256) => items(await request('GET', '/files', { params: { sha256 } }));
 export const reanalyseTrial = (id) => request('POST', `/trials/${enc(id)}/reanalyse`);
 export const fileUrl = (trialId, fileId) => `${BASE}/trials/${enc(trialId)}/files/${enc(fileId)}`;
 export const getFileText = (trialId, fileId) => request('GET', `/trials/${enc(trialId)}/files/${enc(fileId)}`);
@@ -176,6 +183,12 @@ export async function listStrikes(filter = {}) {
 export const getStrike = (id) => request('GET', `/strikes/${enc(id)}`);
 // {excluded: bool} or {label: 'RFS' | 'MFS' | 'FFS' | null}
 export const updateStrike = (id, s) => request('PATCH', `/strikes/${enc(id)}`, { body: s });
+// event edits, replayed on every re-analysis: {action: 'move', strike_id, onset?, toe_off?, plate?},
+// {action: 'delete', strike_id}, {action: 'add', foot, onset, toe_off, plate}; the answer is
+// the re-analysed trial {trial, strikes, edits, unmatched_edits}
+export const listEdits = async (trialId) => items(await request('GET', `/trials/${enc(trialId)}/edits`));
+export const createEdit = (trialId, e) => request('POST', `/trials/${enc(trialId)}/edits`, { body: e });
+export const deleteEdit = (trialId, editId) => request('DELETE', `/trials/${enc(trialId)}/edits/${enc(editId)}`);
 export const strikesCsvUrl = (filter) => `${BASE}/export/strikes.csv${qs(filter)}`;
 
 /* ---- analyses (filter: same keys as GET /strikes) ------------------------ */

@@ -30,7 +30,16 @@ function parseHash() {
 }
 
 let generation = 0;
+let lastRoute = '#/';
 async function route() {
+  // the skip link's #main (a click without script, or typed): focus the
+  // content and keep the page, never route to "main"
+  if (location.hash === '#main') {
+    history.replaceState(null, '', lastRoute);
+    document.getElementById('main').focus();
+    return;
+  }
+  lastRoute = location.hash || '#/';
   const { page, params } = parseHash();
   const view = ROUTES[page];
   const main = document.getElementById('main');
@@ -83,4 +92,11 @@ async function refreshWho() {
 }
 
 window.addEventListener('hashchange', route);
+// the skip link focuses the main element without changing the hash
+document.querySelector('a.skip')?.addEventListener('click', (e) => {
+  e.preventDefault();
+  const main = document.getElementById('main');
+  main.focus();
+  main.scrollIntoView({ block: 'start' });
+});
 refreshWho().finally(route);

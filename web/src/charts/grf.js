@@ -30,7 +30,7 @@ function decimate(t, y, t0, t1, buckets) {
   return out;
 }
 
-export function grfPlot({ width, height, forces, bodyWeight, strikes = [], domain }) {
+export function grfPlot({ width, height, forces, bodyWeight, strikes = [], domain, pending }) {
   const t = forces.t;
   const t0 = domain ? domain[0] : t[0], t1 = domain ? domain[1] : t[t.length - 1];
   const bw = bodyWeight > 0 ? bodyWeight : 1;
@@ -51,6 +51,11 @@ export function grfPlot({ width, height, forces, bodyWeight, strikes = [], domai
       { x: 't_imp', y: 'F_imp', text: (s) => `F_imp ${s.F_imp.toFixed(2)}`, dy: -12, fontSize: 10, ariaLabel: () => 'F_imp-label' }),
     Plot.text(inView, { x: 'onset', frameAnchor: 'top', dy: 3, text: (s) => s.label || '', fontSize: 10, textAnchor: 'start', dx: 3, ariaLabel: () => 'strike-label' }),
   ];
+  // events being edited (trial page): the new onset and toe-off
+  if (pending) {
+    const ev = [['onset', pending.onset, '#CC0000'], ['toe-off', pending.toe_off, '#7A3DB8']].filter(([, v]) => Number.isFinite(v));
+    marks.push(Plot.ruleX(ev, { x: (d) => d[1], stroke: (d) => d[2], strokeWidth: 2, ariaLabel: (d) => 'edit-' + d[0], title: (d) => `new ${d[0]} ${d[1].toFixed(4)} s` }));
+  }
   const svg = Plot.plot({
     width, height, marginTop: 30, marginLeft: 52, marginBottom: 40,
     style: { fontSize: '12px' },

@@ -47,7 +47,9 @@ function subjectForm(subject, onSave, onDelete) {
   h('div.form', rows),
   h('div.row', h('button.primary', { type: 'submit' }, subject.id ? 'Save' : 'Create'),
     onDelete ? h('button.danger', { type: 'button', on: { click: async () => {
-      if (!confirm(`Delete subject ${subject.code}?`)) return;
+      const n = subject.trials || 0;
+      // a subject with trials goes only with them, after saying so (DELETE ?cascade=true)
+      if (!confirm(n ? `Delete subject ${subject.code} AND its ${n} trial${n === 1 ? '' : 's'} with their files, strikes and edits? This cannot be undone.` : `Delete subject ${subject.code}?`)) return;
       try { await onDelete(); } catch (err) { msg.replaceChildren(errorBox(err, 'not deleted')); }
     } } }, 'Delete') : null),
   msg);
@@ -88,7 +90,8 @@ export async function render(main, params) {
     toast('saved');
     render(main, params);
   }, async () => {
-    await api.deleteSubject(subject.id);
+    await api.deleteSubject(subject.id, { cascade: (subject.trials || 0) > 0 });
+    toast(`subject ${subject.code} deleted`);
     location.hash = '#/subjects';
   }));
   right.append(await anthropometricsPanel(subject));

@@ -2,7 +2,10 @@
 // horizontal, body weights) with each strike's onset, F_imp at t_imp and
 // the loading-rate window; the stick figure at each strike's pre-impact
 // instant with the contact point Q and v_Q; the quality figures; the
-// indicators per model variant; exclude or relabel a strike.
+// indicators per model variant; exclude or relabel a strike; correct a
+// strike's events on the GRF (click to set onset / toe-off, move its plate,
+// delete a false strike, add a missed one: stored as edits, replayed on
+// every re-analysis); edit or delete the trial.
 import * as api from '../api.js';
 import { h, fmt, toast } from '../dom.js';
 import { dataTable } from '../table.js';
@@ -88,9 +91,19 @@ export async function render(main, params) {
     h('dt', 'strikes'), h('dd', `${strikes.length} (${strikes.filter((s) => s.excluded).length} excluded)`),
     h('dt', 'files'), h('dd', (trial.files || []).map((f) => h('span', h('a', { href: api.fileUrl(trial.id, f.id), download: f.name }, f.name), ` ${(f.size / 1024).toFixed(0)} kB `))),
     h('dt', 'notes'), h('dd', trial.notes || '–')),
-  h('div.row', h('button', { type: 'button', on: { click: async () => {
-    try { await api.reanalyseTrial(trial.id); toast('re-analysed'); render(main, params); } catch (e) { toast(e.message); }
-  } } }, 'Re-analyse'), h('a.button', { href: api.strikesCsvUrl({ trial_id: trial.id, excluded: 'all' }) }, 'Strikes CSV (server)')));
+  h('div.row', h('button#trial-reanalyse', { type: 'button', on: { click: async () => {
+    try {
+      const r = await api.reanalyseTrial(trial.id);
+      toast(r && r.unmatched_edits ? `re-analysed: ${r.unmatched_edits} edit(s) found no strike (kept, listed below)` : 're-analysed; edits kept');
+      render(main, params);
+    } catch (e) { toast(e.message); }
+  } } }, 'Re-analyse'), h('a.button', { href: api.strikesCsvUrl({ trial_id: trial.id, excluded: 'all' }) }, 'Strikes CSV (server)'),
+  h('button.danger#trial-delete', { type: 'button', on: { click: async () => {
+    const nf = (trial.files || []).length;
+    if (!confirm(`Delete trial ${trial.id} with its ${nf} file${nf === 1 ? '' : 's'} and ${strikes.length} strike${strikes.length === 1 ? '' : 's'} (and the edits made to them)? This cannot be undone.`)) return;
+    try { await api.deleteTrial(trial.id); toast(`trial ${trial.id} deleted`); location.hash = '#/trials'; } catch (e) { toast(e.message); }
+  } } }, 'Delete trial')),
+  await trialForm(trial, main, params));
 
   // GRF
   const grf = chart({ title: 'Ground reaction force', name: `trial-${trial.id}-grf` });
@@ -100,6 +113,7 @@ export async function render(main, params) {
   grf.message('loading forces…');
   grfZoom.message(' ');
   const { forces, source } = await loadForces(trial);
+  let pendingOf = null;
   const marks = strikes.filter((s) => !s.excluded).map((s) => {
     const f = s.force || {};
     const [lr_t0, lr_t1] = loadingWindow(forces, s, bw);
@@ -112,9 +126,16 @@ export async function render(main, params) {
       const s = marks.find((m) => String(m.id) === zoomSel.value) || marks[0];
       if (!s) return grfZoom.message('no strike');
       const span = Number.isFinite(s.stance) ? s.stance : 0.3;
-      grfZoom.update((w, ht) => grfPlot({ width: w, height: ht, forces, bodyWeight: bw, strikes: [s], domain: [s.onset - 0.03, s.onset + span * 1.1] }));
+      const p = pendingOf ? pendingOf() : null;
+      const end = Math.max(s.onset + span * 1.1, p && Number.isFinite(p.toe_off) ? p.toe_off + 0.02 : -Infinity);
+      grfZoom.update((w, ht) => grfPlot({ width: w, height: ht, forces, bodyWeight: bw, strikes: [s], domain: [Math.min(s.onset, p && Number.isFinite(p.onset) ? p.onset : Infinity) - 0.03, end], pending: p }),
+        'Click the plot to set the new onset or toe-off of this strike (see "Correct the events" below).');
     };
-    zoomSel.addEventListener('change', drawZoom);
+    zoomSel.addEventListener('change', () => { editor.select(); drawZoom(); });
+    const editor = eventEditor({ trial, strikes, forces, main, params, redraw: () => drawZoom(), zoomSel, zoomEl: grfZoom.el });
+    pendingOf = editor.pending;
+    grfZoom.el.after(editor.el);
+    editor.select();
     drawZoom();
   } else {
     const why = !forces ? 'no force series: this server version does not serve GET /trials/{id}/forces, and the trial has no force CSV' : 'unknown body mass';
@@ -141,6 +162,7 @@ export async function render(main, params) {
       { key: 'loading_rate', label: 'γ (BW/s)', num: true, cell: (s) => h('span', fmt(s.force && s.force.loading_rate, 4)), csv: (s) => s.force && s.force.loading_rate },
       { key: 'stance_time', label: 'stance (s)', num: true, cell: (s) => h('span', fmt(s.force && s.force.stance_time, 4)), csv: (s) => s.force && s.force.stance_time },
       { key: 'fit_rms_mm', label: 'fit RMS (mm)', num: true },
+      { key: 'edited', label: 'events', cell: (s) => h('span', { title: s.edited ? 'onset / toe-off / plate set by an edit' : '' }, s.edited ? 'edited' : 'found'), csv: (s) => (s.edited ? 'edited' : 'found') },
       { key: 'status', label: 'status', cell: (s) => h('span', { title: s.reason || '' }, (s.status || (hasInd(s) ? 'ok' : 'no indicators')).replace(/_/g, ' ')), csv: (s) => s.status },
       { key: 'reason', label: 'reason', wrap: true, cell: (s) => h('span.muted', s.reason || ''), csv: (s) => s.reason },
       { key: 'excluded', label: 'excluded', cell: (s) => h('input', { type: 'checkbox', checked: !!s.excluded, 'aria-label': `exclude strike ${s.n}`, on: { change: async (e) => {
@@ -149,6 +171,7 @@ export async function render(main, params) {
     ],
   });
   main.append(h('h2', 'Strikes and quality'), strikeTable.el);
+  main.append(await editsPanel(trial, main, params));
 
   // the trial's quality figures (kinematic fit residual per point, gaps),
   // where the server reports them (trial.quality, the pipeline's record)
@@ -209,4 +232,160 @@ export async function render(main, params) {
       c.el.querySelector('.note').append(h('a', { href: `#/whatif?strike=${s.id}` }, 'what if…'));
     }).catch((e) => c.message(e.message, 'error'));
   }
+}
+
+/** The trial's metadata form (PATCH /trials/{id}), saved after a confirmation. */
+async function trialForm(trial, main, params) {
+  let subjects = [];
+  try { subjects = await api.listSubjects(); } catch { /* the current one only */ }
+  if (!subjects.some((x) => x.id === trial.subject_id)) subjects.push({ id: trial.subject_id, code: trial.subject_code || `subject ${trial.subject_id}` });
+  const subj = h('select#te-subject', subjects.map((x) => h('option', { value: x.id, selected: x.id === trial.subject_id }, x.code)));
+  const condition = h('select#te-condition', ['overground', 'treadmill'].map((c) => h('option', { value: c, selected: trial.condition === c }, c)));
+  const belt = h('input#te-belt', { type: 'number', step: 0.01, min: 0, max: 15, value: trial.belt_speed ?? '' });
+  const footwear = h('input#te-footwear', { value: trial.footwear || '' });
+  const pattern = h('select#te-pattern', [['', 'from the force plate'], ['RFS', 'RFS'], ['MFS', 'MFS'], ['FFS', 'FFS']].map(([v, l]) => h('option', { value: v, selected: (trial.pattern || '') === v }, l)));
+  const tags = h('input#te-tags', { value: (trial.tags || []).join(', ') });
+  const notes = h('textarea#te-notes', { rows: 2 }, trial.notes || '');
+  const kind = h('select#te-kind', [['running', 'running'], ['static', 'static calibration']].map(([v, l]) => h('option', { value: v, selected: (trial.kind || 'running') === v }, l)));
+  const msg = h('div.msg');
+  const form = h('form.form#trial-edit', { on: { submit: async (e) => {
+    e.preventDefault();
+    const body = {
+      subject_id: +subj.value, condition: condition.value, belt_speed: condition.value === 'treadmill' && belt.value !== '' ? +belt.value : null,
+      footwear: footwear.value, pattern: pattern.value, tags: tags.value.split(',').map((t) => t.trim()).filter(Boolean), notes: notes.value, kind: kind.value,
+    };
+    const moved = body.subject_id !== trial.subject_id, kinded = body.kind !== (trial.kind || 'running');
+    if (!confirm(`Save the changes to trial ${trial.id}?${moved ? ' It moves to another subject.' : ''}${kinded ? ` It becomes a ${body.kind} trial.` : ''}${moved || kinded ? ' Re-analyse it afterwards to use them.' : ''}`)) return;
+    try {
+      await api.updateTrial(trial.id, body);
+      toast(`trial ${trial.id} saved`);
+      render(main, params);
+    } catch (err) { msg.replaceChildren(errorBox(err, 'not saved')); }
+  } } },
+  h('label', { for: 'te-subject' }, 'subject'), subj, h('label', { for: 'te-condition' }, 'condition'), condition,
+  h('label', { for: 'te-belt' }, 'belt speed (m/s)'), belt, h('label', { for: 'te-footwear' }, 'footwear'), footwear,
+  h('label', { for: 'te-pattern' }, 'pattern label'), pattern, h('label', { for: 'te-tags' }, 'tags'), tags,
+  h('label', { for: 'te-notes' }, 'notes'), notes, h('label', { for: 'te-kind' }, 'kind'), kind,
+  h('span'), h('div.row', h('button.primary#te-save', { type: 'submit' }, 'Save trial')), msg);
+  return h('details.card#trial-edit-box', h('summary', 'Edit trial'), form);
+}
+
+/** Correct the events of the strike chosen in the zoom: click the plot to
+ *  set the onset or toe-off (or type them), move it to another plate, delete
+ *  it, or add a missed strike. Each is an edit (POST /trials/{id}/edits): the
+ *  server stores and audits it and re-analyses the trial with every edit. */
+function eventEditor({ trial, strikes, forces, main, params, redraw, zoomSel, zoomEl }) {
+  const plotOf = () => zoomEl.querySelector('svg');
+  const nplates = (trial.quality && trial.quality.nplates) || 0;
+  const num = (id, label) => h('input#' + id, { type: 'number', step: 0.001, min: 0, 'aria-label': label });
+  const onset = num('ev-onset', 'new onset (s)'), toe = num('ev-toe', 'new toe-off (s)');
+  const plate = h('select#ev-plate', { 'aria-label': 'plate' }, h('option', { value: '-1' }, 'no plate'), Array.from({ length: nplates }, (_, i) => h('option', { value: String(i) }, `plate ${i + 1}`)));
+  const foot = h('select#ev-foot', { 'aria-label': 'foot of an added strike' }, h('option', { value: 'left' }, 'left'), h('option', { value: 'right' }, 'right'));
+  const mode = h('select#ev-mode', { 'aria-label': 'a click on the plot sets' }, h('option', { value: 'onset' }, 'onset'), h('option', { value: 'toe_off' }, 'toe-off'));
+  const msg = h('div.msg#ev-msg', { 'aria-live': 'polite' });
+  const cur = () => strikes.find((x) => String(x.id) === zoomSel.value);
+  const toeOf = (s) => (s && s.force && Number.isFinite(s.force.stance_time) ? s.onset + s.force.stance_time : NaN);
+  const val = (el) => (el.value === '' ? NaN : +el.value);
+  function select() {
+    const s = cur();
+    if (!s) return;
+    onset.value = s.onset.toFixed(4);
+    const t = toeOf(s);
+    toe.value = Number.isFinite(t) ? t.toFixed(4) : '';
+    plate.value = String(s.plate ?? -1);
+    if (s.foot === 'left' || s.foot === 'right') foot.value = s.foot;
+    msg.replaceChildren();
+  }
+  for (const el of [onset, toe]) el.addEventListener('input', () => redraw());
+  async function send(body, what) {
+    msg.replaceChildren(h('span.muted', `${what}… (the trial is re-analysed)`));
+    try {
+      const r = await api.createEdit(trial.id, body);
+      toast(`${what}: done, ${r.strikes.length} strikes`);
+      render(main, params);
+    } catch (e) { msg.replaceChildren(errorBox(e, `${what}: not done`)); }
+  }
+  // a click on the zoomed GRF sets the chosen event at the time under the pointer
+  const hook = () => {
+    const svg = plotOf();
+    if (!svg || svg.dataset.editable) return;
+    svg.dataset.editable = '1';
+    svg.style.cursor = 'crosshair';
+    svg.addEventListener('click', (e) => {
+      const x = svg.scale && svg.scale('x');
+      if (!x || !x.invert) return;
+      const r = svg.getBoundingClientRect();
+      const px = (e.clientX - r.left) * ((+svg.getAttribute('width') || r.width) / r.width);
+      const t = x.invert(px);
+      if (!Number.isFinite(t) || t < 0) return;
+      (mode.value === 'onset' ? onset : toe).value = t.toFixed(4);
+      if (mode.value === 'onset') mode.value = 'toe_off';
+      redraw();
+    });
+  };
+  new MutationObserver(hook).observe(zoomEl, { childList: true, subtree: true });
+  const el = h('section.card#event-editor', h('h3', 'Correct the events'),
+    h('p.muted', 'Choose the strike above, click the plot to set its onset, then its toe-off (or type them), and save; or delete a false strike, or add a missed one with these events. Every change is kept as an edit and applied again whenever the trial is re-analysed.'),
+    forces ? null : h('p.muted', 'No force series: type the times.'),
+    h('div.row', h('label', 'a click sets ', mode), h('label', 'onset (s) ', onset), h('label', 'toe-off (s) ', toe), h('label', 'plate ', plate)),
+    h('div.row',
+      h('button.primary#ev-save', { type: 'button', on: { click: () => {
+        const s = cur();
+        if (!s) return;
+        const body = { action: 'move', strike_id: s.id };
+        if (Math.abs(val(onset) - s.onset) > 1e-6) body.onset = val(onset);
+        const t = val(toe);
+        if (Number.isFinite(t) && !(Math.abs(t - toeOf(s)) < 1e-6)) body.toe_off = t;
+        if (+plate.value !== (s.plate ?? -1)) body.plate = +plate.value;
+        if (Object.keys(body).length === 2) { msg.replaceChildren(h('span.muted', 'nothing changed')); return; }
+        send(body, `strike ${s.n}: new events`);
+      } } }, 'Save events'),
+      h('button.danger#ev-delete', { type: 'button', on: { click: () => {
+        const s = cur();
+        if (!s || !confirm(`Delete strike ${s.n} (${s.foot}, ${fmt(s.onset, 4)} s) as a false strike? It can be brought back by undoing the edit.`)) return;
+        send({ action: 'delete', strike_id: s.id }, `strike ${s.n} deleted`);
+      } } }, 'Delete strike'),
+      h('label', 'foot ', foot),
+      h('button#ev-add', { type: 'button', on: { click: () => {
+        const body = { action: 'add', foot: foot.value, onset: val(onset), toe_off: Number.isFinite(val(toe)) ? val(toe) : null, plate: +plate.value };
+        send(body, 'strike added');
+      } } }, 'Add strike with these events')),
+    msg);
+  return { el, select, pending: () => ({ onset: val(onset), toe_off: val(toe) }) };
+}
+
+/** The trial's edits, what the last analysis made of each, and undo. */
+async function editsPanel(trial, main, params) {
+  let edits = [];
+  try { edits = await api.listEdits(trial.id); } catch { /* an older server */ }
+  const unmatched = edits.filter((e) => !e.matched).length;
+  const describe = (e) => {
+    if (e.action === 'exclude') return e.excluded ? 'excluded' : 'included';
+    if (e.action === 'label') return `label ${e.label || 'removed'}`;
+    if (e.action === 'delete') return 'deleted (false strike)';
+    const parts = [];
+    if (Number.isFinite(e.new_onset)) parts.push(`onset ${fmt(e.new_onset, 4)} s`);
+    if (Number.isFinite(e.new_toe_off)) parts.push(`toe-off ${fmt(e.new_toe_off, 4)} s`);
+    if (e.new_plate !== null && e.new_plate !== undefined) parts.push(e.new_plate < 0 ? 'no plate' : `plate ${e.new_plate + 1}`);
+    return `${e.action === 'add' ? 'added' : 'moved'}: ${parts.join(', ')}`;
+  };
+  const table = dataTable({
+    title: 'Edits', name: `trial-${trial.id}-edits`, rows: edits, empty: 'No edits: the strikes are as the analysis found them.',
+    rowAttrs: (e) => ({ class: e.matched ? null : 'unmatched', dataset: { edit: e.id } }),
+    columns: [
+      { key: 'id', label: 'edit', num: true, fmt: (v) => v },
+      { key: 'foot', label: 'foot' }, { key: 'onset', label: 'strike onset (s)', num: true },
+      { key: 'action', label: 'change', cell: (e) => h('span', describe(e)), csv: (e) => describe(e) },
+      { key: 'matched', label: 'applied', cell: (e) => h('span', { class: e.matched ? 'okmsg' : 'error' }, e.matched ? 'yes' : 'no'), csv: (e) => (e.matched ? 1 : 0) },
+      { key: 'note', label: 'note', wrap: true, cell: (e) => h('span.muted', e.note || '') },
+      { key: 'user', label: 'by', fmt: (v) => v || '–' }, { key: 'created', label: 'when', fmt: (v) => (v ? String(v).replace('T', ' ').slice(0, 16) : '') },
+      { key: 'undo', label: '', cell: (e) => h('button.small', { type: 'button', 'aria-label': `undo edit ${e.id}`, on: { click: async () => {
+        if (!confirm(`Undo edit ${e.id} (${describe(e)})? The trial is re-analysed without it.`)) return;
+        try { await api.deleteEdit(trial.id, e.id); toast(`edit ${e.id} undone`); render(main, params); } catch (err) { toast(err.message); }
+      } } }, 'undo'), csv: () => '' },
+    ],
+  });
+  return h('section#edits', h('h2', 'Edits of the lab'),
+    unmatched ? h('p.error#edits-unmatched', `${unmatched} edit${unmatched === 1 ? '' : 's'} found no strike in the last analysis: kept, not applied (undo them, or edit the strike again).`) : null,
+    table.el);
 }

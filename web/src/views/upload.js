@@ -1,7 +1,11 @@
 // views/upload.js: the Upload page. Drop one or more files (C3D, TRC + MOT,
 // CSV) with the trial's metadata. Each C3D becomes its own trial; the other
-// files of a drop form one trial together (a .trc with its .mot, a
-// kinematics CSV with its force CSV). Files go one per request as the raw
+// files are paired by name stem (pairFiles: Run_3.trc with Run_3_grf.mot,
+// suffixes like _grf, _forces, _markers stripped), each pair its own trial.
+// A file whose SHA-256 is already stored is shown with where (trial,
+// subject), to skip (the default) or keep. After a batch the files that were
+// stored leave the list, so a new choice or a second press never sends them
+// again; every POST carries an Idempotency-Key. Files go one per request as the raw
 // body (api.uploadFile); each file's bar shows the bytes sent, then
 // "analysing" while the server stores and analyses it, then its result; the
 // overall bar counts bytes sent. Errors name the file and the server's message.
@@ -9,6 +13,51 @@ import * as api from '../api.js';
 import { h, errorBox } from '../dom.js';
 
 const EXT = /\.(c3d|trc|mot|sto|csv|txt)$/i;
+const SUFFIX = /[ _.-](grf|grfs|force|forces|forceplate|forceplates|fp|plates?|analog|markers?|marker_data|kin|kinematics|trc|mot|points|traj|trajectories)$/i;
+
+/** The stem a file is paired by: the name without its extension and
+ *  without suffixes naming the content (Run_3_grf.mot -> run_3). */
+export function fileStem(name) {
+  let s = name.replace(/\.[^.]+$/, '');
+  for (let i = 0; i < 3 && SUFFIX.test(s); i++) s = s.replace(SUFFIX, '');
+  return s.toLowerCase();
+}
+
+const isKin = (n) => /\.(trc|csv|txt)$/i.test(n) && !/force|grf/i.test(n);
+const isForce = (n) => /\.(mot|sto)$/i.test(n) || (/\.(csv|txt)$/i.test(n) && /force|grf/i.test(n));
+
+/** Trials from a list of names (or {file: {name}} rows, via key): each C3D
+ *  alone; the others grouped by stem; what is left alone, one kinematics
+ *  and one force file, form one trial (the old behaviour for two files of
+ *  unrelated names). Returns arrays of the items, in drop order. */
+export function pairFiles(list, key = (x) => x) {
+  const c3d = list.filter((x) => /\.c3d$/i.test(key(x))).map((x) => [x]);
+  const byStem = new Map();
+  for (const x of list) {
+    if (/\.c3d$/i.test(key(x))) continue;
+    const st = fileStem(key(x));
+    if (!byStem.has(st)) byStem.set(st, []);
+    byStem.get(st).push(x);
+  }
+  const groups = [...byStem.values()];
+  const single = groups.filter((g) => g.length === 1);
+  const kin = single.filter((g) => isKin(key(g[0]))), force = single.filter((g) => isForce(key(g[0])));
+  if (kin.length === 1 && force.length === 1) {
+    kin[0].push(force[0][0]);
+    groups.splice(groups.indexOf(force[0]), 1);
+  }
+  return [...c3d, ...groups];
+}
+
+const newKey = () => (globalThis.crypto && crypto.randomUUID ? crypto.randomUUID() : `${Date.now()}-${Math.random().toString(16).slice(2)}`);
+
+/** SHA-256 of a File as hex, or null where the browser has no WebCrypto
+ *  (plain http to another host than localhost). */
+async function sha256(file) {
+  if (!globalThis.crypto || !crypto.subtle) return null;
+  const d = await crypto.subtle.digest('SHA-256', await file.arrayBuffer());
+  return [...new Uint8Array(d)].map((b) => b.toString(16).padStart(2, '0')).join('');
+}
 const mb = (n) => (n < 1048576 ? (n / 1024).toFixed(n < 10240 ? 1 : 0) + ' kB' : (n / 1048576).toFixed(1) + ' MB');
 
 export async function render(main) {
@@ -33,26 +82,43 @@ export async function render(main) {
   const go = h('button.primary#up-go', { type: 'button', disabled: true }, 'Upload and analyse');
   const result = h('div#up-result', { 'aria-live': 'polite' });
   let files = [];
+  let busy = false;
 
   function addFiles(list) {
     for (const f of list) {
       if (files.some((x) => x.file.name === f.name)) continue;
-      const row = { file: f, status: h('span.muted', EXT.test(f.name) ? 'ready' : 'unknown type'), bar: h('progress', { max: 1, value: 0, 'aria-label': `progress of ${f.name}` }), msg: h('div.msg') };
+      const row = { file: f, key: newKey(), skip: false, status: h('span.muted', EXT.test(f.name) ? 'ready' : 'unknown type'), bar: h('progress', { max: 1, value: 0, 'aria-label': `progress of ${f.name}` }), msg: h('div.msg'), dup: h('div.dup') };
       files.push(row);
+      checkDuplicate(row);
     }
     drawList();
   }
+  // a file already stored (same SHA-256): where, and skip (default) or keep
+  async function checkDuplicate(row) {
+    let copies = [];
+    try {
+      const sha = await sha256(row.file);
+      if (!sha) return;
+      row.sha256 = sha;
+      copies = await api.findFiles(sha);
+    } catch { return; /* the upload answer says it too */ }
+    if (!copies.length || !files.includes(row)) return;
+    row.skip = true;
+    const where = copies.slice(0, 3).map((c) => h('a', { href: `#/trial/${c.trial_id}` }, `trial ${c.trial_id} (subject ${c.subject_code}, ${c.name})`));
+    const choice = h('select', { 'aria-label': `${row.file.name}: skip or keep`, on: { change: (e) => { row.skip = e.target.value === 'skip'; drawList(); } } },
+      h('option', { value: 'skip', selected: true }, 'skip it'), h('option', { value: 'keep' }, 'upload it again'));
+    row.dup.replaceChildren(h('span.warn', 'already stored: '), ...where.flatMap((a, i) => (i ? [', ', a] : [a])), copies.length > 3 ? ` and ${copies.length - 3} more` : '', ' · ', choice);
+    drawList();
+  }
   function groups() {
-    const c3d = files.filter((f) => /\.c3d$/i.test(f.file.name)).map((f) => [f]);
-    const rest = files.filter((f) => !/\.c3d$/i.test(f.file.name));
-    return rest.length ? [...c3d, rest] : c3d;
+    return pairFiles(files, (f) => f.file.name);
   }
   function drawList() {
     listEl.replaceChildren(...groups().flatMap((g, i) => [
       h('li', h('strong', `trial ${i + 1}: ${g.map((f) => f.file.name).join(' + ')}`)),
-      ...g.map((f) => h('li', { dataset: { file: f.file.name } }, h('span', f.file.name + ' · ' + mb(f.file.size)), f.bar, f.status, f.msg)),
+      ...g.map((f) => h('li', { dataset: { file: f.file.name }, class: f.skip ? 'skipped' : null }, h('span', f.file.name + ' · ' + mb(f.file.size)), f.bar, f.status, f.dup, f.msg)),
     ]));
-    go.disabled = !files.length || !subjects.length;
+    go.disabled = busy || !files.some((f) => !f.skip) || !subjects.length;
   }
   drop.addEventListener('click', (e) => { if (e.target !== fileInput) fileInput.click(); });
   drop.addEventListener('keydown', (e) => { if (e.key === 'Enter' || e.key === ' ') { e.preventDefault(); fileInput.click(); } });
@@ -63,9 +129,12 @@ export async function render(main) {
   const clear = h('button', { type: 'button', on: { click: () => { files = []; drawList(); result.replaceChildren(); overall.value = 0; overallText.textContent = ' '; } } }, 'Clear');
 
   go.addEventListener('click', async () => {
+    if (busy) return;
+    busy = true;
     go.disabled = true;
     result.replaceChildren();
-    const total = files.reduce((a, f) => a + f.file.size, 0) || 1;
+    const batch = groups().map((g) => g.filter((f) => !f.skip)).filter((g) => g.length);
+    const total = batch.flat().reduce((a, f) => a + f.file.size, 0) || 1;
     let done = 0;
     const meta = {
       subject_id: +subj.value, condition: condition.value,
@@ -74,10 +143,11 @@ export async function render(main) {
       tags: tags.value.split(',').map((t) => t.trim()).filter(Boolean), notes: notes.value,
     };
     const made = [];
-    for (const g of groups()) {
+    for (const g of batch) {
       let trial;
       try {
-        trial = await api.createTrial(meta);
+        // one key per group and subject: a retry of this batch makes no second trial
+        trial = await api.createTrial(meta, { idempotencyKey: `trial-${meta.subject_id}-${g.map((f) => f.key).join('-')}`.slice(0, 200) });
       } catch (e) {
         for (const f of g) { f.status.textContent = 'not sent'; f.status.className = 'error'; f.msg.replaceChildren(errorBox(e, `${f.file.name}: the trial could not be created`)); }
         continue;
@@ -100,8 +170,9 @@ export async function render(main) {
           overallText.textContent = `${mb(before + sent)} of ${mb(total)}`;
         };
         try {
-          last = await api.uploadFile(trial.id, f.file, { onProgress: progress });
+          last = await api.uploadFile(trial.id, f.file, { onProgress: progress, idempotencyKey: `file-${trial.id}-${f.key}` });
           stored++;
+          f.stored = true;
           f.bar.value = 1;
           f.status.textContent = `stored · ${last.trial ? last.trial.status : 'ok'}`;
           f.status.className = 'okmsg';
@@ -123,16 +194,21 @@ export async function render(main) {
         made.push({ trial: null, files: g.map((f) => f.file.name) });
         continue;
       }
-      made.push({ trial, last, failed });
+      made.push({ trial, last, failed, names: g.filter((f) => f.stored).map((f) => f.file.name), dups: last && last.duplicates });
     }
-    result.replaceChildren(h('h2', 'Result'), h('ul', made.map(({ trial, last, failed, files: names }) => {
-      if (!trial) return h('li.error', `${names.join(' + ')}: nothing stored (see the error above)`);
+    // the stored files (and the skipped ones) leave the list: choosing new
+    // files or pressing Upload again never sends them a second time
+    files = files.filter((f) => !f.stored && !f.skip);
+    busy = false;
+    drawList();
+    result.replaceChildren(h('h2', 'Result'), h('ul', made.map(({ trial, last, failed, files: notStored, names }) => {
+      if (!trial) return h('li.error', `${notStored.join(' + ')}: nothing stored (see the error above)`);
       const t = (last && last.trial) || trial;
       const n = last && last.strikes ? last.strikes.length : t.strikes || 0;
       return h('li', { dataset: { trial: t.id } }, h('a', { href: `#/trial/${t.id}` }, `trial ${t.id}`),
-        `: ${t.status || 'pending'}, ${n} strike${n === 1 ? '' : 's'}`, t.reason ? ` (${t.reason})` : '', failed ? ' · some files were rejected' : '');
+        ` (${names.join(' + ')})`,
+        `: ${t.status || 'pending'}, ${n} strike${n === 1 ? '' : 's'}`, t.reason ? ` (${t.reason})` : '', failed ? ' · some files were rejected (still listed above)' : '');
     })));
-    go.disabled = false;
   });
 
   if (!subjects.length) main.append(h('p.error', 'Create a subject first: ', h('a', { href: '#/subjects/new' }, 'new subject')));

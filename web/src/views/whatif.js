@@ -81,8 +81,29 @@ export async function render(main, params) {
     for (const s of shown) {
       sourceSel.append(h('option', { value: 'strike:' + s.id }, `strike ${s.id}: ${s.subject_code || ''} trial ${s.trial_id} ${s.foot || ''} ${s.pattern || ''} SI ${fmt(s.si, 2)}`));
     }
-    if (params.strike) { sourceSel.value = 'strike:' + params.strike; loadSource(); }
-  }).catch(() => { /* not logged in or no strikes: examples only */ });
+    if (!params.strike) return;
+    if (shown.some((x) => String(x.id) === String(params.strike))) {
+      sourceSel.value = 'strike:' + params.strike;
+      loadSource();
+    } else {
+      explainUnusable(params.strike);
+    }
+  }).catch(() => { if (params.strike) explainUnusable(params.strike); });
+
+  // #/whatif?strike=ID for a strike this page cannot start from: say why,
+  // and show the built-in example instead
+  async function explainUnusable(id) {
+    let why;
+    try {
+      const s = await api.getStrike(id);
+      const what = s.state && s.state.points ? 'no model indicators' : 'no pre-impact state (points and velocities before the impact)';
+      why = `Strike ${s.id} (trial ${s.trial_id}, ${s.foot}, ${fmt(s.onset, 4)} s) has ${what}: ${(s.status || '').replace(/_/g, ' ')}${s.reason ? ' · ' + s.reason : ''}.`;
+    } catch (e) {
+      why = e.status === 404 ? `There is no strike ${id}.` : `Strike ${id} could not be read: ${e.message}.`;
+    }
+    status.before(h('p.error#whatif-why', { role: 'alert' }, `${why} Showing the built-in example instead.`));
+    loadSource();
+  }
 
   function currentState() {
     const b = state.base;
@@ -201,7 +222,7 @@ export async function render(main, params) {
   sourceSel.addEventListener('change', loadSource);
 
   async function loadSource() {
-    const [kind, id] = sourceSel.value.split(':');
+    const [kind, id] = (sourceSel.value || 'example:RFS').split(':');
     try {
       if (kind === 'example') state.base = exampleState(id);
       else state.base = await strikeState(id);
