@@ -261,7 +261,9 @@ await step('upload real C3D', async () => {
 
 await step('trial page', async () => {
   if (!synthTrialId) return skip('trial page', 'no synthetic trial');
-  const strikes = (await api('GET', `/strikes?trial_id=${synthTrialId}`)).json.items;
+  // in onset order, as the page shows them (ids are kept across re-analyses, so
+  // the strikes of a trial analysed again after its second file are not in id order)
+  const strikes = (await api('GET', `/strikes?trial_id=${synthTrialId}&sort=onset`)).json.items;
   await open(`#/trial/${synthTrialId}`, 'trial');
   await shot('trial');
   if (!check('the synthetic trial has strikes to show', strikes.length > 0, (await api('GET', `/trials/${synthTrialId}`)).json.reason)) return;
@@ -439,6 +441,143 @@ await step('what-if page', async () => {
   await page.waitForTimeout(600);
   check('what-if: a joint slider on a state with missing points still evaluates', /evaluated/.test(await page.textContent('#whatif-status')) && (await kpi('Tc')) > 0);
   await shot('whatif-real');
+});
+
+// issue 11: the lab's work in the browser (open mode)
+await step('curation', async () => {
+  const dialogs = [];
+  const onDialog = (d) => { dialogs.push(d.message()); d.accept(); };
+  page.on('dialog', onDialog);
+  try {
+    // the skip link focuses <main> and keeps the page
+    await open('#/trials', 'trials');
+    await page.focus('a.skip');
+    await page.keyboard.press('Enter');
+    await page.waitForTimeout(300);
+    check('skip link focuses the main element', await page.evaluate(() => document.activeElement && document.activeElement.id === 'main'));
+    check('skip link keeps the page (no "Not found")', page.url().endsWith('#/trials') && !(await page.isVisible('h1:text("Not found")')), page.url());
+    await page.goto(BASE + '/#main');
+    await page.waitForTimeout(500);
+    check('#main typed in the address bar is not a page', !(await page.isVisible('h1:text("Not found")')));
+
+    // what-if for a strike with no pre-impact state: says why
+    const fo = (await api('POST', '/trials', { subject_id: subjectId, condition: 'overground' })).json;
+    await fetch(`${BASE}/api/v1/trials/${fo.id}/files?name=only_forces.csv`, { method: 'POST', headers: { 'Content-Type': 'application/octet-stream' }, body: synth.forces });
+    const noState = ((await api('GET', `/strikes?trial_id=${fo.id}`)).json.items || [])[0];
+    if (noState) {
+      await open(`#/whatif?strike=${noState.id}`, 'whatif');
+      await page.waitForSelector('#whatif-why', { timeout: 10000 });
+      const why = await page.textContent('#whatif-why');
+      check('what-if says why a strike without pre-impact state cannot be opened', /has no pre-impact state/.test(why) && !/undefined/.test(why + (await page.textContent('main'))), why);
+    } else skip('what-if without state', 'the force-only trial has no strike');
+
+    // Upload: two TRC+MOT pairs dropped at once make two trials, paired by stem
+    const dir = fs.mkdtempSync(path.join(tmp, 'pairs-'));
+    const names = ['Run_3.trc', 'Run_4.trc', 'Run_3_grf.mot', 'Run_4_forces.mot'];
+    for (const n of names) fs.writeFileSync(path.join(dir, n), 'x');
+    await open('#/upload', 'upload');
+    await page.setInputFiles('#up-files', names.map((n) => path.join(dir, n)));
+    const groups = await page.$$eval('#up-list li strong', (l) => l.map((x) => x.textContent));
+    check('two TRC+MOT pairs are two trials paired by name stem', groups.length === 2 && groups.some((g) => g.includes('Run_3.trc + Run_3_grf.mot')) && groups.some((g) => g.includes('Run_4.trc + Run_4_forces.mot')), groups.join(' | '));
+    await page.click('text=Clear');
+
+    // Upload a pair; the list is empty afterwards; the same files again are
+    // recognised as stored (where) and skipped unless kept
+    const kin = path.join(dir, 'cur_kinematics.csv'), frc = path.join(dir, 'cur_forces.csv');
+    const fresh = synthTrial({ si: 0.3 }); // bytes not stored yet
+    fs.writeFileSync(kin, fresh.kinematics);
+    fs.writeFileSync(frc, fresh.forces);
+    const before = (await api('GET', '/trials?limit=1000')).json.total;
+    await page.selectOption('#up-subject', String(subjectId));
+    await page.setInputFiles('#up-files', [kin, frc]);
+    await page.waitForTimeout(500);
+    await page.click('#up-go');
+    await page.waitForSelector('#up-result li[data-trial]', { timeout: 60000 });
+    const curTrial = +(await page.getAttribute('#up-result li[data-trial]', 'data-trial'));
+    check('the list is cleared after a successful batch', (await page.$$eval('#up-list li[data-file]', (l) => l.length)) === 0 && await page.isDisabled('#up-go'));
+    await page.setInputFiles('#up-files', [kin, frc]);
+    await page.waitForSelector('#up-list .dup a', { timeout: 10000 });
+    const dupText = await page.textContent('#up-list');
+    check('a file already stored is shown with where it is', dupText.includes(`trial ${curTrial}`) && dupText.includes('S01'), dupText.slice(0, 160));
+    check('files already stored are skipped unless kept', await page.isDisabled('#up-go'));
+    await page.selectOption('#up-list li[data-file="cur_forces.csv"] select', 'keep');
+    check('"upload it again" makes a stored file sendable', !(await page.isDisabled('#up-go')));
+    await page.click('text=Clear');
+    const after = (await api('GET', '/trials?limit=1000')).json.total;
+    check('one batch made one trial (nothing re-sent)', after === before + 1, `${before} -> ${after}`);
+
+    // the trial page: edit the metadata
+    await open(`#/trial/${curTrial}`, 'trial');
+    await page.click('#trial-edit-box summary');
+    await page.fill('#te-footwear', 'minimal shoe');
+    await page.fill('#te-tags', 'curated, web-test');
+    await page.click('#te-save');
+    await page.waitForFunction(() => document.querySelector('main').dataset.ready === 'trial' && /minimal shoe/.test(document.querySelector('main').textContent), null, { timeout: 10000 });
+    const te = (await api('GET', `/trials/${curTrial}`)).json;
+    check('trial edited in the browser (after a confirmation)', te.footwear === 'minimal shoe' && te.tags.includes('curated') && dialogs.some((m) => /Save the changes/.test(m)), `${te.footwear} ${te.tags}`);
+
+    // events on the GRF: click sets the onset, then save; delete; add
+    const list0 = (await api('GET', `/strikes?trial_id=${curTrial}&sort=onset&excluded=all`)).json.items;
+    const s0 = list0.find((x) => x.plate >= 0) || list0[0];
+    await page.waitForSelector(`[data-chart="trial-${curTrial}-grf-strike"] svg`, { timeout: 20000 });
+    await page.selectOption('#grf-strike', String(s0.id));
+    await page.waitForTimeout(300);
+    await page.selectOption('#ev-mode', 'onset');
+    const box = await page.locator(`[data-chart="trial-${curTrial}-grf-strike"] svg`).first().boundingBox();
+    await page.mouse.click(box.x + box.width * 0.3, box.y + box.height * 0.5);
+    await page.waitForTimeout(300);
+    const clicked = +(await page.inputValue('#ev-onset'));
+    check('a click on the GRF sets the new onset', Number.isFinite(clicked) && Math.abs(clicked - s0.onset) < 0.5 && Math.abs(clicked - s0.onset) > 1e-4, `${clicked} vs ${s0.onset}`);
+    check('the new onset is drawn on the GRF', (await marks(`trial-${curTrial}-grf-strike`, 'edit-onset')) === 1);
+    const newOnset = +(s0.onset + 0.004).toFixed(4);
+    await page.fill('#ev-onset', String(newOnset));
+    await page.click('#ev-save');
+    await page.waitForFunction((id) => document.querySelector(`tr[data-strike="${id}"]`) && /edited/.test(document.querySelector(`tr[data-strike="${id}"]`).textContent), s0.id, { timeout: 20000 });
+    const m = (await api('GET', `/strikes/${s0.id}`)).json;
+    check('saved events: the strike keeps its id, moves, is marked edited', m.edited === true && Math.abs(m.onset - newOnset) < 0.0015, `onset ${m.onset} (wanted ${newOnset}), edited ${m.edited}`);
+    const n1 = (await api('GET', `/strikes?trial_id=${curTrial}&excluded=all`)).json.total;
+    const victim = (await api('GET', `/strikes?trial_id=${curTrial}&sort=onset&excluded=all`)).json.items.find((x) => x.id !== s0.id);
+    await page.selectOption('#grf-strike', String(victim.id));
+    await page.click('#ev-delete');
+    await page.waitForFunction((id) => document.querySelector('main').dataset.ready === 'trial' && !document.querySelector(`tr[data-strike="${id}"]`), victim.id, { timeout: 20000 });
+    const n2 = (await api('GET', `/strikes?trial_id=${curTrial}&excluded=all`)).json.total;
+    check('a false strike deleted from the trial page', n2 === n1 - 1, `${n1} -> ${n2}`);
+    await page.fill('#ev-onset', String(victim.onset));
+    await page.fill('#ev-toe', String(+(victim.onset + (victim.force.stance_time || 0.2)).toFixed(4)));
+    await page.selectOption('#ev-plate', String(victim.plate));
+    await page.selectOption('#ev-foot', victim.foot === 'right' ? 'right' : 'left');
+    await page.click('#ev-add');
+    await page.waitForFunction((n) => document.querySelectorAll('[data-table$="-strikes"] tbody tr[data-strike]').length === n, n1, { timeout: 20000 });
+    const n3 = (await api('GET', `/strikes?trial_id=${curTrial}&excluded=all`)).json.total;
+    check('a missed strike added from the trial page', n3 === n1, `${n2} -> ${n3}`);
+    const edits = await page.$$eval('#edits tbody tr[data-edit]', (r) => r.length);
+    check('the edits panel lists the three edits', edits === 3, `${edits}`);
+    // all of it survives the page's Re-analyse
+    const ids = JSON.stringify((await api('GET', `/strikes?trial_id=${curTrial}&sort=onset&excluded=all`)).json.items.map((x) => [x.id, x.edited]));
+    await page.click('#trial-reanalyse');
+    await page.waitForTimeout(1500);
+    await page.waitForSelector('main[data-ready="trial"]', { timeout: 20000 });
+    const ids2 = JSON.stringify((await api('GET', `/strikes?trial_id=${curTrial}&sort=onset&excluded=all`)).json.items.map((x) => [x.id, x.edited]));
+    check('edits and ids survive the page\'s Re-analyse', ids === ids2, `${ids} -> ${ids2}`);
+    await page.click(`[data-chart="trial-${curTrial}-grf-strike"]`);
+    await shot('trial-curation');
+
+    // delete a trial from the list, after a confirmation
+    await open('#/trials', 'trials');
+    await page.click(`button[aria-label="delete trial ${fo.id}"]`);
+    await page.waitForTimeout(800);
+    check('a trial deleted from the trial list (after a confirmation)', (await api('GET', `/trials/${fo.id}`)).status === 404 && dialogs.some((x) => /Delete trial/.test(x)));
+
+    // a subject with trials goes with them after a confirmation that says so
+    const sx = (await api('POST', '/subjects', { code: 'GONE-1' })).json;
+    const tx = (await api('POST', '/trials', { subject_id: sx.id, condition: 'overground' })).json;
+    await open(`#/subjects/${sx.id}`, 'subjects');
+    await page.click('button.danger:text("Delete")');
+    await page.waitForTimeout(800);
+    check('a subject with trials deleted with them (cascade confirmed)', (await api('GET', `/subjects/${sx.id}`)).status === 404 && (await api('GET', `/trials/${tx.id}`)).status === 404 && dialogs.some((x) => /AND its 1 trial/.test(x)), dialogs[dialogs.length - 1]);
+  } finally {
+    page.off('dialog', onDialog);
+  }
 });
 
 await step('admin and login', async () => {

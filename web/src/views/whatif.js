@@ -96,7 +96,9 @@ export async function render(main, params) {
     let why;
     try {
       const s = await api.getStrike(id);
-      const what = s.state && s.state.points ? 'no model indicators' : 'no pre-impact state (points and velocities before the impact)';
+      const pts = s.state && s.state.points ? Object.values(s.state.points) : [];
+      const hasState = pts.some((p) => Array.isArray(p) && p.some(Number.isFinite));
+      const what = hasState ? 'no model indicators' : 'no pre-impact state (points and velocities before the impact)';
       why = `Strike ${s.id} (trial ${s.trial_id}, ${s.foot}, ${fmt(s.onset, 4)} s) has ${what}: ${(s.status || '').replace(/_/g, ' ')}${s.reason ? ' · ' + s.reason : ''}.`;
     } catch (e) {
       why = e.status === 404 ? `There is no strike ${id}.` : `Strike ${id} could not be read: ${e.message}.`;
