@@ -203,8 +203,8 @@ static void analyse_user(entry *w, int nw, edits *es, const sl_trial *t, const s
             uc[k].toe_off = w[i].toe_off;
             which[k++] = i;
         }
+    sl_pipeline_options o = *opt;
     if (ret == SL_OK) {
-        sl_pipeline_options o = *opt;
         o.contacts = uc;
         o.ncontacts = nu;
         ret = sl_pipeline_analyze_with_static(&b, t, st, m, &o, &e);
@@ -213,10 +213,19 @@ static void analyse_user(entry *w, int nw, edits *es, const sl_trial *t, const s
     } else {
         snprintf(e.message, sizeof e.message, "out of memory");
     }
+    /* one contact the pipeline refuses (outside the recording, no such
+     * plate) must not cost the others: then each is analysed alone */
+    int alone = ret != SL_OK && ret != SL_ENOMEM && nu > 1;
     double slack = 1.5 / (rate > 0 ? rate : 1000.0) + 1e-9;
     for (int q = 0; q < nu && which; q++) {
         entry *x = &w[which[q]];
         const sl_strike *got = NULL;
+        if (alone) {
+            o.contacts = &uc[q];
+            o.ncontacts = 1;
+            sl_error_clear(&e);
+            ret = sl_pipeline_analyze_with_static(&b, t, st, m, &o, &e);
+        }
         for (int j = 0; ret == SL_OK && j < b.nstrikes && !got; j++) {
             const sl_strike *s = &b.strikes[j];
             if (s->plate == x->plate && (x->plate >= 0 || s->foot == x->foot) &&

@@ -182,6 +182,30 @@ def test_unmatched_edits_are_reported_and_kept():
     check(not any(s["excluded"] for s in r["strikes"]), r["strikes"])
     st, ed = S.json("GET", "/api/v1/trials/%d/edits" % tid, expect=200)
     check(len(ed["items"]) == 1 and not ed["items"][0]["matched"], ed)
+    # a move that cannot be analysed any more (its events outside the
+    # recording) beside one that can: the good one is applied, the bad one kept
+    pl = plated(r["strikes"])
+    check(len(pl) >= 2, r["strikes"])
+    s1 = pl[0]
+    st, ok = S.json("POST", "/api/v1/trials/%d/edits" % tid,
+                    {"action": "move", "strike_id": s1["id"], "onset": s1["onset"] + 0.003},
+                    expect=201)
+    s2 = [s for s in plated(ok["strikes"]) if s["id"] != s1["id"]][-1]
+    con = sqlite3.connect(S.db)
+    con.execute("INSERT INTO strike_edits (trial_id, action, foot, onset, new_onset)"
+                " VALUES (?, 'move', ?, ?, 900.0)",
+                (tid, 0 if s2["foot"] == "left" else 1, s2["onset"]))
+    con.commit()
+    con.close()
+    st, r = S.json("POST", "/api/v1/trials/%d/reanalyse" % tid, expect=200)
+    check(r["unmatched_edits"] == 2, [(e["action"], e["matched"], e["note"]) for e in r["edits"]])
+    bad = r["edits"][-1]
+    check(not bad["matched"] and "could not be analysed" in bad["note"], bad)
+    good = [s for s in r["strikes"] if s["id"] == s1["id"]]
+    check(good and good[0]["edited"] and abs(good[0]["onset"] - s1["onset"] - 0.003) < 0.0015,
+          good)
+    check(any(s["id"] == s2["id"] and not s["edited"] for s in r["strikes"]),
+          "the strike of the unappliable edit is kept as found")
 
 
 def test_trial_delete_and_subject_cascade():
