@@ -596,6 +596,42 @@ static void test_curation(void **state) {
     assert_int_equal(sl_db_check(f->db, &err), SL_OK);
 }
 
+/* Migration 7 keeps the lab's work: exclusions and labels stored before it
+ * become edits (replayed by the next analysis), and strike ids go on above
+ * the highest one. */
+static void test_migration7_keeps_curation(void **state) {
+    fixture *f = *state;
+    sl_error err;
+    int64_t t = trial(f->db, subject(f->db, "MIG-7"), "m");
+    sl_db_strike s = a_strike(1, 0.2, "RFS");
+    int64_t a = 0, b = 0;
+    assert_int_equal(sl_db_strike_add(f->db, t, &s, &a, &err), SL_OK);
+    assert_int_equal(sl_db_strike_add(f->db, t, &s, &b, &err), SL_OK);
+    assert_int_equal(sl_db_strike_patch(f->db, a, 1, 1, "FFS", &err), SL_OK);
+    sl_db_close(f->db);
+    f->db = NULL;
+    sqlite3 *h;
+    assert_int_equal(sqlite3_open(f->path, &h), SQLITE_OK);
+    assert_int_equal(sqlite3_exec(h,
+                                  "DROP TABLE strike_ids; DROP TABLE strike_edits;"
+                                  "DROP TABLE idempotency; DROP INDEX trial_files_sha256;"
+                                  "ALTER TABLE strikes DROP COLUMN edited;"
+                                  "PRAGMA user_version = 6;",
+                                  NULL, NULL, NULL),
+                     SQLITE_OK);
+    sqlite3_close(h);
+    assert_int_equal(sl_db_open(&f->db, f->path, &err), SL_OK);
+    edits_seen seen = {0};
+    assert_int_equal(sl_db_edit_list(f->db, t, edit_cb, &seen, &err), SL_OK);
+    assert_int_equal(seen.n, 2);
+    assert_int_equal(seen.actions[0], SL_DB_EDIT_EXCLUDE);
+    assert_int_equal(seen.actions[1], SL_DB_EDIT_LABEL);
+    int64_t c = 0;
+    s.id = 0;
+    assert_int_equal(sl_db_strike_add(f->db, t, &s, &c, &err), SL_OK);
+    assert_true(c > b);
+}
+
 static void test_rollback_stores_nothing(void **state) {
     fixture *f = *state;
     sl_error err;
@@ -728,6 +764,7 @@ int main(void) {
         cmocka_unit_test_setup_teardown(test_login_throttle, setup, teardown),
         cmocka_unit_test_setup_teardown(test_strikes, setup, teardown),
         cmocka_unit_test_setup_teardown(test_curation, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_migration7_keeps_curation, setup, teardown),
         cmocka_unit_test_setup_teardown(test_rollback_stores_nothing, setup, teardown),
         cmocka_unit_test_setup_teardown(test_users_sessions_tokens, setup, teardown),
         cmocka_unit_test_setup_teardown(test_anthropometrics, setup, teardown),
