@@ -1,11 +1,13 @@
 // unit.mjs: tests of the front end's pure modules in node (no browser, no
 // server): the model geometry (web/src/model.js), the browser-side
-// statistics (web/src/stats.js) and the CSV writer (web/src/export.js).
+// statistics (web/src/stats.js), the CSV writer (web/src/export.js) and the
+// Upload page's pairing of files by name stem (web/src/views/upload.js).
 // Tolerances: 1e-12 for exact round trips, 1e-9 m / 1e-6 deg for geometry
 // against the spec's numbers. Prints "N passed, N failed".
 import * as M from '../../web/src/model.js';
 import * as S from '../../web/src/stats.js';
 import { csvText } from '../../web/src/export.js';
+import { fileStem, pairFiles } from '../../web/src/views/upload.js';
 
 let passed = 0, failed = 0;
 function check(name, ok, detail = '') {
@@ -85,6 +87,15 @@ check('combined curve: RFS inside 0-0.33, FFS inside 0.68-1, nothing between', c
 // CSV
 const csv = csvText([{ key: 'a', label: 'name' }, { key: 'b', label: 'x (m)' }], [{ a: 'x,"y"', b: 1.5 }, { a: 'plain', b: NaN }]);
 check('CSV quotes commas and quotes, leaves non-finite numbers empty', csv === 'name,x (m)\r\n"x,""y""",1.5\r\nplain,\r\n', JSON.stringify(csv));
+
+// Upload pairing by name stem (issue 11)
+check('stems drop the extension and content suffixes', fileStem('Run_3_grf.mot') === 'run_3' && fileStem('Run_3.trc') === 'run_3' && fileStem('s1-forces.sto') === 's1' && fileStem('walk_markers.trc') === 'walk' && fileStem('Run_3_grf_forces.mot') === 'run_3');
+const names = (gs) => gs.map((g) => g.join('+')).sort().join(' | ');
+const two = pairFiles(['Run_3.trc', 'Run_4.trc', 'Run_4_forces.mot', 'Run_3_grf.mot']);
+check('two TRC+MOT pairs dropped at once are two trials', names(two) === 'Run_3.trc+Run_3_grf.mot | Run_4.trc+Run_4_forces.mot', names(two));
+check('each C3D is its own trial', names(pairFiles(['a.c3d', 'b.c3d'])) === 'a.c3d | b.c3d');
+check('one kinematics and one force file of unrelated names still pair', names(pairFiles(['kin.trc', 'plate.mot'])) === 'kin.trc+plate.mot');
+check('the project\'s CSV pair pairs by stem', names(pairFiles(['synthetic_kinematics.csv', 'synthetic_forces.csv'])) === 'synthetic_kinematics.csv+synthetic_forces.csv');
 
 console.log(`${passed} passed, ${failed} failed`);
 process.exit(failed ? 1 : 0);
