@@ -376,6 +376,11 @@ int sl_db_edit_add(sl_db *db, int64_t trial_id, int64_t user_id, const sl_db_edi
 int sl_db_edit_list(sl_db *db, int64_t trial_id, sl_db_edit_cb cb, void *ctx, sl_error *err);
 /* SL_ENOTFOUND (field edit_id) unless the trial has that edit. */
 int sl_db_edit_delete(sl_db *db, int64_t trial_id, int64_t id, sl_error *err);
+/* Remove the applied exclude (or label) edits of the strike at exactly
+ * (foot, onset): a new one of the same action replaces them (the audit log
+ * keeps the history). */
+int sl_db_edit_supersede(sl_db *db, int64_t trial_id, int action, int foot, double onset,
+                         sl_error *err);
 /* Record what the last replay found: matched 0/1 and a note (why not). */
 int sl_db_edit_mark(sl_db *db, int64_t id, int matched, const char *note, sl_error *err);
 

@@ -123,3 +123,20 @@ int sl_db_edit_mark(sl_db *db, int64_t id, int matched, const char *note, sl_err
     SL_BIND_CHECK(rc, st, db, err);
     return sl_db_exec_stmt(db, st, "marking an edit", err);
 }
+
+int sl_db_edit_supersede(sl_db *db, int64_t trial_id, int action, int foot, double onset,
+                         sl_error *err) {
+    static const char sql[] =
+        "DELETE FROM strike_edits WHERE trial_id = ?1 AND action = ?2 AND foot = ?3"
+        " AND abs(onset - ?4) < 1e-9 AND matched = 1";
+    if (action != SL_DB_EDIT_EXCLUDE && action != SL_DB_EDIT_LABEL)
+        return sl_error_set(err, SL_EINVAL, "action", "only exclusions and labels are superseded");
+    sqlite3_stmt *st;
+    SL_STMT_OR_RETURN(st, db, sql, err);
+    int rc = sqlite3_bind_int64(st, 1, trial_id);
+    SL_BIND(rc, sl_db_bind_text(st, 2, actions[action]));
+    SL_BIND(rc, sqlite3_bind_int(st, 3, foot < 0 ? -1 : foot ? 1 : 0));
+    SL_BIND(rc, sl_db_bind_real(st, 4, onset));
+    SL_BIND_CHECK(rc, st, db, err);
+    return sl_db_exec_stmt(db, st, "superseding edits", err);
+}

@@ -55,15 +55,20 @@ int sl_http_strikes_patch(sl_http_req *req) {
     e.foot = k.foot;
     e.onset = k.onset;
     e.new_onset = e.new_toe_off = NAN;
+    /* a new exclusion or label of this strike replaces its earlier ones */
     if (ret == SL_OK && excluded >= 0) {
         e.action = SL_DB_EDIT_EXCLUDE;
         e.excluded = excluded;
-        ret = sl_db_edit_add(db, k.trial_id, req->user.id, &e, NULL, &err);
+        ret = sl_db_edit_supersede(db, k.trial_id, e.action, k.foot, k.onset, &err);
+        if (ret == SL_OK)
+            ret = sl_db_edit_add(db, k.trial_id, req->user.id, &e, NULL, &err);
     }
     if (ret == SL_OK && set_label) {
         e.action = SL_DB_EDIT_LABEL;
         e.label = label;
-        ret = sl_db_edit_add(db, k.trial_id, req->user.id, &e, NULL, &err);
+        ret = sl_db_edit_supersede(db, k.trial_id, e.action, k.foot, k.onset, &err);
+        if (ret == SL_OK)
+            ret = sl_db_edit_add(db, k.trial_id, req->user.id, &e, NULL, &err);
     }
     if (ret == SL_OK)
         ret = sl_db_audit(db, req->user.id, "update", "strike", req->id[0], detail, &err);

@@ -80,6 +80,18 @@ def test_exclusion_and_label_survive_reanalysis():
     st, ed = S.json("GET", "/api/v1/trials/%d/edits" % tid, expect=200)
     check([e["action"] for e in ed["items"]] == ["exclude", "label"], ed)
     check(all(e["matched"] for e in ed["items"]), ed)
+    # toggling a strike's exclusion replaces its exclusion edit (the audit log
+    # keeps every change)
+    for v in (False, True, False):
+        S.json("PATCH", "/api/v1/strikes/%d" % a["id"], {"excluded": v}, expect=200)
+    st, ed = S.json("GET", "/api/v1/trials/%d/edits" % tid, expect=200)
+    check([(e["action"], e["excluded"]) for e in ed["items"]] == [("label", None),
+                                                                   ("exclude", False)], ed)
+    st, audit = S.json("GET", "/api/v1/audit?limit=100", expect=200)
+    check(len([x for x in audit["items"] if x["entity"] == "strike" and x["entity_id"] == a["id"]])
+          == 4, audit["items"][:5])
+    st, r = S.json("POST", "/api/v1/trials/%d/reanalyse" % tid, expect=200)
+    check(not [s for s in r["strikes"] if s["id"] == a["id"]][0]["excluded"], r["strikes"][0])
 
 
 def test_ids_never_reused():
