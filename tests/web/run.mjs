@@ -529,6 +529,17 @@ await step('curation', async () => {
     const clicked = +(await page.inputValue('#ev-onset'));
     check('a click on the GRF sets the new onset', Number.isFinite(clicked) && Math.abs(clicked - s0.onset) < 0.5 && Math.abs(clicked - s0.onset) > 1e-4, `${clicked} vs ${s0.onset}`);
     check('the new onset is drawn on the GRF', (await marks(`trial-${curTrial}-grf-strike`, 'edit-onset')) === 1);
+    // drag the new onset's line 40 px to the right
+    const line = await page.locator(`[data-chart="trial-${curTrial}-grf-strike"] svg [aria-label="edit-onset"]`).first().boundingBox();
+    const lx = line.x + line.width / 2, ly = line.y + line.height / 2;
+    await page.mouse.move(lx, ly);
+    await page.mouse.down();
+    await page.mouse.move(lx + 20, ly);
+    await page.mouse.move(lx + 40, ly);
+    await page.mouse.up();
+    await page.waitForTimeout(300);
+    const dragged = +(await page.inputValue('#ev-onset'));
+    check('dragging the onset line moves the new onset later', dragged > clicked + 1e-4, `${clicked} -> ${dragged}`);
     const newOnset = +(s0.onset + 0.004).toFixed(4);
     await page.fill('#ev-onset', String(newOnset));
     await page.click('#ev-save');

@@ -129,7 +129,7 @@ export async function render(main, params) {
       const p = pendingOf ? pendingOf() : null;
       const end = Math.max(s.onset + span * 1.1, p && Number.isFinite(p.toe_off) ? p.toe_off + 0.02 : -Infinity);
       grfZoom.update((w, ht) => grfPlot({ width: w, height: ht, forces, bodyWeight: bw, strikes: [s], domain: [Math.min(s.onset, p && Number.isFinite(p.onset) ? p.onset : Infinity) - 0.03, end], pending: p }),
-        'Click the plot to set the new onset or toe-off of this strike (see "Correct the events" below).');
+        'Click the plot to set the new onset or toe-off of this strike, or drag their red and purple lines (see "Correct the events" below).');
     };
     zoomSel.addEventListener('change', () => { editor.select(); drawZoom(); });
     const editor = eventEditor({ trial, strikes, forces, main, params, redraw: () => drawZoom(), zoomSel, zoomEl: grfZoom.el });
@@ -305,18 +305,54 @@ function eventEditor({ trial, strikes, forces, main, params, redraw, zoomSel, zo
       render(main, params);
     } catch (e) { msg.replaceChildren(errorBox(e, `${what}: not done`)); }
   }
-  // a click on the zoomed GRF sets the chosen event at the time under the pointer
+  // on the zoomed GRF a click sets the chosen event at the time under the
+  // pointer; the new onset and toe-off lines can be dragged
   const hook = () => {
     const svg = plotOf();
     if (!svg || svg.dataset.editable) return;
     svg.dataset.editable = '1';
     svg.style.cursor = 'crosshair';
-    svg.addEventListener('click', (e) => {
-      const x = svg.scale && svg.scale('x');
-      if (!x || !x.invert) return;
+    svg.style.touchAction = 'none';
+    const xs = () => (svg.scale ? svg.scale('x') : null);
+    const toPx = (e) => {
       const r = svg.getBoundingClientRect();
-      const px = (e.clientX - r.left) * ((+svg.getAttribute('width') || r.width) / r.width);
-      const t = x.invert(px);
+      return (e.clientX - r.left) * ((+svg.getAttribute('width') || r.width) / r.width);
+    };
+    let drag = null, dragged = false;
+    svg.addEventListener('pointerdown', (e) => {
+      const x = xs();
+      if (!x || !x.apply) return;
+      const px = toPx(e);
+      for (const [el, label] of [[onset, 'edit-onset'], [toe, 'edit-toe-off']]) {
+        const v = val(el);
+        if (Number.isFinite(v) && Math.abs(x.apply(v) - px) <= 6) {
+          drag = { el, lines: svg.querySelectorAll(`[aria-label="${label}"]`) };
+          dragged = false;
+          svg.setPointerCapture(e.pointerId);
+          e.preventDefault();
+          return;
+        }
+      }
+    });
+    svg.addEventListener('pointermove', (e) => {
+      const x = xs();
+      if (!drag || !x || !x.invert) return;
+      const px = toPx(e), t = x.invert(px);
+      if (!Number.isFinite(t) || t < 0) return;
+      dragged = true;
+      drag.el.value = t.toFixed(4);
+      for (const l of drag.lines) { l.setAttribute('x1', px); l.setAttribute('x2', px); }
+    });
+    svg.addEventListener('pointerup', () => {
+      if (!drag) return;
+      drag = null;
+      if (dragged) redraw();
+    });
+    svg.addEventListener('click', (e) => {
+      if (dragged) { dragged = false; return; } // the end of a drag, not a click
+      const x = xs();
+      if (!x || !x.invert) return;
+      const t = x.invert(toPx(e));
       if (!Number.isFinite(t) || t < 0) return;
       (mode.value === 'onset' ? onset : toe).value = t.toFixed(4);
       if (mode.value === 'onset') mode.value = 'toe_off';
