@@ -561,13 +561,13 @@ await step('curation', async () => {
     await page.waitForFunction((n) => document.querySelectorAll('[data-table$="-strikes"] tbody tr[data-strike]').length === n, n1, { timeout: 20000 });
     const n3 = (await api('GET', `/strikes?trial_id=${curTrial}&excluded=all`)).json.total;
     check('a missed strike added from the trial page', n3 === n1, `${n2} -> ${n3}`);
+    await page.waitForFunction(() => document.querySelectorAll('#edits tbody tr[data-edit]').length >= 3, null, { timeout: 20000 }).catch(() => {});
     const edits = await page.$$eval('#edits tbody tr[data-edit]', (r) => r.length);
     check('the edits panel lists the three edits', edits === 3, `${edits}`);
     // all of it survives the page's Re-analyse
     const ids = JSON.stringify((await api('GET', `/strikes?trial_id=${curTrial}&sort=onset&excluded=all`)).json.items.map((x) => [x.id, x.edited]));
-    await page.click('#trial-reanalyse');
-    await page.waitForTimeout(1500);
-    await page.waitForSelector('main[data-ready="trial"]', { timeout: 20000 });
+    await Promise.all([page.waitForResponse((r) => r.url().includes(`/trials/${curTrial}/reanalyse`), { timeout: 30000 }), page.click('#trial-reanalyse')]);
+    await page.waitForTimeout(1000);
     const ids2 = JSON.stringify((await api('GET', `/strikes?trial_id=${curTrial}&sort=onset&excluded=all`)).json.items.map((x) => [x.id, x.edited]));
     check('edits and ids survive the page\'s Re-analyse', ids === ids2, `${ids} -> ${ids2}`);
     await page.click(`[data-chart="trial-${curTrial}-grf-strike"]`);
