@@ -202,13 +202,15 @@ export async function render(main) {
     files = files.filter((f) => !f.stored && !f.skip);
     busy = false;
     drawList();
-    result.replaceChildren(h('h2', 'Result'), h('ul', made.map(({ trial, last, failed, files: notStored, names }) => {
+    result.replaceChildren(h('h2', 'Result'), h('ul', made.map(({ trial, last, failed, files: notStored, names, dups }) => {
       if (!trial) return h('li.error', `${notStored.join(' + ')}: nothing stored (see the error above)`);
       const t = (last && last.trial) || trial;
       const n = last && last.strikes ? last.strikes.length : t.strikes || 0;
       return h('li', { dataset: { trial: t.id } }, h('a', { href: `#/trial/${t.id}` }, `trial ${t.id}`),
         ` (${names.join(' + ')})`,
-        `: ${t.status || 'pending'}, ${n} strike${n === 1 ? '' : 's'}`, t.reason ? ` (${t.reason})` : '', failed ? ' · some files were rejected (still listed above)' : '');
+        `: ${t.status || 'pending'}, ${n} strike${n === 1 ? '' : 's'}`, t.reason ? ` (${t.reason})` : '', failed ? ' · some files were rejected (still listed above)' : '',
+        // the server's word on copies (also where the browser could not hash the file first)
+        dups && dups.length ? h('span.warn', ` · the same bytes were already stored: ${dups.slice(0, 3).map((d) => `trial ${d.trial_id} (subject ${d.subject_code}, ${d.name})`).join(', ')}`) : '');
     })));
   });
 
