@@ -154,6 +154,7 @@ export async function render(main) {
         continue;
       }
       let last = null, failed = false, stored = 0;
+      const dups = [];
       for (const f of g) {
         f.bar.value = 0;
         f.status.textContent = 'sending…';
@@ -174,6 +175,7 @@ export async function render(main) {
           last = await api.uploadFile(trial.id, f.file, { onProgress: progress, idempotencyKey: `file-${trial.id}-${f.key}` });
           stored++;
           f.stored = true;
+          if (last && Array.isArray(last.duplicates)) dups.push(...last.duplicates);
           f.bar.value = 1;
           f.status.textContent = `stored · ${last.trial ? last.trial.status : 'ok'}`;
           f.status.className = 'okmsg';
@@ -195,7 +197,7 @@ export async function render(main) {
         made.push({ trial: null, files: g.map((f) => f.file.name) });
         continue;
       }
-      made.push({ trial, last, failed, names: g.filter((f) => f.stored).map((f) => f.file.name), dups: last && last.duplicates });
+      made.push({ trial, last, failed, names: g.filter((f) => f.stored).map((f) => f.file.name), dups });
     }
     // the stored files (and the skipped ones) leave the list: choosing new
     // files or pressing Upload again never sends them a second time
