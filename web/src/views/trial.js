@@ -267,7 +267,7 @@ async function trialForm(trial, main, params) {
   h('label', { for: 'te-pattern' }, 'pattern label'), pattern, h('label', { for: 'te-tags' }, 'tags'), tags,
   h('label', { for: 'te-notes' }, 'notes'), notes, h('label', { for: 'te-kind' }, 'kind'), kind,
   h('span'), h('div.row', h('button.primary#te-save', { type: 'submit' }, 'Save trial')), msg);
-  return h('details.card#trial-edit-box', h('summary', 'Edit trial'), form);
+  return h('details.card#trial-edit-box', { open: !!params.edit }, h('summary', 'Edit trial'), form);
 }
 
 /** Correct the events of the strike chosen in the zoom: click the plot to

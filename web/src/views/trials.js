@@ -20,7 +20,7 @@ export async function render(main) {
       { key: 'status', label: 'status' }, { key: 'strikes', label: 'strikes', num: true, fmt: (v) => v ?? 0 },
       { key: 'reason', label: 'reason', wrap: true }, { key: 'created', label: 'created', fmt: (v) => (v ? String(v).replace('T', ' ').slice(0, 16) : '') },
       { key: 'actions', label: '', csv: () => '', cell: (t) => h('span.row',
-        h('a.button.small', { href: `#/trial/${t.id}`, 'aria-label': `edit trial ${t.id}` }, 'edit'),
+        h('a.button.small', { href: `#/trial/${t.id}?edit=1`, 'aria-label': `edit trial ${t.id}` }, 'edit'),
         h('button.small.danger', { type: 'button', 'aria-label': `delete trial ${t.id}`, on: { click: async () => {
           const n = t.strikes ?? 0, nf = t.nfiles ?? 0;
           if (!confirm(`Delete trial ${t.id} (${t.subject_code || ''}) with its ${nf} file${nf === 1 ? '' : 's'} and ${n} strike${n === 1 ? '' : 's'} (and the edits made to them)? This cannot be undone.`)) return;
