@@ -8,7 +8,10 @@
 int sl_db_idem_get(sl_db *db, int64_t user_id, const char *key, int64_t now,
                    int (*cb)(void *ctx, const sl_db_idem *r), void *ctx, int *found,
                    sl_error *err) {
-    static const char prune[] = "DELETE FROM idempotency WHERE created < ?1";
+    /* answers older than the TTL, and claims (status 0) older than 10 min:
+     * a request cut off by a crash does not block its key for a day */
+    static const char prune[] =
+        "DELETE FROM idempotency WHERE created < ?1 OR (status = 0 AND created < ?2)";
     static const char sql[] =
         "SELECT status, method, path, body_sha256, type, location, body FROM idempotency"
         " WHERE user_id = ?1 AND key = ?2 AND created >= ?3";
@@ -16,6 +19,7 @@ int sl_db_idem_get(sl_db *db, int64_t user_id, const char *key, int64_t now,
     sqlite3_stmt *st;
     SL_STMT_OR_RETURN(st, db, prune, err);
     int rc = sqlite3_bind_int64(st, 1, now - SL_DB_IDEM_TTL_S);
+    SL_BIND(rc, sqlite3_bind_int64(st, 2, now - SL_DB_IDEM_CLAIM_S));
     SL_BIND_CHECK(rc, st, db, err);
     int ret = sl_db_exec_stmt(db, st, "pruning idempotency keys", err);
     if (ret != SL_OK)
@@ -50,8 +54,11 @@ int sl_db_idem_get(sl_db *db, int64_t user_id, const char *key, int64_t now,
 int sl_db_idem_put(sl_db *db, int64_t user_id, const char *key, int64_t now, const sl_db_idem *r,
                    sl_error *err) {
     static const char sql[] =
-        "INSERT OR IGNORE INTO idempotency (user_id, key, method, path, body_sha256, status,"
-        " type, location, body, created) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)";
+        "INSERT INTO idempotency (user_id, key, method, path, body_sha256, status,"
+        " type, location, body, created) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)"
+        " ON CONFLICT (user_id, key) DO UPDATE SET status = excluded.status,"
+        " type = excluded.type, location = excluded.location, body = excluded.body,"
+        " created = excluded.created WHERE idempotency.status = 0";
     sqlite3_stmt *st;
     SL_STMT_OR_RETURN(st, db, sql, err);
     int rc = sqlite3_bind_int64(st, 1, user_id);
@@ -66,4 +73,36 @@ int sl_db_idem_put(sl_db *db, int64_t user_id, const char *key, int64_t now, con
     SL_BIND(rc, sqlite3_bind_int64(st, 10, now));
     SL_BIND_CHECK(rc, st, db, err);
     return sl_db_exec_stmt(db, st, "storing an idempotent answer", err);
+}
+
+int sl_db_idem_claim(sl_db *db, int64_t user_id, const char *key, int64_t now, const char *method,
+                     const char *path, const char *body_sha256, int *claimed, sl_error *err) {
+    static const char sql[] =
+        "INSERT OR IGNORE INTO idempotency (user_id, key, method, path, body_sha256, status,"
+        " body, created) VALUES (?1, ?2, ?3, ?4, ?5, 0, x'', ?6)";
+    *claimed = 0;
+    sqlite3_stmt *st;
+    SL_STMT_OR_RETURN(st, db, sql, err);
+    int rc = sqlite3_bind_int64(st, 1, user_id);
+    SL_BIND(rc, sl_db_bind_text(st, 2, key));
+    SL_BIND(rc, sl_db_bind_text(st, 3, method));
+    SL_BIND(rc, sl_db_bind_text(st, 4, path));
+    SL_BIND(rc, sl_db_bind_text(st, 5, body_sha256));
+    SL_BIND(rc, sqlite3_bind_int64(st, 6, now));
+    SL_BIND_CHECK(rc, st, db, err);
+    int ret = sl_db_exec_stmt(db, st, "claiming an idempotency key", err);
+    if (ret == SL_OK)
+        *claimed = sqlite3_changes(db->h) > 0;
+    return ret;
+}
+
+int sl_db_idem_release(sl_db *db, int64_t user_id, const char *key, sl_error *err) {
+    static const char sql[] =
+        "DELETE FROM idempotency WHERE user_id = ?1 AND key = ?2 AND status = 0";
+    sqlite3_stmt *st;
+    SL_STMT_OR_RETURN(st, db, sql, err);
+    int rc = sqlite3_bind_int64(st, 1, user_id);
+    SL_BIND(rc, sl_db_bind_text(st, 2, key));
+    SL_BIND_CHECK(rc, st, db, err);
+    return sl_db_exec_stmt(db, st, "releasing an idempotency key", err);
 }

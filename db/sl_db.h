@@ -387,6 +387,7 @@ int sl_db_edit_mark(sl_db *db, int64_t id, int matched, const char *note, sl_err
 /* ---- idempotent POSTs (idempotency.c) ---------------------------------- */
 
 #define SL_DB_IDEM_TTL_S (24 * 3600)
+#define SL_DB_IDEM_CLAIM_S 600 /* a claim not answered within this is abandoned */
 
 typedef struct sl_db_idem {
     int status;
@@ -396,14 +397,20 @@ typedef struct sl_db_idem {
 } sl_db_idem;
 
 /* The stored answer of (user_id, key) younger than SL_DB_IDEM_TTL_S:
- * cb is called with it (borrowed), *found 1; else *found 0. Older rows are
- * pruned. */
+ * cb is called with it (borrowed; status 0: claimed by a request still
+ * running), *found 1; else *found 0. Older rows are pruned. */
 int sl_db_idem_get(sl_db *db, int64_t user_id, const char *key, int64_t now,
                    int (*cb)(void *ctx, const sl_db_idem *r), void *ctx, int *found,
                    sl_error *err);
-/* Store the first answer (an existing row of that key is kept). */
+/* Store the first answer (over its claim; an answered row is kept). */
 int sl_db_idem_put(sl_db *db, int64_t user_id, const char *key, int64_t now, const sl_db_idem *r,
                    sl_error *err);
+/* Claim a key before running its request: *claimed 0 if a row of that key
+ * exists (another request has it). */
+int sl_db_idem_claim(sl_db *db, int64_t user_id, const char *key, int64_t now, const char *method,
+                     const char *path, const char *body_sha256, int *claimed, sl_error *err);
+/* Drop an unanswered claim (the request was refused: the key may be used again). */
+int sl_db_idem_release(sl_db *db, int64_t user_id, const char *key, sl_error *err);
 
 /* ---- users, sessions, API tokens (users.c, sessions.c, tokens.c) ------ */
 

@@ -3,8 +3,10 @@
  * upload, the body's SHA-256) within 24 hours gets the first answer again,
  * from the database, instead of a second subject, trial or upload; the
  * same key with another request is 409. Keys belong to the caller (user
- * id; 0 in open mode). Only answers 200-299 are kept: after an error the
- * client may fix the request and send it again with the same key. */
+ * id; 0 in open mode). The key is claimed before the request runs, so a
+ * second request with it while the first runs (a double click) is 409, not
+ * a second change. Only answers 200-299 are kept: after an error the claim
+ * is dropped and the client may fix the request and send it again. */
 #include <stdio.h>
 #include <string.h>
 #include <time.h>
@@ -20,6 +22,12 @@ typedef struct {
 static int replay(void *ctx, const sl_db_idem *r) {
     replay_ctx *c = ctx;
     c->done = 1;
+    if (r->status == 0) {
+        sl_http_error(c->req, 409, "conflict", "Idempotency-Key",
+                      "a request with this Idempotency-Key is still running: wait for its "
+                      "answer, then send it again to get that answer");
+        return 0;
+    }
     if (strcmp(r->method, c->req->method) || strcmp(r->path, c->path) ||
         strcmp(r->body_sha256, c->sha)) {
         sl_http_error(c->req, 409, "conflict", "Idempotency-Key",
@@ -76,11 +84,25 @@ void sl_http_call_route(sl_http_req *req) {
     }
     if (found)
         return;
+    int claimed = 0;
+    if (sl_db_idem_claim(db, req->user.id, key, now, req->method, path, sha, &claimed, &err) !=
+        SL_OK) {
+        sl_http_fail(req, &err);
+        return;
+    }
+    if (!claimed) { /* another request took the key between the two reads */
+        sl_http_error(req, 409, "conflict", "Idempotency-Key",
+                      "a request with this Idempotency-Key is still running: wait for its "
+                      "answer, then send it again to get that answer");
+        return;
+    }
     req->route->fn(req);
     sl_http_resp *r = &req->resp;
     if (r->status < 200 || r->status > 299 || r->file_id ||
-        (r->type && strncmp(r->type, "application/json", 16)))
+        (r->type && strncmp(r->type, "application/json", 16))) {
+        (void)sl_db_idem_release(db, req->user.id, key, &err);
         return;
+    }
     sl_db_idem put = {r->status, req->method, path, sha, "application/json", r->location,
                       r->body ? r->body : "", r->len};
     /* the change is made: its answer stands even if it cannot be kept */

@@ -275,6 +275,30 @@ def test_idempotency_key():
     st, d = S.json("POST", "/api/v1/subjects", {"code": "IDEM-3"},
                    headers={"Idempotency-Key": "x" * 300})
     assert_error(st, d, 400, "invalid", "Idempotency-Key", "long key")
+    # a refused request does not keep its key: fixed, it goes through
+    h = {"Idempotency-Key": "trial-after-error"}
+    st, d = S.json("POST", "/api/v1/trials", {"subject_id": 999999, "condition": "overground"},
+                   headers=h)
+    check(st == 404, (st, d))
+    st, d = S.json("POST", "/api/v1/trials", {"subject_id": a["id"], "condition": "overground"},
+                   headers=h, expect=201)
+    # the same request three times at once (a double click): one trial, never more
+    import threading
+    st, before = S.json("GET", "/api/v1/trials?subject_id=%d" % a["id"], expect=200)
+    out = []
+    h = {"Idempotency-Key": "double-click"}
+
+    def send():
+        out.append(S.json("POST", "/api/v1/trials", {"subject_id": a["id"],
+                                                     "condition": "treadmill"}, headers=h)[0])
+    th = [threading.Thread(target=send) for _ in range(3)]
+    for x in th:
+        x.start()
+    for x in th:
+        x.join()
+    check(set(out) <= {201, 409} and 201 in out, out)
+    st, after = S.json("GET", "/api/v1/trials?subject_id=%d" % a["id"], expect=200)
+    check(after["total"] == before["total"] + 1, (before["total"], after["total"], out))
 
 
 def test_stop():
