@@ -369,9 +369,7 @@ int sl_http_analyse_trial_report(sl_db *db, int64_t trial_id, int *unmatched, sl
     if (ret == SL_OK && c->n == 0)
         ret = sl_db_strike_delete_trial(db, trial_id, err);
     else if (ret == SL_OK) { /* the lab's edits replayed (http_curation.c) */
-        sl_pipeline_options opt;
-        sl_pipeline_options_default(&opt);
-        opt = a.options;
+        sl_pipeline_options opt = a.options; /* as used: the map and axes it resolved */
         ret = sl_http_curate_store(db, trial_id, &a, &c->trial[0], sc->id ? &sc->trial : NULL,
                                    &model, &opt, &nstored, unmatched, err);
     }

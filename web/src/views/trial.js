@@ -53,10 +53,15 @@ export function loadingWindow(forces, s, bw) {
 }
 
 async function loadForces(trial) {
+  let said = null;
   try {
     const r = await api.getForces(trial.id);
     if (r && r.t && r.fy) return { forces: r, source: 'server' };
-  } catch { /* no such route in this server: try the files */ }
+  } catch (e) {
+    // the route answered: the trial has no plate data (else: an older server, try the files)
+    if (e.status === 404 && e.field === 'forces') said = e.message;
+  }
+  if (said) return { forces: null, source: null, said };
   for (const f of trial.files || []) {
     if (!/\.csv$/i.test(f.name)) continue;
     try {
@@ -112,7 +117,7 @@ export async function render(main, params) {
   main.append(h('div.grid2', info, grf.el), h('div.row', h('label', 'Zoom to ', zoomSel)), grfZoom.el);
   grf.message('loading forces…');
   grfZoom.message(' ');
-  const { forces, source } = await loadForces(trial);
+  const { forces, source, said } = await loadForces(trial);
   let pendingOf = null;
   const marks = strikes.filter((s) => !s.excluded).map((s) => {
     const f = s.force || {};
@@ -138,9 +143,16 @@ export async function render(main, params) {
     editor.select();
     drawZoom();
   } else {
-    const why = !forces ? 'no force series: this server version does not serve GET /trials/{id}/forces, and the trial has no force CSV' : 'unknown body mass';
+    const why = said ? `${said}: no force series to draw` : !forces ? 'no force series: this server version does not serve GET /trials/{id}/forces, and the trial has no force CSV' : 'unknown body mass';
     grf.message(why);
     grfZoom.message(why);
+    // the events can still be corrected by typing them
+    if (strikes.length || trial.files?.length) {
+      const editor = eventEditor({ trial, strikes, forces: null, main, params, redraw: () => {}, zoomSel, zoomEl: null });
+      zoomSel.addEventListener('change', () => editor.select());
+      grfZoom.el.after(editor.el);
+      editor.select();
+    }
   }
 
   // strikes table: quality, exclude, relabel
@@ -275,7 +287,7 @@ async function trialForm(trial, main, params) {
  *  it, or add a missed strike. Each is an edit (POST /trials/{id}/edits): the
  *  server stores and audits it and re-analyses the trial with every edit. */
 function eventEditor({ trial, strikes, forces, main, params, redraw, zoomSel, zoomEl }) {
-  const plotOf = () => zoomEl.querySelector('svg');
+  const plotOf = () => (zoomEl ? zoomEl.querySelector('svg') : null);
   const nplates = (trial.quality && trial.quality.nplates) || 0;
   const num = (id, label) => h('input#' + id, { type: 'number', step: 0.001, min: 0, 'aria-label': label });
   const onset = num('ev-onset', 'new onset (s)'), toe = num('ev-toe', 'new toe-off (s)');
@@ -359,7 +371,7 @@ function eventEditor({ trial, strikes, forces, main, params, redraw, zoomSel, zo
       redraw();
     });
   };
-  new MutationObserver(hook).observe(zoomEl, { childList: true, subtree: true });
+  if (zoomEl) new MutationObserver(hook).observe(zoomEl, { childList: true, subtree: true });
   const el = h('section.card#event-editor', h('h3', 'Correct the events'),
     h('p.muted', 'Choose the strike above, click the plot to set its onset, then its toe-off (or type them), and save; or delete a false strike, or add a missed one with these events. Every change is kept as an edit and applied again whenever the trial is re-analysed.'),
     forces ? null : h('p.muted', 'No force series: type the times.'),
