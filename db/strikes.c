@@ -55,6 +55,36 @@ static int add_indicators(sl_db *db, int64_t strike_id, int v, const sl_db_indic
     return sl_db_exec_stmt(db, st, "storing indicators", err);
 }
 
+/* Strike ids are never reused: strike_ids (migration 7) keeps the highest
+ * id ever given, new strikes take the next. A strike kept through a
+ * re-analysis may keep its old id (sl_db_strike_add with s->id > 0). */
+static int next_strike_id(sl_db *db, int64_t *id, sl_error *err) {
+    static const char sql[] =
+        "UPDATE strike_ids SET last = max(last, (SELECT coalesce(max(id), 0) FROM strikes)) + 1"
+        " RETURNING last";
+    sqlite3_stmt *st;
+    SL_STMT_OR_RETURN(st, db, sql, err);
+    int rc = sqlite3_step(st);
+    if (rc != SQLITE_ROW) {
+        int ret = sl_db_fail(db, rc, "numbering a strike", err);
+        sl_db_done(st);
+        return ret;
+    }
+    *id = sqlite3_column_int64(st, 0);
+    while ((rc = sqlite3_step(st)) == SQLITE_ROW)
+        ;
+    sl_db_done(st);
+    return rc == SQLITE_DONE ? SL_OK : sl_db_fail(db, rc, "numbering a strike", err);
+}
+
+static int last_strike_id(sl_db *db, int64_t *last, sl_error *err) {
+    static const char sql[] = "SELECT max(last, (SELECT coalesce(max(id), 0) FROM strikes))"
+                              " FROM strike_ids";
+    sqlite3_stmt *st;
+    SL_STMT_OR_RETURN(st, db, sql, err);
+    return sl_db_count(db, st, last, "reading the last strike id", err);
+}
+
 int sl_db_strike_add(sl_db *db, int64_t trial_id, const sl_db_strike *s, int64_t *id,
                      sl_error *err) {
     static const char sql[] =
@@ -62,11 +92,23 @@ int sl_db_strike_add(sl_db *db, int64_t trial_id, const sl_db_strike *s, int64_t
         " onset_frame, pre_impact_time, toe_off, stance_time, si, si_source, pattern, cop_onset,"
         " has_force, has_transient, body_weight_n, F_imp, t_imp, loading_rate, avg_loading_rate,"
         " active_peak, t_active, impulse_y, points_present, state, fit_rms_mm, excluded, label,"
-        " si_sd)"
+        " si_sd, id, edited)"
         " VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17,"
-        " ?18, ?19, ?20, ?21, ?22, ?23, ?24, ?25, ?26, ?27, ?28, ?29, ?30, ?31)";
+        " ?18, ?19, ?20, ?21, ?22, ?23, ?24, ?25, ?26, ?27, ?28, ?29, ?30, ?31, ?32, ?33)";
     if (!isfinite(s->onset))
         return sl_error_set(err, SL_EINVAL, "onset", "strike onset is not a number");
+    int64_t new_id = s->id;
+    int ret;
+    if (new_id > 0) {
+        int64_t last = 0;
+        if ((ret = last_strike_id(db, &last, err)) != SL_OK)
+            return ret;
+        if (new_id > last)
+            return sl_error_set(err, SL_EINVAL, "id", "strike id %lld was never given",
+                                (long long)new_id);
+    } else if ((ret = next_strike_id(db, &new_id, err)) != SL_OK) {
+        return ret;
+    }
     double state[NSTATE];
     memcpy(state, s->points, sizeof s->points);
     memcpy(state + 2 * SL_NPOINT, s->velocities, sizeof s->velocities);
@@ -103,11 +145,13 @@ int sl_db_strike_add(sl_db *db, int64_t trial_id, const sl_db_strike *s, int64_t
     SL_BIND(rc, sqlite3_bind_int(st, 29, s->excluded ? 1 : 0));
     SL_BIND(rc, sl_db_bind_text_or_null(st, 30, s->label));
     SL_BIND(rc, sl_db_bind_real(st, 31, s->si_sd));
+    SL_BIND(rc, sqlite3_bind_int64(st, 32, new_id));
+    SL_BIND(rc, sqlite3_bind_int(st, 33, s->edited ? 1 : 0));
     if (rc != SQLITE_OK) {
         sl_db_done(st);
         return sl_db_fail(db, rc, "binding a strike", err);
     }
-    int ret = sl_db_exec_stmt(db, st, "storing a strike", err);
+    ret = sl_db_exec_stmt(db, st, "storing a strike", err);
     if (ret == SL_DB_ECONFLICT)
         return sl_error_set(err, SL_EINVAL, "strike", "strike refused by the schema: %s",
                             sqlite3_errmsg(db->h));
@@ -139,7 +183,7 @@ int sl_db_strike_delete_trial(sl_db *db, int64_t trial_id, sl_error *err) {
     " k.points_present, k.fit_rms_mm, k.excluded, k.label, t.subject_id, s.code,"                  \
     " t.condition, t.created, coalesce(k.label, k.pattern), k.state, k.si_sd, t.footwear,"          \
     " (SELECT group_concat(tag, ',') FROM (SELECT tag FROM trial_tags g"                           \
-    " WHERE g.trial_id = k.trial_id ORDER BY tag))"
+    " WHERE g.trial_id = k.trial_id ORDER BY tag)), k.edited"
 #define STRIKE_JOIN " JOIN trials t ON t.id = k.trial_id JOIN subjects s ON s.id = t.subject_id"
 #define STRIKE_SELECT STRIKE_COLS " FROM strikes k" STRIKE_JOIN
 
@@ -317,6 +361,7 @@ static int each_row(sl_db *db, sqlite3_stmt *st, int want_ind, sl_db_strike_cb c
             memcpy(s.velocities, state + 2 * SL_NPOINT, sizeof s.velocities);
             s.has_state = 1;
         }
+        s.edited = sqlite3_column_int(st, 39);
         for (int v = 0; v < SL_DB_NVARIANT; v++)
             s.ind[v].reason = "";
         if (want_ind && (ret = read_indicators(db, &s, reasons, err)) != SL_OK)
