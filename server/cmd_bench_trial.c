@@ -1,8 +1,12 @@
-/* cmd_bench_trial.c: `strikelab bench-trial [--repeat N] [--json]`: time a
- * 10 s synthetic treadmill trial (100 Hz points, 1000 Hz analog, 2 plates)
- * from its C3D bytes in memory to analysed strikes (read, SHA-256 of the
- * input, pipeline), median and minimum of N runs on one core. Target: under
- * 10 ms. Two rounds: with the C library's default allocator settings
+/* cmd_bench_trial.c: `strikelab bench-trial [--repeat N] [--json]
+ * [--file RUN [--static STATIC]]`: time a 10 s synthetic treadmill trial
+ * (100 Hz points, 1000 Hz analog, 2 plates) from its C3D bytes in memory to
+ * analysed strikes (read, SHA-256 of the input, pipeline), median and minimum
+ * of N runs on one core. Target: under 10 ms. With --file, a lab file
+ * instead (and its static trial, read and hashed in the same timings), with
+ * the default model and options as `strikelab analyze RUN --static STATIC`
+ * uses them; target for the 30 s RBDS001 treadmill trial with its static:
+ * under 50 ms. Two rounds: with the C library's default allocator settings
  * (every large buffer is a fresh mmap, so each run pays its page faults),
  * and "steady" with glibc's mmap threshold raised so freed buffers are
  * reused, as in a long-running server. */
@@ -34,8 +38,15 @@ typedef struct round_result {
     int strikes, ok;
 } round_result;
 
-static int run_round(round_result *res, const uint8_t *bytes, size_t n, int repeat,
-                     const sl_model *m, const sl_pipeline_options *o) {
+/* The input of one run: the trial's bytes and, optionally, its static's. */
+typedef struct bench_input {
+    const uint8_t *bytes, *sbytes; /* sbytes NULL: no static trial */
+    size_t n, sn;
+    const char *name, *sname;
+} bench_input;
+
+static int run_round(round_result *res, const bench_input *in, int repeat, const sl_model *m,
+                     const sl_pipeline_options *o) {
     double *t[4];
     for (int k = 0; k < 4; k++)
         t[k] = malloc((size_t)repeat * sizeof(double));
@@ -46,22 +57,28 @@ static int run_round(round_result *res, const uint8_t *bytes, size_t n, int repe
             rc = 1;
             break;
         }
-        sl_trial tr;
+        sl_trial tr, st;
         sl_trial_init(&tr);
+        sl_trial_init(&st);
         sl_analysis a;
         sl_analysis_init(&a);
         double t0 = now();
-        if (sl_read_any(&tr, bytes, n, "bench.c3d", &e)) {
+        if (sl_read_any(&tr, in->bytes, in->n, in->name, &e) ||
+            (in->sbytes && sl_read_any(&st, in->sbytes, in->sn, in->sname, &e))) {
             fprintf(stderr, "strikelab bench-trial: %s\n", e.message);
+            sl_trial_free(&tr);
             rc = 1;
             break;
         }
         double t1 = now();
-        sl_analysis_add_input(&a, "bench.c3d", bytes, n, NULL);
+        sl_analysis_add_input(&a, in->name, in->bytes, in->n, NULL);
+        if (in->sbytes)
+            sl_analysis_add_input(&a, in->sname, in->sbytes, in->sn, NULL);
         double t2 = now();
-        if (sl_pipeline_analyze(&a, &tr, m, o, &e)) {
+        if (sl_pipeline_analyze_with_static(&a, &tr, in->sbytes ? &st : NULL, m, o, &e)) {
             fprintf(stderr, "strikelab bench-trial: %s\n", e.message);
             sl_trial_free(&tr);
+            sl_trial_free(&st);
             rc = 1;
             break;
         }
@@ -76,6 +93,7 @@ static int run_round(round_result *res, const uint8_t *bytes, size_t n, int repe
             res->ok += a.strikes[k].status == SL_STRIKE_OK;
         sl_analysis_free(&a);
         sl_trial_free(&tr);
+        sl_trial_free(&st);
     }
     for (int k = 0; k < 4; k++) {
         if (!rc) {
@@ -88,8 +106,46 @@ static int run_round(round_result *res, const uint8_t *bytes, size_t n, int repe
     return rc;
 }
 
+/* The whole of file path into *bytes (malloc'ed, the caller frees), 1 with a
+ * message on stderr if it cannot be read. */
+static int slurp(uint8_t **bytes, size_t *n, const char *path) {
+    FILE *f = fopen(path, "rb");
+    *bytes = NULL;
+    *n = 0;
+    if (!f) {
+        fprintf(stderr, "strikelab bench-trial: cannot open %s\n", path);
+        return 1;
+    }
+    size_t cap = 1 << 20;
+    uint8_t *b = malloc(cap);
+    while (b) {
+        *n += fread(b + *n, 1, cap - *n, f);
+        if (*n < cap)
+            break;
+        uint8_t *g = realloc(b, cap * 2);
+        if (!g) {
+            free(b);
+            b = NULL;
+            break;
+        }
+        b = g;
+        cap *= 2;
+    }
+    int bad = !b || ferror(f);
+    fclose(f);
+    if (bad) {
+        free(b);
+        fprintf(stderr, "strikelab bench-trial: cannot read %s (I/O error or out of memory)\n",
+                path);
+        return 1;
+    }
+    *bytes = b;
+    return 0;
+}
+
 int sl_cmd_bench_trial(int argc, char **argv) {
     int repeat = 21, json = 0;
+    const char *file = NULL, *sfile = NULL;
     for (int i = 0; i < argc; i++) {
         if (!strcmp(argv[i], "--json"))
             json = 1;
@@ -101,48 +157,67 @@ int sl_cmd_bench_trial(int argc, char **argv) {
                 return 2;
             }
             repeat = (int)r;
+        } else if (!strcmp(argv[i], "--file") && i + 1 < argc) {
+            file = argv[++i];
+        } else if (!strcmp(argv[i], "--static") && i + 1 < argc) {
+            sfile = argv[++i];
         } else {
-            fprintf(stderr, "usage: strikelab bench-trial [--repeat N] [--json]\n");
+            fprintf(stderr, "usage: strikelab bench-trial [--repeat N] [--json] "
+                            "[--file RUN [--static STATIC]]\n");
             return 2;
         }
     }
-    sl_synth_params p;
-    sl_synth_params_default(&p);
-    p.duration = 10.0;
-    p.treadmill = 1;
-    p.nplates = 2;
-    p.noise_mm = 1.0;
-    p.force_noise_n = 3.0;
-    uint8_t *bytes;
-    size_t n;
-    sl_error e;
-    if (sl_synth_generate(&bytes, &n, &p, SL_SYNTH_C3D, NULL, &e)) {
-        fprintf(stderr, "strikelab bench-trial: %s\n", e.message);
-        return 1;
+    if (sfile && !file) {
+        fprintf(stderr, "strikelab bench-trial: --static needs --file RUN\n");
+        return 2;
     }
     sl_model m;
     sl_model_default(&m);
     sl_pipeline_options o;
     sl_pipeline_options_default(&o);
-    o.belt_speed = p.speed;
+    uint8_t *bytes = NULL, *sbytes = NULL;
+    size_t n = 0, sn = 0;
+    if (file) {
+        if (slurp(&bytes, &n, file) || (sfile && slurp(&sbytes, &sn, sfile))) {
+            free(bytes);
+            return 1;
+        }
+    } else {
+        sl_synth_params p;
+        sl_synth_params_default(&p);
+        p.duration = 10.0;
+        p.treadmill = 1;
+        p.nplates = 2;
+        p.noise_mm = 1.0;
+        p.force_noise_n = 3.0;
+        sl_error e;
+        if (sl_synth_generate(&bytes, &n, &p, SL_SYNTH_C3D, NULL, &e)) {
+            fprintf(stderr, "strikelab bench-trial: %s\n", e.message);
+            return 1;
+        }
+        o.belt_speed = p.speed;
+    }
+    bench_input in = {bytes, sbytes, n, sn, file ? file : "bench.c3d", sfile};
+    double target = file ? 50.0 : 10.0;
     round_result cold, steady;
     memset(&cold, 0, sizeof cold);
     memset(&steady, 0, sizeof steady);
-    int rc = run_round(&cold, bytes, n, repeat, &m, &o);
+    int rc = run_round(&cold, &in, repeat, &m, &o);
 #ifdef __GLIBC__
     mallopt(M_MMAP_THRESHOLD, 256 << 20);
     mallopt(M_TRIM_THRESHOLD, 512 << 20);
 #endif
     if (!rc)
-        rc = run_round(&steady, bytes, n, repeat, &m, &o);
+        rc = run_round(&steady, &in, repeat, &m, &o);
     free(bytes);
+    free(sbytes);
     if (rc)
         return 1;
     static const char *const name[4] = {"read_ms", "sha256_ms", "analyse_ms", "total_ms"};
     if (json) {
         printf("{\"bytes\": %zu, \"strikes\": %d, \"strikes_ok\": %d, \"repeat\": %d, "
-               "\"target_ms\": 10",
-               n, steady.strikes, steady.ok, repeat);
+               "\"target_ms\": %g",
+               n + sn, steady.strikes, steady.ok, repeat, target);
         const round_result *rr[2] = {&cold, &steady};
         const char *rn[2] = {"default_malloc", "steady"};
         for (int k = 0; k < 2; k++) {
@@ -154,9 +229,15 @@ int sl_cmd_bench_trial(int argc, char **argv) {
         }
         printf("}\n");
     } else {
-        printf("bench-trial: 10 s treadmill trial, 100 Hz points, 1000 Hz analog, 2 plates "
-               "(%zu bytes of C3D), %d strikes (%d analysed); ms, median (min) of %d\n",
-               n, steady.strikes, steady.ok, repeat);
+        if (file)
+            printf("bench-trial: %s%s%s (%zu bytes), %d strikes (%d analysed); ms, median (min) "
+                   "of %d\n",
+                   file, sfile ? " with static " : "", sfile ? sfile : "", n + sn, steady.strikes,
+                   steady.ok, repeat);
+        else
+            printf("bench-trial: 10 s treadmill trial, 100 Hz points, 1000 Hz analog, 2 plates "
+                   "(%zu bytes of C3D), %d strikes (%d analysed); ms, median (min) of %d\n",
+                   n, steady.strikes, steady.ok, repeat);
         printf("  %-15s %15s %15s %15s %15s\n", "", "read", "sha256", "analyse", "total");
         const round_result *rr[2] = {&cold, &steady};
         const char *rn[2] = {"default malloc", "steady"};
@@ -169,7 +250,7 @@ int sl_cmd_bench_trial(int argc, char **argv) {
             }
             printf("\n");
         }
-        printf("  target: total < 10 ms on one core\n");
+        printf("  target: total < %g ms on one core\n", target);
     }
     return 0;
 }

@@ -20,7 +20,7 @@ static const struct {
     {"synth", sl_cmd_synth,
      "synth --pattern RFS --format c3d|csv|csv-force ... -o FILE  synthetic trial"},
     {"bench-trial", sl_cmd_bench_trial,
-     "bench-trial [--json]  speed of a 10 s trial, bytes to strikes"},
+     "bench-trial [--json] [--file RUN [--static S]]  speed of a trial, bytes to strikes"},
     {"serve", sl_cmd_serve,
      "serve [--db PATH] [--port N] [--bind ADDR] [--web DIR]  the lab server"},
     {"user", sl_cmd_user, "user add NAME --role R | passwd NAME | list | del NAME  accounts"},
