@@ -92,4 +92,155 @@ int sl_pipe_runner_model(sl_analysis *out, sl_model *rm, const sl_model *given, 
                          const sl_trial *t, const sl_pipeline_options *o, const double *P3,
                          size_t nf, int vaxis, int paxis, sl_error *err);
 
+/* ==== the analysis as a list of stages (pipeline.c) ========================
+ * sl_pipeline_analyze_with_static calls, in this order, over one context
+ * (sl_pipe_ctx) and one scratch arena (sl_pipe_ws):
+ *   read        stage_read.c        check the model, options and trial; the summary
+ *   arena       arena.c             size and allocate every scratch buffer, once
+ *   joint ctrs  stage_jc.c          marker map, joint-centre methods, gap filling
+ *   axes        axes.c              vertical / progression axes, sagittal points
+ *   model       stage_model.c       body mass, belt speed, the runner's model, variants
+ *   fit         fit.c               the kinematic fit's residuals over the trial
+ *   events      stage_events.c      plate contacts, COP at onset, foot; kinematic contacts
+ *   filter      stage_filter.c      force low-pass, whole-trial trajectories (naive)
+ *   force       stage_force.c       force indices of every plate stance (force.c)
+ *   pre-impact  prestate.c          the pre-contact window, its fit, positions, velocities
+ *   indicators  stage_indicators.c  SI (COP, FSA, stated), every variant's indicators
+ *   quality     quality.c           gait, trial warnings, the strikes handed to out
+ * Nothing is allocated after the arena stage except the output strikes
+ * array, which is allocated with it at its largest (SL_PIPE_MAX_EVENTS). */
+
+/* At most this many strikes per trial (plate and kinematic together); more
+ * are dropped with a warning. */
+#define SL_PIPE_MAX_EVENTS 512
+/* standard gravity (m/s^2): a strike's body weight in N is mass * this */
+#define SL_PIPE_G 9.81
+/* ankle and foot points closer than this (m) give the sole no direction */
+#define SL_PIPE_MIN_FOOT_LEN_M 1e-6
+
+/* What one strike carries between the stages (arena, aux[]). */
+typedef struct sl_pipe_strike_aux {
+    int analyse;           /* 1: the pre-impact state and indicators are computed */
+    int state_ok;          /* 1: the pre-impact state was estimated (prestate.c) */
+    double onset_pre;      /* s: the onset the pre-impact frame is found from (plate
+                              strikes: where the force leaves its baseline) */
+    double cop_x;          /* m, belt-frame X of the COP at onset, NaN none */
+    double cop_sd;         /* m, its standard error (NaN) */
+    double cop_y;          /* m, the COP's height at onset (the ground), 0 unknown */
+    size_t on, off;        /* plate strikes: samples of onset and toe-off */
+    int complete;          /* plate strikes: 0 if the contact runs past the end */
+    size_t fo;             /* point frame nearest the onset (plate strikes) */
+    double lab_vel[SL_NPOINT][2]; /* m/s, lab-frame velocities (prestate.c) */
+} sl_pipe_strike_aux;
+
+/* The scratch arena of one analysis: one block, sized from the trial's
+ * dimensions (frames nf, force samples n, plates np) before any stage
+ * computes, and carved into named regions. A region is NULL when the trial
+ * does not need it. Owned by the analysis; freed by sl_pipe_ws_free. */
+typedef struct sl_pipe_ws {
+    void *block;              /* the one allocation */
+    size_t bytes;             /* its size */
+    double *P3;               /* [nf][SL_NPOINT][3] lab points, NaN missing (jc stage) */
+    double *S;                /* [nf][SL_NPOINT][2] sagittal lab-frame points (axes) */
+    double *naive;            /* [nf][SL_NPOINT][2][2] position, velocity of
+                                 SL_VEL_NAIVE (filter stage); NULL other methods */
+    double *naive_tmp;        /* [2 nf] one coordinate and its derivative (filter) */
+    double *win;              /* [nwin][SL_NPOINT][2] one strike's pre-contact window,
+                                 fitted (prestate.c) */
+    size_t nwin;              /* frames win holds */
+    double *kin;              /* [2 nf] kinematic events: the foot's height or
+                                 velocity, and its sorted copy (stage_events.c) */
+    double *force;            /* [np][n] each plate's baseline-corrected vertical force
+                                 (events), low-passed in place (filter stage) */
+    double *evwork;           /* [n] plate-event scratch */
+    unsigned char *plate_used; /* [np] 1: the plate's force is in force[] */
+    sl_pipe_strike_aux *aux;  /* [SL_PIPE_MAX_EVENTS], parallel to the strikes */
+    double *work;             /* [nwork] filter scratch (filtfilt, pre-contact, SSA) */
+    size_t nwork;
+} sl_pipe_ws;
+
+/* The state of one analysis, filled stage by stage (the stage that sets a
+ * field is named beside it). The arena's buffers are in sl_pipe_ws. */
+typedef struct sl_pipe_ctx {
+    const sl_trial *t;        /* the running trial (read) */
+    const sl_trial *st;       /* its static trial, NULL none or unusable (read) */
+    const sl_model *given;    /* the caller's model (read) */
+    const sl_model *m;        /* the model used: given until the model stage, then rm */
+    sl_model rm;              /* the runner's own model (model stage) */
+    sl_pipeline_options o;    /* the options, with the map used (read) */
+    int has_kin, has_force;   /* points, plates usable (read) */
+    size_t nf;                /* point frames, 0 without kinematics (read) */
+    double rate;              /* Hz, point rate (read) */
+    unsigned present;         /* bit p: point p has data (jc stage) */
+    int static_used;          /* points calibrated from the static trial (jc stage) */
+    int vaxis, paxis, psign, laxis; /* lab axes (axes stage) */
+    int stationary;           /* the hip hardly travels: a treadmill (axes stage) */
+    double belt;              /* m/s, belt speed (read, then the model stage) */
+    double res_sum[SL_NPOINT]; /* m^2, the fit's squared residuals per point (fit) */
+    long res_n[SL_NPOINT];    /* frames summed into res_sum (fit) */
+    sl_strike *strikes;       /* [SL_PIPE_MAX_EVENTS] (arena stage), handed to out by
+                                 the quality stage */
+    int ns;                   /* strikes found (events) */
+} sl_pipe_ctx;
+
+/* Point p of frame f in the sagittal points S. */
+static inline double *sl_pipe_S(const sl_pipe_ctx *c, const sl_pipe_ws *w, size_t f, int p) {
+    (void)c;
+    return w->S + (f * SL_NPOINT + (size_t)p) * 2;
+}
+
+/* The stages, in order (each file says what it is for). Each returns
+ * SL_OK or an error code with err set. */
+int sl_pipe_read(sl_pipe_ctx *c, sl_analysis *out, const sl_trial *t, const sl_trial *st,
+                 const sl_model *m, const sl_pipeline_options *opt, sl_error *err);
+int sl_pipe_ws_alloc(sl_pipe_ws *w, sl_pipe_ctx *c, sl_error *err);
+void sl_pipe_ws_free(sl_pipe_ws *w, sl_pipe_ctx *c);
+int sl_pipe_joint_centres(sl_pipe_ctx *c, sl_pipe_ws *w, sl_analysis *out, sl_error *err);
+int sl_pipe_axes(sl_pipe_ctx *c, sl_pipe_ws *w, sl_analysis *out, sl_error *err);
+int sl_pipe_model(sl_pipe_ctx *c, sl_pipe_ws *w, sl_analysis *out, sl_error *err);
+int sl_pipe_fit(sl_pipe_ctx *c, sl_pipe_ws *w, sl_analysis *out, sl_error *err);
+int sl_pipe_events(sl_pipe_ctx *c, sl_pipe_ws *w, sl_analysis *out, sl_error *err);
+int sl_pipe_filter(sl_pipe_ctx *c, sl_pipe_ws *w, sl_error *err);
+int sl_pipe_force(sl_pipe_ctx *c, sl_pipe_ws *w, sl_error *err);
+int sl_pipe_prestate(sl_pipe_ctx *c, sl_pipe_ws *w, sl_error *err);
+int sl_pipe_indicators(sl_pipe_ctx *c, sl_pipe_ws *w, sl_error *err);
+int sl_pipe_quality(sl_pipe_ctx *c, sl_pipe_ws *w, sl_analysis *out, sl_error *err);
+
+/* ---- kernels the stages share (and tests call) ---------------------------- */
+
+/* Append msg to the "; "-separated list buf[n] (the trial's warnings), as
+ * the whole of it or nothing (no de-duplication, unlike sl_pipe_note). */
+void sl_pipe_append(char *buf, size_t n, const char *msg);
+
+/* Fill NaN runs of at most maxgap samples inside x[0..n-1] (stride) by linear
+ * interpolation; returns the number of samples filled and sets *any_valid
+ * (stage_jc.c). */
+size_t sl_pipe_fill_gaps(double *x, size_t stride, size_t n, size_t maxgap, int *any_valid);
+
+/* The kinematic-consistency fit of one frame (fit.c): hip position and
+ * segment angles with the model's lengths fitted to the present points of
+ * meas by Gauss-Newton; out the fitted points (NaN not fitted), res2 the
+ * squared residual per point (m^2). Returns the points fitted (0: the hip is
+ * absent, nothing fitted). No allocation. */
+int sl_pipe_fit_frame(const sl_model *m, const double meas[SL_NPOINT][2], unsigned present,
+                      double out[SL_NPOINT][2], double res2[SL_NPOINT]);
+
+/* Points a variant needs (bit p), and their names listed into buf. */
+unsigned sl_pipe_variant_points(const sl_model *m, const sl_variant *v);
+void sl_pipe_list_points(char *buf, size_t n, const sl_model *m, unsigned mask);
+
+/* Kinematic contacts of one foot (stage_events.c): onsets and toe-offs (s,
+ * NaN unknown) into on/off[0..max-1]; the number found. By the sole's
+ * height (SL_KEV_SOLE) or O'Connor's foot velocity (SL_KEV_FVA). kin: the
+ * arena's [2 nf] region. */
+int sl_pipe_sole_events(const sl_pipe_ctx *c, const sl_pipe_ws *w, int foot, double *on,
+                        double *off, int max);
+int sl_pipe_fva_events(const sl_pipe_ctx *c, const sl_pipe_ws *w, int foot, double *on,
+                       double *off, int max);
+
+/* Whether the ankle and forefoot A, F (lab, 3D) lie over plate P within
+ * SL_PIPE_PLATE_MARGIN_M; 1 when the plate's corners are unknown
+ * (stage_indicators.c). */
+int sl_pipe_foot_on_plate(const sl_trial_plate *P, const double *A, const double *F, int vaxis);
+
 #endif

@@ -1,0 +1,184 @@
+/* fit.c: the kinematic-consistency fit. Its kernel fits one frame: the hip's
+ * position and the angle of every segment reached from it, with the model's
+ * segment lengths, to the frame's sagittal points by Gauss-Newton on the
+ * normal equations (Cholesky, core/src/linalg.c); the pre-impact stage fits
+ * each strike's window with it. The fit stage measures how well the model is
+ * the runner: the RMS residual per point over about a hundred frames spread
+ * over the trial, with the model used and with the caller's lengths. No
+ * allocation. */
+#include <math.h>
+#include <string.h>
+
+#include "pipeline_internal.h"
+
+/* Gauss-Newton iterations at most (the last one only refreshes the fitted
+ * points and residuals) */
+#define SL_PIPE_FIT_ITERATIONS 4
+/* added to the normal equations' diagonal (m^2, rad^2): keeps a segment
+ * the data leave free from making them singular */
+#define SL_PIPE_FIT_DAMPING 1e-12
+/* a step smaller than this (sum of |dq|, m and rad: 0.1 um / 0.1 urad) has
+ * converged */
+#define SL_PIPE_FIT_CONVERGED 1e-7
+/* the trial's fit quality is measured on about this many frames */
+#define SL_PIPE_FIT_QUALITY_FRAMES 100
+/* passes over the segment table to reach every segment from the hip (the
+ * table lists parents first; the tree is 3 deep) */
+#define SL_PIPE_FIT_REACH_PASSES 3
+/* m -> mm */
+#define SL_PIPE_MM 1000.0
+
+int sl_pipe_fit_frame(const sl_model *m, const double meas[SL_NPOINT][2], unsigned present,
+                      double out[SL_NPOINT][2], double res2[SL_NPOINT]) {
+    int fitted_seg[SL_NSEG], nfs = 0, col[SL_NSEG];
+    unsigned reach = 0;
+    for (int p = 0; p < SL_NPOINT; p++) {
+        out[p][0] = out[p][1] = NAN;
+        res2[p] = NAN;
+    }
+    if (!(present & (1u << SL_P_HIP)))
+        return 0;
+    reach = 1u << SL_P_HIP;
+    /* segments in an order where the proximal point is already reached */
+    for (int pass = 0; pass < SL_PIPE_FIT_REACH_PASSES; pass++)
+        for (int s = 0; s < SL_NSEG; s++) {
+            int pr = m->proximal[s], di = m->distal[s];
+            if ((reach & (1u << pr)) && !(reach & (1u << di)) && (present & (1u << di))) {
+                reach |= 1u << di;
+                fitted_seg[nfs++] = s;
+            }
+        }
+    double th[SL_NSEG], hip[2] = {meas[SL_P_HIP][0], meas[SL_P_HIP][1]};
+    int seg_of_distal[SL_NPOINT];
+    for (int p = 0; p < SL_NPOINT; p++)
+        seg_of_distal[p] = -1;
+    for (int k = 0; k < nfs; k++) {
+        int s = fitted_seg[k];
+        th[k] = atan2(meas[m->distal[s]][1] - meas[m->proximal[s]][1],
+                      meas[m->distal[s]][0] - meas[m->proximal[s]][0]);
+        seg_of_distal[m->distal[s]] = k;
+        col[k] = 2 + k;
+    }
+    int nq = 2 + nfs;
+    double cs[SL_NSEG], sn[SL_NSEG];
+    for (int it = 0; it < SL_PIPE_FIT_ITERATIONS; it++) {
+        /* forward kinematics */
+        double pos[SL_NPOINT][2];
+        pos[SL_P_HIP][0] = hip[0];
+        pos[SL_P_HIP][1] = hip[1];
+        for (int k = 0; k < nfs; k++) {
+            int s = fitted_seg[k];
+            double L = m->seg[s].length;
+            cs[k] = cos(th[k]);
+            sn[k] = sin(th[k]);
+            pos[m->distal[s]][0] = pos[m->proximal[s]][0] + L * cs[k];
+            pos[m->distal[s]][1] = pos[m->proximal[s]][1] + L * sn[k];
+        }
+        /* normal equations J^T J dq = J^T r */
+        double JtJ[SL_MAX_DOF][SL_MAX_DOF], g[SL_MAX_DOF];
+        memset(JtJ, 0, sizeof JtJ);
+        memset(g, 0, sizeof g);
+        for (int p = 0; p < SL_NPOINT; p++) {
+            if (!(reach & (1u << p)))
+                continue;
+            double r[2] = {meas[p][0] - pos[p][0], meas[p][1] - pos[p][1]};
+            res2[p] = r[0] * r[0] + r[1] * r[1];
+            /* Jacobian columns: hip x, hip y, then the segments on the path */
+            double J[2][SL_MAX_DOF];
+            int cols[SL_MAX_DOF], nc = 0;
+            J[0][nc] = 1, J[1][nc] = 0, cols[nc++] = 0;
+            J[0][nc] = 0, J[1][nc] = 1, cols[nc++] = 1;
+            for (int q = p; q != SL_P_HIP && seg_of_distal[q] >= 0;) {
+                int k = seg_of_distal[q], s = fitted_seg[k];
+                double L = m->seg[s].length;
+                J[0][nc] = -L * sn[k];
+                J[1][nc] = L * cs[k];
+                cols[nc++] = col[k];
+                q = m->proximal[s];
+            }
+            for (int a = 0; a < nc; a++) {
+                g[cols[a]] += J[0][a] * r[0] + J[1][a] * r[1];
+                for (int b = 0; b < nc; b++)
+                    JtJ[cols[a]][cols[b]] += J[0][a] * J[0][b] + J[1][a] * J[1][b];
+            }
+        }
+        for (int p = 0; p < SL_NPOINT; p++)
+            if (reach & (1u << p)) {
+                out[p][0] = pos[p][0];
+                out[p][1] = pos[p][1];
+            }
+        if (it == SL_PIPE_FIT_ITERATIONS - 1)
+            break;
+        for (int a = 0; a < nq; a++)
+            JtJ[a][a] += SL_PIPE_FIT_DAMPING;
+        if (sl_linalg_cholesky(JtJ, nq))
+            break;
+        sl_linalg_cholesky_solve(JtJ, nq, g);
+        double step = 0;
+        hip[0] += g[0];
+        hip[1] += g[1];
+        for (int k = 0; k < nfs; k++) {
+            th[k] += g[2 + k];
+            step += fabs(g[2 + k]);
+        }
+        step += fabs(g[0]) + fabs(g[1]);
+        if (step < SL_PIPE_FIT_CONVERGED) /* one more pass refreshes out and res2 */
+            it = SL_PIPE_FIT_ITERATIONS - 2;
+    }
+    return nfs + 1;
+}
+
+/* Squared fit residuals of about SL_PIPE_FIT_QUALITY_FRAMES frames spread
+ * over the trial with model fm, summed per point into res_sum / res_n. */
+static void fit_quality(const sl_pipe_ctx *c, const sl_pipe_ws *w, const sl_model *fm,
+                        double res_sum[SL_NPOINT], long res_n[SL_NPOINT]) {
+    size_t step = c->nf / SL_PIPE_FIT_QUALITY_FRAMES > 0 ? c->nf / SL_PIPE_FIT_QUALITY_FRAMES : 1;
+    for (size_t f = 0; f < c->nf; f += step) {
+        double meas[SL_NPOINT][2], fo[SL_NPOINT][2], res2[SL_NPOINT];
+        unsigned okf = 0;
+        for (int p = 0; p < SL_NPOINT; p++) {
+            meas[p][0] = sl_pipe_S(c, w, f, p)[0];
+            meas[p][1] = sl_pipe_S(c, w, f, p)[1];
+            if ((c->present & (1u << p)) && !isnan(meas[p][0]) && !isnan(meas[p][1]))
+                okf |= 1u << p;
+        }
+        if (sl_pipe_fit_frame(fm, (const double(*)[2])meas, okf, fo, res2) > 1)
+            for (int p = 0; p < SL_NPOINT; p++)
+                if ((okf & (1u << p)) && !isnan(res2[p])) {
+                    res_sum[p] += res2[p];
+                    res_n[p]++;
+                }
+    }
+}
+
+int sl_pipe_fit(sl_pipe_ctx *c, sl_pipe_ws *w, sl_analysis *out, sl_error *err) {
+    (void)err;
+    if (c->has_kin && c->o.kinematic_fit) {
+        fit_quality(c, w, c->m, c->res_sum, c->res_n);
+        /* the same with the caller's lengths, for the record */
+        double gs[SL_NPOINT] = {0}, gt = 0;
+        long gn[SL_NPOINT] = {0}, gtn = 0;
+        int same = 1;
+        for (int sg = 0; sg < SL_NSEG; sg++)
+            same = same && c->m->seg[sg].length == c->given->seg[sg].length;
+        if (same) {
+            memcpy(gs, c->res_sum, sizeof gs);
+            memcpy(gn, c->res_n, sizeof gn);
+        } else {
+            fit_quality(c, w, c->given, gs, gn);
+        }
+        for (int p = 0; p < SL_NPOINT; p++)
+            gt += gs[p], gtn += gn[p];
+        out->fit_rms_given_mm = gtn ? SL_PIPE_MM * sqrt(gt / gtn) : NAN;
+    }
+    double tot = 0;
+    long totn = 0;
+    for (int p = 0; p < SL_NPOINT; p++)
+        if (c->res_n[p]) {
+            out->rms_residual_mm[p] = SL_PIPE_MM * sqrt(c->res_sum[p] / c->res_n[p]);
+            tot += c->res_sum[p];
+            totn += c->res_n[p];
+        }
+    out->rms_residual_total_mm = totn ? SL_PIPE_MM * sqrt(tot / totn) : NAN;
+    return SL_OK;
+}

@@ -1,0 +1,270 @@
+/* stage_events.c: the events stage. Every strike of the trial, plate and
+ * kinematic: on each plate, the contacts of the baseline-corrected vertical
+ * force (events.c), each with its onset refined back to where the force
+ * leaves the baseline, the centre of pressure at onset (si_onset.c) and the
+ * foot that made it (the lower foot nearest the COP); then the contacts the
+ * kinematics find (kin_events.c) that no plate strike of the same foot
+ * already holds. The corrected forces stay in the arena for the filter and
+ * force stages. Strikes are listed in the order found (the quality stage
+ * sorts them by onset). */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "events.h"
+#include "pipeline_internal.h"
+#include "strikelab/runner.h"
+
+/* The pre-impact onset of a plate strike: back from the threshold crossing
+ * while the force stays above this fraction of the threshold, at most
+ * SL_PIPE_ONSET_BACK_S (s). */
+#define SL_PIPE_ONSET_BASE_FRACTION 0.25
+#define SL_PIPE_ONSET_BACK_S 0.02
+/* The foot of a plate strike: the one with the smallest horizontal distance
+ * to the COP plus this weight times its height above it, and no farther
+ * than SL_PIPE_FOOT_MAX_DIST_M (m) horizontally. */
+#define SL_PIPE_FOOT_HEIGHT_WEIGHT 2.0
+#define SL_PIPE_FOOT_MAX_DIST_M 0.4
+/* A kinematic contact within this (s) of a plate strike of the same foot is
+ * that strike. */
+#define SL_PIPE_DUPLICATE_S 0.12
+
+/* The plate strikes matched to a foot, for the kinematic contacts' check. */
+typedef struct matched {
+    double on[SL_PIPE_MAX_EVENTS];
+    int foot[SL_PIPE_MAX_EVENTS];
+    int n;
+} matched;
+
+/* A new strike at c->strikes[c->ns] and its aux, zeroed but for the values
+ * unknown until found (NaN). The caller checks c->ns < SL_PIPE_MAX_EVENTS. */
+static sl_strike *new_strike(sl_pipe_ctx *c, sl_pipe_ws *w, sl_pipe_strike_aux **aux) {
+    sl_strike *s = &c->strikes[c->ns];
+    sl_pipe_strike_aux *a = &w->aux[c->ns];
+    c->ns++;
+    memset(s, 0, sizeof *s);
+    s->strike_index = NAN;
+    s->cop_onset = NAN;
+    s->foot_strike_angle = NAN;
+    s->fit_rms_mm = NAN;
+    s->si_sd = NAN;
+    memset(a, 0, sizeof *a);
+    a->cop_x = a->cop_sd = NAN;
+    *aux = a;
+    return s;
+}
+
+/* The vertical force of plate pl into raw[0..n-1], non-finite samples as 0
+ * (with a warning). */
+static void plate_force(const sl_pipe_ctx *c, const sl_trial_plate *P, double *raw,
+                        sl_analysis *out) {
+    int finite = 1;
+    for (size_t k = 0; k < c->t->nforce; k++) {
+        raw[k] = P->force[3 * k + (size_t)c->vaxis];
+        if (!isfinite(raw[k])) {
+            raw[k] = 0;
+            finite = 0;
+        }
+    }
+    if (!finite)
+        sl_pipe_append(out->warnings, sizeof out->warnings,
+                       "non-finite force samples were read as 0 N");
+}
+
+/* The COP at onset of a plate strike: a fit over the first loaded samples
+ * back to the refined onset on (si_method), in the belt frame (on a
+ * treadmill the COP travels backward with the belt); its height and
+ * lateral position at the last of them (NaN none). */
+static void cop_at_onset(const sl_pipe_ctx *c, const sl_trial_plate *P, const double *raw,
+                         size_t evon, size_t on, sl_strike *s, sl_pipe_strike_aux *a, double *cy,
+                         double *cl) {
+    double fr = c->t->force_rate;
+    size_t n = c->t->nforce;
+    double cx[SL_SI_MAX_SAMPLES], ct[SL_SI_MAX_SAMPLES], cf[SL_SI_MAX_SAMPLES];
+    int ncx = 0;
+    *cy = *cl = NAN;
+    size_t k1 = evon + (size_t)ceil(SL_SI_FIT_WINDOW_S * fr);
+    if (k1 < evon + SL_SI_MIN_SAMPLES - 1)
+        k1 = evon + SL_SI_MIN_SAMPLES - 1;
+    for (size_t q = evon; q <= k1 && q < n && ncx < SL_SI_MAX_SAMPLES; q++) {
+        const double *cp = P->cop ? P->cop + 3 * q : NULL;
+        if (cp && isfinite(cp[c->paxis]) && isfinite(cp[c->vaxis])) {
+            ct[ncx] = ((double)q - (double)on) / fr;
+            cx[ncx] = c->psign * cp[c->paxis] + c->belt * ct[ncx];
+            cf[ncx] = raw[q];
+            ncx++;
+            *cy = cp[c->vaxis];
+            *cl = cp[c->laxis];
+        }
+    }
+    s->cop_onset = NAN;
+    if (ncx > 0)
+        sl_cop_onset_fit(&s->cop_onset, &a->cop_sd, ct, cx, cf, ncx, c->o.si_method, NULL);
+}
+
+/* Which foot made plate strike s: the lower foot nearest the COP at onset
+ * (frame fo); -1 if none is within SL_PIPE_FOOT_MAX_DIST_M. */
+static int which_foot(const sl_pipe_ctx *c, const double *P3, size_t fo, double cop, double cy,
+                      double cl) {
+    double best = INFINITY, bestd = INFINITY;
+    int foot = -1;
+    for (int f = 0; f < 2; f++) {
+        int pa = f ? SL_P_ANKLE_R : SL_P_ANKLE_L, pf = f ? SL_P_FOOT_R : SL_P_FOOT_L;
+        const double *A = P3 + (fo * SL_NPOINT + (size_t)pa) * 3;
+        const double *F = P3 + (fo * SL_NPOINT + (size_t)pf) * 3;
+        if (isnan(cop))
+            continue;
+        if (isnan(A[0]))
+            A = F; /* one of the two is enough to tell the feet apart */
+        if (isnan(F[0]))
+            F = A;
+        if (isnan(A[0]))
+            continue;
+        double mx = c->psign * 0.5 * (A[c->paxis] + F[c->paxis]);
+        double ml = 0.5 * (A[c->laxis] + F[c->laxis]);
+        double mh = 0.5 * (A[c->vaxis] + F[c->vaxis]) - (isnan(cy) ? 0 : cy);
+        double d = fabs(mx - cop) + (isnan(cl) ? 0 : fabs(ml - cl));
+        double score = d + SL_PIPE_FOOT_HEIGHT_WEIGHT * fabs(mh);
+        if (score < best)
+            best = score, bestd = d, foot = f;
+    }
+    return foot < 0 || bestd > SL_PIPE_FOOT_MAX_DIST_M ? -1 : foot;
+}
+
+/* One plate contact ev of plate pl as a strike. */
+static void plate_strike(sl_pipe_ctx *c, sl_pipe_ws *w, int pl, const sl_force_event *ev,
+                         matched *mt) {
+    const sl_trial_plate *P = &c->t->plates[pl];
+    const double *raw = w->force + (size_t)pl * c->t->nforce;
+    double fr = c->t->force_rate;
+    sl_pipe_strike_aux *a;
+    sl_strike *s = new_strike(c, w, &a);
+    s->plate = pl;
+    s->event_source = SL_EV_FORCE;
+    s->foot = -1;
+    size_t on = ev->on, lim = (size_t)ceil(SL_PIPE_ONSET_BACK_S * fr);
+    while (on > 0 && ev->on - on < lim &&
+           raw[on - 1] > SL_PIPE_ONSET_BASE_FRACTION * c->o.force_threshold_n)
+        on--;
+    s->onset = (double)ev->on / fr;
+    a->onset_pre = (double)on / fr; /* the pre-impact frame precedes the true contact */
+    s->toe_off = ev->complete ? (double)ev->off / fr : NAN;
+    a->on = ev->on;
+    a->off = ev->off;
+    a->complete = ev->complete;
+    double cy, cl;
+    cop_at_onset(c, P, raw, ev->on, on, s, a, &cy, &cl);
+    if (!c->has_kin) {
+        s->status = SL_STRIKE_NO_KINEMATICS;
+        snprintf(s->reason, sizeof s->reason,
+                 "force-only trial: no pre-impact state, no foot, no SI");
+        return;
+    }
+    size_t fo = (size_t)floor(s->onset * c->rate + 0.5);
+    if (fo >= c->nf)
+        fo = c->nf - 1;
+    s->foot = which_foot(c, w->P3, fo, s->cop_onset, cy, cl);
+    if (s->foot < 0) {
+        s->status = SL_STRIKE_FOOT_UNKNOWN;
+        snprintf(s->reason, sizeof s->reason,
+                 "no foot within 0.4 m of the centre of pressure at onset (plate %d)", pl + 1);
+        return;
+    }
+    mt->on[mt->n] = s->onset;
+    mt->foot[mt->n++] = s->foot;
+    a->analyse = 1;
+    a->fo = fo;
+    a->cop_x = s->cop_onset;
+    a->cop_y = isnan(cy) ? 0.0 : cy;
+}
+
+/* Every plate's contacts as strikes. */
+static int plate_events(sl_pipe_ctx *c, sl_pipe_ws *w, sl_analysis *out, matched *mt,
+                        sl_error *err) {
+    const sl_trial *t = c->t;
+    size_t n = t->nforce;
+    int nshort = 0, nlight = 0;
+    char nobase[64] = "";
+    sl_plate_event_params ep;
+    sl_pipe_event_params(&ep, &c->o, t->force_rate, c->m->body_mass);
+    for (int pl = 0; pl < t->nplates && c->ns < SL_PIPE_MAX_EVENTS; pl++) {
+        const sl_trial_plate *P = &t->plates[pl];
+        if (!P->force)
+            continue;
+        double *raw = w->force + (size_t)pl * n;
+        plate_force(c, P, raw, out);
+        /* events on the baseline-corrected force (raw is corrected in
+         * place); the force indices use the same corrected signal */
+        sl_force_event ev[SL_PIPE_MAX_EVENTS];
+        sl_plate_event_stats est;
+        int ne = 0;
+        int rc = sl_plate_events(ev, SL_PIPE_MAX_EVENTS, &ne, &est, raw, n, &ep, w->evwork, err);
+        if (rc)
+            return rc;
+        nshort += est.rejected_short;
+        nlight += est.rejected_light;
+        if (!est.baseline_ok) {
+            size_t l = strlen(nobase);
+            snprintf(nobase + l, sizeof nobase - l, "%s%d", l ? ", " : "", pl + 1);
+        }
+        w->plate_used[pl] = 1;
+        for (int k = 0; k < ne && c->ns < SL_PIPE_MAX_EVENTS; k++)
+            plate_strike(c, w, pl, &ev[k], mt);
+    }
+    sl_pipe_event_notes(out->warnings, sizeof out->warnings, nshort, nlight, nobase);
+    return SL_OK;
+}
+
+/* The kinematic contacts of both feet not already plate strikes. */
+static void kinematic_strikes(sl_pipe_ctx *c, sl_pipe_ws *w, const matched *mt) {
+    for (int f = 0; f < 2; f++) {
+        double on[SL_PIPE_MAX_EVENTS], off[SL_PIPE_MAX_EVENTS];
+        int ne = c->o.kin_event_method == SL_KEV_FVA
+                     ? sl_pipe_fva_events(c, w, f, on, off, SL_PIPE_MAX_EVENTS)
+                     : sl_pipe_sole_events(c, w, f, on, off, SL_PIPE_MAX_EVENTS);
+        for (int k = 0; k < ne && c->ns < SL_PIPE_MAX_EVENTS; k++) {
+            int dup = 0;
+            for (int q = 0; q < mt->n && !dup; q++)
+                dup = mt->foot[q] == f && fabs(mt->on[q] - on[k]) < SL_PIPE_DUPLICATE_S;
+            if (dup)
+                continue;
+            sl_pipe_strike_aux *a;
+            sl_strike *s = new_strike(c, w, &a);
+            s->foot = f;
+            s->plate = -1;
+            s->event_source = SL_EV_KINEMATIC;
+            s->onset = on[k];
+            s->toe_off = off[k];
+            s->stance_time = off[k] - on[k];
+            s->F_imp = s->t_imp = s->loading_rate = s->avg_loading_rate = NAN;
+            s->active_peak = s->t_active = s->impulse_y = NAN;
+            s->body_weight_n = c->m->body_mass * SL_PIPE_G;
+            if (c->has_force) {
+                s->status = SL_STRIKE_OFF_PLATE;
+                snprintf(s->reason, sizeof s->reason,
+                         "not on a force plate (kinematic event): SI from a stated SI or "
+                         "pattern, else from the foot strike angle");
+            }
+            a->analyse = 1;
+            a->onset_pre = s->onset;
+            a->cop_y = 0.0;
+        }
+    }
+}
+
+int sl_pipe_events(sl_pipe_ctx *c, sl_pipe_ws *w, sl_analysis *out, sl_error *err) {
+    matched mt;
+    mt.n = 0;
+    if (c->has_force) {
+        int rc = plate_events(c, w, out, &mt, err);
+        if (rc)
+            return rc;
+    }
+    if (c->has_kin)
+        kinematic_strikes(c, w, &mt);
+    if (c->ns >= SL_PIPE_MAX_EVENTS)
+        sl_pipe_append(out->warnings, sizeof out->warnings,
+                       "more than 512 strikes: only the first 512 found are analysed (split the "
+                       "trial)");
+    return SL_OK;
+}

@@ -1,0 +1,174 @@
+/* stage_read.c: the first stage of an analysis. It checks what the caller
+ * gave (the model is the standard 13-point one and valid, the options are in
+ * range, the trial has points or plates at sane rates), fills the summary of
+ * the trial in the analysis (rates, frames, duration, the reader's warnings)
+ * with every field a later stage may leave unset, and chooses the marker map
+ * (the caller's, else the best built-in marker set, jc_sets.c). It computes
+ * nothing from the data. */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "pipeline_internal.h"
+#include "strikelab/jc.h"
+
+/* Rates outside these ranges are not a motion-capture or force-plate
+ * recording (Hz); they also bound every window and buffer of the stages. */
+#define SL_PIPE_MIN_RATE_HZ 1.0
+#define SL_PIPE_MAX_POINT_RATE_HZ 20000.0
+#define SL_PIPE_MAX_FORCE_RATE_HZ 200000.0
+/* the pre-contact window is at most this long (s) */
+#define SL_PIPE_MAX_VEL_WINDOW_S 2.0
+/* a belt faster than this (m/s) is an input error */
+#define SL_PIPE_MAX_BELT_SPEED 30.0
+/* the only filter order implemented: a 2nd-order section run forward and
+ * backward */
+#define SL_PIPE_FILTER_ORDER 4
+
+/* SL_EINVAL unless the options are in range. */
+static int check_options(const sl_pipeline_options *o, sl_error *err) {
+    if (!(o->kin_cutoff_hz > 0) || !(o->force_cutoff_hz >= 0) || !(o->force_threshold_n > 0) ||
+        !(o->vel_window_s > 0 && o->vel_window_s <= SL_PIPE_MAX_VEL_WINDOW_S) ||
+        !(o->min_stance_s >= 0) || !(o->max_stance_s > o->min_stance_s) ||
+        !(o->max_gap_s >= 0) || o->velocity_method < 0 || o->velocity_method > 2 ||
+        o->kinematic_si < 0 || o->kinematic_si > 2 ||
+        (!isnan(o->stated_si) && !(o->stated_si >= 0 && o->stated_si <= 1)) ||
+        (isfinite(o->belt_speed) && fabs(o->belt_speed) > SL_PIPE_MAX_BELT_SPEED))
+        return sl_error_set(err, SL_EINVAL, "options",
+                            "pipeline options out of range (cut-offs > 0, threshold > 0, "
+                            "window 0..2 s, stated SI 0..1, belt speed |v| <= 30 m/s)");
+    if (o->filter_order != SL_PIPE_FILTER_ORDER)
+        return sl_error_set(err, SL_EINVAL, "filter_order",
+                            "only the 4th-order zero-lag Butterworth (2nd order run twice) is "
+                            "implemented");
+    return SL_OK;
+}
+
+/* What the trial holds: c->has_kin, c->has_force; an error if its rates are
+ * not a recording's or it holds nothing. */
+static int check_trial(sl_pipe_ctx *c, const sl_trial *t, sl_error *err) {
+    c->has_kin = t->npoints > 0 && t->nframes > 0 && t->point_rate > 0 && t->xyz;
+    c->has_force = t->nplates > 0 && t->nforce > 0 && t->force_rate > 0 && t->plates;
+    if (c->has_kin &&
+        !(t->point_rate >= SL_PIPE_MIN_RATE_HZ && t->point_rate <= SL_PIPE_MAX_POINT_RATE_HZ))
+        return sl_error_set(err, SL_ERANGE, "point_rate",
+                            "%s: point rate %g Hz is outside 1..20000 Hz", t->source,
+                            t->point_rate);
+    if (c->has_force &&
+        !(t->force_rate >= SL_PIPE_MIN_RATE_HZ && t->force_rate <= SL_PIPE_MAX_FORCE_RATE_HZ))
+        return sl_error_set(err, SL_ERANGE, "force_rate",
+                            "%s: force rate %g Hz is outside 1..200000 Hz", t->source,
+                            t->force_rate);
+    if (!c->has_kin && !c->has_force)
+        return sl_error_set(err, SL_ENODATA, t->source,
+                            "%s holds neither points nor force plates: nothing to analyse",
+                            t->source[0] ? t->source : "the trial");
+    return SL_OK;
+}
+
+/* The trial's summary, and every field of out that a later stage may not
+ * reach set to its "not computed" value. */
+static void init_summary(sl_pipe_ctx *c, sl_analysis *out) {
+    const sl_trial *t = c->t;
+    snprintf(out->core_version, sizeof out->core_version, "%s", sl_core_version());
+    snprintf(out->source, sizeof out->source, "%s", t->source);
+    snprintf(out->format, sizeof out->format, "%s", t->format);
+    out->point_rate = c->has_kin ? t->point_rate : 0;
+    out->nframes = c->has_kin ? t->nframes : 0;
+    out->force_rate = c->has_force ? t->force_rate : 0;
+    out->nplates = c->has_force ? t->nplates : 0;
+    out->duration = c->has_kin ? (double)(t->nframes - 1) / t->point_rate
+                               : (double)(t->nforce - 1) / t->force_rate;
+    out->body_mass = c->given->body_mass;
+    out->warnings[0] = 0;
+    if (t->warnings[0]) /* the reader's: frames missing, plates dropped */
+        sl_pipe_append(out->warnings, sizeof out->warnings, t->warnings);
+    c->belt = isfinite(c->o.belt_speed)  ? c->o.belt_speed
+              : isfinite(t->belt_speed) ? t->belt_speed
+                                        : 0.0;
+    out->belt_speed = c->belt;
+    out->treadmill = c->belt != 0.0;
+    out->rms_residual_total_mm = NAN;
+    out->fit_rms_given_mm = NAN;
+    memset(out->point_gap_frames, 0, sizeof out->point_gap_frames);
+    memset(out->variant_skipped, 0, sizeof out->variant_skipped);
+    memset(out->missing_labels, 0, sizeof out->missing_labels);
+    out->axes_detected = 0;
+    for (int p = 0; p < SL_NPOINT; p++) {
+        out->rms_residual_mm[p] = NAN;
+        out->point_status[p] = SL_PT_UNMAPPED;
+    }
+    memset(out->marker_set, 0, sizeof out->marker_set);
+    memset(out->jc_warnings, 0, sizeof out->jc_warnings);
+    memset(out->static_source, 0, sizeof out->static_source);
+    memset(out->hip_regression, 0, sizeof out->hip_regression);
+    memset(out->variant_estimated, 0, sizeof out->variant_estimated);
+    out->marker_set_labels = out->marker_set_size = 0;
+    out->estimated_points = 0;
+    for (int p = 0; p < SL_NPOINT; p++) {
+        out->point_method[p] = SL_JC_MISSING;
+        out->jc_residual_mm[p] = NAN;
+    }
+}
+
+/* The static trial if it has points, and the marker map: the caller's, or
+ * the built-in set that maps the most of the trial's labels. */
+static void choose_map(sl_pipe_ctx *c, sl_analysis *out) {
+    if (c->st && !(c->st->npoints > 0 && c->st->nframes > 0 && c->st->xyz)) {
+        sl_pipe_append(out->jc_warnings, sizeof out->jc_warnings,
+                       "the static trial has no points: not used");
+        c->st = NULL;
+    }
+    if (c->st)
+        snprintf(out->static_source, sizeof out->static_source, "%s", c->st->source);
+    if (!c->o.have_map) {
+        int set = -1;
+        if (c->has_kin)
+            sl_jc_auto(&c->o.map, c->t, c->st, &set, &out->marker_set_labels, out->jc_warnings,
+                       sizeof out->jc_warnings);
+        else
+            sl_map_preset(&c->o.map, "joint-centres", NULL);
+        if (set >= 0) {
+            snprintf(out->marker_set, sizeof out->marker_set, "%s", sl_jc_set_name(set));
+            out->marker_set_size = sl_jc_set_size(set);
+        }
+    }
+    c->o.have_map = 1;
+    snprintf(out->map_name, sizeof out->map_name, "%s", c->o.map.name);
+    for (int p = 0; p < SL_NPOINT; p++) {
+        int k = c->o.map.point[p].kind;
+        if (k == SL_MAP_HIP_BELL || k == SL_MAP_HIP_HARRINGTON)
+            snprintf(out->hip_regression, sizeof out->hip_regression, "%s",
+                     k == SL_MAP_HIP_BELL ? "bell1990" : "harrington2007");
+    }
+}
+
+int sl_pipe_read(sl_pipe_ctx *c, sl_analysis *out, const sl_trial *t, const sl_trial *st,
+                 const sl_model *m, const sl_pipeline_options *opt, sl_error *err) {
+    memset(c, 0, sizeof *c);
+    c->t = t;
+    c->st = st;
+    c->given = c->m = m;
+    if (opt)
+        c->o = *opt;
+    else
+        sl_pipeline_options_default(&c->o);
+    int rc = sl_model_validate(m, err);
+    if (rc)
+        return rc;
+    if (m->nseg != SL_NSEG || m->npoint != SL_NPOINT)
+        return sl_error_set(err, SL_EINVAL, "model",
+                            "the pipeline needs the standard 13-point model");
+    rc = check_options(&c->o, err);
+    if (!rc)
+        rc = check_trial(c, t, err);
+    if (rc)
+        return rc;
+    init_summary(c, out);
+    choose_map(c, out);
+    if (c->has_kin) {
+        c->nf = t->nframes;
+        c->rate = t->point_rate;
+    }
+    return SL_OK;
+}
