@@ -1,11 +1,21 @@
 #!/bin/sh
-# check_no_alloc.sh SRC: the per-strike path of the core (model, tree,
-# kinematics, mass matrix, factorization, indicators, sweep) allocates nothing.
-cd "$1/core/src" || exit 2
-hits=$(grep -nE '(malloc|calloc|realloc|strdup|alloca)[[:space:]]*\(' \
+# check_no_alloc.sh SRC: the per-strike path allocates nothing. In the core
+# (model, tree, kinematics, mass matrix, factorization, indicators, sweep);
+# in the pipeline, every stage that runs after the arena is allocated
+# (core/pipeline/arena.c allocates once per analysis; quality.c only hands
+# the strikes over): they take their scratch from sl_pipe_ws.
+root=$(cd "$1" && pwd) || exit 2
+cd "$root/core/src" || exit 2
+pat='(malloc|calloc|realloc|strdup|alloca)[[:space:]]*\('
+hits=$(grep -nE "$pat" \
        linalg.c model.c tree.c kinematics.c inertia.c sole.c indicators.c sweep.c evaluate.c \
        posture.c reference.c)
-if [ -n "$hits" ]; then
-  echo "allocation in the per-strike path:"; echo "$hits"; exit 1
+cd "$root/core/pipeline" || exit 2
+phits=$(grep -nE "$pat" \
+        stage_read.c stage_jc.c axes.c stage_model.c fit.c stage_events.c kin_events.c \
+        stage_filter.c stage_force.c force.c si_onset.c fsa.c prestate.c stage_indicators.c \
+        events.c gait.c jc_rigid.c jc_static.c jc_functional.c)
+if [ -n "$hits$phits" ]; then
+  echo "allocation in the per-strike path:"; echo "$hits"; echo "$phits"; exit 1
 fi
-echo "no allocation in the per-strike path"
+echo "no allocation in the per-strike path (core and pipeline stages)"

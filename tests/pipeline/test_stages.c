@@ -1,0 +1,376 @@
+/* test_stages.c: the pipeline's stages on their own (core/pipeline/ stage files,
+ * pipeline_internal.h): gap filling (stage_jc.c), the one-frame kinematic
+ * fit (fit.c) on an exact pose, the plate geometry check
+ * (stage_indicators.c), the axes of an overground and a treadmill trial
+ * (axes.c), the arena's regions and its errors for a trial too large
+ * (arena.c: an error naming the trial's dimensions, never an empty result),
+ * and the stage list run step by step on the synthetic runner (events
+ * against the truth, then the same strikes as sl_pipeline_analyze).
+ * Tolerances are stated beside each check; no randomness. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include "../../core/pipeline/pipeline_internal.h"
+#include "strikelab/pipeline.h"
+
+#if defined(__SANITIZE_ADDRESS__)
+#define SL_TEST_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(memory_sanitizer)
+#define SL_TEST_ASAN 1
+#endif
+#endif
+
+/* ---- stage_jc.c: gap filling -------------------------------------------- */
+
+static void test_fill_gaps(void **st) {
+    (void)st;
+    double x[12] = {NAN, 1, NAN, NAN, 4, NAN, NAN, NAN, NAN, NAN, 10, NAN};
+    int any = 0;
+    size_t filled = sl_pipe_fill_gaps(x, 1, 12, 2, &any);
+    assert_int_equal(filled, 2);
+    assert_int_equal(any, 1);
+    assert_true(isnan(x[0]));                /* before the first sample: left */
+    assert_true(fabs(x[2] - 2) < 1e-15);     /* linear inside a short gap */
+    assert_true(fabs(x[3] - 3) < 1e-15);
+    for (int i = 5; i < 10; i++)             /* a gap longer than maxgap stays */
+        assert_true(isnan(x[i]));
+    assert_true(isnan(x[11]));               /* after the last sample: left */
+    /* a stride, and a signal with no sample */
+    double y[6] = {0, 9, NAN, 9, 2, 9};
+    assert_int_equal(sl_pipe_fill_gaps(y, 2, 3, 1, &any), 1);
+    assert_true(fabs(y[2] - 1) < 1e-15 && y[1] == 9);
+    double z[3] = {NAN, NAN, NAN};
+    assert_int_equal(sl_pipe_fill_gaps(z, 1, 3, 5, &any), 0);
+    assert_int_equal(any, 0);
+}
+
+/* ---- fit.c: one frame --------------------------------------------------- */
+
+/* The points of the model posed with hip (hx, hy) and segment s at angle
+ * th0 + 0.1 s (rad). */
+static void pose(const sl_model *m, double hx, double hy, double th0, double P[SL_NPOINT][2]) {
+    P[SL_P_HIP][0] = hx;
+    P[SL_P_HIP][1] = hy;
+    for (int s = 0; s < m->nseg; s++) { /* parents first */
+        double th = th0 + 0.1 * s, L = m->seg[s].length;
+        P[m->distal[s]][0] = P[m->proximal[s]][0] + L * cos(th);
+        P[m->distal[s]][1] = P[m->proximal[s]][1] + L * sin(th);
+    }
+}
+
+static void test_fit_frame_exact(void **st) {
+    (void)st;
+    sl_model m;
+    sl_model_default(&m);
+    double P[SL_NPOINT][2], out[SL_NPOINT][2], res2[SL_NPOINT];
+    pose(&m, 0.3, 0.95, -1.2, P);
+    unsigned all = (1u << SL_NPOINT) - 1;
+    assert_int_equal(sl_pipe_fit_frame(&m, (const double(*)[2])P, all, out, res2), SL_NPOINT);
+    for (int p = 0; p < SL_NPOINT; p++) {
+        assert_true(res2[p] < 1e-20); /* exact pose: nothing left (m^2) */
+        assert_true(fabs(out[p][0] - P[p][0]) < 1e-9 && fabs(out[p][1] - P[p][1]) < 1e-9);
+    }
+    /* one point moved 1 cm: a residual appears, the fit spreads it */
+    P[SL_P_FOOT_R][0] += 0.01;
+    sl_pipe_fit_frame(&m, (const double(*)[2])P, all, out, res2);
+    assert_true(res2[SL_P_FOOT_R] > 1e-6 && res2[SL_P_FOOT_R] < 1e-4);
+    /* a point absent is not fitted; without the hip nothing is */
+    unsigned some = all & ~(1u << SL_P_HEAD);
+    assert_int_equal(sl_pipe_fit_frame(&m, (const double(*)[2])P, some, out, res2), SL_NPOINT - 1);
+    assert_true(isnan(out[SL_P_HEAD][0]) && isnan(res2[SL_P_HEAD]));
+    assert_int_equal(sl_pipe_fit_frame(&m, (const double(*)[2])P, all & ~1u, out, res2), 0);
+    assert_true(isnan(out[SL_P_HIP][0]));
+}
+
+/* ---- stage_indicators.c: the foot over its plate ------------------------ */
+
+static void test_foot_on_plate(void **st) {
+    (void)st;
+    sl_trial_plate P;
+    memset(&P, 0, sizeof P);
+    /* a 0.6 m x 0.4 m plate centred on the origin, Z up (vaxis 2) */
+    double c[4][3] = {{0.3, 0.2, 0}, {-0.3, 0.2, 0}, {-0.3, -0.2, 0}, {0.3, -0.2, 0}};
+    memcpy(P.corners, c, sizeof c);
+    double A[3] = {0, 0, 0.1}, F[3] = {0.1, 0, 0.05};
+    assert_int_equal(sl_pipe_foot_on_plate(&P, A, F, 2), 1);
+    F[0] = 0.32; /* 2 cm past the edge: inside the 3 cm margin */
+    assert_int_equal(sl_pipe_foot_on_plate(&P, A, F, 2), 1);
+    F[0] = 0.34; /* 4 cm past: off */
+    assert_int_equal(sl_pipe_foot_on_plate(&P, A, F, 2), 0);
+    F[0] = NAN; /* an absent point is not held against the strike */
+    assert_int_equal(sl_pipe_foot_on_plate(&P, A, F, 2), 1);
+    memset(P.corners, 0, sizeof P.corners); /* corners unknown: not judged */
+    F[0] = 5;
+    assert_int_equal(sl_pipe_foot_on_plate(&P, A, F, 2), 1);
+}
+
+/* ---- axes.c --------------------------------------------------------------- */
+
+/* A context over nf frames of P3 at 100 Hz, Z up in the file. */
+static void axes_ctx(sl_pipe_ctx *c, sl_pipe_ws *w, sl_trial *t, size_t nf) {
+    memset(c, 0, sizeof *c);
+    memset(w, 0, sizeof *w);
+    sl_trial_init(t);
+    t->vertical_axis = 2;
+    c->t = t;
+    sl_pipeline_options_default(&c->o);
+    c->has_kin = 1;
+    c->nf = nf;
+    c->rate = 100;
+    w->P3 = malloc(nf * SL_NPOINT * 3 * sizeof *w->P3);
+    w->S = malloc(nf * SL_NPOINT * 2 * sizeof *w->S);
+    assert_non_null(w->P3);
+    assert_non_null(w->S);
+    for (size_t i = 0; i < nf * SL_NPOINT * 3; i++)
+        w->P3[i] = NAN;
+    c->present = (1u << SL_P_HIP) | (1u << SL_P_ANKLE_R) | (1u << SL_P_FOOT_R) |
+                 (1u << SL_P_ANKLE_L) | (1u << SL_P_FOOT_L);
+}
+
+static double *P3at(sl_pipe_ws *w, size_t f, int p) {
+    return w->P3 + (f * SL_NPOINT + (size_t)p) * 3;
+}
+
+static void test_axes_overground(void **st) {
+    (void)st;
+    sl_pipe_ctx c;
+    sl_pipe_ws w;
+    sl_trial t;
+    sl_analysis a;
+    sl_analysis_init(&a);
+    axes_ctx(&c, &w, &t, 100);
+    for (size_t f = 0; f < 100; f++) { /* the runner goes toward -Y at 3 m/s */
+        double *h = P3at(&w, f, SL_P_HIP);
+        h[0] = 0.5, h[1] = -0.03 * (double)f, h[2] = 1.0;
+    }
+    assert_int_equal(sl_pipe_axes(&c, &w, &a, NULL), SL_OK);
+    assert_int_equal(c.vaxis, 2);
+    assert_int_equal(c.paxis, 1);
+    assert_int_equal(c.psign, -1);
+    assert_int_equal(c.laxis, 0);
+    assert_int_equal(c.stationary, 0);
+    assert_int_equal(a.axes_detected, 1);
+    /* sagittal: forward = -Y, up = Z */
+    assert_true(fabs(sl_pipe_S(&c, &w, 10, SL_P_HIP)[0] - 0.3) < 1e-12);
+    assert_true(sl_pipe_S(&c, &w, 10, SL_P_HIP)[1] == 1.0);
+    free(w.P3);
+    free(w.S);
+}
+
+static void test_axes_treadmill(void **st) {
+    (void)st;
+    sl_pipe_ctx c;
+    sl_pipe_ws w;
+    sl_trial t;
+    sl_analysis a;
+    sl_analysis_init(&a);
+    axes_ctx(&c, &w, &t, 200);
+    const double om = 2 * 3.14159265358979 * 1.4; /* 1.4 strides per second */
+    for (size_t f = 0; f < 200; f++) {
+        double tt = (double)f / 100;
+        double *h = P3at(&w, f, SL_P_HIP);
+        h[0] = 0.01 * sin(om * tt), h[1] = 0, h[2] = 1.0; /* the hip stays */
+        for (int side = 0; side < 2; side++) {
+            double ph = om * tt + side * 3.14159265358979;
+            /* low (stance) when cos = -1, where x moves toward -X: the runner
+             * faces +X */
+            double x = 0.3 * sin(ph), z = 0.1 + 0.08 * cos(ph), y = side ? 0.1 : -0.1;
+            int pa = side ? SL_P_ANKLE_L : SL_P_ANKLE_R, pf = side ? SL_P_FOOT_L : SL_P_FOOT_R;
+            double *A = P3at(&w, f, pa), *F = P3at(&w, f, pf);
+            A[0] = x, A[1] = y, A[2] = z;
+            F[0] = x + 0.15, F[1] = y, F[2] = z - 0.05;
+        }
+    }
+    assert_int_equal(sl_pipe_axes(&c, &w, &a, NULL), SL_OK);
+    assert_int_equal(c.stationary, 1);
+    assert_int_equal(c.paxis, 0);
+    assert_int_equal(c.psign, 1);
+    /* given axes win */
+    c.o.progression_axis = 1;
+    c.o.progression_sign = -1;
+    assert_int_equal(sl_pipe_axes(&c, &w, &a, NULL), SL_OK);
+    assert_int_equal(c.paxis, 1);
+    assert_int_equal(c.psign, -1);
+    free(w.P3);
+    free(w.S);
+}
+
+/* ---- arena.c ---------------------------------------------------------------- */
+
+static void synth_trial(sl_trial *t, sl_synth_truth *truth) {
+    sl_synth_params p;
+    sl_synth_params_default(&p);
+    sl_error e;
+    sl_trial_init(t);
+    assert_int_equal(sl_synth_trial(t, &p, truth, &e), SL_OK);
+}
+
+static void test_arena_regions(void **st) {
+    (void)st;
+    sl_trial t;
+    synth_trial(&t, NULL);
+    sl_model m;
+    sl_model_default(&m);
+    sl_analysis a;
+    sl_analysis_init(&a);
+    sl_pipe_ctx c;
+    sl_pipe_ws w;
+    sl_error e;
+    assert_int_equal(sl_pipe_read(&c, &a, &t, NULL, &m, NULL, &e), SL_OK);
+    assert_int_equal(sl_pipe_ws_alloc(&w, &c, &e), SL_OK);
+    assert_non_null(w.P3);
+    assert_non_null(w.S);
+    assert_non_null(w.win);
+    assert_non_null(w.kin);
+    assert_non_null(w.force);
+    assert_non_null(w.aux);
+    assert_non_null(c.strikes);
+    assert_null(w.naive); /* only for SL_VEL_NAIVE */
+    /* regions lie inside the block, in order, without overlap */
+    char *b = w.block;
+    assert_true((char *)w.S >= (char *)(w.P3 + t.nframes * SL_NPOINT * 3));
+    assert_true((char *)(w.work + w.nwork) <= b + w.bytes);
+    assert_true(w.nwin * 2 > (size_t)(c.o.vel_window_s * t.point_rate));
+    sl_pipe_ws_free(&w, &c);
+    assert_null(w.block);
+    assert_null(c.strikes);
+    /* the naive method's whole-trial trajectories */
+    sl_pipeline_options o;
+    sl_pipeline_options_default(&o);
+    o.velocity_method = SL_VEL_NAIVE;
+    assert_int_equal(sl_pipe_read(&c, &a, &t, NULL, &m, &o, &e), SL_OK);
+    assert_int_equal(sl_pipe_ws_alloc(&w, &c, &e), SL_OK);
+    assert_non_null(w.naive);
+    assert_non_null(w.naive_tmp);
+    sl_pipe_ws_free(&w, &c);
+    sl_trial_free(&t);
+}
+
+/* A force-only trial of nplates plates and n samples that holds no data
+ * (the arena is sized before any stage reads it). */
+static void huge_trial(sl_trial *t, sl_trial_plate *plates, int nplates, size_t n) {
+    sl_trial_init(t);
+    snprintf(t->source, sizeof t->source, "huge.mot");
+    memset(plates, 0, (size_t)nplates * sizeof *plates);
+    t->plates = plates;
+    t->nplates = nplates;
+    t->nforce = n;
+    t->force_rate = 1000;
+}
+
+static void test_arena_too_large(void **st) {
+    (void)st;
+    sl_trial_plate plates[4];
+    sl_trial t;
+    sl_model m;
+    sl_model_default(&m);
+    sl_analysis a;
+    sl_analysis_init(&a);
+    sl_error e;
+    /* sizes that overflow: SL_ERANGE naming the dimensions */
+    huge_trial(&t, plates, 4, SIZE_MAX / 8);
+    assert_int_equal(sl_pipeline_analyze(&a, &t, &m, NULL, &e), SL_ERANGE);
+    assert_non_null(strstr(e.message, "force samples"));
+    assert_int_equal(a.nstrikes, 0);
+    assert_null(a.strikes);
+#ifndef SL_TEST_ASAN
+    /* sizes that fit in size_t but not in memory (2 TB): SL_ENOMEM naming
+     * the trial and the size, not "no foot strike found" */
+    huge_trial(&t, plates, 1, (size_t)1 << 37);
+    int rc = sl_pipeline_analyze(&a, &t, &m, NULL, &e);
+    assert_int_equal(rc, SL_ENOMEM);
+    assert_non_null(strstr(e.message, "huge.mot"));
+    assert_non_null(strstr(e.message, "MB of scratch"));
+    assert_null(a.strikes);
+#endif
+}
+
+/* ---- the stage list, step by step, on the synthetic runner ---------------- */
+
+static void test_stages_on_synth(void **st) {
+    (void)st;
+    sl_trial t;
+    sl_synth_truth truth;
+    synth_trial(&t, &truth);
+    sl_model m;
+    sl_model_default(&m);
+    sl_analysis a, ref;
+    sl_analysis_init(&a);
+    sl_analysis_init(&ref);
+    sl_pipe_ctx c;
+    sl_pipe_ws w;
+    sl_error e;
+    assert_int_equal(sl_pipe_read(&c, &a, &t, NULL, &m, NULL, &e), SL_OK);
+    assert_int_equal(sl_pipe_ws_alloc(&w, &c, &e), SL_OK);
+    assert_int_equal(sl_pipe_joint_centres(&c, &w, &a, &e), SL_OK);
+    assert_int_equal(c.present, (1u << SL_NPOINT) - 1); /* every point, by name */
+    assert_int_equal(sl_pipe_axes(&c, &w, &a, &e), SL_OK);
+    assert_int_equal(c.vaxis, 2);
+    assert_int_equal(c.psign, 1);
+    assert_int_equal(sl_pipe_model(&c, &w, &a, &e), SL_OK);
+    assert_int_equal(sl_pipe_fit(&c, &w, &a, &e), SL_OK);
+    assert_true(a.rms_residual_total_mm < 1.0); /* noise-free: the model is the runner */
+    assert_int_equal(sl_pipe_events(&c, &w, &a, &e), SL_OK);
+    /* every strike found is one true contact, within one force sample
+     * (plates) or 10 ms (kinematics), of the right foot and plate; every
+     * contact on a plate is found (the run-out step at the end may be
+     * too short for the kinematics) */
+    assert_true(c.ns >= truth.nstrikes - 1 && c.ns <= truth.nstrikes);
+    for (int k = 0; k < c.ns; k++) {
+        const sl_strike *s = &c.strikes[k];
+        double tol = s->event_source == SL_EV_FORCE ? 1.5 / t.force_rate : 0.01;
+        int found = 0;
+        for (int i = 0; i < truth.nstrikes; i++)
+            if (fabs(s->onset - truth.strike[i].onset) < tol) {
+                found++;
+                assert_int_equal(s->foot, truth.strike[i].foot);
+                assert_int_equal(s->plate, truth.strike[i].plate);
+            }
+        assert_int_equal(found, 1);
+    }
+    for (int i = 0; i < truth.nstrikes; i++) {
+        int found = truth.strike[i].plate < 0;
+        for (int k = 0; k < c.ns && !found; k++)
+            found = c.strikes[k].plate == truth.strike[i].plate &&
+                    fabs(c.strikes[k].onset - truth.strike[i].onset) < 1.5 / t.force_rate;
+        assert_true(found);
+    }
+    assert_int_equal(sl_pipe_filter(&c, &w, &e), SL_OK);
+    assert_int_equal(sl_pipe_force(&c, &w, &e), SL_OK);
+    for (int k = 0; k < c.ns; k++)
+        if (c.strikes[k].event_source == SL_EV_FORCE && w.aux[k].complete)
+            assert_true(c.strikes[k].active_peak > 1.5); /* BW, a running stance */
+    assert_int_equal(sl_pipe_prestate(&c, &w, &e), SL_OK);
+    for (int k = 0; k < c.ns; k++)
+        if (w.aux[k].analyse && c.strikes[k].status == SL_STRIKE_OK)
+            assert_int_equal(w.aux[k].state_ok, 1);
+    assert_int_equal(sl_pipe_indicators(&c, &w, &e), SL_OK);
+    assert_int_equal(sl_pipe_quality(&c, &w, &a, &e), SL_OK);
+    sl_pipe_ws_free(&w, &c);
+    /* the same as the public entry point, byte for byte */
+    assert_int_equal(sl_pipeline_analyze(&ref, &t, &m, NULL, &e), SL_OK);
+    assert_int_equal(a.nstrikes, ref.nstrikes);
+    assert_memory_equal(a.strikes, ref.strikes, (size_t)a.nstrikes * sizeof *a.strikes);
+    sl_analysis_free(&a);
+    sl_analysis_free(&ref);
+    sl_trial_free(&t);
+}
+
+int main(void) {
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_fill_gaps),       cmocka_unit_test(test_fit_frame_exact),
+        cmocka_unit_test(test_foot_on_plate),   cmocka_unit_test(test_axes_overground),
+        cmocka_unit_test(test_axes_treadmill),  cmocka_unit_test(test_arena_regions),
+        cmocka_unit_test(test_arena_too_large), cmocka_unit_test(test_stages_on_synth),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
