@@ -1,8 +1,9 @@
 /* arena.c: the scratch arena of one analysis (sl_pipe_ws, pipeline_internal.h).
  * Every buffer the stages use is sized here from the trial's dimensions
  * (point frames, force samples, plates) and the options (velocity method,
- * pre-contact window), and carved from one allocation made before any stage
- * computes; the output strikes array is allocated beside it at its largest.
+ * pre-contact window, functional joint centres in the map), and carved
+ * from one allocation made before any stage computes; the output strikes
+ * array is allocated beside it at its largest.
  * A failed allocation is an error that says how much was asked for and for
  * what trial, never an empty result. */
 #include <math.h>
@@ -49,16 +50,20 @@ int sl_pipe_ws_alloc(sl_pipe_ws *w, sl_pipe_ctx *c, sl_error *err) {
                                          c->o.kin_cutoff_hz) +
                SL_PIPE_WORK_MARGIN;
     int naive = c->has_kin && c->o.velocity_method == SL_VEL_NAIVE;
+    int functional = 0; /* a point of the map made by SCoRE */
+    for (int p = 0; p < SL_NPOINT && c->has_kin; p++)
+        functional |= c->o.map.point[p].kind == SL_MAP_FUNCTIONAL;
     w->nwin = c->has_kin ? (size_t)floor(c->o.vel_window_s * c->rate + 0.5) +
                                SL_PIPE_WIN_EXTRA_FRAMES
                          : 0;
-    size_t off = 0, oP3, oS, onaive, otmp, owin, okin, oforce, oev, oused, oaux, owork;
+    size_t off = 0, oP3, oS, onaive, otmp, owin, oposes, okin, oforce, oev, oused, oaux, owork;
     int ok = region(&off, &oaux, SL_PIPE_MAX_EVENTS, sizeof(sl_pipe_strike_aux)) &&
              region(&off, &oP3, nf * SL_NPOINT * 3, sizeof(double)) &&
              region(&off, &oS, nf * SL_NPOINT * 2, sizeof(double)) &&
              region(&off, &onaive, naive ? nf * SL_NPOINT * 4 : 0, sizeof(double)) &&
              region(&off, &otmp, naive ? nf * 2 : 0, sizeof(double)) &&
              region(&off, &owin, w->nwin * SL_NPOINT * 2, sizeof(double)) &&
+             region(&off, &oposes, functional ? nf * SL_JC_POSE_DOUBLES : 0, sizeof(double)) &&
              region(&off, &okin, nf * 2, sizeof(double)) &&
              (np == 0 || n <= SIZE_MAX / np) && region(&off, &oforce, np * n, sizeof(double)) &&
              region(&off, &oev, n, sizeof(double)) && region(&off, &oused, np, 1) &&
@@ -86,6 +91,7 @@ int sl_pipe_ws_alloc(sl_pipe_ws *w, sl_pipe_ctx *c, sl_error *err) {
     w->naive = naive ? (double *)(void *)(b + onaive) : NULL;
     w->naive_tmp = naive ? (double *)(void *)(b + otmp) : NULL;
     w->win = nf ? (double *)(void *)(b + owin) : NULL;
+    w->poses = functional ? (double *)(void *)(b + oposes) : NULL;
     w->kin = nf ? (double *)(void *)(b + okin) : NULL;
     w->force = np ? (double *)(void *)(b + oforce) : NULL;
     w->evwork = n ? (double *)(void *)(b + oev) : NULL;

@@ -206,9 +206,36 @@ static int pose(const sl_trial *t, size_t f, const int *idx, int n, const double
     return sl_jc_rigid_fit(ref, cur, n, R, tr, NULL, NULL) ? -1 : 0;
 }
 
+/* Both clusters' poses in frame f (ga, gb: posed), from the cache when it
+ * holds them (poses[f]: SL_JC_POSE_DOUBLES doubles, Ra ta Rb tb ga gb),
+ * else computed (and stored when fill). */
+static void frame_poses(const sl_trial *t, size_t f, const int *ia, int na, const double *ra,
+                        const int *ib, int nb, const double *rb, double *poses, int fill,
+                        double Ra[9], double ta[3], double Rb[9], double tb[3], int *ga,
+                        int *gb) {
+    double *c = poses ? poses + f * SL_JC_POSE_DOUBLES : NULL;
+    if (c && !fill) {
+        memcpy(Ra, c, 9 * sizeof *Ra);
+        memcpy(ta, c + 9, 3 * sizeof *ta);
+        memcpy(Rb, c + 12, 9 * sizeof *Rb);
+        memcpy(tb, c + 21, 3 * sizeof *tb);
+        *ga = c[24] != 0, *gb = c[25] != 0;
+        return;
+    }
+    *ga = !pose(t, f, ia, na, ra, Ra, ta);
+    *gb = !pose(t, f, ib, nb, rb, Rb, tb);
+    if (c) {
+        memcpy(c, Ra, 9 * sizeof *Ra);
+        memcpy(c + 9, ta, 3 * sizeof *ta);
+        memcpy(c + 12, Rb, 9 * sizeof *Rb);
+        memcpy(c + 21, tb, 3 * sizeof *tb);
+        c[24] = *ga, c[25] = *gb;
+    }
+}
+
 static void functional(double *P, const sl_map_point *mp, const sl_trial *t, int p, int *status,
                        double *residual_mm, char *missing, size_t nmissing, char *notes,
-                       size_t nnotes) {
+                       size_t nnotes, double *poses) {
     status[p] = SL_PT_UNMAPPED;
     int na = mp->nsplit, nb = mp->nlabels - mp->nsplit;
     if (na < 3 || nb < 3 || na > SL_JC_MAX_CLUSTER || nb > SL_JC_MAX_CLUSTER) {
@@ -264,9 +291,16 @@ static void functional(double *P, const sl_map_point *mp, const sl_trial *t, int
     sl_jc_score sc;
     sl_jc_score_init(&sc, prior);
     double Ra[9], ta[3], Rb[9], tb[3];
-    for (size_t f = 0; f < t->nframes; f++)
-        if (!pose(t, f, ia, na, ra, Ra, ta) && !pose(t, f, ib, nb, rb, Rb, tb))
+    for (size_t f = 0; f < t->nframes; f++) {
+        int ga, gb;
+        if (poses) { /* both poses once, kept for the centres below */
+            frame_poses(t, f, ia, na, ra, ib, nb, rb, poses, 1, Ra, ta, Rb, tb, &ga, &gb);
+            if (ga && gb)
+                sl_jc_score_add(&sc, Ra, ta, Rb, tb);
+        } else if (!pose(t, f, ia, na, ra, Ra, ta) && !pose(t, f, ib, nb, rb, Rb, tb)) {
             sl_jc_score_add(&sc, Ra, ta, Rb, tb);
+        }
+    }
     double ca[3], cb[3];
     sl_error e;
     if (sl_jc_score_solve(&sc, ca, cb, &e)) {
@@ -279,7 +313,8 @@ static void functional(double *P, const sl_map_point *mp, const sl_trial *t, int
     size_t nboth = 0;
     for (size_t f = 0; f < t->nframes; f++) {
         double *o = at(P, f, p), xa[3], xb[3];
-        int ga = !pose(t, f, ia, na, ra, Ra, ta), gb = !pose(t, f, ib, nb, rb, Rb, tb);
+        int ga, gb;
+        frame_poses(t, f, ia, na, ra, ib, nb, rb, poses, 0, Ra, ta, Rb, tb, &ga, &gb);
         if (ga)
             sl_jc_pose_apply(Ra, ta, ca, xa);
         if (gb)
@@ -358,7 +393,10 @@ static int method_of(int kind, int nlabels) {
 
 int sl_pipe_jc_apply(double *P, const sl_marker_map *map, const sl_trial *t, const sl_trial *st,
                      int vaxis, const sl_model *m, int *status, char *missing, size_t nmissing,
-                     sl_jc_report *rep, char *notes, size_t nnotes) {
+                     sl_jc_report *rep, char *notes, size_t nnotes, double *poses,
+                     size_t nposes) {
+    if (poses && nposes / SL_JC_POSE_DOUBLES < t->nframes)
+        poses = NULL; /* too small: each pose is computed twice */
     int rc = sl_pipe_map_apply(P, map, t, vaxis, status, missing, nmissing);
     if (rc)
         return rc;
@@ -387,7 +425,7 @@ int sl_pipe_jc_apply(double *P, const sl_marker_map *map, const sl_trial *t, con
                 calibrated(P, mp, t, st, p, status, missing, nmissing, notes, nnotes);
             else if (pass == 0 && k == SL_MAP_FUNCTIONAL)
                 functional(P, mp, t, p, status, rep->residual_mm, missing, nmissing, notes,
-                           nnotes);
+                           nnotes, poses);
             else if (pass == 0 && k == SL_MAP_LATERAL_OFFSET)
                 lateral_offset(P, mp, t, p, status, missing, nmissing, notes, nnotes);
             else if (pass == 1 && k == SL_MAP_ESTIMATED)

@@ -42,10 +42,17 @@ typedef struct sl_jc_report {
  * st: the static trial (NULL none); m: the model (estimated segment
  * lengths). Problems a user can act on go to notes, naming the file, the
  * label and the point. SL_ENOMEM only; a point that cannot be made is
- * missing. */
+ * missing. poses: scratch for the functional centres (below), or NULL. */
 int sl_pipe_jc_apply(double *P, const sl_marker_map *map, const sl_trial *t, const sl_trial *st,
                      int vaxis, const sl_model *m, int *status, char *missing, size_t nmissing,
-                     sl_jc_report *rep, char *notes, size_t nnotes);
+                     sl_jc_report *rep, char *notes, size_t nnotes, double *poses,
+                     size_t nposes);
+
+/* doubles per frame of sl_pipe_jc_apply's poses scratch (two rigid poses,
+ * R 9 + t 3 each, and whether each was posed): with nposes >= nframes *
+ * this, the functional (SCoRE) centres fit each cluster's pose once per
+ * frame instead of twice; NULL computes them twice (same results) */
+#define SL_JC_POSE_DOUBLES 26
 
 /* One contact found in a vertical force signal. */
 typedef struct sl_force_event {
@@ -148,6 +155,8 @@ typedef struct sl_pipe_ws {
     double *win;              /* [nwin][SL_NPOINT][2] one strike's pre-contact window,
                                  fitted (prestate.c) */
     size_t nwin;              /* frames win holds */
+    double *poses;            /* [nf][SL_JC_POSE_DOUBLES] the SCoRE clusters' poses
+                                 (jc stage) */
     double *kin;              /* [2 nf] kinematic events: the foot's height or
                                  velocity, and its sorted copy (stage_events.c) */
     double *force;            /* [np][n] each plate's baseline-corrected vertical force

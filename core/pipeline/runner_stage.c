@@ -266,7 +266,7 @@ int sl_pipe_static_lengths(sl_pipeline_options *o, const sl_marker_map *map, con
     /* the static trial holds the landmarks themselves: the map's static
      * rules rebuild them from the static trial, i.e. they stay in place */
     int rc = sl_pipe_jc_apply(P, map, st, st, vaxis, m, status, missing, sizeof missing, &rep,
-                              jcnotes, sizeof jcnotes);
+                              jcnotes, sizeof jcnotes, NULL, 0);
     sl_seg_lengths L;
     if (rc == SL_OK)
         rc = sl_runner_segment_lengths(&L, P, st->nframes, vaxis, paxis, err);

@@ -73,7 +73,8 @@ int sl_pipe_joint_centres(sl_pipe_ctx *c, sl_pipe_ws *w, sl_analysis *out, sl_er
     sl_jc_report jr;
     int rc = sl_pipe_jc_apply(w->P3, &c->o.map, c->t, c->st, vguess, c->given, out->point_status,
                               out->missing_labels, sizeof out->missing_labels, &jr,
-                              out->jc_warnings, sizeof out->jc_warnings);
+                              out->jc_warnings, sizeof out->jc_warnings, w->poses,
+                              w->poses ? c->nf * SL_JC_POSE_DOUBLES : 0);
     if (rc)
         return sl_error_set(err, rc, "joint centres", "out of memory in the joint centres");
     memcpy(out->point_method, jr.method, sizeof out->point_method);
