@@ -16,10 +16,6 @@
 /* a contact found on the summed force is an onset of one step */
 #define MIN_STEPS_PER_STRIDE 2
 
-static int cmp_double(const void *a, const void *b) {
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
 
 int sl_body_mass_from_grf(sl_grf_mass *out, const sl_trial *t, int vaxis, double threshold_n,
                           double min_stance_s, double max_stance_s, sl_error *err) {
@@ -85,7 +81,7 @@ int sl_body_mass_from_grf(sl_grf_mass *out, const sl_trial *t, int vaxis, double
             steps[i] = (double)(ev[i + 1].on - ev[i].on);
         double med[MAX_STEPS];
         memcpy(med, steps, (size_t)(ne - 1) * sizeof *med);
-        qsort(med, (size_t)(ne - 1), sizeof *med, cmp_double);
+        qsort(med, (size_t)(ne - 1), sizeof *med, sl_pipe_cmp_double);
         double m = med[(ne - 1) / 2];
         int i = 0;
         while (i < ne - 1) {

@@ -42,7 +42,7 @@
 /* two onsets of one foot at least this far apart (s) */
 #define SL_PIPE_FVA_MIN_SEPARATION_S 0.2
 
-static int cmp_double(const void *a, const void *b) {
+int sl_pipe_cmp_double(const void *a, const void *b) {
     double x = *(const double *)a, y = *(const double *)b;
     return x < y ? -1 : x > y;
 }
@@ -205,7 +205,7 @@ int sl_pipe_sole_events(const sl_pipe_ctx *c, const sl_pipe_ws *w, int foot, dou
             sorted[nv++] = h[i];
     if (nv < SL_PIPE_SOLE_MIN_FRAMES)
         return 0;
-    qsort(sorted, nv, sizeof *sorted, cmp_double);
+    qsort(sorted, nv, sizeof *sorted, sl_pipe_cmp_double);
     double ground = sorted[nv / SL_PIPE_SOLE_GROUND_DIV];
     const double lev_on = ground + SL_PIPE_SOLE_ON_M, lev_air = ground + SL_PIPE_SOLE_AIR_M,
                  lev_off = ground + SL_PIPE_SOLE_OFF_M;

@@ -234,6 +234,9 @@ size_t sl_pipe_fill_gaps(double *x, size_t stride, size_t n, size_t maxgap, int 
 int sl_pipe_fit_frame(const sl_model *m, const double meas[SL_NPOINT][2], unsigned present,
                       double out[SL_NPOINT][2], double res2[SL_NPOINT]);
 
+/* qsort comparison of doubles, ascending (kin_events.c). */
+int sl_pipe_cmp_double(const void *a, const void *b);
+
 /* Points a variant needs (bit p), and their names listed into buf. */
 unsigned sl_pipe_variant_points(const sl_model *m, const sl_variant *v);
 void sl_pipe_list_points(char *buf, size_t n, const sl_model *m, unsigned mask);

@@ -115,93 +115,95 @@ static void test_foot_on_plate(void **st) {
 
 /* ---- axes.c --------------------------------------------------------------- */
 
-/* A context over nf frames of P3 at 100 Hz, Z up in the file. */
-static void axes_ctx(sl_pipe_ctx *c, sl_pipe_ws *w, sl_trial *t, size_t nf) {
-    memset(c, 0, sizeof *c);
-    memset(w, 0, sizeof *w);
-    sl_trial_init(t);
-    t->vertical_axis = 2;
-    c->t = t;
-    sl_pipeline_options_default(&c->o);
-    c->has_kin = 1;
-    c->nf = nf;
-    c->rate = 100;
-    w->P3 = malloc(nf * SL_NPOINT * 3 * sizeof *w->P3);
-    w->S = malloc(nf * SL_NPOINT * 2 * sizeof *w->S);
-    assert_non_null(w->P3);
-    assert_non_null(w->S);
+/* An axes stage over nf frames of P3 at 100 Hz, Z up in the file. */
+typedef struct axes_fix {
+    sl_pipe_ctx c;
+    sl_pipe_ws w;
+    sl_trial t;
+    sl_analysis a;
+} axes_fix;
+
+static void axes_setup(axes_fix *x, size_t nf) {
+    memset(x, 0, sizeof *x);
+    sl_trial_init(&x->t);
+    sl_analysis_init(&x->a);
+    x->t.vertical_axis = 2;
+    x->c.t = &x->t;
+    sl_pipeline_options_default(&x->c.o);
+    x->c.has_kin = 1;
+    x->c.nf = nf;
+    x->c.rate = 100;
+    x->w.P3 = malloc(nf * SL_NPOINT * 3 * sizeof *x->w.P3);
+    x->w.S = malloc(nf * SL_NPOINT * 2 * sizeof *x->w.S);
+    assert_non_null(x->w.P3);
+    assert_non_null(x->w.S);
     for (size_t i = 0; i < nf * SL_NPOINT * 3; i++)
-        w->P3[i] = NAN;
-    c->present = (1u << SL_P_HIP) | (1u << SL_P_ANKLE_R) | (1u << SL_P_FOOT_R) |
-                 (1u << SL_P_ANKLE_L) | (1u << SL_P_FOOT_L);
+        x->w.P3[i] = NAN;
+    x->c.present = (1u << SL_P_HIP) | (1u << SL_P_ANKLE_R) | (1u << SL_P_FOOT_R) |
+                   (1u << SL_P_ANKLE_L) | (1u << SL_P_FOOT_L);
 }
 
-static double *P3at(sl_pipe_ws *w, size_t f, int p) {
-    return w->P3 + (f * SL_NPOINT + (size_t)p) * 3;
+static void axes_teardown(axes_fix *x) {
+    free(x->w.P3);
+    free(x->w.S);
+}
+
+static double *P3at(axes_fix *x, size_t f, int p) {
+    return x->w.P3 + (f * SL_NPOINT + (size_t)p) * 3;
 }
 
 static void test_axes_overground(void **st) {
     (void)st;
-    sl_pipe_ctx c;
-    sl_pipe_ws w;
-    sl_trial t;
-    sl_analysis a;
-    sl_analysis_init(&a);
-    axes_ctx(&c, &w, &t, 100);
+    axes_fix x;
+    axes_setup(&x, 100);
     for (size_t f = 0; f < 100; f++) { /* the runner goes toward -Y at 3 m/s */
-        double *h = P3at(&w, f, SL_P_HIP);
+        double *h = P3at(&x, f, SL_P_HIP);
         h[0] = 0.5, h[1] = -0.03 * (double)f, h[2] = 1.0;
     }
-    assert_int_equal(sl_pipe_axes(&c, &w, &a, NULL), SL_OK);
-    assert_int_equal(c.vaxis, 2);
-    assert_int_equal(c.paxis, 1);
-    assert_int_equal(c.psign, -1);
-    assert_int_equal(c.laxis, 0);
-    assert_int_equal(c.stationary, 0);
-    assert_int_equal(a.axes_detected, 1);
+    assert_int_equal(sl_pipe_axes(&x.c, &x.w, &x.a, NULL), SL_OK);
+    assert_int_equal(x.c.vaxis, 2);
+    assert_int_equal(x.c.paxis, 1);
+    assert_int_equal(x.c.psign, -1);
+    assert_int_equal(x.c.laxis, 0);
+    assert_int_equal(x.c.stationary, 0);
+    assert_int_equal(x.a.axes_detected, 1);
     /* sagittal: forward = -Y, up = Z */
-    assert_true(fabs(sl_pipe_S(&c, &w, 10, SL_P_HIP)[0] - 0.3) < 1e-12);
-    assert_true(sl_pipe_S(&c, &w, 10, SL_P_HIP)[1] == 1.0);
-    free(w.P3);
-    free(w.S);
+    assert_true(fabs(sl_pipe_S(&x.c, &x.w, 10, SL_P_HIP)[0] - 0.3) < 1e-12);
+    assert_true(sl_pipe_S(&x.c, &x.w, 10, SL_P_HIP)[1] == 1.0);
+    axes_teardown(&x);
 }
 
 static void test_axes_treadmill(void **st) {
     (void)st;
-    sl_pipe_ctx c;
-    sl_pipe_ws w;
-    sl_trial t;
-    sl_analysis a;
-    sl_analysis_init(&a);
-    axes_ctx(&c, &w, &t, 200);
+    axes_fix x;
+    axes_setup(&x, 200);
     const double om = 2 * 3.14159265358979 * 1.4; /* 1.4 strides per second */
     for (size_t f = 0; f < 200; f++) {
         double tt = (double)f / 100;
-        double *h = P3at(&w, f, SL_P_HIP);
+        double *h = P3at(&x, f, SL_P_HIP);
         h[0] = 0.01 * sin(om * tt), h[1] = 0, h[2] = 1.0; /* the hip stays */
         for (int side = 0; side < 2; side++) {
             double ph = om * tt + side * 3.14159265358979;
             /* low (stance) when cos = -1, where x moves toward -X: the runner
              * faces +X */
-            double x = 0.3 * sin(ph), z = 0.1 + 0.08 * cos(ph), y = side ? 0.1 : -0.1;
+            double px = 0.3 * sin(ph), z = 0.1 + 0.08 * cos(ph), y = side ? 0.1 : -0.1;
             int pa = side ? SL_P_ANKLE_L : SL_P_ANKLE_R, pf = side ? SL_P_FOOT_L : SL_P_FOOT_R;
-            double *A = P3at(&w, f, pa), *F = P3at(&w, f, pf);
-            A[0] = x, A[1] = y, A[2] = z;
-            F[0] = x + 0.15, F[1] = y, F[2] = z - 0.05;
+            double *A = P3at(&x, f, pa), *F = P3at(&x, f, pf);
+            A[0] = px, A[1] = y, A[2] = z;
+            F[0] = px + 0.15, F[1] = y, F[2] = z - 0.05;
         }
     }
-    assert_int_equal(sl_pipe_axes(&c, &w, &a, NULL), SL_OK);
-    assert_int_equal(c.stationary, 1);
-    assert_int_equal(c.paxis, 0);
-    assert_int_equal(c.psign, 1);
+    assert_int_equal(sl_pipe_axes(&x.c, &x.w, &x.a, NULL), SL_OK);
+    assert_int_equal(x.c.stationary, 1);
+    assert_int_equal(x.c.paxis, 0);
+    assert_int_equal(x.c.psign, 1);
     /* given axes win */
-    c.o.progression_axis = 1;
-    c.o.progression_sign = -1;
-    assert_int_equal(sl_pipe_axes(&c, &w, &a, NULL), SL_OK);
-    assert_int_equal(c.paxis, 1);
-    assert_int_equal(c.psign, -1);
-    free(w.P3);
-    free(w.S);
+    x.c.o.progression_axis = 1;
+    x.c.o.progression_sign = -1;
+    assert_int_equal(sl_pipe_axes(&x.c, &x.w, &x.a, NULL), SL_OK);
+    assert_int_equal(x.c.paxis, 1);
+    assert_int_equal(x.c.psign, -1);
+    axes_teardown(&x);
 }
 
 /* ---- arena.c ---------------------------------------------------------------- */
@@ -214,6 +216,15 @@ static void synth_trial(sl_trial *t, sl_synth_truth *truth) {
     assert_int_equal(sl_synth_trial(t, &p, truth, &e), SL_OK);
 }
 
+/* The read and arena stages of trial t (options o, NULL defaults). */
+static void start(sl_pipe_ctx *c, sl_pipe_ws *w, sl_analysis *a, const sl_trial *t,
+                  const sl_model *m, const sl_pipeline_options *o) {
+    sl_error e;
+    sl_analysis_init(a);
+    assert_int_equal(sl_pipe_read(c, a, t, NULL, m, o, &e), SL_OK);
+    assert_int_equal(sl_pipe_ws_alloc(w, c, &e), SL_OK);
+}
+
 static void test_arena_regions(void **st) {
     (void)st;
     sl_trial t;
@@ -221,12 +232,9 @@ static void test_arena_regions(void **st) {
     sl_model m;
     sl_model_default(&m);
     sl_analysis a;
-    sl_analysis_init(&a);
     sl_pipe_ctx c;
     sl_pipe_ws w;
-    sl_error e;
-    assert_int_equal(sl_pipe_read(&c, &a, &t, NULL, &m, NULL, &e), SL_OK);
-    assert_int_equal(sl_pipe_ws_alloc(&w, &c, &e), SL_OK);
+    start(&c, &w, &a, &t, &m, NULL);
     assert_non_null(w.P3);
     assert_non_null(w.S);
     assert_non_null(w.win);
@@ -247,8 +255,7 @@ static void test_arena_regions(void **st) {
     sl_pipeline_options o;
     sl_pipeline_options_default(&o);
     o.velocity_method = SL_VEL_NAIVE;
-    assert_int_equal(sl_pipe_read(&c, &a, &t, NULL, &m, &o, &e), SL_OK);
-    assert_int_equal(sl_pipe_ws_alloc(&w, &c, &e), SL_OK);
+    start(&c, &w, &a, &t, &m, &o);
     assert_non_null(w.naive);
     assert_non_null(w.naive_tmp);
     sl_pipe_ws_free(&w, &c);
@@ -304,13 +311,11 @@ static void test_stages_on_synth(void **st) {
     sl_model m;
     sl_model_default(&m);
     sl_analysis a, ref;
-    sl_analysis_init(&a);
     sl_analysis_init(&ref);
     sl_pipe_ctx c;
     sl_pipe_ws w;
     sl_error e;
-    assert_int_equal(sl_pipe_read(&c, &a, &t, NULL, &m, NULL, &e), SL_OK);
-    assert_int_equal(sl_pipe_ws_alloc(&w, &c, &e), SL_OK);
+    start(&c, &w, &a, &t, &m, NULL);
     assert_int_equal(sl_pipe_joint_centres(&c, &w, &a, &e), SL_OK);
     assert_int_equal(c.present, (1u << SL_NPOINT) - 1); /* every point, by name */
     assert_int_equal(sl_pipe_axes(&c, &w, &a, &e), SL_OK);
