@@ -73,16 +73,17 @@ double sl_pipe_quantile(double *v, size_t n, double q);
 
 /* The runner stage (runner_stage.c, docs/pipeline.md): the body mass and
  * its source (out->body_mass_source, out->body_mass_grf ...; warnings
- * appended to out->warnings). vaxis: the lab's vertical axis. */
+ * appended to out->warnings). vaxis: the lab's vertical axis. SL_ENOMEM
+ * (the estimate's buffers) is the only error. */
 int sl_pipe_body_mass(sl_analysis *out, double *mass, const sl_trial *t, const sl_model *given,
-                      const sl_pipeline_options *o, int vaxis);
+                      const sl_pipeline_options *o, int vaxis, sl_error *err);
 
 /* The belt speed and its source; S[nf][SL_NPOINT][2] the sagittal lab-frame
  * points (NULL without kinematics); stationary: the hip hardly travels. Sets
- * out->belt_speed, out->treadmill. */
+ * out->belt_speed, out->treadmill. SL_ENOMEM is the only error. */
 int sl_pipe_belt_speed(sl_analysis *out, double *belt, const sl_trial *t,
                        const sl_pipeline_options *o, int stationary, const double *S, size_t nf,
-                       double rate);
+                       double rate, sl_error *err);
 
 /* The model the analysis uses: the caller's (given) or the runner's own from
  * the trajectories P3[nf][SL_NPOINT][3] (NULL without kinematics), with

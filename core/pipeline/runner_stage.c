@@ -44,14 +44,19 @@ static double seg_mass_sum(const sl_model *m) {
 }
 
 int sl_pipe_body_mass(sl_analysis *out, double *mass, const sl_trial *t, const sl_model *given,
-                      const sl_pipeline_options *o, int vaxis) {
+                      const sl_pipeline_options *o, int vaxis, sl_error *err) {
     sl_grf_mass g;
+    sl_error e;
     out->body_mass_grf = out->body_mass_grf_sd = NAN;
     out->body_mass_strides = 0;
-    if (t->nplates > 0 && t->nforce > 0 &&
-        sl_body_mass_from_grf(&g, t, vaxis, o->force_threshold_n, o->min_stance_s, o->max_stance_s,
-                              NULL) == SL_OK &&
-        g.mass >= SL_BM_MIN_KG && g.mass <= SL_BM_MAX_KG) {
+    int rc = t->nplates > 0 && t->nforce > 0
+                 ? sl_body_mass_from_grf(&g, t, vaxis, o->force_threshold_n, o->min_stance_s,
+                                         o->max_stance_s, &e)
+                 : SL_ENODATA;
+    if (rc == SL_ENOMEM) /* an error, never a default mass */
+        return sl_error_set(err, rc, "body_mass", "%s (the body mass from the force plates)",
+                            e.message);
+    if (rc == SL_OK && g.mass >= SL_BM_MIN_KG && g.mass <= SL_BM_MAX_KG) {
         out->body_mass_grf = g.mass;
         out->body_mass_grf_sd = g.sd;
         out->body_mass_strides = g.nstrides;
@@ -91,7 +96,7 @@ int sl_pipe_body_mass(sl_analysis *out, double *mass, const sl_trial *t, const s
 
 int sl_pipe_belt_speed(sl_analysis *out, double *belt, const sl_trial *t,
                        const sl_pipeline_options *o, int stationary, const double *S, size_t nf,
-                       double rate) {
+                       double rate, sl_error *err) {
     const char *src = "none";
     *belt = 0.0;
     out->belt_speed_estimated = NAN;
@@ -104,7 +109,10 @@ int sl_pipe_belt_speed(sl_analysis *out, double *belt, const sl_trial *t,
     } else if (stationary && S) {
         sl_belt_estimate b;
         sl_error e;
-        if (sl_belt_speed_estimate(&b, S, nf, rate, &e) == SL_OK && b.speed > 0) {
+        int rc = sl_belt_speed_estimate(&b, S, nf, rate, &e);
+        if (rc == SL_ENOMEM) /* an error, never "no belt speed" */
+            return sl_error_set(err, rc, "belt_speed", "%s (the belt speed estimate)", e.message);
+        if (rc == SL_OK && b.speed > 0) {
             *belt = b.speed;
             out->belt_speed_estimated = b.speed;
             src = "estimated";

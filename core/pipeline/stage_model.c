@@ -41,15 +41,19 @@ static void variant_availability(const sl_pipe_ctx *c, sl_analysis *out) {
 
 int sl_pipe_model(sl_pipe_ctx *c, sl_pipe_ws *w, sl_analysis *out, sl_error *err) {
     double mass;
-    sl_pipe_body_mass(out, &mass, c->t, c->given, &c->o, c->vaxis);
-    sl_pipe_belt_speed(out, &c->belt, c->t, &c->o, c->stationary, w->S, c->nf, c->rate);
+    int rc = sl_pipe_body_mass(out, &mass, c->t, c->given, &c->o, c->vaxis, err);
+    if (!rc)
+        rc = sl_pipe_belt_speed(out, &c->belt, c->t, &c->o, c->stationary, w->S, c->nf, c->rate,
+                                err);
+    if (rc)
+        return rc;
     if (c->has_kin && c->st && c->static_used) { /* a static trial of this runner's set */
-        int rc = sl_pipe_static_lengths(&c->o, &c->o.map, c->st, c->given, c->vaxis, c->paxis,
+        rc = sl_pipe_static_lengths(&c->o, &c->o.map, c->st, c->given, c->vaxis, c->paxis,
                                         out->jc_warnings, sizeof out->jc_warnings, err);
         if (rc)
             return rc;
     }
-    int rc = sl_pipe_runner_model(out, &c->rm, c->given, mass, c->t, &c->o, w->P3, c->nf,
+    rc = sl_pipe_runner_model(out, &c->rm, c->given, mass, c->t, &c->o, w->P3, c->nf,
                                   c->vaxis, c->paxis, err);
     if (rc)
         return rc;
