@@ -56,6 +56,19 @@ int sl_pipe_ws_alloc(sl_pipe_ws *w, sl_pipe_ctx *c, sl_error *err) {
     w->nwin = c->has_kin ? (size_t)floor(c->o.vel_window_s * c->rate + 0.5) +
                                SL_PIPE_WIN_EXTRA_FRAMES
                          : 0;
+    /* the model stage's estimators share one region: the GRF body mass (3 n),
+     * the belt speed (4 nf), the running trial's segment lengths (2 nf), the
+     * static trial's points and segment lengths (41 of its frames) */
+    size_t sf = c->st && c->has_kin ? c->st->nframes : 0;
+    if (sf > SIZE_MAX / (SL_NPOINT * 4 * sizeof(double)))
+        return sl_error_set(err, SL_ERANGE, "static", "static trial: too many frames");
+    size_t nmodel = 3 * n;
+    if (4 * nf > nmodel)
+        nmodel = 4 * nf;
+    if (sf * (SL_NPOINT * 3 + 2) > nmodel)
+        nmodel = sf * (SL_NPOINT * 3 + 2);
+    w->nmodel = nmodel;
+    size_t omodel, ogrf;
     size_t off = 0, oP3, oS, onaive, otmp, owin, oposes, okin, oforce, oev, oused, oaux, owork;
     int ok = region(&off, &oaux, SL_PIPE_MAX_EVENTS, sizeof(sl_pipe_strike_aux)) &&
              region(&off, &oP3, nf * SL_NPOINT * 3, sizeof(double)) &&
@@ -67,7 +80,9 @@ int sl_pipe_ws_alloc(sl_pipe_ws *w, sl_pipe_ctx *c, sl_error *err) {
              region(&off, &okin, nf * 2, sizeof(double)) &&
              (np == 0 || n <= SIZE_MAX / np) && region(&off, &oforce, np * n, sizeof(double)) &&
              region(&off, &oev, n, sizeof(double)) && region(&off, &oused, np, 1) &&
-             region(&off, &owork, w->nwork, sizeof(double));
+             region(&off, &owork, w->nwork, sizeof(double)) &&
+             (n <= SIZE_MAX / 3) && region(&off, &omodel, nmodel, sizeof(double)) &&
+             region(&off, &ogrf, np ? SL_GRF_MAX_STEPS : 0, sizeof(sl_force_event));
     if (!ok)
         return sl_error_set(err, SL_ERANGE, "trial",
                             "%s: %zu frames, %zu force samples and %zu plates are too many to "
@@ -99,6 +114,8 @@ int sl_pipe_ws_alloc(sl_pipe_ws *w, sl_pipe_ctx *c, sl_error *err) {
     if (np)
         memset(w->plate_used, 0, np);
     w->work = (double *)(void *)(b + owork);
+    w->model = nmodel ? (double *)(void *)(b + omodel) : NULL;
+    w->grf_ev = np ? (sl_force_event *)(void *)(b + ogrf) : NULL;
     return SL_OK;
 }
 

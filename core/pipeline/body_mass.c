@@ -3,6 +3,7 @@
  * once per trial; docs/pipeline.md gives their accuracy on the synthetic
  * runner and the values they find on the shared real files. */
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -10,15 +11,15 @@
 #include "pipeline_internal.h"
 #include "strikelab/runner.h"
 
-#define MAX_STEPS 1024
 /* MAD to SD of a normal distribution */
 #define MAD_TO_SD 1.4826
 /* a contact found on the summed force is an onset of one step */
 #define MIN_STEPS_PER_STRIDE 2
 
 
-int sl_body_mass_from_grf(sl_grf_mass *out, const sl_trial *t, int vaxis, double threshold_n,
-                          double min_stance_s, double max_stance_s, sl_error *err) {
+int sl_pipe_grf_mass(sl_grf_mass *out, const sl_trial *t, int vaxis, double threshold_n,
+                     double min_stance_s, double max_stance_s, double *work, sl_force_event *ev,
+                     sl_error *err) {
     memset(out, 0, sizeof *out);
     out->mass = out->sd = out->t0 = out->t1 = out->baseline_n = NAN;
     if (!t->plates || t->nplates < 1 || t->nforce < 2 || !(t->force_rate > 0))
@@ -27,9 +28,7 @@ int sl_body_mass_from_grf(sl_grf_mass *out, const sl_trial *t, int vaxis, double
         return sl_error_set(err, SL_EINVAL, "options", "bad axis, threshold or stance limits");
     size_t n = t->nforce;
     double fr = t->force_rate;
-    double *F = malloc(n * 3 * sizeof *F);
-    if (!F)
-        return sl_error_set(err, SL_ENOMEM, NULL, "out of memory for %zu force samples", n);
+    double *F = work;
     double *sorted = F + n;
     for (size_t k = 0; k < n; k++) {
         double s = 0;
@@ -52,11 +51,6 @@ int sl_body_mass_from_grf(sl_grf_mass *out, const sl_trial *t, int vaxis, double
     for (size_t k = 0; k < n; k++)
         F[k] -= base;
     out->baseline_n = base;
-    sl_force_event *ev = malloc(MAX_STEPS * sizeof *ev);
-    if (!ev) {
-        free(F);
-        return sl_error_set(err, SL_ENOMEM, NULL, "out of memory");
-    }
     /* the plate detector of events.c on the summed, corrected force: the
      * hysteresis and minimum duration reject spikes; no minimum load (the
      * body weight is what is being estimated) */
@@ -68,18 +62,16 @@ int sl_body_mass_from_grf(sl_grf_mass *out, const sl_trial *t, int vaxis, double
                                 .max_baseline_n = threshold_n};
     sl_plate_event_stats est;
     int ne = 0;
-    if (sl_plate_events(ev, MAX_STEPS, &ne, &est, F, n, &ep, F + 2 * n, err) != SL_OK) {
-        free(ev);
-        free(F);
+    if (sl_plate_events(ev, SL_GRF_MAX_STEPS, &ne, &est, F, n, &ep, F + 2 * n, err) != SL_OK) {
         return err ? err->code : SL_EINVAL;
     }
     /* the longest run of onsets at a regular step time */
-    double steps[MAX_STEPS];
+    double steps[SL_GRF_MAX_STEPS];
     int best0 = -1, bestn = 0;
     if (ne >= MIN_STEPS_PER_STRIDE + 1) {
         for (int i = 0; i + 1 < ne; i++)
             steps[i] = (double)(ev[i + 1].on - ev[i].on);
-        double med[MAX_STEPS];
+        double med[SL_GRF_MAX_STEPS];
         memcpy(med, steps, (size_t)(ne - 1) * sizeof *med);
         qsort(med, (size_t)(ne - 1), sizeof *med, sl_pipe_cmp_double);
         double m = med[(ne - 1) / 2];
@@ -96,15 +88,13 @@ int sl_body_mass_from_grf(sl_grf_mass *out, const sl_trial *t, int vaxis, double
     }
     int nstr = bestn / MIN_STEPS_PER_STRIDE;
     if (nstr < 1) {
-        free(ev);
-        free(F);
         return sl_error_set(err, SL_ENODATA, "plates",
                             "the plates do not record one whole stride (two regular steps in a "
                             "row): %d contacts found",
                             ne);
     }
     /* per-stride means, then the whole span */
-    double sum = 0, per[MAX_STEPS / 2], s1 = 0, s2 = 0;
+    double sum = 0, per[SL_GRF_MAX_STEPS / 2], s1 = 0, s2 = 0;
     size_t a0 = ev[best0].on, a1 = ev[best0 + nstr * MIN_STEPS_PER_STRIDE].on;
     for (int k = 0; k < nstr; k++) {
         size_t b0 = ev[best0 + k * MIN_STEPS_PER_STRIDE].on;
@@ -125,20 +115,34 @@ int sl_body_mass_from_grf(sl_grf_mass *out, const sl_trial *t, int vaxis, double
         double var = (s2 - s1 * s1 / nstr) / (nstr - 1);
         out->sd = var > 0 ? sqrt(var) : 0.0;
     }
-    free(ev);
-    free(F);
     return SL_OK;
 }
 
-int sl_belt_speed_estimate(sl_belt_estimate *out, const double *S, size_t nf, double rate,
-                           sl_error *err) {
+int sl_body_mass_from_grf(sl_grf_mass *out, const sl_trial *t, int vaxis, double threshold_n,
+                          double min_stance_s, double max_stance_s, sl_error *err) {
+    if (!t->plates || t->nplates < 1 || t->nforce < 2 || !(t->force_rate > 0))
+        return sl_pipe_grf_mass(out, t, vaxis, threshold_n, min_stance_s, max_stance_s, NULL,
+                                NULL, err); /* refused before any scratch is used */
+    if (t->nforce > SIZE_MAX / (3 * sizeof(double)))
+        return sl_error_set(err, SL_ERANGE, "plates", "too many force samples (%zu)", t->nforce);
+    double *F = malloc(t->nforce * 3 * sizeof *F);
+    sl_force_event *ev = malloc(SL_GRF_MAX_STEPS * sizeof *ev);
+    int rc = !F || !ev ? sl_error_set(err, SL_ENOMEM, NULL, "out of memory for %zu force samples",
+                                      t->nforce)
+                       : sl_pipe_grf_mass(out, t, vaxis, threshold_n, min_stance_s, max_stance_s,
+                                          F, ev, err);
+    free(ev);
+    free(F);
+    return rc;
+}
+
+int sl_pipe_belt_estimate(sl_belt_estimate *out, const double *S, size_t nf, double rate,
+                          double *work, sl_error *err) {
     memset(out, 0, sizeof *out);
     out->speed = out->sd = NAN;
     if (nf < 3 || !(rate > 0))
         return sl_error_set(err, SL_ENODATA, "points", "too few frames for a belt speed");
-    double *v = malloc(nf * 4 * sizeof *v);
-    if (!v)
-        return sl_error_set(err, SL_ENOMEM, NULL, "out of memory for %zu frames", nf);
+    double *v = work;
     double *tmp = v + nf * 2;
     size_t nv = 0;
     for (int foot = 0; foot < 2; foot++) {
@@ -182,7 +186,6 @@ int sl_belt_speed_estimate(sl_belt_estimate *out, const double *S, size_t nf, do
         }
     }
     if (nv < SL_BELT_MIN_FRAMES) {
-        free(v);
         return sl_error_set(err, SL_ENODATA, "points",
                             "no foot is tracked flat on the belt (ankle and forefoot low and "
                             "still) in %d frames or more",
@@ -194,6 +197,18 @@ int sl_belt_speed_estimate(sl_belt_estimate *out, const double *S, size_t nf, do
     out->speed = -med;
     out->sd = MAD_TO_SD * sl_pipe_quantile(tmp, nv, 0.5);
     out->nframes = (long)nv;
-    free(v);
     return SL_OK;
+}
+
+int sl_belt_speed_estimate(sl_belt_estimate *out, const double *S, size_t nf, double rate,
+                           sl_error *err) {
+    if (nf < 3 || !(rate > 0))
+        return sl_pipe_belt_estimate(out, S, nf, rate, NULL, err);
+    if (nf > SIZE_MAX / (4 * sizeof(double)))
+        return sl_error_set(err, SL_ERANGE, "points", "too many frames (%zu)", nf);
+    double *v = malloc(nf * 4 * sizeof *v);
+    int rc = v ? sl_pipe_belt_estimate(out, S, nf, rate, v, err)
+               : sl_error_set(err, SL_ENOMEM, NULL, "out of memory for %zu frames", nf);
+    free(v);
+    return rc;
 }

@@ -6,6 +6,7 @@
 #include <stddef.h>
 
 #include "strikelab/pipeline.h"
+#include "strikelab/runner.h"
 
 /* Index of a trial label equal to want (case-insensitive, after any
  * "subject:" prefix), -1 if none. */
@@ -73,17 +74,18 @@ double sl_pipe_quantile(double *v, size_t n, double q);
 
 /* The runner stage (runner_stage.c, docs/pipeline.md): the body mass and
  * its source (out->body_mass_source, out->body_mass_grf ...; warnings
- * appended to out->warnings). vaxis: the lab's vertical axis. SL_ENOMEM
- * (the estimate's buffers) is the only error. */
+ * appended to out->warnings). vaxis: the lab's vertical axis. work: 3
+ * nforce doubles, ev: SL_GRF_MAX_STEPS events (the arena's). */
 int sl_pipe_body_mass(sl_analysis *out, double *mass, const sl_trial *t, const sl_model *given,
-                      const sl_pipeline_options *o, int vaxis, sl_error *err);
+                      const sl_pipeline_options *o, int vaxis, double *work, sl_force_event *ev,
+                      sl_error *err);
 
 /* The belt speed and its source; S[nf][SL_NPOINT][2] the sagittal lab-frame
  * points (NULL without kinematics); stationary: the hip hardly travels. Sets
- * out->belt_speed, out->treadmill. SL_ENOMEM is the only error. */
+ * out->belt_speed, out->treadmill. work: 4 nf doubles. */
 int sl_pipe_belt_speed(sl_analysis *out, double *belt, const sl_trial *t,
                        const sl_pipeline_options *o, int stationary, const double *S, size_t nf,
-                       double rate, sl_error *err);
+                       double rate, double *work, sl_error *err);
 
 /* The model the analysis uses: the caller's (given) or the runner's own from
  * the trajectories P3[nf][SL_NPOINT][3] (NULL without kinematics), with
@@ -95,10 +97,23 @@ int sl_pipe_belt_speed(sl_analysis *out, double *belt, const sl_trial *t,
  * the static trial). A note says how many were taken. */
 int sl_pipe_static_lengths(sl_pipeline_options *o, const sl_marker_map *map, const sl_trial *st,
                            const sl_model *m, int vaxis, int paxis, char *notes, size_t nnotes,
-                           sl_error *err);
+                           double *work, sl_error *err);
 int sl_pipe_runner_model(sl_analysis *out, sl_model *rm, const sl_model *given, double mass,
                          const sl_trial *t, const sl_pipeline_options *o, const double *P3,
-                         size_t nf, int vaxis, int paxis, sl_error *err);
+                         size_t nf, int vaxis, int paxis, double *work, sl_error *err);
+
+/* The estimators of runner.h on caller scratch (the arena's; the public
+ * functions allocate it and call these): the GRF body mass (work[3 nforce],
+ * ev[SL_GRF_MAX_STEPS]), the belt speed (work[4 nf]), segment lengths
+ * (work[2 nframes]). */
+#define SL_GRF_MAX_STEPS 1024 /* contacts the GRF body mass considers at most */
+int sl_pipe_grf_mass(sl_grf_mass *out, const sl_trial *t, int vaxis, double threshold_n,
+                     double min_stance_s, double max_stance_s, double *work, sl_force_event *ev,
+                     sl_error *err);
+int sl_pipe_belt_estimate(sl_belt_estimate *out, const double *S, size_t nf, double rate,
+                          double *work, sl_error *err);
+int sl_pipe_segment_lengths(sl_seg_lengths *out, const double *P, size_t nframes, int vaxis,
+                            int paxis, double *work, sl_error *err);
 
 /* ==== the analysis as a list of stages (pipeline.c) ========================
  * sl_pipeline_analyze_with_static calls, in this order, over one context
@@ -165,6 +180,12 @@ typedef struct sl_pipe_ws {
     double *evwork;           /* [n] plate-event scratch */
     unsigned char *plate_used; /* [np] 1: the plate's force is in force[] */
     sl_pipe_strike_aux *aux;  /* [SL_PIPE_MAX_EVENTS], parallel to the strikes */
+    double *model;            /* [nmodel] the model stage's estimators: the GRF body
+                                 mass (3 n), the belt speed (4 nf), segment lengths
+                                 (2 nf), the static trial's points and lengths
+                                 (41 static frames), one after the other */
+    size_t nmodel;
+    sl_force_event *grf_ev;   /* [SL_GRF_MAX_STEPS] the GRF body mass's contacts */
     double *work;             /* [nwork] filter scratch (filtfilt, pre-contact, SSA) */
     size_t nwork;
 } sl_pipe_ws;

@@ -4,6 +4,7 @@
  * by de Leva (1996) proportions. docs/model.md maps de Leva's segments on
  * the model's 12 and says why the lengths are sagittal-plane ones. */
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -112,8 +113,8 @@ static void seg_points(int s, int *pr, int *di) {
     *di = dist[s];
 }
 
-int sl_runner_segment_lengths(sl_seg_lengths *out, const double *P, size_t nframes, int vaxis,
-                              int paxis, sl_error *err) {
+int sl_pipe_segment_lengths(sl_seg_lengths *out, const double *P, size_t nframes, int vaxis,
+                            int paxis, double *work, sl_error *err) {
     memset(out, 0, sizeof *out);
     for (int s = 0; s < SL_NSEG; s++)
         out->length[s] = out->length_3d[s] = out->spread[s] = NAN;
@@ -123,10 +124,7 @@ int sl_runner_segment_lengths(sl_seg_lengths *out, const double *P, size_t nfram
                             paxis);
     if (nframes == 0)
         return SL_OK;
-    double *d2 = malloc(nframes * 2 * sizeof *d2);
-    if (!d2)
-        return sl_error_set(err, SL_ENOMEM, NULL, "out of memory for %zu frames", nframes);
-    double *d3 = d2 + nframes;
+    double *d2 = work, *d3 = d2 + nframes;
     for (int s = 0; s < SL_NSEG; s++) {
         int pr, di;
         seg_points(s, &pr, &di);
@@ -152,8 +150,20 @@ int sl_runner_segment_lengths(sl_seg_lengths *out, const double *P, size_t nfram
         if (n >= SL_RM_MIN_FRAMES && out->length[s] > 0 && out->spread[s] < SL_RM_MAX_SPREAD)
             out->robust |= 1u << s;
     }
-    free(d2);
     return SL_OK;
+}
+
+int sl_runner_segment_lengths(sl_seg_lengths *out, const double *P, size_t nframes, int vaxis,
+                              int paxis, sl_error *err) {
+    if (nframes == 0)
+        return sl_pipe_segment_lengths(out, P, nframes, vaxis, paxis, NULL, err);
+    if (nframes > SIZE_MAX / (2 * sizeof(double)))
+        return sl_error_set(err, SL_ERANGE, "frames", "too many frames (%zu)", nframes);
+    double *d2 = malloc(nframes * 2 * sizeof *d2);
+    int rc = d2 ? sl_pipe_segment_lengths(out, P, nframes, vaxis, paxis, d2, err)
+                : sl_error_set(err, SL_ENOMEM, NULL, "out of memory for %zu frames", nframes);
+    free(d2);
+    return rc;
 }
 
 /* one model segment from de Leva's proportions: com_frac of the length from

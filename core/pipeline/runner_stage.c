@@ -44,14 +44,15 @@ static double seg_mass_sum(const sl_model *m) {
 }
 
 int sl_pipe_body_mass(sl_analysis *out, double *mass, const sl_trial *t, const sl_model *given,
-                      const sl_pipeline_options *o, int vaxis, sl_error *err) {
+                      const sl_pipeline_options *o, int vaxis, double *work, sl_force_event *ev,
+                      sl_error *err) {
     sl_grf_mass g;
     sl_error e;
     out->body_mass_grf = out->body_mass_grf_sd = NAN;
     out->body_mass_strides = 0;
     int rc = t->nplates > 0 && t->nforce > 0
-                 ? sl_body_mass_from_grf(&g, t, vaxis, o->force_threshold_n, o->min_stance_s,
-                                         o->max_stance_s, &e)
+                 ? sl_pipe_grf_mass(&g, t, vaxis, o->force_threshold_n, o->min_stance_s,
+                                    o->max_stance_s, work, ev, &e)
                  : SL_ENODATA;
     if (rc == SL_ENOMEM) /* an error, never a default mass */
         return sl_error_set(err, rc, "body_mass", "%s (the body mass from the force plates)",
@@ -96,7 +97,7 @@ int sl_pipe_body_mass(sl_analysis *out, double *mass, const sl_trial *t, const s
 
 int sl_pipe_belt_speed(sl_analysis *out, double *belt, const sl_trial *t,
                        const sl_pipeline_options *o, int stationary, const double *S, size_t nf,
-                       double rate, sl_error *err) {
+                       double rate, double *work, sl_error *err) {
     const char *src = "none";
     *belt = 0.0;
     out->belt_speed_estimated = NAN;
@@ -109,7 +110,7 @@ int sl_pipe_belt_speed(sl_analysis *out, double *belt, const sl_trial *t,
     } else if (stationary && S) {
         sl_belt_estimate b;
         sl_error e;
-        int rc = sl_belt_speed_estimate(&b, S, nf, rate, &e);
+        int rc = sl_pipe_belt_estimate(&b, S, nf, rate, work, &e);
         if (rc == SL_ENOMEM) /* an error, never "no belt speed" */
             return sl_error_set(err, rc, "belt_speed", "%s (the belt speed estimate)", e.message);
         if (rc == SL_OK && b.speed > 0) {
@@ -140,7 +141,7 @@ int sl_pipe_belt_speed(sl_analysis *out, double *belt, const sl_trial *t,
 
 int sl_pipe_runner_model(sl_analysis *out, sl_model *rm, const sl_model *given, double mass,
                          const sl_trial *t, const sl_pipeline_options *o, const double *P3,
-                         size_t nf, int vaxis, int paxis, sl_error *err) {
+                         size_t nf, int vaxis, int paxis, double *work, sl_error *err) {
     *rm = *given;
     static const char *const origin_name[] = {"table4", "table4-scaled", "entered"};
     int origin = o->model_origin >= 0 && o->model_origin <= SL_MO_ENTERED ? o->model_origin : 0;
@@ -149,7 +150,7 @@ int sl_pipe_runner_model(sl_analysis *out, sl_model *rm, const sl_model *given, 
         out->measured_length[s] = out->measured_length_3d[s] = out->measured_spread[s] = NAN;
     out->lengths_robust = 0;
     if (P3 && nf > 0) {
-        int rc = sl_runner_segment_lengths(&L, P3, nf, vaxis, paxis, err);
+        int rc = sl_pipe_segment_lengths(&L, P3, nf, vaxis, paxis, work, err);
         if (rc)
             return rc;
         memcpy(out->measured_length, L.length, sizeof L.length);
@@ -260,14 +261,10 @@ int sl_pipe_runner_model(sl_analysis *out, sl_model *rm, const sl_model *given, 
 
 int sl_pipe_static_lengths(sl_pipeline_options *o, const sl_marker_map *map, const sl_trial *st,
                            const sl_model *m, int vaxis, int paxis, char *notes, size_t nnotes,
-                           sl_error *err) {
+                           double *work, sl_error *err) {
     if (!st || st->npoints == 0 || st->nframes == 0 || o->static_robust)
         return SL_OK; /* no static trial, or lengths given by the caller */
-    if (st->nframes > SIZE_MAX / (SL_NPOINT * 3 * sizeof(double)))
-        return sl_error_set(err, SL_ERANGE, "static", "static trial: too many frames");
-    double *P = malloc(st->nframes * SL_NPOINT * 3 * sizeof *P);
-    if (!P)
-        return sl_error_set(err, SL_ENOMEM, "static", "out of memory for the static trial");
+    double *P = work;
     int status[SL_NPOINT];
     char missing[256] = "", jcnotes[512] = "";
     sl_jc_report rep;
@@ -277,8 +274,8 @@ int sl_pipe_static_lengths(sl_pipeline_options *o, const sl_marker_map *map, con
                               jcnotes, sizeof jcnotes, NULL, 0);
     sl_seg_lengths L;
     if (rc == SL_OK)
-        rc = sl_runner_segment_lengths(&L, P, st->nframes, vaxis, paxis, err);
-    free(P);
+        rc = sl_pipe_segment_lengths(&L, P, st->nframes, vaxis, paxis,
+                                     P + st->nframes * SL_NPOINT * 3, err);
     if (rc != SL_OK)
         return err && err->code ? err->code : rc;
     int nused = 0;

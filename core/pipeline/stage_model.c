@@ -41,20 +41,22 @@ static void variant_availability(const sl_pipe_ctx *c, sl_analysis *out) {
 
 int sl_pipe_model(sl_pipe_ctx *c, sl_pipe_ws *w, sl_analysis *out, sl_error *err) {
     double mass;
-    int rc = sl_pipe_body_mass(out, &mass, c->t, c->given, &c->o, c->vaxis, err);
+    /* the estimators run one after the other on the arena's model region */
+    int rc = sl_pipe_body_mass(out, &mass, c->t, c->given, &c->o, c->vaxis, w->model, w->grf_ev,
+                               err);
     if (!rc)
         rc = sl_pipe_belt_speed(out, &c->belt, c->t, &c->o, c->stationary, w->S, c->nf, c->rate,
-                                err);
+                                w->model, err);
     if (rc)
         return rc;
     if (c->has_kin && c->st && c->static_used) { /* a static trial of this runner's set */
         rc = sl_pipe_static_lengths(&c->o, &c->o.map, c->st, c->given, c->vaxis, c->paxis,
-                                        out->jc_warnings, sizeof out->jc_warnings, err);
+                                    out->jc_warnings, sizeof out->jc_warnings, w->model, err);
         if (rc)
             return rc;
     }
-    rc = sl_pipe_runner_model(out, &c->rm, c->given, mass, c->t, &c->o, w->P3, c->nf,
-                                  c->vaxis, c->paxis, err);
+    rc = sl_pipe_runner_model(out, &c->rm, c->given, mass, c->t, &c->o, w->P3, c->nf, c->vaxis,
+                              c->paxis, w->model, err);
     if (rc)
         return rc;
     c->m = &c->rm;

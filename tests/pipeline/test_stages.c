@@ -243,6 +243,10 @@ static void test_arena_regions(void **st) {
     assert_non_null(w.aux);
     assert_non_null(c.strikes);
     assert_null(w.naive); /* only for SL_VEL_NAIVE */
+    assert_null(w.poses); /* only with a functional (SCoRE) centre */
+    assert_non_null(w.model);
+    assert_true(w.nmodel >= 3 * t.nforce && w.nmodel >= 4 * t.nframes);
+    assert_non_null(w.grf_ev);
     /* regions lie inside the block, in order, without overlap */
     char *b = w.block;
     assert_true((char *)w.S >= (char *)(w.P3 + t.nframes * SL_NPOINT * 3));
