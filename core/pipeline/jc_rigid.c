@@ -1,15 +1,34 @@
 /* jc_rigid.c: least-squares rigid motion of a marker cluster (Soderkvist &
- * Wedin 1993, J Biomech 26:1473): the rotation from the SVD of the 3x3
- * cross-covariance of the centred reference and current positions, with the
- * determinant sign fix so that it is never a reflection. Used by the static
- * calibration (jc_static.c) and SCoRE (jc_functional.c). No allocation: GSL
- * works on views of stack arrays. */
+ * Wedin 1993, J Biomech 26:1473): the rotation that best maps the centred
+ * reference onto the centred current positions. It is found as Horn's
+ * (1987, J Opt Soc Am A 4:629) unit quaternion: the eigenvector of the
+ * largest eigenvalue of the symmetric 4x4 matrix built from the 3x3
+ * cross-covariance, by cyclic Jacobi rotations. This is the same optimum
+ * as the SVD solution with the determinant sign fix (always a rotation,
+ * never a reflection), in closed form for the 3x3 case and without the
+ * general SVD's allocations: the joint-centre stage fits a cluster in every
+ * frame. Used by the static calibration (jc_static.c) and SCoRE (jc.c). No
+ * allocation. */
 #include <math.h>
 #include <string.h>
 
-#include <gsl/gsl_linalg.h>
-
 #include "strikelab/jc.h"
+
+/* Jacobi sweeps at most; off-diagonal entries whose squares sum to less
+ * than SL_JC_JACOBI_TOL squared times the matrix's squared norm have
+ * converged (a 4x4 converges in 3-5 sweeps) */
+#define SL_JC_JACOBI_SWEEPS 30
+#define SL_JC_JACOBI_TOL 1e-17
+/* Newton on the characteristic polynomial: at most this many steps, done
+ * when a step is below SL_JC_NEWTON_TOL of the root (from above it
+ * converges monotonically, quadratically near the root) */
+#define SL_JC_NEWTON_ITERATIONS 50
+#define SL_JC_NEWTON_TOL 1e-15
+/* inverse iteration steps (each gains about -log10 of the eigenvalue gap
+ * ratio, which is tiny at the computed root) and the pivot floor, relative
+ * to N's largest entry */
+#define SL_JC_INVERSE_ITERATIONS 3
+#define SL_JC_INVERSE_TINY 1e-300
 
 /* markers closer than this to the line through the others are collinear */
 #define SL_JC_COLLINEAR_M 1e-3
@@ -54,6 +73,191 @@ static double middle_eigenvalue(const double *A) {
     return 3 * q - e1 - e3;
 }
 
+/* The eigenvector of the largest eigenvalue of the symmetric 4x4 matrix N
+ * (row-major, destroyed) into q, by cyclic Jacobi rotations (Golub and Van
+ * Loan, Matrix Computations, 8.5). */
+static void largest_eigenvector4(double N[16], double q[4]) {
+    double V[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+    double norm2 = 0;
+    for (int i = 0; i < 16; i++)
+        norm2 += N[i] * N[i];
+    double tol = SL_JC_JACOBI_TOL * SL_JC_JACOBI_TOL * norm2;
+    for (int sweep = 0; sweep < SL_JC_JACOBI_SWEEPS; sweep++) {
+        double off = 0;
+        for (int i = 0; i < 4; i++)
+            for (int j = i + 1; j < 4; j++)
+                off += N[4 * i + j] * N[4 * i + j];
+        if (!(off > tol))
+            break;
+        for (int p = 0; p < 3; p++)
+            for (int r = p + 1; r < 4; r++) {
+                double apr = N[4 * p + r];
+                if (apr == 0)
+                    continue;
+                /* the rotation that zeroes N[p][r] */
+                double theta = (N[4 * r + r] - N[4 * p + p]) / (2 * apr);
+                double tt = (theta >= 0 ? 1 : -1) / (fabs(theta) + sqrt(theta * theta + 1));
+                double c = 1 / sqrt(tt * tt + 1), sn = tt * c;
+                for (int k = 0; k < 4; k++) { /* N <- N J */
+                    double akp = N[4 * k + p], akr = N[4 * k + r];
+                    N[4 * k + p] = c * akp - sn * akr;
+                    N[4 * k + r] = sn * akp + c * akr;
+                }
+                for (int k = 0; k < 4; k++) { /* N <- J^T N */
+                    double apk = N[4 * p + k], ark = N[4 * r + k];
+                    N[4 * p + k] = c * apk - sn * ark;
+                    N[4 * r + k] = sn * apk + c * ark;
+                }
+                for (int k = 0; k < 4; k++) { /* V <- V J */
+                    double vkp = V[4 * k + p], vkr = V[4 * k + r];
+                    V[4 * k + p] = c * vkp - sn * vkr;
+                    V[4 * k + r] = sn * vkp + c * vkr;
+                }
+            }
+    }
+    int best = 0;
+    for (int i = 1; i < 4; i++)
+        if (N[4 * i + i] > N[4 * best + best])
+            best = i;
+    double n = 0;
+    for (int k = 0; k < 4; k++)
+        n += V[4 * k + best] * V[4 * k + best];
+    n = sqrt(n);
+    for (int k = 0; k < 4; k++)
+        q[k] = V[4 * k + best] / n;
+}
+
+/* The largest eigenvalue of Horn's symmetric traceless 4x4 N: the largest
+ * root of its characteristic polynomial l^4 + c2 l^2 + c1 l + c0, by Newton
+ * from above (e0 >= the root: the mean of the two clusters' squared norms,
+ * Theobald 2005, Acta Cryst A61:478). */
+static double largest_eigenvalue4(const double N[16], double e0) {
+    /* c2 = -tr(N^2)/2, c1 = -tr(N^3)/3, c0 = det(N) (N traceless) */
+    double N2[16];
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 4; j++) {
+            double s = 0;
+            for (int k = 0; k < 4; k++)
+                s += N[4 * i + k] * N[4 * k + j];
+            N2[4 * i + j] = s;
+        }
+    double t2 = 0, t3 = 0;
+    for (int i = 0; i < 4; i++) {
+        t2 += N2[5 * i];
+        for (int k = 0; k < 4; k++)
+            t3 += N2[4 * i + k] * N[4 * k + i];
+    }
+    double t4 = 0; /* tr(N^4) = sum of N2's squares (N2 symmetric) */
+    for (int i = 0; i < 16; i++)
+        t4 += N2[i] * N2[i];
+    /* Newton's identities: c2 = -t2/2, c1 = -t3/3, c0 = (t2^2/2 - t4)/4 */
+    double c2 = -t2 / 2, c1 = -t3 / 3, c0 = (t2 * t2 / 2 - t4) / 4;
+    double l = e0;
+    for (int it = 0; it < SL_JC_NEWTON_ITERATIONS; it++) {
+        double l2 = l * l;
+        double p = (l2 + c2) * l2 + c1 * l + c0, dp = (4 * l2 + 2 * c2) * l + c1;
+        if (!(fabs(dp) > 0))
+            break;
+        double step = p / dp;
+        l -= step;
+        if (!(fabs(step) > SL_JC_NEWTON_TOL * fabs(l)))
+            break;
+    }
+    return l;
+}
+
+/* x = A^-1 b for the 4x4 A (row-major, destroyed), Gaussian elimination with
+ * partial pivoting; a zero pivot is replaced by tiny (inverse iteration
+ * wants the near-singular solve). */
+static void solve4(double A[16], double b[4], double tiny) {
+    for (int k = 0; k < 4; k++) {
+        int piv = k;
+        for (int i = k + 1; i < 4; i++)
+            if (fabs(A[4 * i + k]) > fabs(A[4 * piv + k]))
+                piv = i;
+        if (piv != k) {
+            for (int j = 0; j < 4; j++) {
+                double tmp = A[4 * k + j];
+                A[4 * k + j] = A[4 * piv + j];
+                A[4 * piv + j] = tmp;
+            }
+            double tmp = b[k];
+            b[k] = b[piv];
+            b[piv] = tmp;
+        }
+        if (fabs(A[5 * k]) < tiny)
+            A[5 * k] = A[5 * k] < 0 ? -tiny : tiny;
+        for (int i = k + 1; i < 4; i++) {
+            double f = A[4 * i + k] / A[5 * k];
+            for (int j = k; j < 4; j++)
+                A[4 * i + j] -= f * A[4 * k + j];
+            b[i] -= f * b[k];
+        }
+    }
+    for (int k = 3; k >= 0; k--) {
+        double s = b[k];
+        for (int j = k + 1; j < 4; j++)
+            s -= A[4 * k + j] * b[j];
+        b[k] = s / A[5 * k];
+    }
+}
+
+/* The unit eigenvector q of N's largest eigenvalue: the eigenvalue by
+ * Newton on the characteristic polynomial, the vector by inverse iteration
+ * (Golub and Van Loan, 8.2.2) from the column of N - l I that best spans it;
+ * Jacobi rotations if that fails. */
+static void top_eigenvector4(const double N[16], double e0, double q[4]) {
+    double l = largest_eigenvalue4(N, e0);
+    double norm = 0;
+    for (int i = 0; i < 16; i++)
+        norm = fmax(norm, fabs(N[i]));
+    double tiny = SL_JC_INVERSE_TINY * (norm > 0 ? norm : 1);
+    double x[4] = {1, 1, 1, 1};
+    int ok = isfinite(l);
+    for (int it = 0; it < SL_JC_INVERSE_ITERATIONS && ok; it++) {
+        double A[16];
+        memcpy(A, N, sizeof A);
+        for (int i = 0; i < 4; i++)
+            A[5 * i] -= l;
+        solve4(A, x, tiny);
+        double n = sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2] + x[3] * x[3]);
+        ok = isfinite(n) && n > 0;
+        for (int k = 0; k < 4 && ok; k++)
+            x[k] /= n;
+    }
+    if (ok) {
+        memcpy(q, x, sizeof x);
+        return;
+    }
+    double W[16];
+    memcpy(W, N, sizeof W);
+    largest_eigenvector4(W, q);
+}
+
+/* The rotation R (row-major) that best maps the centred reference onto the
+ * centred current positions, from their cross-covariance H = sum a b^T
+ * (Horn 1987: R is the unit quaternion maximising q^T N q). */
+static void quaternion_rotation(const double H[9], double e0, double R[9]) {
+    double Sxx = H[0], Sxy = H[1], Sxz = H[2], Syx = H[3], Syy = H[4], Syz = H[5], Szx = H[6],
+           Szy = H[7], Szz = H[8];
+    double N[16] = {Sxx + Syy + Szz, Syz - Szy,        Szx - Sxz,        Sxy - Syx,
+                    Syz - Szy,       Sxx - Syy - Szz,  Sxy + Syx,        Szx + Sxz,
+                    Szx - Sxz,       Sxy + Syx,        -Sxx + Syy - Szz, Syz + Szy,
+                    Sxy - Syx,       Szx + Sxz,        Syz + Szy,        -Sxx - Syy + Szz};
+    double q[4];
+    top_eigenvector4(N, e0, q);
+    double w = q[0], x = q[1], y = q[2], z = q[3];
+    R[0] = w * w + x * x - y * y - z * z;
+    R[1] = 2 * (x * y - w * z);
+    R[2] = 2 * (x * z + w * y);
+    R[3] = 2 * (y * x + w * z);
+    R[4] = w * w - x * x + y * y - z * z;
+    R[5] = 2 * (y * z - w * x);
+    R[6] = 2 * (z * x - w * y);
+    R[7] = 2 * (z * y + w * x);
+    R[8] = w * w - x * x - y * y + z * z;
+}
+
 int sl_jc_rigid_fit(const double *ref, const double *cur, int n, double R[9], double t[3],
                     double *rms, sl_error *err) {
     double ca[3] = {0, 0, 0}, cb[3] = {0, 0, 0};
@@ -91,27 +295,18 @@ int sl_jc_rigid_fit(const double *ref, const double *cur, int n, double R[9], do
                             "the cluster's markers are collinear (spread %.2g mm off their line): "
                             "no rotation can be fitted",
                             1e3 * sqrt(fmax(l2, 0) / m));
-    double V[9], sv[3], wk[3];
-    gsl_matrix_view Vv = gsl_matrix_view_array(V, 3, 3);
-    gsl_vector_view sw = gsl_vector_view_array(sv, 3);
-    gsl_vector_view ww = gsl_vector_view_array(wk, 3);
-    /* H = U diag(s) V^T; R = V diag(1, 1, det(V U^T)) U^T */
-    double U[9];
-    memcpy(U, H, sizeof U);
-    gsl_matrix_view Uv = gsl_matrix_view_array(U, 3, 3);
-    gsl_linalg_SV_decomp(&Uv.matrix, &Vv.matrix, &sw.vector, &ww.vector);
-    double d = (V[0] * (V[4] * V[8] - V[5] * V[7]) - V[1] * (V[3] * V[8] - V[5] * V[6]) +
-                V[2] * (V[3] * V[7] - V[4] * V[6])) *
-               (U[0] * (U[4] * U[8] - U[5] * U[7]) - U[1] * (U[3] * U[8] - U[5] * U[6]) +
-                U[2] * (U[3] * U[7] - U[4] * U[6]));
-    double D[3] = {1, 1, d < 0 ? -1 : 1};
-    for (int r = 0; r < 3; r++)
-        for (int c = 0; c < 3; c++) {
-            double s = 0;
-            for (int k = 0; k < 3; k++)
-                s += V[3 * r + k] * D[k] * U[3 * c + k];
-            R[3 * r + c] = s;
+    /* e0: half the two clusters' summed squared norms, >= the largest
+     * eigenvalue */
+    double e0 = 0;
+    for (int i = 0; i < n; i++) {
+        if (!(finite3(ref + 3 * i) && finite3(cur + 3 * i)))
+            continue;
+        for (int k = 0; k < 3; k++) {
+            double a = ref[3 * i + k] - ca[k], b = cur[3 * i + k] - cb[k];
+            e0 += 0.5 * (a * a + b * b);
         }
+    }
+    quaternion_rotation(H, e0, R);
     for (int r = 0; r < 3; r++)
         t[r] = cb[r] - (R[3 * r] * ca[0] + R[3 * r + 1] * ca[1] + R[3 * r + 2] * ca[2]);
     if (rms) {

@@ -1,5 +1,6 @@
 /* test_joint_centres.c: the joint-centre methods on constructed data with
- * known centres: the rigid fit (exact on noise-free data, a proper rotation
+ * known centres: the rigid fit (exact on noise-free data, equal to the SVD
+ * solution on noisy and nearly flat clusters, a proper rotation
  * on reflections, refusals), the calibrated landmarks of a static pose moved
  * rigidly, SCoRE on a cluster pair rotating about a known point (ball and
  * hinge), the Harrington and Rab regressions, the estimates, and marker-set
@@ -14,6 +15,7 @@
 #include <string.h>
 
 #include <cmocka.h>
+#include <gsl/gsl_linalg.h>
 
 #include "strikelab/jc.h"
 #include "strikelab/pipeline.h"
@@ -309,10 +311,72 @@ static void test_set_detection(void **st) {
         assert_true(sl_jc_set_size(k) >= 8);
 }
 
+/* The SVD solution (Soderkvist & Wedin 1993, with the determinant sign fix)
+ * of the rotation mapping the centred a onto the centred b, by GSL: the
+ * reference the quaternion fit of jc_rigid.c must equal. */
+static void kabsch_svd(const double *a, const double *b, int n, double R[9]) {
+    double ca[3] = {0, 0, 0}, cb[3] = {0, 0, 0}, H[9] = {0};
+    for (int i = 0; i < n; i++)
+        for (int k = 0; k < 3; k++)
+            ca[k] += a[3 * i + k] / n, cb[k] += b[3 * i + k] / n;
+    for (int i = 0; i < n; i++)
+        for (int r = 0; r < 3; r++)
+            for (int c = 0; c < 3; c++)
+                H[3 * r + c] += (a[3 * i + r] - ca[r]) * (b[3 * i + c] - cb[c]);
+    double V[9], sv[3], wk[3];
+    gsl_matrix_view Uv = gsl_matrix_view_array(H, 3, 3), Vv = gsl_matrix_view_array(V, 3, 3);
+    gsl_vector_view sw = gsl_vector_view_array(sv, 3), ww = gsl_vector_view_array(wk, 3);
+    gsl_linalg_SV_decomp(&Uv.matrix, &Vv.matrix, &sw.vector, &ww.vector);
+    double d = det3(V) * det3(H), D[3] = {1, 1, d < 0 ? -1 : 1};
+    for (int r = 0; r < 3; r++)
+        for (int c = 0; c < 3; c++) {
+            double s = 0;
+            for (int k = 0; k < 3; k++)
+                s += V[3 * r + k] * D[k] * H[3 * c + k];
+            R[3 * r + c] = s;
+        }
+}
+
+/* 2000 seeded clusters (3 to 6 markers, some nearly flat, 0-5 mm of noise,
+ * any rotation): the fit's rotation equals the SVD solution within 1e-12
+ * (both are the unique optimum; they differ by rounding) */
+static void test_rigid_matches_svd(void **st) {
+    (void)st;
+    unsigned seed = 12345;
+#define RND() ((seed = seed * 1103515245u + 12345u), (double)((seed >> 8) & 0xffff) / 65535.0)
+    double worst = 0;
+    for (int trial = 0; trial < 2000; trial++) {
+        int n = 3 + trial % 4;
+        double a[18], b[18], R0[9], R[9], Rs[9], t[3];
+        double flat = trial % 5 == 0 ? 0.01 : 1.0; /* a cluster on a thin plate */
+        for (int i = 0; i < n; i++) {
+            a[3 * i] = 0.1 * (RND() - 0.5);
+            a[3 * i + 1] = 0.1 * (RND() - 0.5);
+            a[3 * i + 2] = 0.1 * flat * (RND() - 0.5) + 0.5;
+        }
+        double ax[3] = {RND() - 0.5, RND() - 0.5, RND() - 0.5}, d[3] = {RND(), RND(), RND()};
+        double zero[3] = {0, 0, 0};
+        rot(ax, 6.28 * RND(), R0);
+        move(R0, zero, d, a, n, b);
+        double noise = 0.005 * (trial % 3) / 2;
+        for (int i = 0; i < 3 * n; i++)
+            b[i] += noise * (RND() - 0.5);
+        if (sl_jc_rigid_fit(a, b, n, R, t, NULL, NULL) != SL_OK)
+            continue; /* collinear by chance: refused, as the SVD fit was */
+        kabsch_svd(a, b, n, Rs);
+        assert_true(fabs(det3(R) - 1) < 1e-12);
+        for (int i = 0; i < 9; i++)
+            worst = fmax(worst, fabs(R[i] - Rs[i]));
+    }
+#undef RND
+    assert_true(worst < 1e-12);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_rigid_exact),
         cmocka_unit_test(test_rigid_reflection_and_refusals),
+        cmocka_unit_test(test_rigid_matches_svd),
         cmocka_unit_test(test_static_moved_rigidly),
         cmocka_unit_test(test_score_ball),
         cmocka_unit_test(test_score_hinge),
