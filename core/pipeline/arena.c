@@ -19,6 +19,8 @@
 #define SL_PIPE_WS_ALIGN 16
 /* the filter scratch's margin (doubles) beyond the filters' own needs */
 #define SL_PIPE_WORK_MARGIN 16
+/* bytes in a megabyte (the out-of-memory message) */
+#define SL_PIPE_MB 1e6
 /* the pre-contact window's rate when the trial has no points (Hz): sizes
  * the pre-contact filter's scratch only */
 #define SL_PIPE_NOKIN_RATE_HZ 100.0
@@ -91,7 +93,7 @@ int sl_pipe_ws_alloc(sl_pipe_ws *w, sl_pipe_ctx *c, sl_error *err) {
     w->block = malloc(off);
     c->strikes = malloc(SL_PIPE_MAX_EVENTS * sizeof *c->strikes);
     if (!w->block || !c->strikes) {
-        double mb = ((double)off + (double)(SL_PIPE_MAX_EVENTS * sizeof *c->strikes)) / 1e6;
+        double mb = ((double)off + (double)(SL_PIPE_MAX_EVENTS * sizeof *c->strikes)) / SL_PIPE_MB;
         sl_pipe_ws_free(w, c);
         return sl_error_set(err, SL_ENOMEM, "memory",
                             "out of memory: the analysis of %s needs %.1f MB of scratch "

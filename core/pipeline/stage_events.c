@@ -167,7 +167,8 @@ static void plate_strike(sl_pipe_ctx *c, sl_pipe_ws *w, int pl, const sl_force_e
     if (s->foot < 0) {
         s->status = SL_STRIKE_FOOT_UNKNOWN;
         snprintf(s->reason, sizeof s->reason,
-                 "no foot within 0.4 m of the centre of pressure at onset (plate %d)", pl + 1);
+                 "no foot within %.1f m of the centre of pressure at onset (plate %d)",
+                 SL_PIPE_FOOT_MAX_DIST_M, pl + 1);
         return;
     }
     mt->on[mt->n] = s->onset;
@@ -262,9 +263,12 @@ int sl_pipe_events(sl_pipe_ctx *c, sl_pipe_ws *w, sl_analysis *out, sl_error *er
     }
     if (c->has_kin)
         kinematic_strikes(c, w, &mt);
-    if (c->ns >= SL_PIPE_MAX_EVENTS)
-        sl_pipe_append(out->warnings, sizeof out->warnings,
-                       "more than 512 strikes: only the first 512 found are analysed (split the "
-                       "trial)");
+    if (c->ns >= SL_PIPE_MAX_EVENTS) {
+        char msg[120];
+        snprintf(msg, sizeof msg,
+                 "more than %d strikes: only the first %d found are analysed (split the trial)",
+                 SL_PIPE_MAX_EVENTS, SL_PIPE_MAX_EVENTS);
+        sl_pipe_append(out->warnings, sizeof out->warnings, msg);
+    }
     return SL_OK;
 }

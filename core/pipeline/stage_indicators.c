@@ -191,8 +191,8 @@ static void check_on_plate(const sl_pipe_ctx *c, const sl_pipe_ws *w, sl_strike 
         s->status = SL_STRIKE_OFF_PLATE;
         snprintf(s->reason, sizeof s->reason,
                  "the foot is partly off plate %d (its ankle or forefoot lies more than "
-                 "3 cm outside the plate's edges): force indices and SI may be wrong",
-                 s->plate + 1);
+                 "%.0f cm outside the plate's edges): force indices and SI may be wrong",
+                 s->plate + 1, 100 * SL_PIPE_PLATE_MARGIN_M);
     }
 }
 
