@@ -337,13 +337,19 @@ static void kabsch_svd(const double *a, const double *b, int n, double R[9]) {
         }
 }
 
+/* uniform in [0, 1], a linear congruential generator (seeded, portable) */
+static double rnd(unsigned *seed) {
+    *seed = *seed * 1103515245u + 12345u;
+    return (double)((*seed >> 8) & 0xffff) / 65535.0;
+}
+
 /* 2000 seeded clusters (3 to 6 markers, some nearly flat, 0-5 mm of noise,
  * any rotation): the fit's rotation equals the SVD solution within 1e-12
  * (both are the unique optimum; they differ by rounding) */
 static void test_rigid_matches_svd(void **st) {
     (void)st;
     unsigned seed = 12345;
-#define RND() ((seed = seed * 1103515245u + 12345u), (double)((seed >> 8) & 0xffff) / 65535.0)
+#define RND() rnd(&seed)
     double worst = 0;
     for (int trial = 0; trial < 2000; trial++) {
         int n = 3 + trial % 4;
@@ -354,7 +360,11 @@ static void test_rigid_matches_svd(void **st) {
             a[3 * i + 1] = 0.1 * (RND() - 0.5);
             a[3 * i + 2] = 0.1 * flat * (RND() - 0.5) + 0.5;
         }
-        double ax[3] = {RND() - 0.5, RND() - 0.5, RND() - 0.5}, d[3] = {RND(), RND(), RND()};
+        double ax[3], d[3];
+        for (int k = 0; k < 3; k++) /* one draw per statement: a fixed order */
+            ax[k] = RND() - 0.5;
+        for (int k = 0; k < 3; k++)
+            d[k] = RND();
         double zero[3] = {0, 0, 0};
         rot(ax, 6.28 * RND(), R0);
         move(R0, zero, d, a, n, b);
