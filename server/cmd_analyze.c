@@ -156,6 +156,13 @@ static cJSON *analysis_json(const sl_analysis *a, const sl_model *m) {
     cJSON *q = cJSON_AddObjectToObject(root, "quality");
     cJSON_AddStringToObject(q, "marker_map", a->map_name);
     add_num(q, "rms_residual_mm", a->rms_residual_total_mm);
+    /* the fit residual over the trial, frame by frame (about 100 frames) */
+    cJSON *fs = cJSON_AddObjectToObject(q, "fit_series");
+    cJSON *fst = cJSON_AddArrayToObject(fs, "t"), *fsr = cJSON_AddArrayToObject(fs, "rms_mm");
+    for (int i = 0; i < a->nfit_series; i++) {
+        cJSON_AddItemToArray(fst, num(a->fit_series_t[i]));
+        cJSON_AddItemToArray(fsr, num(a->fit_series_mm[i]));
+    }
     static const char *const st[] = {"ok", "gap_filled", "missing", "unmapped"};
     cJSON *pts = cJSON_AddObjectToObject(q, "points");
     for (int p = 0; p < SL_NPOINT; p++) {

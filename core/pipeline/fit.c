@@ -131,7 +131,7 @@ int sl_pipe_fit_frame(const sl_model *m, const double meas[SL_NPOINT][2], unsign
 /* Squared fit residuals of about SL_PIPE_FIT_QUALITY_FRAMES frames spread
  * over the trial with model fm, summed per point into res_sum / res_n. */
 static void fit_quality(const sl_pipe_ctx *c, const sl_pipe_ws *w, const sl_model *fm,
-                        double res_sum[SL_NPOINT], long res_n[SL_NPOINT]) {
+                        double res_sum[SL_NPOINT], long res_n[SL_NPOINT], sl_analysis *series) {
     size_t step = c->nf / SL_PIPE_FIT_QUALITY_FRAMES > 0 ? c->nf / SL_PIPE_FIT_QUALITY_FRAMES : 1;
     for (size_t f = 0; f < c->nf; f += step) {
         double meas[SL_NPOINT][2], fo[SL_NPOINT][2], res2[SL_NPOINT];
@@ -142,19 +142,28 @@ static void fit_quality(const sl_pipe_ctx *c, const sl_pipe_ws *w, const sl_mode
             if ((c->present & (1u << p)) && !isnan(meas[p][0]) && !isnan(meas[p][1]))
                 okf |= 1u << p;
         }
+        double fsum = 0;
+        int fn = 0;
         if (sl_pipe_fit_frame(fm, (const double(*)[2])meas, okf, fo, res2) > 1)
             for (int p = 0; p < SL_NPOINT; p++)
                 if ((okf & (1u << p)) && !isnan(res2[p])) {
                     res_sum[p] += res2[p];
                     res_n[p]++;
+                    fsum += res2[p];
+                    fn++;
                 }
+        if (series && fn && series->nfit_series < SL_FIT_SERIES_MAX) {
+            series->fit_series_t[series->nfit_series] = (double)f / c->rate;
+            series->fit_series_mm[series->nfit_series++] = SL_PIPE_MM * sqrt(fsum / fn);
+        }
     }
 }
 
 int sl_pipe_fit(sl_pipe_ctx *c, sl_pipe_ws *w, sl_analysis *out, sl_error *err) {
     (void)err;
     if (c->has_kin && c->o.kinematic_fit) {
-        fit_quality(c, w, c->m, c->res_sum, c->res_n);
+        out->nfit_series = 0;
+        fit_quality(c, w, c->m, c->res_sum, c->res_n, out);
         /* the same with the caller's lengths, for the record */
         double gs[SL_NPOINT] = {0}, gt = 0;
         long gn[SL_NPOINT] = {0}, gtn = 0;
@@ -165,7 +174,7 @@ int sl_pipe_fit(sl_pipe_ctx *c, sl_pipe_ws *w, sl_analysis *out, sl_error *err) 
             memcpy(gs, c->res_sum, sizeof gs);
             memcpy(gn, c->res_n, sizeof gn);
         } else {
-            fit_quality(c, w, c->given, gs, gn);
+            fit_quality(c, w, c->given, gs, gn, NULL);
         }
         for (int p = 0; p < SL_NPOINT; p++)
             gt += gs[p], gtn += gn[p];

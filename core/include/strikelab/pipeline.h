@@ -323,6 +323,7 @@ typedef struct sl_strike {
 enum sl_point_status { SL_PT_OK = 0, SL_PT_GAPFILLED = 1, SL_PT_MISSING = 2, SL_PT_UNMAPPED = 3 };
 
 #define SL_MAX_INPUTS 4
+#define SL_FIT_SERIES_MAX 128 /* frames of sl_analysis.fit_series */
 
 typedef struct sl_analysis {
     char core_version[32];
@@ -382,6 +383,11 @@ typedef struct sl_analysis {
     double rms_residual_mm[SL_NPOINT]; /* RMS fit residual per point over the
                                           fitted frames, NaN if not fitted */
     double rms_residual_total_mm;
+    /* the fit residual over the trial: the RMS over the points of each of
+     * about 100 frames spread evenly (those of rms_residual_mm), model used */
+    int nfit_series;
+    double fit_series_t[SL_FIT_SERIES_MAX];  /* s from the first frame */
+    double fit_series_mm[SL_FIT_SERIES_MAX]; /* mm */
     /* joint centres (jc): how each model point was made (docs/pipeline.md,
      * "Joint centres"; strikelab/jc.h) */
     char marker_set[SL_NAME_LEN];      /* built-in marker set detected, "" for a
