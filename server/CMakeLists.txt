@@ -6,10 +6,15 @@ add_library(sl_evaljson STATIC evaljson.c)
 target_include_directories(sl_evaljson PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sl_evaljson PUBLIC sl_core PkgConfig::CJSON)
 
+# the JSON number writer: a library so tests/server can compare it with printf
+add_library(sl_numfmt STATIC numfmt.c)
+target_include_directories(sl_numfmt PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(sl_numfmt PUBLIC m)
+
 file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c)
-list(REMOVE_ITEM srcs ${CMAKE_CURRENT_SOURCE_DIR}/evaljson.c)
+list(REMOVE_ITEM srcs ${CMAKE_CURRENT_SOURCE_DIR}/evaljson.c ${CMAKE_CURRENT_SOURCE_DIR}/numfmt.c)
 add_executable(strikelab ${srcs})
-target_link_libraries(strikelab PRIVATE sl_evaljson)
+target_link_libraries(strikelab PRIVATE sl_evaljson sl_numfmt)
 foreach(lib sl_db sl_pipeline sl_readers)
   if(TARGET ${lib})
     target_link_libraries(strikelab PRIVATE ${lib})

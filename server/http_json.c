@@ -8,92 +8,16 @@
 #include <string.h>
 
 #include "http.h"
+#include "numfmt.h"
 #include "strikelab/pipeline.h"
 
 static const char *const variant_names[SL_DB_NVARIANT] = {"full", "hat", "4seg", "3seg", "2seg"};
-
-/* A double as JSON text with 12 significant digits (the database keeps
- * every bit; 12 digits are far beyond what a lab measures); returns its
- * length. Written by hand because cJSON's printf + sscanf round trip
- * dominated the time of a strike listing: the decimal exponent comes from
- * the binary one (no log10) and the digits two at a time. tests/http's
- * test_numbers_are_the_stored_values checks the text against the stored
- * doubles.
- * buf holds at least 32 bytes. */
-static size_t format_num(char *buf, double v) {
-    static const double p10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
-                                 1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
-                                 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
-    static const char pairs[] = "0001020304050607080910111213141516171819"
-                                "2021222324252627282930313233343536373839"
-                                "4041424344454647484950515253545556575859"
-                                "6061626364656667686970717273747576777879"
-                                "8081828384858687888990919293949596979899";
-    double a = fabs(v);
-    if (a == 0.0) {
-        memcpy(buf, "0", 2);
-        return 1;
-    }
-    if (a < 1e-5 || a >= 1e15) {
-        int n = snprintf(buf, 32, "%.12g", v);
-        return n > 0 ? (size_t)n : 0;
-    }
-    uint64_t bits;
-    memcpy(&bits, &a, sizeof bits);
-    int e2 = (int)((bits >> 52) & 0x7ff) - 1023;  /* a in [2^e2, 2^(e2+1)), a normal */
-    int e = (int)floor(e2 * 0.30102999566398120); /* floor(log10 a), or one less */
-    int k = 11 - e;                               /* scale to 12 digits */
-    uint64_t m = 0;
-    for (int tries = 0; tries < 4; tries++) { /* settles in at most two */
-        double scaled = k >= 0 ? a * p10[k] : a / p10[-k];
-        m = (uint64_t)(scaled + 0.5);
-        if (m >= 1000000000000ULL)
-            k--;
-        else if (m < 100000000000ULL)
-            k++;
-        else
-            break;
-    }
-    e = 11 - k;
-    char digits[12];
-    for (int i = 10; i >= 0; i -= 2) {
-        memcpy(digits + i, pairs + 2 * (m % 100), 2);
-        m /= 100;
-    }
-    int nd = 12;
-    while (nd > 1 && digits[nd - 1] == '0')
-        nd--;
-    char *o = buf;
-    if (v < 0)
-        *o++ = '-';
-    if (e < 0) { /* 0.000ddd */
-        *o++ = '0';
-        *o++ = '.';
-        for (int i = 0; i < -e - 1; i++)
-            *o++ = '0';
-        memcpy(o, digits, (size_t)nd);
-        o += nd;
-    } else if (e + 1 >= nd) { /* integral: ddd000 */
-        memcpy(o, digits, (size_t)nd);
-        o += nd;
-        for (int i = nd; i < e + 1; i++)
-            *o++ = '0';
-    } else { /* ddd.ddd */
-        memcpy(o, digits, (size_t)(e + 1));
-        o += e + 1;
-        *o++ = '.';
-        memcpy(o, digits + e + 1, (size_t)(nd - e - 1));
-        o += nd - e - 1;
-    }
-    *o = '\0';
-    return (size_t)(o - buf);
-}
 
 static cJSON *num(double v) {
     if (!isfinite(v))
         return cJSON_CreateNull();
     char buf[32];
-    format_num(buf, v);
+    sl_numfmt(buf, v);
     return cJSON_CreateRaw(buf);
 }
 
@@ -247,7 +171,7 @@ static void put_num(sl_http_text *t, double v) {
         sl_http_text_put(t, "null", 4);
         return;
     }
-    sl_http_text_put(t, b, format_num(b, v));
+    sl_http_text_put(t, b, sl_numfmt(b, v));
 }
 
 static void put_int(sl_http_text *t, long long v) {

@@ -1,0 +1,157 @@
+/* test_numfmt.c: the JSON number writer (server/numfmt.c) against
+ * snprintf("%.12g") directly: for millions of random doubles (uniform bit
+ * patterns, uniform decades, lab-sized values, values on rounding ties and
+ * digit-count boundaries) the text must be a JSON number whose value is
+ * exactly that of printf's text. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include <cmocka.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "numfmt.h"
+
+static uint64_t rng = 0x9e3779b97f4a7c15ULL;
+static uint64_t next(void) { /* xorshift64* */
+    rng ^= rng >> 12;
+    rng ^= rng << 25;
+    rng ^= rng >> 27;
+    return rng * 2685821657736338717ULL;
+}
+static double unit(void) {
+    return (double)(next() >> 11) * 0x1.0p-53;
+}
+
+/* a JSON number: -?(0|[1-9][0-9]*)(\.[0-9]+)?([eE][+-]?[0-9]+)? */
+static int is_json_number(const char *s) {
+    if (*s == '-')
+        s++;
+    if (*s == '0')
+        s++;
+    else if (*s >= '1' && *s <= '9')
+        while (*s >= '0' && *s <= '9')
+            s++;
+    else
+        return 0;
+    if (*s == '.') {
+        s++;
+        if (!(*s >= '0' && *s <= '9'))
+            return 0;
+        while (*s >= '0' && *s <= '9')
+            s++;
+    }
+    if (*s == 'e' || *s == 'E') {
+        s++;
+        if (*s == '+' || *s == '-')
+            s++;
+        if (!(*s >= '0' && *s <= '9'))
+            return 0;
+        while (*s >= '0' && *s <= '9')
+            s++;
+    }
+    return *s == '\0';
+}
+
+static long failures;
+
+static void check(double v) {
+    if (!isfinite(v))
+        return;
+    char got[SL_NUMFMT_BUF + 8], want[64];
+    memset(got, 'x', sizeof got);
+    size_t n = sl_numfmt(got, v);
+    snprintf(want, sizeof want, "%.12g", v);
+    int ok = n == strlen(got) && n < SL_NUMFMT_BUF && is_json_number(got) &&
+             strtod(got, NULL) == strtod(want, NULL);
+    if (!ok && failures++ < 10)
+        print_error("%.17g: wrote %s, %%.12g gives %s\n", v, got, want);
+}
+
+static void test_edges(void **state) {
+    (void)state;
+    static const double edge[] = {0.0, -0.0, 1.0, -1.0, 0.5, 1e-5, 9.99999999999e-6, 1e-4,
+                                  1e15, 999999999999999.9, 1e12, 999999999999.5,
+                                  999999999999.49994, 99999999999.5, 0.1, 0.2, 0.3,
+                                  -1305447.3238349999, 1305447.323835, 2.5e-5, 123456789012.5,
+                                  4503599627370495.5, 0x1p-1074, 0x1p-1022, 1.7976931348623157e308,
+                                  72.0, 9.81, 0.335, 0.14, 1e-300, 1e300};
+    for (size_t i = 0; i < sizeof edge / sizeof edge[0]; i++) {
+        check(edge[i]);
+        check(-edge[i]);
+        check(nextafter(edge[i], 0.0));
+        check(nextafter(edge[i], INFINITY));
+    }
+    /* every power of ten and its neighbours, every x.5 tie at 12 digits
+     * in each decade the fast path takes */
+    for (int e = -320; e <= 308; e++) {
+        double p = pow(10.0, e);
+        check(p);
+        check(nextafter(p, 0.0));
+        check(nextafter(p, INFINITY));
+    }
+    for (int e = -5; e < 15; e++)
+        for (int i = 0; i < 20000; i++) {
+            double m = 100000000000.0 + (double)(next() % 900000000000ULL) + 0.5;
+            double v = m * pow(10.0, e - 11);
+            check(v);
+            check(nextafter(v, 0.0));
+            check(nextafter(v, INFINITY));
+        }
+    assert_int_equal(failures, 0);
+}
+
+static void test_random(void **state) {
+    (void)state;
+    const long n = 2000000;
+    for (long i = 0; i < n; i++) {
+        uint64_t b = next();
+        double v;
+        memcpy(&v, &b, sizeof v); /* any bit pattern */
+        check(v);
+        check(copysign(pow(10.0, unit() * 40.0 - 20.0), unit() - 0.5)); /* uniform decades */
+        check((unit() - 0.5) * 4e6);                                     /* lab coordinates */
+        check(round((unit() - 0.5) * 1e10) / 1e4);                       /* 4 decimals */
+    }
+    assert_int_equal(failures, 0);
+}
+
+static double now_s(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* not a pass/fail figure: the writer's time per number next to printf's */
+static void test_speed(void **state) {
+    (void)state;
+    enum { N = 1000000 };
+    static double v[N];
+    for (int i = 0; i < N; i++)
+        v[i] = (unit() - 0.5) * pow(10.0, (int)(unit() * 8.0) - 3);
+    char buf[64];
+    size_t sum = 0;
+    double t0 = now_s();
+    for (int i = 0; i < N; i++)
+        sum += sl_numfmt(buf, v[i]);
+    double t1 = now_s();
+    for (int i = 0; i < N; i++)
+        sum += (size_t)snprintf(buf, sizeof buf, "%.12g", v[i]);
+    double t2 = now_s();
+    printf("numfmt: %.1f ns per number, snprintf %%.12g: %.1f ns (%zu chars)\n",
+           (t1 - t0) * 1e9 / N, (t2 - t1) * 1e9 / N, sum);
+}
+
+int main(void) {
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_edges),
+        cmocka_unit_test(test_random),
+        cmocka_unit_test(test_speed),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
