@@ -1,8 +1,12 @@
-/* audit.c: the audit log: who changed what, when. Rows are only added. */
+/* audit.c: the audit log: who changed what, when. Rows are only added,
+ * each in the transaction of the change it records. */
 #include "db_internal.h"
 
 int sl_db_audit(sl_db *db, int64_t user_id, const char *action, const char *entity,
                 int64_t entity_id, const char *detail, sl_error *err) {
+    if (sqlite3_get_autocommit(db->h)) /* a row outside the change's transaction */
+        return sl_error_set(err, SL_EINVAL, "audit",
+                            "internal: an audit row is written in its change's transaction");
     static const char sql[] =
         "INSERT INTO audit (user_id, user_name, action, entity, entity_id, detail)"
         " VALUES (?1, (SELECT name FROM users WHERE id = ?1), ?2, ?3, ?4, ?5)";
@@ -16,7 +20,24 @@ int sl_db_audit(sl_db *db, int64_t user_id, const char *action, const char *enti
         sl_db_done(st);
         return ret;
     }
-    return sl_db_exec_stmt(db, st, "writing the audit log", err);
+    int ret = sl_db_exec_stmt(db, st, "writing the audit log", err);
+    if (ret != SL_OK && ret != SL_DB_EBUSY) { /* a fault, whatever SQLite calls it */
+        ret = SL_EIO;
+        if (err)
+            err->code = SL_EIO;
+    }
+    return ret;
+}
+
+int sl_db_audit_end(sl_db *db, int ret, int64_t user_id, const char *action, const char *entity,
+                    int64_t entity_id, const char *detail, sl_error *err) {
+    if (ret == SL_OK)
+        ret = sl_db_audit(db, user_id, action, entity, entity_id, detail, err);
+    if (ret == SL_OK)
+        ret = sl_db_commit(db, err);
+    if (ret != SL_OK)
+        sl_db_rollback(db);
+    return ret;
 }
 
 static int audit_list_snapshot(sl_db *db, int64_t limit, int64_t offset, int64_t *total,

@@ -82,9 +82,20 @@ int sl_db_random_hex(char *hex, size_t nbytes, sl_error *err);
 
 /* ---- audit log (audit.c) -------------------------------------------- */
 
-/* user_id 0: no user (open mode, command line). detail may be NULL. */
+/* user_id 0: no user (open mode, command line). detail may be NULL. Only
+ * inside a transaction (sl_db_begin), the one of the change it records: an
+ * audit row is never missing for a change that was stored (SL_EINVAL
+ * outside one). */
 int sl_db_audit(sl_db *db, int64_t user_id, const char *action, const char *entity,
                 int64_t entity_id, const char *detail, sl_error *err);
+/* End a change begun with sl_db_begin: when ret is SL_OK write its audit
+ * row and commit; on any failure (ret, the audit row, the commit) roll it
+ * all back. Returns the first failure or SL_OK. The pattern of every write:
+ *   int ret = sl_db_begin(db, &err);
+ *   if (ret == SL_OK) ret = sl_db_subject_create(db, &in, &id, &err);
+ *   ret = sl_db_audit_end(db, ret, user, "create", "subject", id, code, &err); */
+int sl_db_audit_end(sl_db *db, int ret, int64_t user_id, const char *action, const char *entity,
+                    int64_t entity_id, const char *detail, sl_error *err);
 
 typedef struct sl_db_audit_row {
     int64_t id, entity_id;                            /* entity_id 0: none */

@@ -107,9 +107,11 @@ int sl_cmd_user(int argc, char **argv) {
             return 1;
         }
         int64_t id = 0;
-        ret = sl_db_user_create(db, name, role, pw, &id, &err);
+        ret = sl_db_begin(db, &err);
+        if (ret == SL_OK)
+            ret = sl_db_user_create(db, name, role, pw, &id, &err);
+        ret = sl_db_audit_end(db, ret, 0, "create", "user", id, "command line", &err);
         if (ret == SL_OK) {
-            sl_db_audit(db, 0, "create", "user", id, "command line", NULL);
             printf("user %s (%s) created, id %lld\n", name, role, (long long)id);
         }
     } else if (!strcmp(verb, "passwd") || !strcmp(verb, "del")) {
@@ -122,12 +124,16 @@ int sl_cmd_user(int argc, char **argv) {
                 sl_db_close(db);
                 return 1;
             }
-            ret = sl_db_user_update(db, f.id, NULL, pw, &err);
+            ret = sl_db_begin(db, &err);
+            if (ret == SL_OK)
+                ret = sl_db_user_update(db, f.id, NULL, pw, &err);
+            ret = sl_db_audit_end(db, ret, 0, verb, "user", f.id, "command line", &err);
         } else if (ret == SL_OK) {
-            ret = sl_db_user_delete(db, f.id, &err);
+            ret = sl_db_begin(db, &err);
+            if (ret == SL_OK)
+                ret = sl_db_user_delete(db, f.id, &err);
+            ret = sl_db_audit_end(db, ret, 0, verb, "user", f.id, "command line", &err);
         }
-        if (ret == SL_OK)
-            sl_db_audit(db, 0, verb, "user", f.id, "command line", NULL);
     } else {
         usage(stderr);
         sl_db_close(db);

@@ -179,9 +179,11 @@ int sl_http_login(sl_http_req *req) {
     if (ret != SL_OK)
         return sl_http_fail(req, &err);
     char secret[SL_DB_SECRET_LEN], csrf[SL_DB_SECRET_LEN];
-    if (sl_db_session_create(db, u.id, SL_HTTP_SESSION_TTL, secret, csrf, &err) != SL_OK)
+    ret = sl_db_begin(db, &err);
+    if (ret == SL_OK)
+        ret = sl_db_session_create(db, u.id, SL_HTTP_SESSION_TTL, secret, csrf, &err);
+    if (sl_db_audit_end(db, ret, u.id, "login", "user", u.id, NULL, &err) != SL_OK)
         return sl_http_fail(req, &err);
-    sl_db_audit(db, u.id, "login", "user", u.id, NULL, NULL);
     req->user = u;
     req->auth = SL_AUTH_SESSION;
     req->role = role_of(u.role);

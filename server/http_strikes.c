@@ -80,11 +80,13 @@ int sl_http_strikes_patch(sl_http_req *req) {
     char detail[64];
     snprintf(detail, sizeof detail, "excluded=%d label=%s", excluded,
              set_label ? (label ? label : "null") : "-");
-    int ret = sl_db_strike_patch(db, req->id[0], excluded, set_label, label, &err);
+    int ret = sl_db_begin(db, &err);
+    if (ret == SL_OK)
+        ret = sl_db_strike_patch(db, req->id[0], excluded, set_label, label, &err);
+    ret = sl_db_audit_end(db, ret, req->user.id, "update", "strike", req->id[0], detail, &err);
     cJSON_Delete(root);
     if (ret != SL_OK)
         return sl_http_fail(req, &err);
-    sl_db_audit(db, req->user.id, "update", "strike", req->id[0], detail, NULL);
     return sl_http_strikes_get(req);
 }
 

@@ -54,9 +54,10 @@ int sl_http_subjects_create(sl_http_req *req) {
     }
     sl_db *db = sl_http_db(req);
     int64_t id = 0;
-    int ret = sl_db_subject_create(db, &in, &id, &err);
+    int ret = sl_db_begin(db, &err);
     if (ret == SL_OK)
-        sl_db_audit(db, req->user.id, "create", "subject", id, in.code, NULL);
+        ret = sl_db_subject_create(db, &in, &id, &err);
+    ret = sl_db_audit_end(db, ret, req->user.id, "create", "subject", id, in.code, &err);
     cJSON_Delete(root);
     if (ret != SL_OK)
         return sl_http_fail(req, &err);
@@ -86,10 +87,12 @@ int sl_http_subjects_patch(sl_http_req *req) {
         cJSON_ReplaceItemInObjectCaseSensitive(cur, c->string, cJSON_Duplicate(c, 1));
     sl_db_subject in;
     int ret = sl_http_body_subject(cur, &in, &err);
-    if (ret == SL_OK)
-        ret = sl_db_subject_update(db, req->id[0], &in, &err);
-    if (ret == SL_OK)
-        sl_db_audit(db, req->user.id, "update", "subject", req->id[0], NULL, NULL);
+    if (ret == SL_OK) {
+        ret = sl_db_begin(db, &err);
+        if (ret == SL_OK)
+            ret = sl_db_subject_update(db, req->id[0], &in, &err);
+        ret = sl_db_audit_end(db, ret, req->user.id, "update", "subject", req->id[0], NULL, &err);
+    }
     cJSON_Delete(patch);
     cJSON_Delete(cur);
     if (ret != SL_OK)
@@ -100,9 +103,11 @@ int sl_http_subjects_patch(sl_http_req *req) {
 int sl_http_subjects_delete(sl_http_req *req) {
     sl_error err;
     sl_db *db = sl_http_db(req);
-    if (sl_db_subject_delete(db, req->id[0], &err) != SL_OK)
+    int ret = sl_db_begin(db, &err);
+    if (ret == SL_OK)
+        ret = sl_db_subject_delete(db, req->id[0], &err);
+    if (sl_db_audit_end(db, ret, req->user.id, "delete", "subject", req->id[0], NULL, &err))
         return sl_http_fail(req, &err);
-    sl_db_audit(db, req->user.id, "delete", "subject", req->id[0], NULL, NULL);
     return sl_http_no_content(req);
 }
 
@@ -139,10 +144,14 @@ int sl_http_anthro_put(sl_http_req *req) {
     if (ret == SL_OK)
         ret = sl_http_body_anthro(root, mh.mass, mh.height, &m, source, &err);
     cJSON_Delete(root);
-    if (ret == SL_OK)
-        ret = sl_db_anthro_set(db, req->id[0], source, &m, &err);
+    if (ret == SL_OK) {
+        ret = sl_db_begin(db, &err);
+        if (ret == SL_OK)
+            ret = sl_db_anthro_set(db, req->id[0], source, &m, &err);
+        ret = sl_db_audit_end(db, ret, req->user.id, "anthropometrics", "subject", req->id[0],
+                              source, &err);
+    }
     if (ret != SL_OK)
         return sl_http_fail(req, &err);
-    sl_db_audit(db, req->user.id, "anthropometrics", "subject", req->id[0], source, NULL);
     return sl_http_anthro_get(req);
 }

@@ -64,7 +64,10 @@ int sl_http_tokens_create(sl_http_req *req) {
     char secret[SL_DB_SECRET_LEN];
     int64_t id = 0;
     sl_db *db = sl_http_db(req);
-    int ret = sl_db_token_create(db, req->user.id, name, (int)days, secret, &id, &err);
+    int ret = sl_db_begin(db, &err);
+    if (ret == SL_OK)
+        ret = sl_db_token_create(db, req->user.id, name, (int)days, secret, &id, &err);
+    ret = sl_db_audit_end(db, ret, req->user.id, "create", "token", id, NULL, &err);
     cJSON *o = cJSON_CreateObject();
     cJSON_AddNumberToObject(o, "id", (double)id);
     cJSON_AddStringToObject(o, "name", name);
@@ -73,7 +76,6 @@ int sl_http_tokens_create(sl_http_req *req) {
         cJSON_Delete(o);
         return sl_http_fail(req, &err);
     }
-    sl_db_audit(db, req->user.id, "create", "token", id, NULL, NULL);
     char prefix[13];
     memcpy(prefix, secret, 12);
     prefix[12] = '\0';
@@ -86,8 +88,10 @@ int sl_http_tokens_delete(sl_http_req *req) {
     sl_error err;
     sl_db *db = sl_http_db(req);
     int64_t owner = req->role >= SL_ROLE_ADMIN ? 0 : req->user.id;
-    if (sl_db_token_delete(db, req->id[0], owner, &err) != SL_OK)
+    int ret = sl_db_begin(db, &err);
+    if (ret == SL_OK)
+        ret = sl_db_token_delete(db, req->id[0], owner, &err);
+    if (sl_db_audit_end(db, ret, req->user.id, "revoke", "token", req->id[0], NULL, &err))
         return sl_http_fail(req, &err);
-    sl_db_audit(db, req->user.id, "revoke", "token", req->id[0], NULL, NULL);
     return sl_http_no_content(req);
 }

@@ -139,11 +139,13 @@ int sl_http_trials_create(sl_http_req *req) {
     }
     sl_db *db = sl_http_db(req);
     int64_t id = 0;
-    int ret = sl_db_trial_create(db, &in, &id, &err);
+    int ret = sl_db_begin(db, &err);
+    if (ret == SL_OK)
+        ret = sl_db_trial_create(db, &in, &id, &err);
+    ret = sl_db_audit_end(db, ret, req->user.id, "create", "trial", id, NULL, &err);
     cJSON_Delete(root);
     if (ret != SL_OK)
         return sl_http_fail(req, &err);
-    sl_db_audit(db, req->user.id, "create", "trial", id, NULL, NULL);
     snprintf(req->resp.location, sizeof req->resp.location, "/api/v1/trials/%lld", (long long)id);
     return reply_trial(req, 201, id);
 }
@@ -169,10 +171,12 @@ int sl_http_trials_patch(sl_http_req *req) {
         cJSON_ReplaceItemInObjectCaseSensitive(cur, c->string, cJSON_Duplicate(c, 1));
     sl_db_trial in;
     int ret = sl_http_body_trial(cur, &in, &err);
-    if (ret == SL_OK)
-        ret = sl_db_trial_update(db, req->id[0], &in, &err);
-    if (ret == SL_OK)
-        sl_db_audit(db, req->user.id, "update", "trial", req->id[0], NULL, NULL);
+    if (ret == SL_OK) {
+        ret = sl_db_begin(db, &err);
+        if (ret == SL_OK)
+            ret = sl_db_trial_update(db, req->id[0], &in, &err);
+        ret = sl_db_audit_end(db, ret, req->user.id, "update", "trial", req->id[0], NULL, &err);
+    }
     cJSON_Delete(patch);
     cJSON_Delete(cur);
     if (ret != SL_OK)
@@ -183,9 +187,11 @@ int sl_http_trials_patch(sl_http_req *req) {
 int sl_http_trials_delete(sl_http_req *req) {
     sl_error err;
     sl_db *db = sl_http_db(req);
-    if (sl_db_trial_delete(db, req->id[0], &err) != SL_OK)
+    int ret = sl_db_begin(db, &err);
+    if (ret == SL_OK)
+        ret = sl_db_trial_delete(db, req->id[0], &err);
+    if (sl_db_audit_end(db, ret, req->user.id, "delete", "trial", req->id[0], NULL, &err))
         return sl_http_fail(req, &err);
-    sl_db_audit(db, req->user.id, "delete", "trial", req->id[0], NULL, NULL);
     return sl_http_no_content(req);
 }
 
@@ -442,14 +448,9 @@ int sl_http_trials_reanalyse(sl_http_req *req) {
         ret = sl_db_begin(db, &err);
     if (ret == SL_OK)
         ret = sl_http_analyse_trial(db, req->id[0], &err);
-    if (ret == SL_OK)
-        ret = sl_db_audit(db, req->user.id, "reanalyse", "trial", req->id[0], NULL, &err);
-    if (ret == SL_OK)
-        ret = sl_db_commit(db, &err);
-    if (ret != SL_OK) {
-        sl_db_rollback(db);
+    ret = sl_db_audit_end(db, ret, req->user.id, "reanalyse", "trial", req->id[0], NULL, &err);
+    if (ret != SL_OK)
         return sl_http_fail(req, &err);
-    }
     cJSON *o = analysed_reply(db, req->id[0], &err);
     return o ? sl_http_json(req, 200, o) : sl_http_fail(req, &err);
 }
@@ -459,7 +460,8 @@ int sl_http_reanalyse_all(sl_http_req *req) {
     sl_error err;
     int64_t ids[256];
     int n = 0, done = 0, failed = 0;
-    /* one trial per transaction; failures are recorded on the trial */
+    /* one trial per transaction with its audit row; failures are recorded
+     * on the trial (and audited) */
     if (sl_db_trial_outdated(db, sl_http_pipeline_version(), ids, 256, &n, &err) != SL_OK)
         return sl_http_fail(req, &err);
     for (int i = 0; i < n; i++) {
@@ -467,18 +469,21 @@ int sl_http_reanalyse_all(sl_http_req *req) {
         int ret = sl_db_begin(db, &e);
         if (ret == SL_OK)
             ret = sl_http_analyse_trial(db, ids[i], &e);
-        if (ret == SL_OK)
-            ret = sl_db_commit(db, &e);
+        ret = sl_db_audit_end(db, ret, req->user.id, "reanalyse", "trial", ids[i], "all", &e);
         if (ret != SL_OK) {
-            sl_db_rollback(db);
             failed++;
-            sl_db_trial_set_result(db, ids[i], "failed", e.message, sl_http_pipeline_version(),
-                                   NULL, NULL, NULL);
+            sl_error e2;
+            char why[sizeof e.message];
+            snprintf(why, sizeof why, "%s", e.message);
+            ret = sl_db_begin(db, &e2);
+            if (ret == SL_OK)
+                ret = sl_db_trial_set_result(db, ids[i], "failed", why, sl_http_pipeline_version(),
+                                             NULL, NULL, NULL);
+            (void)sl_db_audit_end(db, ret, req->user.id, "reanalyse", "trial", ids[i], why, &e2);
         } else {
             done++;
         }
     }
-    sl_db_audit(db, req->user.id, "reanalyse", "trials", 0, NULL, NULL);
     cJSON *o = cJSON_CreateObject();
     cJSON_AddNumberToObject(o, "reanalysed", done);
     cJSON_AddNumberToObject(o, "failed", failed);

@@ -46,11 +46,13 @@ int sl_http_users_create(sl_http_req *req) {
     }
     sl_db *db = sl_http_db(req);
     int64_t id = 0;
-    int ret = sl_db_user_create(db, name, role, password, &id, &err);
+    int ret = sl_db_begin(db, &err);
+    if (ret == SL_OK)
+        ret = sl_db_user_create(db, name, role, password, &id, &err);
+    ret = sl_db_audit_end(db, ret, req->user.id, "create", "user", id, NULL, &err);
     cJSON_Delete(root);
     if (ret != SL_OK)
         return sl_http_fail(req, &err);
-    sl_db_audit(db, req->user.id, "create", "user", id, NULL, NULL);
     sl_http_refresh_mode(req->srv, db);
     sl_db_user u;
     if (sl_db_user_get(db, id, &u, &err) != SL_OK)
@@ -73,10 +75,11 @@ int sl_http_users_patch(sl_http_req *req) {
         return sl_http_fail(req, &err);
     }
     sl_db *db = sl_http_db(req);
-    int ret = sl_db_user_update(db, req->id[0], role, password, &err);
+    int ret = sl_db_begin(db, &err);
     if (ret == SL_OK)
-        sl_db_audit(db, req->user.id, password ? "password" : "update", "user", req->id[0], role,
-                    NULL);
+        ret = sl_db_user_update(db, req->id[0], role, password, &err);
+    ret = sl_db_audit_end(db, ret, req->user.id, password ? "password" : "update", "user",
+                          req->id[0], role, &err);
     cJSON_Delete(root); /* role and password are borrowed from it */
     if (ret != SL_OK)
         return sl_http_fail(req, &err);
@@ -89,9 +92,11 @@ int sl_http_users_patch(sl_http_req *req) {
 int sl_http_users_delete(sl_http_req *req) {
     sl_error err;
     sl_db *db = sl_http_db(req);
-    if (sl_db_user_delete(db, req->id[0], &err) != SL_OK)
+    int ret = sl_db_begin(db, &err);
+    if (ret == SL_OK)
+        ret = sl_db_user_delete(db, req->id[0], &err);
+    if (sl_db_audit_end(db, ret, req->user.id, "delete", "user", req->id[0], NULL, &err))
         return sl_http_fail(req, &err);
-    sl_db_audit(db, req->user.id, "delete", "user", req->id[0], NULL, NULL);
     sl_http_refresh_mode(req->srv, db);
     return sl_http_no_content(req);
 }

@@ -584,7 +584,10 @@ static void test_backup_and_audit(void **state) {
     fixture *f = *state;
     sl_error err;
     subject(f->db, "B-1");
-    assert_int_equal(sl_db_audit(f->db, 0, "create", "subject", 1, "x'y", &err), SL_OK);
+    /* an audit row only inside its change's transaction */
+    assert_int_equal(sl_db_audit(f->db, 0, "create", "subject", 1, "x'y", &err), SL_EINVAL);
+    assert_int_equal(sl_db_begin(f->db, &err), SL_OK);
+    assert_int_equal(sl_db_audit_end(f->db, SL_OK, 0, "create", "subject", 1, "x'y", &err), SL_OK);
     char dest[160];
     snprintf(dest, sizeof dest, "%s/copy.db", f->dir);
     assert_int_equal(sl_db_backup(f->db, dest, &err), SL_OK);
@@ -599,8 +602,48 @@ static void test_backup_and_audit(void **state) {
     assert_string_equal(err.field, "dest");
 }
 
+/* A change whose audit row cannot be written is not stored: the audit
+ * insert is made to fail by a trigger, and the change rolls back. */
+static void test_failed_audit_rolls_back(void **state) {
+    fixture *f = *state;
+    sl_error err;
+    int64_t sid = subject(f->db, "A-1");
+    sqlite3 *h = NULL;
+    assert_int_equal(sqlite3_open(f->path, &h), SQLITE_OK);
+    assert_int_equal(sqlite3_exec(h,
+                                  "CREATE TRIGGER no_audit BEFORE INSERT ON audit"
+                                  " BEGIN SELECT RAISE(ABORT, 'audit refused'); END",
+                                  NULL, NULL, NULL),
+                     SQLITE_OK);
+    sqlite3_close(h);
+
+    sl_db_subject s = {.code = "A-2", .name = "", .sex = "", .notes = "", .mass = NAN, .height = NAN};
+    int64_t id = 0;
+    int ret = sl_db_begin(f->db, &err);
+    if (ret == SL_OK)
+        ret = sl_db_subject_create(f->db, &s, &id, &err);
+    assert_int_equal(ret, SL_OK);
+    assert_int_not_equal(sl_db_audit_end(f->db, ret, 0, "create", "subject", id, "A-2", &err), SL_OK);
+    assert_int_equal(count_rows(f, "subjects WHERE code = 'A-2'"), 0);
+
+    ret = sl_db_begin(f->db, &err);
+    if (ret == SL_OK)
+        ret = sl_db_subject_delete(f->db, sid, &err);
+    assert_int_not_equal(sl_db_audit_end(f->db, ret, 0, "delete", "subject", sid, NULL, &err), SL_OK);
+    assert_int_equal(count_rows(f, "subjects WHERE code = 'A-1'"), 1);
+    assert_int_equal(count_rows(f, "audit"), 0);
+
+    /* a failed change writes no audit row and stays failed */
+    ret = sl_db_begin(f->db, &err);
+    if (ret == SL_OK)
+        ret = sl_db_subject_delete(f->db, 999, &err);
+    assert_int_equal(sl_db_audit_end(f->db, ret, 0, "delete", "subject", 999, NULL, &err),
+                     SL_ENOTFOUND);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test_setup_teardown(test_failed_audit_rolls_back, setup, teardown),
         cmocka_unit_test_setup_teardown(test_migrations, setup, teardown),
         cmocka_unit_test_setup_teardown(test_subjects, setup, teardown),
         cmocka_unit_test_setup_teardown(test_trials_and_tags, setup, teardown),
