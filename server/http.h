@@ -98,6 +98,7 @@ struct sl_http_req {
     const char *url; /* MHD's, valid for the request */
     const sl_http_route *route;
     int bad_path;  /* 404 (no route) or 405 (method) pending */
+    char allow[48]; /* 405: the path's methods, for the Allow header */
     int64_t id[2]; /* path parameters in order */
     /* body */
     char *body;
@@ -164,6 +165,15 @@ sl_db *sl_http_db(sl_http_req *req);
 /* Request headers and query arguments (NULL if absent). */
 const char *sl_http_header(sl_http_req *req, const char *name);
 const char *sl_http_query(sl_http_req *req, const char *name);
+
+/* ---- query parameters (http_query.c) ------------------------------------ */
+
+/* Read each route's query parameters from the embedded openapi.json (once,
+ * before serving); 0 or -1. */
+int sl_http_query_init(void);
+void sl_http_query_free(void);
+/* Whether the document names query parameter name for route. */
+int sl_http_query_known(const sl_http_route *route, const char *name);
 
 /* ---- responses (http_util.c) ------------------------------------------- */
 

@@ -184,14 +184,19 @@ static void route(sl_http_req *r, const char *url) {
             r->route = &static_route;
         else
             r->bad_path = 405;
+        snprintf(r->allow, sizeof r->allow, "GET, HEAD");
         return;
     }
     for (size_t i = 0; i < sl_http_nroutes; i++) {
         int64_t id[2] = {0, 0};
         if (!match(sl_http_routes[i].pattern, url, id))
             continue;
+        const char *rm = sl_http_routes[i].method;
+        size_t used = strlen(r->allow);
+        snprintf(r->allow + used, sizeof r->allow - used, "%s%s%s", path_found ? ", " : "", rm,
+                 strcmp(rm, "GET") ? "" : ", HEAD");
         path_found = 1;
-        if (!strcmp(sl_http_routes[i].method, m)) {
+        if (!strcmp(rm, m)) {
             r->route = &sl_http_routes[i];
             r->id[0] = id[0];
             r->id[1] = id[1];
@@ -279,7 +284,7 @@ static enum MHD_Result send_response(sl_http_req *r) {
     if (atomic_load(&r->srv->draining))
         MHD_add_response_header(resp, MHD_HTTP_HEADER_CONNECTION, "close");
     if (o->status == 405)
-        MHD_add_response_header(resp, MHD_HTTP_HEADER_ALLOW, "GET, HEAD, POST, PUT, PATCH, DELETE");
+        MHD_add_response_header(resp, MHD_HTTP_HEADER_ALLOW, r->allow); /* the path's methods */
     if (o->status == 503)
         MHD_add_response_header(resp, MHD_HTTP_HEADER_RETRY_AFTER, SL_HTTP_RETRY_AFTER);
     enum MHD_Result ret = MHD_queue_response(r->conn, (unsigned)o->status, resp);
@@ -784,6 +789,28 @@ static void stage(sl_http_req *r) {
  * (the response is set, and any body is read and dropped). The database
  * connection of the check is given back: a body that arrives slowly holds
  * none. */
+/* MHD_get_connection_values callback: stop at the first query parameter the
+ * route does not take. */
+static enum MHD_Result first_unknown(void *cls, enum MHD_ValueKind kind, const char *key,
+                                     const char *value) {
+    (void)kind;
+    (void)value;
+    sl_http_req *r = cls;
+    if (key && sl_http_query_known(r->route, key))
+        return MHD_YES;
+    sl_http_error(r, 400, "invalid", key ? key : "", "unknown query parameter %.80s on %.80s",
+                  key ? key : "", r->route->pattern);
+    return MHD_NO;
+}
+
+/* 400 for a query parameter the route does not take; 0 if none. */
+static int unknown_query(sl_http_req *r) {
+    if (r->resp.status)
+        return 0;
+    MHD_get_connection_values(r->conn, MHD_GET_ARGUMENT_KIND, first_unknown, r);
+    return r->resp.status != 0;
+}
+
 static int admit(sl_http_req *r, int has_body) {
     if (r->admitted)
         return r->early ? -1 : 0;
@@ -793,6 +820,8 @@ static int admit(sl_http_req *r, int has_body) {
     else if (r->bad_path)
         sl_http_error(r, 405, "method_not_allowed", "method", "%s is not allowed on %s",
                       r->method, r->url);
+    else if (unknown_query(r))
+        ; /* 400 set */
     else if (r->too_large)
         sl_http_error(r, 413, "too_large", "body", "request body larger than %zu bytes", r->limit);
     else if (r->bad_type && has_body)
@@ -947,6 +976,10 @@ int sl_http_serve(const sl_http_config *cfg) {
     sl_error_clear(&err);
     int status = 1;
     srv->loopback = is_loopback(cfg->bind);
+    if (sl_http_query_init() != 0) {
+        fprintf(stderr, "strikelab serve: the embedded openapi.json does not parse\n");
+        return 1;
+    }
 
     /* the signals we wait for are blocked in every thread MHD starts */
     sigset_t sigs;
@@ -1110,5 +1143,6 @@ stop_workers:
     pthread_mutex_destroy(&srv->tmu);
     pthread_cond_destroy(&srv->qcv);
     sl_db_pool_close(srv->pool);
+    sl_http_query_free();
     return status;
 }

@@ -123,6 +123,32 @@ def test_unknown_paths_and_methods():
     assert_error(st, doc, 404, "not_found", "path", "huge id")
     st, doc = S.json("DELETE", "/")
     assert_error(st, doc, 405, "method_not_allowed", None, "DELETE /")
+    check(h_allow("DELETE", "/") == "GET, HEAD", "Allow of /")
+    check(h_allow("PUT", "/api/v1/subjects") == "GET, HEAD, POST", "Allow of /subjects")
+    check(h_allow("POST", "/api/v1/strikes/1") == "GET, HEAD, PATCH", "Allow of /strikes/{id}")
+    check(h_allow("GET", "/api/v1/evaluate") == "POST", "Allow of /evaluate")
+
+
+def h_allow(method, path):
+    st, h, _ = S.request(method, path)
+    check(st == 405, "%s %s: %d" % (method, path, st))
+    return h.get("allow")
+
+
+def test_unknown_query_parameters():
+    """a query parameter the route does not take is an error naming it, like
+    an unknown field of a JSON body (a typo is not silently ignored)"""
+    for path, name in (("/api/v1/strikes?patern=RFS", "patern"), ("/api/v1/subjects?code=X", "code"),
+                       ("/api/v1/trials?limit=5&subject=1", "subject"), ("/api/v1/health?x=1", "x"),
+                       ("/api/v1/export/strikes.csv?formt=csv", "formt")):
+        st, doc = S.json("GET", path)
+        assert_error(st, doc, 400, "invalid", name, path)
+    st, doc = S.json("POST", "/api/v1/evaluate?model=full", {})
+    assert_error(st, doc, 400, "invalid", "model", "evaluate with a query")
+    S.json("GET", "/api/v1/strikes?pattern=RFS&limit=2", expect=200)
+    S.json("GET", "/api/v1/trials?subject_id=1&sort=id&order=asc", expect=200)
+    st, h, _ = S.request("GET", "/index.html?v=123")
+    check(st == 200, "the front end's files take any query: %d" % st)
 
 
 def test_subjects_crud():
@@ -546,7 +572,7 @@ def test_graceful_stop():
 if __name__ == "__main__":
     try:
         run([test_health_and_me, test_routes_match_openapi, test_unknown_paths_and_methods,
-             test_subjects_crud, test_bodies_malformed, test_oversized_upload_refused_early,
+             test_unknown_query_parameters, test_subjects_crud, test_bodies_malformed, test_oversized_upload_refused_early,
              test_anthropometrics, test_trials_crud, test_upload_download, test_strikes_and_export,
              test_numbers_are_the_stored_values,
              test_analyses_errors, test_evaluate, test_static_files,

@@ -334,7 +334,7 @@ def test_strict_request_heads():
         check(st == status, "%s: status %d, expected %d: %r" % (what, st, status, got[:200]))
         doc = json.loads(got)
         assert_error(st, doc, status, None, field, what)
-    st, doc = S.json("GET", "/api/v1/subjects?code=HEAD-1", headers=auth("mel"), expect=200)
+    st, doc = S.json("GET", "/api/v1/subjects?q=HEAD-1", headers=auth("mel"), expect=200)
     check(not any(x["code"] == "HEAD-1" for x in doc["items"]), "a refused request wrote")
     # this server's own names and origin are fine
     st, got = raw(b"POST /api/v1/subjects HTTP/1.1\r\nHost: localhost:%d\r\n" % S.port +
