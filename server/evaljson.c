@@ -19,6 +19,15 @@ static int bad(sl_error *err, const char *field, const char *fmt, const char *ar
     return sl_error_set(err, SL_EINVAL, field, fmt, arg);
 }
 
+/* A number outside the plausible range [lo, hi] of its field: 422. */
+static int plausible(double v, double lo, double hi, const char *field, const char *unit,
+                     sl_error *err) {
+    if (v >= lo && v <= hi)
+        return SL_OK;
+    return sl_error_set(err, SL_ERANGE, field, "%s = %g %s is not plausible: give %g to %g %s",
+                        field, v, unit, lo, hi, unit);
+}
+
 /* A finite JSON number at item, else an error naming field. */
 static int get_number(double *out, const cJSON *item, const char *field, sl_error *err) {
     if (!cJSON_IsNumber(item))
@@ -72,6 +81,15 @@ static int parse_points(double (*out)[2], const cJSON *obj, const char *what, co
         int rc = get_pair(out[p], it, field, err);
         if (rc)
             return rc;
+        int speed = !strcmp(what, "velocities");
+        double lim = speed ? SL_EVAL_SPEED_MAX : SL_EVAL_COORD_MAX;
+        if (speed && hypot(out[p][0], out[p][1]) > lim)
+            return sl_error_set(err, SL_ERANGE, field,
+                                "%s: a speed of %g m/s is not plausible (at most %g m/s)", field,
+                                hypot(out[p][0], out[p][1]), lim);
+        if (!speed && ((rc = plausible(out[p][0], -lim, lim, field, "m", err)) ||
+                       (rc = plausible(out[p][1], -lim, lim, field, "m", err))))
+            return rc;
     }
     for (int s = 0; s < m->nseg; s++) {
         if (!((v->kept >> s) & 1u))
@@ -82,6 +100,14 @@ static int parse_points(double (*out)[2], const cJSON *obj, const char *what, co
                 snprintf(field, sizeof field, "%.12s.%.23s", what, m->point_name[ends[k]]);
                 return bad(err, field, "%s is missing", field);
             }
+        double span = hypot(out[ends[1]][0] - out[ends[0]][0], out[ends[1]][1] - out[ends[0]][1]);
+        if (!strcmp(what, "points") && span > SL_EVAL_SPAN_MAX) {
+            snprintf(field, sizeof field, "points.%.23s", m->point_name[ends[1]]);
+            return sl_error_set(err, SL_ERANGE, field,
+                                "%s is %g m from points.%s: a segment (%s) is at most %g m long",
+                                field, span, m->point_name[ends[0]], m->seg_name[s],
+                                SL_EVAL_SPAN_MAX);
+        }
     }
     return SL_OK;
 }
@@ -98,22 +124,29 @@ static int parse_segment(sl_segment_params *sp, const cJSON *obj, const char *na
     const cJSON *it;
     if ((it = cJSON_GetObjectItemCaseSensitive(obj, "length"))) {
         snprintf(field, sizeof field, "%.70s.length", where);
-        if ((rc = get_number(&sp->length, it, field, err)))
+        if ((rc = get_number(&sp->length, it, field, err)) ||
+            (rc = plausible(sp->length, SL_EVAL_SEG_LENGTH_MIN, SL_EVAL_SEG_LENGTH_MAX, field, "m",
+                            err)))
             return rc;
     }
     if ((it = cJSON_GetObjectItemCaseSensitive(obj, "com"))) {
         snprintf(field, sizeof field, "%.70s.com", where);
-        if ((rc = get_pair(sp->com, it, field, err)))
+        if ((rc = get_pair(sp->com, it, field, err)) ||
+            (rc = plausible(sp->com[0], -SL_EVAL_SEG_COM_MAX, SL_EVAL_SEG_COM_MAX, field, "m", err)) ||
+            (rc = plausible(sp->com[1], -SL_EVAL_SEG_COM_MAX, SL_EVAL_SEG_COM_MAX, field, "m", err)))
             return rc;
     }
     if ((it = cJSON_GetObjectItemCaseSensitive(obj, "mass"))) {
         snprintf(field, sizeof field, "%.70s.mass", where);
-        if ((rc = get_number(&sp->mass, it, field, err)))
+        if ((rc = get_number(&sp->mass, it, field, err)) ||
+            (rc = plausible(sp->mass, SL_EVAL_SEG_MASS_MIN, SL_EVAL_SEG_MASS_MAX, field, "kg", err)))
             return rc;
     }
     if ((it = cJSON_GetObjectItemCaseSensitive(obj, "inertia"))) {
         snprintf(field, sizeof field, "%.70s.inertia", where);
-        if ((rc = get_number(&sp->inertia, it, field, err)))
+        if ((rc = get_number(&sp->inertia, it, field, err)) ||
+            (rc = plausible(sp->inertia, SL_EVAL_SEG_INERTIA_MIN, SL_EVAL_SEG_INERTIA_MAX, field,
+                            "kg m^2", err)))
             return rc;
     }
     return SL_OK;
@@ -261,7 +294,7 @@ static int parse_si_range(sl_eval_request *req, const cJSON *si, sl_error *err) 
     if (!(req->si_step > 0.0))
         return bad(err, "si.step", "%s must be positive", "si.step");
     if ((req->si_to - req->si_from) / req->si_step + 1.0 > SL_SWEEP_MAX_ROWS)
-        return sl_error_set(err, SL_ERANGE, "si.step",
+        return sl_error_set(err, SL_EINVAL, "si.step",
                             "the sweep would have more than %d rows: use a larger step",
                             SL_SWEEP_MAX_ROWS);
     return SL_OK;
@@ -308,9 +341,9 @@ static int parse_tree(sl_eval_request *req, const cJSON *root, int sweep, sl_err
     if ((it = cJSON_GetObjectItemCaseSensitive(root, "body_mass"))) {
         if ((rc = get_number(&req->model.body_mass, it, "body_mass", err)))
             return rc;
-        if (req->model.body_mass <= 0.0 || req->model.body_mass > 500.0)
-            return bad(err, "body_mass", "%s must be a positive number of kg (at most 500)",
-                       "body_mass");
+        if ((rc = plausible(req->model.body_mass, SL_EVAL_BODY_MASS_MIN, SL_EVAL_BODY_MASS_MAX,
+                            "body_mass", "kg", err)))
+            return rc;
     }
     if ((rc = sl_model_validate(&req->model, err)))
         return rc;
@@ -381,7 +414,7 @@ int sl_evaljson_parse(sl_eval_request *req, const char *body, size_t len, int sw
     cJSON *root = cJSON_ParseWithLengthOpts(body, len, &end, 0);
     if (!root) {
         size_t at = end && end >= body ? (size_t)(end - body) : 0;
-        return sl_error_set(err, SL_EFORMAT, "", "malformed JSON near byte %zu", at);
+        return sl_error_set(err, SL_EINVAL, "", "malformed JSON near byte %zu", at);
     }
     int rc = parse_tree(req, root, sweep, err);
     cJSON_Delete(root);
@@ -416,9 +449,32 @@ static void add_indicators(cJSON *obj, const sl_indicators *r, const sl_model *m
     (void)m;
 }
 
+int sl_evaljson_status(const sl_error *err, const char **code) {
+    switch (err->code) {
+    case SL_EINVAL:
+    case SL_EFORMAT:
+        *code = "invalid";
+        return 400;
+    case SL_ERANGE:
+        *code = err->field[0] ? "unprocessable" : "too_large";
+        return err->field[0] ? 422 : 413;
+    case SL_ESINGULAR:
+        *code = "singular";
+        return 422;
+    case SL_EIO: /* the command line's unreadable file */
+        *code = "io";
+        return 500;
+    default:
+        *code = "internal";
+        return 500;
+    }
+}
+
 char *sl_evaljson_error_body(const sl_error *err) {
     cJSON *root = cJSON_CreateObject(), *e = cJSON_AddObjectToObject(root, "error");
-    cJSON_AddStringToObject(e, "code", sl_status_name(err->code));
+    const char *code;
+    (void)sl_evaljson_status(err, &code);
+    cJSON_AddStringToObject(e, "code", code);
     cJSON_AddStringToObject(e, "message", err->message);
     cJSON_AddStringToObject(e, "field", err->field);
     char *s = cJSON_PrintUnformatted(root);
@@ -433,17 +489,17 @@ char *sl_evaljson_pretty(const char *json) {
     return s;
 }
 
-static int status_of(int code) {
-    switch (code) {
-    case SL_ERANGE:
-        return 413;
-    case SL_ESINGULAR:
-        return 422;
-    case SL_ENOMEM:
-        return 500;
-    default:
-        return 400;
+/* The first number of the answer that is not finite (cJSON would print
+ * null), as its key; NULL if all are. */
+static const char *non_finite(const cJSON *node) {
+    for (const cJSON *c = node ? node->child : NULL; c; c = c->next) {
+        if (cJSON_IsNumber(c) && !isfinite(c->valuedouble))
+            return c->string ? c->string : node->string ? node->string : "?";
+        const char *k = non_finite(c);
+        if (k)
+            return k;
     }
+    return NULL;
 }
 
 static int answer(const sl_eval_request *req, int sweep, cJSON *out, sl_error *err) {
@@ -515,12 +571,18 @@ int sl_evaljson_handle(const char *body, size_t len, int sweep, char **out_json)
     if (!rc) {
         out = cJSON_CreateObject();
         rc = answer(req, sweep, out, &err);
+        const char *k = rc ? NULL : non_finite(out);
+        if (k)
+            rc = sl_error_set(&err, SL_ERANGE, "points",
+                              "the state gives no finite %s: check points, velocities and "
+                              "anthropometrics", k);
     }
     free(req);
     if (rc) {
         cJSON_Delete(out);
         *out_json = sl_evaljson_error_body(&err);
-        return status_of(rc);
+        const char *code;
+        return sl_evaljson_status(&err, &code);
     }
     *out_json = cJSON_PrintUnformatted(out);
     cJSON_Delete(out);

@@ -481,6 +481,43 @@ def test_evaluate():
     assert_error(st, doc, 400, None, None, "malformed evaluate")
 
 
+def test_evaluate_refuses_implausible_states():
+    """states the model cannot evaluate are 422 naming the field, never a
+    200 with null or absurd numbers (server.md, Evaluate)"""
+    body = json.load(open(os.path.join(SOURCE, "docs", "examples", "rfs_state.json")))
+    def with_point(name, xy, key="points"):
+        b = json.loads(json.dumps(body))
+        b[key][name] = xy
+        return b
+    cases = [(with_point("hip", [-0.22, -1e308]), "points.hip"),
+             (with_point("hip", [-0.22, 1e6]), "points.hip"),
+             (with_point("hip", [-0.22, 50.0]), None),  # 50 m from the knees: a segment's span
+             (with_point("hip", [1e4, 1.0], "velocities"), "velocities.hip"),
+             (dict(body, body_mass=1e-300), "body_mass"),
+             (dict(body, body_mass=5000), "body_mass"),
+             (dict(body, anthropometrics={"thigh_l": {"mass": 1e-300}}), "anthropometrics.thigh_l.mass"),
+             (dict(body, anthropometrics={"trunk": {"inertia": 1e9}}), "anthropometrics.trunk.inertia")]
+    for b, field in cases:
+        for path in ("/api/v1/evaluate", "/api/v1/evaluate/sweep"):
+            st, doc = S.json("POST", path, b)
+            assert_error(st, doc, 422, "unprocessable", field, "%s %s" % (path, field))
+            check(doc["error"]["field"].startswith(("points.", "velocities.", "body_mass", "anthropometrics.")),
+                  doc)
+    st, doc = S.json("POST", "/api/v1/evaluate", body, expect=200)
+    def numbers(v, where=""):
+        if isinstance(v, dict):
+            for k, x in v.items():
+                numbers(x, where + "." + k)
+        elif isinstance(v, list):
+            for i, x in enumerate(v):
+                numbers(x, "%s[%d]" % (where, i))
+        else:
+            check(v is not None, "null at %s" % where)
+    numbers(doc)
+    st, doc = S.json("POST", "/api/v1/evaluate/sweep", dict(body, si={"step": 1e-9}))
+    assert_error(st, doc, 400, "invalid", "si.step", "too many sweep rows")
+
+
 def test_static_files():
     st, h, body = S.request("GET", "/")
     check(st == 200 and b"strikelab" in body and h["content-type"].startswith("text/html"), (st, h))
@@ -572,7 +609,7 @@ def test_graceful_stop():
 if __name__ == "__main__":
     try:
         run([test_health_and_me, test_routes_match_openapi, test_unknown_paths_and_methods,
-             test_unknown_query_parameters, test_subjects_crud, test_bodies_malformed, test_oversized_upload_refused_early,
+             test_unknown_query_parameters, test_evaluate_refuses_implausible_states, test_subjects_crud, test_bodies_malformed, test_oversized_upload_refused_early,
              test_anthropometrics, test_trials_crud, test_upload_download, test_strikes_and_export,
              test_numbers_are_the_stored_values,
              test_analyses_errors, test_evaluate, test_static_files,
