@@ -293,6 +293,7 @@ int sl_http_demo_load(sl_db *db, sl_error *err);
 /* ---- handlers (one file per resource) ------------------------------------- */
 int sl_http_health(sl_http_req *req);
 int sl_http_openapi(sl_http_req *req);
+int sl_http_model(sl_http_req *req);
 int sl_http_static(sl_http_req *req);
 int sl_http_login(sl_http_req *req);
 int sl_http_logout(sl_http_req *req);

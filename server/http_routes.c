@@ -13,6 +13,7 @@
 const sl_http_route sl_http_routes[] = {
     {"GET", "/api/v1/health", V, P, sl_http_health, NULL},
     {"GET", "/api/v1/openapi.json", V, P, sl_http_openapi, NULL},
+    {"GET", "/api/v1/model", V, P, sl_http_model, NULL},
     {"POST", "/api/v1/auth/login", V, P | J | W, sl_http_login, NULL},
     {"POST", "/api/v1/auth/logout", V, 0, sl_http_logout, NULL},
     {"GET", "/api/v1/auth/me", V, P, sl_http_me, NULL},

@@ -124,7 +124,8 @@ sl_db *sl_http_db(sl_http_req *req) {
 
 /* Routes that never touch the database: they answer even when it is busy. */
 static int needs_db(const sl_http_route *rt) {
-    return rt && rt->fn != sl_http_static && rt->fn != sl_http_openapi && rt->fn != sl_http_health;
+    return rt && rt->fn != sl_http_static && rt->fn != sl_http_openapi && rt->fn != sl_http_health &&
+           rt->fn != sl_http_model;
 }
 
 const char *sl_http_header(sl_http_req *req, const char *name) {

@@ -25,6 +25,7 @@ static const struct {
      "serve [--db PATH] [--port N] [--bind ADDR] [--web DIR]  the lab server"},
     {"user", sl_cmd_user, "user add NAME --role R | passwd NAME | list | del NAME  accounts"},
     {"backup", sl_cmd_backup, "backup DEST [--db PATH]  online copy of the lab database"},
+    {"model", sl_cmd_model, "model              the runner model as JSON (Table 4, postures, patterns)"},
     {"info", sl_cmd_info,
      "info FILE          what a lab file holds (frames, rates, labels, plates) as JSON"},
     {"bench-read", sl_cmd_bench_read,

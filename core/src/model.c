@@ -32,8 +32,6 @@ static const struct {
     {"hindfoot_l", SL_P_ANKLE_L, SL_P_FOOT_L, 0.132, 0.029, -0.006, 1.086, 0.004},
 };
 
-#define TABLE4_MASS 72.0
-#define TABLE4_HEIGHT 1.75
 #define DEG (SL_PI / 180.0)
 
 void sl_sole_default(sl_sole *sole, double hindfoot_length) {
@@ -82,7 +80,7 @@ int sl_model_scale(sl_model *m, double mass, double height, sl_error *err) {
     if (!isfinite(height) || height <= 0.3 || height > 3.0)
         return sl_error_set(err, SL_EINVAL, "height",
                             "height must be in metres, between 0.3 and 3 (got %g)", height);
-    double km = mass / TABLE4_MASS, kl = height / TABLE4_HEIGHT;
+    double km = mass / SL_TABLE4_MASS, kl = height / SL_TABLE4_HEIGHT;
     for (int s = 0; s < m->nseg; s++) {
         m->seg[s].length *= kl;
         m->seg[s].com[0] *= kl;

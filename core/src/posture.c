@@ -12,6 +12,7 @@
  * degrees; rates in rad/s. See docs/postures.md. */
 static const struct {
     const char *pattern;
+    double si; /* the strike index it touches down at */
     double ankle[2], ankle_vel[2];
     double angle[SL_NSEG], rate[SL_NSEG];
 } examples[] = {
@@ -19,7 +20,7 @@ static const struct {
      * -40 deg with the default sole), contact at SI 0.15 on the ground with
      * v_Q = (0.77, -0.58) m/s; shank 6 deg past vertical, knee flexed 20 deg,
      * hip at (2.2, -0.35) m/s; swing leg behind, arms opposite to legs. */
-    {"RFS", {0.0, 0.0955}, {0.865, -0.590},
+    {"RFS", 0.15, {0.0, 0.0955}, {0.865, -0.590},
      /* trunk head arm_r forearm_r arm_l forearm_l thigh_r shank_r hindfoot_r
         thigh_l shank_l hindfoot_l */
      {84, 88, -75, 10, -110, -60, -110, -165, -110, -64, -84, -18},
@@ -27,7 +28,7 @@ static const struct {
     /* FFS: foot 7 deg plantarflexed from flat (hindfoot -47 deg), contact at
      * P1 (SI 0.73) on the ground with v_Q = (0.18, -0.72) m/s; shank nearly
      * vertical, knee flexed 18 deg, hip at (2.2, -0.35) m/s. */
-    {"FFS", {0.0, 0.0965}, {0.228, -0.675},
+    {"FFS", 0.73, {0.0, 0.0965}, {0.228, -0.675},
      {82, 86, -75, 10, -110, -60, -110, -160, -105, -70, -88, -47},
      {-0.3, -0.3, 2.0, 1.0, -2.0, -1.0, 5.0, 3.0, 2.0, -2.071, -2.654, -0.5}},
 };
@@ -35,6 +36,14 @@ static const struct {
 static const int mirror_seg[SL_NSEG] = {
     SL_S_TRUNK, SL_S_HEAD, SL_S_ARM_L, SL_S_FOREARM_L, SL_S_ARM_R, SL_S_FOREARM_R,
     SL_S_THIGH_L, SL_S_SHANK_L, SL_S_HINDFOOT_L, SL_S_THIGH_R, SL_S_SHANK_R, SL_S_HINDFOOT_R};
+
+const char *sl_posture_example_name(int k, double *strike_index) {
+    if (k < 0 || (size_t)k >= sizeof examples / sizeof examples[0])
+        return NULL;
+    if (strike_index)
+        *strike_index = examples[k].si;
+    return examples[k].pattern;
+}
 
 int sl_posture_example(sl_posture *p, const char *pattern, int foot, sl_error *err) {
     memset(p, 0, sizeof *p);

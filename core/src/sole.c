@@ -28,9 +28,9 @@ double sl_sole_strike_index(const sl_sole *sole, const double p_local[2]) {
 
 const char *sl_sole_pattern(double si) {
     /* model.md: RFS 0-0.33, MFS 0.34-0.67, FFS 0.68-1; the gaps are split */
-    if (si < 0.335)
+    if (si < SL_SI_RFS_BELOW)
         return "RFS";
-    if (si < 0.675)
+    if (si < SL_SI_MFS_BELOW)
         return "MFS";
     return "FFS";
 }

@@ -15,6 +15,7 @@ add_test(NAME web/browser
           --out ${CMAKE_BINARY_DIR}/tests/web-out
           --shared ${SL_SHARED_DIR})
 set_tests_properties(web/browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS "web;browser")
-# the front end's pure modules in node: no browser, no server
-add_test(NAME web/unit COMMAND ${SL_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/unit.mjs)
+# the front end's pure modules in node: no browser, no server (the model from
+# `strikelab model`, the body of GET /api/v1/model)
+add_test(NAME web/unit COMMAND ${SL_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/unit.mjs --bin $<TARGET_FILE:strikelab>)
 set_tests_properties(web/unit PROPERTIES TIMEOUT 60 LABELS "web")

@@ -16,7 +16,7 @@ import os from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { synthTrial } from './synth.mjs';
-import { exampleState } from '../../web/src/model.js';
+import { exampleState, setModel } from '../../web/src/model.js';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
 const root = path.resolve(here, '../..');
@@ -45,6 +45,8 @@ if (!fs.existsSync(path.join(root, 'web/node_modules/playwright-core'))) { conso
   const { spawnSync } = await import('node:child_process');
   const help = spawnSync(BIN, ['--help'], { encoding: 'utf8' });
   if (!/strikelab serve/.test(help.stdout || '')) { console.log(`skip  browser tests: ${BIN} has no serve command (built without libmicrohttpd?)`); process.exit(77); }
+  // the model the pages take from GET /api/v1/model, for the synthetic trial
+  setModel(JSON.parse(spawnSync(BIN, ['model'], { encoding: 'utf8' }).stdout));
 }
 fs.mkdirSync(OUT, { recursive: true });
 const tmp = fs.mkdtempSync(path.join(os.tmpdir(), 'sl-web-'));

@@ -3,9 +3,24 @@
 // statistics (web/src/stats.js) and the CSV writer (web/src/export.js).
 // Tolerances: 1e-12 for exact round trips, 1e-9 m / 1e-6 deg for geometry
 // against the spec's numbers. Prints "N passed, N failed".
+import { spawnSync } from 'node:child_process';
 import * as M from '../../web/src/model.js';
 import * as S from '../../web/src/stats.js';
 import { csvText } from '../../web/src/export.js';
+
+// the model as the server gives it (GET /api/v1/model is `strikelab model`)
+const bin = process.argv[process.argv.indexOf('--bin') + 1];
+if (!process.argv.includes('--bin') || !bin) {
+  console.log('usage: node unit.mjs --bin path/to/strikelab');
+  process.exit(2);
+}
+const out = spawnSync(bin, ['model'], { encoding: 'utf8' });
+if (out.status !== 0) {
+  console.log(`FAIL  strikelab model: ${out.stderr}`);
+  process.exit(1);
+}
+M.setModel(JSON.parse(out.stdout));
+
 
 let passed = 0, failed = 0;
 function check(name, ok, detail = '') {
@@ -15,6 +30,14 @@ function check(name, ok, detail = '') {
 const near = (a, b, tol) => Math.abs(a - b) <= tol;
 const maxDiff = (p, q) => Math.max(...M.POINTS.map((k) => Math.hypot(p[k][0] - q[k][0], p[k][1] - q[k][1])));
 
+// the front end keeps no copy of the core's numbers (Table 4, posture angles, SI boundaries)
+{
+  const { readFileSync } = await import('node:fs');
+  const src = readFileSync(new URL('../../web/src/model.js', import.meta.url), 'utf8');
+  const copies = ['34.279', '7.933', '0.335', '0.675', '0.865', '-0.725'].filter((x) => src.includes(x));
+  check('web/src/model.js holds none of the core\'s numbers', copies.length === 0, copies.join(' '));
+}
+
 // the default sole passes through the spec's two points (model.md)
 const sole = M.defaultSole(0.132);
 const rfs = M.contactFromSI(sole, 0.15), ffs = M.contactFromSI(sole, 0.73);
@@ -23,6 +46,11 @@ check('SI 0.73 is P1 (l1 = L_hf, beta = 0)', near(ffs.l1, 0.132, 1e-9) && near(f
 const footLen = Math.hypot(sole.toe[0] - sole.heel[0], sole.toe[1] - sole.heel[1]);
 check('default foot length about 0.25 m', near(footLen, 0.25, 0.01), footLen.toFixed(4));
 check('patterns by SI', M.patternOfSI(0.1) === 'RFS' && M.patternOfSI(0.5) === 'MFS' && M.patternOfSI(0.9) === 'FFS' && M.patternOfSI(NaN) === null);
+// the boundaries are the core's: below 0.335 RFS, 0.335 itself MFS, below 0.675 MFS, SI 1 FFS
+check('pattern boundaries as the core', M.patternOfSI(0.3349999) === 'RFS' && M.patternOfSI(0.335) === 'MFS'
+  && M.patternOfSI(0.6749999) === 'MFS' && M.patternOfSI(0.675) === 'FFS' && M.patternOfSI(1) === 'FFS' && M.patternOfSI(0) === 'RFS');
+check('the model has the 13 points, 12 segments, 5 variants, 2 postures', M.POINTS.length === 13 && M.SEGMENT_NAMES.length === 12
+  && M.VARIANTS.length === 5 && M.EXAMPLE_NAMES.join() === 'RFS,FFS' && M.PATTERN_RANGES.MFS[0] === 0.34);
 
 // Table 4 and scaling
 const t4 = M.defaultAnthropometrics();

@@ -108,6 +108,7 @@ export const evaluateSweep = (body, signal) => request('POST', '/evaluate/sweep'
 
 /* ---- health, sessions, users, tokens ----------------------------------- */
 export const health = () => request('GET', '/health');
+export const model = () => request('GET', '/model');
 export async function me() {
   const r = await request('GET', '/auth/me');
   csrf = (r && r.csrf_token) || null;

@@ -3,6 +3,7 @@
 // modules exporting render(main, params, ctx); each owns only <main>.
 import './style.css';
 import * as api from './api.js';
+import { setModel } from './model.js';
 import { h, errorBox } from './dom.js';
 import * as subjects from './views/subjects.js';
 import * as upload from './views/upload.js';
@@ -82,5 +83,9 @@ async function refreshWho() {
   } else who.replaceChildren(h('a', { href: '#/login' }, 'Log in'));
 }
 
-window.addEventListener('hashchange', route);
-refreshWho().finally(route);
+// the core's model (Table 4, postures, pattern boundaries) before any page
+const ready = Promise.all([api.model().then(setModel), refreshWho()]);
+window.addEventListener('hashchange', () => ready.then(route, () => {}));
+ready.then(route, (e) => {
+  document.getElementById('main').replaceChildren(h('h1', 'The server did not answer'), errorBox(e));
+});

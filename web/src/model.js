@@ -1,45 +1,62 @@
 // model.js: the runner model as the front end needs it (shared spec model.md):
 // the 13 point and 12 segment names, Table 4, the default sole, strike-index
-// patterns, poses built from segment angles (the reference posture and the
-// built-in RFS / FFS example states), and joint rotations for the what-if
-// page. Pure functions, no DOM, no network. Units: m, kg, s, rad (degrees
-// only where a name says _deg).
+// patterns and the built-in RFS / FFS example states (all from the server's
+// GET /api/v1/model: setModel), poses built from segment angles (the
+// reference posture), and joint rotations for the what-if page. Pure
+// functions, no DOM, no network. Units: m, kg, s, rad (degrees only where a
+// name says _deg).
 
-export const POINTS = ['hip', 'shoulder', 'head', 'elbow_r', 'hand_r', 'elbow_l', 'hand_l',
-  'knee_r', 'ankle_r', 'foot_r', 'knee_l', 'ankle_l', 'foot_l'];
+// names of the 13 points and of the 12 segments (segment: [proximal, distal])
+// and the model variants: filled by setModel from the server
+export const POINTS = [];
+export const SEGMENTS = {};
+export const SEGMENT_NAMES = [];
 
-// segment: [proximal, distal]
-export const SEGMENTS = {
-  trunk: ['hip', 'shoulder'], head: ['shoulder', 'head'],
-  arm_r: ['shoulder', 'elbow_r'], forearm_r: ['elbow_r', 'hand_r'],
-  arm_l: ['shoulder', 'elbow_l'], forearm_l: ['elbow_l', 'hand_l'],
-  thigh_r: ['hip', 'knee_r'], shank_r: ['knee_r', 'ankle_r'], hindfoot_r: ['ankle_r', 'foot_r'],
-  thigh_l: ['hip', 'knee_l'], shank_l: ['knee_l', 'ankle_l'], hindfoot_l: ['ankle_l', 'foot_l'],
-};
-export const SEGMENT_NAMES = Object.keys(SEGMENTS);
-
-export const VARIANTS = ['full', 'hat', '4seg', '3seg', '2seg'];
+export const VARIANTS = [];
 export const VARIANT_LABEL = {
   full: 'full (12 seg, 14 DOF)', hat: 'HAT (9 DOF)', '4seg': '4 segments', '3seg': '3 segments', '2seg': '2 segments',
 };
 
-// Table 4 of the paper (subject 72 kg, 1.75 m); inertia read as kg m^2 (model.md)
-export const TABLE4 = {
-  trunk: [0.487, 0.264, 0.0, 34.279, 0.364], head: [0.237, 0.213, 0.038, 4.642, 0.018],
-  arm_r: [0.226, 0.158, 0.0, 1.996, 0.011], forearm_r: [0.227, 0.105, 0.0, 1.407, 0.005],
-  arm_l: [0.198, 0.138, 0.0, 1.743, 0.010], forearm_l: [0.336, 0.156, 0.0, 2.085, 0.008],
-  thigh_r: [0.397, 0.138, 0.0, 7.864, 0.082], shank_r: [0.438, 0.163, 0.0, 3.588, 0.038],
-  hindfoot_r: [0.137, 0.03, -0.006, 1.124, 0.004], thigh_l: [0.400, 0.139, 0.0, 7.933, 0.083],
-  shank_l: [0.450, 0.167, 0.0, 3.692, 0.039], hindfoot_l: [0.132, 0.029, -0.006, 1.086, 0.004],
-};
-export const TABLE4_MASS = 72;
-export const TABLE4_HEIGHT = 1.75;
+// The core's model comes from the server (GET /api/v1/model, set once by
+// main.js before any page renders; the unit tests take `strikelab model`):
+// Table 4 and the subject it describes, the default sole, the pattern
+// boundaries and the built-in touchdown postures. Nothing here is a copy.
+export let TABLE4 = {}; // {segment: {length, com: [x, y], mass, inertia}}
+export let TABLE4_MASS = NaN;
+export let TABLE4_HEIGHT = NaN;
+// nominal SI ranges of the patterns (model.md) for shading the SI plots
+export let PATTERN_RANGES = {};
+export let EXAMPLE_NAMES = [];
+let PATTERNS = []; // [{pattern, si_from, si_below}] in SI order
+let POSTURES = {};
+let SOLE = null, SOLE_HINDFOOT = NaN; // the default left sole and its hindfoot length
+let loaded = false;
+
+const copy = (v) => JSON.parse(JSON.stringify(v));
+
+/** Take the server's model (the body of GET /api/v1/model). */
+export function setModel(m) {
+  POINTS.splice(0, POINTS.length, ...m.points);
+  for (const k of Object.keys(SEGMENTS)) delete SEGMENTS[k];
+  for (const [s, e] of Object.entries(m.segments)) SEGMENTS[s] = [e.proximal, e.distal];
+  SEGMENT_NAMES.splice(0, SEGMENT_NAMES.length, ...Object.keys(SEGMENTS));
+  VARIANTS.splice(0, VARIANTS.length, ...m.variants);
+  TABLE4 = copy(m.table4.segments);
+  TABLE4_MASS = m.table4.subject_mass;
+  TABLE4_HEIGHT = m.table4.subject_height;
+  PATTERNS = m.patterns.map((p) => ({ ...p }));
+  PATTERN_RANGES = Object.fromEntries(m.patterns.map((p) => [p.pattern, [...p.range]]));
+  POSTURES = Object.fromEntries(m.postures.map((p) => [p.name, copy(p)]));
+  EXAMPLE_NAMES = m.postures.map((p) => p.name);
+  SOLE = copy(m.sole.left);
+  SOLE_HINDFOOT = m.table4.segments.hindfoot_l.length;
+  loaded = true;
+}
+export const modelLoaded = () => loaded;
 
 /** The default table as {segment: {length, com: [x, y], mass, inertia}}. */
 export function defaultAnthropometrics() {
-  const out = {};
-  for (const [s, [L, cx, cy, m, I]] of Object.entries(TABLE4)) out[s] = { length: L, com: [cx, cy], mass: m, inertia: I };
-  return out;
+  return copy(TABLE4);
 }
 
 /** Table 4 scaled to a subject (model.md): masses by mass, lengths and COM
@@ -47,7 +64,7 @@ export function defaultAnthropometrics() {
 export function scaledAnthropometrics(mass, height) {
   const km = mass / TABLE4_MASS, kl = height / TABLE4_HEIGHT;
   const out = {};
-  for (const [s, [L, cx, cy, m, I]] of Object.entries(TABLE4)) {
+  for (const [s, { length: L, com: [cx, cy], mass: m, inertia: I }] of Object.entries(TABLE4)) {
     out[s] = { length: L * kl, com: [cx * kl, cy * kl], mass: m * km, inertia: I * km * kl * kl };
   }
   return out;
@@ -56,14 +73,11 @@ export function scaledAnthropometrics(mass, height) {
 export const sumMass = (anthro) => Object.values(anthro).reduce((a, s) => a + s.mass, 0);
 
 /** The default sole (model.md) of a hindfoot of length L, in the hindfoot
- *  frame: the line through (SI 0.15: l1 = 0.096 L/0.132, beta 78 deg) and
- *  (SI 0.73: P1), SI linear along it. Returns {heel, toe} (m). */
+ *  frame: the core's default sole (the server's, for Table 4's left
+ *  hindfoot) scaled by L, as the core scales it. Returns {heel, toe} (m). */
 export function defaultSole(L) {
-  const k = L / 0.132, b = 78 * Math.PI / 180;
-  const a = [0.096 * k * Math.cos(-b), 0.096 * k * Math.sin(-b)];
-  const p = [L, 0];
-  const d = [(p[0] - a[0]) / 0.58, (p[1] - a[1]) / 0.58]; // per unit SI
-  return { heel: [a[0] - 0.15 * d[0], a[1] - 0.15 * d[1]], toe: [p[0] + 0.27 * d[0], p[1] + 0.27 * d[1]] };
+  const k = L / SOLE_HINDFOOT;
+  return { heel: [SOLE.heel[0] * k, SOLE.heel[1] * k], toe: [SOLE.toe[0] * k, SOLE.toe[1] * k] };
 }
 
 /** Contact point of a given SI in the hindfoot frame, and its (l1, beta_deg). */
@@ -72,14 +86,13 @@ export function contactFromSI(sole, si) {
   return { q, l1: Math.hypot(q[0], q[1]), beta_deg: -Math.atan2(q[1], q[0]) * 180 / Math.PI };
 }
 
+/** The pattern of an SI as the core classifies it (si_from <= si < si_below;
+ *  the last pattern takes SI 1 too). */
 export function patternOfSI(si) {
-  if (si == null || !Number.isFinite(si)) return null;
-  if (si <= 0.335) return 'RFS';
-  if (si < 0.675) return 'MFS';
-  return 'FFS';
+  if (si == null || !Number.isFinite(si) || !PATTERNS.length) return null;
+  for (const p of PATTERNS) if (si < p.si_below) return p.pattern;
+  return PATTERNS[PATTERNS.length - 1].pattern;
 }
-// valid SI ranges of the patterns (model.md) for shading the SI plots
-export const PATTERN_RANGES = { RFS: [0, 0.33], MFS: [0.34, 0.67], FFS: [0.68, 1] };
 
 /** World position of the contact point Q: P2 + l1 (cos(th - beta), sin(th - beta)). */
 export function contactPoint(points, foot, l1, beta_deg) {
@@ -168,41 +181,13 @@ export function referencePosture(anthro) {
 
 /* ---- built-in example states (pre-impact, belt frame) --------------------- */
 
-// The core's touchdown examples (core/src/posture.c, docs/postures.md): a
-// runner at 8 km/h in the belt frame, left foot in contact. Absolute
-// angles (deg), rates (rad/s), the contact ankle's position and velocity.
-const SEG_ORDER = ['trunk', 'head', 'arm_r', 'forearm_r', 'arm_l', 'forearm_l',
-  'thigh_r', 'shank_r', 'hindfoot_r', 'thigh_l', 'shank_l', 'hindfoot_l'];
-const EXAMPLES = {
-  RFS: {
-    strike_index: 0.15, ankle: [0.0, 0.0955], ankle_vel: [0.865, -0.590],
-    angle: [84, 88, -75, 10, -110, -60, -110, -165, -110, -64, -84, -18],
-    rate: [-0.3, -0.3, 2.0, 1.0, -2.0, -1.0, 5.0, 3.0, 2.0, -0.725, -2.401, -1.0],
-  },
-  FFS: {
-    strike_index: 0.73, ankle: [0.0, 0.0965], ankle_vel: [0.228, -0.675],
-    angle: [82, 86, -75, 10, -110, -60, -110, -160, -105, -70, -88, -47],
-    rate: [-0.3, -0.3, 2.0, 1.0, -2.0, -1.0, 5.0, 3.0, 2.0, -2.071, -2.654, -0.5],
-  },
-};
-export const EXAMPLE_NAMES = Object.keys(EXAMPLES);
-
-/** A built-in example: {points, velocities, contact_foot, strike_index}
- *  with the left foot in contact, rigid-body consistent. */
-export function exampleState(name, anthro = defaultAnthropometrics()) {
-  const e = EXAMPLES[name];
-  const angles = {}, omegas = {};
-  SEG_ORDER.forEach((sg, i) => { angles[sg] = e.angle[i]; omegas[sg] = e.rate[i]; });
-  // walk from the contact ankle up to the hip: r = distal - proximal
-  let hip = [...e.ankle], vhip = [...e.ankle_vel];
-  for (const sg of ['shank_l', 'thigh_l']) {
-    const L = anthro[sg].length, a = rad(angles[sg]), w = omegas[sg];
-    const r = [L * Math.cos(a), L * Math.sin(a)];
-    hip = [hip[0] - r[0], hip[1] - r[1]];
-    vhip = [vhip[0] + w * r[1], vhip[1] - w * r[0]];
-  }
-  const pose = poseFromAngles(anthro, hip, vhip, angles, omegas);
-  return { ...pose, contact_foot: 'left', strike_index: e.strike_index, label: name };
+/** A built-in example (the core's touchdown postures, docs/postures.md):
+ *  {points, velocities, contact_foot, strike_index, label} for Table 4,
+ *  left foot in contact, rigid-body consistent. */
+export function exampleState(name) {
+  const e = POSTURES[name];
+  if (!e) throw new Error(`no built-in posture ${name}`);
+  return { points: copy(e.points), velocities: copy(e.velocities), contact_foot: e.contact_foot, strike_index: e.strike_index, label: name };
 }
 
 /* ---- joints for the what-if sliders ------------------------------------- */

@@ -177,6 +177,10 @@ typedef struct sl_strike_prep {
  * mass = sum of segment masses (71.439 kg), default soles. */
 void sl_model_default(sl_model *m);
 
+/* The subject of Table 4 (the scaling reference) */
+#define SL_TABLE4_MASS 72.0  /* kg */
+#define SL_TABLE4_HEIGHT 1.75 /* m */
+
 /* Scale the default table to a subject: masses by mass/72, lengths and COM
  * offsets by height/1.75, inertias by (mass ratio)(length ratio)^2; the soles
  * scale with the hindfoot length. body_mass becomes mass. */
@@ -259,7 +263,11 @@ int sl_sole_contact(sl_contact *c, const sl_sole *sole, double si, sl_error *err
  * (projection on the heel-toe line, clamped to [0, 1]). */
 double sl_sole_strike_index(const sl_sole *sole, const double p_local[2]);
 
-/* Pattern by SI: "RFS" (< 0.335), "MFS" (< 0.675), "FFS". */
+/* Pattern by SI: "RFS" (< SL_SI_RFS_BELOW), "MFS" (< SL_SI_MFS_BELOW),
+ * "FFS". model.md's ranges are RFS 0-0.33, MFS 0.34-0.67, FFS 0.68-1; the
+ * gaps are split. */
+#define SL_SI_RFS_BELOW 0.335
+#define SL_SI_MFS_BELOW 0.675
 const char *sl_sole_pattern(double si);
 
 /* ---- indicators.c ------------------------------------------------------ */
@@ -327,6 +335,9 @@ typedef struct sl_posture {
 /* Realistic touchdown postures of a runner at 8 km/h in the belt frame,
  * pattern "RFS" or "FFS" (docs/postures.md says how they were built). */
 int sl_posture_example(sl_posture *p, const char *pattern, int foot, sl_error *err);
+/* The example postures' names ("RFS", "FFS"; NULL past the last) and the
+ * strike index each touches down at. */
+const char *sl_posture_example_name(int k, double *strike_index);
 
 /* The 13 points and their velocities ([npoint][2]) of a posture, with the
  * model's segment lengths. */
