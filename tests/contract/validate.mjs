@@ -66,8 +66,9 @@ for (const r of records) {
     const got = (r.headers.allow || '').split(',').map((s) => s.trim()).filter(Boolean);
     if (want.sort().join(',') !== got.sort().join(','))
       fail(r, `Allow: ${r.headers.allow || '(none)'}, the path has ${want.join(', ')}`);
-    const v = validator('/components/responses/MethodNotAllowed/content/application~1json/schema');
+    const v = validator('/components/schemas/Error');
     if (!v(r.body)) fail(r, 'the 405 body: ' + ajv.errorsText(v.errors));
+    else if (r.body.error.code !== 'method_not_allowed') fail(r, 'the 405 code: ' + r.body.error.code);
     continue;
   }
   const key = `${m.toUpperCase()} ${r.path}`;
@@ -75,7 +76,10 @@ for (const r of records) {
   if (!resp) { fail(r, `status ${r.status} is not documented for ${key}`); continue; }
   if (resp.$ref) { rp = resp.$ref.slice(1); resp = rp.split('/').slice(1).reduce((o, k) => o[k.replace(/~1/g, '/').replace(/~0/g, '~')], doc); }
   if (r.status >= 200 && r.status < 300) seen.add(key);
-  const ctype = (r.headers['content-type'] || '').split(';')[0].trim();
+  let ctype = (r.headers['content-type'] || '').split(';')[0].trim();
+  // the one answer not strikelab's: libmicrohttpd's 431 page comes without
+  // Content-Type (documented as its HTML page)
+  if (!ctype && r.status === 431) ctype = 'text/html';
   if (!resp.content) {
     if (r.raw_len) fail(r, `a body of ${r.raw_len} bytes where none is documented`);
     continue;

@@ -39,6 +39,8 @@ def rec(srv, method, template, url=None, body=None, headers=None, ctype=None):
     RECORDS.append({"method": method, "path": template, "url": url, "status": st,
                     "headers": {k: v for k, v in h.items() if isinstance(v, str)},
                     "body": parsed, "raw_len": len(data),
+                    "text": "".join(data.decode("utf-8", "replace").splitlines(True)[:3])
+                    if h.get("content-type", "").startswith("text/csv") else None,
                     "request": body if isinstance(body, dict) else None})
     return st, parsed, h
 
@@ -289,8 +291,13 @@ def examples(path):
         return v
     for r in RECORDS:
         key = "%s %s" % (r["method"], r["path"])
-        if 200 <= r["status"] < 300 and isinstance(r["body"], dict) and key not in out and r["path"] != "/api/v1/openapi.json":
-            out[key] = {"status": r["status"], "response": cut(r["body"]), "request": r["request"]}
+        if not 200 <= r["status"] < 300 or r["path"] == "/api/v1/openapi.json":
+            continue
+        if isinstance(r["body"], dict) and "response" not in out.get(key, {}):
+            out.setdefault(key, {}).update(status=r["status"], response=cut(r["body"]), request=r["request"])
+        elif r.get("text") and "text" not in out.get(key, {}):
+            out.setdefault(key, {}).setdefault("status", r["status"])
+            out[key]["text"] = r["text"]
     with open(path, "w") as f:
         json.dump(out, f, indent=1, sort_keys=True)
         f.write("\n")
