@@ -160,8 +160,8 @@ static const char *const migrations[] = {
     "ALTER TABLE tokens ADD COLUMN expires TEXT;",
     /* 6: static calibration trials (a subject's anatomical landmarks, used for
      * the joint centres of its running trials) */
-    "ALTER TABLE trials ADD COLUMN kind TEXT NOT NULL DEFAULT 'running'"
-    " CHECK (kind IN ('running', 'static'));",
+    ("ALTER TABLE trials ADD COLUMN kind TEXT NOT NULL DEFAULT 'running'"
+     " CHECK (kind IN ('running', 'static'));"), /* one element (clang's -Wstring-concatenation) */
 };
 
 #define NMIGRATION ((int)(sizeof migrations / sizeof migrations[0]))

@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "http.h"
+#include "numfmt.h"
 
 static const char *query_lookup(void *ctx, const char *key) {
     return sl_http_query(ctx, key);
@@ -131,10 +132,11 @@ static void put_str(sbuf *b, const char *s) {
         put(b, "\"", 1);
 }
 
+/* the JSON rows' numbers (12 significant digits); unknown: empty */
 static void put_num(sbuf *b, double v) {
-    char t[40];
-    int n = isfinite(v) ? snprintf(t, sizeof t, "%.9g", v) : 0;
-    put(b, t, (size_t)(n > 0 ? n : 0));
+    char t[SL_NUMFMT_BUF];
+    if (isfinite(v))
+        put(b, t, sl_numfmt(t, v));
 }
 
 static const char *const variants[SL_DB_NVARIANT] = {"full", "hat", "4seg", "3seg", "2seg"};
@@ -158,7 +160,8 @@ static int csv_row(void *ctx, const sl_db_strike *s) {
         put(b, ",", 1);
         put_str(b, s->effective_pattern);
         put(b, ",", 1);
-        put(b, s->excluded ? "1," : "0,", 2);
+        put_str(b, s->excluded ? "true" : "false");
+        put(b, ",", 1);
         const double force[] = {s->F_imp,       s->t_imp,      s->loading_rate, s->avg_loading_rate,
                                 s->stance_time, s->active_peak};
         for (int i = 0; i < 6; i++) {
@@ -191,10 +194,13 @@ int sl_http_export_strikes(sl_http_req *req) {
         return sl_http_error(req, 400, "invalid", "offset",
                              "offset must be a non-negative integer");
     sbuf b = {0};
+    /* the names of the JSON strike rows (GET /strikes): a strike's id, its
+     * force indices and, per variant (model), its indicators; units in
+     * docs/server.md */
     static const char header[] =
-        "strike_id,trial_id,subject,condition,foot,onset_s,si,pattern,excluded,F_imp_bw,"
-        "t_imp_s,loading_rate_bw_s,avg_loading_rate_bw_s,stance_time_s,active_peak_bw,model,"
-        "T_J,Tc_J,xi,m_eff_kg,chi,mu_c,Tc_tilde_J,impulse_t_Ns,impulse_n_Ns,T_plus_J\n";
+        "id,trial_id,subject_code,condition,foot,onset,si,pattern,excluded,F_imp,"
+        "t_imp,loading_rate,avg_loading_rate,stance_time,active_peak,model,"
+        "T,Tc,xi,m_eff,chi,mu_c,Tc_tilde,impulse.t,impulse.n,T_plus\n";
     put(&b, header, sizeof header - 1);
     int ret = sl_db_strike_list(sl_http_db(req), &f, NULL, csv_row, &b, &err);
     if (ret != SL_OK || b.oom) {

@@ -83,6 +83,25 @@ def test_export_csv():
     check(st == 200 and len(rows) == 5 * n, (st, len(rows), n))
     check({r["model"] for r in rows} == {"full", "hat", "4seg", "3seg", "2seg"}, "models")
     check("attachment" in h["content-disposition"], h)
+    # the JSON rows' names and numbers: a CSV column is the JSON field of that name
+    st, page = S.json("GET", "/api/v1/strikes?limit=1000&sort=id", expect=200)
+    by_id = {k["id"]: k for k in page["items"]}
+    for r in rows:
+        k = by_id[int(r["id"])]
+        for name in ("trial_id", "subject_code", "condition", "foot", "onset", "si", "pattern"):
+            want = "" if k[name] is None else str(k[name])
+            check(r[name] == want or (isinstance(k[name], float) and float(r[name]) == k[name]),
+                  "CSV %s %r, JSON %r" % (name, r[name], k[name]))
+        check(r["excluded"] == ("true" if k["excluded"] else "false"), r["excluded"])
+        for name in ("F_imp", "stance_time"):
+            v = k["force"][name]
+            check((r[name] == "" and v is None) or float(r[name]) == v, "CSV %s %r, JSON %r" % (name, r[name], v))
+        ind = k["indicators"][r["model"]]
+        for name in ("T", "Tc", "xi", "m_eff", "chi"):
+            v = ind.get(name)
+            check((r[name] == "" and v is None) or float(r[name]) == v, "CSV %s %r, JSON %r" % (name, r[name], v))
+        if ind.get("impulse"):
+            check(float(r["impulse.n"]) == ind["impulse"]["n"], "impulse.n")
     st, h, body = S.request("GET", "/api/v1/export/strikes.csv?limit=2&offset=1&sort=id")
     check(len(body.decode().strip().split("\n")) == 1 + 2 * 5, body[:200])
     st, d = S.json("GET", "/api/v1/export/strikes.csv?limit=20001")
