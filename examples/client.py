@@ -83,7 +83,7 @@ def main(argv=None):
         print()
         return 0
     t = up["trial"]
-    print("trial %d: %s, %d strikes %s" % (t["id"], t["status"], len(strikes), t["reason"]))
+    print("trial %d: %s, %d strikes %s" % (t["id"], t["status"], len(strikes), t["reason"] or ""))
     for s in strikes:
         full = s["indicators"]["full"]
         print("  %-5s onset %6.3f s  SI %-6s %-3s  F_imp %-6s BW  Tc %s J" % (

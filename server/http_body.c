@@ -238,9 +238,14 @@ static int one_of(const char *s, const char *const *options) {
     return 0;
 }
 
-static int get_enum(const cJSON *obj, const char *key, const char **out, const char *const *options,
-                    const char *what, sl_error *err) {
+/* nullable: null is the first option (unknown, none), as is "" */
+static int get_enum_n(const cJSON *obj, const char *key, const char **out,
+                      const char *const *options, const char *what, int nullable, sl_error *err) {
     const char *s = NULL;
+    if (nullable && cJSON_IsNull(cJSON_GetObjectItemCaseSensitive(obj, key))) {
+        *out = options[0];
+        return SL_OK;
+    }
     if (sl_http_get_string(obj, key, &s, 32, 0, err) != SL_OK)
         return SL_EINVAL;
     if (!s)
@@ -249,6 +254,11 @@ static int get_enum(const cJSON *obj, const char *key, const char **out, const c
         return sl_error_set(err, SL_EINVAL, key, "%s must be %s", key, what);
     *out = s;
     return SL_OK;
+}
+
+static int get_enum(const cJSON *obj, const char *key, const char **out, const char *const *options,
+                    const char *what, sl_error *err) {
+    return get_enum_n(obj, key, out, options, what, 0, err);
 }
 
 static const char *const sexes[] = {"", "f", "m", "x", NULL};
@@ -265,7 +275,7 @@ int sl_http_body_subject(const cJSON *obj, sl_db_subject *out, sl_error *err) {
     const cJSON *by = cJSON_GetObjectItemCaseSensitive(obj, "birth_year");
     if (sl_http_get_string(obj, "code", &out->code, 64, 0, err) ||
         sl_http_get_string(obj, "name", &out->name, 200, 0, err) ||
-        get_enum(obj, "sex", &out->sex, sexes, "\"\", f, m or x", err) ||
+        get_enum_n(obj, "sex", &out->sex, sexes, "null (unknown), f, m or x", 1, err) ||
         (!cJSON_IsNull(by) && sl_http_get_int(obj, "birth_year", &year, 1900, 2100, err)) ||
         sl_http_get_number(obj, "mass", &out->mass, 10, 300, 1, err) ||
         sl_http_get_number(obj, "height", &out->height, 0.5, 2.5, 1, err) ||
@@ -287,7 +297,7 @@ int sl_http_body_trial(const cJSON *obj, sl_db_trial *out, sl_error *err) {
         get_enum(obj, "condition", &out->condition, conditions, "overground or treadmill", err) ||
         sl_http_get_number(obj, "belt_speed", &out->belt_speed, 0, 30, 1, err) ||
         sl_http_get_string(obj, "footwear", &out->footwear, 200, 0, err) ||
-        get_enum(obj, "pattern", &out->pattern, patterns, "\"\", RFS, MFS or FFS", err) ||
+        get_enum_n(obj, "pattern", &out->pattern, patterns, "null (none), RFS, MFS or FFS", 1, err) ||
         sl_http_get_string(obj, "notes", &out->notes, 10000, 0, err) ||
         get_enum(obj, "kind", &out->kind, kinds, "running or static", err))
         return SL_EINVAL;

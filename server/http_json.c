@@ -56,12 +56,20 @@ int sl_http_page_args(sl_http_req *req, int64_t *limit, int64_t *offset) {
     return 0;
 }
 
+/* text or, when empty or absent (unknown, none), null */
+static void add_text_or_null(cJSON *o, const char *k, const char *v) {
+    if (v && *v)
+        cJSON_AddStringToObject(o, k, v);
+    else
+        cJSON_AddNullToObject(o, k);
+}
+
 cJSON *sl_http_subject_json(const sl_db_subject *s) {
     cJSON *o = cJSON_CreateObject();
     cJSON_AddNumberToObject(o, "id", (double)s->id);
     cJSON_AddStringToObject(o, "code", s->code);
     cJSON_AddStringToObject(o, "name", s->name);
-    cJSON_AddStringToObject(o, "sex", s->sex);
+    add_text_or_null(o, "sex", s->sex);
     if (s->birth_year)
         cJSON_AddNumberToObject(o, "birth_year", s->birth_year);
     else
@@ -83,7 +91,7 @@ cJSON *sl_http_trial_json(const sl_db_trial *t) {
     cJSON_AddStringToObject(o, "condition", t->condition);
     add_plain(o, "belt_speed", t->belt_speed);
     cJSON_AddStringToObject(o, "footwear", t->footwear);
-    cJSON_AddStringToObject(o, "pattern", t->pattern);
+    add_text_or_null(o, "pattern", t->pattern);
     cJSON_AddStringToObject(o, "kind", t->kind && *t->kind ? t->kind : "running");
     cJSON *tags = t->tags_json ? cJSON_Parse(t->tags_json) : NULL;
     cJSON_AddItemToObject(o, "tags", tags && cJSON_IsArray(tags) ? tags : cJSON_CreateArray());
@@ -92,8 +100,8 @@ cJSON *sl_http_trial_json(const sl_db_trial *t) {
     cJSON_AddStringToObject(o, "notes", t->notes);
     cJSON_AddStringToObject(o, "created", t->created ? t->created : "");
     cJSON_AddStringToObject(o, "status", t->status ? t->status : "pending");
-    cJSON_AddStringToObject(o, "reason", t->reason ? t->reason : "");
-    cJSON_AddStringToObject(o, "pipeline_version", t->pipeline_version ? t->pipeline_version : "");
+    add_text_or_null(o, "reason", t->reason);
+    add_text_or_null(o, "pipeline_version", t->pipeline_version);
     cJSON_AddNumberToObject(o, "strikes", (double)t->nstrikes);
     cJSON_AddNumberToObject(o, "nfiles", (double)t->nfiles);
     return o;
@@ -165,6 +173,14 @@ static void put_str(sl_http_text *t, const char *s) {
     sl_http_text_put(t, "\"", 1);
 }
 
+/* a string, or null when empty or absent (unknown, none) */
+static void put_str_or_null(sl_http_text *t, const char *s) {
+    if (s && *s)
+        put_str(t, s);
+    else
+        sl_http_text_put(t, "null", 4);
+}
+
 static void put_num(sl_http_text *t, double v) {
     char b[32];
     if (!isfinite(v)) {
@@ -213,7 +229,8 @@ void sl_http_strike_write(sl_http_text *t, const sl_db_strike *s, int with_state
     KV_STR(t, "subject_code", s->subject_code);
     KV_STR(t, "condition", s->condition);
     KV_STR(t, "status", sl_strike_status_name(s->status)); /* "unknown" out of range */
-    KV_STR(t, "reason", s->reason);
+    KEY(t, "reason");
+    put_str_or_null(t, s->reason);
     KV_STR(t, "foot", s->foot == 0 ? "left" : s->foot == 1 ? "right" : "unknown");
     KV_NUM(t, "onset", s->onset);
     KEY(t, "onset_frame");
@@ -224,8 +241,10 @@ void sl_http_strike_write(sl_http_text *t, const sl_db_strike *s, int with_state
     KV_NUM(t, "si", s->si);
     KV_STR(t, "si_source",
            s->si_source >= 0 && s->si_source < 5 ? si_sources[s->si_source] : "none");
-    KV_STR(t, "pattern", s->effective_pattern ? s->effective_pattern : s->pattern);
-    KV_STR(t, "measured_pattern", s->pattern);
+    KEY(t, "pattern");
+    put_str_or_null(t, s->effective_pattern ? s->effective_pattern : s->pattern);
+    KEY(t, "measured_pattern");
+    put_str_or_null(t, s->pattern);
     KEY(t, "label");
     if (s->label)
         put_str(t, s->label);

@@ -481,6 +481,25 @@ def test_evaluate():
     assert_error(st, doc, 400, None, None, "malformed evaluate")
 
 
+def test_unknown_values_are_null():
+    """one naming rule: an unknown or absent value is null, never \"\" (and
+    null is accepted where \"\" was)"""
+    st, subj = S.json("POST", "/api/v1/subjects", {"code": "NULLS-1"}, expect=201)
+    check(subj["sex"] is None and subj["mass"] is None and subj["birth_year"] is None, subj)
+    st, subj = S.json("PATCH", "/api/v1/subjects/%d" % subj["id"], {"sex": "f"}, expect=200)
+    check(subj["sex"] == "f", subj)
+    st, subj = S.json("PATCH", "/api/v1/subjects/%d" % subj["id"], {"sex": None}, expect=200)
+    check(subj["sex"] is None, subj)
+    st, t = S.json("POST", "/api/v1/trials", {"subject_id": subj["id"], "condition": "overground", "pattern": None}, expect=201)
+    check(t["pattern"] is None and t["reason"] is None and t["pipeline_version"] is None and t["belt_speed"] is None, t)
+    st, t = S.json("PATCH", "/api/v1/trials/%d" % t["id"], {"pattern": "FFS"}, expect=200)
+    check(t["pattern"] == "FFS", t)
+    st, t = S.json("PATCH", "/api/v1/trials/%d" % t["id"], {"pattern": ""}, expect=200)
+    check(t["pattern"] is None, t)
+    S.json("DELETE", "/api/v1/trials/%d" % t["id"], expect=204)
+    S.json("DELETE", "/api/v1/subjects/%d" % subj["id"], expect=204)
+
+
 def test_evaluate_refuses_implausible_states():
     """states the model cannot evaluate are 422 naming the field, never a
     200 with null or absurd numbers (server.md, Evaluate)"""
@@ -609,7 +628,7 @@ def test_graceful_stop():
 if __name__ == "__main__":
     try:
         run([test_health_and_me, test_routes_match_openapi, test_unknown_paths_and_methods,
-             test_unknown_query_parameters, test_evaluate_refuses_implausible_states, test_subjects_crud, test_bodies_malformed, test_oversized_upload_refused_early,
+             test_unknown_query_parameters, test_unknown_values_are_null, test_evaluate_refuses_implausible_states, test_subjects_crud, test_bodies_malformed, test_oversized_upload_refused_early,
              test_anthropometrics, test_trials_crud, test_upload_download, test_strikes_and_export,
              test_numbers_are_the_stored_values,
              test_analyses_errors, test_evaluate, test_static_files,

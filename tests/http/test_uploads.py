@@ -53,7 +53,7 @@ def test_every_real_file():
             st2, h, body = S.request("GET", "/api/v1/trials/%d/files/%d" % (tid, doc["file"]["id"]))
             check(st2 == 200 and body == data, "%s: download differs" % name)
             RESULTS.append((name, "stored", doc["trial"]["status"], len(doc["strikes"]),
-                            doc["trial"]["reason"][:70]))
+                            (doc["trial"]["reason"] or "")[:70]))
         else:
             assert_error(st, doc, 422, "unprocessable", None, name)
             check(name in doc["error"]["message"], "%s: message does not name the file: %s" % (
@@ -83,7 +83,7 @@ def test_trc_mot_pairs_make_one_trial():
         check(st1 in (201, 422) and st2 in (201, 422), (kin, st1, st2, d2))
         st, t = S.json("GET", "/api/v1/trials/%d" % tid, expect=200)
         print("     %-40s %d files, %s, %d strikes %s" % (os.path.basename(kin), len(t["files"]),
-                                                         t["status"], t["strikes"], t["reason"][:60]))
+                                                         t["status"], t["strikes"], (t["reason"] or "")[:60]))
         if st1 == 201 and st2 == 201:
             check(len(t["files"]) == 2, t)
 
