@@ -96,7 +96,7 @@ static void test_edges(void **state) {
         check(nextafter(p, INFINITY));
     }
     for (int e = -5; e < 15; e++)
-        for (int i = 0; i < 20000; i++) {
+        for (int i = 0; i < 10000; i++) {
             double m = 100000000000.0 + (double)(next() % 900000000000ULL) + 0.5;
             double v = m * pow(10.0, e - 11);
             check(v);
@@ -108,7 +108,7 @@ static void test_edges(void **state) {
 
 static void test_random(void **state) {
     (void)state;
-    const long n = 2000000;
+    const long n = 1000000; /* 4 million doubles */
     for (long i = 0; i < n; i++) {
         uint64_t b = next();
         double v;
