@@ -132,14 +132,17 @@ static int parse_segment(sl_segment_params *sp, const cJSON *obj, const char *na
     if ((it = cJSON_GetObjectItemCaseSensitive(obj, "com"))) {
         snprintf(field, sizeof field, "%.70s.com", where);
         if ((rc = get_pair(sp->com, it, field, err)) ||
-            (rc = plausible(sp->com[0], -SL_EVAL_SEG_COM_MAX, SL_EVAL_SEG_COM_MAX, field, "m", err)) ||
-            (rc = plausible(sp->com[1], -SL_EVAL_SEG_COM_MAX, SL_EVAL_SEG_COM_MAX, field, "m", err)))
+            (rc = plausible(sp->com[0], -SL_EVAL_SEG_COM_MAX, SL_EVAL_SEG_COM_MAX, field, "m",
+                            err)) ||
+            (rc =
+                 plausible(sp->com[1], -SL_EVAL_SEG_COM_MAX, SL_EVAL_SEG_COM_MAX, field, "m", err)))
             return rc;
     }
     if ((it = cJSON_GetObjectItemCaseSensitive(obj, "mass"))) {
         snprintf(field, sizeof field, "%.70s.mass", where);
         if ((rc = get_number(&sp->mass, it, field, err)) ||
-            (rc = plausible(sp->mass, SL_EVAL_SEG_MASS_MIN, SL_EVAL_SEG_MASS_MAX, field, "kg", err)))
+            (rc =
+                 plausible(sp->mass, SL_EVAL_SEG_MASS_MIN, SL_EVAL_SEG_MASS_MAX, field, "kg", err)))
             return rc;
     }
     if ((it = cJSON_GetObjectItemCaseSensitive(obj, "inertia"))) {
@@ -575,7 +578,8 @@ int sl_evaljson_handle(const char *body, size_t len, int sweep, char **out_json)
         if (k)
             rc = sl_error_set(&err, SL_ERANGE, "points",
                               "the state gives no finite %s: check points, velocities and "
-                              "anthropometrics", k);
+                              "anthropometrics",
+                              k);
     }
     free(req);
     if (rc) {

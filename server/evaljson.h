@@ -46,18 +46,18 @@ char *sl_evaljson_pretty(const char *json);
 /* Plausible pre-impact states (server.md, "Evaluate"): a state outside these
  * is answered 422 (code unprocessable) naming the field, never evaluated
  * into nonsense. Points are lab coordinates of one runner. */
-#define SL_EVAL_COORD_MAX 100.0        /* m, |x| and |y| of every point */
-#define SL_EVAL_SPAN_MAX 2.0           /* m, distance between the two ends of a segment */
-#define SL_EVAL_SPEED_MAX 30.0         /* m/s, |v| of every point */
-#define SL_EVAL_BODY_MASS_MIN 10.0     /* kg */
-#define SL_EVAL_BODY_MASS_MAX 500.0    /* kg */
-#define SL_EVAL_SEG_LENGTH_MIN 0.01    /* m */
-#define SL_EVAL_SEG_LENGTH_MAX 2.0     /* m */
-#define SL_EVAL_SEG_COM_MAX 2.0        /* m, |component| of a segment's COM in its frame */
-#define SL_EVAL_SEG_MASS_MIN 0.001     /* kg */
-#define SL_EVAL_SEG_MASS_MAX 150.0     /* kg */
-#define SL_EVAL_SEG_INERTIA_MIN 1e-6   /* kg m^2 about the COM */
-#define SL_EVAL_SEG_INERTIA_MAX 20.0   /* kg m^2 */
+#define SL_EVAL_COORD_MAX 100.0      /* m, |x| and |y| of every point */
+#define SL_EVAL_SPAN_MAX 2.0         /* m, distance between the two ends of a segment */
+#define SL_EVAL_SPEED_MAX 30.0       /* m/s, |v| of every point */
+#define SL_EVAL_BODY_MASS_MIN 10.0   /* kg */
+#define SL_EVAL_BODY_MASS_MAX 500.0  /* kg */
+#define SL_EVAL_SEG_LENGTH_MIN 0.01  /* m */
+#define SL_EVAL_SEG_LENGTH_MAX 2.0   /* m */
+#define SL_EVAL_SEG_COM_MAX 2.0      /* m, |component| of a segment's COM in its frame */
+#define SL_EVAL_SEG_MASS_MIN 0.001   /* kg */
+#define SL_EVAL_SEG_MASS_MAX 150.0   /* kg */
+#define SL_EVAL_SEG_INERTIA_MIN 1e-6 /* kg m^2 about the COM */
+#define SL_EVAL_SEG_INERTIA_MAX 20.0 /* kg m^2 */
 
 /* The API's status and error code of a failure of the codec: 400 invalid,
  * 413 too_large (the body), 422 unprocessable (an implausible state, or one

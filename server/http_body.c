@@ -297,7 +297,8 @@ int sl_http_body_trial(const cJSON *obj, sl_db_trial *out, sl_error *err) {
         get_enum(obj, "condition", &out->condition, conditions, "overground or treadmill", err) ||
         sl_http_get_number(obj, "belt_speed", &out->belt_speed, 0, 30, 1, err) ||
         sl_http_get_string(obj, "footwear", &out->footwear, 200, 0, err) ||
-        get_enum_n(obj, "pattern", &out->pattern, patterns, "null (none), RFS, MFS or FFS", 1, err) ||
+        get_enum_n(obj, "pattern", &out->pattern, patterns, "null (none), RFS, MFS or FFS", 1,
+                   err) ||
         sl_http_get_string(obj, "notes", &out->notes, 10000, 0, err) ||
         get_enum(obj, "kind", &out->kind, kinds, "running or static", err))
         return SL_EINVAL;

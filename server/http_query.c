@@ -30,7 +30,8 @@ static void add_params(size_t route, const cJSON *list) {
 }
 
 int sl_http_query_init(void) {
-    cJSON *doc = cJSON_ParseWithLength((const char *)sl_http_openapi_json, sl_http_openapi_json_len);
+    cJSON *doc =
+        cJSON_ParseWithLength((const char *)sl_http_openapi_json, sl_http_openapi_json_len);
     const cJSON *paths = cJSON_GetObjectItemCaseSensitive(doc, "paths");
     if (!paths || sl_http_nroutes > MAX_ROUTES) {
         cJSON_Delete(doc);

@@ -75,12 +75,37 @@ static void check(double v) {
 
 static void test_edges(void **state) {
     (void)state;
-    static const double edge[] = {0.0, -0.0, 1.0, -1.0, 0.5, 1e-5, 9.99999999999e-6, 1e-4,
-                                  1e15, 999999999999999.9, 1e12, 999999999999.5,
-                                  999999999999.49994, 99999999999.5, 0.1, 0.2, 0.3,
-                                  -1305447.3238349999, 1305447.323835, 2.5e-5, 123456789012.5,
-                                  4503599627370495.5, 0x1p-1074, 0x1p-1022, 1.7976931348623157e308,
-                                  72.0, 9.81, 0.335, 0.14, 1e-300, 1e300};
+    static const double edge[] = {0.0,
+                                  -0.0,
+                                  1.0,
+                                  -1.0,
+                                  0.5,
+                                  1e-5,
+                                  9.99999999999e-6,
+                                  1e-4,
+                                  1e15,
+                                  999999999999999.9,
+                                  1e12,
+                                  999999999999.5,
+                                  999999999999.49994,
+                                  99999999999.5,
+                                  0.1,
+                                  0.2,
+                                  0.3,
+                                  -1305447.3238349999,
+                                  1305447.323835,
+                                  2.5e-5,
+                                  123456789012.5,
+                                  4503599627370495.5,
+                                  0x1p-1074,
+                                  0x1p-1022,
+                                  1.7976931348623157e308,
+                                  72.0,
+                                  9.81,
+                                  0.335,
+                                  0.14,
+                                  1e-300,
+                                  1e300};
     for (size_t i = 0; i < sizeof edge / sizeof edge[0]; i++) {
         check(edge[i]);
         check(-edge[i]);
@@ -115,8 +140,8 @@ static void test_random(void **state) {
         memcpy(&v, &b, sizeof v); /* any bit pattern */
         check(v);
         check(copysign(pow(10.0, unit() * 40.0 - 20.0), unit() - 0.5)); /* uniform decades */
-        check((unit() - 0.5) * 4e6);                                     /* lab coordinates */
-        check(round((unit() - 0.5) * 1e10) / 1e4);                       /* 4 decimals */
+        check((unit() - 0.5) * 4e6);                                    /* lab coordinates */
+        check(round((unit() - 0.5) * 1e10) / 1e4);                      /* 4 decimals */
     }
     assert_int_equal(failures, 0);
 }
