@@ -5,6 +5,8 @@
 // its body against the response schema (additionalProperties false: an
 // undocumented field fails). Requests to a path with a method it does not
 // have must get 405 with an Allow header naming exactly the path's methods.
+// Every JSON body the server accepted (2xx) must validate against the
+// operation's request schema.
 // Every operation must have been seen answering 2xx. Then the document is
 // linted with @redocly/cli (zero errors, zero warnings).
 // Usage: node validate.mjs OPENAPI.json RECORDS.json [--no-lint]
@@ -75,7 +77,14 @@ for (const r of records) {
   let resp = op.responses[String(r.status)], rp = `/paths/${esc(r.path)}/${m}/responses/${r.status}`;
   if (!resp) { fail(r, `status ${r.status} is not documented for ${key}`); continue; }
   if (resp.$ref) { rp = resp.$ref.slice(1); resp = rp.split('/').slice(1).reduce((o, k) => o[k.replace(/~1/g, '/').replace(/~0/g, '~')], doc); }
-  if (r.status >= 200 && r.status < 300) seen.add(key);
+  if (r.status >= 200 && r.status < 300) {
+    seen.add(key);
+    // a body the server took is one the document allows (a PATCH of one field, say)
+    if (r.request && op.requestBody && op.requestBody.content && op.requestBody.content['application/json']) {
+      const v = validator(`/paths/${esc(r.path)}/${m}/requestBody/content/application~1json/schema`);
+      if (!v(r.request)) fail(r, 'the request the server took: ' + ajv.errorsText(v.errors, { separator: '; ' }).slice(0, 800));
+    }
+  }
   let ctype = (r.headers['content-type'] || '').split(';')[0].trim();
   // the one answer not strikelab's: libmicrohttpd's 431 page comes without
   // Content-Type (documented as its HTML page)

@@ -149,6 +149,17 @@ def open_mode():
         if st == 201:
             rec(S, "GET", "/api/v1/trials/{id}/files/{file_id}", "/api/v1/trials/%d/files/%d" % (tid, up["file"]["id"]))
         rec(S, "GET", "/api/v1/trials/{id}/files/{file_id}", "/api/v1/trials/%d/files/999999" % tid)
+        # a force file alone: strikes without kinematics, every variant not computed ({Tc: null, reason})
+        forces = os.path.join(TMP, "force.csv")
+        r = subprocess.run([BIN, "synth", "--format", "csv-force", "--strikes", "4", "-o", forces], capture_output=True, timeout=60)
+        check(r.returncode == 0, r.stderr)
+        st, ft, _ = rec(S, "POST", "/api/v1/trials", body={"subject_id": sid, "condition": "overground"})
+        st, up2, _ = rec(S, "POST", "/api/v1/trials/{id}/files", "/api/v1/trials/%d/files?name=run_grf.csv" % ft["id"], open(forces, "rb").read(), ctype="application/octet-stream")
+        check(st == 201 and up2["strikes"] and up2["strikes"][0]["indicators"]["full"]["Tc"] is None, "force-only strikes: %s" % st)
+        rec(S, "GET", "/api/v1/strikes", "/api/v1/strikes?trial_id=%d" % ft["id"])
+        rec(S, "GET", "/api/v1/strikes/{id}", "/api/v1/strikes/%d" % up2["strikes"][0]["id"])
+        rec(S, "GET", "/api/v1/export/strikes.csv", "/api/v1/export/strikes.csv?trial_id=%d" % ft["id"])
+        rec(S, "DELETE", "/api/v1/trials/{id}", "/api/v1/trials/%d" % ft["id"])
         st, demo_trials, _ = rec(S, "GET", "/api/v1/trials", "/api/v1/trials?subject_id=%d" % demo)
         dt = demo_trials["items"][0]["id"]
         rec(S, "GET", "/api/v1/trials/{id}/forces", "/api/v1/trials/%d/forces" % dt)
