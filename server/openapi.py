@@ -197,6 +197,17 @@ R = {"BadRequest": err("bad input: a malformed or unknown field, query parameter
      "HeadersTooLarge": {"description": "the request's headers are larger than the server takes (16 KiB per connection): answered by libmicrohttpd before the request reaches strikelab, so the body is its short HTML page (sent without Content-Type), not a JSON error, and the connection is closed", "content": {"text/html": {"schema": {"type": "string"}}}},
      "Internal": err("a fault of the server (code internal); nothing was stored"),
      "Busy": dict(err("shutting down, no database connection free within 1 s, the analysis queue or the memory for bodies full (code busy); nothing was stored"), headers={"Retry-After": {"required": True, "schema": {"type": "integer"}, "description": "s"}})}
+def error_example(name, code, field, message):
+    R[name]["content"]["application/json"]["example"] = {"error": {"code": code, "message": message, "field": field}}
+error_example("BadRequest", "invalid", "patern", "unknown query parameter patern on /api/v1/strikes")
+error_example("Unauthorized", "unauthorized", "Authorization", "unknown API token")
+error_example("Forbidden", "csrf", "X-CSRF-Token", "send the session's CSRF token (from /api/v1/auth/me) in the X-CSRF-Token header")
+error_example("NotFound", "not_found", "id", "no trial 999999")
+error_example("TooLarge", "too_large", "body", "request body larger than 1048576 bytes")
+error_example("UnsupportedMediaType", "unsupported_media_type", "Content-Type", "send the body as application/json")
+error_example("Internal", "internal", "", "writing the audit log: disk I/O error")
+error_example("Busy", "busy", "", "the analysis queue is full: try again shortly")
+R["HeadersTooLarge"]["content"]["text/html"]["example"] = "<html><head><title>Request too big</title></head><body>Your HTTP header was too big for the memory constraints of this webserver.</body></html>"
 OPS = {"GET /api/v1/health": "getHealth", "GET /api/v1/openapi.json": "getOpenApi", "GET /api/v1/model": "getModel",
        "POST /api/v1/auth/login": "login", "POST /api/v1/auth/logout": "logout", "GET /api/v1/auth/me": "getMe",
        "GET /api/v1/tokens": "listTokens", "POST /api/v1/tokens": "createToken", "DELETE /api/v1/tokens/{id}": "deleteToken",
