@@ -123,6 +123,32 @@ def test_unknown_paths_and_methods():
     assert_error(st, doc, 404, "not_found", "path", "huge id")
     st, doc = S.json("DELETE", "/")
     assert_error(st, doc, 405, "method_not_allowed", None, "DELETE /")
+    check(h_allow("DELETE", "/") == "GET, HEAD", "Allow of /")
+    check(h_allow("PUT", "/api/v1/subjects") == "GET, HEAD, POST", "Allow of /subjects")
+    check(h_allow("POST", "/api/v1/strikes/1") == "GET, HEAD, PATCH", "Allow of /strikes/{id}")
+    check(h_allow("GET", "/api/v1/evaluate") == "POST", "Allow of /evaluate")
+
+
+def h_allow(method, path):
+    st, h, _ = S.request(method, path)
+    check(st == 405, "%s %s: %d" % (method, path, st))
+    return h.get("allow")
+
+
+def test_unknown_query_parameters():
+    """a query parameter the route does not take is an error naming it, like
+    an unknown field of a JSON body (a typo is not silently ignored)"""
+    for path, name in (("/api/v1/strikes?patern=RFS", "patern"), ("/api/v1/subjects?code=X", "code"),
+                       ("/api/v1/trials?limit=5&subject=1", "subject"), ("/api/v1/health?x=1", "x"),
+                       ("/api/v1/export/strikes.csv?formt=csv", "formt")):
+        st, doc = S.json("GET", path)
+        assert_error(st, doc, 400, "invalid", name, path)
+    st, doc = S.json("POST", "/api/v1/evaluate?model=full", {})
+    assert_error(st, doc, 400, "invalid", "model", "evaluate with a query")
+    S.json("GET", "/api/v1/strikes?pattern=RFS&limit=2", expect=200)
+    S.json("GET", "/api/v1/trials?subject_id=1&sort=id&order=asc", expect=200)
+    st, h, _ = S.request("GET", "/index.html?v=123")
+    check(st == 200, "the front end's files take any query: %d" % st)
 
 
 def test_subjects_crud():
@@ -365,7 +391,7 @@ def test_strikes_and_export():
     assert_error(st, doc, 400, "invalid", "body", "empty patch")
     st, h, body = S.request("GET", "/api/v1/export/strikes.csv?pattern=RFS")
     check(st == 200 and h["content-type"].startswith("text/csv"), (st, h))
-    check(body.startswith(b"strike_id,trial_id,subject,"), body[:100])
+    check(body.startswith(b"id,trial_id,subject_code,"), body[:100])
     st, doc = S.json("GET", "/api/v1/export/strikes.csv?foot=x")
     assert_error(st, doc, 400, "invalid", "foot", "csv bad filter")
 
@@ -453,6 +479,62 @@ def test_evaluate():
     check(st == 400 and "error" in doc and set(doc["error"]) >= {"code", "message", "field"}, doc)
     st, doc = S.json("POST", "/api/v1/evaluate", b"{", ctype="application/json")
     assert_error(st, doc, 400, None, None, "malformed evaluate")
+
+
+def test_unknown_values_are_null():
+    """one naming rule: an unknown or absent value is null, never \"\" (and
+    null is accepted where \"\" was)"""
+    st, subj = S.json("POST", "/api/v1/subjects", {"code": "NULLS-1"}, expect=201)
+    check(subj["sex"] is None and subj["mass"] is None and subj["birth_year"] is None, subj)
+    st, subj = S.json("PATCH", "/api/v1/subjects/%d" % subj["id"], {"sex": "f"}, expect=200)
+    check(subj["sex"] == "f", subj)
+    st, subj = S.json("PATCH", "/api/v1/subjects/%d" % subj["id"], {"sex": None}, expect=200)
+    check(subj["sex"] is None, subj)
+    st, t = S.json("POST", "/api/v1/trials", {"subject_id": subj["id"], "condition": "overground", "pattern": None}, expect=201)
+    check(t["pattern"] is None and t["reason"] is None and t["pipeline_version"] is None and t["belt_speed"] is None, t)
+    st, t = S.json("PATCH", "/api/v1/trials/%d" % t["id"], {"pattern": "FFS"}, expect=200)
+    check(t["pattern"] == "FFS", t)
+    st, t = S.json("PATCH", "/api/v1/trials/%d" % t["id"], {"pattern": ""}, expect=200)
+    check(t["pattern"] is None, t)
+    S.json("DELETE", "/api/v1/trials/%d" % t["id"], expect=204)
+    S.json("DELETE", "/api/v1/subjects/%d" % subj["id"], expect=204)
+
+
+def test_evaluate_refuses_implausible_states():
+    """states the model cannot evaluate are 422 naming the field, never a
+    200 with null or absurd numbers (server.md, Evaluate)"""
+    body = json.load(open(os.path.join(SOURCE, "docs", "examples", "rfs_state.json")))
+    def with_point(name, xy, key="points"):
+        b = json.loads(json.dumps(body))
+        b[key][name] = xy
+        return b
+    cases = [(with_point("hip", [-0.22, -1e308]), "points.hip"),
+             (with_point("hip", [-0.22, 1e6]), "points.hip"),
+             (with_point("hip", [-0.22, 50.0]), None),  # 50 m from the knees: a segment's span
+             (with_point("hip", [1e4, 1.0], "velocities"), "velocities.hip"),
+             (dict(body, body_mass=1e-300), "body_mass"),
+             (dict(body, body_mass=5000), "body_mass"),
+             (dict(body, anthropometrics={"thigh_l": {"mass": 1e-300}}), "anthropometrics.thigh_l.mass"),
+             (dict(body, anthropometrics={"trunk": {"inertia": 1e9}}), "anthropometrics.trunk.inertia")]
+    for b, field in cases:
+        for path in ("/api/v1/evaluate", "/api/v1/evaluate/sweep"):
+            st, doc = S.json("POST", path, b)
+            assert_error(st, doc, 422, "unprocessable", field, "%s %s" % (path, field))
+            check(doc["error"]["field"].startswith(("points.", "velocities.", "body_mass", "anthropometrics.")),
+                  doc)
+    st, doc = S.json("POST", "/api/v1/evaluate", body, expect=200)
+    def numbers(v, where=""):
+        if isinstance(v, dict):
+            for k, x in v.items():
+                numbers(x, where + "." + k)
+        elif isinstance(v, list):
+            for i, x in enumerate(v):
+                numbers(x, "%s[%d]" % (where, i))
+        else:
+            check(v is not None, "null at %s" % where)
+    numbers(doc)
+    st, doc = S.json("POST", "/api/v1/evaluate/sweep", dict(body, si={"step": 1e-9}))
+    assert_error(st, doc, 400, "invalid", "si.step", "too many sweep rows")
 
 
 def test_static_files():
@@ -546,7 +628,7 @@ def test_graceful_stop():
 if __name__ == "__main__":
     try:
         run([test_health_and_me, test_routes_match_openapi, test_unknown_paths_and_methods,
-             test_subjects_crud, test_bodies_malformed, test_oversized_upload_refused_early,
+             test_unknown_query_parameters, test_unknown_values_are_null, test_evaluate_refuses_implausible_states, test_subjects_crud, test_bodies_malformed, test_oversized_upload_refused_early,
              test_anthropometrics, test_trials_crud, test_upload_download, test_strikes_and_export,
              test_numbers_are_the_stored_values,
              test_analyses_errors, test_evaluate, test_static_files,
