@@ -2,6 +2,7 @@
  * thread pool and epoll, limits, the access handler that collects each
  * request (headers, capped body) in its connection context, routing, the
  * analysis workers (suspend / resume) and graceful shutdown on SIGTERM. */
+#define _GNU_SOURCE 1 /* POLLRDHUP: a peer that closed its side */
 #include <arpa/inet.h>
 #include <ctype.h>
 #include <errno.h>
@@ -14,6 +15,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <poll.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
 #include <time.h>
@@ -32,7 +34,8 @@
  * idle time only, so a client sending a header byte every 20 s would keep
  * a connection for ever (slowloris). */
 typedef struct conn_track {
-    int used, fd, in_request;
+    int used, fd;
+    int in_request; /* 0 between requests, 1 a request in progress, 2 its body arriving */
     double since; /* accepted, or its last request ended */
 } conn_track;
 
@@ -425,17 +428,31 @@ static void track_request(sl_http_server *srv, struct MHD_Connection *c, int in_
     pthread_mutex_unlock(&srv->tmu);
 }
 
-/* Shut down connections whose request head has not come in time (MHD then
- * sees the socket end and closes it). Under the mutex, so the socket is
- * still MHD's: it is closed only after on_connection(CLOSED). */
+/* Shut down connections whose request head has not come in time, and
+ * those whose client hung up while its body was still arriving (MHD then
+ * sees the socket end and closes it, and the request's staged parts are
+ * discarded). The second: libmicrohttpd 0.9.75 with epoll can miss the end
+ * of a connection that was suspended for a worker when the client closed
+ * it, and then notices only at the 30 s idle timeout (measured: 1 in 12
+ * dropped uploads); a body can never complete once its client has closed
+ * the socket. Under the mutex, so the socket is still MHD's: it is closed
+ * only after on_connection(CLOSED). */
 static void sweep_heads(sl_http_server *srv) {
     double now = now_s();
     pthread_mutex_lock(&srv->tmu);
     for (size_t i = 0; i < sizeof srv->tracks / sizeof srv->tracks[0]; i++) {
         conn_track *t = &srv->tracks[i];
-        if (t->used && !t->in_request && now - t->since > HEAD_DEADLINE_S) {
+        if (!t->used)
+            continue;
+        if (!t->in_request && now - t->since > HEAD_DEADLINE_S) {
             shutdown(t->fd, SHUT_RDWR);
             t->since = now + 3600; /* once */
+        } else if (t->in_request == 2) {
+            struct pollfd pf = {.fd = t->fd, .events = POLLRDHUP};
+            if (poll(&pf, 1, 0) == 1 && (pf.revents & (POLLRDHUP | POLLHUP | POLLERR))) {
+                shutdown(t->fd, SHUT_RDWR);
+                t->in_request = 1; /* once */
+            }
         }
     }
     pthread_mutex_unlock(&srv->tmu);
@@ -641,7 +658,9 @@ static sl_http_req *new_request(sl_http_server *srv, struct MHD_Connection *c, c
     r->url = url;
     r->t_start = now_s();
     sl_sha256_init(&r->sha);
-    track_request(srv, c, 1);
+    const char *clen = MHD_lookup_connection_value(c, MHD_HEADER_KIND, MHD_HTTP_HEADER_CONTENT_LENGTH);
+    const char *te = MHD_lookup_connection_value(c, MHD_HEADER_KIND, MHD_HTTP_HEADER_TRANSFER_ENCODING);
+    track_request(srv, c, te || (clen && strcmp(clen, "0")) ? 2 : 1);
     snprintf(r->method, sizeof r->method, "%s", method);
     const union MHD_ConnectionInfo *ci =
         MHD_get_connection_info(c, MHD_CONNECTION_INFO_CLIENT_ADDRESS);
@@ -909,6 +928,7 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const cha
         return MHD_YES;
     if (r->state == 2)
         return send_response(r);
+    track_request(srv, c, 1); /* the body is complete */
     if (r->too_large && !r->early) { /* a chunked body past its cap */
         sl_http_error(r, 413, "too_large", "body", "request body larger than %zu bytes", r->limit);
         r->early = 1;
