@@ -2,7 +2,7 @@
 # Target-based build. Configurations: Release (default), Debug, and Sanitize
 # (AddressSanitizer + UndefinedBehaviorSanitizer, used by the test command).
 cmake_minimum_required(VERSION 3.18)
-project(strikelab VERSION 0.1.0 LANGUAGES C)
+project(strikelab VERSION 0.2.0 LANGUAGES C)
 
 set(CMAKE_C_STANDARD 11)
 set(CMAKE_C_STANDARD_REQUIRED ON)
