@@ -287,6 +287,8 @@ int sl_http_analyse_trial(sl_db *db, int64_t trial_id, sl_error *err);
  * t[], fy[], fx[]} (N; fx empty if the progression axis is unknown).
  * SL_ENOTFOUND if the trial has no plate data. */
 int sl_http_trial_forces(sl_db *db, int64_t trial_id, cJSON **out, sl_error *err);
+/* The same series as CSV: t_s,fy_N,fx_N[,fy_BW] (fy_BW if the analysis knew the body mass). */
+int sl_http_trial_forces_csv(sl_db *db, int64_t trial_id, sl_http_text *out, sl_error *err);
 /* The same, with how many of the trial's edits could not be applied
  * (unmatched may be NULL). */
 int sl_http_analyse_trial_report(sl_db *db, int64_t trial_id, int *unmatched, sl_error *err);

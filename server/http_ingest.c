@@ -11,6 +11,7 @@
 
 #include "http.h"
 #include "jc_json.h"
+#include "numfmt.h"
 #include "strikelab/jc.h"
 #include "strikelab/pipeline.h"
 #include "strikelab/readers.h"
@@ -496,8 +497,32 @@ static int get_axes(void *ctx, const sl_db_processing *p) {
     return 0;
 }
 
-int sl_http_trial_forces(sl_db *db, int64_t trial_id, cJSON **out, sl_error *err) {
-    *out = NULL;
+/* the body mass the analysis used (its quality record's body_mass), 0 if unknown */
+static int get_mass(void *ctx, const sl_db_processing *p) {
+    double *m = ctx;
+    cJSON *j = cJSON_Parse(p->quality);
+    const cJSON *b = cJSON_GetObjectItemCaseSensitive(j, "body_mass");
+    if (cJSON_IsNumber(b) && isfinite(b->valuedouble) && b->valuedouble > 0)
+        *m = b->valuedouble;
+    cJSON_Delete(j);
+    return 0;
+}
+
+typedef struct {
+    size_t n;
+    double rate, body_mass;
+    int nplates, vertical;
+    double *t, *fy, *fx; /* fx NULL if the progression axis is unknown */
+} force_series;
+
+static void series_free(force_series *s) {
+    free(s->t);
+    free(s->fy);
+    free(s->fx);
+}
+
+static int load_series(sl_db *db, int64_t trial_id, force_series *s, sl_error *err) {
+    memset(s, 0, sizeof *s);
     trial_info ti;
     int ret = sl_db_trial_get(db, trial_id, get_info, &ti, err);
     if (ret != SL_OK)
@@ -515,48 +540,102 @@ int sl_http_trial_forces(sl_db *db, int64_t trial_id, cJSON **out, sl_error *err
                            (long long)trial_id);
     /* the axes the pipeline used, else the reader's vertical and no fx */
     axes ax = {c->n ? t->vertical_axis : 2, -1, 1};
-    if (ret == SL_OK)
+    if (ret == SL_OK) {
         (void)sl_db_trial_processing(db, trial_id, get_axes, &ax, NULL);
+        (void)sl_db_trial_processing(db, trial_id, get_mass, &s->body_mass, NULL);
+    }
     if (ret == SL_OK && (ax.vertical < 0 || ax.vertical > 2))
         ax.vertical = 2;
     if (ret == SL_OK) {
         size_t n = t->nforce;
-        double *tt = malloc(n * sizeof *tt), *fy = calloc(n, sizeof *fy),
-               *fx = ax.progression >= 0 ? calloc(n, sizeof *fx) : NULL;
-        if (!tt || !fy || (ax.progression >= 0 && !fx)) {
+        s->n = n;
+        s->rate = t->force_rate;
+        s->nplates = t->nplates;
+        s->vertical = ax.vertical;
+        s->t = malloc(n * sizeof *s->t);
+        s->fy = calloc(n, sizeof *s->fy);
+        s->fx = ax.progression >= 0 ? calloc(n, sizeof *s->fx) : NULL;
+        if (!s->t || !s->fy || (ax.progression >= 0 && !s->fx)) {
+            series_free(s);
             ret = sl_error_set(err, SL_ENOMEM, "", "out of memory");
         } else {
             for (size_t k = 0; k < n; k++) {
-                tt[k] = (double)k / t->force_rate;
+                s->t[k] = (double)k / t->force_rate;
                 for (int p = 0; p < t->nplates; p++) { /* the ground's force on the feet, summed */
                     const double *f = t->plates[p].force + 3 * k;
                     if (isfinite(f[ax.vertical]))
-                        fy[k] += f[ax.vertical];
-                    if (fx && isfinite(f[ax.progression]))
-                        fx[k] += ax.sign * f[ax.progression];
+                        s->fy[k] += f[ax.vertical];
+                    if (s->fx && isfinite(f[ax.progression]))
+                        s->fx[k] += ax.sign * f[ax.progression];
                 }
             }
-            cJSON *o = cJSON_CreateObject();
-            cJSON_AddNumberToObject(o, "trial_id", (double)trial_id);
-            cJSON_AddNumberToObject(o, "rate", t->force_rate);
-            cJSON_AddNumberToObject(o, "nplates", t->nplates);
-            cJSON_AddNumberToObject(o, "vertical_axis", ax.vertical);
-            cJSON *ta = cJSON_AddArrayToObject(o, "t"), *ya = cJSON_AddArrayToObject(o, "fy");
-            cJSON *xa = cJSON_AddArrayToObject(o, "fx");
-            for (size_t k = 0; k < n; k++) {
-                cJSON_AddItemToArray(ta, sl_http_number(tt[k]));
-                cJSON_AddItemToArray(ya, sl_http_number(fy[k]));
-                if (fx)
-                    cJSON_AddItemToArray(xa, sl_http_number(fx[k]));
-            }
-            *out = o;
         }
-        free(tt);
-        free(fy);
-        free(fx);
     }
     for (int i = 0; i < c->n; i++)
         sl_trial_free(&c->trial[i]);
     free(c);
     return ret;
+}
+
+int sl_http_trial_forces(sl_db *db, int64_t trial_id, cJSON **out, sl_error *err) {
+    *out = NULL;
+    force_series s;
+    int ret = load_series(db, trial_id, &s, err);
+    if (ret != SL_OK)
+        return ret;
+    cJSON *o = cJSON_CreateObject();
+    cJSON_AddNumberToObject(o, "trial_id", (double)trial_id);
+    cJSON_AddNumberToObject(o, "rate", s.rate);
+    cJSON_AddNumberToObject(o, "nplates", s.nplates);
+    cJSON_AddNumberToObject(o, "vertical_axis", s.vertical);
+    cJSON *ta = cJSON_AddArrayToObject(o, "t"), *ya = cJSON_AddArrayToObject(o, "fy");
+    cJSON *xa = cJSON_AddArrayToObject(o, "fx");
+    for (size_t k = 0; k < s.n; k++) {
+        cJSON_AddItemToArray(ta, sl_http_number(s.t[k]));
+        cJSON_AddItemToArray(ya, sl_http_number(s.fy[k]));
+        if (s.fx)
+            cJSON_AddItemToArray(xa, sl_http_number(s.fx[k]));
+    }
+    *out = o;
+    series_free(&s);
+    return SL_OK;
+}
+
+/* one CSV cell: the number with 12 significant digits, empty if unknown */
+static void csv_num(sl_http_text *b, double v, int comma) {
+    char t[SL_NUMFMT_BUF];
+    if (comma)
+        sl_http_text_put(b, ",", 1);
+    if (isfinite(v))
+        sl_http_text_put(b, t, sl_numfmt(t, v));
+}
+
+int sl_http_trial_forces_csv(sl_db *db, int64_t trial_id, sl_http_text *out, sl_error *err) {
+    memset(out, 0, sizeof *out);
+    force_series s;
+    int ret = load_series(db, trial_id, &s, err);
+    if (ret != SL_OK)
+        return ret;
+    /* fy_BW only when the analysis knew the body mass (weight = mass * g) */
+    const double bw = s.body_mass > 0 ? s.body_mass * SL_GRAVITY : 0;
+    static const char head[] = "t_s,fy_N,fx_N", head_bw[] = ",fy_BW";
+    sl_http_text_put(out, head, sizeof head - 1);
+    if (bw > 0)
+        sl_http_text_put(out, head_bw, sizeof head_bw - 1);
+    sl_http_text_put(out, "\n", 1);
+    for (size_t k = 0; k < s.n && !out->oom; k++) {
+        csv_num(out, s.t[k], 0);
+        csv_num(out, s.fy[k], 1);
+        csv_num(out, s.fx ? s.fx[k] : NAN, 1);
+        if (bw > 0)
+            csv_num(out, s.fy[k] / bw, 1);
+        sl_http_text_put(out, "\n", 1);
+    }
+    series_free(&s);
+    if (out->oom) {
+        free(out->buf);
+        memset(out, 0, sizeof *out);
+        return sl_error_set(err, SL_ENOMEM, "", "out of memory");
+    }
+    return SL_OK;
 }

@@ -204,6 +204,18 @@ int sl_http_trials_delete(sl_http_req *req) {
 int sl_http_trials_forces(sl_http_req *req) {
     cJSON *o = NULL;
     sl_error err;
+    const char *fmt = sl_http_query(req, "format");
+    if (fmt && strcmp(fmt, "csv") && strcmp(fmt, "json"))
+        return sl_http_error(req, 400, "invalid", "format", "format must be json or csv");
+    if (fmt && !strcmp(fmt, "csv")) {
+        sl_http_text b;
+        if (sl_http_trial_forces_csv(sl_http_db(req), req->id[0], &b, &err) != SL_OK)
+            return sl_http_fail(req, &err);
+        sl_http_take(req, 200, "text/csv; charset=utf-8", b.buf, b.len);
+        snprintf(req->resp.disposition, sizeof req->resp.disposition,
+                 "attachment; filename=\"trial-%lld-forces.csv\"", (long long)req->id[0]);
+        return 0;
+    }
     if (sl_http_trial_forces(sl_http_db(req), req->id[0], &o, &err) != SL_OK)
         return sl_http_fail(req, &err);
     return sl_http_json(req, 200, o);

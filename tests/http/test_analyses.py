@@ -51,6 +51,32 @@ def test_trial_record_and_forces():
     assert_error(st, d, 404, "not_found", "id", "forces of no trial")
 
 
+def test_forces_csv():
+    """GET /trials/{id}/forces?format=csv: the JSON series as CSV, with fy_BW
+    from the body mass the analysis used (quality.body_mass)."""
+    st, f = S.json("GET", "/api/v1/trials/3/forces", expect=200)
+    st, t = S.json("GET", "/api/v1/trials/3", expect=200)
+    mass = t["quality"]["body_mass"]
+    st, h, data = S.request("GET", "/api/v1/trials/3/forces?format=csv")
+    check(st == 200 and h.get("content-type", "").startswith("text/csv"), (st, h))
+    check("trial-3-forces.csv" in h.get("content-disposition", ""), h)
+    rows = list(csv.reader(io.StringIO(data.decode())))
+    check(rows[0] == ["t_s", "fy_N", "fx_N", "fy_BW"], rows[0])
+    body = rows[1:]
+    check(len(body) == len(f["t"]) == len(f["fy"]), (len(body), len(f["t"])))
+    bad = [r for r in body if len(r) != 4 or not all(math.isfinite(float(c)) for c in r)]
+    check(not bad, bad[:3])
+    for k in (0, len(body) // 2, len(body) - 1):
+        r = [float(c) for c in body[k]]
+        check(abs(r[0] - f["t"][k]) < 1e-9 and abs(r[1] - f["fy"][k]) <= 1e-9 * max(1, abs(r[1])), (r, k))
+        check(abs(r[2] - f["fx"][k]) <= 1e-9 * max(1, abs(r[2])), (r, k))
+        check(abs(r[3] - r[1] / (mass * 9.81)) < 1e-9, (r, mass))
+    st, d = S.json("GET", "/api/v1/trials/3/forces?format=xml")
+    assert_error(st, d, 400, "invalid", "format", "an unknown format")
+    st, d = S.json("GET", "/api/v1/trials/999999/forces?format=csv")
+    assert_error(st, d, 404, "not_found", "id", "CSV forces of no trial")
+
+
 def test_filters_sort_pages():
     all_ = strikes("&excluded=all")
     left = strikes("&foot=left")
@@ -456,7 +482,7 @@ def test_sigterm_finishes_requests_in_flight():
 
 if __name__ == "__main__":
     try:
-        run([test_demo_loaded, test_trial_record_and_forces, test_filters_sort_pages, test_exclude_and_relabel, test_export_csv,
+        run([test_demo_loaded, test_trial_record_and_forces, test_forces_csv, test_filters_sort_pages, test_exclude_and_relabel, test_export_csv,
              test_correlation_matches_independent_computation, test_groups_ttest,
              test_incomplete_strikes_left_out, test_per_subject_means_are_the_default_unit,
              test_more_than_two_groups_anova_kruskal, test_group_by_footwear_tags_condition,

@@ -163,6 +163,8 @@ def open_mode():
         st, demo_trials, _ = rec(S, "GET", "/api/v1/trials", "/api/v1/trials?subject_id=%d" % demo)
         dt = demo_trials["items"][0]["id"]
         rec(S, "GET", "/api/v1/trials/{id}/forces", "/api/v1/trials/%d/forces" % dt)
+        rec(S, "GET", "/api/v1/trials/{id}/forces", "/api/v1/trials/%d/forces?format=csv" % dt)
+        rec(S, "GET", "/api/v1/trials/{id}/forces", "/api/v1/trials/%d/forces?format=xml" % dt)
         rec(S, "POST", "/api/v1/trials/{id}/reanalyse", "/api/v1/trials/%d/reanalyse" % dt)
         rec(S, "POST", "/api/v1/trials/{id}/reanalyse", "/api/v1/trials/999999/reanalyse")
         rec(S, "POST", "/api/v1/reanalyse")
