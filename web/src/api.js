@@ -169,6 +169,8 @@ export const getFileText = (trialId, fileId) => request('GET', `/trials/${enc(tr
 // the force series of a trial, where the server offers it (not in every
 // server version: callers fall back to parsing the project's CSV file)
 export const getForces = (id) => request('GET', `/trials/${enc(id)}/forces`);
+// the same series as CSV (t_s, fy_N, fx_N, fy_BW)
+export const forcesCsvUrl = (id) => `${BASE}/trials/${enc(id)}/forces?format=csv`;
 
 /** Every strike matching the filter (pages of 1000). */
 export async function listStrikes(filter = {}) {

@@ -2,9 +2,9 @@
 // rows and columns shown. columns: [{key, label, num, fmt(v, row), csv(row),
 // cell(row) -> Node}]. rows: objects.
 import { h, fmt } from './dom.js';
-import { saveCsv, slug } from './export.js';
+import { saveCsv, slug, captionOf } from './export.js';
 
-export function dataTable({ title, columns, rows, name, rowAttrs, empty = 'No rows.', showTitle = true }) {
+export function dataTable({ title, columns, rows, name, rowAttrs, empty = 'No rows.', showTitle = true, filters }) {
   const fname = name || slug(title || 'table');
   const head = h('tr', columns.map((c) => h('th' + (c.num ? '.num' : ''), { scope: 'col' }, c.label ?? c.key)));
   const body = h('tbody');
@@ -23,7 +23,7 @@ export function dataTable({ title, columns, rows, name, rowAttrs, empty = 'No ro
   const csvCols = columns.filter((c) => c.csv !== false).map((c) => ({ key: c.key, label: c.csvLabel || c.label || c.key, csv: typeof c.csv === 'function' ? c.csv : undefined }));
   const el = h('div.tablewrap',
     h('div.tablecap', title && showTitle ? h('strong', title) : null,
-      h('span.exports', h('button.small', { type: 'button', dataset: { export: 'csv' }, 'aria-label': `Export ${title || 'table'} as CSV`, on: { click: () => saveCsv(csvCols, current, fname) } }, 'CSV'))),
+      h('span.exports', h('button.small', { type: 'button', dataset: { export: 'csv' }, 'aria-label': `Export ${title || 'table'} as CSV`, on: { click: () => saveCsv(csvCols, current, fname, captionOf({ title: title || fname, filters })) } }, 'CSV'))),
     h('div.tablebox', table));
   return { el, update: fill, rows: () => current };
 }

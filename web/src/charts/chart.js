@@ -3,18 +3,21 @@
 // (no layout shift while data loads), and re-rendering on width change.
 // render(width, height) returns an <svg> (usually from Observable Plot).
 import { h } from '../dom.js';
-import { saveSvg, savePng, slug } from '../export.js';
+import { saveSvg, savePng, slug, captionOf } from '../export.js';
 
 const XMLNS = 'http://www.w3.org/2000/svg';
 
-export function chart({ title, note = '', size = '', render, id, name }) {
+export function chart({ title, note = '', size = '', render, id, name, filters }) {
+  // filters: the text (or a function giving it) of what made the figure,
+  // written under the title of every export; default: the page's filter bar
+  const opts = { filters };
   const plot = h('div.plot', { role: 'img', 'aria-label': title });
   const noteEl = h('p.note', note);
   const svgOf = () => plot.querySelector('svg');
   const fname = name || slug(title);
   const btn = (label, fn) => h('button.small', {
     type: 'button', 'aria-label': `Export ${title} as ${label}`, dataset: { export: label.toLowerCase() },
-    on: { click: () => { const s = svgOf(); if (s) fn(s, fname); } },
+    on: { click: () => { const s = svgOf(); if (s) fn(s, fname, captionOf({ title, filters: opts.filters })); } },
   }, label);
   const el = h('figure.chart' + (size ? '.' + size : ''), { id, dataset: { chart: fname } },
     h('figcaption', h('span.title', title), h('span.exports', btn('SVG', saveSvg), btn('PNG', savePng))),
@@ -50,6 +53,7 @@ export function chart({ title, note = '', size = '', render, id, name }) {
       plot.replaceChildren(h('p.' + cls, text));
     },
     svg: svgOf,
+    setFilters(f) { opts.filters = f; },
   };
 }
 

@@ -5,6 +5,7 @@
 // leave incomplete strikes out unless the filter's checkbox says otherwise.
 import * as api from '../api.js';
 import { h } from '../dom.js';
+import { setPageFilters } from '../export.js';
 
 export const IND = {
   T: { label: 'T', unit: 'J', axis: 'T (J)' },
@@ -105,7 +106,24 @@ export function filterBar(onChange, { groupBy = true, model = false, incomplete 
     }
     return { filter: f, ...opts };
   }
-  function fire() { onChange(value()); }
+  // the filters as text, for the exports' captions (export.js)
+  function describe() {
+    const parts = [];
+    for (const [label, input] of fields) {
+      const els = input.name ? [input] : [...input.querySelectorAll('[name]')];
+      for (const el of els) {
+        if (!el.name || el.value === '') continue;
+        if (el.type === 'checkbox') { if (el.checked) parts.push(label); continue; }
+        const shown = el.tagName === 'SELECT' && el.selectedOptions[0] ? el.selectedOptions[0].textContent : el.value;
+        parts.push(`${label} ${shown}`);
+      }
+    }
+    if (!parts.some((p) => p.startsWith('subject '))) parts.unshift('subject all');
+    if (!form.querySelector('[name=include_incomplete]')?.checked && incomplete) parts.push('complete strikes only');
+    return parts.join('; ');
+  }
+  function fire() { setPageFilters(describe()); onChange(value()); }
+  setPageFilters(describe());
   form.addEventListener('change', fire);
   return { el: form, value };
 }

@@ -10,7 +10,7 @@ import * as api from '../api.js';
 import { h, fmt, toast } from '../dom.js';
 import { dataTable } from '../table.js';
 import { chart } from '../charts/chart.js';
-import { grfPlot } from '../charts/grf.js';
+import { grfPlot, grfOverview, brushable } from '../charts/grf.js';
 import { stickPlot } from '../charts/stick.js';
 import { VARIANTS, contactPoint } from '../model.js';
 
@@ -78,8 +78,11 @@ export async function render(main, params) {
   const trial = await api.getTrial(id);
   const strikes = await api.listStrikes({ trial_id: id, excluded: 'all', sort: 'onset', order: 'asc' });
   strikes.forEach((s, i) => { s.n = i + 1; });
-  // body weight: the one the pipeline used (strike.force.body_weight_n), else the subject's
-  let bw = (strikes.find((s) => s.force && s.force.body_weight_n > 0) || { force: {} }).force.body_weight_n || 0;
+  // body weight: the body mass the analysis used (the quality record's
+  // body_mass) times g, else a strike's body_weight_n, else the subject's
+  const qm = trial.quality && trial.quality.body_mass;
+  let bw = Number.isFinite(qm) && qm > 0 ? qm * 9.81 : 0;
+  if (!bw) bw = (strikes.find((s) => s.force && s.force.body_weight_n > 0) || { force: {} }).force.body_weight_n || 0;
   if (!bw) {
     try { bw = (await api.getAnthropometrics(trial.subject_id)).body_mass * 9.81; } catch { /* unknown */ }
   }
@@ -104,6 +107,7 @@ export async function render(main, params) {
       render(main, params);
     } catch (e) { toast(e.message); }
   } } }, 'Re-analyse'), h('a.button', { href: api.strikesCsvUrl({ trial_id: trial.id, excluded: 'all' }) }, 'Strikes CSV (server)'),
+  h('a.button#trial-forces-csv', { href: api.forcesCsvUrl(trial.id), download: `trial-${trial.id}-forces.csv`, title: 't_s, fy_N, fx_N and fy_BW (when the body mass is known), one row per force sample' }, 'Forces CSV'),
   h('button.danger#trial-delete', { type: 'button', on: { click: async () => {
     const nf = (trial.files || []).length;
     if (!confirm(`Delete trial ${trial.id} with its ${nf} file${nf === 1 ? '' : 's'} and ${strikes.length} strike${strikes.length === 1 ? '' : 's'} (and the edits made to them)? This cannot be undone.`)) return;
@@ -111,32 +115,110 @@ export async function render(main, params) {
   } } }, 'Delete trial')),
   await trialForm(trial, main, params));
 
-  // GRF
-  const grf = chart({ title: 'Ground reaction force', name: `trial-${trial.id}-grf` });
-  const grfZoom = chart({ title: 'Ground reaction force: one strike', name: `trial-${trial.id}-grf-strike` });
+  // GRF: the whole trial (zoom / brush on it or its overview strip) and one strike
+  let unit = bw > 0 ? 'BW' : 'N';
+  let win = null; // the visible window [t0, t1] s; null: the whole trial
+  const fmtT = (v) => (Number.isFinite(v) ? v.toFixed(2) : '–');
+  const what = `trial ${trial.id} · ${trial.subject_code || 'subject ' + trial.subject_id} · ${trial.condition}${trial.belt_speed ? ` ${trial.belt_speed} m/s` : ''}`;
+  const grf = chart({ title: 'Ground reaction force', name: `trial-${trial.id}-grf`,
+    filters: () => `${what}; window ${win ? `${fmtT(win[0])}–${fmtT(win[1])} s` : 'whole trial'}; force in ${unit}${unit === 'BW' ? ` (BW ${fmt(bw, 4)} N)` : ''}; strikes not excluded` });
+  const grfZoom = chart({ title: 'Ground reaction force: one strike', name: `trial-${trial.id}-grf-strike`,
+    filters: () => { const o = zoomSel.selectedOptions[0]; return `${what}; ${o ? o.textContent : 'no strike'}; force in ${unit}${unit === 'BW' ? ` (BW ${fmt(bw, 4)} N)` : ''}`; } });
   const zoomSel = h('select#grf-strike', { 'aria-label': 'Strike to zoom into' }, strikes.map((s) => h('option', { value: s.id }, `strike ${s.n} (${s.foot}, ${fmt(s.onset, 4)} s)`)));
-  main.append(h('div.grid2', info, grf.el), h('div.row', h('label', 'Zoom to ', zoomSel)), grfZoom.el);
+  const overview = h('div.grf-overview#grf-overview');
+  const winText = h('span.muted#grf-window', 'whole trial');
+  const btn = (id, label, title, fn) => h('button.small#' + id, { type: 'button', title, 'aria-label': title, on: { click: fn } }, label);
+  const unitBox = h('span.unit-toggle', { role: 'group', 'aria-label': 'force unit' },
+    ['BW', 'N'].map((u) => h('label', h('input#grf-unit-' + u.toLowerCase(), { type: 'radio', name: 'grf-unit', value: u, checked: unit === u, disabled: u === 'BW' && !(bw > 0),
+      on: { change: (e) => { if (e.target.checked) { unit = u; redrawAll(); } } } }), ' ' + u)));
+  let redrawAll = () => {};
+  let setWin = () => {};
+  const controls = h('div.row.grf-controls',
+    btn('grf-zoom-in', '+', 'zoom in (or the wheel on the plot)', () => zoomBy(0.5)),
+    btn('grf-zoom-out', '−', 'zoom out', () => zoomBy(2)),
+    btn('grf-left', '←', 'earlier', () => panBy(-0.5)),
+    btn('grf-right', '→', 'later', () => panBy(0.5)),
+    btn('grf-reset', 'Reset', 'the whole trial', () => setWin(null)),
+    winText, h('span.muted', 'drag on the plot or the strip below to choose a window'), h('span.unit-wrap', { style: 'margin-left:auto' }, 'force in ', unitBox));
+  grf.el.querySelector('.plot').before(controls);
+  grf.el.querySelector('.plot').after(overview);
+  main.append(info, grf.el, h('div.row', h('label', 'Zoom to ', zoomSel)), grfZoom.el);
   grf.message('loading forces…');
   grfZoom.message(' ');
   const { forces, source, said } = await loadForces(trial);
   let pendingOf = null;
   const marks = strikes.filter((s) => !s.excluded).map((s) => {
     const f = s.force || {};
-    const [lr_t0, lr_t1] = loadingWindow(forces, s, bw);
+    const [lr_t0, lr_t1] = bw > 0 ? loadingWindow(forces, s, bw) : [NaN, NaN];
     return { id: s.id, onset: s.onset, t_imp: Number.isFinite(f.t_imp) ? s.onset + f.t_imp : NaN, F_imp: f.F_imp ?? NaN, lr_t0, lr_t1, label: `${s.n} ${s.foot[0].toUpperCase()}`, stance: f.stance_time };
   });
-  if (forces && bw > 0) {
-    grf.update((w, ht) => grfPlot({ width: w, height: ht, forces, bodyWeight: bw, strikes: marks }),
-      `${marks.length} strikes; forces from ${source}; BW = ${fmt(bw, 4)} N; F_imp and t_imp from the server's strike records, loading-rate window recomputed on the series`);
+  const full = forces && forces.t.length > 1 ? [forces.t[0], forces.t[forces.t.length - 1]] : null;
+  const zoomBy = (k) => {
+    if (!full) return;
+    const [a, b] = win || full, c = (a + b) / 2;
+    setWin([c - ((b - a) * k) / 2, c + ((b - a) * k) / 2]);
+  };
+  const panBy = (k) => {
+    if (!full || !win) return;
+    const d = (win[1] - win[0]) * k;
+    setWin([win[0] + d, win[1] + d]);
+  };
+  if (forces && full) {
+    const minSpan = Math.min(0.05, full[1] - full[0]);
+    setWin = (w) => {
+      if (w) {
+        let [a, b] = w;
+        if (b - a < minSpan) { const c = (a + b) / 2; a = c - minSpan / 2; b = c + minSpan / 2; }
+        const span = Math.min(b - a, full[1] - full[0]);
+        a = Math.max(full[0], Math.min(a, full[1] - span));
+        b = a + span;
+        w = b - a >= (full[1] - full[0]) * 0.999 ? null : [a, b];
+      }
+      win = w;
+      drawWhole();
+    };
+    const pickStrike = (t, px) => {
+      const sv = grf.svg(), x = sv && sv.scale ? sv.scale('x') : null;
+      if (!x) return;
+      let best = null, bd = 7;
+      for (const m of marks) for (const v of [m.onset, m.t_imp]) {
+        if (!Number.isFinite(v)) continue;
+        const d = Math.abs(x.apply(v) - px);
+        if (d < bd) { bd = d; best = m; }
+      }
+      if (!best) return;
+      zoomSel.value = String(best.id);
+      zoomSel.dispatchEvent(new Event('change'));
+      grfZoom.el.scrollIntoView({ block: 'nearest' });
+    };
+    const drawWhole = () => {
+      const w = win || full;
+      winText.textContent = win ? `${fmtT(w[0])}–${fmtT(w[1])} s of ${fmtT(full[1])} s` : `whole trial, ${fmtT(full[1] - full[0])} s`;
+      grf.el.dataset.t0 = String(w[0]);
+      grf.el.dataset.t1 = String(w[1]);
+      grf.update((wd, ht) => {
+        const svg = grfPlot({ width: wd, height: ht, forces, bodyWeight: bw, unit, strikes: marks, domain: w });
+        brushable(svg, { onBrush: (a, b) => setWin([a, b]), onClick: pickStrike,
+          onWheel: (t, k) => { const [a, b] = win || full; setWin([t - (t - a) * k, t + (b - t) * k]); } });
+        svg.style.cursor = 'crosshair';
+        return svg;
+      }, `${marks.length} strikes; forces from ${source}; ${bw > 0 ? `BW = ${fmt(bw, 4)} N` : 'body mass unknown: newtons only'}; F_imp and t_imp from the server's strike records, loading-rate window recomputed on the series. Click an onset or an F_imp to show that strike below; the wheel zooms.`);
+      const ow = Math.floor(overview.clientWidth) || Math.floor(grf.el.clientWidth) || 600;
+      const osvg = grfOverview({ width: ow, forces, window: win });
+      brushable(osvg, { onBrush: (a, b) => setWin([a, b]), onClick: (t) => { const s = (win || full)[1] - (win || full)[0]; setWin(win ? [t - s / 2, t + s / 2] : null); } });
+      overview.replaceChildren(osvg);
+    };
+    drawWhole();
     const drawZoom = () => {
       const s = marks.find((m) => String(m.id) === zoomSel.value) || marks[0];
       if (!s) return grfZoom.message('no strike');
       const span = Number.isFinite(s.stance) ? s.stance : 0.3;
       const p = pendingOf ? pendingOf() : null;
       const end = Math.max(s.onset + span * 1.1, p && Number.isFinite(p.toe_off) ? p.toe_off + 0.02 : -Infinity);
-      grfZoom.update((w, ht) => grfPlot({ width: w, height: ht, forces, bodyWeight: bw, strikes: [s], domain: [Math.min(s.onset, p && Number.isFinite(p.onset) ? p.onset : Infinity) - 0.03, end], pending: p }),
+      grfZoom.update((w, ht) => grfPlot({ width: w, height: ht, forces, bodyWeight: bw, unit, strikes: [s], domain: [Math.min(s.onset, p && Number.isFinite(p.onset) ? p.onset : Infinity) - 0.03, end], pending: p }),
         'Click the plot to set the new onset or toe-off of this strike, or drag their red and purple lines (see "Correct the events" below).');
     };
+    redrawAll = () => { drawWhole(); drawZoom(); };
     zoomSel.addEventListener('change', () => { editor.select(); drawZoom(); });
     const editor = eventEditor({ trial, strikes, forces, main, params, redraw: () => drawZoom(), zoomSel, zoomEl: grfZoom.el });
     pendingOf = editor.pending;
@@ -144,9 +226,10 @@ export async function render(main, params) {
     editor.select();
     drawZoom();
   } else {
-    const why = said ? `${said}: no force series to draw` : !forces ? 'no force series: this server version does not serve GET /trials/{id}/forces, and the trial has no force CSV' : 'unknown body mass';
+    const why = said ? `${said}: no force series to draw` : 'no force series: this server version does not serve GET /trials/{id}/forces, and the trial has no force CSV';
     grf.message(why);
     grfZoom.message(why);
+    controls.hidden = true;
     // the events can still be corrected by typing them
     if (strikes.length || trial.files?.length) {
       const editor = eventEditor({ trial, strikes, forces: null, main, params, redraw: () => {}, zoomSel, zoomEl: null });
