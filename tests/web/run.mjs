@@ -312,8 +312,109 @@ await step('trial page', async () => {
   fs.writeFileSync(path.join(OUT, 'export-grf.png'), png);
   check('PNG export is a PNG', png.subarray(1, 4).toString() === 'PNG' && png.length > 5000, `${png.length} bytes`);
   const [csvDl] = await Promise.all([page.waitForEvent('download'), page.click(`[data-table="trial-${synthTrialId}-strikes"]`).then(() => page.click(`.tablewrap:has([data-table="trial-${synthTrialId}-strikes"]) button[data-export="csv"]`))]);
-  const csv = fs.readFileSync(await csvDl.path(), 'utf8').trim().split(/\r?\n/);
+  const csvAll = fs.readFileSync(await csvDl.path(), 'utf8').trim().split(/\r?\n/);
+  const lead = csvAll.filter((l) => /^# (title|filter): /.test(l));
+  const csv = csvAll.slice(lead.length);
   check('CSV export has a header and a row per strike', csv.length === strikes.length + 1 && csv[0].startsWith('#,id,foot'), csv[0]);
+  check('CSV export starts with its title and filter', lead.length === 2 && lead[0] === '# title: Strikes' && lead[1].startsWith(`# filter: trial ${synthTrialId} `), lead.join(' | '));
+});
+
+// the whole-trial GRF of a long trial: zoom / brush, labels thinned, N or BW,
+// strike markers clickable, exports with their caption
+async function grfView(id) {
+  return page.evaluate((name) => {
+    const fig = document.querySelector(`[data-chart="${name}"]`);
+    const svg = fig.querySelector('.plot svg');
+    const boxes = (sel) => [...svg.querySelectorAll(sel)].map((e) => e.getBoundingClientRect()).filter((r) => r.width > 0).sort((a, b) => a.left - b.left);
+    const overlaps = (bs) => bs.filter((b, i) => i > 0 && b.left < bs[i - 1].right + 1).length;
+    const ticks = boxes('[aria-label="x-axis tick label"] text'), labels = boxes('[aria-label="strike-label"]');
+    const ylab = svg.querySelector('[aria-label="y-axis label"]');
+    return { t0: +fig.dataset.t0, t1: +fig.dataset.t1, width: svg.getBoundingClientRect().width, ticks: ticks.length, tickOverlaps: overlaps(ticks),
+      labels: labels.length, labelOverlaps: overlaps(labels), onsets: svg.querySelectorAll('[aria-label="onset"]').length,
+      unit: svg.dataset.unit, ylabel: ylab ? ylab.textContent : '', window: document.querySelector('#grf-window').textContent };
+  }, `trial-${id}-grf`);
+}
+async function grfChecks(id, what) {
+  await open(`#/trial/${id}`, 'trial');
+  const name = `trial-${id}-grf`;
+  await page.waitForSelector(`[data-chart="${name}"] .plot svg`, { timeout: 20000 });
+  const readable = (v) => v.tickOverlaps === 0 && v.labelOverlaps === 0 && v.ticks >= 2 && v.ticks <= v.width / 45;
+  const full = await grfView(id);
+  check(`${what}: the whole trial is shown, time labels and strike labels do not overlap`, readable(full) && full.t1 - full.t0 > 5, `${full.t0}–${full.t1} s, ${full.ticks} time labels, ${full.labels} strike labels of ${full.onsets} onsets`);
+  // drag on the plot: 30 % to 45 % of its width
+  await page.locator(`[data-chart="${name}"]`).scrollIntoViewIfNeeded();
+  const box = await page.locator(`[data-chart="${name}"] .plot svg`).boundingBox();
+  const y = box.y + box.height / 2;
+  await page.mouse.move(box.x + box.width * 0.3, y);
+  await page.mouse.down();
+  await page.mouse.move(box.x + box.width * 0.45, y, { steps: 6 });
+  await page.mouse.up();
+  await page.waitForTimeout(200);
+  const z = await grfView(id);
+  const span = full.t1 - full.t0;
+  check(`${what}: a drag on the plot zooms to the chosen window`, z.t1 - z.t0 < 0.25 * span && z.t0 > full.t0 + 0.2 * span && z.t1 < full.t1 - 0.4 * span && /s of /.test(z.window), `${z.t0.toFixed(2)}–${z.t1.toFixed(2)} s (${z.window})`);
+  check(`${what}: zoomed, the labels are readable and every onset in view is labelled`, readable(z) && z.labels === z.onsets && z.onsets >= 1, `${z.ticks} time labels, ${z.labels} strike labels, ${z.onsets} onsets`);
+  await page.click('#grf-zoom-in');
+  const zi = await grfView(id);
+  check(`${what}: + halves the window`, close(zi.t1 - zi.t0, (z.t1 - z.t0) / 2, 0.02), `${(zi.t1 - zi.t0).toFixed(3)} s`);
+  await page.mouse.move(box.x + box.width / 2, y);
+  await page.mouse.wheel(0, 200);
+  await page.waitForTimeout(200);
+  const zw = await grfView(id);
+  check(`${what}: the wheel zooms out`, zw.t1 - zw.t0 > (zi.t1 - zi.t0) * 1.1, `${(zw.t1 - zw.t0).toFixed(3)} s`);
+  // a strike marker still selects its strike
+  await page.selectOption('#grf-strike', { index: 0 });
+  const dot = page.locator(`[data-chart="${name}"] .plot svg [aria-label="F_imp"]`).last();
+  const db = await dot.boundingBox();
+  await page.mouse.click(db.x + db.width / 2, db.y + db.height / 2);
+  await page.waitForTimeout(200);
+  const chosen = await page.$eval('#grf-strike', (s) => s.selectedOptions[0].textContent);
+  const ct = +/, ([\d.]+) s\)/.exec(chosen)[1];
+  check(`${what}: a click on an F_imp marker shows that strike below`, ct >= zw.t0 - 0.3 && ct <= zw.t1 && ct > full.t0 + 0.5, chosen);
+  // the overview strip
+  const ob = await page.locator('#grf-overview svg').boundingBox();
+  await page.mouse.move(ob.x + ob.width * 0.6, ob.y + ob.height / 2);
+  await page.mouse.down();
+  await page.mouse.move(ob.x + ob.width * 0.8, ob.y + ob.height / 2, { steps: 6 });
+  await page.mouse.up();
+  await page.waitForTimeout(200);
+  const zo = await grfView(id);
+  check(`${what}: a drag on the overview strip chooses the window`, zo.t0 > full.t0 + 0.5 * span && zo.t1 < full.t1 - 0.1 * span && readable(zo), `${zo.t0.toFixed(2)}–${zo.t1.toFixed(2)} s`);
+  // units
+  check(`${what}: the force axis is in BW by default`, zo.unit === 'BW' && zo.ylabel.includes('(BW)'), zo.ylabel);
+  await page.check('#grf-unit-n');
+  await page.waitForTimeout(200);
+  const zn = await grfView(id);
+  const maxTick = await page.$$eval(`[data-chart="${name}"] .plot svg [aria-label="y-axis tick label"] text`, (t) => Math.max(...t.map((x) => +x.textContent.replace(/[^\d.-]/g, ''))));
+  check(`${what}: the N/BW toggle puts the force axis in newtons`, zn.unit === 'N' && zn.ylabel.includes('(N)') && maxTick > 200 && close(zn.t0, zo.t0, 1e-9), `${zn.ylabel}, top tick ${maxTick}`);
+  await page.waitForTimeout(200);
+  await page.locator(`[data-chart="${name}"]`).screenshot({ path: path.join(OUT, `grf-zoomed-${id}.png`) });
+  const [dl] = await Promise.all([page.waitForEvent('download'), page.click(`[data-chart="${name}"] button[data-export="svg"]`)]);
+  const text = fs.readFileSync(await dl.path(), 'utf8');
+  fs.writeFileSync(path.join(OUT, `export-grf-zoomed-${id}.svg`), text);
+  const cap = [...text.matchAll(/<text class="export-caption"[^>]*>([^<]*)<\/text>/g)].map((m) => m[1]);
+  check(`${what}: the exported SVG carries the title and the filters`, cap.length === 2 && cap[0] === 'Ground reaction force' && cap[1].startsWith(`filter: trial ${id} `) && cap[1].includes(`window ${zn.t0.toFixed(2)}–${zn.t1.toFixed(2)} s`) && cap[1].includes('force in N'), cap.join(' | '));
+  await page.click('#grf-reset');
+  const r = await grfView(id);
+  check(`${what}: Reset shows the whole trial again`, close(r.t0, full.t0, 1e-9) && close(r.t1, full.t1, 1e-9) && readable(r), r.window);
+  const csv = await fetch(`${BASE}/api/v1/trials/${id}/forces?format=csv`);
+  const href = await page.getAttribute('#trial-forces-csv', 'href');
+  check(`${what}: the Forces CSV link serves the series as CSV`, csv.ok && (await csv.text()).startsWith('t_s,fy_N,fx_N') && href.endsWith(`/trials/${id}/forces?format=csv`), href);
+}
+
+await step('GRF zoom, units and captions', async () => {
+  const trials = (await api('GET', '/trials?limit=1000')).json.items;
+  const demo = trials.find((t) => t.condition === 'treadmill' && t.subject_code && t.subject_code.startsWith('DEMO'));
+  if (check('the demo treadmill trial is there', !!demo)) await grfChecks(demo.id, 'GRF of the 10 s demo treadmill trial');
+  const c3d = path.join(SHARED, 'data/real/fukuchi-bmc-ric/RBDS001runT35.c3d');
+  if (!fs.existsSync(c3d)) return skip('GRF of a 30 s real treadmill trial', `${c3d} is absent (no ../shared)`);
+  await open('#/upload', 'upload');
+  await page.selectOption('#up-subject', String(subjectId));
+  await page.setInputFiles('#up-files', [c3d]);
+  await page.click('#up-go');
+  await page.waitForSelector('#up-result li[data-trial]', { timeout: 180000 });
+  const id = await page.getAttribute('#up-result li[data-trial]', 'data-trial');
+  await grfChecks(id, 'GRF of the 30 s real treadmill trial');
 });
 
 // a second synthetic trial with front-foot strikes so the analyses have two groups
@@ -599,6 +700,7 @@ await step('curation', async () => {
     await page.selectOption('#grf-strike', String(s0.id));
     await page.waitForTimeout(300);
     await page.selectOption('#ev-mode', 'onset');
+    await page.locator(`[data-chart="trial-${curTrial}-grf-strike"] svg`).first().scrollIntoViewIfNeeded();
     const box = await page.locator(`[data-chart="trial-${curTrial}-grf-strike"] svg`).first().boundingBox();
     await page.mouse.click(box.x + box.width * 0.3, box.y + box.height * 0.5);
     await page.waitForTimeout(300);

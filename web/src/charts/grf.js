@@ -74,7 +74,7 @@ export function grfPlot({ width, height, forces, bodyWeight, unit = 'BW', strike
     Plot.line(fy, { stroke: '#0072B2', strokeWidth: 1.5, ariaLabel: () => 'Fy' }),
     Plot.line(fx, { stroke: '#D55E00', strokeWidth: 1.2, strokeDasharray: '5,3', ariaLabel: () => 'Fx' }),
     Plot.ruleX(onsets, { x: 'onset', stroke: '#000', strokeDasharray: '2,2', ariaLabel: () => 'onset', title: (s) => `onset ${s.onset.toFixed(4)} s${s.label ? ' (strike ' + s.label + ')' : ''}` }),
-    Plot.dot(imp, { x: 't_imp', y: yImp, r: 4.5, fill: '#000', symbol: 'diamond', ariaLabel: () => 'F_imp', title: (s) => `F_imp ${+yImp(s).toPrecision(4)} ${unitLabel} at ${s.t_imp.toFixed(4)} s` }),
+    Plot.dot(imp, { x: 't_imp', y: yImp, r: 4.5, fill: '#000', symbol: 'diamond', ariaLabel: () => 'F_imp', title: (s) => `F_imp ${yImp(s)} ${unitLabel} at ${s.t_imp} s` }),
     Plot.text(imp.length > 3 ? [] : imp,
       { x: 't_imp', y: yImp, text: (s) => `F_imp ${yImp(s).toFixed(inN ? 0 : 2)}`, dy: -12, fontSize: 10, ariaLabel: () => 'F_imp-label' }),
     Plot.text(labelled, { x: 'onset', frameAnchor: 'top', dy: 3, text: (s) => s.label || '', fontSize: 10, textAnchor: 'start', dx: 3, ariaLabel: () => 'strike-label' }),

@@ -8,6 +8,7 @@
 // every re-analysis); edit or delete the trial.
 import * as api from '../api.js';
 import { h, fmt, toast } from '../dom.js';
+import { setPageFilters } from '../export.js';
 import { dataTable } from '../table.js';
 import { chart } from '../charts/chart.js';
 import { grfPlot, grfOverview, brushable } from '../charts/grf.js';
@@ -120,6 +121,8 @@ export async function render(main, params) {
   let win = null; // the visible window [t0, t1] s; null: the whole trial
   const fmtT = (v) => (Number.isFinite(v) ? v.toFixed(2) : '–');
   const what = `trial ${trial.id} · ${trial.subject_code || 'subject ' + trial.subject_id} · ${trial.condition}${trial.belt_speed ? ` ${trial.belt_speed} m/s` : ''}`;
+  // the default caption of this page's exports (tables, stick figures)
+  setPageFilters(what);
   const grf = chart({ title: 'Ground reaction force', name: `trial-${trial.id}-grf`,
     filters: () => `${what}; window ${win ? `${fmtT(win[0])}–${fmtT(win[1])} s` : 'whole trial'}; force in ${unit}${unit === 'BW' ? ` (BW ${fmt(bw, 4)} N)` : ''}; strikes not excluded` });
   const grfZoom = chart({ title: 'Ground reaction force: one strike', name: `trial-${trial.id}-grf-strike`,
