@@ -44,6 +44,7 @@ export function svgText(svg, caption = null) {
       t.setAttribute('y', (i + 1) * CAPTION_LINE);
       t.setAttribute('font-size', size);
       t.setAttribute('font-weight', weight);
+      t.setAttribute('text-anchor', 'start');
       t.setAttribute('fill', '#000');
       t.textContent = text;
       clone.append(t);

@@ -65,7 +65,8 @@ export function grfPlot({ width, height, forces, bodyWeight, unit = 'BW', strike
   const yImp = (s) => (inN ? (bwKnown ? s.F_imp * bodyWeight : NaN) : s.F_imp);
   const imp = inView.filter((s) => inT(s.t_imp) && Number.isFinite(yImp(s)));
   const onsets = inView.filter((s) => inT(s.onset));
-  const labelled = thin(onsets, (s) => px(s.onset), 34);
+  // a label needs about 28 px right of its onset (the last one must fit in the frame)
+  const labelled = thin(onsets.filter((s) => px(s.onset) <= plotW - 28), (s) => px(s.onset), 34);
   const unitLabel = inN ? 'N' : 'BW';
   const marks = [
     Plot.rect(inView.filter((s) => Number.isFinite(s.lr_t0) && Number.isFinite(s.lr_t1) && s.lr_t0 <= t1 && s.lr_t1 >= t0),
