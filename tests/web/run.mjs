@@ -466,6 +466,21 @@ await step('strike-index page', async () => {
   const tr = row.find((r) => Math.abs(+r[0] - 0.15) < 1e-9 && r[1] === g0.key);
   check('SI table matches the API sweep (Tc mean at SI 0.15)', tr && close(+tr[3], g0.Tc_mean[i15], 1e-3), tr ? `${tr[3]} vs ${g0.Tc_mean[i15]}` : 'row missing');
   await shot('si');
+  // an export says what made it: the title and the filter bar's state
+  await page.selectOption('form.filters select[name="foot"]', 'left');
+  await page.waitForSelector('[data-chart="si-Tc"] svg', { timeout: 30000 });
+  await page.waitForTimeout(500);
+  const [siDl] = await Promise.all([page.waitForEvent('download'), page.click('[data-chart="si-Tc"] button[data-export="svg"]')]);
+  const siSvg = fs.readFileSync(await siDl.path(), 'utf8');
+  const siCap = [...siSvg.matchAll(/<text class="export-caption"[^>]*>([^<]*)<\/text>/g)].map((m) => m[1]);
+  const siTitle = await page.textContent('[data-chart="si-Tc"] figcaption .title');
+  check('SI export carries its title and the filters', siCap[0] === siTitle && /^filter: .*foot left.*model full/.test(siCap[1] || ''), siCap.join(' | '));
+  await page.evaluate(() => document.querySelectorAll('main details').forEach((d) => { d.open = true; }));
+  const [tDl] = await Promise.all([page.waitForEvent('download'), page.click('.tablewrap:has([data-table^="si-sweep"]) button[data-export="csv"]')]);
+  const tLines = fs.readFileSync(await tDl.path(), 'utf8').split(/\r?\n/);
+  check('SI table CSV starts with # title: and # filter:', tLines[0].startsWith('# title: Sweep data') && /^# filter: .*foot left/.test(tLines[1]), tLines.slice(0, 2).join(' | '));
+  await page.selectOption('form.filters select[name="foot"]', '');
+  await page.waitForTimeout(500);
   // strikes without the full model's indicators (the real trial's marker set
   // has no arms): no four empty charts, but a notice offering their variants
   const real = (await api('GET', '/strikes?tag=noarms&limit=1000')).json.items
