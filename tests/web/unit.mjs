@@ -7,7 +7,8 @@
 import { spawnSync } from 'node:child_process';
 import * as M from '../../web/src/model.js';
 import * as S from '../../web/src/stats.js';
-import { csvText } from '../../web/src/export.js';
+import { csvText, captionOf, setPageFilters } from '../../web/src/export.js';
+import { thin } from '../../web/src/charts/grf.js';
 import { fileStem, pairFiles } from '../../web/src/views/upload.js';
 
 // the model as the server gives it (GET /api/v1/model is `strikelab model`)
@@ -115,6 +116,14 @@ check('combined curve: RFS inside 0-0.33, FFS inside 0.68-1, nothing between', c
 // CSV
 const csv = csvText([{ key: 'a', label: 'name' }, { key: 'b', label: 'x (m)' }], [{ a: 'x,"y"', b: 1.5 }, { a: 'plain', b: NaN }]);
 check('CSV quotes commas and quotes, leaves non-finite numbers empty', csv === 'name,x (m)\r\n"x,""y""",1.5\r\nplain,\r\n', JSON.stringify(csv));
+const csvCap = csvText([{ key: 'a', label: 'name' }], [{ a: 1 }], { title: 'F_imp per group', filters: 'foot left;\nmodel full' });
+check('CSV with a caption: # title: and # filter: lines (one line each) before the header', csvCap === '# title: F_imp per group\r\n# filter: foot left; model full\r\nname\r\n1\r\n', JSON.stringify(csvCap));
+setPageFilters('foot right');
+const c1 = captionOf({ title: 'T' }), c2 = captionOf({ title: 'T', filters: () => 'trial 3' });
+setPageFilters('');
+check('captions: the figure\'s own filters, else the page\'s', c1.filters === 'foot right' && c2.filters === 'trial 3' && c2.title === 'T', JSON.stringify([c1, c2]));
+const kept = thin([0, 10, 20, 40, 45, 80], (x) => x, 34);
+check('GRF labels thinned to one per 34 px', JSON.stringify(kept) === '[0,40,80]', JSON.stringify(kept));
 
 // Upload pairing by name stem (issue 11)
 check('stems drop the extension and content suffixes', fileStem('Run_3_grf.mot') === 'run_3' && fileStem('Run_3.trc') === 'run_3' && fileStem('s1-forces.sto') === 's1' && fileStem('walk_markers.trc') === 'walk' && fileStem('Run_3_grf_forces.mot') === 'run_3');
