@@ -106,37 +106,34 @@ int sl_db_file_list(sl_db *db, int64_t trial_id, int with_data, sl_db_file_cb cb
     return each_row(db, st, with_data, cb, ctx, &n, err);
 }
 
-int sl_db_file_get(sl_db *db, int64_t trial_id, int64_t file_id, sl_db_file_cb cb, void *ctx,
-                   sl_error *err) {
-    static const char sql[] =
+/* One file of a trial, with or without its bytes. */
+static int file_one(sl_db *db, int64_t trial_id, int64_t file_id, int with_data, sl_db_file_cb cb,
+                    void *ctx, sl_error *err) {
+    static const char q_data[] =
         "SELECT id, trial_id, name, size, sha256, created, data FROM trial_files"
         " WHERE trial_id = ?1 AND id = ?2";
+    static const char q_meta[] = "SELECT id, trial_id, name, size, sha256, created FROM trial_files"
+                                 " WHERE trial_id = ?1 AND id = ?2";
     sqlite3_stmt *st;
-    SL_STMT_OR_RETURN(st, db, sql, err);
+    SL_STMT_OR_RETURN(st, db, with_data ? q_data : q_meta, err);
     int rc = sqlite3_bind_int64(st, 1, trial_id);
     SL_BIND(rc, sqlite3_bind_int64(st, 2, file_id));
     SL_BIND_CHECK(rc, st, db, err);
-    int n, ret = each_row(db, st, 1, cb, ctx, &n, err);
+    int n, ret = each_row(db, st, with_data, cb, ctx, &n, err);
     if (ret == SL_OK && n == 0)
         return sl_error_set(err, SL_ENOTFOUND, "file_id", "trial %lld has no file %lld",
                             (long long)trial_id, (long long)file_id);
     return ret;
 }
 
+int sl_db_file_get(sl_db *db, int64_t trial_id, int64_t file_id, sl_db_file_cb cb, void *ctx,
+                   sl_error *err) {
+    return file_one(db, trial_id, file_id, 1, cb, ctx, err);
+}
+
 int sl_db_file_meta(sl_db *db, int64_t trial_id, int64_t file_id, sl_db_file_cb cb, void *ctx,
                     sl_error *err) {
-    static const char sql[] = "SELECT id, trial_id, name, size, sha256, created FROM trial_files"
-                              " WHERE trial_id = ?1 AND id = ?2";
-    sqlite3_stmt *st;
-    SL_STMT_OR_RETURN(st, db, sql, err);
-    int rc = sqlite3_bind_int64(st, 1, trial_id);
-    SL_BIND(rc, sqlite3_bind_int64(st, 2, file_id));
-    SL_BIND_CHECK(rc, st, db, err);
-    int n, ret = each_row(db, st, 0, cb, ctx, &n, err);
-    if (ret == SL_OK && n == 0)
-        return sl_error_set(err, SL_ENOTFOUND, "file_id", "trial %lld has no file %lld",
-                            (long long)trial_id, (long long)file_id);
-    return ret;
+    return file_one(db, trial_id, file_id, 0, cb, ctx, err);
 }
 
 /* One short read transaction: the row must still be the file whose SHA-256

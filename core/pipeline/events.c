@@ -9,40 +9,6 @@
 
 #include "events.h"
 
-/* The k-th smallest of x[0..n-1] (0-based), reordering x (Hoare's
- * selection, median-of-three pivot, iterative: no allocation). */
-static double select_kth(double *x, size_t n, size_t k) {
-    size_t lo = 0, hi = n - 1;
-    while (hi > lo) {
-        size_t mid = lo + (hi - lo) / 2;
-        double a = x[lo], b = x[mid], c = x[hi];
-        double piv = (a < b) ? ((b < c) ? b : (a < c ? c : a)) : ((a < c) ? a : (b < c ? c : b));
-        size_t i = lo, j = hi;
-        while (i <= j) {
-            while (x[i] < piv)
-                i++;
-            while (x[j] > piv)
-                j--;
-            if (i <= j) {
-                double t = x[i];
-                x[i] = x[j];
-                x[j] = t;
-                i++;
-                if (j == 0)
-                    break;
-                j--;
-            }
-        }
-        if (k <= j)
-            hi = j;
-        else if (k >= i)
-            lo = i;
-        else
-            return x[k];
-    }
-    return x[k];
-}
-
 int sl_plate_baseline(double *baseline, int *ok, const double *fy, size_t stride, size_t n,
                       double threshold_n, double max_baseline_n, double *work, sl_error *err) {
     if (!baseline || !ok || !fy || !work || n == 0 || stride == 0 || !(threshold_n > 0) ||
@@ -62,7 +28,8 @@ int sl_plate_baseline(double *baseline, int *ok, const double *fy, size_t stride
         return SL_OK;
     /* step 1: a low percentile, the unloaded level as long as the plate is
      * unloaded for more than that share of the trial */
-    double low = select_kth(work, m, (size_t)floor(SL_EV_BASELINE_PERCENTILE * (double)(m - 1)));
+    size_t k = (size_t)floor(SL_EV_BASELINE_PERCENTILE * (double)(m - 1));
+    double low = sl_pipe_select_kth(work, m, k);
     /* step 2: the median of the samples near that level (within the onset
      * threshold): the unloaded samples */
     size_t u = 0;
@@ -73,7 +40,7 @@ int sl_plate_baseline(double *baseline, int *ok, const double *fy, size_t stride
     }
     if (u < need)
         return SL_OK;
-    double med = select_kth(work, u, u / 2);
+    double med = sl_pipe_select_kth(work, u, u / 2);
     if (u % 2 == 0) {
         /* the lower middle: the largest of work[0..u/2-1] after selection */
         double lower = work[0];

@@ -70,6 +70,10 @@ int sl_pipe_sha256_accelerated(void);
 
 /* Quantile q (0..1, linear between order statistics) of v[0..n-1], n > 0;
  * reorders v. Linear time on average (runner_model.c). */
+/* The k-th smallest of v[0..n-1] (0-based), reordering v (Hoare's
+ * selection, iterative, no allocation); the one selection of the pipeline
+ * (plate baselines, quantiles of lengths and velocities). */
+double sl_pipe_select_kth(double *v, size_t n, size_t k);
 double sl_pipe_quantile(double *v, size_t n, double q);
 
 /* The runner stage (runner_stage.c, docs/pipeline.md): the body mass and

@@ -57,7 +57,7 @@ static const double deleva_forearm_mm[2] = {268.9, 264.3};
  * in place, smaller ones before and larger ones after (Hoare's selection:
  * linear on average, where a full sort of every segment's frames was the
  * trial's largest cost) */
-static double select_kth(double *v, size_t n, size_t k) {
+double sl_pipe_select_kth(double *v, size_t n, size_t k) {
     size_t lo = 0, hi = n - 1;
     while (lo < hi) {
         double pivot = v[lo + (hi - lo) / 2];
@@ -90,7 +90,7 @@ static double select_kth(double *v, size_t n, size_t k) {
 double sl_pipe_quantile(double *v, size_t n, double q) {
     double pos = q * (double)(n - 1);
     size_t i = (size_t)floor(pos);
-    double a = select_kth(v, n, i);
+    double a = sl_pipe_select_kth(v, n, i);
     if (i + 1 >= n || pos == (double)i)
         return a;
     /* the next order statistic is the smallest of the upper part */
