@@ -38,9 +38,6 @@ static const double *xyz(const sl_trial *t, size_t f, int idx) {
     return t->xyz + (f * (size_t)t->npoints + (size_t)idx) * 3;
 }
 
-static int finite3(const double *x) {
-    return isfinite(x[0]) && isfinite(x[1]) && isfinite(x[2]);
-}
 
 /* indices of labels[from..to-1] in t; the absent ones noted. Returns the
  * number found. */
@@ -90,14 +87,14 @@ static void regression(double *P, const sl_map_point *mp, const sl_trial *t, int
         double *o = at(P, f, p);
         o[0] = o[1] = o[2] = NAN;
         const double *a = xyz(t, f, idx[0]), *b = xyz(t, f, idx[1]);
-        if (!finite3(a) || !finite3(b))
+        if (!sl_v3_finite(a) || !sl_v3_finite(b))
             continue;
         if (mp->kind == SL_MAP_HIP_HARRINGTON) {
             double post[3] = {0, 0, 0};
             int np = mp->nlabels - 2, good = 1;
             for (int i = 0; i < np; i++) {
                 const double *x = xyz(t, f, idx[2 + i]);
-                good &= finite3(x);
+                good &= sl_v3_finite(x);
                 for (int k = 0; k < 3; k++)
                     post[k] += x[k] / np;
             }
@@ -108,7 +105,7 @@ static void regression(double *P, const sl_map_point *mp, const sl_trial *t, int
              * the lab vertical */
             const double *hip = at(P, f, SL_P_HIP);
             double down[3] = {0, 0, 0};
-            if (finite3(hip)) {
+            if (sl_v3_finite(hip)) {
                 for (int k = 0; k < 3; k++)
                     down[k] = hip[k] - 0.5 * (a[k] + b[k]);
             } else {
@@ -136,7 +133,7 @@ static void lateral_offset(double *P, const sl_map_point *mp, const sl_trial *t,
         double u[3] = {r[0] - l[0], r[1] - l[1], r[2] - l[2]};
         double d = sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
         o[0] = o[1] = o[2] = NAN;
-        if (finite3(l) && finite3(r) && d > 1e-6)
+        if (sl_v3_finite(l) && sl_v3_finite(r) && d > 1e-6)
             for (int k = 0; k < 3; k++)
                 o[k] = l[k] + mp->offset_m * u[k] / d;
     }
@@ -260,9 +257,9 @@ static void functional(double *P, const sl_map_point *mp, const sl_trial *t, int
     for (size_t f = 0; f < t->nframes && fref == t->nframes; f++) {
         int all = 1;
         for (int i = 0; i < na; i++)
-            all &= ia[i] < 0 || finite3(xyz(t, f, ia[i]));
+            all &= ia[i] < 0 || sl_v3_finite(xyz(t, f, ia[i]));
         for (int i = 0; i < nb; i++)
-            all &= ib[i] < 0 || finite3(xyz(t, f, ib[i]));
+            all &= ib[i] < 0 || sl_v3_finite(xyz(t, f, ib[i]));
         if (all)
             fref = f;
     }
@@ -355,7 +352,7 @@ static void estimated(double *P, const sl_trial *t, const sl_model *m, int p, in
         double *o = at(P, f, p);
         const double *a = at(P, f, base), *b = at(P, f, from);
         o[0] = o[1] = o[2] = NAN;
-        if (finite3(a) && finite3(b) && !sl_jc_estimate_along(a, b, len, o))
+        if (sl_v3_finite(a) && sl_v3_finite(b) && !sl_jc_estimate_along(a, b, len, o))
             any = 1;
         else
             o[0] = o[1] = o[2] = NAN;
@@ -454,7 +451,7 @@ int sl_pipe_jc_apply(double *P, const sl_marker_map *map, const sl_trial *t, con
         const sl_map_point *mp = &map->point[p];
         int any = 0;
         for (size_t f = 0; f < t->nframes && !any; f++)
-            any = finite3(at(P, f, p));
+            any = sl_v3_finite(at(P, f, p));
         rep->method[p] = status[p] == SL_PT_UNMAPPED || !any ? SL_JC_MISSING
                                                              : method_of(mp->kind, mp->nlabels);
         if (rep->method[p] == SL_JC_ESTIMATED)

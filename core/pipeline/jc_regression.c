@@ -6,6 +6,7 @@
  * hand: a segment of the model's length continuing its parent's line. */
 #include <math.h>
 
+#include "pipeline_internal.h"
 #include "strikelab/jc.h"
 
 /* Harrington et al. 2007, HJC in the pelvis frame (mm, PD / PW in mm) */
@@ -16,16 +17,6 @@
 /* Rab et al. 2002: glenohumeral centre below the acromion marker */
 #define SL_RAB_FRACTION 0.17
 
-static double dot3(const double *a, const double *b) {
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-static int unit3(double *a) {
-    double n = sqrt(dot3(a, a));
-    if (!(n > 1e-9))
-        return -1;
-    a[0] /= n, a[1] /= n, a[2] /= n;
-    return 0;
-}
 
 int sl_jc_hip_harrington(const double lasi[3], const double rasi[3], const double post[3],
                          int vaxis, double out[3]) {
@@ -35,14 +26,14 @@ int sl_jc_hip_harrington(const double lasi[3], const double rasi[3], const doubl
         y[i] = lasi[i] - rasi[i];
         x[i] = mid[i] - post[i];
     }
-    double pw = sqrt(dot3(y, y));
-    double pd = sqrt(dot3(x, x));
-    if (unit3(y) || pw < 0.05 || pw > 0.6 || pd < 0.03 || pd > 0.4 || vaxis < 0 || vaxis > 2)
+    double pw = sqrt(sl_v3_dot(y, y));
+    double pd = sqrt(sl_v3_dot(x, x));
+    if (sl_v3_unit(y) || pw < 0.05 || pw > 0.6 || pd < 0.03 || pd > 0.4 || vaxis < 0 || vaxis > 2)
         return -1;
-    double k = dot3(x, y);
+    double k = sl_v3_dot(x, y);
     for (int i = 0; i < 3; i++)
         x[i] -= k * y[i];
-    if (unit3(x))
+    if (sl_v3_unit(x))
         return -1;
     z[0] = x[1] * y[2] - x[2] * y[1];
     z[1] = x[2] * y[0] - x[0] * y[2];
@@ -63,8 +54,8 @@ int sl_jc_shoulder_rab(const double lacr[3], const double racr[3], const double 
     double w[3], d[3] = {down[0], down[1], down[2]};
     for (int i = 0; i < 3; i++)
         w[i] = lacr[i] - racr[i];
-    double width = sqrt(dot3(w, w));
-    if (!(width > 0.1 && width < 0.7) || unit3(d))
+    double width = sqrt(sl_v3_dot(w, w));
+    if (!(width > 0.1 && width < 0.7) || sl_v3_unit(d))
         return -1;
     for (int i = 0; i < 3; i++)
         out[i] = 0.5 * (lacr[i] + racr[i]) + SL_RAB_FRACTION * width * d[i];
@@ -74,7 +65,7 @@ int sl_jc_shoulder_rab(const double lacr[3], const double racr[3], const double 
 int sl_jc_estimate_along(const double base[3], const double from[3], double length,
                          double out[3]) {
     double u[3] = {from[0] - base[0], from[1] - base[1], from[2] - base[2]};
-    if (unit3(u) || !(length > 0))
+    if (sl_v3_unit(u) || !(length > 0))
         return -1;
     for (int i = 0; i < 3; i++)
         out[i] = from[i] + length * u[i];

@@ -12,6 +12,7 @@
 #include <math.h>
 #include <string.h>
 
+#include "pipeline_internal.h"
 #include "strikelab/jc.h"
 
 /* Jacobi sweeps at most; off-diagonal entries whose squares sum to less
@@ -48,9 +49,6 @@ void sl_jc_pose_apply(const double R[9], const double t[3], const double x[3], d
     memcpy(out, y, sizeof y);
 }
 
-static int finite3(const double *x) {
-    return isfinite(x[0]) && isfinite(x[1]) && isfinite(x[2]);
-}
 
 /* middle eigenvalue of a symmetric 3x3 matrix, closed form (the
  * trigonometric solution of the characteristic cubic) */
@@ -263,7 +261,7 @@ int sl_jc_rigid_fit(const double *ref, const double *cur, int n, double R[9], do
     double ca[3] = {0, 0, 0}, cb[3] = {0, 0, 0};
     int m = 0;
     for (int i = 0; i < n; i++)
-        if (finite3(ref + 3 * i) && finite3(cur + 3 * i)) {
+        if (sl_v3_finite(ref + 3 * i) && sl_v3_finite(cur + 3 * i)) {
             for (int k = 0; k < 3; k++)
                 ca[k] += ref[3 * i + k], cb[k] += cur[3 * i + k];
             m++;
@@ -278,7 +276,7 @@ int sl_jc_rigid_fit(const double *ref, const double *cur, int n, double R[9], do
      * test collinearity */
     double H[9] = {0}, S[9] = {0};
     for (int i = 0; i < n; i++) {
-        if (!(finite3(ref + 3 * i) && finite3(cur + 3 * i)))
+        if (!(sl_v3_finite(ref + 3 * i) && sl_v3_finite(cur + 3 * i)))
             continue;
         double a[3], b[3];
         for (int k = 0; k < 3; k++)
@@ -299,7 +297,7 @@ int sl_jc_rigid_fit(const double *ref, const double *cur, int n, double R[9], do
      * eigenvalue */
     double e0 = 0;
     for (int i = 0; i < n; i++) {
-        if (!(finite3(ref + 3 * i) && finite3(cur + 3 * i)))
+        if (!(sl_v3_finite(ref + 3 * i) && sl_v3_finite(cur + 3 * i)))
             continue;
         for (int k = 0; k < 3; k++) {
             double a = ref[3 * i + k] - ca[k], b = cur[3 * i + k] - cb[k];
@@ -312,7 +310,7 @@ int sl_jc_rigid_fit(const double *ref, const double *cur, int n, double R[9], do
     if (rms) {
         double ss = 0;
         for (int i = 0; i < n; i++) {
-            if (!(finite3(ref + 3 * i) && finite3(cur + 3 * i)))
+            if (!(sl_v3_finite(ref + 3 * i) && sl_v3_finite(cur + 3 * i)))
                 continue;
             double y[3];
             sl_jc_pose_apply(R, t, ref + 3 * i, y);

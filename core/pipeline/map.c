@@ -197,19 +197,6 @@ void sl_map_auto(sl_marker_map *map, const sl_trial *trial) {
         snprintf(map->name, sizeof map->name, "plug-in-gait*");
 }
 
-static void sub3(const double *a, const double *b, double *o) {
-    o[0] = a[0] - b[0], o[1] = a[1] - b[1], o[2] = a[2] - b[2];
-}
-static double dot3(const double *a, const double *b) {
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-static int unit3(double *a) {
-    double n = sqrt(dot3(a, a));
-    if (!(n > 1e-9))
-        return -1;
-    a[0] /= n, a[1] /= n, a[2] /= n;
-    return 0;
-}
 
 /* Mid-hip joint centre by Bell et al. 1990 (as tabulated by Harrington et
  * al. 2007): each HJC at (-0.19 PW anterior, -0.30 PW vertical, +-0.36 PW
@@ -220,15 +207,15 @@ static int bell_hip(const double *lasi, const double *rasi, const double *post, 
     double mid[3], y[3], x[3], z[3];
     for (int i = 0; i < 3; i++)
         mid[i] = 0.5 * (lasi[i] + rasi[i]);
-    sub3(lasi, rasi, y);
-    double pw = sqrt(dot3(y, y));
-    if (unit3(y) || pw < 0.05 || pw > 0.6)
+    sl_v3_sub(lasi, rasi, y);
+    double pw = sqrt(sl_v3_dot(y, y));
+    if (sl_v3_unit(y) || pw < 0.05 || pw > 0.6)
         return -1;
-    sub3(mid, post, x);
-    double k = dot3(x, y);
+    sl_v3_sub(mid, post, x);
+    double k = sl_v3_dot(x, y);
     for (int i = 0; i < 3; i++)
         x[i] -= k * y[i];
-    if (unit3(x))
+    if (sl_v3_unit(x))
         return -1;
     z[0] = x[1] * y[2] - x[2] * y[1];
     z[1] = x[2] * y[0] - x[0] * y[2];

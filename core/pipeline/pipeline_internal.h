@@ -6,6 +6,26 @@
 #include <stddef.h>
 
 #include "strikelab/pipeline.h"
+#include <math.h>
+
+/* Small 3-vectors of the joint-centre code (map.c, jc*.c): one copy. */
+static inline double sl_v3_dot(const double *a, const double *b) {
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+static inline void sl_v3_sub(const double *a, const double *b, double *o) {
+    o[0] = a[0] - b[0], o[1] = a[1] - b[1], o[2] = a[2] - b[2];
+}
+/* a scaled to length 1; -1 (a unchanged) if it is about 0 */
+static inline int sl_v3_unit(double *a) {
+    double n = sqrt(sl_v3_dot(a, a));
+    if (!(n > 1e-9))
+        return -1;
+    a[0] /= n, a[1] /= n, a[2] /= n;
+    return 0;
+}
+static inline int sl_v3_finite(const double *x) {
+    return isfinite(x[0]) && isfinite(x[1]) && isfinite(x[2]);
+}
 #include "strikelab/runner.h"
 
 /* Index of a trial label equal to want (case-insensitive, after any
