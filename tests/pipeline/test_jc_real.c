@@ -17,6 +17,8 @@
 
 #include <cmocka.h>
 
+#include "real_files.h"
+
 #include "strikelab/jc.h"
 #include "strikelab/pipeline.h"
 #include "strikelab/readers.h"
@@ -34,38 +36,8 @@ static int shared_present(void) {
     return 1;
 }
 
-/* read rel (under data/real) into t, merged into t if t already has data */
 static int load(sl_trial *t, const char *rel) {
-    char path[512];
-    snprintf(path, sizeof path, "%s/data/real/%s", SL_SHARED_DIR, rel);
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return -1;
-    fseek(f, 0, SEEK_END);
-    long len = ftell(f);
-    rewind(f);
-    uint8_t *b = malloc((size_t)len);
-    size_t got = b ? fread(b, 1, (size_t)len, f) : 0;
-    fclose(f);
-    if (got != (size_t)len) {
-        free(b);
-        return -1;
-    }
-    sl_error e;
-    sl_trial tmp;
-    sl_trial_init(&tmp);
-    int merge = t->npoints || t->nplates;
-    int rc = sl_read_any(merge ? &tmp : t, b, (size_t)len, path, &e);
-    free(b);
-    if (rc) {
-        print_error("%s: %s\n", rel, e.message);
-        return rc;
-    }
-    if (merge) {
-        rc = sl_trial_merge(t, &tmp, &e);
-        sl_trial_free(&tmp);
-    }
-    return rc;
+    return sl_test_load_real(t, rel);
 }
 
 typedef struct expect {

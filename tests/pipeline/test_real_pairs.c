@@ -14,6 +14,8 @@
 
 #include <cmocka.h>
 
+#include "real_files.h"
+
 #include "strikelab/pipeline.h"
 #include "strikelab/readers.h"
 
@@ -30,30 +32,7 @@
 #define ONSET_TOL_S 0.012 /* the MOT's onsets are about 5 ms earlier (SOURCES.md) */
 
 static int load(sl_trial *t, const char *rel) {
-    char path[512];
-    snprintf(path, sizeof path, "%s/data/real/%s", SL_SHARED_DIR, rel);
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return -1;
-    fseek(f, 0, SEEK_END);
-    long n = ftell(f);
-    rewind(f);
-    uint8_t *b = malloc((size_t)n);
-    int ok = b && fread(b, 1, (size_t)n, f) == (size_t)n;
-    fclose(f);
-    sl_error e;
-    sl_trial tmp;
-    sl_trial_init(&tmp);
-    int first = t->npoints == 0 && t->nplates == 0;
-    int rc = ok ? sl_read_any(first ? t : &tmp, b, (size_t)n, path, &e) : -1;
-    free(b);
-    if (rc == 0 && !first) {
-        rc = sl_trial_merge(t, &tmp, &e);
-        sl_trial_free(&tmp);
-    }
-    if (rc)
-        print_error("%s: %s\n", rel, e.message);
-    return rc;
+    return sl_test_load_real(t, rel);
 }
 
 static double rel(double a, double b) {
