@@ -102,10 +102,6 @@ int sl_pipe_sha256_accelerated(void);
  * (plate baselines, quantiles of lengths and velocities). */
 double sl_pipe_select_kth(double *v, size_t n, size_t k);
 double sl_pipe_quantile(double *v, size_t n, double q);
-/* De Leva's (1996, Table 4) mean length (m) of the model segment seg for
- * sex (enum sl_sex), on the model's endpoints (trunk MIDH-MIDS, head
- * MIDS-vertex, forearm elbow-wrist); NAN for the hindfoot (runner_model.c). */
-double sl_pipe_de_leva_length(int seg, int sex);
 /* The up axis from the joint centres (hip above the ankles, axes_vertical.c):
  * 1 and *axis when decisive, else 0 (*axis -1). work: [nf] doubles. */
 int sl_pipe_vertical_from_points(const double *P3, size_t nf, double *work, int *axis);
@@ -357,13 +353,6 @@ void sl_ub_draw(sl_ub_posture *out, const sl_ub_prior *pr, int k, int n, uint64_
  * vel[SL_P_HIP]) with the model's segment lengths; sets SL_UB_POINTS in *present. */
 void sl_ub_place(double (*pts)[2], double (*vel)[2], unsigned *present, const sl_model *m,
                  int contact_foot, const sl_ub_posture *po);
-/* The unmeasured upper-body lengths (trunk, head, arms, forearms not in
- * measured, a mask of segments) scaled from the runner's measured legs:
- * de Leva's (1996) mean length times the runner's thigh + shank over de
- * Leva's, averaged over both legs (docs/model.md). Needs all four leg
- * segments in measured; returns the mask of the lengths set (0: none) and
- * the scale in *scale (NAN when 0). */
-unsigned sl_ub_scale_lengths(double len[SL_NSEG], unsigned measured, int sex, double *scale);
 /* The estimate's own model error, relative, per indicator (Tc, m_eff, mu_c):
  * the 90th percentile of |estimate - measured| / measured on the real
  * full-body files with their upper body hidden (docs/model.md "Estimated

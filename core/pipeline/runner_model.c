@@ -179,32 +179,6 @@ int sl_runner_segment_lengths(sl_seg_lengths *out, const double *P, size_t nfram
     return rc;
 }
 
-double sl_pipe_de_leva_length(int seg, int sex) {
-    if (sex != SL_SEX_MALE && sex != SL_SEX_FEMALE)
-        return NAN;
-    const deleva_seg *d = deleva[sex];
-    switch (seg) {
-    case SL_S_TRUNK: /* MIDH - MIDS */
-        return d[DL_TRUNK].length_mm * 1e-3;
-    case SL_S_HEAD: /* MIDS - VERT: the neck (CERV-MIDH less MIDS-MIDH) and the head */
-        return (d[DL_TRUNK_CERV].length_mm - d[DL_TRUNK].length_mm + d[DL_HEAD].length_mm) * 1e-3;
-    case SL_S_ARM_R:
-    case SL_S_ARM_L:
-        return d[DL_UPPERARM].length_mm * 1e-3;
-    case SL_S_FOREARM_R: /* the elbow to the wrist, the model's hand point */
-    case SL_S_FOREARM_L:
-        return d[DL_FOREARM].length_mm * 1e-3;
-    case SL_S_THIGH_R:
-    case SL_S_THIGH_L:
-        return d[DL_THIGH].length_mm * 1e-3;
-    case SL_S_SHANK_R:
-    case SL_S_SHANK_L:
-        return d[DL_SHANK].length_mm * 1e-3;
-    default: /* the hindfoot (ankle - P1) is no segment of de Leva's */
-        return NAN;
-    }
-}
-
 /* one model segment from de Leva's proportions: com_frac of the length from
  * the model's proximal point, radius of gyration rg_frac of the length */
 static void set_seg(sl_segment_params *p, double L, double mass, double com_frac, double rg_frac) {

@@ -238,25 +238,6 @@ int sl_pipe_runner_model(sl_analysis *out, sl_model *rm, const sl_model *given, 
         double len[SL_NSEG];
         for (int s = 0; s < SL_NSEG; s++)
             len[s] = (use & (1u << s)) ? L.length[s] : given->seg[s].length;
-        /* a segment not measured (a lower-body marker set: trunk, head,
-         * arms) takes de Leva's proportion of the runner's measured legs,
-         * not the table's length (stage_upper_body.c, docs/model.md) */
-        double k;
-        unsigned scaled = sl_ub_scale_lengths(len, use, o->sex, &k);
-        if (scaled) {
-            char w[240] = "", names[120] = "";
-            for (int s = 0; s < SL_NSEG; s++)
-                if (scaled & (1u << s)) {
-                    size_t l = strlen(names);
-                    snprintf(names + l, sizeof names - l, "%s%s", l ? ", " : "",
-                             given->seg_name[s]);
-                }
-            snprintf(w, sizeof w,
-                     "%s not measured: de Leva's (1996) mean lengths scaled by the runner's "
-                     "legs (x%.3f)",
-                     names, k);
-            note(out->warnings, sizeof out->warnings, w);
-        }
         int rc = sl_model_de_leva(rm, len, mass, o->sex, err);
         if (rc)
             return rc;

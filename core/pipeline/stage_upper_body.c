@@ -174,37 +174,6 @@ void sl_ub_place(double (*pts)[2], double (*vel)[2], unsigned *present, const sl
     *present |= SL_UB_POINTS;
 }
 
-unsigned sl_ub_scale_lengths(double len[SL_NSEG], unsigned measured, int sex, double *scale) {
-    static const int legs[] = {SL_S_THIGH_R, SL_S_SHANK_R, SL_S_THIGH_L, SL_S_SHANK_L};
-    static const int upper[] = {SL_S_TRUNK,     SL_S_HEAD,  SL_S_ARM_R,
-                                SL_S_FOREARM_R, SL_S_ARM_L, SL_S_FOREARM_L};
-    *scale = NAN;
-    double runner = 0, ref = 0;
-    for (size_t i = 0; i < sizeof legs / sizeof legs[0]; i++) {
-        double d = sl_pipe_de_leva_length(legs[i], sex);
-        if (!(measured & (1u << legs[i])) || !(len[legs[i]] > 0) || !isfinite(len[legs[i]]) ||
-            !isfinite(d))
-            return 0;
-        runner += len[legs[i]];
-        ref += d;
-    }
-    /* de Leva's subjects' segments are proportional to their stature: the
-     * runner's stature over theirs is, in the mean, the runner's legs over
-     * theirs (both sides' thigh + shank, joint centre to joint centre) */
-    double k = runner / ref;
-    unsigned set = 0;
-    for (size_t i = 0; i < sizeof upper / sizeof upper[0]; i++) {
-        int s = upper[i];
-        if (measured & (1u << s))
-            continue;
-        len[s] = k * sl_pipe_de_leva_length(s, sex);
-        set |= 1u << s;
-    }
-    if (set)
-        *scale = k;
-    return set;
-}
-
 /* The model error (docs/model.md "Estimated upper body", the validation):
  * what the prior does not hold. With the upper body hidden, a lower-body
  * marker set also changes the trunk and arm lengths (the table's instead of
