@@ -366,12 +366,6 @@ void sl_ub_widen(double out[3][2], const double prior[3][2], const sl_indicators
 int sl_ub_estimate(sl_ub_result *out, const sl_model *m, const sl_variant *var, int foot,
                    const double (*points)[2], const double (*vels)[2], unsigned present,
                    const sl_contact *con, const sl_ub_prior *pr, int nsamples, sl_error *err);
-/* The same with every measured point of a draw moved by a normal offset of
- * SD point_sd (m) in x and y: the fit's residual carried to the range. */
-int sl_ub_estimate_fit(sl_ub_result *out, const sl_model *m, const sl_variant *var, int foot,
-                       const double (*points)[2], const double (*vels)[2], unsigned present,
-                       const sl_contact *con, const sl_ub_prior *pr, int nsamples,
-                       double point_sd, sl_error *err);
 
 /* Plausibility gates (trial_gates.c). Which way is up from the data: the
  * mapped points P3 (NULL without kinematics), the plates and the static

@@ -213,18 +213,7 @@ static double quantile_sorted(const double *v, int n, double p) {
 int sl_ub_estimate(sl_ub_result *out, const sl_model *m, const sl_variant *var, int foot,
                    const double (*points)[2], const double (*vels)[2], unsigned present,
                    const sl_contact *con, const sl_ub_prior *pr, int nsamples, sl_error *err) {
-    return sl_ub_estimate_fit(out, m, var, foot, points, vels, present, con, pr, nsamples, 0.0,
-                              err);
-}
-
-int sl_ub_estimate_fit(sl_ub_result *out, const sl_model *m, const sl_variant *var, int foot,
-                       const double (*points)[2], const double (*vels)[2], unsigned present,
-                       const sl_contact *con, const sl_ub_prior *pr, int nsamples, double point_sd,
-                       sl_error *err) {
     memset(out, 0, sizeof *out);
-    if (!(point_sd >= 0) || !isfinite(point_sd))
-        return sl_error_set(err, SL_EINVAL, "fit_rms", "the points' SD %g m must be 0 or more",
-                            point_sd);
     if (nsamples < 2 || nsamples > SL_UB_SAMPLES)
         return sl_error_set(err, SL_EINVAL, "samples", "upper-body samples must be 2 to %d",
                             SL_UB_SAMPLES);
@@ -237,15 +226,6 @@ int sl_ub_estimate_fit(sl_ub_result *out, const sl_model *m, const sl_variant *v
         unsigned have = present;
         sl_ub_posture po;
         sl_ub_draw(&po, pr, k, nsamples, 0x5157A7EDull);
-        if (k >= 0 && point_sd > 0) {
-            /* the measured (lower-body) points moved by the fit's residual:
-             * independent normal offsets in x and y, deterministic in k */
-            uint64_t g = 0xF17F17ull ^ ((uint64_t)(k + 1) * 0x9E3779B97F4A7C15ull);
-            for (int p = 0; p < SL_NPOINT; p++)
-                if ((present & (1u << p)) && !(SL_UB_POINTS & (1u << p)))
-                    for (int d = 0; d < 2; d++)
-                        pts[p][d] += point_sd * ub_probit(ub_uniform(&g));
-        }
         sl_ub_place(pts, vel, &have, m, foot, &po);
         sl_indicators ind;
         sl_error e;
@@ -307,10 +287,9 @@ int sl_pipe_upper_body(sl_pipe_ctx *c, sl_pipe_ws *w, sl_error *err) {
                 continue;
             sl_ub_result r;
             sl_error e;
-            double sd = isfinite(s->fit_rms_mm) && s->fit_rms_mm > 0 ? 1e-3 * s->fit_rms_mm : 0.0;
-            if (sl_ub_estimate_fit(&r, c->m, &var, s->foot, (const double(*)[2])s->points,
-                                   (const double(*)[2])s->velocities, s->points_present, &con,
-                                   &sl_ub_prior_running, SL_UB_SAMPLES, sd, &e) != SL_OK) {
+            if (sl_ub_estimate(&r, c->m, &var, s->foot, (const double(*)[2])s->points,
+                               (const double(*)[2])s->velocities, s->points_present, &con,
+                               &sl_ub_prior_running, SL_UB_SAMPLES, &e) != SL_OK) {
                 snprintf(s->variant_reason[v], SL_REASON_LEN,
                          "the upper body is not measured, and its estimate failed: %.100s",
                          e.message);
