@@ -18,10 +18,18 @@ are paired by foot and onset (within 5 ms; both must be "ok") and compared:
   est hat  / measured full   what a lower-body lab gets against the paper's
                              full model (the estimate's error plus hat vs full)
 
+  3seg     / 3seg          a diagnostic, not the estimate: the 3-segment
+                             model has no upper body, so what moves it is
+                             the legs' per-frame fit without the upper-body
+                             markers (no trunk pulls on the hip); that part
+                             of every error above is not the upper body's
+
 per strike: the relative error |est - ref| / |ref| of Tc, m_eff and mu_c
 (median and 90th percentile) and whether the stated range holds ref. Printed
 per file and over all strikes (JA1Gait35.c3d and .trc+.mot are the same
-sprint, processed twice: the overall row counts it once, from the c3d).
+sprint, processed twice: the overall row counts it once, from the c3d). A
+third table gives each file's measured trunk posture at touchdown (all
+markers: the hip -> shoulder line) beside the prior's.
 
 The stated range is the posture prior's 5-95 % spread ("range"."prior")
 combined in quadrature with the estimate's model error (sl_ub_model_error in
@@ -65,6 +73,7 @@ SETS = [
 ]
 IND = ["Tc", "m_eff", "mu_c"]
 PAIRS = [("hat", "hat"), ("4seg", "4seg"), ("hat", "full")]
+DIAG = ("3seg", "3seg")  # no upper body in either run: the legs' fit alone
 
 
 def analyze(files, hide):
@@ -126,8 +135,9 @@ def compare(pairs, est_var, ref_var, model_error=None):
     for s, h in pairs:
         ref = s["indicators"].get(ref_var)
         est = h["indicators"].get(est_var)
-        if not ref or not est or ref.get("upper_body") != "measured" or \
-                est.get("upper_body") != "estimated":
+        want = ("none", "none") if (est_var, ref_var) == DIAG else ("measured", "estimated")
+        if not ref or not est or ref.get("upper_body") != want[0] or \
+                est.get("upper_body") != want[1]:
             continue
         n += 1
         for k in IND:
@@ -135,6 +145,8 @@ def compare(pairs, est_var, ref_var, model_error=None):
             if r is None or e is None or r == 0:
                 continue
             err[k].append(abs(e - r) / abs(r))
+            if (est_var, ref_var) == DIAG:
+                continue  # no range: nothing is estimated
             lo, hi = est["range"][k] if model_error is None else widen(est, k, model_error[k])
             inside[k].append(lo <= r <= hi)
     return n, err, inside
@@ -167,16 +179,36 @@ def verdict(err, inside, est_var, ref_var):
                             "misses: " + "; ".join(bad))
 
 
-rows, overall, figures = [], {p: ([], {k: [] for k in IND}, {k: [] for k in IND}) for p in PAIRS}, []
-paired = {}
+def posture(doc):
+    """The measured trunk at touchdown of the ok strikes (all markers): its
+    lean from the vertical (deg, forward +) and pitch rate (rad/s, leaning
+    further forward +), from the hip and shoulder points of each strike's
+    state, in the frame the estimate uses (X forward, Y up)."""
+    lean, rate = [], []
+    for s in ok_strikes(doc):
+        P, V = s["state"]["points"], s["state"]["velocities"]
+        if not P.get("shoulder") or not P.get("hip"):
+            continue
+        r = [P["shoulder"][0] - P["hip"][0], P["shoulder"][1] - P["hip"][1]]
+        v = [V["shoulder"][0] - V["hip"][0], V["shoulder"][1] - V["hip"][1]]
+        lean.append(math.degrees(math.atan2(r[0], r[1])))
+        rate.append(-(r[0] * v[1] - r[1] * v[0]) / (r[0] ** 2 + r[1] ** 2))
+    return lean, rate
+
+
+rows, overall, figures = [], {p: ([], {k: [] for k in IND}, {k: [] for k in IND})
+                              for p in PAIRS + [DIAG]}, []
+paired, postures = {}, []
 for name, files, counted in SETS:
     if not all(os.path.exists(os.path.join(R, f)) for f in files):
         print("validate_upper_body: %s absent, skipped" % name, file=sys.stderr)
         continue
-    pairs = pair_strikes(analyze(files, False), analyze(files, True))
+    full_doc = analyze(files, False)
+    pairs = pair_strikes(full_doc, analyze(files, True))
     if counted:
         paired[name] = pairs
-    for ev, rv in PAIRS:
+        postures.append((name, posture(full_doc)))
+    for ev, rv in PAIRS + [DIAG]:
         n, err, inside = compare(pairs, ev, rv)
         rows.append(row(name, ev, rv, n, err, inside))
         figures.append({"file": name, "estimated": ev, "reference": rv, "strikes": n,
@@ -187,7 +219,7 @@ for name, files, counted in SETS:
             for k in IND:
                 o[1][k].extend(err[k])
                 o[2][k].extend(inside[k])
-for ev, rv in PAIRS:
+for ev, rv in PAIRS + [DIAG]:
     ns, err, inside = overall[(ev, rv)]
     rows.append(row("**all** (JA1 once)", ev, rv, sum(ns), err, inside))
 
@@ -223,7 +255,9 @@ for ev, rv in PAIRS:
 me_all = model_error(list(paired))
 
 if args.json:
-    print(json.dumps({"figures": figures, "model_error": me_all}, indent=1))
+    print(json.dumps({"figures": figures, "model_error": me_all,
+                      "posture": {n: {"trunk_lean_deg": l, "trunk_rate_rad_s": r}
+                                  for n, (l, r) in postures}}, indent=1))
     sys.exit(0)
 head = ["file", "estimate / all markers", "strikes", "Tc error median (p90)",
         "m_eff error median (p90)", "mu_c error median (p90)", "range holds: Tc", "m_eff", "mu_c"]
@@ -249,3 +283,14 @@ print()
 print("Model error over all three trials (90th percentile, hat and 4seg): " +
       ", ".join("%s %.3f" % (k, me_all[k]) for k in IND) +
       "; core/pipeline/stage_upper_body.c sl_ub_model_error rounds it to two decimals.")
+print()
+print("Measured trunk at touchdown (all markers, ok strikes: median, min to max) against the "
+      "prior (lean 10 +- 6 deg, rate 0 +- 0.5 rad/s):")
+print()
+print("| file | strikes | trunk lean, deg (forward +) | pitch rate, rad/s (leaning further forward +) |")
+print("|---|---|---|---|")
+for name, (lean, rate) in postures:
+    if lean:
+        print("| %s | %d | %.1f (%.1f to %.1f) | %.2f (%.2f to %.2f) |" % (
+            name, len(lean), quantile(lean, 0.5), min(lean), max(lean), quantile(rate, 0.5),
+            min(rate), max(rate)))

@@ -7,7 +7,10 @@ upper-body points are dropped (parameters.hide_upper_body, the joint-centre
 warning), hat and 4seg are "estimated" with a range that holds the prior's
 spread (range.prior) and the central value, full is not computed; without
 it the same strikes are "measured" with no range. The script prints the
-validation table with per-file and overall rows and its verdicts.
+validation table with per-file and overall rows and its verdicts, the
+3seg / 3seg diagnostic (no upper body in either run: the legs' fit alone;
+no range) and the measured trunk posture at touchdown beside the prior, which
+its --json output gives per strike as well.
 Usage: test_upper_body_cli.py STRIKELAB SOURCE_DIR SHARED_DIR."""
 import json
 import os
@@ -75,6 +78,33 @@ check(p.returncode == 0, "validate_upper_body.py exits 0: %s" % p.stderr.decode(
 for want in ("| Run_3 (Hamner 2013, 3 m/s) | hat / hat |", "| **all** (JA1 once) | hat / full |",
              "Held out", "- hat / hat: ", "Model error over all three trials"):
     check(want in out, "the script prints %r" % want)
+# the diagnostic rows: an error but no coverage (nothing is estimated in 3seg)
+diag = [l for l in out.splitlines() if "| 3seg / 3seg |" in l]
+check(any(l.startswith("| Run_3 (Hamner 2013, 3 m/s) |") for l in diag) and
+      any(l.startswith("| **all** (JA1 once) |") for l in diag),
+      "the script prints the 3seg / 3seg rows per file and overall: %r" % diag)
+for l in diag:
+    cells = [c.strip() for c in l.strip("|").split("|")]
+    check(len(cells) == 9 and cells[6:] == ["-", "-", "-"] and "%" in cells[3],
+          "a 3seg / 3seg row has errors and no coverage: %r" % l)
+check(not any("3seg" in l for l in out.splitlines() if l.startswith("- ")),
+      "the diagnostic gets no verdict against the targets")
+posture = [l for l in out.splitlines() if l.startswith("| Run_3 (Hamner 2013, 3 m/s) | ") and
+           "(" in l and l.count("|") == 5]
+check(len(posture) == 1, "the script prints Run_3's measured trunk posture: %r" % posture)
+if posture:
+    lean = float(posture[0].split("|")[3].split()[0])
+    # Run_3's runner leans forward, within the prior's 5-95 % (0 to 20 deg)
+    check(0.0 < lean < 20.0, "Run_3's measured trunk lean %g deg is forward and plausible" % lean)
+p = subprocess.run([sys.executable, os.path.join(SOURCE, "scripts", "validate_upper_body.py"),
+                    "--bin", BIN, "--shared", SHARED, "--json"], capture_output=True, timeout=300)
+check(p.returncode == 0, "validate_upper_body.py --json exits 0")
+fig = json.loads(p.stdout.decode()) if p.returncode == 0 else {}
+pz = fig.get("posture", {}).get("Run_3 (Hamner 2013, 3 m/s)", {})
+check(len(pz.get("trunk_lean_deg", [])) == len(pz.get("trunk_rate_rad_s", [])) > 0,
+      "--json gives Run_3's trunk lean and rate per strike")
+check(any(f["estimated"] == "3seg" and f["strikes"] > 0 for f in fig.get("figures", [])),
+      "--json gives the 3seg / 3seg diagnostic")
 print("\n".join(out.splitlines()[-6:]))
 if fails:
     sys.exit(1)
