@@ -22,6 +22,10 @@
 #define SL_LIM_FOOTWEAR_LEN 200
 #define SL_LIM_BELT_SPEED_MIN 0 /* m/s */
 #define SL_LIM_BELT_SPEED_MAX 30
+/* a trial of at most this many frames looks like a static (standing) trial,
+ * not a running one, which holds at least a stride (server/http/messages.c;
+ * the upload page guesses a file's kind by it) */
+#define SL_LIM_STATIC_FRAMES 10
 
 /* a trial's analysis settings */
 #define SL_LIM_KIN_CUTOFF_MIN 0.5 /* Hz */

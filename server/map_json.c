@@ -9,6 +9,57 @@
 #include "map_json.h"
 
 #include "input_limits.h"
+#include "strikelab/lists.h"
+
+/* the methods of a point (strikelab/lists.h, SL_LIST_MAP_METHOD): the name
+ * a map writes, under which key, and the points it applies to */
+typedef struct map_method {
+    int kind; /* enum sl_map_kind */
+    const char *name, *key, *only;
+} map_method;
+#define METHOD_ROW(kind, name, key, only, slots, offset, title) {kind, name, key, only},
+static const map_method methods[] = {SL_LIST_MAP_METHOD(METHOD_ROW)};
+#undef METHOD_ROW
+#define NMETHOD ((int)(sizeof methods / sizeof methods[0]))
+
+/* the method named name under key ("method", "regression"), or NULL */
+static const map_method *method_named(const char *key, const char *name) {
+    for (int i = 0; i < NMETHOD; i++)
+        if (!strcmp(methods[i].key, key) && !strcmp(methods[i].name, name))
+            return &methods[i];
+    return NULL;
+}
+
+static const map_method *method_of(int kind) {
+    for (int i = 0; i < NMETHOD; i++)
+        if (methods[i].kind == kind)
+            return &methods[i];
+    return NULL;
+}
+
+/* 1 if method m applies to model point pt (its only list names it, or is empty) */
+static int method_applies(const map_method *m, const char *pt) {
+    size_t n = strlen(pt);
+    if (!m->only[0])
+        return 1;
+    for (const char *w = m->only; *w;) {
+        size_t k = strcspn(w, " ");
+        if (k == n && !strncmp(w, pt, n))
+            return 1;
+        w += k;
+        w += strspn(w, " ");
+    }
+    return 0;
+}
+
+/* the names under key as "a, b or c" (for messages) */
+static void method_names(char *out, size_t cap, const char *key) {
+    out[0] = 0;
+    for (int i = 0; i < NMETHOD; i++)
+        if (!strcmp(methods[i].key, key))
+            snprintf(out + strlen(out), cap - strlen(out), "%s%s", out[0] ? ", " : "",
+                     methods[i].name);
+}
 
 /* one label of a point: a non-empty string shorter than SL_LABEL_LEN */
 static int map_label(const cJSON *l, int i, const char **labels, int *n, const char *point,
@@ -17,15 +68,14 @@ static int map_label(const cJSON *l, int i, const char **labels, int *n, const c
         return sl_error_set(err, SL_EINVAL, point, "%s: %s has more than %d labels", name, point,
                             SL_MAP_MAX_LABELS);
     if (!cJSON_IsString(l))
-        return sl_error_set(err, SL_EINVAL, point, "%s: %s: label %d is not a string", name,
-                            point, i + 1);
-    if (!l->valuestring[0])
-        return sl_error_set(err, SL_EINVAL, point, "%s: %s: label %d is empty", name, point,
+        return sl_error_set(err, SL_EINVAL, point, "%s: %s: label %d is not a string", name, point,
                             i + 1);
+    if (!l->valuestring[0])
+        return sl_error_set(err, SL_EINVAL, point, "%s: %s: label %d is empty", name, point, i + 1);
     if (strlen(l->valuestring) >= SL_LABEL_LEN)
         return sl_error_set(err, SL_ERANGE, point,
-                            "%s: %s: label \"%.24s...\" is longer than %d characters", name,
-                            point, l->valuestring, SL_LABEL_LEN - 1);
+                            "%s: %s: label \"%.24s...\" is longer than %d characters", name, point,
+                            l->valuestring, SL_LABEL_LEN - 1);
     labels[(*n)++] = l->valuestring;
     return SL_OK;
 }
@@ -54,8 +104,7 @@ static int map_labels(const cJSON *arr, const char **labels, int *n, const char 
  * acromia, distal the left then the right elbow) | {"method": "landmarks", "labels":
  * [lateral, medial]} | {"method": "lateral_offset", "labels": [lateral,
  * toward], "offset_mm": mm} | {"method": "estimated"} (head, hands) */
-static int parse_map_point(sl_marker_map *map, const cJSON *it, const char *name,
-                           sl_error *err) {
+static int parse_map_point(sl_marker_map *map, const cJSON *it, const char *name, sl_error *err) {
     const char *pt = it->string, *labels[SL_MAP_MAX_LABELS];
     int n = 0, kind = SL_MAP_MEAN, nsplit = 0, rc;
     double offset_m = 0;
@@ -66,20 +115,27 @@ static int parse_map_point(sl_marker_map *map, const cJSON *it, const char *name
         const cJSON *me = cJSON_GetObjectItemCaseSensitive(it, "method");
         const char *method = cJSON_IsString(me) ? me->valuestring : "";
         rc = SL_OK;
+        const map_method *mm = cJSON_IsString(r) ? method_named("regression", r->valuestring)
+                               : method[0]       ? method_named("method", method)
+                                                 : NULL;
         if (cJSON_IsString(r)) {
-            const char *rg = r->valuestring;
-            int hip = !strcmp(pt, "hip"), sh = !strcmp(pt, "shoulder");
-            kind = hip && !strcmp(rg, "bell1990")         ? SL_MAP_HIP_BELL
-                   : hip && !strcmp(rg, "harrington2007") ? SL_MAP_HIP_HARRINGTON
-                   : sh && !strcmp(rg, "rab2002")         ? SL_MAP_SHOULDER_RAB
-                                                          : -1;
-            if (kind < 0)
-                return sl_error_set(err, SL_EINVAL, pt,
-                                    "%s: %s: the regressions are bell1990 or harrington2007 "
-                                    "(hip) and rab2002 (shoulder)",
-                                    name, pt);
-        } else if (!strcmp(method, "static") || !strcmp(method, "functional")) {
-            int st = !strcmp(method, "static");
+            if (!mm || !method_applies(mm, pt)) {
+                char all[160] = "";
+                for (int i = 0; i < NMETHOD; i++)
+                    if (!strcmp(methods[i].key, "regression"))
+                        snprintf(all + strlen(all), sizeof all - strlen(all), "%s%s (%s)",
+                                 all[0] ? ", " : "", methods[i].name, methods[i].only);
+                return sl_error_set(err, SL_EINVAL, pt, "%s: %s: the regressions are %s", name, pt,
+                                    all);
+            }
+            kind = mm->kind;
+        } else if (method[0] && !mm) {
+            char all[160];
+            method_names(all, sizeof all, "method");
+            return sl_error_set(err, SL_EINVAL, pt, "%s: %s: unknown method \"%.20s\" (%s)", name,
+                                pt, method, all);
+        } else if (mm && (mm->kind == SL_MAP_STATIC || mm->kind == SL_MAP_FUNCTIONAL)) {
+            int st = mm->kind == SL_MAP_STATIC;
             const char *k1 = st ? "landmarks" : "proximal", *k2 = st ? "cluster" : "distal";
             const cJSON *a1 = cJSON_GetObjectItemCaseSensitive(it, k1);
             const cJSON *a2 = cJSON_GetObjectItemCaseSensitive(it, k2);
@@ -104,17 +160,14 @@ static int parse_map_point(sl_marker_map *map, const cJSON *it, const char *name
                 return sl_error_set(err, SL_EINVAL, pt,
                                     "%s: %s: a cluster needs 3 or more markers (%s)", name, pt,
                                     st ? "cluster" : "proximal and distal");
-        } else if (!strcmp(method, "estimated")) {
+        } else if (mm && mm->kind == SL_MAP_ESTIMATED) {
             kind = SL_MAP_ESTIMATED;
-            if (strcmp(pt, "head") && strcmp(pt, "hand_r") && strcmp(pt, "hand_l"))
-                return sl_error_set(err, SL_EINVAL, pt,
-                                    "%s: %s: only head, hand_r and hand_l can be estimated", name,
-                                    pt);
-        } else if (!strcmp(method, "landmarks") || !strcmp(method, "lateral_offset") ||
-                   !method[0]) {
-            kind = !strcmp(method, "landmarks")        ? SL_MAP_LANDMARKS
-                   : !strcmp(method, "lateral_offset") ? SL_MAP_LATERAL_OFFSET
-                                                       : SL_MAP_MEAN;
+            if (!method_applies(mm, pt))
+                return sl_error_set(err, SL_EINVAL, pt, "%s: %s: only %s can be estimated", name,
+                                    pt, mm->only);
+        } else {
+            /* landmarks, lateral_offset, or no method: the mean of the labels */
+            kind = mm ? mm->kind : SL_MAP_MEAN;
             const cJSON *off = cJSON_GetObjectItemCaseSensitive(it, "offset_mm");
             if (kind == SL_MAP_LATERAL_OFFSET) {
                 if (!cJSON_IsNumber(off) || !(fabs(off->valuedouble) < SL_LIM_MAP_OFFSET_MM))
@@ -123,11 +176,6 @@ static int parse_map_point(sl_marker_map *map, const cJSON *it, const char *name
                                         pt, SL_LIM_MAP_OFFSET_MM);
                 offset_m = 1e-3 * off->valuedouble;
             }
-        } else {
-            return sl_error_set(err, SL_EINVAL, pt,
-                                "%s: %s: unknown method \"%.20s\" (static, functional, "
-                                "landmarks, lateral_offset, estimated)",
-                                name, pt, method);
         }
         if (!rc && kind != SL_MAP_STATIC && kind != SL_MAP_FUNCTIONAL && kind != SL_MAP_ESTIMATED)
             rc = map_labels(cJSON_GetObjectItemCaseSensitive(it, "labels"), labels, &n, pt, name,
@@ -206,44 +254,32 @@ cJSON *sl_map_json_write(const sl_marker_map *map) {
     cJSON *mp = cJSON_CreateObject();
     for (int p = 0; p < SL_NPOINT; p++) {
         const sl_map_point *e = &map->point[p];
-        if (e->kind == SL_MAP_UNSET)
+        const map_method *m = method_of(e->kind);
+        if (e->kind == SL_MAP_UNSET || !m)
             continue;
         cJSON *arr = cJSON_CreateArray();
         for (int i = 0; i < e->nlabels; i++)
             cJSON_AddItemToArray(arr, cJSON_CreateString(e->labels[i]));
-        if (e->kind == SL_MAP_HIP_BELL || e->kind == SL_MAP_HIP_HARRINGTON ||
-            e->kind == SL_MAP_SHOULDER_RAB) {
-            cJSON *h = cJSON_CreateObject();
-            cJSON_AddStringToObject(h, "regression",
-                                    e->kind == SL_MAP_HIP_BELL        ? "bell1990"
-                                    : e->kind == SL_MAP_HIP_HARRINGTON ? "harrington2007"
-                                                                       : "rab2002");
-            cJSON_AddItemToObject(h, "labels", arr);
-            cJSON_AddItemToObject(mp, sl_pipeline_point_name(p), h);
-        } else if (e->kind == SL_MAP_STATIC || e->kind == SL_MAP_FUNCTIONAL) {
+        if (!m->key[0]) {
+            cJSON_AddItemToObject(mp, sl_pipeline_point_name(p), arr);
+            continue;
+        }
+        cJSON *h = cJSON_CreateObject();
+        cJSON_AddStringToObject(h, m->key, m->name);
+        if (e->kind == SL_MAP_STATIC || e->kind == SL_MAP_FUNCTIONAL) {
             int cal = e->kind == SL_MAP_STATIC;
-            cJSON *h = cJSON_CreateObject(), *a1 = cJSON_CreateArray(), *a2 = cJSON_CreateArray();
-            cJSON_AddStringToObject(h, "method", cal ? "static" : "functional");
+            cJSON *a1 = cJSON_CreateArray(), *a2 = cJSON_CreateArray();
             for (int i = 0; i < e->nlabels; i++)
                 cJSON_AddItemToArray(i < e->nsplit ? a1 : a2, cJSON_CreateString(e->labels[i]));
             cJSON_AddItemToObject(h, cal ? "landmarks" : "proximal", a1);
             cJSON_AddItemToObject(h, cal ? "cluster" : "distal", a2);
             cJSON_Delete(arr);
-            cJSON_AddItemToObject(mp, sl_pipeline_point_name(p), h);
-        } else if (e->kind == SL_MAP_ESTIMATED || e->kind == SL_MAP_LANDMARKS ||
-                   e->kind == SL_MAP_LATERAL_OFFSET) {
-            cJSON *h = cJSON_CreateObject();
-            cJSON_AddStringToObject(h, "method",
-                                    e->kind == SL_MAP_ESTIMATED   ? "estimated"
-                                    : e->kind == SL_MAP_LANDMARKS ? "landmarks"
-                                                                  : "lateral_offset");
+        } else {
             if (e->kind == SL_MAP_LATERAL_OFFSET)
                 cJSON_AddNumberToObject(h, "offset_mm", 1e3 * e->offset_m);
             cJSON_AddItemToObject(h, "labels", arr);
-            cJSON_AddItemToObject(mp, sl_pipeline_point_name(p), h);
-        } else {
-            cJSON_AddItemToObject(mp, sl_pipeline_point_name(p), arr);
         }
+        cJSON_AddItemToObject(mp, sl_pipeline_point_name(p), h);
     }
     return mp;
 }

@@ -8,6 +8,9 @@
  * precision (cJSON's shortest round trip), so a client computes with exactly the core's values. */
 #include "model_json.h"
 
+#include <stdio.h>
+#include <string.h>
+
 #include "input_limits.h"
 #include "strikelab/constants.h"
 #include "strikelab/gates.h"
@@ -21,6 +24,46 @@ static cJSON *pair(const double v[2]) {
     cJSON_AddItemToArray(a, cJSON_CreateNumber(v[0]));
     cJSON_AddItemToArray(a, cJSON_CreateNumber(v[1]));
     return a;
+}
+
+/* the words of text separated by sep, as an array of strings */
+static cJSON *words(const char *text, const char *sep) {
+    cJSON *a = cJSON_CreateArray();
+    for (const char *w = text + strspn(text, sep); *w; w += strspn(w, sep)) {
+        size_t k = strcspn(w, sep);
+        char buf[64];
+        snprintf(buf, sizeof buf, "%.*s", (int)k, w);
+        cJSON_AddItemToArray(a, cJSON_CreateString(buf));
+        w += k;
+    }
+    return a;
+}
+
+/* one row of SL_LIST_MAP_METHOD; slots "field:slot:min:max,..." as objects */
+static cJSON *map_method(const char *name, const char *key, const char *only, const char *slots,
+                         int offset, const char *title) {
+    cJSON *m = cJSON_CreateObject();
+    cJSON_AddStringToObject(m, "name", name);
+    cJSON_AddStringToObject(m, "key", key);
+    cJSON_AddItemToObject(m, "only", words(only, " "));
+    cJSON *sl = cJSON_AddArrayToObject(m, "slots");
+    cJSON *parts = words(slots, ",");
+    for (const cJSON *p = parts->child; p; p = p->next) {
+        char field[32], slot[32];
+        int lo = 0, hi = 0;
+        if (sscanf(p->valuestring, "%31[^:]:%31[^:]:%d:%d", field, slot, &lo, &hi) != 4)
+            continue; /* lists.h's rows are all of this form (test_model checks them) */
+        cJSON *x = cJSON_CreateObject();
+        cJSON_AddStringToObject(x, "field", field);
+        cJSON_AddStringToObject(x, "slot", slot);
+        cJSON_AddNumberToObject(x, "min", lo);
+        cJSON_AddNumberToObject(x, "max", hi);
+        cJSON_AddItemToArray(sl, x);
+    }
+    cJSON_Delete(parts);
+    cJSON_AddBoolToObject(m, "offset", offset);
+    cJSON_AddStringToObject(m, "title", title);
+    return m;
 }
 
 /* the closed lists of strikelab/lists.h, each as an array of names, and
@@ -43,6 +86,13 @@ static void add_lists(cJSON *o) {
     a = cJSON_AddArrayToObject(l, "jc_methods");
     SL_LIST_JC_METHOD(ITEM)
 #undef ITEM
+    /* the marker map's methods: {name, key, only: [points], slots: [{field,
+     * slot, min, max}], offset, title} */
+    a = cJSON_AddArrayToObject(l, "map_methods");
+#define MAP_METHOD(kind, name, key, only, slots, offset, title)                                    \
+    cJSON_AddItemToArray(a, map_method(name, key, only, slots, offset, title));
+    SL_LIST_MAP_METHOD(MAP_METHOD)
+#undef MAP_METHOD
     a = cJSON_AddArrayToObject(l, "si_measured");
 #define MEASURED(id, name)                                                                         \
     if (sl_si_source_measured(id))                                                                 \
@@ -87,6 +137,8 @@ static void add_constants(cJSON *o) {
     cJSON *c = cJSON_AddObjectToObject(o, "constants");
     num(c, "gravity", SL_GRAVITY);
     num(c, "pi", SL_PI);
+    /* a file's own Foot Strike is a strike's when within this of its onset (s) */
+    num(c, "file_event_match_s", SL_FILE_EVENT_MATCH_S);
     cJSON *f = cJSON_AddObjectToObject(c, "force_indices");
     num(f, "lr_from_n", SL_FI_LR_FROM_N);
     num(f, "lr_to_fimp", SL_FI_LR_TO_FIMP);
@@ -131,6 +183,9 @@ static void add_limits(cJSON *o) {
     length(t, "footwear", SL_LIM_FOOTWEAR_LEN);
     length(t, "notes", SL_LIM_NOTES_LEN);
     range(t, "belt_speed", SL_LIM_BELT_SPEED_MIN, SL_LIM_BELT_SPEED_MAX);
+    /* frames: a file of at most max frames looks like a static trial */
+    cJSON *fr = cJSON_AddObjectToObject(t, "static_frames");
+    num(fr, "max", SL_LIM_STATIC_FRAMES);
     cJSON *g = cJSON_AddObjectToObject(l, "settings");
     range(g, "kin_cutoff_hz", SL_LIM_KIN_CUTOFF_MIN, SL_LIM_KIN_CUTOFF_MAX);
     range(g, "force_cutoff_hz", SL_LIM_FORCE_CUTOFF_MIN, SL_LIM_FORCE_CUTOFF_MAX);
@@ -139,6 +194,26 @@ static void add_limits(cJSON *o) {
     cJSON *mp = cJSON_AddObjectToObject(l, "map");
     cJSON *off = cJSON_AddObjectToObject(mp, "offset_mm");
     num(off, "max_abs_below", SL_LIM_MAP_OFFSET_MM);
+}
+
+/* each built-in variant's kept segments and degrees of freedom (a left
+ * contact, the tree rooted at the contact ankle as the pipeline roots it),
+ * so the web labels a variant from the core's structure, not a copy */
+static int add_variant_dofs(cJSON *o, const sl_model *m, sl_error *err) {
+    cJSON *vd = cJSON_AddObjectToObject(o, "variant_structure");
+    static const char *const names[] = {SL_LIST_VARIANT(SL_LIST_AT)};
+    for (size_t k = 0; k < sizeof names / sizeof names[0]; k++) {
+        sl_variant v;
+        sl_tree t;
+        int hf = m->foot_segment[SL_FOOT_LEFT], rc;
+        if ((rc = sl_variant_builtin(&v, m, names[k], SL_FOOT_LEFT, err)) ||
+            (rc = sl_tree_build(&t, m, &v, m->proximal[hf], err)))
+            return rc;
+        cJSON *x = cJSON_AddObjectToObject(vd, names[k]);
+        num(x, "segments", t.nseg);
+        num(x, "dof", t.ndof);
+    }
+    return SL_OK;
 }
 
 cJSON *sl_model_json(sl_error *err) {
@@ -176,6 +251,10 @@ cJSON *sl_model_json(sl_error *err) {
 #define VARIANT_ITEM(id, name) cJSON_AddItemToArray(vs, cJSON_CreateString(name));
     SL_LIST_VARIANT(VARIANT_ITEM)
 #undef VARIANT_ITEM
+    if (add_variant_dofs(o, &m, err) != SL_OK) {
+        cJSON_Delete(o);
+        return NULL;
+    }
     add_lists(o);
     add_constants(o);
     add_limits(o);

@@ -10,10 +10,7 @@
 #include <string.h>
 
 #include "http.h"
-
-/* A trial with at most this many frames looks like a static (standing)
- * trial, not a running one (a running trial holds at least a stride). */
-#define SL_MSG_STATIC_FRAMES 10
+#include "input_limits.h" /* SL_LIM_STATIC_FRAMES */
 
 typedef struct {
     const char *code;  /* stable, for the web and the tests */
@@ -139,7 +136,7 @@ cJSON *sl_http_messages(const char *warnings, const sl_http_msg_facts *f) {
     cJSON *arr = cJSON_CreateArray();
     if (!arr)
         return NULL;
-    if (f && !f->is_static && f->nframes > 0 && f->nframes <= SL_MSG_STATIC_FRAMES) {
+    if (f && !f->is_static && f->nframes > 0 && f->nframes <= SL_LIM_STATIC_FRAMES) {
         char t[320];
         snprintf(t, sizeof t,
                  "This file holds only %zu frame%s: it looks like a static (standing) trial, not "

@@ -83,6 +83,36 @@
     X(SL_JC_FUNCTIONAL, "functional")                                                              \
     X(SL_JC_ESTIMATED, "estimated")
 
+/* enum sl_map_kind (pipeline.h): the methods of a marker map's point, as a
+ * user map writes them (docs/pipeline.md "User maps"; server/map_json.c
+ * parses and writes them from this table, GET /model lists.map_methods
+ * gives it to the web's editor): X(kind, name, key, only, slots, offset,
+ * title). key: the JSON key whose value is name ("method", "regression";
+ * "" for the bare label or list of labels); only: the model points the
+ * method applies to, space separated ("" any); slots: the labels in order,
+ * "field:slot:min:max" comma separated (field the JSON key of the list;
+ * the parser checks the counts, map_json.c; the functional shoulder takes
+ * the two acromia, then the left and the right elbows); offset: takes offset_mm;
+ * title: the method in words. */
+#define SL_LIST_MAP_METHOD(X)                                                                      \
+    X(SL_MAP_MEAN, "marker", "", "", "labels:marker:1:10", 0, "marker (mean of labels)")           \
+    X(SL_MAP_LANDMARKS, "landmarks", "method", "", "labels:lateral:1:1,labels:medial:1:1", 0,     \
+      "landmarks (medial/lateral midpoint)")                                                       \
+    X(SL_MAP_LATERAL_OFFSET, "lateral_offset", "method", "",                                       \
+      "labels:lateral:1:1,labels:toward:1:1", 1, "lateral marker + offset")                        \
+    X(SL_MAP_HIP_HARRINGTON, "harrington2007", "regression", "hip",                                \
+      "labels:LASI:1:1,labels:RASI:1:1,labels:posterior:1:2", 0, "regression: Harrington 2007")    \
+    X(SL_MAP_HIP_BELL, "bell1990", "regression", "hip",                                            \
+      "labels:LASI:1:1,labels:RASI:1:1,labels:posterior:1:2", 0, "regression: Bell 1990")          \
+    X(SL_MAP_SHOULDER_RAB, "rab2002", "regression", "shoulder",                                    \
+      "labels:left acromion:1:1,labels:right acromion:1:1", 0, "regression: Rab 2002")             \
+    X(SL_MAP_STATIC, "static", "method", "", "landmarks:landmark:1:2,cluster:cluster:3:6", 0,      \
+      "static (calibrated landmark)")                                                              \
+    X(SL_MAP_FUNCTIONAL, "functional", "method", "", "proximal:proximal:3:6,distal:distal:3:6", 0, \
+      "functional (SCoRE)")                                                                        \
+    X(SL_MAP_ESTIMATED, "estimated", "method", "head hand_r hand_l", "", 0,                        \
+      "estimated from the trunk / arm")
+
 /* The quantities of a strike the analyses, figures and exports use, in
  * this order: X(name, uses_si, uses_velocity, force). uses_si: depends on
  * the strike index (the model's indicators at the contact point, and the
