@@ -5,26 +5,44 @@
 // server's parser (server/map_json.c) stays the judge of a map; this module
 // only mirrors its forms.
 
-import { CONSTANTS } from './model.js';
+import { CONSTANTS, LISTS } from './model.js';
 
-// the methods a point can have, with the label slots each takes
-export const METHODS = {
-  unmapped: { label: 'not mapped', slots: [] },
-  preset: { label: 'from the preset', slots: [] },
-  marker: { label: 'marker (mean of labels)', slots: [['labels', 'marker', 4]] },
-  landmarks: { label: 'landmarks (medial/lateral midpoint)', slots: [['labels', 'lateral', 1], ['labels', 'medial', 1]] },
-  lateral_offset: { label: 'lateral marker + offset', slots: [['labels', 'lateral', 1], ['labels', 'toward', 1]], offset: true },
-  harrington2007: { label: 'regression: Harrington 2007', slots: [['labels', 'LASI', 1], ['labels', 'RASI', 1], ['labels', 'posterior', 2]], only: ['hip'] },
-  bell1990: { label: 'regression: Bell 1990', slots: [['labels', 'LASI', 1], ['labels', 'RASI', 1], ['labels', 'posterior', 2]], only: ['hip'] },
-  rab2002: { label: 'regression: Rab 2002', slots: [['labels', 'left acromion', 1], ['labels', 'right acromion', 1]], only: ['shoulder'] },
-  static: { label: 'static (calibrated landmark)', slots: [['first', 'landmark', 2], ['second', 'cluster', 6]] },
-  functional: { label: 'functional (SCoRE)', slots: [['first', 'proximal', 6], ['second', 'distal', 6]] },
-  estimated: { label: 'estimated from the trunk / arm', slots: [], only: ['head', 'hand_r', 'hand_l'] },
+// the methods a point can have, with the label slots each takes: the
+// server's list (GET /model lists.map_methods, the core's one table
+// SL_LIST_MAP_METHOD in strikelab/lists.h) and two of the editor's own,
+// "not mapped" and "from the preset". A method's slots are [row key, slot
+// name, at most]: row key labels for a method with one list of labels, else
+// first and second for its two lists (fields: their JSON keys).
+const EDITOR_METHODS = {
+  unmapped: { label: 'not mapped', slots: [], key: null },
+  preset: { label: 'from the preset', slots: [], key: null },
 };
+let table = null, tableOf = null;
+function methodTable() {
+  const list = LISTS.map_methods || [];
+  if (table && tableOf === list) return table;
+  table = { ...EDITOR_METHODS };
+  for (const m of list) {
+    const lists = [...new Set(m.slots.map((s) => s.field))];
+    const rowKey = (f) => (lists.length === 1 && f === 'labels' ? 'labels' : lists.indexOf(f) === 0 ? 'first' : 'second');
+    table[m.name] = {
+      label: m.title || m.name, key: m.key, offset: !!m.offset, only: m.only && m.only.length ? m.only : null,
+      slots: m.slots.map((s) => [rowKey(s.field), s.slot, s.max]),
+      fields: !lists.length || (lists.length === 1 && lists[0] === 'labels') ? null : { first: lists[0], second: lists[1] },
+    };
+  }
+  tableOf = list;
+  return table;
+}
+/** One method ({label, key, offset, only, slots, fields}), or undefined. */
+export const methodOf = (name) => methodTable()[name];
+/** The bare label list's method (key ""): a point written as "RKNE" or [labels]. */
+const plainMethod = () => Object.keys(methodTable()).find((n) => methodTable()[n].key === '');
 
 /** The methods offered for a point (the document's preset adds "from the preset"). */
 export function methodsFor(point, hasPreset) {
-  return Object.keys(METHODS).filter((m) => (m !== 'preset' || hasPreset) && (!METHODS[m].only || METHODS[m].only.includes(point)));
+  const t = methodTable();
+  return Object.keys(t).filter((m) => (m !== 'preset' || hasPreset) && (!t[m].only || t[m].only.includes(point)));
 }
 
 const arr = (v) => (v === undefined || v === null ? [] : Array.isArray(v) ? v.slice() : [v]);
@@ -35,46 +53,31 @@ export function rowOf(entry) {
   if (entry === undefined) return r;
   if (typeof entry === 'string' || Array.isArray(entry)) {
     r.labels = arr(entry);
-    r.method = r.labels.length ? 'marker' : 'unmapped';
+    r.method = r.labels.length ? plainMethod() : 'unmapped';
     return r;
   }
-  if (entry.regression) {
-    r.method = entry.regression;
-    r.labels = arr(entry.labels);
-  } else if (entry.method === 'static') {
-    r.method = 'static';
-    r.first = arr(entry.landmarks);
-    r.second = arr(entry.cluster);
-  } else if (entry.method === 'functional') {
-    r.method = 'functional';
-    r.first = arr(entry.proximal);
-    r.second = arr(entry.distal);
-  } else if (entry.method === 'estimated') {
-    r.method = 'estimated';
-  } else if (entry.method === 'landmarks' || entry.method === 'lateral_offset') {
-    r.method = entry.method;
-    r.labels = arr(entry.labels);
-    if (entry.method === 'lateral_offset') r.offset_mm = +entry.offset_mm || 0;
-  } else {
-    r.method = 'marker';
-    r.labels = arr(entry.labels);
-  }
+  // the method named under its key (regression, method), else the plain labels
+  const t = methodTable();
+  const name = Object.keys(t).find((n) => t[n].key && entry[t[n].key] === n) || plainMethod();
+  const m = t[name];
+  r.method = name;
+  if (m.fields) { r.first = arr(entry[m.fields.first]); if (m.fields.second) r.second = arr(entry[m.fields.second]); }
+  else if (m.slots.length) r.labels = arr(entry.labels);
+  if (m.offset) r.offset_mm = +entry.offset_mm || 0;
   return r;
 }
 
 /** A row -> its document entry (undefined: leave the point out). */
 export function entryOf(row) {
   const clean = (a) => a.filter((x) => x);
-  switch (row.method) {
-    case 'marker': { const l = clean(row.labels); return l.length ? l : undefined; }
-    case 'landmarks': return { method: 'landmarks', labels: clean(row.labels) };
-    case 'lateral_offset': return { method: 'lateral_offset', labels: clean(row.labels), offset_mm: +row.offset_mm };
-    case 'harrington2007': case 'bell1990': case 'rab2002': return { regression: row.method, labels: clean(row.labels) };
-    case 'static': return { method: 'static', landmarks: clean(row.first), cluster: clean(row.second) };
-    case 'functional': return { method: 'functional', proximal: clean(row.first), distal: clean(row.second) };
-    case 'estimated': return { method: 'estimated' };
-    default: return undefined;
-  }
+  const m = methodOf(row.method);
+  if (!m || m.key === null) return undefined;
+  if (m.key === '') { const l = clean(row.labels); return l.length ? l : undefined; }
+  const e = { [m.key]: row.method };
+  if (m.fields) { e[m.fields.first] = clean(row.first); if (m.fields.second) e[m.fields.second] = clean(row.second); }
+  else if (m.slots.length) e.labels = clean(row.labels);
+  if (m.offset) e.offset_mm = +row.offset_mm;
+  return e;
 }
 
 /** A document -> {preset, rows: {point: row}} for the model's points. */
