@@ -14,9 +14,9 @@ export const SEGMENTS = {};
 export const SEGMENT_NAMES = [];
 
 export const VARIANTS = [];
-export const VARIANT_LABEL = {
-  full: 'full (12 seg, 14 DOF)', hat: 'HAT (9 DOF)', '4seg': '4 segments', '3seg': '3 segments', '2seg': '2 segments',
-};
+// each variant's name with its segments and degrees of freedom, from the
+// core's structure (GET /model variant_structure): "hat (12 segments, 9 DOF)"
+export const VARIANT_LABEL = {};
 
 // The core's model comes from the server (GET /api/v1/model, set once by
 // main.js before any page renders; the unit tests take `strikelab model`):
@@ -54,6 +54,11 @@ export function setModel(m) {
   for (const [s, e] of Object.entries(m.segments)) SEGMENTS[s] = [e.proximal, e.distal];
   SEGMENT_NAMES.splice(0, SEGMENT_NAMES.length, ...Object.keys(SEGMENTS));
   VARIANTS.splice(0, VARIANTS.length, ...m.variants);
+  for (const k of Object.keys(VARIANT_LABEL)) delete VARIANT_LABEL[k];
+  for (const v of m.variants) {
+    const st = m.variant_structure && m.variant_structure[v];
+    VARIANT_LABEL[v] = st ? `${v} (${st.segments} segments, ${st.dof} DOF)` : v;
+  }
   TABLE4 = copy(m.table4.segments);
   TABLE4_MASS = m.table4.subject_mass;
   TABLE4_HEIGHT = m.table4.subject_height;

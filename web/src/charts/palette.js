@@ -22,5 +22,12 @@ export function groupStyles(keys) {
   }
   return out;
 }
-export const VARIANT_COLORS = { full: '#000000', hat: '#0072B2', '4seg': '#D55E00', '3seg': '#009E73', '2seg': '#CC79A7' };
-export const VARIANT_DASH = { full: '', hat: '6,3', '4seg': '2,2', '3seg': '8,3,2,3', '2seg': '1,3' };
+// the model variants by their place in the server's list (GET /model
+// variants): the first (the full model, the reference) black and solid,
+// then the Okabe & Ito colours and the dashes in turn, so a variant the
+// server adds gets a style of its own
+const VARIANT_COLORS = ['#000000', ...OKABE_ITO.filter((c) => c !== '#000000')];
+/** {variant: {color, dash}} for the variants in the server's order. */
+export function variantStyles(variants) {
+  return Object.fromEntries(variants.map((v, i) => [v, { color: VARIANT_COLORS[i % VARIANT_COLORS.length], dash: DASHES[i % DASHES.length] }]));
+}

@@ -32,7 +32,7 @@ const quantityOf = (k) => (LISTS.quantities || []).find((q) => q.name === k);
 export const isForce = (k) => !!(quantityOf(k) && quantityOf(k).force);
 
 /** The value of an indicator for one strike and model variant. */
-export function valueOf(strike, key, model = 'full') {
+export function valueOf(strike, key, model = VARIANTS[0]) {
   if (key === 'si') return strike.si;
   if (isForce(key)) return strike.force ? strike.force[key] : null;
   const ind = strike.indicators && strike.indicators[model];
@@ -292,7 +292,10 @@ const SI_SOURCE_TEXT = {
   stated: 'stated',
   none: 'none',
 };
-export const siSourceText = (s) => SI_SOURCE_TEXT[s.si_source] || 'none';
+// a source the server adds (GET /model lists.si_sources) shows its name,
+// said measured where lists.si_measured has it
+export const siSourceText = (s) => SI_SOURCE_TEXT[s.si_source]
+  || (s.si_source ? `${(LISTS.si_measured || []).includes(s.si_source) ? 'measured: ' : ''}${s.si_source.replace(/_/g, ' ')}` : 'none');
 export const siSourceTitle = (s) => (s.si_source === 'stated' ? 'the SI or pattern given for the trial, not a measurement' : s.si_measured ? `SI ${Number.isFinite(s.si_raw) ? s.si_raw.toFixed(3) : '–'} before it is limited to the sole${Number.isFinite(s.si_sd) ? `, SD ${s.si_sd.toFixed(3)}` : ''}` : 'no SI');
 /** The measured SI's range (cop, fsa_trial: 95% interval; fsa_static: the pattern's band). */
 export const siRangeText = (s) => (Array.isArray(s.si_range) && s.si_range.length === 2 ? `${s.si_range[0].toFixed(2)} to ${s.si_range[1].toFixed(2)}${s.si_source === 'fsa_static' ? ' (band)' : ''}` : (s.si_source === 'stated' ? 'stated' : '–'));

@@ -11,7 +11,7 @@ import * as api from '../api.js';
 import { h, fmt, fmtP, errorBox } from '../dom.js';
 import { chart } from '../charts/chart.js';
 import { siCurvePlot } from '../charts/sicurve.js';
-import { VARIANT_COLORS, VARIANT_DASH } from '../charts/palette.js';
+import { variantStyles } from '../charts/palette.js';
 import { dataTable } from '../table.js';
 import { VARIANTS, VARIANT_LABEL } from '../model.js';
 import { mean, sd } from '../stats.js';
@@ -29,7 +29,7 @@ export async function render(main) {
   const table3 = h('div'), paired = h('div#models-paired'), summary = h('div');
   main.append(bar.el, status, grid, table3, paired, summary);
 
-  async function load({ filter, indicator = 'm_eff', reference = 'full' }) {
+  async function load({ filter, indicator = 'm_eff', reference = VARIANTS[0] }) {
     const keys = ['Tc', indicator].filter((k, i, a) => a.indexOf(k) === i);
     status.textContent = 'computing the sweep of each variant…';
     // placeholders of the usual four charts keep the page from jumping
@@ -48,6 +48,7 @@ export async function render(main) {
     }
     const groupKeys = [...new Set(Object.values(per).flatMap((r) => r.groups.map((g) => g.key)))].sort(byGroupOrder);
     grid.replaceChildren();
+    const vstyle = variantStyles(VARIANTS);
     for (const k of keys) {
       const fig = k === 'Tc' ? 'fig. 12' : k === 'm_eff' ? 'fig. 13' : '';
       for (const gk of groupKeys) {
@@ -56,7 +57,7 @@ export async function render(main) {
         const series = VARIANTS.map((v) => {
           const g = per[v].groups.find((x) => x.key === gk);
           return g && {
-            key: v, n: null, color: VARIANT_COLORS[v], dash: VARIANT_DASH[v], width: v === 'full' ? 2.6 : 1.6,
+            key: v, n: null, color: vstyle[v].color, dash: vstyle[v].dash, width: v === VARIANTS[0] ? 2.6 : 1.6,
             si: per[v].si, mean: g.mean[k].map((x) => x * scaleOf(k)), sd: null,
           };
         }).filter(Boolean);
@@ -64,10 +65,10 @@ export async function render(main) {
         const same = ns.every((x) => x === ns[0]);
         const nText = same ? `n=${ns[0]} strikes for every model` : `n per model: ${VARIANTS.map((v, i) => `${v} ${ns[i]}`).join(', ')} strikes (each model over the strikes it can be computed for: not the same strikes)`;
         c.update((w, ht) => siCurvePlot({ width: w, height: ht, series, ylabel: '↑ ' + IND[k].axis, band: false, ranges: [gk].filter((x) => x !== 'MFS') }),
-          `${gk}: ${nText}; mean curves; full model solid, partial models dashed`);
+          `${gk}: ${nText}; mean curves; ${VARIANTS[0]} model solid, partial models dashed`);
       }
     }
-    status.textContent = `${groupKeys.length} groups · ${VARIANTS.length} models · source: ${per.full.source}`;
+    status.textContent = `${groupKeys.length} groups · ${VARIANTS.length} models · source: ${per[VARIANTS[0]].source}`;
 
     // table 3: mu_c per model at the measured SI, from the strikes' stored indicators
     try {

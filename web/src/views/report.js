@@ -35,7 +35,7 @@ const inWords = (k, v) => (typeof v === 'boolean' ? (v ? 'yes' : 'no') : CODES[k
 /** The variant most of the complete strikes have indicators for, the fullest first. */
 function bestModel(strikes) {
   const n = (v) => strikes.filter((s) => s.indicators && s.indicators[v] && Number.isFinite(s.indicators[v].Tc)).length;
-  return VARIANTS.find((v) => strikes.length && n(v) >= strikes.length / 2) || 'full';
+  return VARIANTS.find((v) => strikes.length && n(v) >= strikes.length / 2) || VARIANTS[0];
 }
 import { sweepGroups } from './sweepdata.js';
 import { SI_FIGS } from './si.js';

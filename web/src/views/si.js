@@ -63,7 +63,7 @@ export async function render(main) {
   const tableBox = h('div');
   const bar = filterBar(load, { groupBy: true, model: true, extra: [upperBodySelect()] });
   main.append(bar.el, status, h('div.grid2', charts.map((c) => c.c.el)), tableBox);
-  async function load({ filter, group_by = 'pattern', model = 'full' }) {
+  async function load({ filter, group_by = 'pattern', model = VARIANTS[0] }) {
     status.textContent = 'computing sweeps…';
     for (const c of charts) c.c.message('computing…');
     let data;

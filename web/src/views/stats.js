@@ -17,6 +17,7 @@ import { chart } from '../charts/chart.js';
 import { boxPlot } from '../charts/box.js';
 import { scatterPlot } from '../charts/scatter.js';
 import { groupStyles } from '../charts/palette.js';
+import { VARIANTS } from '../model.js';
 import { dataTable } from '../table.js';
 import { filterBar, IND, scaleOf, groupKey, valueOf, byGroupOrder, listFilter, analysedStrikes, trialInfo, reasonsText, upperBodyPass, upperBodySelect } from './common.js';
 
@@ -218,7 +219,7 @@ export async function render(main) {
 
   let lastGroupBy = null;
   async function load(opts) {
-    const { filter, group_by = 'pattern', model = 'full', unit = 'auto' } = opts;
+    const { filter, group_by = 'pattern', model = VARIANTS[0], unit = 'auto' } = opts;
     let { a, b } = opts;
     if (group_by !== lastGroupBy || a === b) a = b = undefined; // new groups: the default pair
     lastGroupBy = group_by;

@@ -3,6 +3,7 @@
 // indicator the server's answer lacks (<key>_mean / <key>_sd), falls back
 // to sweeping each strike with POST /evaluate/sweep and grouping here.
 import * as api from '../api.js';
+import { VARIANTS } from '../model.js';
 import { groupCurves } from '../stats.js';
 import { groupKey, byGroupOrder, listFilter, analysedStrikes } from './common.js';
 
@@ -10,7 +11,7 @@ export const SI_STEP = 0.01;
 const MAX_FALLBACK = 300;
 
 /** -> {si: [...], groups: [{key, n, mean: {k: [...]}, sd: {k: [...]}}], source} */
-export async function sweepGroups({ filter, group_by = 'pattern', model = 'full', keys }) {
+export async function sweepGroups({ filter, group_by = 'pattern', model = VARIANTS[0], keys }) {
   const r = await api.analysisSweep({ filter, group_by, model, si: { from: 0, to: 1, step: SI_STEP } });
   const si = r.si || [];
   r.groups = (r.groups || []).slice().sort((a, b) => byGroupOrder(a.key, b.key));

@@ -34,7 +34,7 @@ export async function render(main, params) {
   main.replaceChildren(h('h1', 'What-if: one strike, live'));
   const state = {
     base: null,        // {points, velocities, contact_foot, strike_index, body_mass, anthropometrics}
-    si: defaultStrikeIndex(), model: 'full', deltas: {}, sweepKey: 'Tc',
+    si: defaultStrikeIndex(), model: VARIANTS[0], deltas: {}, sweepKey: 'Tc',
     last: null, sweep: null,
   };
   const sourceSel = h('select#whatif-source', { 'aria-label': 'State to start from' },
