@@ -32,7 +32,7 @@ export function strikeSummary(list) {
   const gates = {};
   for (const s of list) { const k = s.status || 'ok'; status[k] = (status[k] || 0) + 1; }
   for (const s of list) for (const g of s.gates || []) gates[g] = (gates[g] || 0) + 1;
-  const ind = (k) => med(list.map((s) => { const r = s.indicators && (s.indicators.full || s.indicators.hat || Object.values(s.indicators)[0]); return r ? r[k] : NaN; }));
+  const ind = (k) => med(list.map((s) => { const r = s.indicators && (VARIANTS.map((v) => s.indicators[v]).find(Boolean) || Object.values(s.indicators)[0]); return r ? r[k] : NaN; }));
   return { n: list.length, status, gates, si: med(list.map((s) => s.si)), F_imp: med(list.map((s) => s.force && s.force.F_imp)), loading_rate: med(list.map((s) => s.force && s.force.loading_rate)),
     Tc: ind('Tc'), m_eff: ind('m_eff') };
 }
@@ -150,48 +150,57 @@ async function loadForces(trial) {
   return { forces: null, source: null };
 }
 
-export async function render(main, params) {
-  const id = params.id;
-  const trial = await api.getTrial(id);
-  const strikes = await api.listStrikes({ trial_id: id, excluded: 'all', sort: 'onset', order: 'asc' });
+/** The trial's strikes in onset order, the body weight the page draws in
+ *  (the body mass the analysis used, the quality record's body_mass, times
+ *  g; else a strike's body_weight_n; else the subject's) and the time base:
+ *  the file's own time (its first frame's), or from 0 with ?t0=1. */
+async function trialContext(trial, params) {
+  const strikes = await api.listStrikes({ trial_id: trial.id, excluded: 'all', sort: 'onset', order: 'asc' });
   strikes.forEach((s, i) => { s.n = i + 1; });
-  // body weight: the body mass the analysis used (the quality record's
-  // body_mass) times g, else a strike's body_weight_n, else the subject's
   const qm = trial.quality && trial.quality.body_mass;
   let bw = Number.isFinite(qm) && qm > 0 ? qm * CONSTANTS.gravity : 0;
   if (!bw) bw = (strikes.find((s) => s.force && s.force.body_weight_n > 0) || { force: {} }).force.body_weight_n || 0;
   if (!bw) {
     try { bw = (await api.getAnthropometrics(trial.subject_id)).body_mass * CONSTANTS.gravity; } catch { /* unknown */ }
   }
-  // times in the file's own time (its first frame's), or from 0 (a toggle, ?t0=1)
   const fileT0 = Number.isFinite(trial.quality && trial.quality.file_time0) ? trial.quality.file_time0 : 0;
   const T0 = params.t0 === '1' ? 0 : fileT0;
   strikes.forEach((s) => { s.onset_shown = s.onset + T0; });
-  // the file's own events (C3D EVENT), shifted like every other time; each
-  // strike's match: the file's Foot Strike of its foot nearest its onset
-  // within 0.1 s (SL_FILE_EVENT_MATCH_S, the pipeline's rule)
   const fileEvents = ((trial.quality && trial.quality.file_events) || []).map((e) => ({ ...e, time: e.time + T0 }));
+  matchFileEvents(strikes, fileEvents);
+  const hasInd = (s, v = VARIANTS[0]) => !!(s.indicators && s.indicators[v] && Number.isFinite(s.indicators[v].Tc));
+  return { trial, strikes, bw, fileT0, T0, fileEvents, hasInd, params };
+}
+
+/** The file's own events (C3D EVENT), shifted like every other time: each
+ *  strike's match is the file's Foot Strike of its foot nearest its onset
+ *  within the pipeline's window (GET /model constants.file_event_match_s). */
+function matchFileEvents(strikes, fileEvents) {
+  const within = CONSTANTS.file_event_match_s;
   for (const s of strikes) {
     let best = null;
     for (const e of fileEvents) {
       if (e.kind !== 'foot_strike' || (e.foot !== 'unknown' && s.foot !== 'unknown' && e.foot !== s.foot)) continue;
       const d = Math.abs(e.time - s.onset_shown);
-      if (d <= 0.1 + 1e-9 && (!best || d < Math.abs(best.time - s.onset_shown))) best = e;
+      if (d <= within + 1e-9 && (!best || d < Math.abs(best.time - s.onset_shown))) best = e;
     }
     s.file_event_shown = best ? best.time : NaN;
     s.file_event_ms = best ? (best.time - s.onset_shown) * 1000 : NaN;
   }
+}
+
+/** The trial card: metadata, status, files, time base, the file's events,
+ *  and the buttons (re-analyse, CSVs, delete), with the edit form. */
+async function infoCard(main, ctx) {
+  const { trial, strikes, fileT0, T0, fileEvents, params } = ctx;
   const nFs = fileEvents.filter((e) => e.kind === 'foot_strike').length, nFo = fileEvents.filter((e) => e.kind === 'foot_off').length;
   const nFromFile = strikes.filter((s) => s.event_source === 'file').length;
-  const hasInd = (s, v = 'full') => !!(s.indicators && s.indicators[v] && Number.isFinite(s.indicators[v].Tc));
-
-  main.replaceChildren(h('h1', `Trial ${trial.id} · ${trial.subject_code || 'subject ' + trial.subject_id}`));
   const timeBox = h('label.time-base', h('input#trial-t0', { type: 'checkbox', checked: T0 === 0 && fileT0 !== 0, disabled: fileT0 === 0, on: { change: (e) => {
     const q = new URLSearchParams(location.hash.split('?')[1] || '');
     if (e.target.checked) q.set('t0', '1'); else q.delete('t0');
     location.hash = `#/trial/${trial.id}${q.toString() ? '?' + q : ''}`;
   } } }), ' show times from 0');
-  const info = h('section.card', h('h2', 'Trial'), h('dl.kv',
+  return h('section.card', h('h2', 'Trial'), h('dl.kv',
     h('dt', 'condition'), h('dd', trial.condition + (trial.belt_speed ? ` at ${trial.belt_speed} m/s` : '')),
     h('dt', 'footwear'), h('dd', trial.footwear || '–'),
     h('dt', 'labelled pattern'), h('dd', trial.pattern || '–'),
@@ -221,144 +230,167 @@ export async function render(main, params) {
   } } }, 'Delete trial')),
   await trialForm(trial, main, params));
 
-  // GRF: the whole trial (zoom / brush on it or its overview strip) and one strike
-  let unit = bw > 0 ? 'BW' : 'N';
-  let win = null; // the visible window [t0, t1] s; null: the whole trial
-  const fmtT = (v) => (Number.isFinite(v) ? v.toFixed(2) : '–');
+}
+
+/** The GRF charts (whole trial with its controls and overview strip, one
+ *  strike) and their state: g holds the window, unit and the draw steps. */
+function grfCharts(ctx) {
+  const { trial, strikes, bw, T0 } = ctx;
+  const g = { ...ctx, unit: bw > 0 ? 'BW' : 'N', win: null, redrawAll: () => {}, setWin: () => {}, pendingOf: null };
   const what = `trial ${trial.id} · ${trial.subject_code || 'subject ' + trial.subject_id} · ${trial.condition}${trial.belt_speed ? ` ${trial.belt_speed} m/s` : ''}`;
   // the default caption of this page's exports (tables, stick figures)
   setPageFilters(what);
   // every export of the page says its time base (a `# time:` line, a caption line)
-  setPageTime(T0 ? `seconds in the file's own time (its first frame is at ${fmt(T0, 4)} s)` : fileT0 ? `seconds from 0 at the first frame (the file's own time is ${fmt(fileT0, 4)} s more)` : 'seconds from the first frame (the file\'s own time starts at 0 too)');
-  const grf = chart({ title: 'Ground reaction force', name: `trial-${trial.id}-grf`,
-    filters: () => `${what}; window ${win ? `${fmtT(win[0])}–${fmtT(win[1])} s` : 'whole trial'}; force in ${unit}${unit === 'BW' ? ` (BW ${fmt(bw, 4)} N)` : ''}; strikes not excluded` });
-  const grfZoom = chart({ title: 'Ground reaction force: one strike', name: `trial-${trial.id}-grf-strike`,
-    filters: () => { const o = zoomSel.selectedOptions[0]; return `${what}; ${o ? o.textContent : 'no strike'}; force in ${unit}${unit === 'BW' ? ` (BW ${fmt(bw, 4)} N)` : ''}`; } });
-  const zoomSel = h('select#grf-strike', { 'aria-label': 'Strike to zoom into' }, strikes.map((s) => h('option', { value: s.id }, `strike ${s.n} (${s.foot}, ${fmt(s.onset + T0, 4)} s)`)));
-  const overview = h('div.grf-overview#grf-overview');
-  const winText = h('span.muted#grf-window', 'whole trial');
+  setPageTime(T0 ? `seconds in the file's own time (its first frame is at ${fmt(T0, 4)} s)` : ctx.fileT0 ? `seconds from 0 at the first frame (the file's own time is ${fmt(ctx.fileT0, 4)} s more)` : 'seconds from the first frame (the file\'s own time starts at 0 too)');
+  const unitText = () => `force in ${g.unit}${g.unit === 'BW' ? ` (BW ${fmt(bw, 4)} N)` : ''}`;
+  g.grf = chart({ title: 'Ground reaction force', name: `trial-${trial.id}-grf`,
+    filters: () => `${what}; window ${g.win ? `${fmtT(g.win[0])}–${fmtT(g.win[1])} s` : 'whole trial'}; ${unitText()}; strikes not excluded` });
+  g.grfZoom = chart({ title: 'Ground reaction force: one strike', name: `trial-${trial.id}-grf-strike`,
+    filters: () => { const o = g.zoomSel.selectedOptions[0]; return `${what}; ${o ? o.textContent : 'no strike'}; ${unitText()}`; } });
+  g.zoomSel = h('select#grf-strike', { 'aria-label': 'Strike to zoom into' }, strikes.map((s) => h('option', { value: s.id }, `strike ${s.n} (${s.foot}, ${fmt(s.onset + T0, 4)} s)`)));
+  g.overview = h('div.grf-overview#grf-overview');
+  g.winText = h('span.muted#grf-window', 'whole trial');
   const btn = (id, label, title, fn) => h('button.small#' + id, { type: 'button', title, 'aria-label': title, on: { click: fn } }, label);
   const unitBox = h('span.unit-toggle', { role: 'group', 'aria-label': 'force unit' },
-    ['BW', 'N'].map((u) => h('label', h('input#grf-unit-' + u.toLowerCase(), { type: 'radio', name: 'grf-unit', value: u, checked: unit === u, disabled: u === 'BW' && !(bw > 0),
-      on: { change: (e) => { if (e.target.checked) { unit = u; redrawAll(); } } } }), ' ' + u)));
-  let redrawAll = () => {};
-  let setWin = () => {};
-  const controls = h('div.row.grf-controls',
-    btn('grf-zoom-in', '+', 'zoom in (or the wheel on the plot)', () => zoomBy(0.5)),
-    btn('grf-zoom-out', '−', 'zoom out', () => zoomBy(2)),
-    btn('grf-left', '←', 'earlier', () => panBy(-0.5)),
-    btn('grf-right', '→', 'later', () => panBy(0.5)),
-    btn('grf-reset', 'Reset', 'the whole trial', () => setWin(null)),
-    winText, h('span.muted', 'drag on the plot or the strip below to choose a window'), h('span.unit-wrap', { style: 'margin-left:auto' }, 'force in ', unitBox));
-  grf.el.querySelector('.plot').before(controls);
-  grf.el.querySelector('.plot').after(overview);
-  main.append(...(isReal(trial) ? [creditCard(trial)] : []), info, grf.el, h('div.row', h('label', 'Zoom to ', zoomSel)), grfZoom.el);
-  const mcard = messagesCard(trial, main);
-  if (mcard) info.after(mcard);
-  if (lastCompare && lastCompare.trialId === trial.id) { info.after(compareCard(lastCompare)); lastCompare = null; }
-  grf.message('loading forces…');
-  grfZoom.message(' ');
-  const { forces: forces0, source, said, none } = await loadForces(trial);
-  // shown in the chosen time base (the server's times are from the first sample)
-  const forces = forces0 && T0 ? { ...forces0, t: forces0.t.map((x) => x + T0) } : forces0;
-  if (none) { // no plates: the Forces CSV would be empty, so it says why instead of downloading
-    const b = main.querySelector('#trial-forces-csv');
-    if (b) b.replaceWith(h('span.muted#trial-forces-csv', { title: said }, 'Forces CSV: no force data'));
-  }
-  let pendingOf = null;
-  const marks = strikes.filter((s) => !s.excluded).map((s) => {
+    ['BW', 'N'].map((u) => h('label', h('input#grf-unit-' + u.toLowerCase(), { type: 'radio', name: 'grf-unit', value: u, checked: g.unit === u, disabled: u === 'BW' && !(bw > 0),
+      on: { change: (e) => { if (e.target.checked) { g.unit = u; g.redrawAll(); } } } }), ' ' + u)));
+  g.controls = h('div.row.grf-controls',
+    btn('grf-zoom-in', '+', 'zoom in (or the wheel on the plot)', () => zoomBy(g, 0.5)),
+    btn('grf-zoom-out', '−', 'zoom out', () => zoomBy(g, 2)),
+    btn('grf-left', '←', 'earlier', () => panBy(g, -0.5)),
+    btn('grf-right', '→', 'later', () => panBy(g, 0.5)),
+    btn('grf-reset', 'Reset', 'the whole trial', () => g.setWin(null)),
+    g.winText, h('span.muted', 'drag on the plot or the strip below to choose a window'), h('span.unit-wrap', { style: 'margin-left:auto' }, 'force in ', unitBox));
+  g.grf.el.querySelector('.plot').before(g.controls);
+  g.grf.el.querySelector('.plot').after(g.overview);
+  return g;
+}
+
+const fmtT = (v) => (Number.isFinite(v) ? v.toFixed(2) : '–');
+
+/** The marks of the strikes not excluded: onset, F_imp at t_imp, the loading-rate window. */
+function strikeMarks(strikes, forces0, bw, T0) {
+  return strikes.filter((s) => !s.excluded).map((s) => {
     const f = s.force || {};
     const [lr_t0, lr_t1] = bw > 0 ? loadingWindow(forces0, s, bw).map((x) => x + T0) : [NaN, NaN];
     return { id: s.id, onset: s.onset + T0, t_imp: Number.isFinite(f.t_imp) ? s.onset + T0 + f.t_imp : NaN, F_imp: f.F_imp ?? NaN, lr_t0, lr_t1, label: `${s.n} ${s.foot[0].toUpperCase()}`, stance: f.stance_time };
   });
-  const full = forces && forces.t.length > 1 ? [forces.t[0], forces.t[forces.t.length - 1]] : null;
-  const zoomBy = (k) => {
-    if (!full) return;
-    const [a, b] = win || full, c = (a + b) / 2;
-    setWin([c - ((b - a) * k) / 2, c + ((b - a) * k) / 2]);
-  };
-  const panBy = (k) => {
-    if (!full || !win) return;
-    const d = (win[1] - win[0]) * k;
-    setWin([win[0] + d, win[1] + d]);
-  };
-  if (forces && full) {
-    const minSpan = Math.min(0.05, full[1] - full[0]);
-    setWin = (w) => {
-      if (w) {
-        let [a, b] = w;
-        if (b - a < minSpan) { const c = (a + b) / 2; a = c - minSpan / 2; b = c + minSpan / 2; }
-        const span = Math.min(b - a, full[1] - full[0]);
-        a = Math.max(full[0], Math.min(a, full[1] - span));
-        b = a + span;
-        w = b - a >= (full[1] - full[0]) * 0.999 ? null : [a, b];
-      }
-      win = w;
-      drawWhole();
-    };
-    const pickStrike = (t, px) => {
-      const sv = grf.svg(), x = sv && sv.scale ? sv.scale('x') : null;
-      if (!x) return;
-      let best = null, bd = 7;
-      for (const m of marks) for (const v of [m.onset, m.t_imp]) {
-        if (!Number.isFinite(v)) continue;
-        const d = Math.abs(x.apply(v) - px);
-        if (d < bd) { bd = d; best = m; }
-      }
-      if (!best) return;
-      zoomSel.value = String(best.id);
-      zoomSel.dispatchEvent(new Event('change'));
-      grfZoom.el.scrollIntoView({ block: 'nearest' });
-    };
-    const drawWhole = () => {
-      const w = win || full;
-      winText.textContent = win ? `${fmtT(w[0])}–${fmtT(w[1])} s of ${fmtT(full[1])} s` : `whole trial, ${fmtT(full[1] - full[0])} s`;
-      grf.el.dataset.t0 = String(w[0]);
-      grf.el.dataset.t1 = String(w[1]);
-      grf.update((wd, ht) => {
-        const svg = grfPlot({ width: wd, height: ht, forces, bodyWeight: bw, unit, strikes: marks, domain: w, fileEvents });
-        brushable(svg, { onBrush: (a, b) => setWin([a, b]), onClick: pickStrike,
-          onWheel: (t, k) => { const [a, b] = win || full; setWin([t - (t - a) * k, t + (b - t) * k]); } });
-        svg.style.cursor = 'crosshair';
-        return svg;
-      }, `${marks.length} strikes; forces from ${source}; ${bw > 0 ? `BW = ${fmt(bw, 4)} N` : 'body mass unknown: newtons only'}; F_imp and t_imp from the server's strike records, loading-rate window recomputed on the series. Click an onset or an F_imp to show that strike below; the wheel zooms.`);
-      const ow = Math.floor(overview.clientWidth) || Math.floor(grf.el.clientWidth) || 600;
-      const osvg = grfOverview({ width: ow, forces, window: win });
-      brushable(osvg, { onBrush: (a, b) => setWin([a, b]), onClick: (t) => { const s = (win || full)[1] - (win || full)[0]; setWin(win ? [t - s / 2, t + s / 2] : null); } });
-      overview.replaceChildren(osvg);
-    };
-    drawWhole();
-    const drawZoom = () => {
-      const s = marks.find((m) => String(m.id) === zoomSel.value) || marks[0];
-      if (!s) return grfZoom.message('no strike');
-      const span = Number.isFinite(s.stance) ? s.stance : 0.3;
-      const p = pendingOf ? pendingOf() : null;
-      const end = Math.max(s.onset + span * 1.1, p && Number.isFinite(p.toe_off) ? p.toe_off + 0.02 : -Infinity);
-      grfZoom.update((w, ht) => grfPlot({ width: w, height: ht, forces, bodyWeight: bw, unit, strikes: [s], domain: [Math.min(s.onset, p && Number.isFinite(p.onset) ? p.onset : Infinity) - 0.03, end], pending: p, fileEvents }),
-        'Click the plot to set the new onset or toe-off of this strike, or drag their red and purple lines (see "Correct the events" below).');
-    };
-    redrawAll = () => { drawWhole(); drawZoom(); };
-    zoomSel.addEventListener('change', () => { editor.select(); drawZoom(); });
-    const editor = eventEditor({ trial, strikes, forces, main, params, redraw: () => drawZoom(), zoomSel, zoomEl: grfZoom.el, T0 });
-    pendingOf = editor.pending;
-    grfZoom.el.after(editor.el);
+}
+
+function zoomBy(g, k) {
+  if (!g.full) return;
+  const [a, b] = g.win || g.full, c = (a + b) / 2;
+  g.setWin([c - ((b - a) * k) / 2, c + ((b - a) * k) / 2]);
+}
+function panBy(g, k) {
+  if (!g.full || !g.win) return;
+  const d = (g.win[1] - g.win[0]) * k;
+  g.setWin([g.win[0] + d, g.win[1] + d]);
+}
+/** The visible window, at least 50 ms, inside the trial (null: the whole trial). */
+function setWindow(g, w) {
+  const { full } = g;
+  const minSpan = Math.min(0.05, full[1] - full[0]);
+  if (w) {
+    let [a, b] = w;
+    if (b - a < minSpan) { const c = (a + b) / 2; a = c - minSpan / 2; b = c + minSpan / 2; }
+    const span = Math.min(b - a, full[1] - full[0]);
+    a = Math.max(full[0], Math.min(a, full[1] - span));
+    b = a + span;
+    w = b - a >= (full[1] - full[0]) * 0.999 ? null : [a, b];
+  }
+  g.win = w;
+  drawWhole(g);
+}
+/** A click near an onset or an F_imp shows that strike below. */
+function pickStrike(g, t, px) {
+  const sv = g.grf.svg(), x = sv && sv.scale ? sv.scale('x') : null;
+  if (!x) return;
+  let best = null, bd = 7;
+  for (const m of g.marks) for (const v of [m.onset, m.t_imp]) {
+    if (!Number.isFinite(v)) continue;
+    const d = Math.abs(x.apply(v) - px);
+    if (d < bd) { bd = d; best = m; }
+  }
+  if (!best) return;
+  g.zoomSel.value = String(best.id);
+  g.zoomSel.dispatchEvent(new Event('change'));
+  g.grfZoom.el.scrollIntoView({ block: 'nearest' });
+}
+/** The whole trial's GRF in the window, and the overview strip. */
+function drawWhole(g) {
+  const { full, forces, bw, marks, fileEvents, win } = g;
+  const w = win || full;
+  g.winText.textContent = win ? `${fmtT(w[0])}–${fmtT(w[1])} s of ${fmtT(full[1])} s` : `whole trial, ${fmtT(full[1] - full[0])} s`;
+  g.grf.el.dataset.t0 = String(w[0]);
+  g.grf.el.dataset.t1 = String(w[1]);
+  g.grf.update((wd, ht) => {
+    const svg = grfPlot({ width: wd, height: ht, forces, bodyWeight: bw, unit: g.unit, strikes: marks, domain: w, fileEvents });
+    brushable(svg, { onBrush: (a, b) => g.setWin([a, b]), onClick: (t, px) => pickStrike(g, t, px),
+      onWheel: (t, k) => { const [a, b] = g.win || full; g.setWin([t - (t - a) * k, t + (b - t) * k]); } });
+    svg.style.cursor = 'crosshair';
+    return svg;
+  }, `${marks.length} strikes; forces from ${g.source}; ${bw > 0 ? `BW = ${fmt(bw, 4)} N` : 'body mass unknown: newtons only'}; F_imp and t_imp from the server's strike records, loading-rate window recomputed on the series. Click an onset or an F_imp to show that strike below; the wheel zooms.`);
+  const ow = Math.floor(g.overview.clientWidth) || Math.floor(g.grf.el.clientWidth) || 600;
+  const osvg = grfOverview({ width: ow, forces, window: win });
+  brushable(osvg, { onBrush: (a, b) => g.setWin([a, b]), onClick: (t) => { const s = (g.win || full)[1] - (g.win || full)[0]; g.setWin(g.win ? [t - s / 2, t + s / 2] : null); } });
+  g.overview.replaceChildren(osvg);
+}
+/** One strike's GRF, with the pending event edit. */
+function drawZoom(g) {
+  const s = g.marks.find((m) => String(m.id) === g.zoomSel.value) || g.marks[0];
+  if (!s) return g.grfZoom.message('no strike');
+  const span = Number.isFinite(s.stance) ? s.stance : 0.3;
+  const p = g.pendingOf ? g.pendingOf() : null;
+  const end = Math.max(s.onset + span * 1.1, p && Number.isFinite(p.toe_off) ? p.toe_off + 0.02 : -Infinity);
+  g.grfZoom.update((w, ht) => grfPlot({ width: w, height: ht, forces: g.forces, bodyWeight: g.bw, unit: g.unit, strikes: [s], domain: [Math.min(s.onset, p && Number.isFinite(p.onset) ? p.onset : Infinity) - 0.03, end], pending: p, fileEvents: g.fileEvents }),
+    'Click the plot to set the new onset or toe-off of this strike, or drag their red and purple lines (see "Correct the events" below).');
+}
+
+/** The forces loaded: both plots and the event editor; else why not, and
+ *  the editor alone (the events can still be corrected by typing them). */
+async function drawForces(main, g) {
+  const { trial, strikes, T0, params } = g;
+  g.grf.message('loading forces…');
+  g.grfZoom.message(' ');
+  const { forces: forces0, source, said, none } = await loadForces(trial);
+  // shown in the chosen time base (the server's times are from the first sample)
+  g.forces = forces0 && T0 ? { ...forces0, t: forces0.t.map((x) => x + T0) } : forces0;
+  g.source = source;
+  if (none) { // no plates: the Forces CSV would be empty, so it says why instead of downloading
+    const b = main.querySelector('#trial-forces-csv');
+    if (b) b.replaceWith(h('span.muted#trial-forces-csv', { title: said }, 'Forces CSV: no force data'));
+  }
+  g.marks = strikeMarks(strikes, forces0, g.bw, T0);
+  const forces = g.forces;
+  g.full = forces && forces.t.length > 1 ? [forces.t[0], forces.t[forces.t.length - 1]] : null;
+  if (forces && g.full) {
+    g.setWin = (w) => setWindow(g, w);
+    drawWhole(g);
+    g.redrawAll = () => { drawWhole(g); drawZoom(g); };
+    const editor = eventEditor({ trial, strikes, forces, main, params, redraw: () => drawZoom(g), zoomSel: g.zoomSel, zoomEl: g.grfZoom.el, T0 });
+    g.zoomSel.addEventListener('change', () => { editor.select(); drawZoom(g); });
+    g.pendingOf = editor.pending;
+    g.grfZoom.el.after(editor.el);
     editor.select();
-    drawZoom();
+    drawZoom(g);
   } else {
     const why = said ? (/^no force data/.test(said) ? said : `${said}: no force series to draw`) : 'no force series: this server version does not serve GET /trials/{id}/forces, and the trial has no force CSV';
-    grf.message(why);
-    grfZoom.message(why);
-    controls.hidden = true;
-    // the events can still be corrected by typing them
+    g.grf.message(why);
+    g.grfZoom.message(why);
+    g.controls.hidden = true;
     if (strikes.length || trial.files?.length) {
-      const editor = eventEditor({ trial, strikes, forces: null, main, params, redraw: () => {}, zoomSel, zoomEl: null, T0 });
-      zoomSel.addEventListener('change', () => editor.select());
-      grfZoom.el.after(editor.el);
+      const editor = eventEditor({ trial, strikes, forces: null, main, params, redraw: () => {}, zoomSel: g.zoomSel, zoomEl: null, T0 });
+      g.zoomSel.addEventListener('change', () => editor.select());
+      g.grfZoom.el.after(editor.el);
       editor.select();
     }
   }
+}
 
-  // strikes table: quality, exclude, relabel
+/** The strikes table: quality, exclude, relabel, accept an implausible strike. */
+function strikesTable(main, ctx) {
+  const { trial, strikes, T0, hasInd, params } = ctx;
   const strikeTable = dataTable({
     title: 'Strikes', name: `trial-${trial.id}-strikes`, rows: strikes,
     // an implausible strike (failed a plausibility gate, issue 17) is greyed
@@ -401,17 +433,19 @@ export async function render(main, params) {
       { key: 'edited', label: 'events', cell: (s) => h('span', { title: s.edited ? 'onset / toe-off / plate set by an edit' : { force: 'found on the plate', kinematic: 'found from the markers (no plate under it)', file: 'the file\'s own Foot Strike / Foot Off (no plate under it)' }[s.event_source] || '' }, s.edited ? 'edited' : s.event_source === 'file' ? 'file' : 'found'), csv: (s) => (s.edited ? 'edited' : s.event_source === 'file' ? 'file' : 'found') },
     ],
   });
-  main.append(h('h2', 'Strikes and quality'), strikeTable.el);
-  main.append(await editsPanel(trial, main, params));
+  return strikeTable;
+}
 
-  // the trial's quality figures (kinematic fit residual per point, gaps),
-  // where the server reports them (trial.quality, the pipeline's record)
+/** The trial's quality figures (kinematic fit residual per point, gaps),
+ *  where the server reports them (trial.quality, the pipeline's record). */
+function qualityCard(trial) {
   const q = trial.quality;
-  if (q && q.points) {
+  if (!q || !q.points) return null;
+  {
     const jc = q.joint_centres || {};
     const rows = Object.entries(q.points).map(([point, x]) => ({
       point, ...x, method: jc.points?.[point]?.method ?? '', jc_residual_mm: jc.points?.[point]?.residual_mm }));
-    main.append(h('section.card#quality', h('h3', 'Quality of the kinematics'),
+    return h('section.card#quality', h('h3', 'Quality of the kinematics'),
       h('dl.kv', h('dt', 'duration'), h('dd', `${fmt(q.duration, 4)} s`), h('dt', 'rates'), h('dd', `points ${fmt(q.point_rate, 4)} Hz, forces ${fmt(q.force_rate, 4)} Hz, ${q.nplates ?? 0} plates`),
         h('dt', 'fit RMS (all points)'), h('dd', `${fmt(q.rms_residual_total_mm, 3)} mm`),
         h('dt', 'missing labels'), h('dd', q.missing_labels || '–'), h('dt', 'warnings'), h('dd', (q.messages && q.messages.length ? q.messages.map((m) => m.text).join(' ') : q.warnings) || '–'),
@@ -422,10 +456,15 @@ export async function render(main, params) {
         { key: 'point', label: 'point' }, { key: 'status', label: 'status' }, { key: 'method', label: 'joint centre' },
         { key: 'jc_residual_mm', label: 'SCoRE residual (mm)', num: true },
         { key: 'gap_frames', label: 'gap-filled frames', num: true, fmt: (v) => v ?? '' }, { key: 'rms_mm', label: 'fit RMS (mm)', num: true },
-      ] }).el));
+      ] }).el);
   }
 
-  // indicators per variant
+}
+
+/** The indicators of every strike and model variant, and a note where the
+ *  upper body is estimated. */
+function indicatorsSection(main, ctx) {
+  const { trial, strikes, hasInd } = ctx;
   const indRows = [];
   for (const s of strikes) for (const v of VARIANTS) {
     const r = hasInd(s, v) && s.indicators[v];
@@ -452,7 +491,11 @@ export async function render(main, params) {
     'On full-body recordings with the upper-body markers hidden, that error was about 8 % (Tc), 17 % (m_eff) and 34 % (μ_c) for 9 strikes in 10 (docs/model.md). The full model (free arms) is not estimated.'));
   main.append(indTable.el);
 
-  // stick figures at the pre-impact instants
+}
+
+/** A stick figure per strike at its pre-impact instant, with Q and v_Q. */
+function sticksSection(main, ctx) {
+  const { trial, strikes, hasInd } = ctx;
   const sticks = h('div.grid3#sticks');
   main.append(h('h2', 'Pre-impact posture of each strike'), sticks);
   // the first variant with indicators (full where the state has every point)
@@ -472,6 +515,26 @@ export async function render(main, params) {
       c.el.querySelector('.note').append(h('a', { href: `#/whatif?strike=${s.id}` }, 'what if…'));
     }).catch((e) => c.message(e.message, 'error'));
   }
+}
+
+export async function render(main, params) {
+  const trial = await api.getTrial(params.id);
+  const ctx = await trialContext(trial, params);
+  main.replaceChildren(h('h1', `Trial ${trial.id} · ${trial.subject_code || 'subject ' + trial.subject_id}`));
+  const info = await infoCard(main, ctx);
+  // GRF: the whole trial (zoom / brush on it or its overview strip) and one strike
+  const g = grfCharts(ctx);
+  main.append(...(isReal(trial) ? [creditCard(trial)] : []), info, g.grf.el, h('div.row', h('label', 'Zoom to ', g.zoomSel)), g.grfZoom.el);
+  const mcard = messagesCard(trial, main);
+  if (mcard) info.after(mcard);
+  if (lastCompare && lastCompare.trialId === trial.id) { info.after(compareCard(lastCompare)); lastCompare = null; }
+  await drawForces(main, g);
+  main.append(h('h2', 'Strikes and quality'), strikesTable(main, ctx).el);
+  main.append(await editsPanel(trial, main, params));
+  const qc = qualityCard(trial);
+  if (qc) main.append(qc);
+  indicatorsSection(main, ctx);
+  sticksSection(main, ctx);
 }
 
 /** The trial's metadata form (PATCH /trials/{id}), saved after a confirmation. */
