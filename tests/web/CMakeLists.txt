@@ -30,6 +30,9 @@ sl_browser_test(markermap markermap.mjs 300)
 # `strikelab model`, the body of GET /api/v1/model)
 add_test(NAME web/unit COMMAND ${SL_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/unit.mjs --bin $<TARGET_FILE:strikelab>)
 set_tests_properties(web/unit PROPERTIES TIMEOUT 60 LABELS "web")
+# the views' function lengths (rollup's parser): no render longer than 60 lines
+add_test(NAME web/fnlen COMMAND ${SL_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/fnlen.mjs)
+set_tests_properties(web/fnlen PROPERTIES TIMEOUT 60 SKIP_RETURN_CODE 77 LABELS "web")
 # an edit changes only what the person changed: trial, subject, marker map
 sl_browser_test(edits edits.mjs 300)
 # the Statistics page's units, left-out counts and t-test pair on a fixture

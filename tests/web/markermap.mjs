@@ -167,6 +167,26 @@ try {
   const labMaps = (await api('GET', '/marker-maps?scope=lab')).json.items;
   check('a lab default is stored', labMaps.length === 1 && labMaps[0].default === true, JSON.stringify(labMaps.map((m) => [m.name, m.default])));
   check('no page error', pageErrors.length === 0, pageErrors.join(' | '));
+
+  // the methods the editor offers are the server's one list (GET /model
+  // lists.map_methods, strikelab/lists.h): each, written from its slots as
+  // the editor writes it, is accepted by the server's parser and read back
+  // as the same method and labels
+  const methods = (await api('GET', '/model')).json.lists.map_methods;
+  const bad = [];
+  for (const m of methods) {
+    const point = m.only[0] || 'knee_r';
+    const lists = {};
+    let n = 0;
+    for (const sl of m.slots) for (let i = 0; i < sl.min; i++) (lists[sl.field] = lists[sl.field] || []).push(`M${++n}`);
+    const entry = m.key === '' ? lists.labels : { [m.key]: m.name, ...lists, ...(m.offset ? { offset_mm: 12 } : {}) };
+    const s = (await api('POST', '/subjects', { code: `MM-${m.name}`, mass: 70 })).json;
+    const r = await api('POST', '/marker-maps', { name: `method ${m.name}`, subject_id: s.id, map: { [point]: entry } });
+    const back = r.status === 201 ? r.json.map[point] : null;
+    if (r.status !== 201) bad.push(`${m.name}: ${r.status} ${r.json && r.json.message}`);
+    else if (JSON.stringify(back) !== JSON.stringify(entry)) bad.push(`${m.name}: ${JSON.stringify(entry)} read back as ${JSON.stringify(back)}`);
+  }
+  check(`every map method of GET /model is the parser's and round-trips (${methods.map((m) => m.name).join(', ')})`, methods.length >= 9 && !bad.length, bad.join('; '));
 } catch (e) {
   check('marker map editor', false, e.message.split('\n')[0]);
 } finally {

@@ -12,6 +12,7 @@ import { csvText, captionOf, setPageFilters } from '../../web/src/export.js';
 import { thin } from '../../web/src/charts/grf.js';
 import { fileStem, pairFiles, isStatic, countFrames, guessKind } from '../../web/src/views/upload.js';
 import * as MM from '../../web/src/markermap.js';
+import { variantStyles } from '../../web/src/charts/palette.js';
 import { siSourceText, siRangeText, siSourceTitle } from '../../web/src/views/common.js';
 import { strikeColumns, atPath } from '../../web/src/views/reportcols.js';
 import { csvColumnsOf } from '../../web/src/table.js';
@@ -216,6 +217,7 @@ check('static trials by name', isStatic('RBDS001static.txt') && isStatic('s02_st
   const cop = { si_source: 'cop', si_measured: true, si: 0, si_raw: -0.12, si_sd: 0.03, si_range: [-0.18, -0.06] };
   check('a COP SI is measured, its range not limited to the sole', /^measured/.test(siSourceText(cop)) && siRangeText(cop) === '-0.18 to -0.06' && /-0\.120/.test(siSourceTitle(cop)));
   check('a calibrated foot angle and a static one are measured', /calibrated/.test(siSourceText({ si_source: 'fsa_trial' })) && /standing/.test(siSourceText({ si_source: 'fsa_static' })) && / \(band\)$/.test(siRangeText({ si_source: 'fsa_static', si_range: [0.335, 0.675] })));
+  check('a source the server adds shows its name, measured where the server says so', siSourceText({ si_source: 'plate_cop_2' }) === 'plate cop 2' && (() => { M.LISTS.si_measured.push('plate_cop_2'); const t = siSourceText({ si_source: 'plate_cop_2' }); M.LISTS.si_measured.pop(); return t === 'measured: plate cop 2'; })());
   check('no SI', siSourceText({ si_source: 'none' }) === 'none' && siSourceText({}) === 'none' && siRangeText({ si_source: 'none', si_range: null }) === '–');
 }
 
@@ -270,6 +272,33 @@ check('static trials by name', isStatic('RBDS001static.txt') && isStatic('s02_st
       check(`report CSV (${model}): every column a JSON path with the JSON's and the server CSV's value`, strikes.length > 0 && !bad.length && head.includes(`indicators.${model}.Tc`) && head.includes('si_range.1'), `${cells} cells; ${bad.slice(0, 3).join('; ')}`);
     }
   }
+}
+
+// the web keeps no copy of the server's closed lists (issue 18): the
+// variants' labels and styles, the marker map's methods and the file-event
+// window come from GET /model; a variant or a method the server adds is
+// offered and drawn without a change to the web
+{
+  const model = JSON.parse(out.stdout);
+  const srcFiles = (dir) => fs.readdirSync(dir, { withFileTypes: true }).flatMap((e) => (e.isDirectory() ? srcFiles(path.join(dir, e.name)) : e.name.endsWith('.js') ? [path.join(dir, e.name)] : []));
+  const webSrc = new URL('../../web/src/', import.meta.url).pathname;
+  const variantLits = srcFiles(webSrc).flatMap((f) => [...fs.readFileSync(f, 'utf8').matchAll(/['"](full|hat|4seg|3seg|2seg)['"]/g)].map((m) => `${path.basename(f)}: ${m[0]}`));
+  check('web/src names no model variant (the list is GET /model variants)', variantLits.length === 0, variantLits.slice(0, 5).join(', '));
+  check('variant labels from the core\'s structure', M.VARIANT_LABEL.hat === `hat (${model.variant_structure.hat.segments} segments, ${model.variant_structure.hat.dof} DOF)` && M.VARIANTS.every((v) => M.VARIANT_LABEL[v].startsWith(v + ' (')), JSON.stringify(M.VARIANT_LABEL));
+  const listNames = model.lists.map_methods.map((m) => m.name);
+  check('the map methods offered are the server\'s list (plus not mapped)', JSON.stringify(MM.methodsFor('knee_r', false)) === JSON.stringify(['unmapped', ...model.lists.map_methods.filter((m) => !m.only.length).map((m) => m.name)]) && listNames.every((n) => MM.methodOf(n).label === model.lists.map_methods.find((m) => m.name === n).title), MM.methodsFor('knee_r', false).join(' '));
+  const grown = JSON.parse(out.stdout);
+  grown.variants.push('5seg');
+  grown.variant_structure['5seg'] = { segments: 5, dof: 7 };
+  grown.lists.map_methods.push({ name: 'cluster_fit', key: 'method', only: ['knee_r'], slots: [{ field: 'cluster', slot: 'cluster', min: 3, max: 6 }, { field: 'reference', slot: 'reference', min: 1, max: 1 }], offset: false, title: 'cluster fit' });
+  M.setModel(grown);
+  const st = variantStyles(M.VARIANTS);
+  check('a variant the server adds is labelled and gets a style of its own', M.VARIANT_LABEL['5seg'] === '5seg (5 segments, 7 DOF)' && new Set(M.VARIANTS.map((v) => st[v].color + st[v].dash)).size === M.VARIANTS.length, JSON.stringify(st));
+  const doc = { knee_r: { method: 'cluster_fit', cluster: ['A', 'B', 'C'], reference: ['D'] } };
+  const g = MM.rowsOf(doc, M.POINTS);
+  check('a map method the server adds is offered where it applies and round-trips', MM.methodsFor('knee_r', false).includes('cluster_fit') && !MM.methodsFor('knee_l', false).includes('cluster_fit') && g.rows.knee_r.method === 'cluster_fit' && JSON.stringify(MM.docOf(null, g.rows, M.POINTS)) === JSON.stringify(doc), JSON.stringify(MM.docOf(null, g.rows, M.POINTS)));
+  M.setModel(model);
+  check('the file-event window is the pipeline\'s (GET /model constants.file_event_match_s)', M.CONSTANTS.file_event_match_s > 0 && !fs.readFileSync(path.join(webSrc, 'views/trial.js'), 'utf8').includes('0.1 + 1e-9'));
 }
 
 console.log(`${passed} passed, ${failed} failed`);
