@@ -46,7 +46,7 @@ export function functionLengths(src) {
 }
 
 // the views whose render is not cut yet (issue 18 left them for later): reported, not failed
-const NOT_YET = new Set(['admin.js', 'models.js', 'report.js', 'whatif.js']);
+const NOT_YET = new Set(['admin.js', 'models.js', 'report.js']);
 let bad = 0;
 for (const f of files) {
   const rel = path.relative(root, f);
