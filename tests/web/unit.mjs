@@ -284,6 +284,8 @@ check('static trials by name', isStatic('RBDS001static.txt') && isStatic('s02_st
   const webSrc = new URL('../../web/src/', import.meta.url).pathname;
   const variantLits = srcFiles(webSrc).flatMap((f) => [...fs.readFileSync(f, 'utf8').matchAll(/['"](full|hat|4seg|3seg|2seg)['"]/g)].map((m) => `${path.basename(f)}: ${m[0]}`));
   check('web/src names no model variant (the list is GET /model variants)', variantLits.length === 0, variantLits.slice(0, 5).join(', '));
+  const patternLits = srcFiles(webSrc).flatMap((f) => [...fs.readFileSync(f, 'utf8').matchAll(/['"](RFS|MFS|FFS)['"]|\b(RFS|MFS|FFS):/g)].map((m) => `${path.basename(f)}: ${m[0]}`));
+  check('web/src names no pattern (the list is GET /model patterns)', patternLits.length === 0, patternLits.slice(0, 5).join(', '));
   check('variant labels from the core\'s structure', M.VARIANT_LABEL.hat === `hat (${model.variant_structure.hat.segments} segments, ${model.variant_structure.hat.dof} DOF)` && M.VARIANTS.every((v) => M.VARIANT_LABEL[v].startsWith(v + ' (')), JSON.stringify(M.VARIANT_LABEL));
   const listNames = model.lists.map_methods.map((m) => m.name);
   check('the map methods offered are the server\'s list (plus not mapped)', JSON.stringify(MM.methodsFor('knee_r', false)) === JSON.stringify(['unmapped', ...model.lists.map_methods.filter((m) => !m.only.length).map((m) => m.name)]) && listNames.every((n) => MM.methodOf(n).label === model.lists.map_methods.find((m) => m.name === n).title), MM.methodsFor('knee_r', false).join(' '));
@@ -297,6 +299,12 @@ check('static trials by name', isStatic('RBDS001static.txt') && isStatic('s02_st
   const doc = { knee_r: { method: 'cluster_fit', cluster: ['A', 'B', 'C'], reference: ['D'] } };
   const g = MM.rowsOf(doc, M.POINTS);
   check('a map method the server adds is offered where it applies and round-trips', MM.methodsFor('knee_r', false).includes('cluster_fit') && !MM.methodsFor('knee_l', false).includes('cluster_fit') && g.rows.knee_r.method === 'cluster_fit' && JSON.stringify(MM.docOf(null, g.rows, M.POINTS)) === JSON.stringify(doc), JSON.stringify(MM.docOf(null, g.rows, M.POINTS)));
+  // a pattern list of four: the pages compare and shade the first and the last, and order groups by it
+  const four = JSON.parse(out.stdout);
+  four.patterns = [...four.patterns.slice(0, 2), { pattern: 'XFS', si_from: four.patterns[1].si_below, si_below: 0.8, range: [0.7, 0.8] }, { ...four.patterns[2], si_from: 0.8 }];
+  M.setModel(four);
+  const { byGroupOrder } = await import('../../web/src/views/common.js');
+  check('patterns the server gives: the extremes are its first and last, groups in its order', JSON.stringify(M.extremePatterns()) === JSON.stringify(['RFS', 'FFS']) && JSON.stringify(['FFS', 'other', 'XFS', 'RFS', 'MFS'].sort(byGroupOrder)) === JSON.stringify(['RFS', 'MFS', 'XFS', 'FFS', 'other']), ['FFS', 'other', 'XFS', 'RFS', 'MFS'].sort(byGroupOrder).join(' '));
   M.setModel(model);
   check('the file-event window is the pipeline\'s (GET /model constants.file_event_match_s)', M.CONSTANTS.file_event_match_s > 0 && !fs.readFileSync(path.join(webSrc, 'views/trial.js'), 'utf8').includes('0.1 + 1e-9'));
 }

@@ -202,7 +202,7 @@ export const forcesCsvUrl = (id) => `${BASE}/trials/${enc(id)}/forces?format=csv
 /** Every strike matching the filter (pages of 1000). */
 export const listStrikes = (filter = {}) => allPages('/strikes', filter);
 export const getStrike = (id) => request('GET', `/strikes/${enc(id)}`);
-// {excluded: bool} or {label: 'RFS' | 'MFS' | 'FFS' | null}
+// {excluded: bool} or {label: a pattern of GET /model patterns | null}
 export const updateStrike = (id, s) => request('PATCH', `/strikes/${enc(id)}`, { body: s });
 // event edits, replayed on every re-analysis: {action: 'move', strike_id, onset?, toe_off?, plate?},
 // {action: 'delete', strike_id}, {action: 'add', foot, onset, toe_off, plate}; the answer is

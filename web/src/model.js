@@ -76,8 +76,11 @@ export function setModel(m) {
 }
 export const modelLoaded = () => loaded;
 
-/** The patterns' names in SI order (RFS, MFS, FFS: the server's). */
+/** The patterns' names in SI order (RFS, MFS, FFS, the server's). */
 export const patternNames = () => PATTERNS.map((p) => p.pattern);
+/** The first and the last pattern (RFS and FFS): the pair the pages compare
+ *  and whose nominal SI ranges they shade. */
+export const extremePatterns = () => (PATTERNS.length ? [PATTERNS[0].pattern, PATTERNS[PATTERNS.length - 1].pattern] : []);
 /** The strike index a state without one starts at: the first built-in
  *  posture's (the RFS example). */
 export const defaultStrikeIndex = () => (EXAMPLE_NAMES.length ? POSTURES[EXAMPLE_NAMES[0]].strike_index : NaN);

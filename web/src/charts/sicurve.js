@@ -7,9 +7,9 @@
 // mean - 2 SD of a skewed distribution would draw an impossible m_eff < 0)
 import * as Plot from '@observablehq/plot';
 import { addLegend } from './chart.js';
-import { PATTERN_RANGES } from '../model.js';
+import { PATTERN_RANGES, extremePatterns } from '../model.js';
 
-export function siCurvePlot({ width, height, series, combined, ylabel, ranges = ['RFS', 'FFS'], band = true, floor = null, rangeColor = {}, marker = null }) {
+export function siCurvePlot({ width, height, series, combined, ylabel, ranges = extremePatterns(), band = true, floor = null, rangeColor = {}, marker = null }) {
   const marks = [];
   const rangeRows = ranges.filter((r) => PATTERN_RANGES[r]).map((r) => ({ key: r, x1: PATTERN_RANGES[r][0], x2: PATTERN_RANGES[r][1] }));
   marks.push(Plot.rect(rangeRows, {

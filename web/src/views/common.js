@@ -224,9 +224,10 @@ export async function strikeState(id) {
 /** Message for a page that needs data the filter did not find. */
 export const emptyNote = (what) => h('p.muted', what);
 
-/** Group keys in reading order: RFS, MFS, FFS first, then the rest. */
-const ORDER = { RFS: 0, MFS: 1, FFS: 2 };
-export const byGroupOrder = (a, b) => (ORDER[a] ?? 9) - (ORDER[b] ?? 9) || String(a).localeCompare(String(b));
+/** Group keys in reading order: the patterns in SI order (RFS, MFS, FFS,
+ *  the server's) first, then the rest. */
+const orderOf = (k) => { const i = patternNames().indexOf(k); return i < 0 ? Infinity : i; };
+export const byGroupOrder = (a, b) => (orderOf(a) - orderOf(b)) || String(a).localeCompare(String(b));
 
 /** Text with its http(s) addresses as links (a note's DOIs and licence). */
 export function linkified(text) {

@@ -13,7 +13,7 @@ import { chart } from '../charts/chart.js';
 import { siCurvePlot } from '../charts/sicurve.js';
 import { variantStyles } from '../charts/palette.js';
 import { dataTable } from '../table.js';
-import { VARIANTS, VARIANT_LABEL } from '../model.js';
+import { VARIANTS, VARIANT_LABEL, extremePatterns } from '../model.js';
 import { mean, sd } from '../stats.js';
 import { filterBar, IND, scaleOf, groupKey, byGroupOrder, listFilter, analysedStrikes } from './common.js';
 import { sweepGroups } from './sweepdata.js';
@@ -33,7 +33,7 @@ export async function render(main) {
     const keys = ['Tc', indicator].filter((k, i, a) => a.indexOf(k) === i);
     status.textContent = 'computing the sweep of each variant…';
     // placeholders of the usual four charts keep the page from jumping
-    grid.replaceChildren(...keys.flatMap((k) => ['RFS', 'FFS'].map((gk) => {
+    grid.replaceChildren(...keys.flatMap((k) => extremePatterns().map((gk) => {
       const c = chart({ title: `${IND[k].label} against SI per model: ${gk}`, name: `models-placeholder-${k}-${gk}` });
       c.message('computing…');
       return c.el;
@@ -64,7 +64,7 @@ export async function render(main) {
         const ns = VARIANTS.map((v) => (per[v].groups.find((x) => x.key === gk) || {}).n ?? 0);
         const same = ns.every((x) => x === ns[0]);
         const nText = same ? `n=${ns[0]} strikes for every model` : `n per model: ${VARIANTS.map((v, i) => `${v} ${ns[i]}`).join(', ')} strikes (each model over the strikes it can be computed for: not the same strikes)`;
-        c.update((w, ht) => siCurvePlot({ width: w, height: ht, series, ylabel: '↑ ' + IND[k].axis, band: false, ranges: [gk].filter((x) => x !== 'MFS') }),
+        c.update((w, ht) => siCurvePlot({ width: w, height: ht, series, ylabel: '↑ ' + IND[k].axis, band: false, ranges: [gk].filter((x) => extremePatterns().includes(x)) }),
           `${gk}: ${nText}; mean curves; ${VARIANTS[0]} model solid, partial models dashed`);
       }
     }

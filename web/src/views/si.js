@@ -9,7 +9,7 @@ import { chart } from '../charts/chart.js';
 import { siCurvePlot } from '../charts/sicurve.js';
 import { groupStyles } from '../charts/palette.js';
 import { combinedCurve } from '../stats.js';
-import { PATTERN_RANGES } from '../model.js';
+import { PATTERN_RANGES, extremePatterns } from '../model.js';
 import { dataTable } from '../table.js';
 import * as api from '../api.js';
 import { VARIANTS } from '../model.js';
@@ -25,7 +25,8 @@ export const SI_FIGS = [
 function drawCurves(charts, data, group_by, model) {
   const styles = groupStyles(data.groups.map((g) => g.key));
   const byPattern = group_by === 'pattern';
-  const rangeGroups = data.groups.filter((g) => PATTERN_RANGES[g.key] && g.key !== 'MFS');
+  const ends = extremePatterns();
+  const rangeGroups = data.groups.filter((g) => PATTERN_RANGES[g.key] && ends.includes(g.key));
   for (const f of charts) {
     const k = f.key, sc = scaleOf(k);
     const series = data.groups.map((g) => ({
@@ -35,7 +36,7 @@ function drawCurves(charts, data, group_by, model) {
     const comb = byPattern && rangeGroups.length ? combinedCurve(rangeGroups.map((g) => ({ key: g.key, si: data.si, mean: { [k]: g.mean[k].map((v) => v * sc) } })), k, PATTERN_RANGES) : null;
     f.c.update((w, ht) => siCurvePlot({
       width: w, height: ht, series, combined: comb, ylabel: '↑ ' + IND[k].axis, floor: 0,
-      rangeColor: { RFS: styles.RFS ? styles.RFS.color : '#0072B2', FFS: styles.FFS ? styles.FFS.color : '#D55E00' },
+      rangeColor: Object.fromEntries(ends.map((p) => [p, (styles[p] || groupStyles([p])[p]).color])),
     }), `${model} model; ${data.groups.map((g) => `${g.key} n=${g.n}${g.n_est ? ` (${g.n_est} with the upper body estimated, not measured)` : ''}`).join(', ')}; band = mean ± 2 SD, cut at 0 (none of these can be negative); step ${data.si.length > 1 ? (data.si[1] - data.si[0]).toFixed(2) : '–'}`);
   }
 }

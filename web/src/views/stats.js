@@ -17,7 +17,7 @@ import { chart } from '../charts/chart.js';
 import { boxPlot } from '../charts/box.js';
 import { scatterPlot } from '../charts/scatter.js';
 import { groupStyles } from '../charts/palette.js';
-import { VARIANTS } from '../model.js';
+import { VARIANTS, extremePatterns } from '../model.js';
 import { dataTable } from '../table.js';
 import { filterBar, IND, scaleOf, groupKey, valueOf, byGroupOrder, listFilter, analysedStrikes, trialInfo, reasonsText, upperBodyPass, upperBodySelect } from './common.js';
 
@@ -195,8 +195,9 @@ export async function render(main) {
   const unitSel = h('select', { name: 'unit', title: 'the unit of the tests' }, [['auto', 'auto (means if 2+ runners)'], ['subjects', 'per-subject means'], ['strikes', 'strikes']].map(([v, l]) => h('option', { value: v }, l)));
   // the t-test's two groups, filled from the groups of the last answer
   // (RFS and FFS until the first answer, and a fixed width: the bar keeps its size)
-  const selA = h('select#stats-a', { name: 'a', 'aria-label': 't-test: first group', style: 'width: 7em' }, h('option', { value: 'RFS' }, 'RFS'));
-  const selB = h('select#stats-b', { name: 'b', 'aria-label': 't-test: second group', style: 'width: 7em' }, h('option', { value: 'FFS' }, 'FFS'));
+  const [first, last] = extremePatterns();
+  const selA = h('select#stats-a', { name: 'a', 'aria-label': 't-test: first group', style: 'width: 7em' }, h('option', { value: first }, first));
+  const selB = h('select#stats-b', { name: 'b', 'aria-label': 't-test: second group', style: 'width: 7em' }, h('option', { value: last }, last));
   const pair = h('span.pair', selA, ' vs ', selB);
   const bar = filterBar(load, { groupBy: true, model: true, extra: [['tests on', unitSel], ['t-test', pair], upperBodySelect()] });
   // two lines reserved, so that the text arriving does not move the page
