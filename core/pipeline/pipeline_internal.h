@@ -386,9 +386,17 @@ void sl_pipe_append(char *buf, size_t n, const char *msg);
  * (stage_joint_centres.c). */
 size_t sl_pipe_fill_gaps(double *x, size_t stride, size_t n, size_t maxgap, int *any_valid);
 
-/* The kinematic-consistency fit of one frame (stage_fit.c): hip position and
- * segment angles with the model's lengths fitted to the present points of
- * meas by Gauss-Newton; out the fitted points (NaN not fitted), res2 the
+/* the points of the fit's first stage: the hip and the legs (the rest,
+ * SL_UB_POINTS, are fitted after with the legs' hip held) */
+#define SL_PIPE_FIT_LEGS                                                                           \
+    ((1u << SL_P_HIP) | (1u << SL_P_KNEE_R) | (1u << SL_P_ANKLE_R) | (1u << SL_P_FOOT_R) |        \
+     (1u << SL_P_KNEE_L) | (1u << SL_P_ANKLE_L) | (1u << SL_P_FOOT_L))
+
+/* The kinematic-consistency fit of one frame (stage_fit.c), in two stages
+ * with the model's lengths, by Gauss-Newton: the hip position and the legs'
+ * angles fitted to the present points of SL_PIPE_FIT_LEGS alone, then the
+ * upper body's angles to its present points with that hip held (its markers
+ * never move the legs); out the fitted points (NaN not fitted), res2 the
  * squared residual per point (m^2). Returns the points fitted (0: the hip is
  * absent, nothing fitted). No allocation. */
 int sl_pipe_fit_frame(const sl_model *m, const double meas[SL_NPOINT][2], unsigned present,

@@ -164,6 +164,8 @@ static void init_summary(sl_pipe_ctx *c, sl_analysis *out) {
     out->belt_speed = c->belt;
     out->treadmill = c->belt != 0.0;
     out->rms_residual_total_mm = NAN;
+    out->rms_residual_legs_mm = NAN;
+    out->rms_residual_upper_mm = NAN;
     out->fit_rms_given_mm = NAN;
     memset(out->point_gap_frames, 0, sizeof out->point_gap_frames);
     memset(out->variant_skipped, 0, sizeof out->variant_skipped);

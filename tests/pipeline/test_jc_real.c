@@ -114,11 +114,11 @@ static void test_every_file(void **st) {
             full += a.strikes[i].variant_ok[SL_PV_FULL] && a.strikes[i].variant_ok[SL_PV_HAT];
         }
         printf("# %s%s%s: set %s (%d of %d labels), fit %.1f mm, %d strikes, %d ok, %d gap, "
-               "full+hat %d; knee_r residual %.1f mm%s%s\n",
+               "full+hat %d; knee_r residual %.1f mm; fit legs %.1f, upper body %.1f mm%s%s\n",
                x->files[0], x->static_file ? " + " : "", x->static_file ? x->static_file : "",
                a.marker_set, a.marker_set_labels, a.marker_set_size, a.rms_residual_total_mm,
                a.nstrikes, ok, gap, full, a.jc_residual_mm[SL_P_KNEE_R],
-               a.jc_warnings[0] ? ", notes: " : "", a.jc_warnings);
+               a.rms_residual_legs_mm, a.rms_residual_upper_mm, a.jc_warnings[0] ? ", notes: " : "", a.jc_warnings);
         assert_string_equal(a.marker_set, x->set);
         assert_true(a.marker_set_labels >= 12);
         for (int p = 0; p < SL_NPOINT; p++) {
@@ -170,8 +170,11 @@ static void test_every_file(void **st) {
             assert_non_null(strstr(a.warnings, "variants full, hat, 4seg not computed"));
             assert_non_null(strstr(a.warnings, "no trunk, head, arm_r"));
         }
-        /* every running file fits its model under 15 mm RMS (issue 10) */
-        assert_true(a.rms_residual_total_mm < 15.0);
+        /* every running file's legs fit their model under 15 mm RMS (issue
+         * 10); the upper body, fitted on the legs' hip (docs/pipeline.md,
+         * section 4), under the 20 mm of the fit quality warning */
+        assert_true(a.rms_residual_legs_mm < 15.0);
+        assert_true(isnan(a.rms_residual_upper_mm) || a.rms_residual_upper_mm < 20.0);
         sl_analysis_free(&a);
     }
 }

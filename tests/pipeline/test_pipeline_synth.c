@@ -131,14 +131,18 @@ static void run_case(const char *pattern, int src, int treadmill, double noise_m
         const sl_indicators *R = &s->ind[SL_PV_FULL];
         assert_true(s->variant_ok[SL_PV_FULL]);
         double etc = fabs(R->Tc - I.Tc) / I.Tc;
-        if (etc > tc_rel || fabs(R->m_eff - I.m_eff) > 0.05 * I.m_eff ||
+        /* with noise 6 %: the legs' state is fitted on the hip and leg
+         * points alone (docs/pipeline.md, section 4), which on this exact
+         * model leaves the noise a little more room than a joint fit */
+        double meff_rel = noise_mm > 0 ? 0.06 : 0.05;
+        if (etc > tc_rel || fabs(R->m_eff - I.m_eff) > meff_rel * I.m_eff ||
             fabs(R->mu_c - I.mu_c) > 0.03)
             print_error("%s src %d tread %d noise %.1f: Tc %.3f vs %.3f m_eff %.2f vs %.2f mu_c "
                         "%.3f vs %.3f\n",
                         pattern, src, treadmill, noise_mm, R->Tc, I.Tc, R->m_eff, I.m_eff, R->mu_c,
                         I.mu_c);
         assert_true(etc < tc_rel);
-        assert_true(fabs(R->m_eff - I.m_eff) < 0.05 * I.m_eff);
+        assert_true(fabs(R->m_eff - I.m_eff) < meff_rel * I.m_eff);
         assert_true(fabs(R->mu_c - I.mu_c) < 0.03);
         for (int v = 0; v < SL_NVARIANT; v++)
             assert_true(s->variant_ok[v]);

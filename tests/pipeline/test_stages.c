@@ -93,6 +93,51 @@ static void test_fit_frame_exact(void **st) {
     assert_true(isnan(out[SL_P_HIP][0]));
 }
 
+/* The upper body's markers never move the legs (docs/pipeline.md, section 4):
+ * a trunk 4 cm longer than the model's and arms out of place leave the hip's
+ * and the legs' fitted points where the legs alone put them; the residual
+ * stays with the upper body's points, fitted on that hip. */
+static void test_fit_frame_upper_held(void **st) {
+    (void)st;
+    sl_model m;
+    sl_model_default(&m);
+    double P[SL_NPOINT][2], out[SL_NPOINT][2], res2[SL_NPOINT];
+    double ref[SL_NPOINT][2], ref2[SL_NPOINT];
+    pose(&m, 0.3, 0.95, -1.2, P);
+    P[SL_P_KNEE_R][0] += 0.004; /* the legs not exact either: a residual of their own */
+    P[SL_P_ANKLE_L][1] -= 0.003;
+    unsigned all = (1u << SL_NPOINT) - 1;
+    assert_int_equal(sl_pipe_fit_frame(&m, (const double(*)[2])P, all, ref, ref2), SL_NPOINT);
+    /* the upper body displaced: shoulder 4 cm further from the hip along the
+     * trunk, the head and arms with it, the right hand 3 cm off its forearm */
+    double tx = P[SL_P_SHOULDER][0] - P[SL_P_HIP][0], ty = P[SL_P_SHOULDER][1] - P[SL_P_HIP][1];
+    double tl = sqrt(tx * tx + ty * ty);
+    for (int p = 0; p < SL_NPOINT; p++)
+        if (SL_UB_POINTS & (1u << p)) {
+            P[p][0] += 0.04 * tx / tl;
+            P[p][1] += 0.04 * ty / tl;
+        }
+    P[SL_P_HAND_R][0] += 0.03;
+    assert_int_equal(sl_pipe_fit_frame(&m, (const double(*)[2])P, all, out, res2), SL_NPOINT);
+    for (int p = 0; p < SL_NPOINT; p++)
+        if (SL_PIPE_FIT_LEGS & (1u << p)) {
+            assert_true(fabs(out[p][0] - ref[p][0]) < 1e-12 && fabs(out[p][1] - ref[p][1]) < 1e-12);
+            assert_true(fabs(res2[p] - ref2[p]) < 1e-15);
+        }
+    /* the upper body's own fit, on the legs' hip: the shoulder keeps the
+     * whole 4 cm (the hip is within 1 mm of its marker; a joint fit would
+     * have moved the hip toward the shoulder and left less) */
+    assert_true(sqrt(res2[SL_P_SHOULDER]) > 0.039);
+    double hx = out[SL_P_SHOULDER][0] - out[SL_P_HIP][0],
+           hy = out[SL_P_SHOULDER][1] - out[SL_P_HIP][1];
+    assert_true(fabs(sqrt(hx * hx + hy * hy) - m.seg[SL_S_TRUNK].length) < 1e-12);
+    /* the upper body without the legs' points: fitted on the measured hip */
+    unsigned upper = SL_UB_POINTS | (1u << SL_P_HIP);
+    assert_int_equal(sl_pipe_fit_frame(&m, (const double(*)[2])P, upper, out, res2), 7);
+    assert_true(out[SL_P_HIP][0] == P[SL_P_HIP][0] && out[SL_P_HIP][1] == P[SL_P_HIP][1]);
+    assert_true(isnan(out[SL_P_KNEE_R][0]));
+}
+
 /* ---- stage_indicators.c: the foot over its plate ------------------------ */
 
 static void test_foot_on_plate(void **st) {
@@ -380,12 +425,78 @@ static void test_stages_on_synth(void **st) {
     sl_trial_free(&t);
 }
 
+/* The same on the whole pipeline: the synthetic runner, and the same runner
+ * with every upper-body marker 3 cm further up and 2 cm forward in every
+ * frame (a trunk longer than the model's, as real markers give): the
+ * strikes' pre-impact legs and the legs-only variants do not move, the
+ * upper body's residual grows and is reported as its own. */
+static void test_upper_markers_leave_legs(void **st) {
+    (void)st;
+    sl_trial t, u;
+    synth_trial(&t, NULL);
+    synth_trial(&u, NULL);
+    for (size_t f = 0; f < u.nframes; f++)
+        for (int p = 0; p < SL_NPOINT; p++)
+            if (SL_UB_POINTS & (1u << p)) {
+                u.xyz[(f * (size_t)u.npoints + (size_t)p) * 3 + 0] += 0.02;
+                u.xyz[(f * (size_t)u.npoints + (size_t)p) * 3 + 2] += 0.03;
+            }
+    sl_model m;
+    sl_model_default(&m);
+    sl_pipeline_options o;
+    sl_pipeline_options_default(&o);
+    o.runner_model = SL_RM_GIVEN; /* the same lengths for both: the runner's */
+    sl_analysis a, b;
+    sl_error e;
+    sl_analysis_init(&a);
+    sl_analysis_init(&b);
+    assert_int_equal(sl_pipeline_analyze(&a, &t, &m, &o, &e), SL_OK);
+    assert_int_equal(sl_pipeline_analyze(&b, &u, &m, &o, &e), SL_OK);
+    assert_true(a.rms_residual_legs_mm < 1.0 && a.rms_residual_upper_mm < 1.0);
+    assert_true(fabs(b.rms_residual_legs_mm - a.rms_residual_legs_mm) < 1e-9);
+    assert_true(b.rms_residual_upper_mm > 10.0); /* 36 mm off, the trunk's angle takes some */
+    assert_int_equal(b.nstrikes, a.nstrikes);
+    int compared = 0;
+    for (int i = 0; i < a.nstrikes; i++) {
+        const sl_strike *sa = &a.strikes[i], *sb = &b.strikes[i];
+        assert_true(sa->onset == sb->onset);
+        if (sa->status != SL_STRIKE_OK)
+            continue;
+        assert_int_equal(sb->status, SL_STRIKE_OK);
+        for (int p = 0; p < SL_NPOINT; p++)
+            if (SL_PIPE_FIT_LEGS & (1u << p))
+                for (int k = 0; k < 2; k++) {
+                    assert_true(fabs(sa->points[p][k] - sb->points[p][k]) < 1e-9);
+                    assert_true(fabs(sa->velocities[p][k] - sb->velocities[p][k]) < 1e-9);
+                }
+        static const int legs_only[] = {SL_PV_3SEG, SL_PV_2SEG};
+        for (int v = 0; v < 2; v++) {
+            const sl_indicators *ia = &sa->ind[legs_only[v]], *ib = &sb->ind[legs_only[v]];
+            assert_true(fabs(ia->m_eff - ib->m_eff) <= 1e-9 * fabs(ia->m_eff));
+            assert_true(fabs(ia->Tc - ib->Tc) <= 1e-9 * fabs(ia->Tc));
+            assert_true(fabs(ia->mu_c - ib->mu_c) <= 1e-9);
+        }
+        compared++;
+    }
+    assert_true(compared >= 2);
+    sl_analysis_free(&a);
+    sl_analysis_free(&b);
+    sl_trial_free(&t);
+    sl_trial_free(&u);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_fill_gaps),       cmocka_unit_test(test_fit_frame_exact),
-        cmocka_unit_test(test_foot_on_plate),   cmocka_unit_test(test_axes_overground),
-        cmocka_unit_test(test_axes_treadmill),  cmocka_unit_test(test_arena_regions),
-        cmocka_unit_test(test_arena_too_large), cmocka_unit_test(test_stages_on_synth),
+        cmocka_unit_test(test_fill_gaps),
+        cmocka_unit_test(test_fit_frame_exact),
+        cmocka_unit_test(test_fit_frame_upper_held),
+        cmocka_unit_test(test_upper_markers_leave_legs),
+        cmocka_unit_test(test_foot_on_plate),
+        cmocka_unit_test(test_axes_overground),
+        cmocka_unit_test(test_axes_treadmill),
+        cmocka_unit_test(test_arena_regions),
+        cmocka_unit_test(test_arena_too_large),
+        cmocka_unit_test(test_stages_on_synth),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

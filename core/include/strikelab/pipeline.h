@@ -505,6 +505,10 @@ typedef struct sl_analysis {
     double rms_residual_mm[SL_NPOINT]; /* RMS fit residual per point over the
                                           fitted frames, NaN if not fitted */
     double rms_residual_total_mm;
+    double rms_residual_legs_mm;  /* the same over the hip's and the legs' points (the
+                                     fit's first stage), NaN if not fitted */
+    double rms_residual_upper_mm; /* over the upper body's points, fitted with the
+                                     legs' hip held; NaN without them */
     /* the fit residual over the trial: the RMS over the points of each of
      * about 100 frames spread evenly (those of rms_residual_mm), model used */
     int nfit_series;
