@@ -189,6 +189,10 @@ cJSON *sl_doc_quality(const sl_analysis *a, int has_static) {
         add_num(x, "rms_mm", a->rms_residual_mm[i]);
     }
     add_num(o, "rms_residual_total_mm", a->rms_residual_total_mm);
+    /* each stage of the fit on its own: the legs, and the upper body on the
+     * legs' hip (docs/pipeline.md, section 4) */
+    add_num(o, "rms_residual_legs_mm", a->rms_residual_legs_mm);
+    add_num(o, "rms_residual_upper_mm", a->rms_residual_upper_mm);
     /* the fit residual over the trial, frame by frame (about 100 frames) */
     cJSON *fs = cJSON_AddObjectToObject(o, "fit_series");
     cJSON *fst = cJSON_AddArrayToObject(fs, "t"), *fsr = cJSON_AddArrayToObject(fs, "rms_mm");

@@ -143,6 +143,8 @@ S["Quality"] = {"type": "object", "description": "the analysis's quality report"
     measured_segments=dict(OBJ, description="per segment: the lengths the kinematics measured (length, length_3d, spread, robust)"),
     fsa_reference={"type": "string", "enum": ["standing", "model_sole"]}, fsa_standing_deg={"type": ["array", "null"], "items": nnum, "minItems": 2, "maxItems": 2, "description": "[left, right], deg; null without a static trial"},
     points=dict(OBJ, description="{name: {status, gap_frames, rms_mm}}"), rms_residual_total_mm=nnum,
+    rms_residual_legs_mm=dict(nnum, description="RMS fit residual of the hip and legs' points, mm (the fit's first stage: the legs from their own markers)"),
+    rms_residual_upper_mm=dict(nnum, description="RMS fit residual of the upper body's points, fitted with the legs' hip held, mm; null without upper-body points"),
     fit_series={"type": "object", "required": ["t", "rms_mm"], "properties": {"t": {"type": "array", "items": nnum}, "rms_mm": {"type": "array", "items": nnum}}},
     missing_labels={"type": "string"}, variants_skipped=dict(OBJ, description="{variant: why it was not computed}"),
     upper_body_estimated=dict(OBJ, description="{variant: note} for the variants whose upper body is estimated"), warnings={"type": "string"},
