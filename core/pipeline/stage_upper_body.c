@@ -177,13 +177,15 @@ void sl_ub_place(double (*pts)[2], double (*vel)[2], unsigned *present, const sl
 /* The model error (docs/model.md "Estimated upper body", the validation):
  * what the prior does not hold. With the upper body hidden, a lower-body
  * marker set also changes the trunk and arm lengths (the table's instead of
- * the runner's) and the per-frame fit of the legs (no trunk pulls on the
- * hip), and the real upper body is not one rigid body; the 90th percentile
- * of the relative error of hat and 4seg on the three real full-body trials
- * (Run_3, subject02_running, JA1Gait35; 52 strike-variants), rounded to two
- * decimals. Held out file by file (each file's range from the other two
- * files' errors) the range still holds 81-90 % of the measured values. */
-const double sl_ub_model_error[3] = {0.08, 0.17, 0.34};
+ * the runner's), and the real upper body is not one rigid body; since the
+ * two-stage fit (legs first, stage_fit.c) the legs are the same with or
+ * without the upper-body markers, so this is the upper-body estimate's own
+ * error. The 90th percentile of the relative error of hat and 4seg on the
+ * three real full-body trials (Run_3, subject02_running, JA1Gait35), as
+ * scripts/validate_upper_body.py prints it (Tc 0.089, m_eff 0.060, mu_c
+ * 0.030), rounded to two decimals; the held-out check (each file's range
+ * from the other two files' errors) is in docs/model.md. */
+const double sl_ub_model_error[3] = {0.09, 0.06, 0.03};
 
 void sl_ub_widen(double out[3][2], const double prior[3][2], const sl_indicators *central) {
     const double c[3] = {central->Tc, central->m_eff, central->mu_c};
