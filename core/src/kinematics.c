@@ -121,9 +121,12 @@ int sl_kin_state_from_points(sl_state *s, const sl_tree *t, const sl_model *m,
         double inv = 1.0 / sqrt(r2);
         s->cs[i] = rx * inv;
         s->sn[i] = ry * inv;
-        s->q[2 + i] = unit_angle(s->cs[i], s->sn[i]);
         s->qdot[2 + i] = (rx * vy - ry * vx) / r2;
     }
+    /* the angles in a loop of their own: two short dependency chains per
+     * segment overlap across segments better than one long one */
+    for (int i = 0; i < t->nseg; i++)
+        s->q[2 + i] = unit_angle(s->cs[i], s->sn[i]);
     return SL_OK;
 }
 
