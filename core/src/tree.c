@@ -124,5 +124,28 @@ int sl_tree_build(sl_tree *t, const sl_model *m, const sl_variant *v, int root_p
     for (int g = 0; g < t->ngroup; g++)
         parent[2 + g] = t->group_parent[g] < 0 ? 1 : 2 + t->group_parent[g];
     sl_dof_tree_init(&t->dof, parent, t->ndof);
+
+    /* subtree masses leaf to root (children follow parents), then each
+     * segment's constants of the mass matrix (inertia.c) */
+    double sub_mass[SL_MAX_SEG];
+    for (int i = 0; i < t->nseg; i++)
+        sub_mass[i] = m->seg[t->seg[i]].mass;
+    for (int i = t->nseg - 1; i >= 0; i--)
+        if (t->parent[i] >= 0)
+            sub_mass[t->parent[i]] += sub_mass[i];
+    t->total_mass = 0.0;
+    for (int i = 0; i < t->nseg; i++) {
+        const sl_segment_params *sp = &m->seg[t->seg[i]];
+        double L = t->reversed[i] ? -sp->length : sp->length;
+        double cx = sp->com[0] - (t->reversed[i] ? sp->length : 0.0), cy = sp->com[1];
+        double m_out = sub_mass[i] - sp->mass;
+        t->seg_len[i] = L;
+        t->seg_h[i][0] = sp->mass * cx + m_out * L;
+        t->seg_h[i][1] = sp->mass * cy;
+        t->seg_jj[i] =
+            sp->inertia + sp->mass * (cx * cx + cy * cy) + m_out * sp->length * sp->length;
+        if (t->parent[i] < 0)
+            t->total_mass += sub_mass[i];
+    }
     return SL_OK;
 }

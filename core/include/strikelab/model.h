@@ -115,6 +115,14 @@ typedef struct sl_tree {
     int red_col[SL_MAX_DOF];    /* reduced column of full coordinate c: 0, 1, 2 + group_of */
     int ndof;                   /* 2 + ngroup */
     sl_dof_tree dof;            /* x -> y -> weld groups: the tree of the reduced M */
+    /* The model's inertia along the tree, which depends on the model only:
+     * computed once here, as a compiled model would (the functions that take
+     * a tree and a model expect the model the tree was built from). */
+    double total_mass;           /* kg, of the kept segments */
+    double seg_len[SL_MAX_SEG];  /* m, signed: near -> far point is seg_len (cos q, sin q) */
+    double seg_h[SL_MAX_SEG][2]; /* kg m, in i's frame from its near point: m_i c_i +
+                                    (mass beyond i) e_i, inertia.c's h_i */
+    double seg_jj[SL_MAX_SEG];   /* kg m^2, M[th_i][th_i] = I_i + m_i |c_i|^2 + m_out L_i^2 */
 } sl_tree;
 
 /* A configuration and its velocities in the tree's coordinates, with the
