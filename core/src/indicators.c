@@ -12,19 +12,22 @@
 #include "strikelab/model.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <string.h>
 
 #include "internal.h"
 
-/* 1/2 v^T M v for a tree-sparse M (non-zero only between ancestors). */
-static double tree_energy(const double M[SL_MAX_DOF][SL_MAX_DOF], const sl_dof_tree *d,
+/* 1/2 v^T M v for a tree-sparse M packed on d (non-zero only between
+ * ancestors). */
+static double tree_energy(const double *Md, const double *Mp, const sl_dof_tree *d,
                           const double *v) {
     double e = 0.0;
     for (int k = 0; k < d->n; k++) {
+        const double *r = Mp + d->off[k];
         double off = 0.0;
         for (int a = 0; a < d->nanc[k]; a++)
-            off += M[k][d->anc[k][a]] * v[d->anc[k][a]];
-        e += v[k] * (0.5 * M[k][k] * v[k] + off);
+            off += r[a] * v[d->anc[k][a]];
+        e += v[k] * (0.5 * Md[k] * v[k] + off);
     }
     return e;
 }
@@ -40,42 +43,46 @@ int sl_ind_prepare(sl_strike_prep *p, const sl_tree *t, const sl_model *m, const
     p->body_mass = m->body_mass;
 
     /* the reduced coordinates form a tree too: x -> y -> weld groups; copy
-     * the n rows in use, not the whole SL_MAX_DOF table */
-    p->dof.n = n;
-    for (int k = 0; k < n; k++) {
-        int na = t->dof.nanc[k];
-        p->dof.parent[k] = t->dof.parent[k];
-        p->dof.nanc[k] = (unsigned char)na;
-        for (int a = 0; a < na; a++)
-            p->dof.anc[k][a] = t->dof.anc[k][a];
-    }
+     * the rows in use (anc is the struct's last member), not all of it */
+    memcpy(&p->dof, &t->dof, offsetof(sl_dof_tree, anc) + sizeof t->dof.anc[0] * (size_t)n);
+    const sl_dof_tree *d = &p->dof;
+    int np = n > 0 ? d->off[n - 1] + d->nanc[n - 1] : 0;
 
     int locked = t->ngroup != t->nseg;
     double Mfull[SL_MAX_DOF][SL_MAX_DOF];
     if (locked) {
         sl_inertia_mass_matrix(Mfull, t, m, s);
         sl_inertia_reduce(p->M, Mfull, t);
+        for (int k = 0; k < n; k++) {
+            p->Md[k] = p->M[k][k];
+            for (int a = 0; a < d->nanc[k]; a++)
+                p->Mp[d->off[k] + a] = p->M[k][d->anc[k][a]];
+        }
     } else {
-        sl_inertia_mass_matrix(p->M, t, m, s);
+        sl_inertia_packed(p->Md, p->Mp, t, s);
+        /* the dense M of the struct's contract */
+        memset(p->M, 0, sizeof p->M[0] * (size_t)n);
+        for (int k = 0; k < n; k++) {
+            p->M[k][k] = p->Md[k];
+            for (int a = 0; a < d->nanc[k]; a++)
+                p->M[k][d->anc[k][a]] = p->M[d->anc[k][a]][k] = p->Mp[d->off[k] + a];
+        }
     }
     /* LTDL reads and writes only the diagonal and the ancestor entries:
-     * factor them in compressed rows, then store the factor in L */
-    double R[SL_MAX_DOF][SL_MAX_DOF], D[SL_MAX_DOF];
-    for (int k = 0; k < n; k++) {
-        D[k] = p->M[k][k];
-        for (int a = 0; a < p->dof.nanc[k]; a++)
-            R[k][a] = p->M[k][p->dof.anc[k][a]];
-    }
-    int frc = sl_ltdl_rows(R, D, &p->dof);
-    for (int k = 0; k < n; k++) {
-        p->L[k][k] = D[k];
-        for (int a = 0; a < p->dof.nanc[k]; a++)
-            p->L[k][p->dof.anc[k][a]] = R[k][a];
-    }
+     * factor them packed, then store the factor in L as well */
+    double D[SL_MAX_DOF];
+    memcpy(D, p->Md, sizeof(double) * (size_t)n);
+    memcpy(p->Lp, p->Mp, sizeof(double) * (size_t)np);
+    int frc = sl_ltdl_packed(p->Lp, D, p->Dinv, d);
     if (frc != SL_OK)
         return sl_error_set(err, SL_ESINGULAR, "anthropometrics",
                             "the mass matrix is not positive definite: check the segment "
                             "masses and inertias");
+    for (int k = 0; k < n; k++) {
+        p->L[k][k] = D[k];
+        for (int a = 0; a < d->nanc[k]; a++)
+            p->L[k][d->anc[k][a]] = p->Lp[d->off[k] + a];
+    }
 
     /* u = Mr^-1 S^T M qdot (equals qdot when nothing is locked) */
     if (!locked) {
@@ -89,10 +96,10 @@ int sl_ind_prepare(sl_strike_prep *p, const sl_tree *t, const sl_model *m, const
                 v += Mfull[r][c] * s->qdot[c];
             rhs[col[r]] += v;
         }
-        sl_linalg_ltdl_solve(p->L, &p->dof, rhs);
+        sl_ltdl_solve_packed(p->Lp, p->Dinv, d, rhs);
         memcpy(p->u, rhs, sizeof(double) * (size_t)n);
     }
-    p->T = tree_energy(p->M, &p->dof, p->u);
+    p->T = tree_energy(p->Md, p->Mp, d, p->u);
 
     /* B: the contact ankle P2 (origin of the hindfoot frame) and th_HF */
     static const double origin[2] = {0.0, 0.0};
@@ -138,22 +145,23 @@ int sl_ind_prepare(sl_strike_prep *p, const sl_tree *t, const sl_model *m, const
     if (unit) {
         /* (x, y, th_HF) is ancestor-closed, so that block of M^-1 is
          * L3^-1 D3^-1 L3^-T of the block alone; Ui = L3^-1 is unit lower */
-        double l10 = p->L[1][0], l20 = p->L[ac][0], l21 = p->L[ac][1];
+        const double *Lac = p->Lp + d->off[ac]; /* ac's ancestors: y, x */
+        double l10 = p->Lp[d->off[1]], l20 = Lac[1], l21 = Lac[0];
         double Ui[3][3] = {{1.0, 0.0, 0.0}, {-l10, 1.0, 0.0}, {l10 * l21 - l20, -l21, 1.0}};
-        double d[3] = {1.0 / p->L[0][0], 1.0 / p->L[1][1], 1.0 / p->L[ac][ac]};
+        double di[3] = {p->Dinv[0], p->Dinv[1], p->Dinv[ac]};
         /* H = Ui D^-1 Ui^T: M = L^T D L, so M^-1 = L^-1 D^-1 L^-T */
         for (int a = 0; a < 3; a++)
             for (int b = 0; b < 3; b++) {
                 double v = 0.0;
                 for (int k = 0; k < 3; k++)
-                    v += Ui[a][k] * d[k] * Ui[b][k];
+                    v += Ui[a][k] * di[k] * Ui[b][k];
                 p->H[a][b] = v;
             }
     } else {
         for (int k = 0; k < 3; k++) {
             double x[SL_MAX_DOF];
             memcpy(x, B[k], sizeof(double) * (size_t)n);
-            sl_linalg_ltdl_solve(p->L, &p->dof, x);
+            sl_ltdl_solve_packed(p->Lp, p->Dinv, d, x);
             for (int a = 0; a < 3; a++) {
                 double v = 0.0;
                 for (int c = 0; c < n; c++)
@@ -241,9 +249,9 @@ static int at_point(sl_indicators *o, const sl_strike_prep *p, const double loca
     double dq[SL_MAX_DOF];
     for (int r = 0; r < n; r++)
         dq[r] = p->B[0][r] * g[0] + p->B[1][r] * g[1] + p->B[2][r] * g[2];
-    sl_linalg_ltdl_solve(p->L, &p->dof, dq);
+    sl_ltdl_solve_packed(p->Lp, p->Dinv, &p->dof, dq);
     for (int r = 0; r < n; r++)
         o->qdot_plus[r] = p->u[r] + dq[r];
-    o->T_plus = tree_energy(p->M, &p->dof, o->qdot_plus);
+    o->T_plus = tree_energy(p->Md, p->Mp, &p->dof, o->qdot_plus);
     return SL_OK;
 }

@@ -44,6 +44,27 @@ void sl_inertia_mass_matrix(double M[SL_MAX_DOF][SL_MAX_DOF], const sl_tree *t, 
         }
 }
 
+void sl_inertia_packed(double *D, double *P, const sl_tree *t, const sl_state *st) {
+    const sl_dof_tree *d = &t->dof;
+    double e[SL_MAX_SEG][2];
+    D[0] = D[1] = t->total_mass;
+    P[d->off[1]] = 0.0; /* M[y][x] */
+    for (int i = 0; i < t->nseg; i++) {
+        double cs = st->cs[i], sn = st->sn[i], h[2];
+        e[i][0] = t->seg_len[i] * cs;
+        e[i][1] = t->seg_len[i] * sn;
+        sl_rot(h, cs, sn, t->seg_h[i][0], t->seg_h[i][1]);
+        D[2 + i] = t->seg_jj[i];
+        /* row 2 + i: its ancestor angles nearest first, then y, x */
+        double *r = P + d->off[2 + i];
+        int a = 0;
+        for (int j = t->parent[i]; j >= 0; j = t->parent[j])
+            r[a++] = e[j][0] * h[0] + e[j][1] * h[1];
+        r[a] = h[0];
+        r[a + 1] = -h[1];
+    }
+}
+
 void sl_inertia_reduce(double Mr[SL_MAX_DOF][SL_MAX_DOF], const double M[SL_MAX_DOF][SL_MAX_DOF],
                        const sl_tree *t) {
     const int *col = t->red_col;

@@ -11,9 +11,19 @@ static inline void sl_rot(double out[2], double c, double s, double x, double y)
     out[1] = s * x + c * y;
 }
 
-/* LTDL of a tree-sparse matrix in compressed rows: D[k] the diagonal,
- * R[k][a] the entry of row k at its a-th ancestor (t->anc[k][a]); same
- * operations, same order as sl_linalg_ltdl, on contiguous rows. */
-int sl_ltdl_rows(double R[SL_MAX_DOF][SL_MAX_DOF], double *D, const sl_dof_tree *t);
+/* A tree-sparse matrix packed (sl_dof_tree's off): D[k] the diagonal,
+ * P[off[k] + a] the entry of row k at its a-th ancestor (anc[k][a]). */
+
+/* LTDL in place on the packed rows: same operations, same order as
+ * sl_linalg_ltdl; Dinv[k] = 1 / D[k] of the factor. */
+int sl_ltdl_packed(double *P, double *D, double *Dinv, const sl_dof_tree *t);
+
+/* Solve M x = b in place with that factor (multiplying by Dinv). */
+void sl_ltdl_solve_packed(const double *P, const double *Dinv, const sl_dof_tree *t, double *b);
+
+/* The mass matrix of sl_inertia_mass_matrix packed on t->dof, for a tree
+ * without locked joints (t->ngroup == t->nseg: t->dof is then the tree of
+ * all nq coordinates). */
+void sl_inertia_packed(double *D, double *P, const sl_tree *t, const sl_state *st);
 
 #endif

@@ -47,16 +47,19 @@ void sl_linalg_cholesky_solve(const double L[SL_MAX_DOF][SL_MAX_DOF], int n, dou
 
 void sl_dof_tree_init(sl_dof_tree *d, const int *parent, int n) {
     d->n = n;
+    int off = 0;
     for (int k = 0; k < n; k++) {
         d->parent[k] = (signed char)parent[k];
         int na = 0;
         for (int i = parent[k]; i >= 0; i = parent[i])
             d->anc[k][na++] = (unsigned char)i;
         d->nanc[k] = (unsigned char)na;
+        d->off[k] = (unsigned char)off;
+        off += na;
     }
 }
 
-int sl_ltdl_rows(double R[SL_MAX_DOF][SL_MAX_DOF], double *D, const sl_dof_tree *t) {
+int sl_ltdl_packed(double *P, double *D, double *Dinv, const sl_dof_tree *t) {
     for (int k = t->n - 1; k >= 0; k--) {
         double d = D[k];
         if (!(d > 0.0))
@@ -64,13 +67,14 @@ int sl_ltdl_rows(double R[SL_MAX_DOF][SL_MAX_DOF], double *D, const sl_dof_tree 
         const unsigned char *A = t->anc[k];
         int na = t->nanc[k];
         double inv = 1.0 / d; /* one division per row, not one per ancestor */
-        double *Rk = R[k];
+        Dinv[k] = inv;
+        double *Rk = P + t->off[k];
         for (int a = 0; a < na; a++) {
             int i = A[a];
             double f = Rk[a] * inv;
             /* the ancestors of i are the rest of k's list, so the entries of
-             * i to update are the first na - a - 1 of its compressed row */
-            double *Ri = R[i];
+             * i to update are the first na - a - 1 of its packed row */
+            double *Ri = P + t->off[i];
             D[i] -= Rk[a] * f;
             for (int b = a + 1; b < na; b++)
                 Ri[b - a - 1] -= Rk[b] * f;
@@ -81,19 +85,44 @@ int sl_ltdl_rows(double R[SL_MAX_DOF][SL_MAX_DOF], double *D, const sl_dof_tree 
 }
 
 int sl_linalg_ltdl(double H[SL_MAX_DOF][SL_MAX_DOF], const sl_dof_tree *t) {
-    double R[SL_MAX_DOF][SL_MAX_DOF], D[SL_MAX_DOF];
+    double P[SL_DOF_PACKED], D[SL_MAX_DOF], Dinv[SL_MAX_DOF];
     for (int k = 0; k < t->n; k++) {
         D[k] = H[k][k];
         for (int a = 0; a < t->nanc[k]; a++)
-            R[k][a] = H[k][t->anc[k][a]];
+            P[t->off[k] + a] = H[k][t->anc[k][a]];
     }
-    int rc = sl_ltdl_rows(R, D, t);
+    int rc = sl_ltdl_packed(P, D, Dinv, t);
     for (int k = 0; k < t->n; k++) {
         H[k][k] = D[k];
         for (int a = 0; a < t->nanc[k]; a++)
-            H[k][t->anc[k][a]] = R[k][a];
+            H[k][t->anc[k][a]] = P[t->off[k] + a];
     }
     return rc;
+}
+
+void sl_ltdl_solve_packed(const double *P, const double *Dinv, const sl_dof_tree *t, double *b) {
+    int n = t->n;
+    /* L^T y = b, leaves to root (b is often zero away from the root chain:
+     * impulses act through the contact foot's coordinates) */
+    for (int k = n - 1; k >= 0; k--) {
+        double bk = b[k];
+        if (bk == 0.0)
+            continue;
+        const double *Rk = P + t->off[k];
+        for (int a = 0; a < t->nanc[k]; a++)
+            b[t->anc[k][a]] -= Rk[a] * bk;
+    }
+    /* D z = y */
+    for (int k = 0; k < n; k++)
+        b[k] *= Dinv[k];
+    /* L x = z, root to leaves */
+    for (int k = 0; k < n; k++) {
+        const double *Rk = P + t->off[k];
+        double s = b[k];
+        for (int a = 0; a < t->nanc[k]; a++)
+            s -= Rk[a] * b[t->anc[k][a]];
+        b[k] = s;
+    }
 }
 
 void sl_linalg_ltdl_solve(const double H[SL_MAX_DOF][SL_MAX_DOF], const sl_dof_tree *t, double *b) {

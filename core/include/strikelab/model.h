@@ -93,8 +93,12 @@ typedef struct sl_dof_tree {
     int n;
     signed char parent[SL_MAX_DOF];
     unsigned char nanc[SL_MAX_DOF];
-    unsigned char anc[SL_MAX_DOF][SL_MAX_DOF];
+    unsigned char off[SL_MAX_DOF]; /* row k's first entry in a packed array (SL_DOF_PACKED) */
+    unsigned char anc[SL_MAX_DOF][SL_MAX_DOF]; /* last: copies take the rows in use */
 } sl_dof_tree;
+/* Entries of a tree-sparse matrix below its diagonal, packed row after row
+ * (row k's at its ancestors, nearest first, from off[k]): at most a chain's. */
+#define SL_DOF_PACKED (SL_MAX_DOF * (SL_MAX_DOF - 1) / 2)
 
 /* The segment graph rooted at a point, restricted to the kept segments.
  * Tree index i is a position in a parent-before-child order. */
@@ -178,6 +182,11 @@ typedef struct sl_strike_prep {
     sl_dof_tree dof;             /* coordinate tree of the reduced M (x -> y -> angles) */
     double L[SL_MAX_DOF][SL_MAX_DOF]; /* LTDL factor of the reduced M */
     double M[SL_MAX_DOF][SL_MAX_DOF]; /* reduced mass matrix */
+    /* the same packed as the kernels read them (dof.off): */
+    double Md[SL_MAX_DOF];        /* M[k][k] */
+    double Mp[SL_DOF_PACKED];     /* M[k][dof.anc[k][a]] */
+    double Lp[SL_DOF_PACKED];     /* L[k][dof.anc[k][a]] */
+    double Dinv[SL_MAX_DOF];      /* 1 / L[k][k]: the factor's solve multiplies */
 } sl_strike_prep;
 
 /* ---- model.c ---------------------------------------------------------- */
