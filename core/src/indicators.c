@@ -17,19 +17,18 @@
 
 #include "internal.h"
 
-/* 1/2 v^T M v for a tree-sparse M packed on d (non-zero only between
- * ancestors). */
-static double tree_energy(const double *Md, const double *Mp, const sl_dof_tree *d,
-                          const double *v) {
+/* 1/2 v^T M v from the factor: M = L^T D L, so 1/2 sum_k D_k (L v)_k^2. */
+static double factor_energy(const sl_strike_prep *p, const double *v) {
+    const sl_dof_tree *d = &p->dof;
     double e = 0.0;
     for (int k = 0; k < d->n; k++) {
-        const double *r = Mp + d->off[k];
-        double off = 0.0;
+        const double *r = p->Lp + d->off[k];
+        double w = v[k];
         for (int a = 0; a < d->nanc[k]; a++)
-            off += r[a] * v[d->anc[k][a]];
-        e += v[k] * (0.5 * Md[k] * v[k] + off);
+            w += r[a] * v[d->anc[k][a]];
+        e += p->D[k] * w * w;
     }
-    return e;
+    return 0.5 * e;
 }
 
 int sl_ind_prepare(sl_strike_prep *p, const sl_tree *t, const sl_model *m, const sl_state *s,
@@ -46,43 +45,27 @@ int sl_ind_prepare(sl_strike_prep *p, const sl_tree *t, const sl_model *m, const
      * the rows in use (anc is the struct's last member), not all of it */
     memcpy(&p->dof, &t->dof, offsetof(sl_dof_tree, anc) + sizeof t->dof.anc[0] * (size_t)n);
     const sl_dof_tree *d = &p->dof;
-    int np = n > 0 ? d->off[n - 1] + d->nanc[n - 1] : 0;
 
+    /* M packed (the diagonal in D, the rest in Lp), then factored in place:
+     * LTDL reads and writes only the diagonal and the ancestor entries */
     int locked = t->ngroup != t->nseg;
     double Mfull[SL_MAX_DOF][SL_MAX_DOF];
     if (locked) {
+        double Mr[SL_MAX_DOF][SL_MAX_DOF];
         sl_inertia_mass_matrix(Mfull, t, m, s);
-        sl_inertia_reduce(p->M, Mfull, t);
+        sl_inertia_reduce(Mr, Mfull, t);
         for (int k = 0; k < n; k++) {
-            p->Md[k] = p->M[k][k];
+            p->D[k] = Mr[k][k];
             for (int a = 0; a < d->nanc[k]; a++)
-                p->Mp[d->off[k] + a] = p->M[k][d->anc[k][a]];
+                p->Lp[d->off[k] + a] = Mr[k][d->anc[k][a]];
         }
     } else {
-        sl_inertia_packed(p->Md, p->Mp, t, s);
-        /* the dense M of the struct's contract */
-        memset(p->M, 0, sizeof p->M[0] * (size_t)n);
-        for (int k = 0; k < n; k++) {
-            p->M[k][k] = p->Md[k];
-            for (int a = 0; a < d->nanc[k]; a++)
-                p->M[k][d->anc[k][a]] = p->M[d->anc[k][a]][k] = p->Mp[d->off[k] + a];
-        }
+        sl_inertia_packed(p->D, p->Lp, t, s);
     }
-    /* LTDL reads and writes only the diagonal and the ancestor entries:
-     * factor them packed, then store the factor in L as well */
-    double D[SL_MAX_DOF];
-    memcpy(D, p->Md, sizeof(double) * (size_t)n);
-    memcpy(p->Lp, p->Mp, sizeof(double) * (size_t)np);
-    int frc = sl_ltdl_packed(p->Lp, D, p->Dinv, d);
-    if (frc != SL_OK)
+    if (sl_ltdl_packed(p->Lp, p->D, p->Dinv, d) != SL_OK)
         return sl_error_set(err, SL_ESINGULAR, "anthropometrics",
                             "the mass matrix is not positive definite: check the segment "
                             "masses and inertias");
-    for (int k = 0; k < n; k++) {
-        p->L[k][k] = D[k];
-        for (int a = 0; a < d->nanc[k]; a++)
-            p->L[k][d->anc[k][a]] = p->Lp[d->off[k] + a];
-    }
 
     /* u = Mr^-1 S^T M qdot (equals qdot when nothing is locked) */
     if (!locked) {
@@ -99,49 +82,59 @@ int sl_ind_prepare(sl_strike_prep *p, const sl_tree *t, const sl_model *m, const
         sl_ltdl_solve_packed(p->Lp, p->Dinv, d, rhs);
         memcpy(p->u, rhs, sizeof(double) * (size_t)n);
     }
-    p->T = tree_energy(p->Md, p->Mp, d, p->u);
+    p->T = factor_energy(p, p->u);
 
     /* B: the contact ankle P2 (origin of the hindfoot frame) and th_HF */
-    static const double origin[2] = {0.0, 0.0};
-    double J[2][SL_MAX_DOF];
-    double(*B)[SL_MAX_DOF] = p->B; /* built in place */
-    sl_kin_jacobian(J, t, m, s, contact_segment, origin);
     int ihf = t->tree_of_seg[contact_segment];
-    for (int c = 0; c < n; c++)
-        B[0][c] = B[1][c] = B[2][c] = 0.0;
-    for (int c = 0; c < nq; c++) {
-        B[0][col[c]] += J[0][c];
-        B[1][col[c]] += J[1][c];
-    }
-    p->angle_col = col[2 + ihf];
-    B[2][p->angle_col] = 1.0;
+    int ac = col[2 + ihf], chain[3] = {0, 1, ac};
+    p->angle_col = ac;
     p->cos_hf = s->cs[ihf];
     p->sin_hf = s->sn[ihf];
-    double yd = 0.0;
-    for (int c = 0; c < nq; c++)
-        yd += J[1][c] * s->qdot[c];
-    p->ydot_ankle = yd;
-
-    for (int a = 0; a < 3; a++) {
-        double bu = 0.0;
-        for (int c = 0; c < n; c++)
-            bu += B[a][c] * p->u[c];
-        p->Bu[a] = bu;
-    }
-    /* H = B M^-1 B^T. Rooted at the contact ankle, B is the unit rows of the
-     * coordinates 0, 1, 2, the root chain of the coordinate tree; since L is
-     * lower triangular, the top 3x3 block of M^-1 = L^-1 D^-1 L^-T is
-     * L3^-1 D3^-1 L3^-T of the top 3x3 blocks alone. Otherwise solve. */
-    int ac = p->angle_col, chain[3] = {0, 1, ac};
-    int unit = p->dof.parent[ac] == 1;
-    /* the usual case, read off the tree: the hindfoot hangs from the root
-     * point, walked proximal -> distal, so J_P2 has unit x, y columns and
-     * nothing else; otherwise compare B's entries */
+    double(*B)[SL_MAX_DOF] = p->B; /* built in place */
+    for (int c = 0; c < n; c++)
+        B[0][c] = B[1][c] = B[2][c] = 0.0;
+    B[2][ac] = 1.0;
+    /* Rooted at the contact ankle, B is the unit rows of the coordinates 0,
+     * 1, ac, the root chain of the coordinate tree. The usual case, read off
+     * the tree: the hindfoot hangs from the root point, walked proximal ->
+     * distal, so J_P2 = [I2 0] and B u, ydot_ankle are entries of u, qdot.
+     * Otherwise J from the kinematics and B's entries compared. */
+    int unit = d->parent[ac] == 1;
     int known = unit && t->parent[ihf] < 0 && !t->reversed[ihf] &&
                 t->root_point == m->proximal[contact_segment];
-    for (int a = 0; unit && !known && a < 3; a++)
-        for (int c = 0; c < n; c++)
-            unit = unit && B[a][c] == (c == chain[a] ? 1.0 : 0.0);
+    if (known) {
+        B[0][0] = 1.0;
+        B[1][1] = 1.0;
+        p->ydot_ankle = s->qdot[1];
+        p->Bu[0] = p->u[0];
+        p->Bu[1] = p->u[1];
+        p->Bu[2] = p->u[ac];
+    } else {
+        static const double origin[2] = {0.0, 0.0};
+        double J[2][SL_MAX_DOF];
+        sl_kin_jacobian(J, t, m, s, contact_segment, origin);
+        for (int c = 0; c < nq; c++) {
+            B[0][col[c]] += J[0][c];
+            B[1][col[c]] += J[1][c];
+        }
+        double yd = 0.0;
+        for (int c = 0; c < nq; c++)
+            yd += J[1][c] * s->qdot[c];
+        p->ydot_ankle = yd;
+        for (int a = 0; a < 3; a++) {
+            double bu = 0.0;
+            for (int c = 0; c < n; c++)
+                bu += B[a][c] * p->u[c];
+            p->Bu[a] = bu;
+        }
+        for (int a = 0; unit && a < 3; a++)
+            for (int c = 0; c < n; c++)
+                unit = unit && B[a][c] == (c == chain[a] ? 1.0 : 0.0);
+    }
+    p->b_unit = unit;
+    /* H = B M^-1 B^T. With B unit rows: since L is lower triangular, the
+     * top 3x3 block of M^-1 = L^-1 D^-1 L^-T is L3^-1 D3^-1 L3^-T of the top
+     * 3x3 blocks alone. Otherwise solve. */
     if (unit) {
         /* (x, y, th_HF) is ancestor-closed, so that block of M^-1 is
          * L3^-1 D3^-1 L3^-T of the block alone; Ui = L3^-1 is unit lower */
@@ -247,11 +240,19 @@ static int at_point(sl_indicators *o, const sl_strike_prep *p, const double loca
     double g[3] = {o->impulse[0], o->impulse[1], a * o->impulse[0] + b * o->impulse[1]};
     int n = p->ndof;
     double dq[SL_MAX_DOF];
-    for (int r = 0; r < n; r++)
-        dq[r] = p->B[0][r] * g[0] + p->B[1][r] * g[1] + p->B[2][r] * g[2];
+    if (p->b_unit) {
+        for (int r = 0; r < n; r++)
+            dq[r] = 0.0;
+        dq[0] = g[0];
+        dq[1] = g[1];
+        dq[p->angle_col] = g[2];
+    } else {
+        for (int r = 0; r < n; r++)
+            dq[r] = p->B[0][r] * g[0] + p->B[1][r] * g[1] + p->B[2][r] * g[2];
+    }
     sl_ltdl_solve_packed(p->Lp, p->Dinv, &p->dof, dq);
     for (int r = 0; r < n; r++)
         o->qdot_plus[r] = p->u[r] + dq[r];
-    o->T_plus = tree_energy(p->Md, p->Mp, &p->dof, o->qdot_plus);
+    o->T_plus = factor_energy(p, o->qdot_plus);
     return SL_OK;
 }

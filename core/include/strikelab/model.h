@@ -179,14 +179,15 @@ typedef struct sl_strike_prep {
     double Bu[3];                /* (v_P2x, v_P2y, theta_hf_dot) of u */
     double H[3][3];              /* B M^-1 B^T */
     double B[3][SL_MAX_DOF];     /* rows: contact ankle velocity (x, y), th_HF rate */
+    int b_unit;                  /* B is the unit rows of coordinates 0, 1, angle_col */
     sl_dof_tree dof;             /* coordinate tree of the reduced M (x -> y -> angles) */
-    double L[SL_MAX_DOF][SL_MAX_DOF]; /* LTDL factor of the reduced M */
-    double M[SL_MAX_DOF][SL_MAX_DOF]; /* reduced mass matrix */
-    /* the same packed as the kernels read them (dof.off): */
-    double Md[SL_MAX_DOF];        /* M[k][k] */
-    double Mp[SL_DOF_PACKED];     /* M[k][dof.anc[k][a]] */
-    double Lp[SL_DOF_PACKED];     /* L[k][dof.anc[k][a]] */
-    double Dinv[SL_MAX_DOF];      /* 1 / L[k][k]: the factor's solve multiplies */
+    /* The LTDL factor M = L^T D L of the reduced mass matrix (sl_linalg_ltdl),
+     * packed as the kernels read it: L[k][dof.anc[k][a]] = Lp[dof.off[k] + a].
+     * (Until issue 21 the struct kept M and L dense as well; nothing read
+     * them and writing them was a tenth of an evaluation.) */
+    double D[SL_MAX_DOF];
+    double Dinv[SL_MAX_DOF];     /* 1 / D: the solves multiply */
+    double Lp[SL_DOF_PACKED];
 } sl_strike_prep;
 
 /* ---- model.c ---------------------------------------------------------- */
