@@ -62,7 +62,7 @@ int sl_ind_prepare(sl_strike_prep *p, const sl_tree *t, const sl_model *m, const
     } else {
         sl_inertia_packed(p->D, p->Lp, t, s);
     }
-    if (sl_ltdl_packed(p->Lp, p->D, p->Dinv, d) != SL_OK)
+    if (sl_ltdl_packed_xy(p->Lp, p->D, p->Dinv, d) != SL_OK)
         return sl_error_set(err, SL_ESINGULAR, "anthropometrics",
                             "the mass matrix is not positive definite: check the segment "
                             "masses and inertias");

@@ -18,6 +18,11 @@ static inline void sl_rot(double out[2], double c, double s, double x, double y)
  * sl_linalg_ltdl; Dinv[k] = 1 / D[k] of the factor. */
 int sl_ltdl_packed(double *P, double *D, double *Dinv, const sl_dof_tree *t);
 
+/* The same for the coordinate trees of sl_tree_build: 0 the root (x), 1 its
+ * only child (y), every other coordinate below 1, so n >= 2 and each row
+ * k >= 2 ends with the ancestors 1, 0. Same operations, same order. */
+int sl_ltdl_packed_xy(double *P, double *D, double *Dinv, const sl_dof_tree *t);
+
 /* Solve M x = b in place with that factor (multiplying by Dinv). */
 void sl_ltdl_solve_packed(const double *P, const double *Dinv, const sl_dof_tree *t, double *b);
 

@@ -84,6 +84,50 @@ int sl_ltdl_packed(double *P, double *D, double *Dinv, const sl_dof_tree *t) {
     return SL_OK;
 }
 
+int sl_ltdl_packed_xy(double *P, double *D, double *Dinv, const sl_dof_tree *t) {
+    /* rows 0 and 1 (every other row's last two ancestors) in registers:
+     * through memory, each of their updates waited for the one before */
+    double d0 = D[0], d1 = D[1], r10 = P[t->off[1]];
+    for (int k = t->n - 1; k >= 2; k--) {
+        double d = D[k];
+        if (!(d > 0.0))
+            return SL_ESINGULAR;
+        const unsigned char *A = t->anc[k];
+        int na = t->nanc[k], nang = na - 2;
+        double inv = 1.0 / d;
+        Dinv[k] = inv;
+        double *Rk = P + t->off[k];
+        for (int a = 0; a < nang; a++) {
+            double f = Rk[a] * inv;
+            double *Ri = P + t->off[A[a]];
+            D[A[a]] -= Rk[a] * f;
+            for (int b = a + 1; b < na; b++)
+                Ri[b - a - 1] -= Rk[b] * f;
+            Rk[a] = f;
+        }
+        double ry = Rk[nang], rx = Rk[nang + 1];
+        double fy = ry * inv;
+        d1 -= ry * fy;
+        r10 -= rx * fy;
+        double fx = rx * inv;
+        d0 -= rx * fx;
+        Rk[nang] = fy;
+        Rk[nang + 1] = fx;
+    }
+    D[1] = d1;
+    if (!(d1 > 0.0))
+        return SL_ESINGULAR;
+    double inv1 = 1.0 / d1, f = r10 * inv1;
+    Dinv[1] = inv1;
+    d0 -= r10 * f;
+    P[t->off[1]] = f;
+    D[0] = d0;
+    if (!(d0 > 0.0))
+        return SL_ESINGULAR;
+    Dinv[0] = 1.0 / d0;
+    return SL_OK;
+}
+
 int sl_linalg_ltdl(double H[SL_MAX_DOF][SL_MAX_DOF], const sl_dof_tree *t) {
     double P[SL_DOF_PACKED], D[SL_MAX_DOF], Dinv[SL_MAX_DOF];
     for (int k = 0; k < t->n; k++) {
