@@ -8,6 +8,9 @@
 
 #include <math.h>
 #include <stdio.h>
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
 
 #include "internal.h"
 
@@ -95,37 +98,111 @@ static double unit_angle(double cs, double sn) {
     return copysign(th, sn);
 }
 
-int sl_kin_state_from_points(sl_state *s, const sl_tree *t, const sl_model *m,
-                             const double (*points)[2], const double (*vels)[2], sl_error *err) {
-    int rc = check_points(t, m, points, vels, err);
-    if (rc)
-        return rc;
-    int r = t->root_point;
-    s->nq = t->nq;
-    s->q[0] = points[r][0];
-    s->q[1] = points[r][1];
-    s->qdot[0] = vels[r][0];
-    s->qdot[1] = vels[r][1];
+#ifdef __SSE2__
+/* unit_angle on two lanes: the same operations, so bit-identical; the
+ * branches as masks (the swap, the sign of cs, copysign's sign bit) */
+static __m128d unit_angle2(__m128d cs, __m128d sn) {
+    const __m128d sign = _mm_set1_pd(-0.0);
+    __m128d ax = _mm_andnot_pd(sign, cs), ay = _mm_andnot_pd(sign, sn);
+    __m128d swap = _mm_cmpgt_pd(ay, ax);
+    __m128d c = _mm_or_pd(_mm_and_pd(swap, ay), _mm_andnot_pd(swap, ax));
+    __m128d s = _mm_or_pd(_mm_and_pd(swap, ax), _mm_andnot_pd(swap, ay));
+    __m128i ki = _mm_cvttpd_epi32(_mm_mul_pd(s, _mm_set1_pd(16.0)));
+    int k0 = _mm_cvtsi128_si32(ki), k1 = _mm_cvtsi128_si32(_mm_shuffle_epi32(ki, 1));
+    const double *a = octant_table[k0 > 11 ? 11 : k0], *b = octant_table[k1 > 11 ? 11 : k1];
+    __m128d t0 = _mm_set_pd(b[0], a[0]), t1 = _mm_set_pd(b[1], a[1]);
+    __m128d t2 = _mm_set_pd(b[2], a[2]);
+    __m128d x = _mm_sub_pd(_mm_mul_pd(s, t1), _mm_mul_pd(c, t2));
+    __m128d z = _mm_mul_pd(x, x), z2 = _mm_mul_pd(z, z);
+    __m128d p01 = _mm_add_pd(_mm_set1_pd(1.0 / 6.0), _mm_mul_pd(z, _mm_set1_pd(3.0 / 40.0)));
+    __m128d p23 =
+        _mm_add_pd(_mm_set1_pd(5.0 / 112.0), _mm_mul_pd(z, _mm_set1_pd(35.0 / 1152.0)));
+    __m128d p45 =
+        _mm_add_pd(_mm_set1_pd(63.0 / 2816.0), _mm_mul_pd(z, _mm_set1_pd(231.0 / 13312.0)));
+    __m128d p = _mm_add_pd(p01, _mm_mul_pd(z2, _mm_add_pd(p23, _mm_mul_pd(z2, p45))));
+    __m128d th = _mm_add_pd(t0, _mm_add_pd(x, _mm_mul_pd(_mm_mul_pd(x, z), p)));
+    __m128d th_sw = _mm_sub_pd(_mm_set1_pd(0.5 * SL_PI), th);
+    th = _mm_or_pd(_mm_and_pd(swap, th_sw), _mm_andnot_pd(swap, th));
+    /* signbit(cs): the sign of each lane's high word, spread over the lane */
+    __m128d neg = _mm_castsi128_pd(
+        _mm_shuffle_epi32(_mm_srai_epi32(_mm_castpd_si128(cs), 31), _MM_SHUFFLE(3, 3, 1, 1)));
+    __m128d th_neg = _mm_sub_pd(_mm_set1_pd(SL_PI), th);
+    th = _mm_or_pd(_mm_and_pd(neg, th_neg), _mm_andnot_pd(neg, th));
+    return _mm_or_pd(_mm_andnot_pd(sign, th), _mm_and_pd(sign, sn));
+}
+#endif
+
+/* The error of the first segment of zero length. */
+static int zero_length(const sl_tree *t, const sl_model *m, const double (*points)[2],
+                       sl_error *err) {
     for (int i = 0; i < t->nseg; i++) {
         int seg = t->seg[i], pp = m->proximal[seg], pd = m->distal[seg];
         double rx = points[pd][0] - points[pp][0], ry = points[pd][1] - points[pp][1];
-        double vx = vels[pd][0] - vels[pp][0], vy = vels[pd][1] - vels[pp][1];
-        double r2 = rx * rx + ry * ry;
-        if (!(r2 > 1e-12)) {
+        if (!(rx * rx + ry * ry > 1e-12)) {
             char field[SL_ERROR_FIELD_LEN];
             snprintf(field, sizeof field, "points.%s", m->point_name[pd]);
             return sl_error_set(err, SL_EINVAL, field,
                                 "segment %s has zero length: points %s and %s coincide",
                                 m->seg_name[seg], m->point_name[pp], m->point_name[pd]);
         }
-        double inv = 1.0 / sqrt(r2);
-        s->cs[i] = rx * inv;
-        s->sn[i] = ry * inv;
-        s->qdot[2 + i] = (rx * vy - ry * vx) / r2;
     }
-    /* the angles in a loop of their own: two short dependency chains per
-     * segment overlap across segments better than one long one */
-    for (int i = 0; i < t->nseg; i++)
+    return SL_OK;
+}
+
+int sl_kin_state_from_points(sl_state *s, const sl_tree *t, const sl_model *m,
+                             const double (*points)[2], const double (*vels)[2], sl_error *err) {
+    int rc = check_points(t, m, points, vels, err);
+    if (rc)
+        return rc;
+    int r = t->root_point, n = t->nseg;
+    s->nq = t->nq;
+    s->q[0] = points[r][0];
+    s->q[1] = points[r][1];
+    s->qdot[0] = vels[r][0];
+    s->qdot[1] = vels[r][1];
+    /* each segment's distal - proximal point and velocity */
+    double rx[SL_MAX_SEG], ry[SL_MAX_SEG], vx[SL_MAX_SEG], vy[SL_MAX_SEG];
+    for (int i = 0; i < n; i++) {
+        int seg = t->seg[i], pp = m->proximal[seg], pd = m->distal[seg];
+        rx[i] = points[pd][0] - points[pp][0];
+        ry[i] = points[pd][1] - points[pp][1];
+        vx[i] = vels[pd][0] - vels[pp][0];
+        vy[i] = vels[pd][1] - vels[pp][1];
+    }
+    /* cos, sin, rate (r x v)/|r|^2 and angle: two segments at a time where
+     * the machine has two-lane doubles (the square roots and divisions were
+     * most of the state), the same operations either way */
+    int i = 0;
+#ifdef __SSE2__
+    for (; i + 1 < n; i += 2) {
+        __m128d x = _mm_loadu_pd(rx + i), y = _mm_loadu_pd(ry + i);
+        __m128d r2 = _mm_add_pd(_mm_mul_pd(x, x), _mm_mul_pd(y, y));
+        if (_mm_movemask_pd(_mm_cmpngt_pd(r2, _mm_set1_pd(1e-12))))
+            return zero_length(t, m, points, err);
+        __m128d inv = _mm_div_pd(_mm_set1_pd(1.0), _mm_sqrt_pd(r2));
+        __m128d cs = _mm_mul_pd(x, inv), sn = _mm_mul_pd(y, inv);
+        __m128d w = _mm_sub_pd(_mm_mul_pd(x, _mm_loadu_pd(vy + i)),
+                               _mm_mul_pd(y, _mm_loadu_pd(vx + i)));
+        _mm_storeu_pd(s->cs + i, cs);
+        _mm_storeu_pd(s->sn + i, sn);
+        _mm_storeu_pd(s->qdot + 2 + i, _mm_div_pd(w, r2));
+    }
+#endif
+    for (; i < n; i++) {
+        double r2 = rx[i] * rx[i] + ry[i] * ry[i];
+        if (!(r2 > 1e-12))
+            return zero_length(t, m, points, err);
+        double inv = 1.0 / sqrt(r2);
+        s->cs[i] = rx[i] * inv;
+        s->sn[i] = ry[i] * inv;
+        s->qdot[2 + i] = (rx[i] * vy[i] - ry[i] * vx[i]) / r2;
+    }
+    i = 0;
+#ifdef __SSE2__
+    for (; i + 1 < n; i += 2)
+        _mm_storeu_pd(s->q + 2 + i, unit_angle2(_mm_loadu_pd(s->cs + i), _mm_loadu_pd(s->sn + i)));
+#endif
+    for (; i < n; i++)
         s->q[2 + i] = unit_angle(s->cs[i], s->sn[i]);
     return SL_OK;
 }
