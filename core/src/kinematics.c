@@ -115,8 +115,7 @@ static __m128d unit_angle2(__m128d cs, __m128d sn) {
     __m128d x = _mm_sub_pd(_mm_mul_pd(s, t1), _mm_mul_pd(c, t2));
     __m128d z = _mm_mul_pd(x, x), z2 = _mm_mul_pd(z, z);
     __m128d p01 = _mm_add_pd(_mm_set1_pd(1.0 / 6.0), _mm_mul_pd(z, _mm_set1_pd(3.0 / 40.0)));
-    __m128d p23 =
-        _mm_add_pd(_mm_set1_pd(5.0 / 112.0), _mm_mul_pd(z, _mm_set1_pd(35.0 / 1152.0)));
+    __m128d p23 = _mm_add_pd(_mm_set1_pd(5.0 / 112.0), _mm_mul_pd(z, _mm_set1_pd(35.0 / 1152.0)));
     __m128d p45 =
         _mm_add_pd(_mm_set1_pd(63.0 / 2816.0), _mm_mul_pd(z, _mm_set1_pd(231.0 / 13312.0)));
     __m128d p = _mm_add_pd(p01, _mm_mul_pd(z2, _mm_add_pd(p23, _mm_mul_pd(z2, p45))));
@@ -181,8 +180,8 @@ int sl_kin_state_from_points(sl_state *s, const sl_tree *t, const sl_model *m,
             return zero_length(t, m, points, err);
         __m128d inv = _mm_div_pd(_mm_set1_pd(1.0), _mm_sqrt_pd(r2));
         __m128d cs = _mm_mul_pd(x, inv), sn = _mm_mul_pd(y, inv);
-        __m128d w = _mm_sub_pd(_mm_mul_pd(x, _mm_loadu_pd(vy + i)),
-                               _mm_mul_pd(y, _mm_loadu_pd(vx + i)));
+        __m128d w =
+            _mm_sub_pd(_mm_mul_pd(x, _mm_loadu_pd(vy + i)), _mm_mul_pd(y, _mm_loadu_pd(vx + i)));
         _mm_storeu_pd(s->cs + i, cs);
         _mm_storeu_pd(s->sn + i, sn);
         _mm_storeu_pd(s->qdot + 2 + i, _mm_div_pd(w, r2));
