@@ -181,6 +181,72 @@ static void test_state_angles_match_atan2(void **state) {
     }
 }
 
+/* The same in a chain of three links, so that the state's two-lane code
+ * (links 0 and 1) and its one-lane code (link 2) both meet every angle,
+ * edge and signed zero, the rates (r x v)/|r|^2 too; a zero-length second
+ * link is refused naming its distal point. */
+static void test_state_angles_both_lanes(void **state) {
+    (void)state;
+    sl_segment_params rod[3] = {
+        {0.4, {0.2, 0.0}, 2.0, 0.03}, {0.3, {0.1, 0.0}, 1.0, 0.02}, {0.5, {0.2, 0.0}, 3.0, 0.04}};
+    sl_model m;
+    chain_model(&m, 3, rod);
+    sl_variant v;
+    sl_variant_all(&v, &m);
+    sl_tree t;
+    assert_int_equal(sl_tree_build(&t, &m, &v, 0, NULL), 0);
+    enum { N = 4000 + 8 * 5 + 6 };
+    static double ang[N][2];
+    for (int k = 0; k < N; k++) {
+        if (k < 4000) {
+            double th = -SL_PI + 2.0 * SL_PI * (k + 0.5) / 4000.0;
+            ang[k][0] = cos(th), ang[k][1] = sin(th);
+        } else if (k < 4040) {
+            int e = (k - 4000) / 5, side = (k - 4000) % 5;
+            static const double off[5] = {0.0, 1e-15, -1e-15, 1e-9, -1e-9};
+            double th = -SL_PI + e * (SL_PI / 4.0) + off[side];
+            ang[k][0] = cos(th), ang[k][1] = sin(th);
+        } else {
+            static const double axes[6][2] = {{1, 0},  {-1, 0},    {0, 1},
+                                              {0, -1}, {-1, -0.0}, {1, -0.0}};
+            ang[k][0] = axes[k - 4040][0], ang[k][1] = axes[k - 4040][1];
+        }
+    }
+    double worst = 0.0, worst_rate = 0.0;
+    for (int k = 0; k < N; k++) {
+        double pts[4][2] = {{0.1, -0.2}}, vel[4][2] = {{0.3, -0.1}};
+        for (int j = 0; j < 3; j++) {
+            const double *a = ang[(k + 1009 * j) % N];
+            double len = j == 1 ? 30.0 : 0.4;
+            pts[j + 1][0] = pts[j][0] + len * a[0];
+            pts[j + 1][1] = pts[j][1] + len * a[1];
+            vel[j + 1][0] = vel[j][0] + 0.7 * (j + 1) - 0.01 * k;
+            vel[j + 1][1] = vel[j][1] - 0.3 * (j + 1) + 0.02 * k;
+        }
+        sl_state s;
+        assert_int_equal(sl_kin_state_from_points(&s, &t, &m, pts, vel, NULL), 0);
+        for (int j = 0; j < 3; j++) {
+            double rx = pts[j + 1][0] - pts[j][0], ry = pts[j + 1][1] - pts[j][1];
+            double vx = vel[j + 1][0] - vel[j][0], vy = vel[j + 1][1] - vel[j][1];
+            double want = atan2(ry, rx);
+            worst = fmax(worst, fabs(s.q[2 + j] - want));
+            if ((k + 1009 * j) % N >= 4040) /* exact axes: exact angles, signed zeros */
+                if (!(s.q[2 + j] == want && signbit(s.q[2 + j]) == signbit(want)))
+                    fail_msg("k %d j %d rx %a ry %a q %a want %a", k, j, rx, ry, s.q[2 + j], want);
+            double r2 = rx * rx + ry * ry;
+            worst_rate = fmax(worst_rate, fabs(s.qdot[2 + j] - (rx * vy - ry * vx) / r2));
+            assert_true(s.cs[j] == rx / sqrt(r2) || fabs(s.cs[j] - rx / sqrt(r2)) <= 2e-16);
+        }
+    }
+    assert_true(worst <= 1e-15);
+    assert_true(worst_rate == 0.0);
+    double pts[4][2] = {{0, 0}, {0.4, 0}, {0.4, 0}, {0.9, 0}}, vel[4][2] = {{0}};
+    sl_state s;
+    sl_error err = {0};
+    assert_int_equal(sl_kin_state_from_points(&s, &t, &m, pts, vel, &err), SL_EINVAL);
+    assert_string_equal(err.field, "points.p2");
+}
+
 static void test_mass_matrix_against_body_sum(void **state) {
     (void)state;
     rng_t r = {7};
@@ -317,6 +383,121 @@ static void test_invariants_random_states(void **state) {
         checked++;
     }
     assert_int_equal(checked, 1000);
+}
+
+/* ---- the fast path pinned to the dense reference ------------------------ */
+
+#define assert_within(a, b, scale, tol)                                                            \
+    do {                                                                                           \
+        double a_ = (a), b_ = (b), s_ = (scale);                                                   \
+        if (!(fabs(a_ - b_) <= (tol)*s_))                                                          \
+            fail_msg("%s = %.17g vs %s = %.17g: %.3g of its scale %.3g (> %.3g)", #a, a_, #b, b_,  \
+                     fabs(a_ - b_) / s_, s_, (double)(tol));                                       \
+    } while (0)
+
+/* What sl_tree_build and sl_ind_prepare keep (the tree's model constants,
+ * the packed factor D, 1/D, L, B's unit rows) and every indicator, against
+ * the dense reference (body-sum M, explicit inverses) to 1e-12 of each
+ * quantity's scale: 3000 perturbed states, every variant, both feet,
+ * welds, other roots, scaled subjects. */
+static void test_packed_factor_against_dense(void **state) {
+    (void)state;
+    rng_t r = {2121};
+    const char *names[] = {"full", "hat", "4seg", "3seg", "2seg"};
+    int unit_rows = 0, other_rows = 0;
+    for (int k = 0; k < 3000; k++) {
+        sl_model m;
+        sl_model_default(&m);
+        if (k % 3 == 1)
+            assert_int_equal(
+                sl_model_scale(&m, rng_range(&r, 45.0, 110.0), rng_range(&r, 1.5, 2.0), NULL),
+                SL_OK);
+        int foot = k % 2, hf = m.foot_segment[foot];
+        sl_posture po;
+        random_posture(&po, &r, foot);
+        double pts[SL_NPOINT][2], vel[SL_NPOINT][2];
+        assert_int_equal(sl_posture_points(pts, vel, &m, &po, NULL), SL_OK);
+        sl_variant v;
+        assert_int_equal(sl_variant_builtin(&v, &m, names[k % 5], foot, NULL), SL_OK);
+        if (k % 7 == 0)
+            assert_int_equal(sl_variant_weld(&v, &m, hf, foot ? SL_S_SHANK_R : SL_S_SHANK_L, NULL),
+                             SL_OK);
+        int root = k % 4 == 3 ? (k / 4) % SL_NPOINT : m.proximal[hf];
+        sl_tree t;
+        if (sl_tree_build(&t, &m, &v, root, NULL) != SL_OK)
+            root = m.proximal[hf]; /* partial variants do not reach every point */
+        sl_state s;
+        sl_strike_prep p;
+        assert_int_equal(chain(&p, &t, &s, &m, &v, foot, root, pts, vel), SL_OK);
+
+        /* the tree's constants */
+        double mass = 0.0;
+        for (int i = 0; i < t.nseg; i++)
+            mass += m.seg[t.seg[i]].mass;
+        assert_within(t.total_mass, mass, mass, 1e-15);
+
+        /* L^T D L (unit L from the packed rows) is the reduced dense M */
+        double Mf[SL_MAX_DOF][SL_MAX_DOF], Mr[SL_MAX_DOF][SL_MAX_DOF];
+        double L[SL_MAX_DOF][SL_MAX_DOF] = {{0}};
+        sl_ref_mass_matrix(Mf, &t, &m, &s);
+        sl_inertia_reduce(Mr, Mf, &t);
+        int n = t.ndof;
+        assert_int_equal(p.ndof, n);
+        for (int i = 0; i < n; i++) {
+            L[i][i] = 1.0;
+            for (int a = 0; a < p.dof.nanc[i]; a++)
+                L[i][p.dof.anc[i][a]] = p.Lp[p.dof.off[i] + a];
+            assert_true(p.Dinv[i] == 1.0 / p.D[i]);
+        }
+        for (int i = 0; i < n; i++)
+            for (int j = 0; j < n; j++) {
+                double v2 = 0.0;
+                for (int l = 0; l < n; l++)
+                    v2 += L[l][i] * p.D[l] * L[l][j];
+                assert_within(v2, Mr[i][j], Mr[0][0], 1e-12);
+            }
+        /* B marked as unit rows only where it is */
+        int chain3[3] = {0, 1, p.angle_col}, unit = 1;
+        for (int a = 0; a < 3; a++)
+            for (int c = 0; c < n; c++)
+                unit = unit && p.B[a][c] == (c == chain3[a] ? 1.0 : 0.0);
+        assert_int_equal(p.b_unit, unit);
+        unit_rows += unit;
+        other_rows += !unit;
+
+        /* every indicator */
+        sl_contact c;
+        assert_int_equal(sl_sole_contact(&c, &m.sole[foot], rng_uniform(&r), NULL), SL_OK);
+        sl_indicators f, ref;
+        assert_int_equal(sl_ind_at_contact(&f, &p, &c, 1, NULL), SL_OK);
+        assert_int_equal(sl_ref_indicators(&ref, NULL, NULL, &t, &m, &s, hf, &c, NULL), SL_OK);
+        double vs = 1.0; /* velocity scale of the state: m/s, rad/s (segments near 1 m) */
+        for (int i = 0; i < n; i++)
+            vs = fmax(vs, fmax(fabs(p.u[i]), fabs(ref.qdot_plus[i])));
+        double ws = fmax(fabs(ref.W[0][0]), fabs(ref.W[1][1]));
+        double es = fmax(fabs(ref.M_eff_v[0][0]), fabs(ref.M_eff_v[1][1]));
+        double ts = fmax(ref.T, 1e-9);
+        assert_within(f.T, ref.T, ts, 1e-12);
+        assert_within(f.Tc, ref.Tc, ts, 1e-12);
+        assert_within(f.T_plus, ref.T_plus, ts, 1e-12);
+        assert_within(f.Tc_tilde, ref.Tc_tilde, fmax(ts, ref.Tc_tilde), 1e-12);
+        assert_within(f.xi, ref.xi, 1.0, 1e-12);
+        assert_within(f.chi, ref.chi, 1.0, 1e-12);
+        assert_within(f.mu_c, ref.mu_c, 1.0, 1e-12);
+        assert_within(f.m_eff, ref.m_eff, es, 1e-12);
+        for (int i = 0; i < 2; i++) {
+            assert_within(f.v_Q[i], ref.v_Q[i], vs, 1e-12);
+            assert_within(f.impulse[i], ref.impulse[i], es * vs, 1e-12);
+            for (int j = 0; j < 2; j++) {
+                assert_within(f.W[i][j], ref.W[i][j], ws, 1e-12);
+                assert_within(f.M_eff_v[i][j], ref.M_eff_v[i][j], es, 1e-12);
+            }
+        }
+        for (int i = 0; i < n; i++)
+            assert_within(f.qdot_plus[i], ref.qdot_plus[i], vs, 1e-12);
+    }
+    /* both kinds of B were met */
+    assert_true(unit_rows > 1000 && other_rows > 100);
 }
 
 /* ---- two parametrizations ------------------------------------------------ */
@@ -708,9 +889,11 @@ int main(void) {
         cmocka_unit_test(test_free_rigid_body),
         cmocka_unit_test(test_two_link_chain_by_hand),
         cmocka_unit_test(test_state_angles_match_atan2),
+        cmocka_unit_test(test_state_angles_both_lanes),
         cmocka_unit_test(test_mass_matrix_against_body_sum),
         cmocka_unit_test(test_jacobian_finite_differences),
         cmocka_unit_test(test_invariants_random_states),
+        cmocka_unit_test(test_packed_factor_against_dense),
         cmocka_unit_test(test_relative_angles_same_indicators),
         cmocka_unit_test(test_other_roots_same_indicators),
         cmocka_unit_test(test_left_right_mirror),
