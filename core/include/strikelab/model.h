@@ -264,7 +264,8 @@ void sl_kin_point_position(double out[2], const sl_tree *t, const sl_model *m,
 /* ---- inertia.c -------------------------------------------------------- */
 
 /* Joint-space mass matrix M (nq x nq) of the tree at q by composite rigid
- * bodies, O(n^2), no allocation. */
+ * bodies, O(n^2), no allocation. The inertia is the tree's (sl_tree_build
+ * keeps its model's constants): m must be the model t was built from. */
 void sl_inertia_mass_matrix(double M[SL_MAX_DOF][SL_MAX_DOF], const sl_tree *t,
                             const sl_model *m, const sl_state *st);
 
