@@ -93,8 +93,12 @@ typedef struct sl_dof_tree {
     int n;
     signed char parent[SL_MAX_DOF];
     unsigned char nanc[SL_MAX_DOF];
-    unsigned char anc[SL_MAX_DOF][SL_MAX_DOF];
+    unsigned char off[SL_MAX_DOF]; /* row k's first entry in a packed array (SL_DOF_PACKED) */
+    unsigned char anc[SL_MAX_DOF][SL_MAX_DOF]; /* last: copies take the rows in use */
 } sl_dof_tree;
+/* Entries of a tree-sparse matrix below its diagonal, packed row after row
+ * (row k's at its ancestors, nearest first, from off[k]): at most a chain's. */
+#define SL_DOF_PACKED (SL_MAX_DOF * (SL_MAX_DOF - 1) / 2)
 
 /* The segment graph rooted at a point, restricted to the kept segments.
  * Tree index i is a position in a parent-before-child order. */
@@ -115,6 +119,14 @@ typedef struct sl_tree {
     int red_col[SL_MAX_DOF];    /* reduced column of full coordinate c: 0, 1, 2 + group_of */
     int ndof;                   /* 2 + ngroup */
     sl_dof_tree dof;            /* x -> y -> weld groups: the tree of the reduced M */
+    /* The model's inertia along the tree, which depends on the model only:
+     * computed once here, as a compiled model would (the functions that take
+     * a tree and a model expect the model the tree was built from). */
+    double total_mass;           /* kg, of the kept segments */
+    double seg_len[SL_MAX_SEG];  /* m, signed: near -> far point is seg_len (cos q, sin q) */
+    double seg_h[SL_MAX_SEG][2]; /* kg m, in i's frame from its near point: m_i c_i +
+                                    (mass beyond i) e_i, inertia.c's h_i */
+    double seg_jj[SL_MAX_SEG];   /* kg m^2, M[th_i][th_i] = I_i + m_i |c_i|^2 + m_out L_i^2 */
 } sl_tree;
 
 /* A configuration and its velocities in the tree's coordinates, with the
@@ -167,9 +179,15 @@ typedef struct sl_strike_prep {
     double Bu[3];                /* (v_P2x, v_P2y, theta_hf_dot) of u */
     double H[3][3];              /* B M^-1 B^T */
     double B[3][SL_MAX_DOF];     /* rows: contact ankle velocity (x, y), th_HF rate */
+    int b_unit;                  /* B is the unit rows of coordinates 0, 1, angle_col */
     sl_dof_tree dof;             /* coordinate tree of the reduced M (x -> y -> angles) */
-    double L[SL_MAX_DOF][SL_MAX_DOF]; /* LTDL factor of the reduced M */
-    double M[SL_MAX_DOF][SL_MAX_DOF]; /* reduced mass matrix */
+    /* The LTDL factor M = L^T D L of the reduced mass matrix (sl_linalg_ltdl),
+     * packed as the kernels read it: L[k][dof.anc[k][a]] = Lp[dof.off[k] + a].
+     * (Until issue 21 the struct kept M and L dense as well; nothing read
+     * them and writing them was a tenth of an evaluation.) */
+    double D[SL_MAX_DOF];
+    double Dinv[SL_MAX_DOF];     /* 1 / D: the solves multiply */
+    double Lp[SL_DOF_PACKED];
 } sl_strike_prep;
 
 /* ---- model.c ---------------------------------------------------------- */
@@ -246,7 +264,8 @@ void sl_kin_point_position(double out[2], const sl_tree *t, const sl_model *m,
 /* ---- inertia.c -------------------------------------------------------- */
 
 /* Joint-space mass matrix M (nq x nq) of the tree at q by composite rigid
- * bodies, O(n^2), no allocation. */
+ * bodies, O(n^2), no allocation. The inertia is the tree's (sl_tree_build
+ * keeps its model's constants): m must be the model t was built from. */
 void sl_inertia_mass_matrix(double M[SL_MAX_DOF][SL_MAX_DOF], const sl_tree *t,
                             const sl_model *m, const sl_state *st);
 
