@@ -19,9 +19,11 @@
 #include <time.h>
 #include <unistd.h>
 
+/* the thread's CPU time, not the wall clock: on a shared machine another
+ * job's time slices fall outside what is measured (docs/deploy.md) */
 static double now_ns(void) {
     struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
     return (double)ts.tv_sec * 1e9 + (double)ts.tv_nsec;
 }
 

@@ -12,7 +12,8 @@
  *   mujoco    where built with MuJoCo (bench_mujoco.c): MuJoCo's ns for M,
  *             its factor and A M^-1 A^T of the full model in one of the same
  *             strikes, and the core's full eval as a ratio of it
- * Each figure is the median of several repetitions. */
+ * Each figure is the median of several repetitions, in the thread's CPU
+ * time (CLOCK_THREAD_CPUTIME_ID). */
 #include <cjson/cJSON.h>
 #include <math.h>
 #include <stdio.h>
@@ -34,9 +35,11 @@
 static const char *const variants[NVAR] = {SL_LIST_VARIANT(SL_LIST_AT)};
 static volatile double sink;
 
+/* the thread's CPU time, not the wall clock: on a shared machine another
+ * job's time slices fall outside what is measured (docs/deploy.md) */
 static double now_ns(void) {
     struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
     return (double)ts.tv_sec * 1e9 + (double)ts.tv_nsec;
 }
 
@@ -271,7 +274,8 @@ int sl_cmd_bench(int argc, char **argv) {
         cJSON_Delete(o);
         return 0;
     }
-    printf("strikelab %s core benchmark (one core, medians)\n\n", sl_core_version());
+    printf("strikelab %s core benchmark (one core, medians of thread CPU time)\n\n",
+           sl_core_version());
     printf("%-8s %11s %14s %8s %16s\n", "variant", "eval (ns)", "baseline (ns)", "ratio",
            "from scratch (ns)");
     for (int j = 0; j < NVAR; j++)
