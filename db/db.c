@@ -3,8 +3,8 @@
  * check and the connection pool. */
 #include <errno.h>
 #include <math.h>
-#include <stdio.h>
 #include <pthread.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -138,7 +138,9 @@ const char *sl_db_col_text(sl_sql_stmt *st, int i) {
 double sl_db_col_real(sl_sql_stmt *st, int i) {
     return sl_sql_col_type(st, i) == SL_SQL_NULL ? NAN : sl_sql_col_double(st, i);
 }
-int sl_db_col_int(sl_sql_stmt *st, int i) { return (int)sl_sql_col_int64(st, i); }
+int sl_db_col_int(sl_sql_stmt *st, int i) {
+    return (int)sl_sql_col_int64(st, i);
+}
 
 int sl_db_read_hold(sl_db *db, sl_error *err) {
     if (db->held || sl_sql_engine(db->h) != SL_SQL_SQLITE || sl_sql_in_transaction(db->h))
@@ -146,14 +148,97 @@ int sl_db_read_hold(sl_db *db, sl_error *err) {
     int rc = sl_sql_begin_read(db->h);
     if (rc != SL_SQL_OK)
         return sl_db_fail(db, rc, "starting a read", err);
+    /* the snapshot is taken now (not at the first read of the request), so
+     * its data version is the version of everything read in it */
+    rc = sl_sql_data_version(db->h, &db->version);
+    if (rc != SL_SQL_OK) {
+        int ret = sl_db_fail(db, rc, "starting a read", err);
+        (void)sl_sql_rollback(db->h);
+        return ret;
+    }
     db->held = 1;
+    db->has_version = 1;
     return SL_OK;
+}
+
+int sl_db_read_held(const sl_db *db) {
+    return db && db->held && db->has_version;
+}
+
+static void memo_clear(sl_db *db) {
+    for (int i = 0; i < MEMO_SLOTS; i++) {
+        free(db->memo[i].data);
+        db->memo[i].data = NULL;
+    }
+    db->memo_bytes = 0;
+}
+
+static uint64_t memo_hash(const void *key, size_t n) { /* FNV-1a */
+    const unsigned char *k = key;
+    uint64_t h = 0xcbf29ce484222325ull;
+    for (size_t i = 0; i < n; i++)
+        h = (h ^ k[i]) * 0x100000001b3ull;
+    return h;
+}
+
+/* the memo as of the held snapshot: emptied when its version is not the
+ * snapshot's; 0 when there is no such snapshot */
+static int memo_sync(sl_db *db) {
+    if (!sl_db_read_held(db))
+        return 0;
+    if (db->memo_version != db->version) {
+        memo_clear(db);
+        db->memo_version = db->version;
+    }
+    return 1;
+}
+
+int sl_db_memo_get(sl_db *db, const void *key, size_t klen, const char **val, size_t *vlen) {
+    *val = NULL;
+    *vlen = 0;
+    if (!memo_sync(db))
+        return 0;
+    uint64_t h = memo_hash(key, klen);
+    const sl_db_memo_entry *e = &db->memo[h % MEMO_SLOTS];
+    if (!e->data || e->hash != h || e->klen != klen || memcmp(e->data, key, klen) != 0)
+        return 0;
+    *val = e->data + klen;
+    *vlen = e->vlen;
+    return 1;
+}
+
+int sl_db_memo_put(sl_db *db, const void *key, size_t klen, const char *val, size_t vlen) {
+    if (vlen > MEMO_MAX_VALUE || klen > MEMO_MAX_VALUE || !memo_sync(db))
+        return 0;
+    uint64_t h = memo_hash(key, klen);
+    sl_db_memo_entry *e = &db->memo[h % MEMO_SLOTS];
+    if (e->data) {
+        db->memo_bytes -= e->klen + e->vlen;
+        free(e->data);
+        e->data = NULL;
+    }
+    if (db->memo_bytes + klen + vlen > MEMO_MAX_BYTES)
+        memo_clear(db);
+    char *d = malloc(klen + vlen + 1);
+    if (!d)
+        return 0;
+    memcpy(d, key, klen);
+    if (vlen)
+        memcpy(d + klen, val, vlen);
+    d[klen + vlen] = '\0';
+    e->data = d;
+    e->hash = h;
+    e->klen = klen;
+    e->vlen = vlen;
+    db->memo_bytes += klen + vlen;
+    return 1;
 }
 
 void sl_db_read_release(sl_db *db) {
     if (!db || !db->held)
         return;
     db->held = 0;
+    db->has_version = 0;
     if (sl_sql_in_transaction(db->h))
         (void)sl_sql_rollback(db->h); /* a read: nothing to keep */
 }
@@ -225,6 +310,7 @@ void sl_db_close(sl_db *db) {
         sl_sql_finalize(db->stmt[i]);
     for (int i = 0; i < DYN_CACHE; i++)
         sl_sql_finalize(db->dyn_stmt[i]);
+    memo_clear(db);
     sl_sql_close(db->h);
     free(db);
 }
@@ -250,6 +336,7 @@ void sl_db_rollback(sl_db *db) {
     if (!db)
         return;
     db->held = 0;
+    db->has_version = 0;
     if (sl_sql_in_transaction(db->h))
         (void)sl_sql_rollback(db->h);
     db->in_tx = 0;

@@ -11,6 +11,17 @@
 
 #define STMT_CACHE 128
 #define DYN_CACHE 64
+/* sl_db_memo_*: slots a connection, the largest value kept and the most
+ * bytes a connection keeps (then it starts over) */
+#define MEMO_SLOTS 64
+#define MEMO_MAX_VALUE (64u * 1024u)
+#define MEMO_MAX_BYTES (1024u * 1024u)
+
+typedef struct {
+    uint64_t hash;
+    size_t klen, vlen;
+    char *data; /* the key, then the value; NULL: free slot */
+} sl_db_memo_entry;
 
 /* The version the PostgreSQL baseline schema (schema_pg.c) stands for: a
  * fresh PostgreSQL database runs sl_db_pg_baseline, then the PostgreSQL
@@ -45,6 +56,13 @@ struct sl_db {
     sl_sql_stmt *stmt[STMT_CACHE];
     int in_tx;
     int held; /* sl_db_read_hold's snapshot is open: the next write ends it first */
+    /* held with a data version (SQLite): the snapshot's, read in it */
+    int has_version;
+    uint64_t version;
+    /* sl_db_memo_*: values read in a snapshot of data version memo_version */
+    sl_db_memo_entry memo[MEMO_SLOTS];
+    uint64_t memo_version;
+    size_t memo_bytes;
     /* statements assembled from constant SQL fragments (filters present),
      * keyed by what was assembled; replaced round-robin when full */
     uint32_t dyn_key[DYN_CACHE];
@@ -59,7 +77,7 @@ sl_sql_stmt *sl_db_stmt(sl_db *db, const char *sql, sl_error *err);
  * writes into buf (at most n bytes) when it is not cached yet. The text
  * must be made only of constant fragments: values are bound. */
 sl_sql_stmt *sl_db_stmt_dyn(sl_db *db, uint32_t key,
-                             void (*build)(char *buf, size_t n, uint32_t key), sl_error *err);
+                            void (*build)(char *buf, size_t n, uint32_t key), sl_error *err);
 
 /* Bind by name (":subject"): skipped (SL_SQL_OK) when the statement has no
  * such parameter. */

@@ -679,6 +679,20 @@ int sl_db_snapshot_end(sl_db *db, int started, int ret);
  * (a BEGIN there is a round trip, not a saved lock). */
 int sl_db_read_hold(sl_db *db, sl_error *err);
 void sl_db_read_release(sl_db *db);
+/* 1 while sl_db_read_hold's snapshot is open with a data version (SQLite):
+ * what the memo below needs. */
+int sl_db_read_held(const sl_db *db);
+/* A memo of this connection: values computed from what was read in the held
+ * snapshot, found again in a later held snapshot only if nothing at all was
+ * committed to the database in between (its data version, which any commit
+ * moves: of this connection, another, another process). get: 1 and *val
+ * (valid until the next memo call or the snapshot's end; NUL-terminated)
+ * if key was put in a snapshot of the same version, else 0. put: 1 if kept;
+ * 0 without a held snapshot (PostgreSQL, a write since the hold, none held)
+ * or past its bounds (64 kB a value, 1 MB a connection). Put only values
+ * made from the held snapshot's reads and the key's bytes. */
+int sl_db_memo_get(sl_db *db, const void *key, size_t klen, const char **val, size_t *vlen);
+int sl_db_memo_put(sl_db *db, const void *key, size_t klen, const char *val, size_t vlen);
 /* Jobs queued or running, all batches. */
 int sl_db_job_pending(sl_db *db, int64_t *n, sl_error *err);
 

@@ -50,6 +50,10 @@ int sl_sql_begin_read(sl_sql *c) { return c->drv->begin_read(c); }
 int sl_sql_commit(sl_sql *c) { return c->drv->commit(c); }
 int sl_sql_rollback(sl_sql *c) { return c->drv->rollback(c); }
 int sl_sql_in_transaction(sl_sql *c) { return c->drv->in_transaction(c); }
+int sl_sql_data_version(sl_sql *c, uint64_t *out) {
+    *out = 0;
+    return c->drv->data_version ? c->drv->data_version(c, out) : SL_SQL_ERROR;
+}
 int sl_sql_prepare(sl_sql *c, const char *sql, sl_sql_stmt **out) {
     return c->drv->prepare(c, sql, out);
 }

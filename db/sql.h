@@ -88,6 +88,13 @@ int sl_sql_begin_read(sl_sql *c);
 int sl_sql_commit(sl_sql *c);
 int sl_sql_rollback(sl_sql *c);
 int sl_sql_in_transaction(sl_sql *c); /* 1 inside BEGIN..COMMIT */
+/* Inside an open transaction (begin_read): the read snapshot established
+ * now if it is not yet, and *out its data version, a number that differs
+ * from one snapshot to the next whenever anything was committed to the
+ * database in between, by this connection, another connection or another
+ * process (SQLite: SQLITE_FCNTL_DATA_VERSION). SL_SQL_ERROR on an engine
+ * without one (PostgreSQL). */
+int sl_sql_data_version(sl_sql *c, uint64_t *out);
 
 /* Statements. */
 int sl_sql_prepare(sl_sql *c, const char *sql, sl_sql_stmt **out);

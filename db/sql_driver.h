@@ -56,6 +56,8 @@ struct sl_sql_driver {
     /* NULL where the engine has no WAL checkpoints (PostgreSQL) */
     int (*wal_defer)(sl_sql *c, void (*ready)(void *arg), void *arg);
     int (*wal_checkpoint)(sl_sql *c);
+    /* NULL where the engine has no data version (PostgreSQL) */
+    int (*data_version)(sl_sql *c, uint64_t *out);
 };
 
 /* The back ends' open functions (target already stripped of "sqlite:" for

@@ -19,7 +19,7 @@ typedef struct lite_conn {
     struct sl_sql base; /* first: an sl_sql * is a lite_conn * */
     sqlite3 *h;
     /* the transaction statements, prepared on first use */
-    sqlite3_stmt *begin_write, *begin_read, *commit, *rollback;
+    sqlite3_stmt *begin_write, *begin_read, *commit, *rollback, *data_version;
     int own; /* 1: the last error is msg (not SQLite's) */
     char msg[512];
     char code[16];
@@ -67,6 +67,7 @@ static void lite_close(sl_sql *sc) {
     sqlite3_finalize(c->begin_read);
     sqlite3_finalize(c->commit);
     sqlite3_finalize(c->rollback);
+    sqlite3_finalize(c->data_version);
     if (c->h)
         sqlite3_close(c->h);
     free(c);
@@ -129,6 +130,27 @@ static int lite_rollback(sl_sql *sc) {
 }
 static int lite_in_transaction(sl_sql *sc) {
     return !sqlite3_get_autocommit(CONN(sc)->h);
+}
+
+/* A BEGIN DEFERRED takes no snapshot until the first read: the pragma is
+ * that read (it opens the read transaction and keeps it, the transaction
+ * being open). The file control then gives the pager's data version, which
+ * SQLite moves whenever it finds the file changed by anyone else at the
+ * start of a read transaction (when it drops its page cache) and at each
+ * commit of this connection; PRAGMA data_version itself leaves out the
+ * latter, so it is not the value used. */
+static int lite_data_version(sl_sql *sc, uint64_t *out) {
+    lite_conn *c = CONN(sc);
+    if (sqlite3_get_autocommit(c->h))
+        return own_error(c, SL_SQL_ERROR, "data version read outside a transaction");
+    int rc = run_cached(c, &c->data_version, "PRAGMA data_version");
+    if (rc != SL_SQL_OK)
+        return rc;
+    unsigned int v = 0;
+    if (sqlite3_file_control(c->h, "main", SQLITE_FCNTL_DATA_VERSION, &v) != SQLITE_OK)
+        return own_error(c, SL_SQL_ERROR, "cannot read the database's data version");
+    *out = v;
+    return SL_SQL_OK;
 }
 
 static int lite_prepare(sl_sql *sc, const char *sql, sl_sql_stmt **out) {
@@ -339,6 +361,7 @@ static const struct sl_sql_driver lite_driver = {
     .commit = lite_commit,
     .rollback = lite_rollback,
     .in_transaction = lite_in_transaction,
+    .data_version = lite_data_version,
     .prepare = lite_prepare,
     .finalize = lite_finalize,
     .reset = lite_reset,

@@ -59,6 +59,10 @@ enum sl_http_job { SL_HTTP_JOB_ROUTE = 0, SL_HTTP_JOB_STAGE = 1 };
 #define SL_R_JSON 2u   /* body is JSON (Content-Type application/json), <= JSON_MAX */
 #define SL_R_RAW 4u    /* body is a raw file, <= UPLOAD_MAX */
 #define SL_R_WORKER 8u /* runs on an analysis worker, not on an MHD thread */
+/* a GET whose 200 answer is a function of the path, the query, the caller
+ * and the database alone: kept per database connection and answered again
+ * while nothing was committed since (http_server.c, docs/server.md) */
+#define SL_R_MEMO 16u
 
 typedef struct sl_http_server sl_http_server;
 typedef struct sl_http_req sl_http_req;

@@ -125,6 +125,11 @@ int sl_http_authorize(sl_http_req *req) {
                              rt->role == SL_ROLE_ADMIN    ? "admin"
                              : rt->role == SL_ROLE_MEMBER ? "member"
                                                           : "viewer");
+    /* an answer kept per connection (SL_R_MEMO) is found only in a held
+     * snapshot: here taken after the credential's check, which may write
+     * (a token's last use) */
+    if (db && (rt->flags & SL_R_MEMO) && reads_now(req))
+        (void)sl_db_read_hold(db, NULL);
     return 0;
 }
 

@@ -148,10 +148,20 @@ int sl_http_open_mode_now(sl_http_server *srv, sl_db *db) {
     if (!sl_http_open_mode(srv))
         return 0; /* accounts: once a user exists, only a credential opens the server */
     /* the cache says "no users": ask the database, since another server on
-     * it (or `strikelab user add`) may have made the first one a moment ago */
+     * it (or `strikelab user add`) may have made the first one a moment ago;
+     * in a held snapshot the count of an earlier snapshot of the same data
+     * version serves (nothing was committed since: sl_db_memo_get) */
+    static const char key[] = "#users";
     int64_t n = 0;
-    if (!db || sl_db_user_count(db, &n, NULL) != SL_OK)
-        return 0; /* cannot tell: fail closed */
+    const char *val;
+    size_t vlen;
+    if (db && sl_db_memo_get(db, key, sizeof key, &val, &vlen) && vlen == sizeof n) {
+        memcpy(&n, val, sizeof n);
+    } else {
+        if (!db || sl_db_user_count(db, &n, NULL) != SL_OK)
+            return 0; /* cannot tell: fail closed */
+        (void)sl_db_memo_put(db, key, sizeof key, (const char *)&n, sizeof n);
+    }
     if (n > 0) {
         atomic_store(&srv->has_users, 1);
         return 0;
@@ -1306,6 +1316,78 @@ static int admit(sl_http_req *r, int has_body) {
     return -1;
 }
 
+/* ---- answers kept per connection (SL_R_MEMO) --------------------------------
+ * The key: the method, the path, every query argument in order (lengths
+ * before bytes, so no value can pass for another split) and the caller (how
+ * authenticated, user id, role). Found only in a held snapshot of the same
+ * data version as the one the answer was read in (sl_db_memo_get): any
+ * commit since, by anyone, and it is not found. */
+typedef struct {
+    char buf[2048];
+    size_t n;
+    int over;
+} memo_key;
+
+static void key_put(memo_key *k, const char *s, size_t n) {
+    if (k->over || n > sizeof k->buf - k->n - sizeof(uint32_t)) {
+        k->over = 1;
+        return;
+    }
+    uint32_t len = (uint32_t)n;
+    memcpy(k->buf + k->n, &len, sizeof len);
+    memcpy(k->buf + k->n + sizeof len, s, n);
+    k->n += sizeof len + n;
+}
+
+static enum MHD_Result key_arg(void *cls, enum MHD_ValueKind kind, const char *key,
+                               const char *value) {
+    (void)kind;
+    memo_key *k = cls;
+    key_put(k, key, strlen(key));
+    if (value)
+        key_put(k, value, strlen(value));
+    else
+        key_put(k, "\x01", 1); /* "?a" is not "?a=" */
+    return MHD_YES;
+}
+
+static int memo_key_of(sl_http_req *r, memo_key *k) {
+    k->n = 0;
+    k->over = 0;
+    key_put(k, r->method, strlen(r->method));
+    key_put(k, r->url, strlen(r->url));
+    (void)MHD_get_connection_values(r->conn, MHD_GET_ARGUMENT_KIND, key_arg, k);
+    char who[96];
+    int n = snprintf(who, sizeof who, "%d %lld %d", r->auth, (long long)r->user.id, r->role);
+    key_put(k, who, (size_t)n);
+    return k->over ? -1 : 0;
+}
+
+/* 1 if the kept answer was set */
+static int memo_answer(sl_http_req *r, memo_key *k) {
+    const char *val;
+    size_t n;
+    if (!sl_db_read_held(r->db) || memo_key_of(r, k) != 0 ||
+        !sl_db_memo_get(r->db, k->buf, k->n, &val, &n))
+        return 0;
+    char *copy = malloc(n ? n : 1);
+    if (!copy)
+        return 0;
+    memcpy(copy, val, n);
+    return sl_http_take(r, 200, "application/json", copy, n) == 0;
+}
+
+/* after the handler: keep a plain 200 JSON answer read in the snapshot
+ * still held (a write since ends it: then nothing is kept) */
+static void memo_keep(sl_http_req *r, memo_key *k) {
+    const sl_http_resp *o = &r->resp;
+    if (o->status != 200 || !o->type || strcmp(o->type, "application/json") != 0 || o->cache ||
+        o->cookie[0][0] || o->cookie[1][0] || o->disposition[0] || o->etag[0] || o->location[0] ||
+        o->file_id > 0 || !sl_db_read_held(r->db) || k->over || !k->n)
+        return;
+    (void)sl_db_memo_put(r->db, k->buf, k->n, o->body ? o->body : "", o->body ? o->len : 0);
+}
+
 /* Run the route's handler: on a worker (the connection is suspended until
  * it is done) or here. */
 static enum MHD_Result run_handler(sl_http_server *srv, sl_http_req *r) {
@@ -1320,8 +1402,14 @@ static enum MHD_Result run_handler(sl_http_server *srv, sl_http_req *r) {
         resume(srv, r);
         return MHD_YES;
     }
-    if (!needs_db(r->route) || take_db(r) == 0)
-        sl_http_call_route(r);
+    if (!needs_db(r->route) || take_db(r) == 0) {
+        memo_key k = {.n = 0};
+        if (!(r->route->flags & SL_R_MEMO) || !memo_answer(r, &k)) {
+            sl_http_call_route(r);
+            if (r->route->flags & SL_R_MEMO)
+                memo_keep(r, &k);
+        }
+    }
     sl_db_read_release(r->db); /* the open-mode read (http_auth.c) ends with the handler */
     r->state = 2;
     return send_response(r);

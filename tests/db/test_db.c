@@ -16,6 +16,9 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <sys/types.h>
+#include <sys/wait.h>
+
 #include <cmocka.h>
 #include <sqlite3.h>
 
@@ -215,6 +218,81 @@ static void test_read_hold(void **state) {
     sl_db_read_release(f->db);
     subject(other, "B-2");
     assert_int_equal(subject_total(f->db), 3); /* released: the latest */
+    sl_db_close(other);
+}
+
+/* The memo of a connection (sl_db_memo_*, the server's kept answers): found
+ * again only in a held snapshot with nothing committed since, by this
+ * connection, another one or another process; nothing kept from a
+ * snapshot a write ended; nothing at all on PostgreSQL (no data version). */
+static int memo_has(sl_db *db, const char *key, const char *want) {
+    sl_error err;
+    assert_int_equal(sl_db_read_hold(db, &err), SL_OK);
+    const char *v = NULL;
+    size_t n = 0;
+    int hit = sl_db_memo_get(db, key, strlen(key), &v, &n);
+    if (hit)
+        assert_memory_equal(v, want, strlen(want) + 1); /* NUL-terminated */
+    if (hit)
+        assert_int_equal(n, strlen(want));
+    sl_db_read_release(db);
+    return hit;
+}
+
+static void memo_put(sl_db *db, const char *key, const char *val) {
+    sl_error err;
+    assert_int_equal(sl_db_read_hold(db, &err), SL_OK);
+    assert_int_equal(sl_db_memo_put(db, key, strlen(key), val, strlen(val)), pg_base ? 0 : 1);
+    sl_db_read_release(db);
+}
+
+static void test_read_memo(void **state) {
+    fixture *f = *state;
+    sl_error err;
+    sl_db *other;
+    assert_int_equal(sl_db_open(&other, f->path, &err), SL_OK);
+    assert_int_equal(memo_has(f->db, "k", "v1"), 0);
+    memo_put(f->db, "k", "v1");
+    if (pg_base) { /* no snapshot held, no data version: never kept */
+        assert_int_equal(memo_has(f->db, "k", "v1"), 0);
+        sl_db_close(other);
+        return;
+    }
+    assert_int_equal(memo_has(f->db, "k", "v1"), 1);
+    assert_int_equal(memo_has(f->db, "k", "v1"), 1);
+    assert_int_equal(memo_has(f->db, "kk", "v1"), 0); /* another key */
+    subject_total(other);                             /* a read elsewhere changes nothing */
+    assert_int_equal(memo_has(f->db, "k", "v1"), 1);
+    subject(other, "B-1"); /* another connection's commit */
+    assert_int_equal(memo_has(f->db, "k", "v1"), 0);
+    memo_put(f->db, "k", "v2");
+    assert_int_equal(memo_has(f->db, "k", "v2"), 1);
+    subject(f->db, "A-1"); /* this connection's own commit */
+    assert_int_equal(memo_has(f->db, "k", "v2"), 0);
+    memo_put(f->db, "k", "v3");
+    assert_int_equal(memo_has(f->db, "k", "v3"), 1);
+    pid_t pid = fork(); /* another process's commit, through SQLite alone */
+    if (pid == 0) {
+        sqlite3 *h;
+        int ok = sqlite3_open(f->path, &h) == SQLITE_OK &&
+                 sqlite3_busy_timeout(h, 5000) == SQLITE_OK &&
+                 sqlite3_exec(h, "UPDATE subjects SET name = 'changed' WHERE code = 'A-1'", NULL,
+                              NULL, NULL) == SQLITE_OK;
+        sqlite3_close(h);
+        _exit(ok ? 0 : 1);
+    }
+    int status = -1;
+    assert_true(pid > 0 && waitpid(pid, &status, 0) == pid);
+    assert_int_equal(status, 0);
+    assert_int_equal(memo_has(f->db, "k", "v3"), 0);
+    /* a write inside the held snapshot ends it: nothing is kept from it */
+    assert_int_equal(sl_db_read_hold(f->db, &err), SL_OK);
+    subject(f->db, "A-2");
+    assert_int_equal(sl_db_read_held(f->db), 0);
+    assert_int_equal(sl_db_memo_put(f->db, "k", 1, "v4", 2), 0);
+    assert_int_equal(memo_has(f->db, "k", "v4"), 0);
+    /* and without a held snapshot neither */
+    assert_int_equal(sl_db_memo_put(f->db, "k", 1, "v5", 2), 0);
     sl_db_close(other);
 }
 
@@ -1385,6 +1463,7 @@ int main(void) {
         cmocka_unit_test_setup_teardown(test_migration_free_conditions, setup, teardown),
         cmocka_unit_test_setup_teardown(test_subjects, setup, teardown),
         cmocka_unit_test_setup_teardown(test_read_hold, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_read_memo, setup, teardown),
         cmocka_unit_test_setup_teardown(test_trials_and_tags, setup, teardown),
         cmocka_unit_test_setup_teardown(test_files, setup, teardown),
         cmocka_unit_test_setup_teardown(test_uploads, setup, teardown),
