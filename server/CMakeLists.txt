@@ -7,7 +7,7 @@
 #          models, maps, joint centres and events, and the OpenAPI contract.
 add_library(sl_evaljson STATIC evaljson.c status_http.c)
 target_include_directories(sl_evaljson PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(sl_evaljson PUBLIC sl_core PkgConfig::CJSON)
+target_link_libraries(sl_evaljson PUBLIC sl_core sl_numfmt PkgConfig::CJSON)
 
 # the JSON number writer: a library so tests/server can compare it with printf
 add_library(sl_numfmt STATIC numfmt.c)

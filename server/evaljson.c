@@ -6,6 +6,7 @@
  * are created and deleted here; the answer is written as text (below);
  * returned strings are malloc'd for the caller. */
 #include "evaljson.h"
+#include "numfmt.h"
 #include "status_http.h"
 
 #include <cjson/cJSON.h>
@@ -515,20 +516,22 @@ static void w_str(jw *w, const char *s) {
 /* a number as cJSON 1.7 prints one made by cJSON_CreateNumber; name is
  * what a non-finite one is reported as */
 static void w_num(jw *w, const char *name, double d) {
-    char b[32];
-    int n;
+    char b[SL_NUMFMT_BUF];
     if (!isfinite(d)) {
         if (!w->non_finite)
             w->non_finite = name;
         W_LIT(w, "null");
         return;
     }
-    n = snprintf(b, sizeof b, "%1.15g", d); /* integers too: -0 stays "-0" */
-    double back = strtod(b, NULL);
+    /* printf's text, without printf (numfmt.c: exact digits) */
+    size_t n = sl_numfmt_g(b, d, 15); /* integers too: -0 stays "-0" */
+    double back;
+    if (!sl_numfmt_read_exact(b, n, &back))
+        back = strtod(b, NULL);
     double mx = fabs(back) > fabs(d) ? fabs(back) : fabs(d);
     if (!(fabs(back - d) <= mx * DBL_EPSILON))
-        n = snprintf(b, sizeof b, "%1.17g", d);
-    w_put(w, b, n > 0 ? (size_t)n : 0);
+        n = sl_numfmt_g(b, d, 17);
+    w_put(w, b, n);
 }
 
 /* ,"k": (the comma unless first) */

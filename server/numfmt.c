@@ -5,6 +5,7 @@
  * compares it with snprintf("%.12g") over millions of doubles. */
 #include "numfmt.h"
 
+#include <float.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -94,4 +95,168 @@ size_t sl_numfmt(char *buf, double v) {
     }
     *o = '\0';
     return (size_t)(o - buf);
+}
+
+/* ---- printf's %1.<p>g exactly, and strtod's fast case (evaljson.c) --------
+ * For finite |v| in [1e-5, 1e15): v = m 2^-s with m < 2^53, so v 10^k for
+ * k <= 22 is the integer m 10^k (< 2^127) shifted right by s: the digits
+ * and the rest are exact, rounded to nearest, ties to even as glibc's
+ * printf does in the default rounding mode. Outside that range, printf. */
+
+__extension__ typedef unsigned __int128 u128;
+
+static u128 pow10_u128(int k) {
+    u128 r = 1;
+    while (k-- > 0)
+        r *= 10;
+    return r;
+}
+
+size_t sl_numfmt_g(char *buf, double v, int p) {
+    double a = fabs(v);
+    if (p < 1 || p > 17 || !(a >= 1e-5 && a < 1e15)) {
+        int n = snprintf(buf, SL_NUMFMT_BUF, "%1.*g", p, v);
+        return n > 0 ? (size_t)n : 0;
+    }
+    int e2;
+    double f = frexp(a, &e2); /* a = f 2^e2, f in [0.5, 1) */
+    uint64_t m = (uint64_t)ldexp(f, 53);
+    int s = 53 - e2;              /* a = m 2^-s, s > 0 in this range */
+    int x = (int)floor(log10(a)); /* the decimal exponent, corrected below */
+    u128 q = 0, rest = 0, lo = pow10_u128(p - 1), hi = lo * 10;
+    for (int tries = 0; tries < 3; tries++) {
+        int k = p - 1 - x;
+        if (k < 0 || k > 22)
+            break;
+        u128 num = (u128)m * pow10_u128(k);
+        q = num >> s;
+        rest = num - (q << s);
+        if (q < lo)
+            x--;
+        else if (q >= hi)
+            x++;
+        else
+            goto digits;
+    }
+    {
+        int n = snprintf(buf, SL_NUMFMT_BUF, "%1.*g", p, v);
+        return n > 0 ? (size_t)n : 0;
+    }
+digits:;
+    u128 half = (u128)1 << (s - 1);
+    if (rest > half || (rest == half && (q & 1)))
+        q++;
+    if (q == hi) {
+        q = lo;
+        x++;
+    }
+    char d[20];
+    for (int i = p - 1; i >= 0; i--) {
+        d[i] = (char)('0' + (int)(q % 10));
+        q /= 10;
+    }
+    int nd = p; /* significant digits kept: trailing zeros go (no '#') */
+    char *o = buf;
+    if (v < 0)
+        *o++ = '-';
+    if (x < -4 || x >= p) { /* 1.2345e-05 */
+        while (nd > 1 && d[nd - 1] == '0')
+            nd--;
+        *o++ = d[0];
+        if (nd > 1) {
+            *o++ = '.';
+            memcpy(o, d + 1, (size_t)(nd - 1));
+            o += nd - 1;
+        }
+        int ex = x < 0 ? -x : x;
+        *o++ = 'e';
+        *o++ = x < 0 ? '-' : '+';
+        if (ex >= 100)
+            *o++ = (char)('0' + ex / 100);
+        *o++ = (char)('0' + ex / 10 % 10);
+        *o++ = (char)('0' + ex % 10);
+    } else if (x >= 0) { /* 233.153850271336 */
+        while (nd > x + 1 && d[nd - 1] == '0')
+            nd--;
+        memcpy(o, d, (size_t)(x + 1));
+        o += x + 1;
+        if (nd > x + 1) {
+            *o++ = '.';
+            memcpy(o, d + x + 1, (size_t)(nd - x - 1));
+            o += nd - x - 1;
+        }
+    } else { /* 0.00825529628801709 */
+        while (nd > 1 && d[nd - 1] == '0')
+            nd--;
+        *o++ = '0';
+        *o++ = '.';
+        for (int i = 0; i < -x - 1; i++)
+            *o++ = '0';
+        memcpy(o, d, (size_t)nd);
+        o += nd;
+    }
+    *o = '\0';
+    return (size_t)(o - buf);
+}
+
+int sl_numfmt_read_exact(const char *s, size_t n, double *out) {
+#if defined(FLT_EVAL_METHOD) && FLT_EVAL_METHOD != 0
+    (void)s, (void)n, (void)out;
+    return 0; /* extended precision: the one rounding is not a double's */
+#else
+    static const double p10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                 1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+                                 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+    size_t i = 0;
+    int neg = 0;
+    if (i < n && s[i] == '-')
+        neg = 1, i++;
+    if (i >= n || s[i] < '0' || s[i] > '9' ||
+        (s[i] == '0' && i + 1 < n && s[i + 1] >= '0' && s[i + 1] <= '9'))
+        return 0; /* JSON: no leading zeros, a digit first */
+    uint64_t mant = 0;
+    int digits = 0, scale = 0;
+    for (; i < n && s[i] >= '0' && s[i] <= '9'; i++) {
+        if (digits || s[i] != '0')
+            digits++;
+        mant = mant * 10 + (uint64_t)(s[i] - '0');
+        if (digits > 15)
+            return 0;
+    }
+    if (i < n && s[i] == '.') {
+        i++;
+        if (i >= n || s[i] < '0' || s[i] > '9')
+            return 0;
+        for (; i < n && s[i] >= '0' && s[i] <= '9'; i++) {
+            if (digits || s[i] != '0')
+                digits++;
+            mant = mant * 10 + (uint64_t)(s[i] - '0');
+            scale--;
+            if (digits > 15 || scale < -22)
+                return 0;
+        }
+    }
+    if (i < n && (s[i] == 'e' || s[i] == 'E')) {
+        i++;
+        int eneg = 0, ex = 0;
+        if (i < n && (s[i] == '+' || s[i] == '-'))
+            eneg = s[i++] == '-';
+        if (i >= n || s[i] < '0' || s[i] > '9')
+            return 0;
+        for (; i < n && s[i] >= '0' && s[i] <= '9'; i++) {
+            ex = ex * 10 + (s[i] - '0');
+            if (ex > 400)
+                return 0;
+        }
+        scale += eneg ? -ex : ex;
+    }
+    if (i != n || scale < -22 || scale > 22)
+        return 0;
+    /* mant < 10^15 < 2^53 and 10^|scale| are exact: one correctly rounded
+     * operation, so the double nearest the decimal value, as strtod gives */
+    double v = (double)mant;
+    v = scale < 0 ? v / p10[-scale] : v * p10[scale];
+    *out = neg ? -v : v;
+    return 1;
+#endif
 }

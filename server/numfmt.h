@@ -14,4 +14,16 @@
 #define SL_NUMFMT_BUF 32
 size_t sl_numfmt(char *buf, double v);
 
+/* Write finite v into buf (at least SL_NUMFMT_BUF bytes) exactly as
+ * snprintf(buf, n, "%1.*g", p, v) does (p 1..17), without printf where
+ * |v| is in [1e-5, 1e15) (exact integer digits, ties to even). Returns the
+ * length. */
+size_t sl_numfmt_g(char *buf, double v, int p);
+
+/* The double nearest the JSON number text s[0..n) (all of it) where that
+ * takes one exact operation: at most 15 significant digits and a decimal
+ * scale within 10^+-22 (then it is what strtod gives). 1 and *out, or 0
+ * when s is not such a number (the caller uses strtod). */
+int sl_numfmt_read_exact(const char *s, size_t n, double *out);
+
 #endif

@@ -1357,9 +1357,8 @@ static int memo_key_of(sl_http_req *r, memo_key *k) {
     key_put(k, r->method, strlen(r->method));
     key_put(k, r->url, strlen(r->url));
     (void)MHD_get_connection_values(r->conn, MHD_GET_ARGUMENT_KIND, key_arg, k);
-    char who[96];
-    int n = snprintf(who, sizeof who, "%d %lld %d", r->auth, (long long)r->user.id, r->role);
-    key_put(k, who, (size_t)n);
+    int64_t who[3] = {r->auth, r->user.id, r->role};
+    key_put(k, (const char *)who, sizeof who);
     return k->over ? -1 : 0;
 }
 
@@ -1403,7 +1402,9 @@ static enum MHD_Result run_handler(sl_http_server *srv, sl_http_req *r) {
         return MHD_YES;
     }
     if (!needs_db(r->route) || take_db(r) == 0) {
-        memo_key k = {.n = 0};
+        memo_key k; /* its buffer is written before it is read: not cleared */
+        k.n = 0;
+        k.over = 0;
         if (!(r->route->flags & SL_R_MEMO) || !memo_answer(r, &k)) {
             sl_http_call_route(r);
             if (r->route->flags & SL_R_MEMO)

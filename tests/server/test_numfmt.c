@@ -146,10 +146,133 @@ static void test_random(void **state) {
     assert_int_equal(failures, 0);
 }
 
+/* sl_numfmt_g: byte for byte printf's "%1.15g" and "%1.17g" (what the
+ * evaluate answer writes, cJSON's rule); sl_numfmt_read_exact: the value
+ * strtod gives, or 0 (never a different value) */
+static long g_failures;
+
+static void check_g(double v) {
+    if (!isfinite(v))
+        return;
+    static const int ps[] = {15, 17};
+    for (int i = 0; i < 2; i++) {
+        char got[SL_NUMFMT_BUF + 8], want[64];
+        memset(got, 'x', sizeof got);
+        size_t n = sl_numfmt_g(got, v, ps[i]);
+        snprintf(want, sizeof want, "%1.*g", ps[i], v);
+        if ((n != strlen(got) || strcmp(got, want) != 0) && g_failures++ < 10)
+            print_error("%a: %%1.%dg wrote %s, printf gives %s\n", v, ps[i], got, want);
+        double back;
+        if (sl_numfmt_read_exact(want, strlen(want), &back) &&
+            memcmp(&back, &(double){strtod(want, NULL)}, sizeof back) != 0 && g_failures++ < 10)
+            print_error("read_exact(%s) = %a, strtod %a\n", want, back, strtod(want, NULL));
+    }
+}
+
+static void test_g_edges(void **state) {
+    (void)state;
+    static const double edge[] = {1e-5, 1e-4, 1e15, 999999999999999.9, 1.0, 0.5, 0.1, 0.3,
+                                  /* ties at 17 and at 15 digits, exactly representable */
+                                  1000000000000000.25, 1000000000000000.75, 100000000000000.5,
+                                  123456789012345.5, 4503599627370495.5, 0.00825529628801709,
+                                  233.15385027133638, 9.999999999999999e-5, 99999.999999999985,
+                                  0.99999999999999994, 9.9999999999999995e14};
+    for (size_t i = 0; i < sizeof edge / sizeof edge[0]; i++)
+        for (int k = -3; k <= 3; k++) {
+            double v = edge[i];
+            for (int j = 0; j < (k < 0 ? -k : k); j++)
+                v = nextafter(v, k < 0 ? 0.0 : INFINITY);
+            check_g(v);
+            check_g(-v);
+        }
+    for (int e = -6; e <= 16; e++) {
+        double p = pow(10.0, e);
+        check_g(p);
+        check_g(nextafter(p, 0.0));
+        check_g(nextafter(p, INFINITY));
+    }
+    /* binary fractions whose decimal text ends in 5 at the 16th or 18th
+     * digit: the exact ties of %1.15g and %1.17g */
+    for (int i = 0; i < 200000; i++) {
+        uint64_t m = (next() % 9007199254740991ULL) | 1;
+        for (int sh = 1; sh <= 8; sh++)
+            check_g(ldexp((double)m, -sh));
+    }
+    /* JSON number texts the reader must take exactly or not at all */
+    static const char *const txt[] = {"0",
+                                      "-0",
+                                      "-0.0",
+                                      "0.0955",
+                                      "-0.2224",
+                                      "1e-05",
+                                      "1.5E+3",
+                                      "123456789012345",
+                                      "1234567890123456",
+                                      "0.000000000000000000001",
+                                      "1e22",
+                                      "1e23",
+                                      "01",
+                                      "1.",
+                                      ".5",
+                                      "-",
+                                      "1e",
+                                      "4.9406564584124654e-324"};
+    for (size_t i = 0; i < sizeof txt / sizeof txt[0]; i++) {
+        double back;
+        if (sl_numfmt_read_exact(txt[i], strlen(txt[i]), &back)) {
+            double want = strtod(txt[i], NULL);
+            if (memcmp(&back, &want, sizeof back) != 0 && g_failures++ < 10)
+                print_error("read_exact(%s) = %a, strtod %a\n", txt[i], back, want);
+        }
+    }
+    double r;
+    assert_int_equal(sl_numfmt_read_exact("01", 2, &r), 0);
+    assert_int_equal(sl_numfmt_read_exact("1.", 2, &r), 0);
+    assert_int_equal(sl_numfmt_read_exact("1e23", 4, &r), 0);
+    assert_int_equal(sl_numfmt_read_exact("-0.2224", 7, &r), 1);
+    assert_true(r == -0.2224);
+    assert_int_equal(sl_numfmt_read_exact("-0", 2, &r), 1);
+    assert_true(r == 0 && signbit(r));
+    assert_int_equal(g_failures, 0);
+}
+
+static void test_g_random(void **state) {
+    (void)state;
+    for (long i = 0; i < 300000; i++) {
+        uint64_t b = next();
+        double v;
+        memcpy(&v, &b, sizeof v);
+        check_g(v);
+        check_g(copysign(pow(10.0, unit() * 21.0 - 6.0), unit() - 0.5)); /* the fast range */
+        check_g((unit() - 0.5) * 4e3);
+        check_g(round((unit() - 0.5) * 1e8) / 1e4); /* 4 decimals, as requests carry */
+    }
+    for (long i = 0; i < 300000; i++) { /* decimal texts: read_exact is strtod or declines */
+        char t[48];
+        int digits = 1 + (int)(next() % 17), scale = (int)(next() % 50) - 25;
+        uint64_t m = next() % 100000000000000000ULL;
+        int n = snprintf(t, sizeof t, "%s%.*llue%d", next() & 1 ? "-" : "", digits,
+                         (unsigned long long)(m % (uint64_t)pow(10.0, digits)), scale);
+        (void)n;
+        char *p = t + (t[0] == '-');
+        while (p[0] == '0' && p[1] >= '0' && p[1] <= '9')
+            memmove(p, p + 1, strlen(p));
+        double back;
+        if (sl_numfmt_read_exact(t, strlen(t), &back)) {
+            double want = strtod(t, NULL);
+            if (memcmp(&back, &want, sizeof back) != 0 && g_failures++ < 10)
+                print_error("read_exact(%s) = %a, strtod %a\n", t, back, want);
+        }
+    }
+    assert_int_equal(g_failures, 0);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_edges),
         cmocka_unit_test(test_random),
+        cmocka_unit_test(test_g_edges),
+        cmocka_unit_test(test_g_random),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
