@@ -11,6 +11,7 @@
 
 #include <cjson/cJSON.h>
 #include <float.h>
+#include <limits.h>
 #include <math.h>
 
 #include "strikelab/constants.h"
@@ -416,12 +417,221 @@ static int parse_tree(sl_eval_request *req, const cJSON *root, int sweep, sl_err
     return SL_OK;
 }
 
-int sl_evaljson_parse(sl_eval_request *req, const char *body, size_t len, int sweep,
+/* ---- the request's tree without cJSON's parser, where that is safe ---------
+ * Builds the same cJSON nodes cJSON_ParseWithLengthOpts builds (types,
+ * keys, strings, values, order, the first child's prev at the last), all
+ * in one allocation, for plain JSON only: an object at the top, strings
+ * without escapes or control characters, numbers of JSON's grammar (read
+ * by sl_numfmt_read_exact, else strtod, as cJSON reads them), spaces, tabs
+ * and line breaks between tokens, nothing after the object, at most 32
+ * levels and FAST_NODES values. Anything else (including every malformed
+ * body) gives NULL and cJSON's parser decides, with its errors: so the
+ * answers, bad input's included, are the same whichever path read it
+ * (tests/server/test_evaljson.c, tests/fuzz/fuzz_evaluate.c compare). */
+#define FAST_NODES 4096
+#define FAST_DEPTH 32
+
+typedef struct {
+    const char *p, *end;
+    cJSON *node;
+    size_t nn, ncap;
+    char *str;
+} fast_parse;
+
+static void fast_ws(fast_parse *f) {
+    while (f->p < f->end && (*f->p == ' ' || *f->p == '\t' || *f->p == '\n' || *f->p == '\r'))
+        f->p++;
+}
+
+/* after a value: what may follow it in a container (else NULL: decline) */
+static int fast_delim(const fast_parse *f) {
+    if (f->p >= f->end)
+        return 1;
+    char c = *f->p;
+    return c == ',' || c == '}' || c == ']' || c == ' ' || c == '\t' || c == '\n' || c == '\r';
+}
+
+static char *fast_string(fast_parse *f) { /* at '"' */
+    const char *s = ++f->p;
+    while (f->p < f->end && *f->p != '"') {
+        unsigned char c = (unsigned char)*f->p;
+        if (c < 0x20 || c == '\\')
+            return NULL;
+        f->p++;
+    }
+    if (f->p >= f->end)
+        return NULL;
+    size_t n = (size_t)(f->p - s);
+    char *out = f->str;
+    memcpy(out, s, n);
+    out[n] = '\0';
+    f->str += n + 1;
+    f->p++;
+    return out;
+}
+
+static cJSON *fast_value(fast_parse *f, int depth);
+
+static cJSON *fast_container(fast_parse *f, cJSON *item, int depth, int object) {
+    item->type = object ? cJSON_Object : cJSON_Array;
+    f->p++;
+    fast_ws(f);
+    if (f->p < f->end && *f->p == (object ? '}' : ']')) {
+        f->p++;
+        return item;
+    }
+    cJSON *head = NULL, *last = NULL;
+    for (;;) {
+        char *key = NULL;
+        if (object) {
+            if (f->p >= f->end || *f->p != '"' || !(key = fast_string(f)))
+                return NULL;
+            fast_ws(f);
+            if (f->p >= f->end || *f->p != ':')
+                return NULL;
+            f->p++;
+            fast_ws(f);
+        }
+        cJSON *v = fast_value(f, depth + 1);
+        if (!v)
+            return NULL;
+        v->string = key;
+        if (last) {
+            last->next = v;
+            v->prev = last;
+        } else {
+            head = v;
+        }
+        last = v;
+        fast_ws(f);
+        if (f->p >= f->end)
+            return NULL;
+        if (*f->p == ',') {
+            f->p++;
+            fast_ws(f);
+            continue;
+        }
+        if (*f->p != (object ? '}' : ']'))
+            return NULL;
+        f->p++;
+        break;
+    }
+    head->prev = last;
+    item->child = head;
+    return item;
+}
+
+static cJSON *fast_number(fast_parse *f, cJSON *item) {
+    const char *s = f->p;
+    if (f->p < f->end && *f->p == '-')
+        f->p++;
+    if (f->p >= f->end || *f->p < '0' || *f->p > '9')
+        return NULL;
+    if (*f->p == '0')
+        f->p++;
+    else
+        while (f->p < f->end && *f->p >= '0' && *f->p <= '9')
+            f->p++;
+    if (f->p < f->end && *f->p == '.') {
+        f->p++;
+        if (f->p >= f->end || *f->p < '0' || *f->p > '9')
+            return NULL;
+        while (f->p < f->end && *f->p >= '0' && *f->p <= '9')
+            f->p++;
+    }
+    if (f->p < f->end && (*f->p == 'e' || *f->p == 'E')) {
+        f->p++;
+        if (f->p < f->end && (*f->p == '+' || *f->p == '-'))
+            f->p++;
+        if (f->p >= f->end || *f->p < '0' || *f->p > '9')
+            return NULL;
+        while (f->p < f->end && *f->p >= '0' && *f->p <= '9')
+            f->p++;
+    }
+    size_t n = (size_t)(f->p - s);
+    if (n > 40 || !fast_delim(f)) /* cJSON reads at most 63 characters */
+        return NULL;
+    double d;
+    if (!sl_numfmt_read_exact(s, n, &d)) {
+        char buf[48];
+        memcpy(buf, s, n);
+        buf[n] = '\0';
+        d = strtod(buf, NULL); /* as cJSON: the C locale's '.' */
+    }
+    item->type = cJSON_Number;
+    item->valuedouble = d;
+    item->valueint = d >= INT_MAX ? INT_MAX : d <= (double)INT_MIN ? INT_MIN : (int)d;
+    return item;
+}
+
+static cJSON *fast_value(fast_parse *f, int depth) {
+    if (depth > FAST_DEPTH || f->nn >= f->ncap || f->p >= f->end)
+        return NULL;
+    cJSON *item = &f->node[f->nn++];
+    memset(item, 0, sizeof *item);
+    char c = *f->p;
+    if (c == '{' || c == '[')
+        return fast_container(f, item, depth, c == '{');
+    if (c == '"') {
+        item->type = cJSON_String;
+        item->valuestring = fast_string(f);
+        return item->valuestring && fast_delim(f) ? item : NULL;
+    }
+    static const struct {
+        const char *text;
+        size_t n;
+        int type;
+    } lit[] = {{"null", 4, cJSON_NULL}, {"false", 5, cJSON_False}, {"true", 4, cJSON_True}};
+    for (size_t i = 0; i < sizeof lit / sizeof lit[0]; i++)
+        if ((size_t)(f->end - f->p) >= lit[i].n && !memcmp(f->p, lit[i].text, lit[i].n)) {
+            f->p += lit[i].n;
+            item->type = lit[i].type;
+            item->valueint = lit[i].type == cJSON_True;
+            return fast_delim(f) ? item : NULL;
+        }
+    return fast_number(f, item);
+}
+
+/* the tree of body, or NULL (decline); *block is what to free after */
+static cJSON *fast_tree(const char *body, size_t len, void **block) {
+    *block = NULL;
+    size_t nodes = 1;
+    for (size_t i = 0; i < len; i++) /* each value follows one of these, or is the root */
+        nodes += body[i] == ',' || body[i] == ':' || body[i] == '[';
+    if (nodes > FAST_NODES)
+        return NULL;
+    char *b = malloc(nodes * sizeof(cJSON) + len + nodes);
+    if (!b)
+        return NULL;
+    fast_parse f = {body, body + len, (cJSON *)(void *)b, 0, nodes, b + nodes * sizeof(cJSON)};
+    fast_ws(&f);
+    cJSON *root = f.p < f.end && *f.p == '{' ? fast_value(&f, 0) : NULL;
+    if (root) {
+        fast_ws(&f);
+        if (f.p != f.end)
+            root = NULL;
+    }
+    if (!root) {
+        free(b);
+        return NULL;
+    }
+    *block = b;
+    return root;
+}
+
+static int parse_body(sl_eval_request *req, const char *body, size_t len, int sweep, int fast,
                       sl_error *err) {
     memset(req, 0, sizeof *req);
     if (len > MAX_BODY)
         return sl_error_set(err, SL_ETOOBIG, "", "the request body is larger than %u bytes",
                             MAX_BODY);
+    void *block = NULL;
+    cJSON *tree = fast ? fast_tree(body, len, &block) : NULL;
+    if (tree) {
+        int rc = parse_tree(req, tree, sweep, err);
+        free(block); /* the nodes are not cJSON's: one block */
+        return rc;
+    }
     const char *end = NULL;
     cJSON *root = cJSON_ParseWithLengthOpts(body, len, &end, 0);
     if (!root) {
@@ -431,6 +641,16 @@ int sl_evaljson_parse(sl_eval_request *req, const char *body, size_t len, int sw
     int rc = parse_tree(req, root, sweep, err);
     cJSON_Delete(root);
     return rc;
+}
+
+int sl_evaljson_parse(sl_eval_request *req, const char *body, size_t len, int sweep,
+                      sl_error *err) {
+    return parse_body(req, body, len, sweep, 1, err);
+}
+
+int sl_evaljson_parse_cjson(sl_eval_request *req, const char *body, size_t len, int sweep,
+                            sl_error *err) {
+    return parse_body(req, body, len, sweep, 0, err);
 }
 
 /* ---- the answer as text ------------------------------------------------------

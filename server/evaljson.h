@@ -28,6 +28,10 @@ typedef struct sl_eval_request {
 /* Parse body[0..len) (not NUL-terminated necessarily). sweep != 0 also reads
  * "si". On error, err->field names the JSON field. */
 int sl_evaljson_parse(sl_eval_request *req, const char *body, size_t len, int sweep, sl_error *err);
+/* The same, always through cJSON's parser (sl_evaljson_parse takes plain
+ * JSON without it): for the tests and the fuzz target that compare both. */
+int sl_evaljson_parse_cjson(sl_eval_request *req, const char *body, size_t len, int sweep,
+                            sl_error *err);
 
 /* Answer a request body. Returns the HTTP status (200, 400, 413, 422, 500)
  * and sets *out_json (caller frees) to the response or error body. */
