@@ -73,6 +73,20 @@ static int check_known(const cJSON *obj, const char *const *known, const char *w
     return SL_OK;
 }
 
+/* "what.name" as snprintf's "%.12s.%.60s" writes it, without printf (once
+ * per point of every request) */
+static void point_field(char *field, const char *what, const char *name) {
+    size_t a = 0, b = 0;
+    while (a < 12 && what[a])
+        a++;
+    while (b < 60 && name[b])
+        b++;
+    memcpy(field, what, a);
+    field[a] = '.';
+    memcpy(field + a + 1, name, b);
+    field[a + 1 + b] = '\0';
+}
+
 /* points / velocities: an object of [x, y] pairs keyed by point name. Points
  * the variant does not use may be absent; absent ones become NaN. */
 static int parse_points(double (*out)[2], const cJSON *obj, const char *what, const sl_model *m,
@@ -84,7 +98,7 @@ static int parse_points(double (*out)[2], const cJSON *obj, const char *what, co
         return bad(err, what, "%s must be an object of [x, y] pairs keyed by point name", what);
     for (const cJSON *it = obj->child; it; it = it->next) {
         int p = it->string ? sl_model_point_index(m, it->string) : -1;
-        snprintf(field, sizeof field, "%.12s.%.60s", what, it->string ? it->string : "?");
+        point_field(field, what, it->string ? it->string : "?");
         if (p < 0)
             return bad(err, field, "unknown point %s: use the 13 point names of the model", field);
         int rc = get_pair(out[p], it, field, err);

@@ -105,11 +105,28 @@ size_t sl_numfmt(char *buf, double v) {
 
 __extension__ typedef unsigned __int128 u128;
 
-static u128 pow10_u128(int k) {
-    u128 r = 1;
-    while (k-- > 0)
-        r *= 10;
-    return r;
+static u128 pow10_u128(int k) { /* k <= 22 */
+    static const uint64_t p[] = {1ULL,
+                                 10ULL,
+                                 100ULL,
+                                 1000ULL,
+                                 10000ULL,
+                                 100000ULL,
+                                 1000000ULL,
+                                 10000000ULL,
+                                 100000000ULL,
+                                 1000000000ULL,
+                                 10000000000ULL,
+                                 100000000000ULL,
+                                 1000000000000ULL,
+                                 10000000000000ULL,
+                                 100000000000000ULL,
+                                 1000000000000000ULL,
+                                 10000000000000000ULL,
+                                 100000000000000000ULL,
+                                 1000000000000000000ULL,
+                                 10000000000000000000ULL};
+    return k <= 19 ? (u128)p[k] : (u128)p[19] * p[k - 19];
 }
 
 size_t sl_numfmt_g(char *buf, double v, int p) {
@@ -151,9 +168,10 @@ digits:;
         x++;
     }
     char d[20];
+    uint64_t q64 = (uint64_t)q; /* < 10^17 */
     for (int i = p - 1; i >= 0; i--) {
-        d[i] = (char)('0' + (int)(q % 10));
-        q /= 10;
+        d[i] = (char)('0' + (int)(q64 % 10));
+        q64 /= 10;
     }
     int nd = p; /* significant digits kept: trailing zeros go (no '#') */
     char *o = buf;
