@@ -1042,7 +1042,10 @@ static sl_http_req *new_request(sl_http_server *srv, struct MHD_Connection *c, c
     r->conn = c;
     r->url = url;
     r->t_start = now_s();
-    if (sl_sha256_init(&r->sha, NULL) != SL_OK) {
+    /* the hash of a raw body (uploads: POST); a GET or HEAD has none to
+     * hash, and OpenSSL's context is an allocation and an init a request */
+    int reads = !strcmp(method, "GET") || !strcmp(method, "HEAD");
+    if (!reads && sl_sha256_init(&r->sha, NULL) != SL_OK) {
         free(r); /* out of memory: as if calloc had failed */
         return NULL;
     }
