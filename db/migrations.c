@@ -480,6 +480,15 @@ static const struct migration migrations[] = {
      * server/http/http_body.c checks them): "{}" keeps every default */
     {("ALTER TABLE trials ADD COLUMN settings TEXT NOT NULL DEFAULT '{}';"),
      ("ALTER TABLE trials ADD COLUMN settings TEXT NOT NULL DEFAULT '{}';")},
+    /* 17 (issue 18): two figures of each strike that `strikelab analyze`
+     * wrote and the server did not keep: the foot strike angle (deg, to the
+     * reference quality.fsa_reference names) and the onset of the file's
+     * own event (C3D EVENT, s) matched to the strike. Rows stored before
+     * have NULL (null in the document) until re-analysed. */
+    {("ALTER TABLE strikes ADD COLUMN foot_strike_angle_deg REAL;"
+      "ALTER TABLE strikes ADD COLUMN file_event_onset REAL;"),
+     ("ALTER TABLE strikes ADD COLUMN foot_strike_angle_deg DOUBLE PRECISION;"
+      "ALTER TABLE strikes ADD COLUMN file_event_onset DOUBLE PRECISION;")},
 };
 
 #define NMIGRATION ((int)(sizeof migrations / sizeof migrations[0]))

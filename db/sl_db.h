@@ -415,7 +415,8 @@ typedef struct sl_db_strike {
     const char *gate_text; /* their reasons in words ("" none) */
     int velocity_resolved; /* 1, 0, -1 no pre-impact state */
     int accepted;          /* editable: a user accepted the implausible strike */
-    /* not stored: an analysis in memory only (strikelab analyze, analysis_doc.c) */
+    /* the foot strike angle (deg) and the matched file event's onset (s);
+     * NaN unknown, and for rows stored before migration 17 */
     double foot_strike_angle, file_event_onset;
 } sl_db_strike;
 typedef int (*sl_db_strike_cb)(void *ctx, const sl_db_strike *s);

@@ -116,10 +116,10 @@ int sl_db_strike_add(sl_db *db, int64_t trial_id, const sl_db_strike *s, int64_t
         " has_force, has_transient, body_weight_n, F_imp, t_imp, loading_rate, avg_loading_rate,"
         " active_peak, t_active, impulse_y, points_present, state, fit_rms_mm, excluded, label,"
         " si_sd, id, edited, si_origin, si_raw, si_lo, si_hi, gates, gate_text,"
-        " velocity_resolved, accepted)"
+        " velocity_resolved, accepted, foot_strike_angle_deg, file_event_onset)"
         " VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17,"
         " ?18, ?19, ?20, ?21, ?22, ?23, ?24, ?25, ?26, ?27, ?28, ?29, ?30, ?31, ?32, ?33, ?34,"
-        " ?35, ?36, ?37, ?38, ?39, ?40, ?41)";
+        " ?35, ?36, ?37, ?38, ?39, ?40, ?41, ?42, ?43)";
     if (!isfinite(s->onset))
         return sl_error_set(err, SL_EINVAL, "onset", "strike onset is not a number");
     int64_t new_id = s->id;
@@ -181,6 +181,8 @@ int sl_db_strike_add(sl_db *db, int64_t trial_id, const sl_db_strike *s, int64_t
     SL_BIND(rc, s->velocity_resolved < 0 ? sl_sql_bind_null(st, 40)
                                          : sl_sql_bind_int64(st, 40, s->velocity_resolved ? 1 : 0));
     SL_BIND(rc, sl_sql_bind_int64(st, 41, s->accepted ? 1 : 0));
+    SL_BIND(rc, sl_db_bind_real(st, 42, s->foot_strike_angle)); /* migration 17 */
+    SL_BIND(rc, sl_db_bind_real(st, 43, s->file_event_onset));
     if (rc != SL_SQL_OK) {
         sl_db_done(st);
         return sl_db_fail(db, rc, "binding a strike", err);
@@ -217,7 +219,7 @@ int sl_db_strike_delete_trial(sl_db *db, int64_t trial_id, sl_error *err) {
     " k.points_present, k.fit_rms_mm, k.excluded, k.label, t.subject_id, s.code,"                  \
     " t.condition, t.created, coalesce(k.label, k.pattern), k.state, k.si_sd, t.footwear,"          \
     tags ", k.edited, k.si_raw, k.si_lo, k.si_hi, k.gates, k.gate_text, k.velocity_resolved,"   \
-    " k.accepted"
+    " k.accepted, k.foot_strike_angle_deg, k.file_event_onset"
 /* the trial's tags in order, comma-separated (NULL: none) */
 #define TAGS_SQLITE                                                                                \
     " (SELECT group_concat(tag, ',') FROM (SELECT tag FROM trial_tags g"                           \
@@ -500,6 +502,8 @@ static int each_row(sl_db *db, sl_sql_stmt *st, int want_ind, const page_inds *p
         s.gate_text = sl_db_col_text(st, 44);
         s.velocity_resolved = sl_sql_col_type(st, 45) == SL_SQL_NULL ? -1 : sl_db_col_int(st, 45);
         s.accepted = sl_db_col_int(st, 46);
+        s.foot_strike_angle = sl_db_col_real(st, 47); /* NULL (NaN): stored before migration 17 */
+        s.file_event_onset = sl_db_col_real(st, 48);
         for (int v = 0; v < SL_DB_NVARIANT; v++)
             s.ind[v].reason = "";
         if (want_ind && page)

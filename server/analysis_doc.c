@@ -491,10 +491,8 @@ void sl_doc_strike_write(sl_http_text *t, const sl_db_strike *s, int with_state)
     }
     PUT_LIT(t, "}");
     KV_NUM(t, "fit_rms_mm", s->fit_rms_mm);
-    if (s->id <= 0) { /* an analysis in memory: figures the database does not keep */
-        KV_NUM(t, "foot_strike_angle_deg", s->foot_strike_angle);
-        KV_NUM(t, "file_event_onset", s->file_event_onset);
-    }
+    KV_NUM(t, "foot_strike_angle_deg", s->foot_strike_angle); /* stored since migration 17 */
+    KV_NUM(t, "file_event_onset", s->file_event_onset);
     PUT_LIT(t, ",\"indicators\":{");
     for (int v = 0; v < SL_DB_NVARIANT; v++) {
         const sl_db_indicators *d = &s->ind[v];
@@ -642,6 +640,8 @@ cJSON *sl_doc_strike_json(const sl_db_strike *s, int with_state) {
     X(HAS_TRANSIENT, "force.has_transient")                                                        \
     X(BODY_WEIGHT_N, "force.body_weight_n")                                                        \
     X(FIT_RMS_MM, "fit_rms_mm")                                                                    \
+    X(FOOT_STRIKE_ANGLE_DEG, "foot_strike_angle_deg")                                              \
+    X(FILE_EVENT_ONSET, "file_event_onset")                                                        \
     X(MODEL, "model")                                                                              \
     X(I_T, "indicators.T")                                                                         \
     X(I_TC, "indicators.Tc")                                                                       \
@@ -844,6 +844,12 @@ static void csv_cell(sl_http_text *t, int col, const sl_db_strike *s, int v) {
         break;
     case COL_FIT_RMS_MM:
         csv_num(t, s->fit_rms_mm);
+        break;
+    case COL_FOOT_STRIKE_ANGLE_DEG:
+        csv_num(t, s->foot_strike_angle);
+        break;
+    case COL_FILE_EVENT_ONSET:
+        csv_num(t, s->file_event_onset);
         break;
     case COL_MODEL:
         csv_str(t, sl_pipeline_variant_name(v));

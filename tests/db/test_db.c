@@ -156,6 +156,8 @@ static void test_migrations(void **state) {
                      "ALTER TABLE strikes DROP COLUMN velocity_resolved;"
                      "ALTER TABLE strikes DROP COLUMN accepted;"
                      "ALTER TABLE trials DROP COLUMN settings;"
+                     "ALTER TABLE strikes DROP COLUMN foot_strike_angle_deg;"
+                     "ALTER TABLE strikes DROP COLUMN file_event_onset;"
                                   "PRAGMA user_version = 1;",
                                   NULL, NULL, NULL),
                      SQLITE_OK);
@@ -793,6 +795,8 @@ static void test_migration7_keeps_curation(void **state) {
                      "ALTER TABLE strikes DROP COLUMN velocity_resolved;"
                      "ALTER TABLE strikes DROP COLUMN accepted;"
                      "ALTER TABLE trials DROP COLUMN settings;"
+                     "ALTER TABLE strikes DROP COLUMN foot_strike_angle_deg;"
+                     "ALTER TABLE strikes DROP COLUMN file_event_onset;"
                                   "PRAGMA user_version = 8;",
                                   NULL, NULL, NULL),
                      SQLITE_OK);
@@ -1131,6 +1135,8 @@ static void test_migration13_si_sources(void **state) {
                                   "ALTER TABLE strikes DROP COLUMN velocity_resolved;"
                                   "ALTER TABLE strikes DROP COLUMN accepted;"
                                   "ALTER TABLE trials DROP COLUMN settings;"
+                                  "ALTER TABLE strikes DROP COLUMN foot_strike_angle_deg;"
+                                  "ALTER TABLE strikes DROP COLUMN file_event_onset;"
                                   "UPDATE strikes SET si_source = 3 WHERE si_source = 2;"
                                   "PRAGMA user_version = 13;",
                                   NULL, NULL, NULL),
@@ -1162,6 +1168,60 @@ static void test_migration13_si_sources(void **state) {
     assert_int_not_equal(
         sqlite3_exec(h, "UPDATE strikes SET si_origin = 'kinematic'", NULL, NULL, NULL), SQLITE_OK);
     sqlite3_close(h);
+}
+
+typedef struct {
+    int n;
+    double fsa, onset;
+} angle_seen;
+
+static int angle_cb(void *ctx, const sl_db_strike *s) {
+    angle_seen *x = ctx;
+    x->n++;
+    x->fsa = s->foot_strike_angle;
+    x->onset = s->file_event_onset;
+    return 0;
+}
+
+/* migration 17 (issue 18): a strike keeps its foot strike angle and the
+ * onset of the file event matched to it (read back as stored, NaN for
+ * none); a row stored before the migration reads NaN for both (NULL) */
+static void test_migration17_strike_angles(void **state) {
+    fixture *f = *state;
+    sl_error err;
+    int64_t t = trial(f->db, subject(f->db, "FSA-1"), NULL);
+    sl_db_strike s = a_strike(0, 0.3, "RFS");
+    s.foot_strike_angle = 7.25;
+    s.file_event_onset = 0.8125;
+    int64_t id = 0, none = 0;
+    assert_int_equal(sl_db_strike_add(f->db, t, &s, &id, &err), SL_OK);
+    s.foot_strike_angle = s.file_event_onset = NAN;
+    assert_int_equal(sl_db_strike_add(f->db, t, &s, &none, &err), SL_OK);
+    angle_seen a = {0};
+    assert_int_equal(sl_db_strike_get(f->db, id, angle_cb, &a, &err), SL_OK);
+    assert_int_equal(a.n, 1);
+    assert_true(a.fsa == 7.25 && a.onset == 0.8125);
+    a.n = 0;
+    assert_int_equal(sl_db_strike_get(f->db, none, angle_cb, &a, &err), SL_OK);
+    assert_true(a.n == 1 && isnan(a.fsa) && isnan(a.onset));
+    if (pg_base)
+        return; /* the downgrade below is SQLite's */
+    sl_db_close(f->db);
+    f->db = NULL;
+    sqlite3 *h;
+    assert_int_equal(sqlite3_open(f->path, &h), SQLITE_OK);
+    assert_int_equal(sqlite3_exec(h,
+                                  "ALTER TABLE strikes DROP COLUMN foot_strike_angle_deg;"
+                                  "ALTER TABLE strikes DROP COLUMN file_event_onset;"
+                                  "PRAGMA user_version = 16;",
+                                  NULL, NULL, NULL),
+                     SQLITE_OK);
+    sqlite3_close(h);
+    assert_int_equal(sl_db_open(&f->db, f->path, &err), SL_OK);
+    assert_int_equal(sl_db_user_version(f->db), sl_db_schema_version());
+    a.n = 0;
+    assert_int_equal(sl_db_strike_get(f->db, id, angle_cb, &a, &err), SL_OK);
+    assert_true(a.n == 1 && isnan(a.fsa) && isnan(a.onset));
 }
 
 static void test_migration_free_conditions(void **state) {
@@ -1205,6 +1265,8 @@ static void test_migration_free_conditions(void **state) {
                      "ALTER TABLE strikes DROP COLUMN velocity_resolved;"
                      "ALTER TABLE strikes DROP COLUMN accepted;"
                      "ALTER TABLE trials DROP COLUMN settings;"
+                     "ALTER TABLE strikes DROP COLUMN foot_strike_angle_deg;"
+                     "ALTER TABLE strikes DROP COLUMN file_event_onset;"
                      "CREATE TABLE t6 AS SELECT * FROM trials; DROP TABLE trials;"
                      "CREATE TABLE trials (id INTEGER PRIMARY KEY, subject_id INTEGER NOT NULL"
                      " REFERENCES subjects(id) ON DELETE RESTRICT, condition TEXT NOT NULL"
@@ -1400,6 +1462,7 @@ int main(void) {
         cmocka_unit_test_setup_teardown(test_anthropometrics, setup, teardown),
         cmocka_unit_test_setup_teardown(test_backup_and_audit, setup, teardown),
         cmocka_unit_test_setup_teardown(test_migration13_si_sources, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_migration17_strike_angles, setup, teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

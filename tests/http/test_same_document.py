@@ -5,8 +5,9 @@ mass give, field by field, the same body mass and source, processing record,
 quality report and strikes (every strike, every field, every indicator of
 every variant, the pre-impact state of GET /strikes/{id}); the two differ
 only in the fields one side cannot have (the stored strike's id, trial,
-subject and condition; the API's analysis time; the command line's foot
-strike angle and file event onset, which the database does not keep). The
+subject and condition; the API's analysis time). The foot strike angle and
+the file event's onset are compared like every other field (stored since
+migration 17; the command line alone had them before). The
 command line's document validates against server/openapi.json's schema of it
 (x-command-line). The strikes' CSV (GET /export/strikes.csv, `strikelab
 analyze --csv`) is the same codec's: every column is a JSON row's field by its
@@ -25,7 +26,7 @@ from slserver import BIN, SHARED, SOURCE, Server, Skip, check, run
 S = Server().start()
 REAL = os.path.join(SHARED, "data", "real") if SHARED else ""
 RECORD_ONLY = {"id", "trial_id", "subject_id", "subject_code", "condition"}  # a stored strike's
-CLI_ONLY = {"foot_strike_angle_deg", "file_event_onset"}  # not stored by the server
+BOTH = {"foot_strike_angle_deg", "file_event_onset"}  # stored since migration 17: compared
 MASS = 62.0
 LISTED = []  # the last api_document's GET /strikes rows
 
@@ -240,12 +241,14 @@ def compare(name, doc, trial, rows):
           % (name, len(cs), len(rows)))
     fields = 0
     for i, (c, a) in enumerate(zip(cs, rows)):
-        check(RECORD_ONLY <= set(a) and CLI_ONLY <= set(c), (sorted(a), sorted(c)))
-        c = {k: v for k, v in c.items() if k not in CLI_ONLY}
+        check(RECORD_ONLY <= set(a) and BOTH <= set(c) and BOTH <= set(a), (sorted(a), sorted(c)))
         a = {k: v for k, v in a.items() if k not in RECORD_ONLY}
         found += diffs(c, a, "strikes[%d]" % i)
         fields += len(json.dumps(c).split(":"))
     check(not found, "%s: %d differences, the first: %s" % (name, len(found), found[:8]))
+    # the angle is there to compare: some strike has one on both sides
+    check(any(isinstance(a.get("foot_strike_angle_deg"), float) for a in rows),
+          "%s: no strike with a foot strike angle in the API" % name)
     print("     %s: %d strikes, about %d fields each side, the same" % (name, len(cs), fields))
 
 
