@@ -14,7 +14,11 @@
  * implausible strike (failed a plausibility gate, strikelab/gates.h) that a
  * user accepted counts as ok; for the velocity-dependent quantities (T, Tc,
  * xi, mu_c, Tc_tilde, and every SI sweep) a strike whose pre-impact velocity
- * the data do not resolve is left out as "velocity_unresolved" (issue 17). */
+ * the data do not resolve is left out as "velocity_unresolved" (issue 17).
+ *
+ * Numbers: every measured value is written by sl_numfmt (numfmt.h, 12
+ * significant digits), in the JSON (sl_http_number) and in the CSV (the same
+ * text), like the strike rows and the analysis document; counts are integers. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -22,6 +26,7 @@
 
 #include "anthro.h"
 #include "http.h"
+#include "numfmt.h"
 #include "strikelab/lists.h"
 #include "strikelab/pipeline.h"
 #include "strikelab/stats.h"
@@ -188,6 +193,20 @@ static void reasons_add(reasons *rs, const char *name) {
     }
     snprintf(rs->r[rs->nr].name, sizeof rs->r[0].name, "%s", name);
     rs->r[rs->nr++].n = 1;
+}
+
+/* A measured number of the answer: sl_numfmt's 12 significant digits, null
+ * when not finite (the one number format of every analysis document). */
+static void add_num(cJSON *o, const char *k, double v) {
+    cJSON_AddItemToObject(o, k, sl_http_number(v));
+}
+
+/* n numbers as a JSON array, each as add_num writes it */
+static cJSON *num_array(const double *v, int n) {
+    cJSON *a = cJSON_CreateArray();
+    for (int i = 0; a && i < n; i++)
+        cJSON_AddItemToArray(a, sl_http_number(v[i]));
+    return a;
 }
 
 static cJSON *reasons_json(const reasons *rs) {
@@ -433,27 +452,26 @@ static void left_out_json(cJSON *o, const collect *col) {
     left_out_add(o, &col->out, &col->kept, col->missing);
 }
 
-static cJSON *summary_json(const double *x, size_t n) {
+/* {n, mean, sd, min, q1, median, q3, max} of x[0..n-1] (null: none, sd
+ * of one value); the same seven numbers in v[] (NaN: none) for the CSV */
+#define NSUMMARY 7
+static const char *const summary_keys[NSUMMARY] = {"mean",   "sd", "min", "q1",
+                                                   "median", "q3", "max"};
+
+static cJSON *summary_json(const double *x, size_t n, double v[NSUMMARY]) {
     cJSON *o = cJSON_CreateObject();
     cJSON_AddNumberToObject(o, "n", (double)n);
     sl_stats_summary s;
     double *scratch = n ? malloc(n * sizeof *scratch) : NULL;
+    double none[NSUMMARY], *out = v ? v : none;
+    for (int i = 0; i < NSUMMARY; i++)
+        out[i] = NAN;
     if (n && scratch && sl_stats_summarize(&s, x, n, scratch, NULL) == SL_OK) {
-        cJSON_AddNumberToObject(o, "mean", s.mean);
-        if (isfinite(s.sd))
-            cJSON_AddNumberToObject(o, "sd", s.sd);
-        else
-            cJSON_AddNullToObject(o, "sd");
-        cJSON_AddNumberToObject(o, "min", s.min);
-        cJSON_AddNumberToObject(o, "q1", s.q1);
-        cJSON_AddNumberToObject(o, "median", s.median);
-        cJSON_AddNumberToObject(o, "q3", s.q3);
-        cJSON_AddNumberToObject(o, "max", s.max);
-    } else {
-        static const char *const k[] = {"mean", "sd", "min", "q1", "median", "q3", "max"};
-        for (int i = 0; i < 7; i++)
-            cJSON_AddNullToObject(o, k[i]);
+        const double got[NSUMMARY] = {s.mean, s.sd, s.min, s.q1, s.median, s.q3, s.max};
+        memcpy(out, got, sizeof got);
     }
+    for (int i = 0; i < NSUMMARY; i++)
+        add_num(o, summary_keys[i], out[i]);
     free(scratch);
     return o;
 }
@@ -517,12 +535,21 @@ static void tput_cell(text *t, const char *s) {
     tput(t, "\"");
 }
 
+/* A CSV number cell: the JSON's text (sl_numfmt), empty for null. */
+static void tnum(text *t, double v) {
+    char b[SL_NUMFMT_BUF];
+    if (isfinite(v)) {
+        sl_numfmt(b, v);
+        tput(t, "%s", b);
+    }
+}
+
 static cJSON *ttest_json(const sl_stats_ttest *t) {
     cJSON *o = cJSON_CreateObject();
-    cJSON_AddNumberToObject(o, "t", t->t);
-    cJSON_AddNumberToObject(o, "df", t->df);
-    cJSON_AddNumberToObject(o, "p", t->p);
-    cJSON_AddNumberToObject(o, "mean_diff", t->mean_diff);
+    add_num(o, "t", t->t);
+    add_num(o, "df", t->df);
+    add_num(o, "p", t->p);
+    add_num(o, "mean_diff", t->mean_diff);
     return o;
 }
 
@@ -619,9 +646,9 @@ static int add_comparisons(sl_http_req *req, common *c, cJSON *o, const int *wan
                 cJSON_AddStringToObject(x, "reference", variants[ref]);
                 cJSON_AddStringToObject(x, "quantity", qn[k]);
                 cJSON_AddNumberToObject(x, "n", (double)n);
-                cJSON_AddItemToObject(x, "model_summary", summary_json(a, n));
-                cJSON_AddItemToObject(x, "reference_summary", summary_json(b, n));
-                cJSON_AddItemToObject(x, "difference", summary_json(d, n));
+                cJSON_AddItemToObject(x, "model_summary", summary_json(a, n, NULL));
+                cJSON_AddItemToObject(x, "reference_summary", summary_json(b, n, NULL));
+                cJSON_AddItemToObject(x, "difference", summary_json(d, n, NULL));
                 sl_stats_ttest t;
                 sl_error e;
                 sl_error_clear(&e);
@@ -718,19 +745,17 @@ int sl_http_analysis_models(sl_http_req *req) {
             }
             size_t n = col.ng ? col.g[0].n : 0;
             const double *x = col.ng ? col.g[0].x : NULL;
-            cJSON *s = summary_json(x, n);
+            double sv[NSUMMARY];
+            cJSON *s = summary_json(x, n, sv);
             if (n > nmax)
                 nmax = n;
-            cJSON *mean = cJSON_GetObjectItem(s, "mean"), *sd = cJSON_GetObjectItem(s, "sd"),
-                  *med = cJSON_GetObjectItem(s, "median");
             /* the JSON's numbers (12 significant digits), null an empty cell */
             tput(&csv, "%s,%s,%zu", variants[v], qn[k], n);
-            const cJSON *cell[3] = {mean, sd, med};
-            for (int ci = 0; ci < 3; ci++)
-                if (cJSON_IsNumber(cell[ci]) && isfinite(cell[ci]->valuedouble))
-                    tput(&csv, ",%.12g", cell[ci]->valuedouble);
-                else
-                    tput(&csv, ",");
+            static const int cell[3] = {0, 1, 4}; /* mean, sd, median */
+            for (int ci = 0; ci < 3; ci++) {
+                tput(&csv, ",");
+                tnum(&csv, sv[cell[ci]]);
+            }
             tput(&csv, "\n");
             cJSON_AddItemToObject(mo, qn[k], s);
             collect_free(&col);
@@ -912,25 +937,19 @@ int sl_http_analysis_groups(sl_http_req *req) {
         cJSON_AddNumberToObject(g, "n_strikes", (double)col.g[i].n);
         cJSON_AddNumberToObject(g, "n_subjects", (double)subj[i].n);
         cJSON_AddNumberToObject(g, "n_estimated", (double)col.g[i].n_est);
-        cJSON *s = summary_json(col.g[i].x, col.g[i].n);
-        cJSON *ss = summary_json(subj[i].v, subj[i].n);
-        static const char *const k[] = {"mean", "sd", "min", "q1", "median", "q3", "max"};
+        double sv[NSUMMARY], ssv[NSUMMARY];
+        cJSON *s = summary_json(col.g[i].x, col.g[i].n, sv);
+        cJSON *ss = summary_json(subj[i].v, subj[i].n, ssv);
         tput_cell(&csv, col.g[i].key);
         tput(&csv, ",%zu", col.g[i].n);
-        for (int j = 0; j < 7; j++) {
-            cJSON *x = cJSON_GetObjectItem(s, k[j]);
-            if (cJSON_IsNumber(x))
-                tput(&csv, ",%.12g", x->valuedouble);
-            else
-                tput(&csv, ",");
+        for (int j = 0; j < NSUMMARY; j++) {
+            tput(&csv, ",");
+            tnum(&csv, sv[j]);
         }
         tput(&csv, ",%zu", subj[i].n);
-        for (int j = 0; j < 2; j++) {
-            cJSON *x = cJSON_GetObjectItem(ss, k[j]);
-            if (cJSON_IsNumber(x))
-                tput(&csv, ",%.12g", x->valuedouble);
-            else
-                tput(&csv, ",");
+        for (int j = 0; j < 2; j++) { /* the subject means' mean and sd */
+            tput(&csv, ",");
+            tnum(&csv, ssv[j]);
         }
         tput(&csv, "\n");
         cJSON_AddItemToObject(g, "summary", s);
@@ -1034,18 +1053,18 @@ int sl_http_analysis_groups(sl_http_req *req) {
         sl_error_clear(&e2);
         if (sl_stats_anova_oneway(&an, vals, ns, (size_t)col.ng, &e1) == SL_OK) {
             cJSON *x = cJSON_AddObjectToObject(om, "anova");
-            cJSON_AddNumberToObject(x, "F", an.F);
-            cJSON_AddNumberToObject(x, "df1", an.df1);
-            cJSON_AddNumberToObject(x, "df2", an.df2);
-            cJSON_AddNumberToObject(x, "p", an.p);
+            add_num(x, "F", an.F);
+            add_num(x, "df1", an.df1);
+            add_num(x, "df2", an.df2);
+            add_num(x, "p", an.p);
         } else {
             cJSON_AddNullToObject(om, "anova");
         }
         if (sl_stats_kruskal_wallis(&kw, vals, ns, (size_t)col.ng, &e2) == SL_OK) {
             cJSON *x = cJSON_AddObjectToObject(om, "kruskal");
-            cJSON_AddNumberToObject(x, "H", kw.H);
-            cJSON_AddNumberToObject(x, "df", kw.df);
-            cJSON_AddNumberToObject(x, "p", kw.p);
+            add_num(x, "H", kw.H);
+            add_num(x, "df", kw.df);
+            add_num(x, "p", kw.p);
         } else {
             cJSON_AddNullToObject(om, "kruskal");
         }
@@ -1113,19 +1132,20 @@ int sl_http_analysis_correlation(sl_http_req *req) {
     cJSON_AddStringToObject(o, "upper_body", upper_body_names[c.upper_body]);
     cJSON_AddNumberToObject(o, "n_estimated", (double)(col.ng ? col.g[0].n_est : 0));
     cJSON_AddNumberToObject(o, "n", (double)r.n);
-    cJSON_AddNumberToObject(o, "r", r.r);
-    cJSON_AddNumberToObject(o, "p", r.p);
-    cJSON_AddNumberToObject(o, "slope", r.slope);
-    cJSON_AddNumberToObject(o, "intercept", r.intercept);
+    add_num(o, "r", r.r);
+    add_num(o, "p", r.p);
+    add_num(o, "slope", r.slope);
+    add_num(o, "intercept", r.intercept);
     cJSON *pts = cJSON_AddArrayToObject(o, "points");
     text csv = {0};
     tput(&csv, "%s,%s\n", xs, ys);
     for (size_t i = 0; i < n; i++) {
-        cJSON *p = cJSON_CreateArray();
-        cJSON_AddItemToArray(p, cJSON_CreateNumber(col.g[0].x[i]));
-        cJSON_AddItemToArray(p, cJSON_CreateNumber(col.g[0].y[i]));
-        cJSON_AddItemToArray(pts, p);
-        tput(&csv, "%.12g,%.12g\n", col.g[0].x[i], col.g[0].y[i]);
+        const double xy[2] = {col.g[0].x[i], col.g[0].y[i]};
+        cJSON_AddItemToArray(pts, num_array(xy, 2));
+        tnum(&csv, xy[0]);
+        tput(&csv, ",");
+        tnum(&csv, xy[1]);
+        tput(&csv, "\n");
     }
     collect_free(&col);
     return finish(req, &c, o, csv.s, csv.len);
@@ -1212,6 +1232,11 @@ static int sweep_strike(sweep_ctx *x, const sl_db_strike *s) {
         ret = sl_sweep_run(x->rows, p, &m->sole[s->foot], x->si, x->nsi, NULL);
     free(p);
     return ret == SL_OK ? 0 : -1;
+}
+
+/* the SD of indicator q at SI i over the group's strikes (NaN for one) */
+static double sweep_sd(const sweep_group *g, int q, int i) {
+    return g->n > 1 ? sqrt(g->m2[q][i] / (g->n - 1)) : NAN;
 }
 
 static int sweep_row(void *ctx, const sl_db_strike *s) {
@@ -1308,7 +1333,7 @@ int sl_http_analysis_sweep(sl_http_req *req) {
     cJSON_AddStringToObject(o, "model", variants[c.variant]);
     cJSON_AddStringToObject(o, "group_by", group_names[c.group_by]);
     cJSON_AddStringToObject(o, "upper_body", upper_body_names[c.upper_body]);
-    cJSON_AddItemToObject(o, "si", cJSON_CreateDoubleArray(x->si, x->nsi));
+    cJSON_AddItemToObject(o, "si", num_array(x->si, x->nsi));
     cJSON_AddNumberToObject(o, "skipped", x->skipped);
     left_out_add(o, &x->out, &x->kept, x->skipped);
     cJSON *gs = cJSON_AddArrayToObject(o, "groups");
@@ -1326,21 +1351,21 @@ int sl_http_analysis_sweep(sl_http_req *req) {
         for (int q = 0; q < NSWEEPQ; q++) {
             char name[32];
             snprintf(name, sizeof name, "%s_mean", sweep_names[q]);
-            cJSON_AddItemToObject(go, name, cJSON_CreateDoubleArray(g->mean[q], x->nsi));
+            cJSON_AddItemToObject(go, name, num_array(g->mean[q], x->nsi));
             snprintf(name, sizeof name, "%s_sd", sweep_names[q]);
             cJSON *sda = cJSON_AddArrayToObject(go, name);
             for (int i = 0; i < x->nsi; i++)
-                cJSON_AddItemToArray(sda, g->n > 1
-                                              ? cJSON_CreateNumber(sqrt(g->m2[q][i] / (g->n - 1)))
-                                              : cJSON_CreateNull());
+                cJSON_AddItemToArray(sda, sl_http_number(sweep_sd(g, q, i)));
         }
         for (int i = 0; i < x->nsi; i++) {
             tput_cell(&csv, g->key);
-            tput(&csv, ",%d,%.12g", g->n, x->si[i]);
+            tput(&csv, ",%d,", g->n);
+            tnum(&csv, x->si[i]);
             for (int q = 0; q < NSWEEPQ; q++) {
-                tput(&csv, ",%.12g,", g->mean[q][i]);
-                if (g->n > 1)
-                    tput(&csv, "%.12g", sqrt(g->m2[q][i] / (g->n - 1)));
+                tput(&csv, ",");
+                tnum(&csv, g->mean[q][i]);
+                tput(&csv, ",");
+                tnum(&csv, sweep_sd(g, q, i));
             }
             tput(&csv, "\n");
         }

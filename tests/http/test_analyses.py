@@ -545,8 +545,55 @@ def test_models():
         j = by[(r["model"], r["quantity"])]
         for k in ("mean", "sd", "median"):
             v = j.get(k)
-            check((r[k] == "" and v is None) or (v is not None and r[k] == "%.12g" % v),
+            check((r[k] == "" and v is None) or (v is not None and same_number(r[k], v)),
                   "models CSV %s %s %s: %r, JSON %r" % (r["model"], r["quantity"], k, r[k], v))
+
+
+NUMBER = re.compile(rb'(?<![\w."])-?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?')
+
+
+def digits(text):
+    """significant digits of a number's text"""
+    m = text.lstrip("-").lower().split("e")[0].replace(".", "").lstrip("0")
+    return len(m.rstrip("0")) if "." in text else len(m.rstrip("0") or "0")
+
+
+def same_number(cell, v):
+    """a CSV cell that says the JSON number v: the same value, 12 digits at most"""
+    return cell != "" and float(cell) == v and digits(cell) <= 12
+
+
+def test_analyses_number_format():
+    """every number of every analysis (sweep, models, groups, correlation) in
+    the one number format of the analysis documents: sl_numfmt's 12
+    significant digits (cJSON wrote 17), the CSV the same values"""
+    calls = [("sweep", {"group_by": "pattern", "si": {"from": 0, "to": 1, "step": 0.1}}),
+             ("models", {}), ("groups", {"indicator": "Tc", "group_by": "pattern"}),
+             ("groups", {"indicator": "Tc", "group_by": "subject"}),
+             ("correlation", {"x": "Tc", "y": "F_imp"})]
+    longest = 0
+    for route, body in calls:
+        st, h, raw = S.request("POST", "/api/v1/analyses/" + route, body)
+        check(st == 200, (route, st, raw[:200]))
+        # numbers outside strings (keys and text carry none here but the group keys)
+        bare = re.sub(rb'"(?:[^"\\]|\\.)*"', b'""', raw)
+        nums = [n.decode() for n in NUMBER.findall(bare)]
+        check(len(nums) > 10, (route, len(nums)))
+        wide = [n for n in nums if digits(n) > 12]
+        check(not wide, "%s: numbers with more than 12 significant digits: %s" % (route, wide[:5]))
+        longest = max([longest] + [digits(n) for n in nums])
+        st, h, text = S.request("POST", "/api/v1/analyses/%s?format=csv" % route, body)
+        check(st == 200, (route, st))
+        cells = [c for r in csv.reader(io.StringIO(text.decode())) for c in r[1:]]
+        wide = [c for c in cells if re.fullmatch(r"-?[\d.]+(e[-+]?\d+)?", c) and digits(c) > 12]
+        check(not wide, "%s CSV: cells with more than 12 digits: %s" % (route, wide[:5]))
+    doc = json.loads(S.request("POST", "/api/v1/analyses/correlation", {})[2])
+    st, h, text = S.request("POST", "/api/v1/analyses/correlation?format=csv", {})
+    rows = list(csv.reader(io.StringIO(text.decode())))[1:]
+    check(len(rows) == len(doc["points"]) and all(
+        same_number(r[0], p[0]) and same_number(r[1], p[1]) for r, p in zip(rows, doc["points"])),
+        "the correlation CSV is not its JSON's points")
+    check(longest == 12, "no number used all 12 digits (%d): the check would not see 17" % longest)
 
 
 def test_sweep_per_group():
@@ -819,7 +866,7 @@ if __name__ == "__main__":
              test_correlation_matches_independent_computation, test_groups_ttest,
              test_incomplete_strikes_left_out, test_per_subject_means_are_the_default_unit,
              test_more_than_two_groups_anova_kruskal, test_group_by_footwear_tags_condition,
-             test_models,
+             test_models, test_analyses_number_format,
              test_sweep_per_group, test_sweep_matches_per_strike_evaluation, test_reanalyse,
              test_strike_rows_escape_text, test_units_reasons_and_pair,
              test_long_analyses_do_not_block_quick_reads,
