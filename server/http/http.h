@@ -310,6 +310,35 @@ cJSON *sl_http_page_json(cJSON *items, int64_t total, int64_t limit, int64_t off
 /* limit / offset query arguments (default 100, max 1000). */
 int sl_http_page_args(sl_http_req *req, int64_t *limit, int64_t *offset);
 
+/* ---- records created and changed as JSON objects (http_records.c) ----------- */
+
+/* The answer of a listing: the page of items, or (ret not SL_OK) err, items freed. */
+int sl_http_page_reply(sl_http_req *req, cJSON *items, int ret, const sl_error *err, int64_t total,
+                       int64_t limit, int64_t offset);
+/* A kind of record (subject, trial): its body's fields, how a JSON object
+ * becomes the database's row (row: an sl_db_subject, sl_db_trial ...), its
+ * database calls and its JSON. */
+enum sl_http_row_op { SL_HTTP_ROW_CHECK = 0, SL_HTTP_ROW_CREATE = 1, SL_HTTP_ROW_UPDATE = 2 };
+typedef struct sl_http_record {
+    const char *name;        /* "subject": the audit row's kind */
+    const char *path;        /* "/api/v1/subjects": Location is path/id */
+    const char *const *keys; /* the fields a body may have */
+    /* op SL_HTTP_ROW_CHECK: obj checked into row; CREATE: row stored as a
+     * new record, its id in *id; UPDATE: row stored over record *id */
+    int (*row)(int op, sl_db *db, const cJSON *obj, void *row, int64_t *id, sl_error *err);
+    /* what the audit row of a creation notes (NULL, or NULL returned: nothing) */
+    const char *(*detail)(const void *row);
+    cJSON *(*stored)(sl_db *db, int64_t id, sl_error *err); /* the row a PATCH starts from */
+    cJSON *(*answer)(sl_db *db, int64_t id, sl_error *err); /* GET's answer */
+    /* PATCH: put field c into cur its own way (1), or 0: c replaces cur's (NULL: always) */
+    int (*merge)(cJSON *cur, const cJSON *c);
+} sl_http_record;
+/* GET id (req->id[0]); POST: 201 with Location; PATCH id: 200. row is the
+ * caller's storage for the kind's row. */
+int sl_http_record_get(sl_http_req *req, const sl_http_record *k);
+int sl_http_record_create(sl_http_req *req, const sl_http_record *k, void *row);
+int sl_http_record_patch(sl_http_req *req, const sl_http_record *k, void *row);
+
 /* ---- auth (http_auth.c) ---------------------------------------------------- */
 
 /* Identify the caller (open mode, Bearer token, session cookie + CSRF) and

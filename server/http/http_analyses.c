@@ -35,7 +35,7 @@
 #define MAX_SI 201
 #define MAX_GROUPS 64
 
-static const char *const variants[SL_DB_NVARIANT] = {SL_LIST_VARIANT(SL_LIST_AT)};
+static const char *const variants[SL_DB_NVARIANT + 1] = {SL_LIST_VARIANT(SL_LIST_AT) NULL};
 
 /* ---- one value of a stored strike ------------------------------------------- */
 
@@ -47,45 +47,26 @@ static const char *const quantities[] = {SL_LIST_QUANTITY(QUANTITY_NAME) NULL};
 static const char quantity_uses_si[] = {SL_LIST_QUANTITY(QUANTITY_SI)};
 static const char quantity_uses_velocity[] = {SL_LIST_QUANTITY(QUANTITY_VEL)};
 
-static int quantity_index(const char *name) {
-    for (int i = 0; quantities[i]; i++)
-        if (!strcmp(quantities[i], name))
-            return i;
-    return -1;
-}
-
 static double quantity(const sl_db_strike *s, int variant, int q) {
     const sl_db_indicators *d = &s->ind[variant];
-    switch (q) {
-    case 0:
-        return d->ok ? d->T : NAN;
-    case 1:
-        return d->ok ? d->Tc : NAN;
-    case 2:
-        return d->ok ? d->xi : NAN;
-    case 3:
-        return d->ok ? d->m_eff : NAN;
-    case 4:
-        return d->ok ? d->chi : NAN;
-    case 5:
-        return d->ok ? d->mu_c : NAN;
-    case 6:
-        return d->ok ? d->Tc_tilde : NAN;
-    case 7:
-        return s->si;
-    case 8:
-        return s->has_force ? s->F_imp : NAN;
-    case 9:
-        return s->has_force ? s->loading_rate : NAN;
-    case 10:
-        return s->has_force ? s->avg_loading_rate : NAN;
-    case 11:
-        return s->stance_time;
-    case 12:
-        return s->has_force ? s->active_peak : NAN;
-    default:
-        return NAN;
+    if (q >= 0 && q <= 6) { /* the model's indicators, in the list's order */
+        const double v[] = {d->T, d->Tc, d->xi, d->m_eff, d->chi, d->mu_c, d->Tc_tilde};
+        return d->ok ? v[q] : NAN;
     }
+    if (q == 7)
+        return s->si;
+    if (q == 11) /* stance time: from the kinematics too, not only a plate */
+        return s->stance_time;
+    const double f[] = {s->F_imp, s->loading_rate, s->avg_loading_rate, NAN, s->active_peak};
+    return q >= 8 && q <= 12 && s->has_force ? f[q - 8] : NAN;
+}
+
+/* The index of name in a NULL-ended list of names, -1 if not there. */
+static int name_index(const char *const *names, const char *name) {
+    for (int k = 0; names[k]; k++)
+        if (!strcmp(names[k], name))
+            return k;
+    return -1;
 }
 
 /* ---- the common request: filter, group_by, model --------------------------------- */
@@ -249,28 +230,20 @@ static int parse_common(sl_http_req *req, common *c, const char *const *keys, in
     static const char *const fkeys[] = {
         "subject_id", "trial_id", "pattern",  "condition",          "foot",       "tag",
         "from",       "to",       "excluded", "include_incomplete", "upper_body", NULL};
-    if (f && sl_http_only_keys(f, fkeys, err) != SL_OK) {
-        char field[SL_ERROR_FIELD_LEN];
-        snprintf(field, sizeof field, "filter.%.80s", err ? err->field : "");
-        if (err)
-            snprintf(err->field, sizeof err->field, "%s", field);
+    /* the filter's own fields; the strike filter's are read by sl_http_parse_filter */
+    const char *ub = NULL;
+    if (f && (sl_http_only_keys(f, fkeys, err) != SL_OK ||
+              sl_http_get_bool(f, "include_incomplete", &c->include_incomplete, err) != SL_OK ||
+              sl_http_get_string(f, "upper_body", &ub, 16, 0, err) != SL_OK)) {
+        char field[SL_ERROR_FIELD_LEN]; /* the field's path from the body */
+        snprintf(field, sizeof field, "filter.%.80s", err->field);
+        snprintf(err->field, sizeof err->field, "%s", field);
         return SL_EINVAL;
     }
     c->lookup.obj = f;
-    if (f && sl_http_get_bool(f, "include_incomplete", &c->include_incomplete, err) != SL_OK) {
-        snprintf(err->field, sizeof err->field, "filter.include_incomplete");
-        return SL_EINVAL;
-    }
-    const char *ub = NULL;
-    if (f && sl_http_get_string(f, "upper_body", &ub, 16, 0, err) != SL_OK) {
-        snprintf(err->field, sizeof err->field, "filter.upper_body");
-        return SL_EINVAL;
-    }
     if (ub) {
-        int k;
-        for (k = 0; upper_body_names[k] && strcmp(upper_body_names[k], ub); k++)
-            ;
-        if (!upper_body_names[k])
+        int k = name_index(upper_body_names, ub);
+        if (k < 0)
             return sl_error_set(err, SL_EINVAL, "filter.upper_body",
                                 "filter.upper_body must be any (the default: estimated upper "
                                 "bodies included and counted), measured or estimated");
@@ -286,10 +259,8 @@ static int parse_common(sl_http_req *req, common *c, const char *const *keys, in
         return SL_EINVAL;
     c->group_by = default_group;
     if (g) {
-        int k;
-        for (k = 0; group_names[k] && strcmp(group_names[k], g); k++)
-            ;
-        if (!group_names[k])
+        int k = name_index(group_names, g);
+        if (k < 0)
             return sl_error_set(
                 err, SL_EINVAL, "group_by",
                 "group_by must be none, pattern, subject, condition, foot, trial, footwear or "
@@ -298,10 +269,8 @@ static int parse_common(sl_http_req *req, common *c, const char *const *keys, in
     }
     c->variant = 0;
     if (m) {
-        int k;
-        for (k = 0; k < SL_DB_NVARIANT && strcmp(variants[k], m); k++)
-            ;
-        if (k == SL_DB_NVARIANT)
+        int k = name_index(variants, m);
+        if (k < 0)
             return sl_error_set(err, SL_EINVAL, "model",
                                 "model must be one of:" SL_LIST_VARIANT(SL_LIST_WORD));
         c->variant = k;
@@ -434,6 +403,23 @@ static void collect_free(collect *col) {
         free(col->g[i].y);
         free(col->g[i].sid);
     }
+}
+
+/* The filtered strikes' values of quantity qx (and qy >= 0) by variant,
+ * per group of c->group_by, into col; on failure col is freed and err says why. */
+static int collect_run(sl_http_req *req, const common *c, int qx, int qy, int variant, collect *col,
+                       sl_error *err) {
+    memset(col, 0, sizeof *col);
+    col->c = c;
+    col->qx = qx;
+    col->qy = qy;
+    col->variant = variant;
+    int ret = sl_db_strike_list(sl_http_db(req), &c->filter, NULL, collect_row, col, err);
+    if (col->oom)
+        ret = sl_error_set(err, SL_ENOMEM, "", "out of memory");
+    if (ret != SL_OK)
+        collect_free(col);
+    return ret;
 }
 
 /* left_out: {incomplete: flagged strikes left out, missing: strikes
@@ -682,14 +668,10 @@ int sl_http_analysis_models(sl_http_req *req) {
     int ref = -1;
     if (sl_http_get_string(c.root, "reference", &rs, 16, 0, &err))
         return fail(req, &c, &err);
-    if (rs) {
-        for (ref = 0; ref < SL_DB_NVARIANT && strcmp(variants[ref], rs); ref++)
-            ;
-        if (ref == SL_DB_NVARIANT)
-            return sl_error_set(&err, SL_EINVAL, "reference",
-                                "reference must be one of:" SL_LIST_VARIANT(SL_LIST_WORD)),
-                   fail(req, &c, &err);
-    }
+    if (rs && (ref = name_index(variants, rs)) < 0)
+        return sl_error_set(&err, SL_EINVAL, "reference",
+                            "reference must be one of:" SL_LIST_VARIANT(SL_LIST_WORD)),
+               fail(req, &c, &err);
     int want[SL_DB_NVARIANT] = {1, 1, 1, 1, 1};
     const cJSON *ms = cJSON_GetObjectItemCaseSensitive(c.root, "models");
     if (ms) {
@@ -699,12 +681,8 @@ int sl_http_analysis_models(sl_http_req *req) {
         memset(want, 0, sizeof want);
         const cJSON *m;
         cJSON_ArrayForEach(m, ms) {
-            int k;
-            for (k = 0;
-                 k < SL_DB_NVARIANT && !(cJSON_IsString(m) && !strcmp(m->valuestring, variants[k]));
-                 k++)
-                ;
-            if (k == SL_DB_NVARIANT)
+            int k = cJSON_IsString(m) ? name_index(variants, m->valuestring) : -1;
+            if (k < 0)
                 return sl_error_set(&err, SL_EINVAL, "models",
                                     "models are" SL_LIST_VARIANT(SL_LIST_WORD)),
                        fail(req, &c, &err);
@@ -725,22 +703,12 @@ int sl_http_analysis_models(sl_http_req *req) {
         cJSON_AddStringToObject(mo, "model", variants[v]);
         for (int k = 0; k < 4; k++) {
             collect col;
-            memset(&col, 0, sizeof col);
-            col.c = &c;
-            col.qx = q[k];
-            col.qy = -1;
-            col.variant = v;
             common flat = c;
             flat.group_by = 0;
-            col.c = &flat;
-            int ret = sl_db_strike_list(sl_http_db(req), &c.filter, NULL, collect_row, &col, &err);
-            if (ret != SL_OK || col.oom) {
-                collect_free(&col);
+            if (collect_run(req, &flat, q[k], -1, v, &col, &err) != SL_OK) {
                 cJSON_Delete(o);
                 cJSON_Delete(mo);
                 free(csv.s);
-                if (col.oom)
-                    sl_error_set(&err, SL_ENOMEM, "", "out of memory");
                 return fail(req, &c, &err);
             }
             size_t n = col.ng ? col.g[0].n : 0;
@@ -886,31 +854,17 @@ int sl_http_analysis_groups(sl_http_req *req) {
     if (a && b && !strcmp(a, b))
         return sl_error_set(&err, SL_EINVAL, "b", "a and b must name two different groups"),
                fail(req, &c, &err);
-    int q = quantity_index(ind);
+    int q = name_index(quantities, ind);
     if (q < 0)
         return sl_error_set(&err, SL_EINVAL, "indicator", "unknown indicator \"%.32s\"", ind),
                fail(req, &c, &err);
     int unit = 0;
-    if (un) {
-        for (unit = 0; unit_names[unit] && strcmp(unit_names[unit], un); unit++)
-            ;
-        if (!unit_names[unit])
-            return sl_error_set(&err, SL_EINVAL, "unit", "unit must be auto, strikes or subjects"),
-                   fail(req, &c, &err);
-    }
+    if (un && (unit = name_index(unit_names, un)) < 0)
+        return sl_error_set(&err, SL_EINVAL, "unit", "unit must be auto, strikes or subjects"),
+               fail(req, &c, &err);
     collect col;
-    memset(&col, 0, sizeof col);
-    col.c = &c;
-    col.qx = q;
-    col.qy = -1;
-    col.variant = c.variant;
-    if (sl_db_strike_list(sl_http_db(req), &c.filter, NULL, collect_row, &col, &err) != SL_OK ||
-        col.oom) {
-        collect_free(&col);
-        if (col.oom)
-            sl_error_set(&err, SL_ENOMEM, "", "out of memory");
+    if (collect_run(req, &c, q, -1, c.variant, &col, &err) != SL_OK)
         return fail(req, &c, &err);
-    }
     unit_values subj[MAX_GROUPS];
     memset(subj, 0, sizeof subj);
     for (int i = 0; i < col.ng; i++)
@@ -1093,24 +1047,14 @@ int sl_http_analysis_correlation(sl_http_req *req) {
     if (sl_http_get_string(c.root, "x", &xs, 32, 0, &err) ||
         sl_http_get_string(c.root, "y", &ys, 32, 0, &err))
         return fail(req, &c, &err);
-    int qx = quantity_index(xs), qy = quantity_index(ys);
+    int qx = name_index(quantities, xs), qy = name_index(quantities, ys);
     if (qx < 0 || qy < 0)
         return sl_error_set(&err, SL_EINVAL, qx < 0 ? "x" : "y", "unknown quantity \"%.32s\"",
                             qx < 0 ? xs : ys),
                fail(req, &c, &err);
     collect col;
-    memset(&col, 0, sizeof col);
-    col.c = &c;
-    col.qx = qx;
-    col.qy = qy;
-    col.variant = c.variant;
-    if (sl_db_strike_list(sl_http_db(req), &c.filter, NULL, collect_row, &col, &err) != SL_OK ||
-        col.oom) {
-        collect_free(&col);
-        if (col.oom)
-            sl_error_set(&err, SL_ENOMEM, "", "out of memory");
+    if (collect_run(req, &c, qx, qy, c.variant, &col, &err) != SL_OK)
         return fail(req, &c, &err);
-    }
     size_t n = col.ng ? col.g[0].n : 0;
     sl_stats_pearson r;
     if (n < 3 || sl_stats_pearson_r(&r, col.g[0].x, col.g[0].y, n, &err) != SL_OK) {
@@ -1158,20 +1102,8 @@ int sl_http_analysis_correlation(sl_http_req *req) {
 static const char *const sweep_names[NSWEEPQ] = {"Tc", "xi", "m_eff", "chi", "mu_c", "Tc_tilde"};
 
 static double sweep_value(const sl_indicators *r, int q) {
-    switch (q) {
-    case 0:
-        return r->Tc;
-    case 1:
-        return r->xi;
-    case 2:
-        return r->m_eff;
-    case 3:
-        return r->chi;
-    case 4:
-        return r->mu_c;
-    default:
-        return r->Tc_tilde;
-    }
+    const double v[NSWEEPQ] = {r->Tc, r->xi, r->m_eff, r->chi, r->mu_c, r->Tc_tilde};
+    return v[q >= 0 && q < NSWEEPQ ? q : NSWEEPQ - 1];
 }
 
 /* Per group and SI: the running mean and sum of squared deviations of each

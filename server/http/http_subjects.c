@@ -19,13 +19,27 @@ static int one_subject(void *ctx, const sl_db_subject *s) {
     return 0;
 }
 
-static int reply_subject(sl_http_req *req, int status, int64_t id) {
+static cJSON *subject_json(sl_db *db, int64_t id, sl_error *err) {
     cJSON *o = NULL;
-    sl_error err;
-    if (sl_db_subject_get(sl_http_db(req), id, one_subject, &o, &err) != SL_OK)
-        return sl_http_fail(req, &err);
-    return sl_http_json(req, status, o);
+    if (sl_db_subject_get(db, id, one_subject, &o, err) == SL_OK && !o)
+        sl_error_set(err, SL_ENOMEM, "", "out of memory building the subject");
+    return o;
 }
+
+static int subject_row(int op, sl_db *db, const cJSON *obj, void *row, int64_t *id, sl_error *err) {
+    if (op == SL_HTTP_ROW_CHECK)
+        return sl_http_body_subject(obj, row, err);
+    return op == SL_HTTP_ROW_CREATE ? sl_db_subject_create(db, row, id, err)
+                                    : sl_db_subject_update(db, *id, row, err);
+}
+
+static const char *subject_code(const void *row) { /* the audit row's detail */
+    return ((const sl_db_subject *)row)->code;
+}
+
+static const sl_http_record subject_record = {
+    "subject",    "/api/v1/subjects", subject_keys, subject_row,
+    subject_code, subject_json,       subject_json, NULL};
 
 int sl_http_subjects_list(sl_http_req *req) {
     int64_t limit, offset, total = 0;
@@ -36,69 +50,23 @@ int sl_http_subjects_list(sl_http_req *req) {
         return sl_http_error(req, 400, "invalid", "q", "q is longer than 200 bytes");
     cJSON *items = cJSON_CreateArray();
     sl_error err;
-    if (sl_db_subject_list(sl_http_db(req), q && *q ? q : NULL, limit, offset, &total, add_subject,
-                           items, &err) != SL_OK) {
-        cJSON_Delete(items);
-        return sl_http_fail(req, &err);
-    }
-    return sl_http_json(req, 200, sl_http_page_json(items, total, limit, offset));
+    int ret = sl_db_subject_list(sl_http_db(req), q && *q ? q : NULL, limit, offset, &total,
+                                 add_subject, items, &err);
+    return sl_http_page_reply(req, items, ret, &err, total, limit, offset);
 }
 
 int sl_http_subjects_create(sl_http_req *req) {
-    cJSON *root;
-    sl_error err;
     sl_db_subject in;
-    if (sl_http_json_parse(&root, req->body, req->len, &err) ||
-        sl_http_only_keys(root, subject_keys, &err) || sl_http_body_subject(root, &in, &err)) {
-        cJSON_Delete(root);
-        return sl_http_fail(req, &err);
-    }
-    sl_db *db = sl_http_db(req);
-    int64_t id = 0;
-    int ret = sl_db_begin(db, &err);
-    if (ret == SL_OK)
-        ret = sl_db_subject_create(db, &in, &id, &err);
-    ret = sl_db_audit_end(db, ret, req->user.id, "create", "subject", id, in.code, &err);
-    cJSON_Delete(root);
-    if (ret != SL_OK)
-        return sl_http_fail(req, &err);
-    snprintf(req->resp.location, sizeof req->resp.location, "/api/v1/subjects/%lld", (long long)id);
-    return reply_subject(req, 201, id);
+    return sl_http_record_create(req, &subject_record, &in);
 }
 
 int sl_http_subjects_get(sl_http_req *req) {
-    return reply_subject(req, 200, req->id[0]);
+    return sl_http_record_get(req, &subject_record);
 }
 
 int sl_http_subjects_patch(sl_http_req *req) {
-    cJSON *patch, *cur = NULL;
-    sl_error err;
-    if (sl_http_json_parse(&patch, req->body, req->len, &err) ||
-        sl_http_only_keys(patch, subject_keys, &err)) {
-        cJSON_Delete(patch);
-        return sl_http_fail(req, &err);
-    }
-    sl_db *db = sl_http_db(req);
-    if (sl_db_subject_get(db, req->id[0], one_subject, &cur, &err) != SL_OK) {
-        cJSON_Delete(patch);
-        return sl_http_fail(req, &err);
-    }
-    /* the stored subject with the given fields replaced, checked like a new one */
-    for (cJSON *c = patch->child; c; c = c->next)
-        cJSON_ReplaceItemInObjectCaseSensitive(cur, c->string, cJSON_Duplicate(c, 1));
     sl_db_subject in;
-    int ret = sl_http_body_subject(cur, &in, &err);
-    if (ret == SL_OK) {
-        ret = sl_db_begin(db, &err);
-        if (ret == SL_OK)
-            ret = sl_db_subject_update(db, req->id[0], &in, &err);
-        ret = sl_db_audit_end(db, ret, req->user.id, "update", "subject", req->id[0], NULL, &err);
-    }
-    cJSON_Delete(patch);
-    cJSON_Delete(cur);
-    if (ret != SL_OK)
-        return sl_http_fail(req, &err);
-    return reply_subject(req, 200, req->id[0]);
+    return sl_http_record_patch(req, &subject_record, &in);
 }
 
 int sl_http_subjects_delete(sl_http_req *req) {

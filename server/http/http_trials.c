@@ -58,11 +58,18 @@ static int add_processing(void *ctx, const sl_db_processing *p) {
     return 0;
 }
 
+static cJSON *trial_row(sl_db *db, int64_t id, sl_error *err) {
+    cJSON *o = NULL;
+    if (sl_db_trial_get(db, id, one_trial, &o, err) == SL_OK && !o)
+        sl_error_set(err, SL_ENOMEM, "", "out of memory building the trial");
+    return o;
+}
+
 /* One trial with its files, and the processing record and quality report
  * of its last analysis (null if never analysed). */
 static cJSON *trial_with_files(sl_db *db, int64_t id, sl_error *err) {
-    cJSON *o = NULL;
-    if (sl_db_trial_get(db, id, one_trial, &o, err) != SL_OK)
+    cJSON *o = trial_row(db, id, err);
+    if (!o)
         return NULL;
     cJSON *files = cJSON_AddArrayToObject(o, "files");
     if (sl_db_file_list(db, id, 0, add_file, files, err) != SL_OK) {
@@ -83,11 +90,31 @@ static cJSON *trial_with_files(sl_db *db, int64_t id, sl_error *err) {
     return o;
 }
 
-static int reply_trial(sl_http_req *req, int status, int64_t id) {
-    sl_error err;
-    cJSON *o = trial_with_files(sl_http_db(req), id, &err);
-    return o ? sl_http_json(req, status, o) : sl_http_fail(req, &err);
+static int trial_row_op(int op, sl_db *db, const cJSON *obj, void *row, int64_t *id,
+                        sl_error *err) {
+    if (op == SL_HTTP_ROW_CHECK)
+        return sl_http_body_trial(obj, row, err);
+    return op == SL_HTTP_ROW_CREATE ? sl_db_trial_create(db, row, id, err)
+                                    : sl_db_trial_update(db, *id, row, err);
 }
+
+/* settings change key by key: the ones not named keep their values, a null
+ * one goes back to its default */
+static int trial_merge(cJSON *cur, const cJSON *c) {
+    cJSON *was = cJSON_GetObjectItemCaseSensitive(cur, "settings");
+    if (strcmp(c->string, "settings") || !cJSON_IsObject(c) || !cJSON_IsObject(was))
+        return 0;
+    for (const cJSON *k = c->child; k; k = k->next) {
+        cJSON_DeleteItemFromObjectCaseSensitive(was, k->string);
+        if (!cJSON_IsNull(k))
+            cJSON_AddItemToObject(was, k->string, cJSON_Duplicate(k, 1));
+    }
+    return 1;
+}
+
+static const sl_http_record trial_record = {
+    "trial", "/api/v1/trials", trial_keys,       trial_row_op,
+    NULL,    trial_row,        trial_with_files, trial_merge};
 
 static const char *query_lookup(void *ctx, const char *key) {
     return sl_http_query(ctx, key);
@@ -145,79 +172,22 @@ int sl_http_trials_list(sl_http_req *req) {
     f.to = sf.to;
     cJSON *items = cJSON_CreateArray();
     int64_t total = 0;
-    if (sl_db_trial_list(sl_http_db(req), &f, &total, add_trial, items, &err) != SL_OK) {
-        cJSON_Delete(items);
-        return sl_http_fail(req, &err);
-    }
-    return sl_http_json(req, 200, sl_http_page_json(items, total, f.limit, f.offset));
+    int ret = sl_db_trial_list(sl_http_db(req), &f, &total, add_trial, items, &err);
+    return sl_http_page_reply(req, items, ret, &err, total, f.limit, f.offset);
 }
 
 int sl_http_trials_create(sl_http_req *req) {
-    cJSON *root;
-    sl_error err;
     sl_db_trial in;
-    if (sl_http_json_parse(&root, req->body, req->len, &err) ||
-        sl_http_only_keys(root, trial_keys, &err) || sl_http_body_trial(root, &in, &err)) {
-        cJSON_Delete(root);
-        return sl_http_fail(req, &err);
-    }
-    sl_db *db = sl_http_db(req);
-    int64_t id = 0;
-    int ret = sl_db_begin(db, &err);
-    if (ret == SL_OK)
-        ret = sl_db_trial_create(db, &in, &id, &err);
-    ret = sl_db_audit_end(db, ret, req->user.id, "create", "trial", id, NULL, &err);
-    cJSON_Delete(root);
-    if (ret != SL_OK)
-        return sl_http_fail(req, &err);
-    snprintf(req->resp.location, sizeof req->resp.location, "/api/v1/trials/%lld", (long long)id);
-    return reply_trial(req, 201, id);
+    return sl_http_record_create(req, &trial_record, &in);
 }
 
 int sl_http_trials_get(sl_http_req *req) {
-    return reply_trial(req, 200, req->id[0]);
+    return sl_http_record_get(req, &trial_record);
 }
 
 int sl_http_trials_patch(sl_http_req *req) {
-    cJSON *patch, *cur = NULL;
-    sl_error err;
-    if (sl_http_json_parse(&patch, req->body, req->len, &err) ||
-        sl_http_only_keys(patch, trial_keys, &err)) {
-        cJSON_Delete(patch);
-        return sl_http_fail(req, &err);
-    }
-    sl_db *db = sl_http_db(req);
-    if (sl_db_trial_get(db, req->id[0], one_trial, &cur, &err) != SL_OK) {
-        cJSON_Delete(patch);
-        return sl_http_fail(req, &err);
-    }
-    for (cJSON *c = patch->child; c; c = c->next) {
-        cJSON *was = cJSON_GetObjectItemCaseSensitive(cur, "settings");
-        if (!strcmp(c->string, "settings") && cJSON_IsObject(c) && cJSON_IsObject(was)) {
-            /* settings change key by key: the ones not named keep their values,
-             * a null one goes back to its default */
-            for (cJSON *k = c->child; k; k = k->next) {
-                cJSON_DeleteItemFromObjectCaseSensitive(was, k->string);
-                if (!cJSON_IsNull(k))
-                    cJSON_AddItemToObject(was, k->string, cJSON_Duplicate(k, 1));
-            }
-            continue;
-        }
-        cJSON_ReplaceItemInObjectCaseSensitive(cur, c->string, cJSON_Duplicate(c, 1));
-    }
     sl_db_trial in;
-    int ret = sl_http_body_trial(cur, &in, &err);
-    if (ret == SL_OK) {
-        ret = sl_db_begin(db, &err);
-        if (ret == SL_OK)
-            ret = sl_db_trial_update(db, req->id[0], &in, &err);
-        ret = sl_db_audit_end(db, ret, req->user.id, "update", "trial", req->id[0], NULL, &err);
-    }
-    cJSON_Delete(patch);
-    cJSON_Delete(cur);
-    if (ret != SL_OK)
-        return sl_http_fail(req, &err);
-    return reply_trial(req, 200, req->id[0]);
+    return sl_http_record_patch(req, &trial_record, &in);
 }
 
 int sl_http_trials_delete(sl_http_req *req) {

@@ -32,6 +32,30 @@ char *mkdtemp(char *template); /* POSIX 2008, not declared under -std=c11 */
  * database of the SL_TEST_PG cluster instead of a SQLite file; the
  * SQLite-only tests (migrations of old files, triggers, the file backup)
  * skip there */
+/* what migration 13 adds to indicators, taken off again */
+#define UNDO_13                                                                                    \
+    "ALTER TABLE indicators DROP COLUMN upper_body_estimated;"                                     \
+    "ALTER TABLE indicators DROP COLUMN tc_lo;"                                                    \
+    "ALTER TABLE indicators DROP COLUMN tc_hi;"                                                    \
+    "ALTER TABLE indicators DROP COLUMN meff_lo;"                                                  \
+    "ALTER TABLE indicators DROP COLUMN meff_hi;"                                                  \
+    "ALTER TABLE indicators DROP COLUMN muc_lo;"                                                   \
+    "ALTER TABLE indicators DROP COLUMN muc_hi;"
+/* what migrations 14 to 17 add to strikes and trials, taken off again (an
+ * older schema made again; each test drops what came before) */
+#define UNDO_14_TO_17                                                                              \
+    "ALTER TABLE strikes DROP COLUMN si_origin;"                                                   \
+    "ALTER TABLE strikes DROP COLUMN si_raw;"                                                      \
+    "ALTER TABLE strikes DROP COLUMN si_lo;"                                                       \
+    "ALTER TABLE strikes DROP COLUMN si_hi;"                                                       \
+    "ALTER TABLE strikes DROP COLUMN gates;"                                                       \
+    "ALTER TABLE strikes DROP COLUMN gate_text;"                                                   \
+    "ALTER TABLE strikes DROP COLUMN velocity_resolved;"                                           \
+    "ALTER TABLE strikes DROP COLUMN accepted;"                                                    \
+    "ALTER TABLE trials DROP COLUMN settings;"                                                     \
+    "ALTER TABLE strikes DROP COLUMN foot_strike_angle_deg;"                                       \
+    "ALTER TABLE strikes DROP COLUMN file_event_onset;"
+
 static const char *pg_base;
 #define SQLITE_ONLY()                                                                              \
     do {                                                                                           \
@@ -127,40 +151,24 @@ static void test_migrations(void **state) {
      * and 4, the columns of 5, 6 and 7 absent) is brought up to date on open,
      * keeping its rows */
     assert_int_equal(sqlite3_open(f->path, &h), SQLITE_OK);
-    assert_int_equal(sqlite3_exec(h,
-                                  "DROP INDEX strikes_excluded; DROP INDEX strikes_pattern;"
-                                  "DROP INDEX strikes_si; DROP INDEX strikes_foot;"
-                                  "DROP INDEX trials_created; DROP TABLE upload_parts;"
-                                  "DROP TABLE uploads; DROP TABLE login_failures;"
-                                  "ALTER TABLE tokens DROP COLUMN expires;"
-                                  "ALTER TABLE trials DROP COLUMN kind;"
-                                  "ALTER TABLE strikes DROP COLUMN si_sd;"
-                                  "DROP TABLE trial_marker_maps; DROP TABLE marker_maps;"
-                                  "DROP TABLE strike_ids; DROP TABLE strike_edits;"
-                                  "DROP TABLE idempotency; DROP INDEX trial_files_sha256;"
-                                  "ALTER TABLE strikes DROP COLUMN edited;"
-                                  "DROP TABLE jobs; DROP TABLE job_batches; DROP TABLE servers;"
-                                  "ALTER TABLE indicators DROP COLUMN upper_body_estimated;"
-                                  "ALTER TABLE indicators DROP COLUMN tc_lo;"
-                                  "ALTER TABLE indicators DROP COLUMN tc_hi;"
-                                  "ALTER TABLE indicators DROP COLUMN meff_lo;"
-                                  "ALTER TABLE indicators DROP COLUMN meff_hi;"
-                                  "ALTER TABLE indicators DROP COLUMN muc_lo;"
-                                  "ALTER TABLE indicators DROP COLUMN muc_hi;"
-                     "ALTER TABLE strikes DROP COLUMN si_origin;"
-                     "ALTER TABLE strikes DROP COLUMN si_raw;"
-                     "ALTER TABLE strikes DROP COLUMN si_lo;"
-                     "ALTER TABLE strikes DROP COLUMN si_hi;"
-                     "ALTER TABLE strikes DROP COLUMN gates;"
-                     "ALTER TABLE strikes DROP COLUMN gate_text;"
-                     "ALTER TABLE strikes DROP COLUMN velocity_resolved;"
-                     "ALTER TABLE strikes DROP COLUMN accepted;"
-                     "ALTER TABLE trials DROP COLUMN settings;"
-                     "ALTER TABLE strikes DROP COLUMN foot_strike_angle_deg;"
-                     "ALTER TABLE strikes DROP COLUMN file_event_onset;"
-                                  "PRAGMA user_version = 1;",
-                                  NULL, NULL, NULL),
-                     SQLITE_OK);
+    assert_int_equal(
+        sqlite3_exec(
+            h,
+            "DROP INDEX strikes_excluded; DROP INDEX strikes_pattern;"
+            "DROP INDEX strikes_si; DROP INDEX strikes_foot;"
+            "DROP INDEX trials_created; DROP TABLE upload_parts;"
+            "DROP TABLE uploads; DROP TABLE login_failures;"
+            "ALTER TABLE tokens DROP COLUMN expires;"
+            "ALTER TABLE trials DROP COLUMN kind;"
+            "ALTER TABLE strikes DROP COLUMN si_sd;"
+            "DROP TABLE trial_marker_maps; DROP TABLE marker_maps;"
+            "DROP TABLE strike_ids; DROP TABLE strike_edits;"
+            "DROP TABLE idempotency; DROP INDEX trial_files_sha256;"
+            "ALTER TABLE strikes DROP COLUMN edited;"
+            "DROP TABLE jobs; DROP TABLE job_batches; DROP TABLE servers;" UNDO_13 UNDO_14_TO_17
+            "PRAGMA user_version = 1;",
+            NULL, NULL, NULL),
+        SQLITE_OK);
     sqlite3_close(h);
     assert_int_equal(sl_db_open(&newer, f->path, &err), SL_OK);
     assert_int_equal(sl_db_user_version(newer), sl_db_schema_version());
@@ -535,6 +543,20 @@ static void test_login_throttle(void **state) {
 #undef TRY
 }
 
+/* The database closed, changed by sql on a raw SQLite connection (an older
+ * schema made again) and opened again: migrated to this version. */
+static void reopen_at(fixture *f, const char *sql) {
+    sl_error err;
+    sl_db_close(f->db);
+    f->db = NULL;
+    sqlite3 *h;
+    assert_int_equal(sqlite3_open(f->path, &h), SQLITE_OK);
+    assert_int_equal(sqlite3_exec(h, sql, NULL, NULL, NULL), SQLITE_OK);
+    sqlite3_close(h);
+    assert_int_equal(sl_db_open(&f->db, f->path, &err), SL_OK);
+    assert_int_equal(sl_db_user_version(f->db), sl_db_schema_version());
+}
+
 static sl_db_strike a_strike(int foot, double si, const char *pattern) {
     sl_db_strike s;
     memset(&s, 0, sizeof s);
@@ -767,41 +789,14 @@ static void test_migration7_keeps_curation(void **state) {
     assert_int_equal(sl_db_strike_add(f->db, t, &s, &a, &err), SL_OK);
     assert_int_equal(sl_db_strike_add(f->db, t, &s, &b, &err), SL_OK);
     assert_int_equal(sl_db_strike_patch(f->db, a, 1, 1, "FFS", &err), SL_OK);
-    sl_db_close(f->db);
-    f->db = NULL;
-    sqlite3 *h;
-    assert_int_equal(sqlite3_open(f->path, &h), SQLITE_OK);
-    assert_int_equal(sqlite3_exec(h,
-                                  "DROP TABLE trial_marker_maps; DROP TABLE marker_maps;"
-                                  "DROP TABLE strike_ids; DROP TABLE strike_edits;"
-                                  "DROP TABLE idempotency; DROP INDEX trial_files_sha256;"
-                                  "ALTER TABLE strikes DROP COLUMN edited;"
-                                  "DROP TABLE jobs; DROP TABLE job_batches; DROP TABLE servers; "
-                                  "DROP INDEX uploads_server;"
-                                  "ALTER TABLE uploads DROP COLUMN server_id;"
-                                  "ALTER TABLE indicators DROP COLUMN upper_body_estimated;"
-                                  "ALTER TABLE indicators DROP COLUMN tc_lo;"
-                                  "ALTER TABLE indicators DROP COLUMN tc_hi;"
-                                  "ALTER TABLE indicators DROP COLUMN meff_lo;"
-                                  "ALTER TABLE indicators DROP COLUMN meff_hi;"
-                                  "ALTER TABLE indicators DROP COLUMN muc_lo;"
-                                  "ALTER TABLE indicators DROP COLUMN muc_hi;"
-                     "ALTER TABLE strikes DROP COLUMN si_origin;"
-                     "ALTER TABLE strikes DROP COLUMN si_raw;"
-                     "ALTER TABLE strikes DROP COLUMN si_lo;"
-                     "ALTER TABLE strikes DROP COLUMN si_hi;"
-                     "ALTER TABLE strikes DROP COLUMN gates;"
-                     "ALTER TABLE strikes DROP COLUMN gate_text;"
-                     "ALTER TABLE strikes DROP COLUMN velocity_resolved;"
-                     "ALTER TABLE strikes DROP COLUMN accepted;"
-                     "ALTER TABLE trials DROP COLUMN settings;"
-                     "ALTER TABLE strikes DROP COLUMN foot_strike_angle_deg;"
-                     "ALTER TABLE strikes DROP COLUMN file_event_onset;"
-                                  "PRAGMA user_version = 8;",
-                                  NULL, NULL, NULL),
-                     SQLITE_OK);
-    sqlite3_close(h);
-    assert_int_equal(sl_db_open(&f->db, f->path, &err), SL_OK);
+    reopen_at(f, "DROP TABLE trial_marker_maps; DROP TABLE marker_maps;"
+                 "DROP TABLE strike_ids; DROP TABLE strike_edits;"
+                 "DROP TABLE idempotency; DROP INDEX trial_files_sha256;"
+                 "ALTER TABLE strikes DROP COLUMN edited;"
+                 "DROP TABLE jobs; DROP TABLE job_batches; DROP TABLE servers; "
+                 "DROP INDEX uploads_server;"
+                 "ALTER TABLE uploads DROP COLUMN server_id;" UNDO_13 UNDO_14_TO_17
+                 "PRAGMA user_version = 8;");
     edits_seen seen = {0};
     assert_int_equal(sl_db_edit_list(f->db, t, edit_cb, &seen, &err), SL_OK);
     assert_int_equal(seen.n, 2);
@@ -1121,29 +1116,9 @@ static void test_migration13_si_sources(void **state) {
         s.reason = "";
         assert_int_equal(sl_db_strike_add(f->db, i < 3 ? tw : tn, &s, &ids[i], &err), SL_OK);
     }
-    sl_db_close(f->db);
-    f->db = NULL;
+    reopen_at(f, UNDO_14_TO_17 "UPDATE strikes SET si_source = 3 WHERE si_source = 2;"
+                               "PRAGMA user_version = 13;");
     sqlite3 *h;
-    assert_int_equal(sqlite3_open(f->path, &h), SQLITE_OK);
-    assert_int_equal(sqlite3_exec(h,
-                                  "ALTER TABLE strikes DROP COLUMN si_origin;"
-                                  "ALTER TABLE strikes DROP COLUMN si_raw;"
-                                  "ALTER TABLE strikes DROP COLUMN si_lo;"
-                                  "ALTER TABLE strikes DROP COLUMN si_hi;"
-                                  "ALTER TABLE strikes DROP COLUMN gates;"
-                                  "ALTER TABLE strikes DROP COLUMN gate_text;"
-                                  "ALTER TABLE strikes DROP COLUMN velocity_resolved;"
-                                  "ALTER TABLE strikes DROP COLUMN accepted;"
-                                  "ALTER TABLE trials DROP COLUMN settings;"
-                                  "ALTER TABLE strikes DROP COLUMN foot_strike_angle_deg;"
-                                  "ALTER TABLE strikes DROP COLUMN file_event_onset;"
-                                  "UPDATE strikes SET si_source = 3 WHERE si_source = 2;"
-                                  "PRAGMA user_version = 13;",
-                                  NULL, NULL, NULL),
-                     SQLITE_OK);
-    sqlite3_close(h);
-    assert_int_equal(sl_db_open(&f->db, f->path, &err), SL_OK);
-    assert_int_equal(sl_db_user_version(f->db), sl_db_schema_version());
     assert_int_equal(sqlite3_open(f->path, &h), SQLITE_OK);
     struct {
         int i, source, status;
@@ -1206,19 +1181,9 @@ static void test_migration17_strike_angles(void **state) {
     assert_true(a.n == 1 && isnan(a.fsa) && isnan(a.onset));
     if (pg_base)
         return; /* the downgrade below is SQLite's */
-    sl_db_close(f->db);
-    f->db = NULL;
-    sqlite3 *h;
-    assert_int_equal(sqlite3_open(f->path, &h), SQLITE_OK);
-    assert_int_equal(sqlite3_exec(h,
-                                  "ALTER TABLE strikes DROP COLUMN foot_strike_angle_deg;"
-                                  "ALTER TABLE strikes DROP COLUMN file_event_onset;"
-                                  "PRAGMA user_version = 16;",
-                                  NULL, NULL, NULL),
-                     SQLITE_OK);
-    sqlite3_close(h);
-    assert_int_equal(sl_db_open(&f->db, f->path, &err), SL_OK);
-    assert_int_equal(sl_db_user_version(f->db), sl_db_schema_version());
+    reopen_at(f, "ALTER TABLE strikes DROP COLUMN foot_strike_angle_deg;"
+                 "ALTER TABLE strikes DROP COLUMN file_event_onset;"
+                 "PRAGMA user_version = 16;");
     a.n = 0;
     assert_int_equal(sl_db_strike_get(f->db, id, angle_cb, &a, &err), SL_OK);
     assert_true(a.n == 1 && isnan(a.fsa) && isnan(a.onset));
@@ -1245,14 +1210,7 @@ static void test_migration_free_conditions(void **state) {
                      "DROP TABLE trial_marker_maps; DROP TABLE marker_maps;"
                      "DROP TABLE jobs; DROP TABLE job_batches; DROP TABLE servers; DROP INDEX "
                      "uploads_server;"
-                     "ALTER TABLE uploads DROP COLUMN server_id;"
-                     "ALTER TABLE indicators DROP COLUMN upper_body_estimated;"
-                     "ALTER TABLE indicators DROP COLUMN tc_lo;"
-                     "ALTER TABLE indicators DROP COLUMN tc_hi;"
-                     "ALTER TABLE indicators DROP COLUMN meff_lo;"
-                     "ALTER TABLE indicators DROP COLUMN meff_hi;"
-                     "ALTER TABLE indicators DROP COLUMN muc_lo;"
-                     "ALTER TABLE indicators DROP COLUMN muc_hi;"
+                     "ALTER TABLE uploads DROP COLUMN server_id;" UNDO_13
                      "ALTER TABLE strikes DROP COLUMN si_origin;"
                      "ALTER TABLE strikes DROP COLUMN si_raw;"
                      "ALTER TABLE strikes DROP COLUMN si_lo;"
