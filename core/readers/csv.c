@@ -361,26 +361,15 @@ static int sampling_rate(csv_read *c) {
     size_t nrows = c->nrows;
     double rate = c->m.rate;
     if (nrows >= 2) {
-        double dt = (time[nrows - 1] - time[0]) / (double)(nrows - 1);
-        double trate = 1.0 / dt;
-        if (fabs(trate - round(trate)) <= 1e-4 * trate)
-            trate = round(trate);
+        double trate;
+        int rc = sl_text_uniform_rate(time, nrows, 1e-4, "time", c->name, &trate, c->err);
+        if (rc != SL_OK)
+            return rc;
         if (rate > 0 && fabs(trate - rate) > 0.01 * rate)
             return sl_text_fail(c->err, SL_EFORMAT, c->name, 0, 0,
                                 "rate_hz is %g but the time column steps at %g Hz", rate, trate);
-        for (size_t i = 1; i < nrows; i++) {
-            double d = time[i] - time[i - 1];
-            if (d < 0.5 * dt || d > 1.5 * dt)
-                return sl_text_fail(c->err, SL_EFORMAT, c->name, 0, 0,
-                                    "non-uniform sampling: step %g s before data row %zu, "
-                                    "mean %g s",
-                                    d, i + 1, dt);
-        }
         if (rate == 0)
             rate = trate;
-        if (!isfinite(rate) || rate > 1e7)
-            return sl_text_fail(c->err, SL_EFORMAT, c->name, 0, 0,
-                                "the time column gives no usable rate");
     }
     c->rate = rate;
     return SL_OK;

@@ -405,27 +405,10 @@ static int read_rows(mot_read *m) {
 /* the rate from a uniform time step (within 50 %), an integer when within
  * 1e-4 of one */
 static int sampling_rate(mot_read *m) {
-    const double *time = m->time;
-    size_t nrows = m->nrows;
-    double span = time[nrows - 1] - time[0];
-    double dt = span / (double)(nrows - 1);
-    for (size_t i = 1; i < nrows; i++) {
-        double d = time[i] - time[i - 1];
-        if (d < 0.5 * dt || d > 1.5 * dt)
-            return sl_text_fail(m->err, SL_EFORMAT, m->name, 0, 0,
-                                "non-uniform sampling: step %g s at row %zu, mean step %g s", d,
-                                i + 1, dt);
-    }
+    int rc = sl_text_uniform_rate(m->time, m->nrows, 1e-4, "time", m->name, &m->rate, m->err);
     free(m->time);
     m->time = NULL;
-    double rate = 1.0 / dt;
-    if (!isfinite(rate) || rate > 1e7)
-        return sl_text_fail(m->err, SL_EFORMAT, m->name, 0, 0,
-                            "time step %g s gives no usable rate", dt);
-    if (fabs(rate - round(rate)) <= 1e-4 * rate)
-        rate = round(rate);
-    m->rate = rate;
-    return SL_OK;
+    return rc;
 }
 
 /* each plate's force, centre of pressure (NaN below MOT_COP_MIN_N) and,

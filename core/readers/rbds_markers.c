@@ -241,11 +241,7 @@ static int read_row(rbds_read *c, sl_span line, double *row, double *time) {
         }
         j++;
     }
-    for (size_t q = j < 1 ? 0 : j - 1; q < nval_pt; q++)
-        row[q] = NAN;
-    for (size_t q = 0; q < nval_pt; q += 3) /* a point is valid or not */
-        if (isnan(row[q]) || isnan(row[q + 1]) || isnan(row[q + 2]))
-            row[q] = row[q + 1] = row[q + 2] = NAN;
+    sl_text_points_row(row, j < 1 ? 0 : j - 1, nval_pt);
     return SL_OK;
 }
 
@@ -275,26 +271,7 @@ static int read_rows(rbds_read *c) {
 /* the rate from a uniform Time step (within 50 %), an integer when within
  * 1e-3 of one */
 static int sampling_rate(rbds_read *c) {
-    const double *time = c->time;
-    size_t nrows = c->nrows;
-    double span = time[nrows - 1] - time[0];
-    double step = span / (double)(nrows - 1);
-    double rate = 1.0 / step;
-    if (!isfinite(rate) || !(rate > 0) || rate > 1e7)
-        return sl_text_fail(c->err, SL_EFORMAT, c->name, 0, 0,
-                            "the Time column gives no usable rate");
-    for (size_t i = 1; i < nrows; i++) {
-        double d = time[i] - time[i - 1];
-        if (d < 0.5 * step || d > 1.5 * step)
-            return sl_text_fail(c->err, SL_EFORMAT, c->name, 0, 0,
-                                "non-uniform Time at data row %zu (a step of %g s where the mean "
-                                "is %g s): frames are missing or the file joins two trials",
-                                i + 1, d, step);
-    }
-    if (fabs(rate - round(rate)) <= 1e-3 * rate)
-        rate = round(rate);
-    c->rate = rate;
-    return SL_OK;
+    return sl_text_uniform_rate(c->time, c->nrows, 1e-3, "Time", c->name, &c->rate, c->err);
 }
 
 int sl_rbds_markers_read_lim(sl_trial *t, const uint8_t *data, size_t n, const char *name,

@@ -277,6 +277,33 @@ const char *sl_text_name(const char *name) {
     return name && name[0] ? name : "(input)";
 }
 
+void sl_text_points_row(double *row, size_t got, size_t nval) {
+    for (size_t q = got; q < nval; q++)
+        row[q] = NAN;
+    for (size_t q = 0; q + 2 < nval; q += 3) /* a point is valid or not */
+        if (isnan(row[q]) || isnan(row[q + 1]) || isnan(row[q + 2]))
+            row[q] = row[q + 1] = row[q + 2] = NAN;
+}
+
+int sl_text_uniform_rate(const double *time, size_t n, double int_tol, const char *what,
+                         const char *name, double *rate, sl_error *err) {
+    double step = (time[n - 1] - time[0]) / (double)(n - 1);
+    for (size_t i = 1; i < n; i++) {
+        double d = time[i] - time[i - 1];
+        if (d < 0.5 * step || d > 1.5 * step)
+            return sl_text_fail(err, SL_EFORMAT, name, 0, 0,
+                                "non-uniform %s at data row %zu (a step of %g s where the mean "
+                                "is %g s): frames are missing or the file joins two trials",
+                                what, i + 1, d, step);
+    }
+    double r = 1.0 / step;
+    if (!isfinite(r) || !(r > 0) || r > 1e7)
+        return sl_text_fail(err, SL_EFORMAT, name, 0, 0,
+                            "the %s column gives no usable rate (a mean step of %g s)", what, step);
+    *rate = fabs(r - round(r)) <= int_tol * r ? round(r) : r;
+    return SL_OK;
+}
+
 int sl_text_fail(sl_error *err, int code, const char *name, size_t line, size_t col,
                  const char *fmt, ...) {
     if (!err)

@@ -75,6 +75,18 @@ void sl_span_quote(char *dst, size_t cap, sl_span s);
 /* The file name for messages ("(input)" if NULL or empty). */
 const char *sl_text_name(const char *name);
 
+/* A row of points read as x, y, z triples into row[0..nval-1] with got
+ * values given: the values not given are NaN, and a point with any
+ * coordinate missing is missing as a whole (NaN, NaN, NaN). */
+void sl_text_points_row(double *row, size_t got, size_t nval);
+
+/* The sampling rate of n >= 2 increasing times: one over the mean step,
+ * every step within 50 % of it (else SL_EFORMAT: frames missing or two
+ * trials joined), a whole number when within int_tol * rate of one, at most
+ * 1e7 Hz. what names the time column in messages ("Time", "time"). */
+int sl_text_uniform_rate(const double *time, size_t n, double int_tol, const char *what,
+                         const char *name, double *rate, sl_error *err);
+
 /* Fill err with "<name>: line L[, column C]: <message>" (line 0: no position;
  * col 0: no column) and field "line L[, column C]"; returns code. */
 int sl_text_fail(sl_error *err, int code, const char *name, size_t line, size_t col,

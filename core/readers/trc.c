@@ -255,11 +255,7 @@ static int read_row(trc_read *c, sl_span line, double *row, int first) {
             row[j - 2] = v * c->h.scale;
         j++;
     }
-    for (size_t q = j < 2 ? 0 : j - 2; q < nval_pt; q++)
-        row[q] = NAN;
-    for (size_t q = 0; q < nval_pt; q += 3) /* a point is valid or not */
-        if (isnan(row[q]) || isnan(row[q + 1]) || isnan(row[q + 2]))
-            row[q] = row[q + 1] = row[q + 2] = NAN;
+    sl_text_points_row(row, j < 2 ? 0 : j - 2, nval_pt);
     return SL_OK;
 }
 
