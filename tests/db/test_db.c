@@ -594,6 +594,7 @@ typedef struct {
     double tc0, tc4;
     int has_state;
     double p5x;
+    double fsa, onset; /* the last strike's foot strike angle and file event onset */
 } strike_seen;
 
 static int strike_cb(void *ctx, const sl_db_strike *s) {
@@ -606,6 +607,8 @@ static int strike_cb(void *ctx, const sl_db_strike *s) {
     x->tc4 = s->ind[4].ok ? 1 : 0;
     x->has_state = s->has_state;
     x->p5x = s->points[5][0];
+    x->fsa = s->foot_strike_angle;
+    x->onset = s->file_event_onset;
     return 0;
 }
 
@@ -1145,19 +1148,6 @@ static void test_migration13_si_sources(void **state) {
     sqlite3_close(h);
 }
 
-typedef struct {
-    int n;
-    double fsa, onset;
-} angle_seen;
-
-static int angle_cb(void *ctx, const sl_db_strike *s) {
-    angle_seen *x = ctx;
-    x->n++;
-    x->fsa = s->foot_strike_angle;
-    x->onset = s->file_event_onset;
-    return 0;
-}
-
 /* migration 17 (issue 18): a strike keeps its foot strike angle and the
  * onset of the file event matched to it (read back as stored, NaN for
  * none); a row stored before the migration reads NaN for both (NULL) */
@@ -1172,12 +1162,12 @@ static void test_migration17_strike_angles(void **state) {
     assert_int_equal(sl_db_strike_add(f->db, t, &s, &id, &err), SL_OK);
     s.foot_strike_angle = s.file_event_onset = NAN;
     assert_int_equal(sl_db_strike_add(f->db, t, &s, &none, &err), SL_OK);
-    angle_seen a = {0};
-    assert_int_equal(sl_db_strike_get(f->db, id, angle_cb, &a, &err), SL_OK);
+    strike_seen a = {0};
+    assert_int_equal(sl_db_strike_get(f->db, id, strike_cb, &a, &err), SL_OK);
     assert_int_equal(a.n, 1);
     assert_true(a.fsa == 7.25 && a.onset == 0.8125);
     a.n = 0;
-    assert_int_equal(sl_db_strike_get(f->db, none, angle_cb, &a, &err), SL_OK);
+    assert_int_equal(sl_db_strike_get(f->db, none, strike_cb, &a, &err), SL_OK);
     assert_true(a.n == 1 && isnan(a.fsa) && isnan(a.onset));
     if (pg_base)
         return; /* the downgrade below is SQLite's */
@@ -1185,7 +1175,7 @@ static void test_migration17_strike_angles(void **state) {
                  "ALTER TABLE strikes DROP COLUMN file_event_onset;"
                  "PRAGMA user_version = 16;");
     a.n = 0;
-    assert_int_equal(sl_db_strike_get(f->db, id, angle_cb, &a, &err), SL_OK);
+    assert_int_equal(sl_db_strike_get(f->db, id, strike_cb, &a, &err), SL_OK);
     assert_true(a.n == 1 && isnan(a.fsa) && isnan(a.onset));
 }
 
