@@ -221,15 +221,13 @@ static int read_row(rbds_read *c, sl_span line, double *row, double *time) {
         double v = NAN;
         int k = sl_text_number(s, &v);
         if (k < 0 || (j == 0 && k != 0)) {
+            if (j > 0)
+                return sl_text_coord_fail(c->err, c->name, c->tx.line, j + 1,
+                                          c->tmp.labels[(j - 1) / 3], j - 1, s);
             char q[32];
             sl_span_quote(q, sizeof q, s);
-            if (j == 0)
-                return sl_text_fail(c->err, SL_EFORMAT, c->name, c->tx.line, 1,
-                                    "Time '%s' is not a number", q);
-            const char *marker = c->tmp.labels[(j - 1) / 3];
-            return sl_text_fail(c->err, SL_EFORMAT, c->name, c->tx.line, j + 1,
-                                "%c of marker '%s': '%s' is not a number", "XYZ"[(j - 1) % 3],
-                                marker, q);
+            return sl_text_fail(c->err, SL_EFORMAT, c->name, c->tx.line, 1,
+                                "Time '%s' is not a number", q);
         }
         if (j == 0) {
             if (isnan(v))
@@ -245,23 +243,24 @@ static int read_row(rbds_read *c, sl_span line, double *row, double *time) {
     return SL_OK;
 }
 
-/* pass 2: every row; Time must increase */
+/* row r of pass 2; Time must increase */
+static int time_row(void *ctx, sl_span line, size_t r) {
+    rbds_read *c = ctx;
+    double *time = c->time;
+    int rc = read_row(c, line, c->tmp.xyz + r * c->nval_pt, &time[r]);
+    if (rc == SL_OK && r > 0 && !(time[r] > time[r - 1]))
+        rc = sl_text_fail(c->err, SL_EFORMAT, c->name, c->tx.line, 1,
+                          "Time does not increase (%g after %g)", time[r], time[r - 1]);
+    return rc;
+}
+
+/* pass 2: every row not blank */
 static int read_rows(rbds_read *c) {
     c->tx = c->data_start;
-    sl_span line;
     size_t r = 0;
-    double *time = c->time;
-    while (sl_text_next_line(&c->tx, &line)) {
-        if (sl_span_blank(line))
-            continue;
-        int rc = read_row(c, line, c->tmp.xyz + r * c->nval_pt, &time[r]);
-        if (rc != SL_OK)
-            return rc;
-        if (r > 0 && !(time[r] > time[r - 1]))
-            return sl_text_fail(c->err, SL_EFORMAT, c->name, c->tx.line, 1,
-                                "Time does not increase (%g after %g)", time[r], time[r - 1]);
-        r++;
-    }
+    int rc = sl_text_each_row(&c->tx, NULL, time_row, c, &r);
+    if (rc != SL_OK)
+        return rc;
     if (r != c->nrows) /* both passes see the same lines */
         return sl_text_fail(c->err, SL_EFORMAT, c->name, 0, 0, "internal: %zu rows, then %zu",
                             c->nrows, r);

@@ -277,12 +277,35 @@ const char *sl_text_name(const char *name) {
     return name && name[0] ? name : "(input)";
 }
 
+int sl_text_each_row(sl_text *t, int (*is_row)(void *ctx, sl_span line), sl_text_row_fn row,
+                     void *ctx, size_t *n) {
+    sl_span line;
+    *n = 0;
+    while (sl_text_next_line(t, &line)) {
+        if (is_row ? !is_row(ctx, line) : sl_span_blank(line))
+            continue;
+        int rc = row(ctx, line, *n);
+        if (rc != SL_OK)
+            return rc;
+        ++*n;
+    }
+    return SL_OK;
+}
+
 void sl_text_points_row(double *row, size_t got, size_t nval) {
     for (size_t q = got; q < nval; q++)
         row[q] = NAN;
     for (size_t q = 0; q + 2 < nval; q += 3) /* a point is valid or not */
         if (isnan(row[q]) || isnan(row[q + 1]) || isnan(row[q + 2]))
             row[q] = row[q + 1] = row[q + 2] = NAN;
+}
+
+int sl_text_coord_fail(sl_error *err, const char *name, size_t line, size_t col, const char *marker,
+                       size_t v, sl_span s) {
+    char q[32];
+    sl_span_quote(q, sizeof q, s);
+    return sl_text_fail(err, SL_EFORMAT, name, line, col, "%c of marker '%s': '%s' is not a number",
+                        "XYZ"[v % 3], marker, q);
 }
 
 int sl_text_uniform_rate(const double *time, size_t n, double int_tol, const char *what,

@@ -75,10 +75,23 @@ void sl_span_quote(char *dst, size_t cap, sl_span s);
 /* The file name for messages ("(input)" if NULL or empty). */
 const char *sl_text_name(const char *name);
 
+/* Pass 2 of a reader of rows: each line of t that is_row takes (NULL:
+ * each line not blank) given to row with its 0-based index, t at that line
+ * (for messages); stops at row's first error. *n: the rows given. */
+typedef int (*sl_text_row_fn)(void *ctx, sl_span line, size_t r);
+int sl_text_each_row(sl_text *t, int (*is_row)(void *ctx, sl_span line), sl_text_row_fn row,
+                     void *ctx, size_t *n);
+
 /* A row of points read as x, y, z triples into row[0..nval-1] with got
  * values given: the values not given are NaN, and a point with any
  * coordinate missing is missing as a whole (NaN, NaN, NaN). */
 void sl_text_points_row(double *row, size_t got, size_t nval);
+
+/* The error of value v (0-based: v / 3 the point, v % 3 its axis) of a
+ * row of points, field s at line and column col: "Y of marker 'R.Heel':
+ * 'abc' is not a number" (SL_EFORMAT). */
+int sl_text_coord_fail(sl_error *err, const char *name, size_t line, size_t col, const char *marker,
+                       size_t v, sl_span s);
 
 /* The sampling rate of n >= 2 increasing times: one over the mean step,
  * every step within 50 % of it (else SL_EFORMAT: frames missing or two

@@ -237,15 +237,13 @@ static int read_row(trc_read *c, sl_span line, double *row, int first) {
         double v = NAN;
         int k = sl_text_number(s, &v);
         if (k < 0) {
+            if (j >= 2)
+                return sl_text_coord_fail(c->err, c->name, c->tx.line, j + 1,
+                                          c->tmp.labels[(j - 2) / 3], j - 2, s);
             char q[32];
             sl_span_quote(q, sizeof q, s);
-            if (j < 2)
-                return sl_text_fail(c->err, SL_EFORMAT, c->name, c->tx.line, j + 1,
-                                    "%s '%s' is not a number", j == 0 ? "frame number" : "time", q);
-            const char *marker = c->tmp.labels[(j - 2) / 3];
             return sl_text_fail(c->err, SL_EFORMAT, c->name, c->tx.line, j + 1,
-                                "%c of marker '%s': '%s' is not a number", "XYZ"[(j - 2) % 3],
-                                marker, q);
+                                "%s '%s' is not a number", j == 0 ? "frame number" : "time", q);
         }
         if (j == 0 && k != 0)
             return sl_text_fail(c->err, SL_EFORMAT, c->name, c->tx.line, 1, "missing frame number");
@@ -260,19 +258,19 @@ static int read_row(trc_read *c, sl_span line, double *row, int first) {
 }
 
 /* pass 2: the values */
+static int frame_is_row(void *ctx, sl_span line) {
+    return is_data_row(line, ((const trc_read *)ctx)->delim);
+}
+
+static int frame_row(void *ctx, sl_span line, size_t r) {
+    trc_read *c = ctx;
+    return read_row(c, line, c->tmp.xyz + r * c->nval_pt, r == 0);
+}
+
 static int read_frames(trc_read *c) {
     c->tx = c->data_start;
-    sl_span line;
-    size_t r = 0;
-    while (sl_text_next_line(&c->tx, &line)) {
-        if (!is_data_row(line, c->delim))
-            continue;
-        int rc = read_row(c, line, c->tmp.xyz + r * c->nval_pt, r == 0);
-        if (rc != SL_OK)
-            return rc;
-        r++;
-    }
-    return SL_OK;
+    size_t r;
+    return sl_text_each_row(&c->tx, frame_is_row, frame_row, c, &r);
 }
 
 int sl_trc_read_lim(sl_trial *t, const uint8_t *data, size_t n, const char *name,
