@@ -221,15 +221,13 @@ static int read_row(rbds_read *c, sl_span line, double *row, double *time) {
         double v = NAN;
         int k = sl_text_number(s, &v);
         if (k < 0 || (j == 0 && k != 0)) {
+            if (j > 0)
+                return sl_text_coord_fail(c->err, c->name, c->tx.line, j + 1,
+                                          c->tmp.labels[(j - 1) / 3], j - 1, s);
             char q[32];
             sl_span_quote(q, sizeof q, s);
-            if (j == 0)
-                return sl_text_fail(c->err, SL_EFORMAT, c->name, c->tx.line, 1,
-                                    "Time '%s' is not a number", q);
-            const char *marker = c->tmp.labels[(j - 1) / 3];
-            return sl_text_fail(c->err, SL_EFORMAT, c->name, c->tx.line, j + 1,
-                                "%c of marker '%s': '%s' is not a number", "XYZ"[(j - 1) % 3],
-                                marker, q);
+            return sl_text_fail(c->err, SL_EFORMAT, c->name, c->tx.line, 1,
+                                "Time '%s' is not a number", q);
         }
         if (j == 0) {
             if (isnan(v))
@@ -241,31 +239,28 @@ static int read_row(rbds_read *c, sl_span line, double *row, double *time) {
         }
         j++;
     }
-    for (size_t q = j < 1 ? 0 : j - 1; q < nval_pt; q++)
-        row[q] = NAN;
-    for (size_t q = 0; q < nval_pt; q += 3) /* a point is valid or not */
-        if (isnan(row[q]) || isnan(row[q + 1]) || isnan(row[q + 2]))
-            row[q] = row[q + 1] = row[q + 2] = NAN;
+    sl_text_points_row(row, j < 1 ? 0 : j - 1, nval_pt);
     return SL_OK;
 }
 
-/* pass 2: every row; Time must increase */
+/* row r of pass 2; Time must increase */
+static int time_row(void *ctx, sl_span line, size_t r) {
+    rbds_read *c = ctx;
+    double *time = c->time;
+    int rc = read_row(c, line, c->tmp.xyz + r * c->nval_pt, &time[r]);
+    if (rc == SL_OK && r > 0 && !(time[r] > time[r - 1]))
+        rc = sl_text_fail(c->err, SL_EFORMAT, c->name, c->tx.line, 1,
+                          "Time does not increase (%g after %g)", time[r], time[r - 1]);
+    return rc;
+}
+
+/* pass 2: every row not blank */
 static int read_rows(rbds_read *c) {
     c->tx = c->data_start;
-    sl_span line;
     size_t r = 0;
-    double *time = c->time;
-    while (sl_text_next_line(&c->tx, &line)) {
-        if (sl_span_blank(line))
-            continue;
-        int rc = read_row(c, line, c->tmp.xyz + r * c->nval_pt, &time[r]);
-        if (rc != SL_OK)
-            return rc;
-        if (r > 0 && !(time[r] > time[r - 1]))
-            return sl_text_fail(c->err, SL_EFORMAT, c->name, c->tx.line, 1,
-                                "Time does not increase (%g after %g)", time[r], time[r - 1]);
-        r++;
-    }
+    int rc = sl_text_each_row(&c->tx, NULL, time_row, c, &r);
+    if (rc != SL_OK)
+        return rc;
     if (r != c->nrows) /* both passes see the same lines */
         return sl_text_fail(c->err, SL_EFORMAT, c->name, 0, 0, "internal: %zu rows, then %zu",
                             c->nrows, r);
@@ -275,26 +270,7 @@ static int read_rows(rbds_read *c) {
 /* the rate from a uniform Time step (within 50 %), an integer when within
  * 1e-3 of one */
 static int sampling_rate(rbds_read *c) {
-    const double *time = c->time;
-    size_t nrows = c->nrows;
-    double span = time[nrows - 1] - time[0];
-    double step = span / (double)(nrows - 1);
-    double rate = 1.0 / step;
-    if (!isfinite(rate) || !(rate > 0) || rate > 1e7)
-        return sl_text_fail(c->err, SL_EFORMAT, c->name, 0, 0,
-                            "the Time column gives no usable rate");
-    for (size_t i = 1; i < nrows; i++) {
-        double d = time[i] - time[i - 1];
-        if (d < 0.5 * step || d > 1.5 * step)
-            return sl_text_fail(c->err, SL_EFORMAT, c->name, 0, 0,
-                                "non-uniform Time at data row %zu (a step of %g s where the mean "
-                                "is %g s): frames are missing or the file joins two trials",
-                                i + 1, d, step);
-    }
-    if (fabs(rate - round(rate)) <= 1e-3 * rate)
-        rate = round(rate);
-    c->rate = rate;
-    return SL_OK;
+    return sl_text_uniform_rate(c->time, c->nrows, 1e-3, "Time", c->name, &c->rate, c->err);
 }
 
 int sl_rbds_markers_read_lim(sl_trial *t, const uint8_t *data, size_t n, const char *name,

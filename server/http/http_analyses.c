@@ -14,7 +14,11 @@
  * implausible strike (failed a plausibility gate, strikelab/gates.h) that a
  * user accepted counts as ok; for the velocity-dependent quantities (T, Tc,
  * xi, mu_c, Tc_tilde, and every SI sweep) a strike whose pre-impact velocity
- * the data do not resolve is left out as "velocity_unresolved" (issue 17). */
+ * the data do not resolve is left out as "velocity_unresolved" (issue 17).
+ *
+ * Numbers: every measured value is written by sl_numfmt (numfmt.h, 12
+ * significant digits), in the JSON (sl_http_number) and in the CSV (the same
+ * text), like the strike rows and the analysis document; counts are integers. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -22,6 +26,7 @@
 
 #include "anthro.h"
 #include "http.h"
+#include "numfmt.h"
 #include "strikelab/lists.h"
 #include "strikelab/pipeline.h"
 #include "strikelab/stats.h"
@@ -30,7 +35,7 @@
 #define MAX_SI 201
 #define MAX_GROUPS 64
 
-static const char *const variants[SL_DB_NVARIANT] = {SL_LIST_VARIANT(SL_LIST_AT)};
+static const char *const variants[SL_DB_NVARIANT + 1] = {SL_LIST_VARIANT(SL_LIST_AT) NULL};
 
 /* ---- one value of a stored strike ------------------------------------------- */
 
@@ -42,45 +47,26 @@ static const char *const quantities[] = {SL_LIST_QUANTITY(QUANTITY_NAME) NULL};
 static const char quantity_uses_si[] = {SL_LIST_QUANTITY(QUANTITY_SI)};
 static const char quantity_uses_velocity[] = {SL_LIST_QUANTITY(QUANTITY_VEL)};
 
-static int quantity_index(const char *name) {
-    for (int i = 0; quantities[i]; i++)
-        if (!strcmp(quantities[i], name))
-            return i;
-    return -1;
-}
-
 static double quantity(const sl_db_strike *s, int variant, int q) {
     const sl_db_indicators *d = &s->ind[variant];
-    switch (q) {
-    case 0:
-        return d->ok ? d->T : NAN;
-    case 1:
-        return d->ok ? d->Tc : NAN;
-    case 2:
-        return d->ok ? d->xi : NAN;
-    case 3:
-        return d->ok ? d->m_eff : NAN;
-    case 4:
-        return d->ok ? d->chi : NAN;
-    case 5:
-        return d->ok ? d->mu_c : NAN;
-    case 6:
-        return d->ok ? d->Tc_tilde : NAN;
-    case 7:
-        return s->si;
-    case 8:
-        return s->has_force ? s->F_imp : NAN;
-    case 9:
-        return s->has_force ? s->loading_rate : NAN;
-    case 10:
-        return s->has_force ? s->avg_loading_rate : NAN;
-    case 11:
-        return s->stance_time;
-    case 12:
-        return s->has_force ? s->active_peak : NAN;
-    default:
-        return NAN;
+    if (q >= 0 && q <= 6) { /* the model's indicators, in the list's order */
+        const double v[] = {d->T, d->Tc, d->xi, d->m_eff, d->chi, d->mu_c, d->Tc_tilde};
+        return d->ok ? v[q] : NAN;
     }
+    if (q == 7)
+        return s->si;
+    if (q == 11) /* stance time: from the kinematics too, not only a plate */
+        return s->stance_time;
+    const double f[] = {s->F_imp, s->loading_rate, s->avg_loading_rate, NAN, s->active_peak};
+    return q >= 8 && q <= 12 && s->has_force ? f[q - 8] : NAN;
+}
+
+/* The index of name in a NULL-ended list of names, -1 if not there. */
+static int name_index(const char *const *names, const char *name) {
+    for (int k = 0; names[k]; k++)
+        if (!strcmp(names[k], name))
+            return k;
+    return -1;
 }
 
 /* ---- the common request: filter, group_by, model --------------------------------- */
@@ -190,6 +176,20 @@ static void reasons_add(reasons *rs, const char *name) {
     rs->r[rs->nr++].n = 1;
 }
 
+/* A measured number of the answer: sl_numfmt's 12 significant digits, null
+ * when not finite (the one number format of every analysis document). */
+static void add_num(cJSON *o, const char *k, double v) {
+    cJSON_AddItemToObject(o, k, sl_http_number(v));
+}
+
+/* n numbers as a JSON array, each as add_num writes it */
+static cJSON *num_array(const double *v, int n) {
+    cJSON *a = cJSON_CreateArray();
+    for (int i = 0; a && i < n; i++)
+        cJSON_AddItemToArray(a, sl_http_number(v[i]));
+    return a;
+}
+
 static cJSON *reasons_json(const reasons *rs) {
     cJSON *o = cJSON_CreateObject();
     for (int i = 0; i < rs->nr; i++)
@@ -230,28 +230,20 @@ static int parse_common(sl_http_req *req, common *c, const char *const *keys, in
     static const char *const fkeys[] = {
         "subject_id", "trial_id", "pattern",  "condition",          "foot",       "tag",
         "from",       "to",       "excluded", "include_incomplete", "upper_body", NULL};
-    if (f && sl_http_only_keys(f, fkeys, err) != SL_OK) {
-        char field[SL_ERROR_FIELD_LEN];
-        snprintf(field, sizeof field, "filter.%.80s", err ? err->field : "");
-        if (err)
-            snprintf(err->field, sizeof err->field, "%s", field);
+    /* the filter's own fields; the strike filter's are read by sl_http_parse_filter */
+    const char *ub = NULL;
+    if (f && (sl_http_only_keys(f, fkeys, err) != SL_OK ||
+              sl_http_get_bool(f, "include_incomplete", &c->include_incomplete, err) != SL_OK ||
+              sl_http_get_string(f, "upper_body", &ub, 16, 0, err) != SL_OK)) {
+        char field[SL_ERROR_FIELD_LEN]; /* the field's path from the body */
+        snprintf(field, sizeof field, "filter.%.80s", err->field);
+        snprintf(err->field, sizeof err->field, "%s", field);
         return SL_EINVAL;
     }
     c->lookup.obj = f;
-    if (f && sl_http_get_bool(f, "include_incomplete", &c->include_incomplete, err) != SL_OK) {
-        snprintf(err->field, sizeof err->field, "filter.include_incomplete");
-        return SL_EINVAL;
-    }
-    const char *ub = NULL;
-    if (f && sl_http_get_string(f, "upper_body", &ub, 16, 0, err) != SL_OK) {
-        snprintf(err->field, sizeof err->field, "filter.upper_body");
-        return SL_EINVAL;
-    }
     if (ub) {
-        int k;
-        for (k = 0; upper_body_names[k] && strcmp(upper_body_names[k], ub); k++)
-            ;
-        if (!upper_body_names[k])
+        int k = name_index(upper_body_names, ub);
+        if (k < 0)
             return sl_error_set(err, SL_EINVAL, "filter.upper_body",
                                 "filter.upper_body must be any (the default: estimated upper "
                                 "bodies included and counted), measured or estimated");
@@ -267,10 +259,8 @@ static int parse_common(sl_http_req *req, common *c, const char *const *keys, in
         return SL_EINVAL;
     c->group_by = default_group;
     if (g) {
-        int k;
-        for (k = 0; group_names[k] && strcmp(group_names[k], g); k++)
-            ;
-        if (!group_names[k])
+        int k = name_index(group_names, g);
+        if (k < 0)
             return sl_error_set(
                 err, SL_EINVAL, "group_by",
                 "group_by must be none, pattern, subject, condition, foot, trial, footwear or "
@@ -279,10 +269,8 @@ static int parse_common(sl_http_req *req, common *c, const char *const *keys, in
     }
     c->variant = 0;
     if (m) {
-        int k;
-        for (k = 0; k < SL_DB_NVARIANT && strcmp(variants[k], m); k++)
-            ;
-        if (k == SL_DB_NVARIANT)
+        int k = name_index(variants, m);
+        if (k < 0)
             return sl_error_set(err, SL_EINVAL, "model",
                                 "model must be one of:" SL_LIST_VARIANT(SL_LIST_WORD));
         c->variant = k;
@@ -417,6 +405,23 @@ static void collect_free(collect *col) {
     }
 }
 
+/* The filtered strikes' values of quantity qx (and qy >= 0) by variant,
+ * per group of c->group_by, into col; on failure col is freed and err says why. */
+static int collect_run(sl_http_req *req, const common *c, int qx, int qy, int variant, collect *col,
+                       sl_error *err) {
+    memset(col, 0, sizeof *col);
+    col->c = c;
+    col->qx = qx;
+    col->qy = qy;
+    col->variant = variant;
+    int ret = sl_db_strike_list(sl_http_db(req), &c->filter, NULL, collect_row, col, err);
+    if (col->oom)
+        ret = sl_error_set(err, SL_ENOMEM, "", "out of memory");
+    if (ret != SL_OK)
+        collect_free(col);
+    return ret;
+}
+
 /* left_out: {incomplete: flagged strikes left out, missing: strikes
  * without the quantity, reasons: {name: count}, included: {name: count} of
  * the flagged strikes kept by include_incomplete} */
@@ -433,27 +438,26 @@ static void left_out_json(cJSON *o, const collect *col) {
     left_out_add(o, &col->out, &col->kept, col->missing);
 }
 
-static cJSON *summary_json(const double *x, size_t n) {
+/* {n, mean, sd, min, q1, median, q3, max} of x[0..n-1] (null: none, sd
+ * of one value); the same seven numbers in v[] (NaN: none) for the CSV */
+#define NSUMMARY 7
+static const char *const summary_keys[NSUMMARY] = {"mean",   "sd", "min", "q1",
+                                                   "median", "q3", "max"};
+
+static cJSON *summary_json(const double *x, size_t n, double v[NSUMMARY]) {
     cJSON *o = cJSON_CreateObject();
     cJSON_AddNumberToObject(o, "n", (double)n);
     sl_stats_summary s;
     double *scratch = n ? malloc(n * sizeof *scratch) : NULL;
+    double none[NSUMMARY], *out = v ? v : none;
+    for (int i = 0; i < NSUMMARY; i++)
+        out[i] = NAN;
     if (n && scratch && sl_stats_summarize(&s, x, n, scratch, NULL) == SL_OK) {
-        cJSON_AddNumberToObject(o, "mean", s.mean);
-        if (isfinite(s.sd))
-            cJSON_AddNumberToObject(o, "sd", s.sd);
-        else
-            cJSON_AddNullToObject(o, "sd");
-        cJSON_AddNumberToObject(o, "min", s.min);
-        cJSON_AddNumberToObject(o, "q1", s.q1);
-        cJSON_AddNumberToObject(o, "median", s.median);
-        cJSON_AddNumberToObject(o, "q3", s.q3);
-        cJSON_AddNumberToObject(o, "max", s.max);
-    } else {
-        static const char *const k[] = {"mean", "sd", "min", "q1", "median", "q3", "max"};
-        for (int i = 0; i < 7; i++)
-            cJSON_AddNullToObject(o, k[i]);
+        const double got[NSUMMARY] = {s.mean, s.sd, s.min, s.q1, s.median, s.q3, s.max};
+        memcpy(out, got, sizeof got);
     }
+    for (int i = 0; i < NSUMMARY; i++)
+        add_num(o, summary_keys[i], out[i]);
     free(scratch);
     return o;
 }
@@ -517,12 +521,21 @@ static void tput_cell(text *t, const char *s) {
     tput(t, "\"");
 }
 
+/* A CSV number cell: the JSON's text (sl_numfmt), empty for null. */
+static void tnum(text *t, double v) {
+    char b[SL_NUMFMT_BUF];
+    if (isfinite(v)) {
+        sl_numfmt(b, v);
+        tput(t, "%s", b);
+    }
+}
+
 static cJSON *ttest_json(const sl_stats_ttest *t) {
     cJSON *o = cJSON_CreateObject();
-    cJSON_AddNumberToObject(o, "t", t->t);
-    cJSON_AddNumberToObject(o, "df", t->df);
-    cJSON_AddNumberToObject(o, "p", t->p);
-    cJSON_AddNumberToObject(o, "mean_diff", t->mean_diff);
+    add_num(o, "t", t->t);
+    add_num(o, "df", t->df);
+    add_num(o, "p", t->p);
+    add_num(o, "mean_diff", t->mean_diff);
     return o;
 }
 
@@ -619,9 +632,9 @@ static int add_comparisons(sl_http_req *req, common *c, cJSON *o, const int *wan
                 cJSON_AddStringToObject(x, "reference", variants[ref]);
                 cJSON_AddStringToObject(x, "quantity", qn[k]);
                 cJSON_AddNumberToObject(x, "n", (double)n);
-                cJSON_AddItemToObject(x, "model_summary", summary_json(a, n));
-                cJSON_AddItemToObject(x, "reference_summary", summary_json(b, n));
-                cJSON_AddItemToObject(x, "difference", summary_json(d, n));
+                cJSON_AddItemToObject(x, "model_summary", summary_json(a, n, NULL));
+                cJSON_AddItemToObject(x, "reference_summary", summary_json(b, n, NULL));
+                cJSON_AddItemToObject(x, "difference", summary_json(d, n, NULL));
                 sl_stats_ttest t;
                 sl_error e;
                 sl_error_clear(&e);
@@ -655,14 +668,10 @@ int sl_http_analysis_models(sl_http_req *req) {
     int ref = -1;
     if (sl_http_get_string(c.root, "reference", &rs, 16, 0, &err))
         return fail(req, &c, &err);
-    if (rs) {
-        for (ref = 0; ref < SL_DB_NVARIANT && strcmp(variants[ref], rs); ref++)
-            ;
-        if (ref == SL_DB_NVARIANT)
-            return sl_error_set(&err, SL_EINVAL, "reference",
-                                "reference must be one of:" SL_LIST_VARIANT(SL_LIST_WORD)),
-                   fail(req, &c, &err);
-    }
+    if (rs && (ref = name_index(variants, rs)) < 0)
+        return sl_error_set(&err, SL_EINVAL, "reference",
+                            "reference must be one of:" SL_LIST_VARIANT(SL_LIST_WORD)),
+               fail(req, &c, &err);
     int want[SL_DB_NVARIANT] = {1, 1, 1, 1, 1};
     const cJSON *ms = cJSON_GetObjectItemCaseSensitive(c.root, "models");
     if (ms) {
@@ -672,12 +681,8 @@ int sl_http_analysis_models(sl_http_req *req) {
         memset(want, 0, sizeof want);
         const cJSON *m;
         cJSON_ArrayForEach(m, ms) {
-            int k;
-            for (k = 0;
-                 k < SL_DB_NVARIANT && !(cJSON_IsString(m) && !strcmp(m->valuestring, variants[k]));
-                 k++)
-                ;
-            if (k == SL_DB_NVARIANT)
+            int k = cJSON_IsString(m) ? name_index(variants, m->valuestring) : -1;
+            if (k < 0)
                 return sl_error_set(&err, SL_EINVAL, "models",
                                     "models are" SL_LIST_VARIANT(SL_LIST_WORD)),
                        fail(req, &c, &err);
@@ -698,39 +703,27 @@ int sl_http_analysis_models(sl_http_req *req) {
         cJSON_AddStringToObject(mo, "model", variants[v]);
         for (int k = 0; k < 4; k++) {
             collect col;
-            memset(&col, 0, sizeof col);
-            col.c = &c;
-            col.qx = q[k];
-            col.qy = -1;
-            col.variant = v;
             common flat = c;
             flat.group_by = 0;
-            col.c = &flat;
-            int ret = sl_db_strike_list(sl_http_db(req), &c.filter, NULL, collect_row, &col, &err);
-            if (ret != SL_OK || col.oom) {
-                collect_free(&col);
+            if (collect_run(req, &flat, q[k], -1, v, &col, &err) != SL_OK) {
                 cJSON_Delete(o);
                 cJSON_Delete(mo);
                 free(csv.s);
-                if (col.oom)
-                    sl_error_set(&err, SL_ENOMEM, "", "out of memory");
                 return fail(req, &c, &err);
             }
             size_t n = col.ng ? col.g[0].n : 0;
             const double *x = col.ng ? col.g[0].x : NULL;
-            cJSON *s = summary_json(x, n);
+            double sv[NSUMMARY];
+            cJSON *s = summary_json(x, n, sv);
             if (n > nmax)
                 nmax = n;
-            cJSON *mean = cJSON_GetObjectItem(s, "mean"), *sd = cJSON_GetObjectItem(s, "sd"),
-                  *med = cJSON_GetObjectItem(s, "median");
             /* the JSON's numbers (12 significant digits), null an empty cell */
             tput(&csv, "%s,%s,%zu", variants[v], qn[k], n);
-            const cJSON *cell[3] = {mean, sd, med};
-            for (int ci = 0; ci < 3; ci++)
-                if (cJSON_IsNumber(cell[ci]) && isfinite(cell[ci]->valuedouble))
-                    tput(&csv, ",%.12g", cell[ci]->valuedouble);
-                else
-                    tput(&csv, ",");
+            static const int cell[3] = {0, 1, 4}; /* mean, sd, median */
+            for (int ci = 0; ci < 3; ci++) {
+                tput(&csv, ",");
+                tnum(&csv, sv[cell[ci]]);
+            }
             tput(&csv, "\n");
             cJSON_AddItemToObject(mo, qn[k], s);
             collect_free(&col);
@@ -861,31 +854,17 @@ int sl_http_analysis_groups(sl_http_req *req) {
     if (a && b && !strcmp(a, b))
         return sl_error_set(&err, SL_EINVAL, "b", "a and b must name two different groups"),
                fail(req, &c, &err);
-    int q = quantity_index(ind);
+    int q = name_index(quantities, ind);
     if (q < 0)
         return sl_error_set(&err, SL_EINVAL, "indicator", "unknown indicator \"%.32s\"", ind),
                fail(req, &c, &err);
     int unit = 0;
-    if (un) {
-        for (unit = 0; unit_names[unit] && strcmp(unit_names[unit], un); unit++)
-            ;
-        if (!unit_names[unit])
-            return sl_error_set(&err, SL_EINVAL, "unit", "unit must be auto, strikes or subjects"),
-                   fail(req, &c, &err);
-    }
+    if (un && (unit = name_index(unit_names, un)) < 0)
+        return sl_error_set(&err, SL_EINVAL, "unit", "unit must be auto, strikes or subjects"),
+               fail(req, &c, &err);
     collect col;
-    memset(&col, 0, sizeof col);
-    col.c = &c;
-    col.qx = q;
-    col.qy = -1;
-    col.variant = c.variant;
-    if (sl_db_strike_list(sl_http_db(req), &c.filter, NULL, collect_row, &col, &err) != SL_OK ||
-        col.oom) {
-        collect_free(&col);
-        if (col.oom)
-            sl_error_set(&err, SL_ENOMEM, "", "out of memory");
+    if (collect_run(req, &c, q, -1, c.variant, &col, &err) != SL_OK)
         return fail(req, &c, &err);
-    }
     unit_values subj[MAX_GROUPS];
     memset(subj, 0, sizeof subj);
     for (int i = 0; i < col.ng; i++)
@@ -912,25 +891,19 @@ int sl_http_analysis_groups(sl_http_req *req) {
         cJSON_AddNumberToObject(g, "n_strikes", (double)col.g[i].n);
         cJSON_AddNumberToObject(g, "n_subjects", (double)subj[i].n);
         cJSON_AddNumberToObject(g, "n_estimated", (double)col.g[i].n_est);
-        cJSON *s = summary_json(col.g[i].x, col.g[i].n);
-        cJSON *ss = summary_json(subj[i].v, subj[i].n);
-        static const char *const k[] = {"mean", "sd", "min", "q1", "median", "q3", "max"};
+        double sv[NSUMMARY], ssv[NSUMMARY];
+        cJSON *s = summary_json(col.g[i].x, col.g[i].n, sv);
+        cJSON *ss = summary_json(subj[i].v, subj[i].n, ssv);
         tput_cell(&csv, col.g[i].key);
         tput(&csv, ",%zu", col.g[i].n);
-        for (int j = 0; j < 7; j++) {
-            cJSON *x = cJSON_GetObjectItem(s, k[j]);
-            if (cJSON_IsNumber(x))
-                tput(&csv, ",%.12g", x->valuedouble);
-            else
-                tput(&csv, ",");
+        for (int j = 0; j < NSUMMARY; j++) {
+            tput(&csv, ",");
+            tnum(&csv, sv[j]);
         }
         tput(&csv, ",%zu", subj[i].n);
-        for (int j = 0; j < 2; j++) {
-            cJSON *x = cJSON_GetObjectItem(ss, k[j]);
-            if (cJSON_IsNumber(x))
-                tput(&csv, ",%.12g", x->valuedouble);
-            else
-                tput(&csv, ",");
+        for (int j = 0; j < 2; j++) { /* the subject means' mean and sd */
+            tput(&csv, ",");
+            tnum(&csv, ssv[j]);
         }
         tput(&csv, "\n");
         cJSON_AddItemToObject(g, "summary", s);
@@ -1034,18 +1007,18 @@ int sl_http_analysis_groups(sl_http_req *req) {
         sl_error_clear(&e2);
         if (sl_stats_anova_oneway(&an, vals, ns, (size_t)col.ng, &e1) == SL_OK) {
             cJSON *x = cJSON_AddObjectToObject(om, "anova");
-            cJSON_AddNumberToObject(x, "F", an.F);
-            cJSON_AddNumberToObject(x, "df1", an.df1);
-            cJSON_AddNumberToObject(x, "df2", an.df2);
-            cJSON_AddNumberToObject(x, "p", an.p);
+            add_num(x, "F", an.F);
+            add_num(x, "df1", an.df1);
+            add_num(x, "df2", an.df2);
+            add_num(x, "p", an.p);
         } else {
             cJSON_AddNullToObject(om, "anova");
         }
         if (sl_stats_kruskal_wallis(&kw, vals, ns, (size_t)col.ng, &e2) == SL_OK) {
             cJSON *x = cJSON_AddObjectToObject(om, "kruskal");
-            cJSON_AddNumberToObject(x, "H", kw.H);
-            cJSON_AddNumberToObject(x, "df", kw.df);
-            cJSON_AddNumberToObject(x, "p", kw.p);
+            add_num(x, "H", kw.H);
+            add_num(x, "df", kw.df);
+            add_num(x, "p", kw.p);
         } else {
             cJSON_AddNullToObject(om, "kruskal");
         }
@@ -1074,24 +1047,14 @@ int sl_http_analysis_correlation(sl_http_req *req) {
     if (sl_http_get_string(c.root, "x", &xs, 32, 0, &err) ||
         sl_http_get_string(c.root, "y", &ys, 32, 0, &err))
         return fail(req, &c, &err);
-    int qx = quantity_index(xs), qy = quantity_index(ys);
+    int qx = name_index(quantities, xs), qy = name_index(quantities, ys);
     if (qx < 0 || qy < 0)
         return sl_error_set(&err, SL_EINVAL, qx < 0 ? "x" : "y", "unknown quantity \"%.32s\"",
                             qx < 0 ? xs : ys),
                fail(req, &c, &err);
     collect col;
-    memset(&col, 0, sizeof col);
-    col.c = &c;
-    col.qx = qx;
-    col.qy = qy;
-    col.variant = c.variant;
-    if (sl_db_strike_list(sl_http_db(req), &c.filter, NULL, collect_row, &col, &err) != SL_OK ||
-        col.oom) {
-        collect_free(&col);
-        if (col.oom)
-            sl_error_set(&err, SL_ENOMEM, "", "out of memory");
+    if (collect_run(req, &c, qx, qy, c.variant, &col, &err) != SL_OK)
         return fail(req, &c, &err);
-    }
     size_t n = col.ng ? col.g[0].n : 0;
     sl_stats_pearson r;
     if (n < 3 || sl_stats_pearson_r(&r, col.g[0].x, col.g[0].y, n, &err) != SL_OK) {
@@ -1113,19 +1076,20 @@ int sl_http_analysis_correlation(sl_http_req *req) {
     cJSON_AddStringToObject(o, "upper_body", upper_body_names[c.upper_body]);
     cJSON_AddNumberToObject(o, "n_estimated", (double)(col.ng ? col.g[0].n_est : 0));
     cJSON_AddNumberToObject(o, "n", (double)r.n);
-    cJSON_AddNumberToObject(o, "r", r.r);
-    cJSON_AddNumberToObject(o, "p", r.p);
-    cJSON_AddNumberToObject(o, "slope", r.slope);
-    cJSON_AddNumberToObject(o, "intercept", r.intercept);
+    add_num(o, "r", r.r);
+    add_num(o, "p", r.p);
+    add_num(o, "slope", r.slope);
+    add_num(o, "intercept", r.intercept);
     cJSON *pts = cJSON_AddArrayToObject(o, "points");
     text csv = {0};
     tput(&csv, "%s,%s\n", xs, ys);
     for (size_t i = 0; i < n; i++) {
-        cJSON *p = cJSON_CreateArray();
-        cJSON_AddItemToArray(p, cJSON_CreateNumber(col.g[0].x[i]));
-        cJSON_AddItemToArray(p, cJSON_CreateNumber(col.g[0].y[i]));
-        cJSON_AddItemToArray(pts, p);
-        tput(&csv, "%.12g,%.12g\n", col.g[0].x[i], col.g[0].y[i]);
+        const double xy[2] = {col.g[0].x[i], col.g[0].y[i]};
+        cJSON_AddItemToArray(pts, num_array(xy, 2));
+        tnum(&csv, xy[0]);
+        tput(&csv, ",");
+        tnum(&csv, xy[1]);
+        tput(&csv, "\n");
     }
     collect_free(&col);
     return finish(req, &c, o, csv.s, csv.len);
@@ -1138,20 +1102,8 @@ int sl_http_analysis_correlation(sl_http_req *req) {
 static const char *const sweep_names[NSWEEPQ] = {"Tc", "xi", "m_eff", "chi", "mu_c", "Tc_tilde"};
 
 static double sweep_value(const sl_indicators *r, int q) {
-    switch (q) {
-    case 0:
-        return r->Tc;
-    case 1:
-        return r->xi;
-    case 2:
-        return r->m_eff;
-    case 3:
-        return r->chi;
-    case 4:
-        return r->mu_c;
-    default:
-        return r->Tc_tilde;
-    }
+    const double v[NSWEEPQ] = {r->Tc, r->xi, r->m_eff, r->chi, r->mu_c, r->Tc_tilde};
+    return v[q >= 0 && q < NSWEEPQ ? q : NSWEEPQ - 1];
 }
 
 /* Per group and SI: the running mean and sum of squared deviations of each
@@ -1212,6 +1164,11 @@ static int sweep_strike(sweep_ctx *x, const sl_db_strike *s) {
         ret = sl_sweep_run(x->rows, p, &m->sole[s->foot], x->si, x->nsi, NULL);
     free(p);
     return ret == SL_OK ? 0 : -1;
+}
+
+/* the SD of indicator q at SI i over the group's strikes (NaN for one) */
+static double sweep_sd(const sweep_group *g, int q, int i) {
+    return g->n > 1 ? sqrt(g->m2[q][i] / (g->n - 1)) : NAN;
 }
 
 static int sweep_row(void *ctx, const sl_db_strike *s) {
@@ -1308,7 +1265,7 @@ int sl_http_analysis_sweep(sl_http_req *req) {
     cJSON_AddStringToObject(o, "model", variants[c.variant]);
     cJSON_AddStringToObject(o, "group_by", group_names[c.group_by]);
     cJSON_AddStringToObject(o, "upper_body", upper_body_names[c.upper_body]);
-    cJSON_AddItemToObject(o, "si", cJSON_CreateDoubleArray(x->si, x->nsi));
+    cJSON_AddItemToObject(o, "si", num_array(x->si, x->nsi));
     cJSON_AddNumberToObject(o, "skipped", x->skipped);
     left_out_add(o, &x->out, &x->kept, x->skipped);
     cJSON *gs = cJSON_AddArrayToObject(o, "groups");
@@ -1326,21 +1283,21 @@ int sl_http_analysis_sweep(sl_http_req *req) {
         for (int q = 0; q < NSWEEPQ; q++) {
             char name[32];
             snprintf(name, sizeof name, "%s_mean", sweep_names[q]);
-            cJSON_AddItemToObject(go, name, cJSON_CreateDoubleArray(g->mean[q], x->nsi));
+            cJSON_AddItemToObject(go, name, num_array(g->mean[q], x->nsi));
             snprintf(name, sizeof name, "%s_sd", sweep_names[q]);
             cJSON *sda = cJSON_AddArrayToObject(go, name);
             for (int i = 0; i < x->nsi; i++)
-                cJSON_AddItemToArray(sda, g->n > 1
-                                              ? cJSON_CreateNumber(sqrt(g->m2[q][i] / (g->n - 1)))
-                                              : cJSON_CreateNull());
+                cJSON_AddItemToArray(sda, sl_http_number(sweep_sd(g, q, i)));
         }
         for (int i = 0; i < x->nsi; i++) {
             tput_cell(&csv, g->key);
-            tput(&csv, ",%d,%.12g", g->n, x->si[i]);
+            tput(&csv, ",%d,", g->n);
+            tnum(&csv, x->si[i]);
             for (int q = 0; q < NSWEEPQ; q++) {
-                tput(&csv, ",%.12g,", g->mean[q][i]);
-                if (g->n > 1)
-                    tput(&csv, "%.12g", sqrt(g->m2[q][i] / (g->n - 1)));
+                tput(&csv, ",");
+                tnum(&csv, g->mean[q][i]);
+                tput(&csv, ",");
+                tnum(&csv, sweep_sd(g, q, i));
             }
             tput(&csv, "\n");
         }

@@ -35,6 +35,30 @@ char *mkdtemp(char *template); /* POSIX 2008, not declared under -std=c11 */
  * database of the SL_TEST_PG cluster instead of a SQLite file; the
  * SQLite-only tests (migrations of old files, triggers, the file backup)
  * skip there */
+/* what migration 13 adds to indicators, taken off again */
+#define UNDO_13                                                                                    \
+    "ALTER TABLE indicators DROP COLUMN upper_body_estimated;"                                     \
+    "ALTER TABLE indicators DROP COLUMN tc_lo;"                                                    \
+    "ALTER TABLE indicators DROP COLUMN tc_hi;"                                                    \
+    "ALTER TABLE indicators DROP COLUMN meff_lo;"                                                  \
+    "ALTER TABLE indicators DROP COLUMN meff_hi;"                                                  \
+    "ALTER TABLE indicators DROP COLUMN muc_lo;"                                                   \
+    "ALTER TABLE indicators DROP COLUMN muc_hi;"
+/* what migrations 14 to 17 add to strikes and trials, taken off again (an
+ * older schema made again; each test drops what came before) */
+#define UNDO_14_TO_17                                                                              \
+    "ALTER TABLE strikes DROP COLUMN si_origin;"                                                   \
+    "ALTER TABLE strikes DROP COLUMN si_raw;"                                                      \
+    "ALTER TABLE strikes DROP COLUMN si_lo;"                                                       \
+    "ALTER TABLE strikes DROP COLUMN si_hi;"                                                       \
+    "ALTER TABLE strikes DROP COLUMN gates;"                                                       \
+    "ALTER TABLE strikes DROP COLUMN gate_text;"                                                   \
+    "ALTER TABLE strikes DROP COLUMN velocity_resolved;"                                           \
+    "ALTER TABLE strikes DROP COLUMN accepted;"                                                    \
+    "ALTER TABLE trials DROP COLUMN settings;"                                                     \
+    "ALTER TABLE strikes DROP COLUMN foot_strike_angle_deg;"                                       \
+    "ALTER TABLE strikes DROP COLUMN file_event_onset;"
+
 static const char *pg_base;
 #define SQLITE_ONLY()                                                                              \
     do {                                                                                           \
@@ -130,38 +154,24 @@ static void test_migrations(void **state) {
      * and 4, the columns of 5, 6 and 7 absent) is brought up to date on open,
      * keeping its rows */
     assert_int_equal(sqlite3_open(f->path, &h), SQLITE_OK);
-    assert_int_equal(sqlite3_exec(h,
-                                  "DROP INDEX strikes_excluded; DROP INDEX strikes_pattern;"
-                                  "DROP INDEX strikes_si; DROP INDEX strikes_foot;"
-                                  "DROP INDEX trials_created; DROP TABLE upload_parts;"
-                                  "DROP TABLE uploads; DROP TABLE login_failures;"
-                                  "ALTER TABLE tokens DROP COLUMN expires;"
-                                  "ALTER TABLE trials DROP COLUMN kind;"
-                                  "ALTER TABLE strikes DROP COLUMN si_sd;"
-                                  "DROP TABLE trial_marker_maps; DROP TABLE marker_maps;"
-                                  "DROP TABLE strike_ids; DROP TABLE strike_edits;"
-                                  "DROP TABLE idempotency; DROP INDEX trial_files_sha256;"
-                                  "ALTER TABLE strikes DROP COLUMN edited;"
-                                  "DROP TABLE jobs; DROP TABLE job_batches; DROP TABLE servers;"
-                                  "ALTER TABLE indicators DROP COLUMN upper_body_estimated;"
-                                  "ALTER TABLE indicators DROP COLUMN tc_lo;"
-                                  "ALTER TABLE indicators DROP COLUMN tc_hi;"
-                                  "ALTER TABLE indicators DROP COLUMN meff_lo;"
-                                  "ALTER TABLE indicators DROP COLUMN meff_hi;"
-                                  "ALTER TABLE indicators DROP COLUMN muc_lo;"
-                                  "ALTER TABLE indicators DROP COLUMN muc_hi;"
-                     "ALTER TABLE strikes DROP COLUMN si_origin;"
-                     "ALTER TABLE strikes DROP COLUMN si_raw;"
-                     "ALTER TABLE strikes DROP COLUMN si_lo;"
-                     "ALTER TABLE strikes DROP COLUMN si_hi;"
-                     "ALTER TABLE strikes DROP COLUMN gates;"
-                     "ALTER TABLE strikes DROP COLUMN gate_text;"
-                     "ALTER TABLE strikes DROP COLUMN velocity_resolved;"
-                     "ALTER TABLE strikes DROP COLUMN accepted;"
-                     "ALTER TABLE trials DROP COLUMN settings;"
-                                  "PRAGMA user_version = 1;",
-                                  NULL, NULL, NULL),
-                     SQLITE_OK);
+    assert_int_equal(
+        sqlite3_exec(
+            h,
+            "DROP INDEX strikes_excluded; DROP INDEX strikes_pattern;"
+            "DROP INDEX strikes_si; DROP INDEX strikes_foot;"
+            "DROP INDEX trials_created; DROP TABLE upload_parts;"
+            "DROP TABLE uploads; DROP TABLE login_failures;"
+            "ALTER TABLE tokens DROP COLUMN expires;"
+            "ALTER TABLE trials DROP COLUMN kind;"
+            "ALTER TABLE strikes DROP COLUMN si_sd;"
+            "DROP TABLE trial_marker_maps; DROP TABLE marker_maps;"
+            "DROP TABLE strike_ids; DROP TABLE strike_edits;"
+            "DROP TABLE idempotency; DROP INDEX trial_files_sha256;"
+            "ALTER TABLE strikes DROP COLUMN edited;"
+            "DROP TABLE jobs; DROP TABLE job_batches; DROP TABLE servers;" UNDO_13 UNDO_14_TO_17
+            "PRAGMA user_version = 1;",
+            NULL, NULL, NULL),
+        SQLITE_OK);
     sqlite3_close(h);
     assert_int_equal(sl_db_open(&newer, f->path, &err), SL_OK);
     assert_int_equal(sl_db_user_version(newer), sl_db_schema_version());
@@ -611,6 +621,20 @@ static void test_login_throttle(void **state) {
 #undef TRY
 }
 
+/* The database closed, changed by sql on a raw SQLite connection (an older
+ * schema made again) and opened again: migrated to this version. */
+static void reopen_at(fixture *f, const char *sql) {
+    sl_error err;
+    sl_db_close(f->db);
+    f->db = NULL;
+    sqlite3 *h;
+    assert_int_equal(sqlite3_open(f->path, &h), SQLITE_OK);
+    assert_int_equal(sqlite3_exec(h, sql, NULL, NULL, NULL), SQLITE_OK);
+    sqlite3_close(h);
+    assert_int_equal(sl_db_open(&f->db, f->path, &err), SL_OK);
+    assert_int_equal(sl_db_user_version(f->db), sl_db_schema_version());
+}
+
 static sl_db_strike a_strike(int foot, double si, const char *pattern) {
     sl_db_strike s;
     memset(&s, 0, sizeof s);
@@ -648,6 +672,7 @@ typedef struct {
     double tc0, tc4;
     int has_state;
     double p5x;
+    double fsa, onset; /* the last strike's foot strike angle and file event onset */
 } strike_seen;
 
 static int strike_cb(void *ctx, const sl_db_strike *s) {
@@ -660,6 +685,8 @@ static int strike_cb(void *ctx, const sl_db_strike *s) {
     x->tc4 = s->ind[4].ok ? 1 : 0;
     x->has_state = s->has_state;
     x->p5x = s->points[5][0];
+    x->fsa = s->foot_strike_angle;
+    x->onset = s->file_event_onset;
     return 0;
 }
 
@@ -843,39 +870,14 @@ static void test_migration7_keeps_curation(void **state) {
     assert_int_equal(sl_db_strike_add(f->db, t, &s, &a, &err), SL_OK);
     assert_int_equal(sl_db_strike_add(f->db, t, &s, &b, &err), SL_OK);
     assert_int_equal(sl_db_strike_patch(f->db, a, 1, 1, "FFS", &err), SL_OK);
-    sl_db_close(f->db);
-    f->db = NULL;
-    sqlite3 *h;
-    assert_int_equal(sqlite3_open(f->path, &h), SQLITE_OK);
-    assert_int_equal(sqlite3_exec(h,
-                                  "DROP TABLE trial_marker_maps; DROP TABLE marker_maps;"
-                                  "DROP TABLE strike_ids; DROP TABLE strike_edits;"
-                                  "DROP TABLE idempotency; DROP INDEX trial_files_sha256;"
-                                  "ALTER TABLE strikes DROP COLUMN edited;"
-                                  "DROP TABLE jobs; DROP TABLE job_batches; DROP TABLE servers; "
-                                  "DROP INDEX uploads_server;"
-                                  "ALTER TABLE uploads DROP COLUMN server_id;"
-                                  "ALTER TABLE indicators DROP COLUMN upper_body_estimated;"
-                                  "ALTER TABLE indicators DROP COLUMN tc_lo;"
-                                  "ALTER TABLE indicators DROP COLUMN tc_hi;"
-                                  "ALTER TABLE indicators DROP COLUMN meff_lo;"
-                                  "ALTER TABLE indicators DROP COLUMN meff_hi;"
-                                  "ALTER TABLE indicators DROP COLUMN muc_lo;"
-                                  "ALTER TABLE indicators DROP COLUMN muc_hi;"
-                     "ALTER TABLE strikes DROP COLUMN si_origin;"
-                     "ALTER TABLE strikes DROP COLUMN si_raw;"
-                     "ALTER TABLE strikes DROP COLUMN si_lo;"
-                     "ALTER TABLE strikes DROP COLUMN si_hi;"
-                     "ALTER TABLE strikes DROP COLUMN gates;"
-                     "ALTER TABLE strikes DROP COLUMN gate_text;"
-                     "ALTER TABLE strikes DROP COLUMN velocity_resolved;"
-                     "ALTER TABLE strikes DROP COLUMN accepted;"
-                     "ALTER TABLE trials DROP COLUMN settings;"
-                                  "PRAGMA user_version = 8;",
-                                  NULL, NULL, NULL),
-                     SQLITE_OK);
-    sqlite3_close(h);
-    assert_int_equal(sl_db_open(&f->db, f->path, &err), SL_OK);
+    reopen_at(f, "DROP TABLE trial_marker_maps; DROP TABLE marker_maps;"
+                 "DROP TABLE strike_ids; DROP TABLE strike_edits;"
+                 "DROP TABLE idempotency; DROP INDEX trial_files_sha256;"
+                 "ALTER TABLE strikes DROP COLUMN edited;"
+                 "DROP TABLE jobs; DROP TABLE job_batches; DROP TABLE servers; "
+                 "DROP INDEX uploads_server;"
+                 "ALTER TABLE uploads DROP COLUMN server_id;" UNDO_13 UNDO_14_TO_17
+                 "PRAGMA user_version = 8;");
     edits_seen seen = {0};
     assert_int_equal(sl_db_edit_list(f->db, t, edit_cb, &seen, &err), SL_OK);
     assert_int_equal(seen.n, 2);
@@ -1195,27 +1197,9 @@ static void test_migration13_si_sources(void **state) {
         s.reason = "";
         assert_int_equal(sl_db_strike_add(f->db, i < 3 ? tw : tn, &s, &ids[i], &err), SL_OK);
     }
-    sl_db_close(f->db);
-    f->db = NULL;
+    reopen_at(f, UNDO_14_TO_17 "UPDATE strikes SET si_source = 3 WHERE si_source = 2;"
+                               "PRAGMA user_version = 13;");
     sqlite3 *h;
-    assert_int_equal(sqlite3_open(f->path, &h), SQLITE_OK);
-    assert_int_equal(sqlite3_exec(h,
-                                  "ALTER TABLE strikes DROP COLUMN si_origin;"
-                                  "ALTER TABLE strikes DROP COLUMN si_raw;"
-                                  "ALTER TABLE strikes DROP COLUMN si_lo;"
-                                  "ALTER TABLE strikes DROP COLUMN si_hi;"
-                                  "ALTER TABLE strikes DROP COLUMN gates;"
-                                  "ALTER TABLE strikes DROP COLUMN gate_text;"
-                                  "ALTER TABLE strikes DROP COLUMN velocity_resolved;"
-                                  "ALTER TABLE strikes DROP COLUMN accepted;"
-                                  "ALTER TABLE trials DROP COLUMN settings;"
-                                  "UPDATE strikes SET si_source = 3 WHERE si_source = 2;"
-                                  "PRAGMA user_version = 13;",
-                                  NULL, NULL, NULL),
-                     SQLITE_OK);
-    sqlite3_close(h);
-    assert_int_equal(sl_db_open(&f->db, f->path, &err), SL_OK);
-    assert_int_equal(sl_db_user_version(f->db), sl_db_schema_version());
     assert_int_equal(sqlite3_open(f->path, &h), SQLITE_OK);
     struct {
         int i, source, status;
@@ -1242,6 +1226,37 @@ static void test_migration13_si_sources(void **state) {
     sqlite3_close(h);
 }
 
+/* migration 17 (issue 18): a strike keeps its foot strike angle and the
+ * onset of the file event matched to it (read back as stored, NaN for
+ * none); a row stored before the migration reads NaN for both (NULL) */
+static void test_migration17_strike_angles(void **state) {
+    fixture *f = *state;
+    sl_error err;
+    int64_t t = trial(f->db, subject(f->db, "FSA-1"), NULL);
+    sl_db_strike s = a_strike(0, 0.3, "RFS");
+    s.foot_strike_angle = 7.25;
+    s.file_event_onset = 0.8125;
+    int64_t id = 0, none = 0;
+    assert_int_equal(sl_db_strike_add(f->db, t, &s, &id, &err), SL_OK);
+    s.foot_strike_angle = s.file_event_onset = NAN;
+    assert_int_equal(sl_db_strike_add(f->db, t, &s, &none, &err), SL_OK);
+    strike_seen a = {0};
+    assert_int_equal(sl_db_strike_get(f->db, id, strike_cb, &a, &err), SL_OK);
+    assert_int_equal(a.n, 1);
+    assert_true(a.fsa == 7.25 && a.onset == 0.8125);
+    a.n = 0;
+    assert_int_equal(sl_db_strike_get(f->db, none, strike_cb, &a, &err), SL_OK);
+    assert_true(a.n == 1 && isnan(a.fsa) && isnan(a.onset));
+    if (pg_base)
+        return; /* the downgrade below is SQLite's */
+    reopen_at(f, "ALTER TABLE strikes DROP COLUMN foot_strike_angle_deg;"
+                 "ALTER TABLE strikes DROP COLUMN file_event_onset;"
+                 "PRAGMA user_version = 16;");
+    a.n = 0;
+    assert_int_equal(sl_db_strike_get(f->db, id, strike_cb, &a, &err), SL_OK);
+    assert_true(a.n == 1 && isnan(a.fsa) && isnan(a.onset));
+}
+
 static void test_migration_free_conditions(void **state) {
     SQLITE_ONLY();
     fixture *f = *state;
@@ -1263,14 +1278,7 @@ static void test_migration_free_conditions(void **state) {
                      "DROP TABLE trial_marker_maps; DROP TABLE marker_maps;"
                      "DROP TABLE jobs; DROP TABLE job_batches; DROP TABLE servers; DROP INDEX "
                      "uploads_server;"
-                     "ALTER TABLE uploads DROP COLUMN server_id;"
-                     "ALTER TABLE indicators DROP COLUMN upper_body_estimated;"
-                     "ALTER TABLE indicators DROP COLUMN tc_lo;"
-                     "ALTER TABLE indicators DROP COLUMN tc_hi;"
-                     "ALTER TABLE indicators DROP COLUMN meff_lo;"
-                     "ALTER TABLE indicators DROP COLUMN meff_hi;"
-                     "ALTER TABLE indicators DROP COLUMN muc_lo;"
-                     "ALTER TABLE indicators DROP COLUMN muc_hi;"
+                     "ALTER TABLE uploads DROP COLUMN server_id;" UNDO_13
                      "ALTER TABLE strikes DROP COLUMN si_origin;"
                      "ALTER TABLE strikes DROP COLUMN si_raw;"
                      "ALTER TABLE strikes DROP COLUMN si_lo;"
@@ -1283,6 +1291,8 @@ static void test_migration_free_conditions(void **state) {
                      "ALTER TABLE strikes DROP COLUMN velocity_resolved;"
                      "ALTER TABLE strikes DROP COLUMN accepted;"
                      "ALTER TABLE trials DROP COLUMN settings;"
+                     "ALTER TABLE strikes DROP COLUMN foot_strike_angle_deg;"
+                     "ALTER TABLE strikes DROP COLUMN file_event_onset;"
                      "CREATE TABLE t6 AS SELECT * FROM trials; DROP TABLE trials;"
                      "CREATE TABLE trials (id INTEGER PRIMARY KEY, subject_id INTEGER NOT NULL"
                      " REFERENCES subjects(id) ON DELETE RESTRICT, condition TEXT NOT NULL"
@@ -1479,6 +1489,7 @@ int main(void) {
         cmocka_unit_test_setup_teardown(test_anthropometrics, setup, teardown),
         cmocka_unit_test_setup_teardown(test_backup_and_audit, setup, teardown),
         cmocka_unit_test_setup_teardown(test_migration13_si_sources, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_migration17_strike_angles, setup, teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
