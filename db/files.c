@@ -23,13 +23,25 @@ int sl_db_file_name_free(sl_db *db, int64_t trial_id, const char *name, sl_error
 
 int sl_db_file_add(sl_db *db, int64_t trial_id, const char *name, const void *data, size_t n,
                    int64_t *id, char sha256_out[65], sl_error *err) {
+    if (n > SL_DB_MAX_BLOB)
+        return sl_error_set(err, SL_ETOOBIG, "body", "file of %zu bytes is too large", n);
+    char sha[65];
+    sl_db_sha256_hex(sha, n ? data : "", n);
+    int ret = sl_db_file_add_sha256(db, trial_id, name, data, n, sha, id, err);
+    if (ret == SL_OK && sha256_out)
+        memcpy(sha256_out, sha, sizeof sha);
+    return ret;
+}
+
+int sl_db_file_add_sha256(sl_db *db, int64_t trial_id, const char *name, const void *data, size_t n,
+                          const char sha[65], int64_t *id, sl_error *err) {
     static const char sql[] =
         "INSERT INTO trial_files (trial_id, name, size, sha256, data, created)"
         " VALUES (?1, ?2, ?3, ?4, ?5, ?6) RETURNING id";
     if (n > SL_DB_MAX_BLOB)
         return sl_error_set(err, SL_ETOOBIG, "body", "file of %zu bytes is too large", n);
-    char sha[65];
-    sl_db_sha256_hex(sha, n ? data : "", n);
+    if (!sha || strlen(sha) != 64)
+        return sl_error_set(err, SL_EINVAL, "sha256", "a file's SHA-256 is 64 hex digits");
     int ret = sl_db_file_name_free(db, trial_id, name, err);
     if (ret != SL_OK)
         return ret;
@@ -48,11 +60,7 @@ int sl_db_file_add(sl_db *db, int64_t trial_id, const char *name, const void *da
     ret = sl_db_insert_id(db, st, id, "storing a file", err);
     if (ret == SL_DB_ECONFLICT)
         return sl_error_set(err, SL_ENOTFOUND, "id", "no trial %lld", (long long)trial_id);
-    if (ret != SL_OK)
-        return ret;
-    if (sha256_out)
-        memcpy(sha256_out, sha, sizeof sha);
-    return SL_OK;
+    return ret;
 }
 
 static int each_row(sl_db *db, sl_sql_stmt *st, int with_data, sl_db_file_cb cb, void *ctx,

@@ -70,6 +70,19 @@ int sl_analysis_add_input(sl_analysis *a, const char *name, const uint8_t *data,
     return SL_OK;
 }
 
+int sl_analysis_add_input_sha256(sl_analysis *a, const char *name, const char sha256_hex[65],
+                                 sl_error *err) {
+    if (a->ninputs >= SL_MAX_INPUTS)
+        return sl_error_set(err, SL_ERANGE, "files", "at most %d files make one trial",
+                            SL_MAX_INPUTS);
+    if (!sha256_hex || strlen(sha256_hex) != 64)
+        return sl_error_set(err, SL_EINVAL, "sha256", "an input's SHA-256 is 64 hex digits");
+    snprintf(a->input_name[a->ninputs], sizeof a->input_name[0], "%s", name ? name : "");
+    memcpy(a->input_sha256[a->ninputs], sha256_hex, 65);
+    a->ninputs++;
+    return SL_OK;
+}
+
 const char *sl_si_source_name(int source) {
     static const char *const n[] = {SL_LIST_SI_SOURCE(SL_LIST_AT)};
     return source >= 0 && source < (int)(sizeof n / sizeof n[0]) ? n[source] : NULL;
@@ -102,35 +115,35 @@ int sl_pipeline_analyze_with_static(sl_analysis *out, const sl_trial *t, const s
     sl_pipe_ws w;
     memset(&w, 0, sizeof w);
     sl_analysis_free(out);
-    int rc = sl_pipe_read(&c, out, t, st, m, opt, err);   /* check the inputs, summary, map */
+    int rc = sl_pipe_read(&c, out, t, st, m, opt, err); /* check the inputs, summary, map */
     if (!rc)
-        rc = sl_pipe_ws_alloc(&w, &c, err);               /* the scratch arena, once */
+        rc = sl_pipe_ws_alloc(&w, &c, err); /* the scratch arena, once */
     if (!rc)
-        rc = sl_pipe_joint_centres(&c, &w, out, err);     /* points from the markers, gaps */
+        rc = sl_pipe_joint_centres(&c, &w, out, err); /* points from the markers, gaps */
     if (!rc)
-        rc = sl_pipe_axes(&c, &w, out, err);              /* lab axes, sagittal points */
+        rc = sl_pipe_axes(&c, &w, out, err); /* lab axes, sagittal points */
     if (!rc)
-        rc = sl_pipe_model(&c, &w, out, err);             /* body mass, belt, runner's model */
+        rc = sl_pipe_model(&c, &w, out, err); /* body mass, belt, runner's model */
     if (!rc)
-        rc = sl_pipe_fit(&c, &w, out, err);               /* the model's fit over the trial */
+        rc = sl_pipe_fit(&c, &w, out, err); /* the model's fit over the trial */
     if (!rc)
-        rc = sl_pipe_events(&c, &w, out, err);            /* plate and kinematic strikes */
+        rc = sl_pipe_events(&c, &w, out, err); /* plate and kinematic strikes */
     if (!rc)
-        rc = sl_pipe_filter(&c, &w, err);                 /* forces, whole-trial trajectories */
+        rc = sl_pipe_filter(&c, &w, err); /* forces, whole-trial trajectories */
     if (!rc)
-        rc = sl_pipe_force(&c, &w, err);                  /* force indices per stance */
+        rc = sl_pipe_force(&c, &w, err); /* force indices per stance */
     if (!rc)
-        rc = sl_pipe_prestate(&c, &w, err);               /* pre-impact positions, velocities */
+        rc = sl_pipe_prestate(&c, &w, err); /* pre-impact positions, velocities */
     if (!rc)
-        rc = sl_pipe_indicators(&c, &w, err);             /* SI, every variant's indicators */
+        rc = sl_pipe_indicators(&c, &w, err); /* SI, every variant's indicators */
     if (!rc)
-        rc = sl_pipe_upper_body(&c, &w, err);             /* hat, 4seg with an estimated trunk */
+        rc = sl_pipe_upper_body(&c, &w, err); /* hat, 4seg with an estimated trunk */
     if (!rc)
-        rc = sl_pipe_quality(&c, &w, out, err);           /* gait, warnings, strikes to out */
+        rc = sl_pipe_quality(&c, &w, out, err); /* gait, warnings, strikes to out */
     if (!rc)
-        sl_pipe_upper_body_summary(out);                  /* variants with an estimated trunk */
+        sl_pipe_upper_body_summary(out); /* variants with an estimated trunk */
     if (!rc)
-        sl_pipe_file_events(t, out);                      /* the file's own events beside them */
+        sl_pipe_file_events(t, out); /* the file's own events beside them */
     sl_pipe_ws_free(&w, &c);
     if (rc)
         sl_analysis_free(out);

@@ -378,6 +378,7 @@ typedef struct sl_http_pending {
     const void *data;
     size_t n;
     int64_t map_id;
+    const char *sha256; /* the file's SHA-256 in hex, known by the caller; NULL: computed */
 } sl_http_pending;
 #define SL_HTTP_PREPARE_TRIES 3
 /* An analysis outside the database's write lock (issue 16): load in one

@@ -75,7 +75,11 @@ static int load_file(void *ctx, const sl_db_file *f, const void *data) {
         return code;
     }
     c->n++;
-    if (c->a && (ret = sl_analysis_add_input(c->a, f->name, data, (size_t)f->size, c->err)))
+    if (c->a && f->sha256 && f->id == 0) /* the upload's: its SHA-256 computed as it arrived */
+        ret = sl_analysis_add_input_sha256(c->a, f->name, f->sha256, c->err);
+    else if (c->a)
+        ret = sl_analysis_add_input(c->a, f->name, data, (size_t)f->size, c->err);
+    if (ret != SL_OK)
         return ret;
     return SL_OK;
 }
@@ -100,6 +104,7 @@ static int read_files(sl_db *db, int64_t trial_id, sl_analysis *a, const sl_http
         f.trial_id = trial_id;
         f.size = (int64_t)pend->n;
         f.name = pend->name;
+        f.sha256 = pend->sha256;
         ret = load_file(c, &f, pend->n ? pend->data : "");
     }
     for (int i = 1; ret == SL_OK && i < c->n; i++)

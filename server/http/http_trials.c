@@ -422,17 +422,22 @@ static int check_received(sl_http_req *req, size_t n, sl_error *err) {
     return SL_OK;
 }
 
-/* The stored SHA-256 is that of the bytes as they arrived. */
-static int check_stored(sl_http_req *req, const char *sha_stored, sl_error *err) {
-    char got[65];
-    int rc = sl_sha256_peek(&req->sha, got, err);
-    if (rc != SL_OK)
+/* The SHA-256 of the bytes as they arrived (computed while they were
+ * read) into sha, the one the file is stored, analysed and named by. A
+ * staged body put together from the database is checked against it, once
+ * (the only other pass over its bytes); a body held in memory is the bytes
+ * hashed as they came. */
+static int received_sha(sl_http_req *req, const char *data, size_t n, char sha[65], sl_error *err) {
+    int rc = sl_sha256_peek(&req->sha, sha, err);
+    if (rc != SL_OK || !req->upload_id)
         return rc;
-    if (strcmp(got, sha_stored) != 0)
+    char got[65];
+    sl_db_sha256_hex(got, n ? data : "", n);
+    if (strcmp(got, sha) != 0)
         return sl_error_set(err, SL_EIO, "body",
                             "the file to store (SHA-256 %.12s...) is not the body received "
                             "(%.12s...): nothing stored",
-                            sha_stored, got);
+                            got, sha);
     return SL_OK;
 }
 
@@ -471,18 +476,18 @@ int sl_http_files_upload(sl_http_req *req) {
     int ret = upload_bytes(req, db, &data, &n, &err);
     if (ret == SL_OK)
         ret = check_received(req, n, &err);
+    if (ret == SL_OK)
+        ret = received_sha(req, data, n, sha_stored, &err);
     tm[1] = mono_s();
     /* the analysis runs outside the write lock, the file analysed as if
      * stored; the transaction opened then stores all or nothing */
-    sl_http_pending pend = {name, data, n, map_id};
+    sl_http_pending pend = {name, data, n, map_id, sha_stored};
     sl_http_analysis *x = NULL;
     if (ret == SL_OK)
         ret = sl_http_analysis_prepare(db, req->id[0], &pend, &x, &err);
     tm[2] = mono_s();
     if (ret == SL_OK)
-        ret = sl_db_file_add(db, req->id[0], name, data, n, &fid, sha_stored, &err);
-    if (ret == SL_OK)
-        ret = check_stored(req, sha_stored, &err);
+        ret = sl_db_file_add_sha256(db, req->id[0], name, data, n, sha_stored, &fid, &err);
     if (ret == SL_OK && map_id >= 0)
         ret = sl_db_marker_map_set_trial(db, req->id[0], map_id, &err);
     tm[3] = mono_s();
@@ -508,7 +513,7 @@ int sl_http_files_upload(sl_http_req *req) {
     }
     cJSON *o = sl_http_analysed_reply(db, req->id[0], &err);
     cJSON *file = NULL;
-    if (o && sl_db_file_get(db, req->id[0], fid, one_file, &file, &err) == SL_OK)
+    if (o && sl_db_file_meta(db, req->id[0], fid, one_file, &file, &err) == SL_OK)
         cJSON_AddItemToObject(o, "file", file);
     /* the same bytes stored before (other trials, other names): said, not refused */
     cJSON *copies = o ? sl_http_file_copies(db, sha_stored, fid, &err) : NULL;

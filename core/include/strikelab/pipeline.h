@@ -569,6 +569,10 @@ void sl_analysis_init(sl_analysis *a);
  * at most SL_MAX_INPUTS, extra ones give SL_ERANGE). */
 SL_MUST_CHECK int sl_analysis_add_input(sl_analysis *a, const char *name, const uint8_t *data,
                                         size_t n, sl_error *err);
+/* The same with the input's SHA-256 (64 lowercase hex digits) already
+ * known, e.g. computed while the bytes arrived: not computed again. */
+SL_MUST_CHECK int sl_analysis_add_input_sha256(sl_analysis *a, const char *name,
+                                               const char sha256_hex[65], sl_error *err);
 
 /* Analyse a trial with a model (the subject's anthropometrics; body_mass
  * gives BW). opt NULL means defaults. out must have been sl_analysis_init'ed
