@@ -328,6 +328,12 @@ int sl_db_upload_read(sl_db *db, int64_t id, char **data, size_t *n, sl_error *e
 /* Remove a staging row and its parts (inside the upload's transaction once
  * the file is stored; alone for an abandoned upload). Absent: SL_OK. */
 int sl_db_upload_discard(sl_db *db, int64_t id, sl_error *err);
+/* The same for an upload whose bytes the caller's transaction has just
+ * stored as a file: its staged copy is not overwritten as it is freed
+ * (SQLite's secure_delete, on in Debian's build, would zero every freed
+ * page: the body's size written again to the WAL and by the checkpoint,
+ * for bytes that stay in the database anyway). */
+int sl_db_upload_discard_stored(sl_db *db, int64_t id, sl_error *err);
 /* Remove every staging row, whoever stages it; *n receives how many, may be
  * NULL. (The server removes only those of stopped servers:
  * sl_db_upload_discard_orphans.) */

@@ -139,6 +139,27 @@ int sl_db_upload_discard(sl_db *db, int64_t id, sl_error *err) {
     return sl_db_exec_stmt(db, st, "discarding an upload", err);
 }
 
+int sl_db_upload_discard_stored(sl_db *db, int64_t id, sl_error *err) {
+    if (sl_sql_engine(db->h) != SL_SQL_SQLITE) /* PostgreSQL overwrites nothing on delete */
+        return sl_db_upload_discard(db, id, err);
+    sl_sql_stmt *st;
+    SL_STMT_OR_RETURN(st, db, "PRAGMA secure_delete", err);
+    int rc = sl_sql_step(st);
+    int64_t was = rc == SL_SQL_ROW ? sl_sql_col_int64(st, 0) : -1;
+    sl_db_done(st);
+    if (was < 0)
+        return sl_db_fail(db, rc, "reading secure_delete", err);
+    if (was != 0 && (rc = sl_sql_exec(db->h, "PRAGMA secure_delete = 0")) != SL_SQL_OK)
+        return sl_db_fail(db, rc, "setting secure_delete", err);
+    int ret = sl_db_upload_discard(db, id, err);
+    if (was != 0 &&
+        (rc = sl_sql_exec(db->h, was == 2 ? "PRAGMA secure_delete = FAST"
+                                          : "PRAGMA secure_delete = 1")) != SL_SQL_OK &&
+        ret == SL_OK)
+        ret = sl_db_fail(db, rc, "restoring secure_delete", err);
+    return ret;
+}
+
 int sl_db_upload_discard_all(sl_db *db, int64_t *n, sl_error *err) {
     static const char sql[] = "DELETE FROM uploads";
     sl_sql_stmt *st;

@@ -366,6 +366,9 @@ int sl_http_analysis_store(sl_db *db, sl_http_analysis *x, int *unmatched, sl_er
 void sl_http_analysis_free(sl_http_analysis *x); /* accepts NULL */
 /* Whether store refused because the inputs changed (load and compute again). */
 int sl_http_analysis_stale(const sl_http_analysis *x);
+/* Where a prepare's time went (ms, its last try): the inputs read in the
+ * snapshot, the pipeline (serve --timings). */
+void sl_http_analysis_times(const sl_http_analysis *x, double *load_ms, double *compute_ms);
 /* Inside the write transaction: the trial's inputs are still those loaded
  * (else SL_DB_EBUSY and stale). store checks unless this was called first. */
 int sl_http_analysis_check(sl_db *db, sl_http_analysis *x, sl_error *err);

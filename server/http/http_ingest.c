@@ -398,8 +398,9 @@ struct sl_http_analysis {
     map_choice mc;           /* the stored marker map used, if any */
     char inputs[65];         /* fingerprint of the inputs loaded */
     int computed;
-    int checked; /* the inputs were found unchanged in the store's transaction */
-    int stale;   /* the check found the inputs changed since load */
+    int checked;                /* the inputs were found unchanged in the store's transaction */
+    int stale;                  /* the check found the inputs changed since load */
+    double load_ms, compute_ms; /* sl_http_analysis_times */
 };
 
 static int text_add(text_buf *b, const char *s) {
@@ -729,6 +730,17 @@ int sl_http_analysis_stale(const sl_http_analysis *x) {
     return x->stale;
 }
 
+void sl_http_analysis_times(const sl_http_analysis *x, double *load_ms, double *compute_ms) {
+    *load_ms = x ? x->load_ms : 0;
+    *compute_ms = x ? x->compute_ms : 0;
+}
+
+static double mono_ms(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return 1e3 * (double)ts.tv_sec + 1e-6 * (double)ts.tv_nsec;
+}
+
 /* test hook (tests/http/test_attack_budget.py): SL_TEST_ANALYSIS_SLOW_MS
  * makes each computation of prepare that much longer, so a test can change
  * the trial's inputs while it runs */
@@ -747,11 +759,17 @@ int sl_http_analysis_prepare(sl_db *db, int64_t trial_id, const sl_http_pending 
     for (int attempt = 0; attempt < SL_HTTP_PREPARE_TRIES; attempt++) {
         sl_http_analysis *x = NULL;
         int started;
+        double t0 = mono_ms();
         int ret = sl_db_snapshot_begin(db, &started, err);
         if (ret == SL_OK)
             ret = sl_db_snapshot_end(db, started, analysis_load(db, trial_id, pend, &x, err));
+        double t1 = mono_ms();
         if (ret == SL_OK)
             ret = sl_http_analysis_compute(x, err);
+        if (x) {
+            x->load_ms = t1 - t0;
+            x->compute_ms = mono_ms() - t1;
+        }
         if (ret == SL_OK)
             test_slow();
         if (ret == SL_OK)

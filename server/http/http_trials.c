@@ -494,11 +494,14 @@ int sl_http_files_upload(sl_http_req *req) {
     if (ret == SL_OK)
         ret = sl_http_analysis_store(db, x, NULL, &err);
     tm[4] = mono_s();
+    double load_ms, compute_ms;
+    sl_http_analysis_times(x, &load_ms, &compute_ms);
     sl_http_analysis_free(x);
     if (ret == SL_OK)
         ret = sl_db_audit(db, req->user.id, "upload", "trial", req->id[0], name, &err);
     if (ret == SL_OK && req->upload_id) /* staged: moved, in the same transaction */
-        ret = sl_db_upload_discard(db, req->upload_id, &err);
+        ret = sl_db_upload_discard_stored(db, req->upload_id, &err);
+    double t_discarded = mono_s();
     if (ret == SL_OK)
         ret = sl_db_commit(db, &err);
     tm[5] = mono_s();
@@ -539,7 +542,11 @@ int sl_http_files_upload(sl_http_req *req) {
         for (int i = 0; i < 6 && k > 0 && (size_t)k < sizeof line; i++)
             k += snprintf(line + k, sizeof line - (size_t)k, ", %s %.1f ms", what[i],
                           1e3 * (tm[i + 1] - tm[i]));
-        fprintf(stderr, "%s, total %.1f ms\n", line, 1e3 * (tm[6] - req->t_start));
+        fprintf(stderr,
+                "%s, total %.1f ms (analysis: inputs read %.1f ms, pipeline %.1f ms; commit: "
+                "staging rows removed %.1f ms)\n",
+                line, 1e3 * (tm[6] - req->t_start), load_ms, compute_ms,
+                1e3 * (t_discarded - tm[4]));
     }
     return rc;
 }
