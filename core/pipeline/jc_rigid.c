@@ -48,7 +48,6 @@ void sl_jc_pose_apply(const double R[9], const double t[3], const double x[3], d
     memcpy(out, y, sizeof y);
 }
 
-
 /* middle eigenvalue of a symmetric 3x3 matrix, closed form (the
  * trigonometric solution of the characteristic cubic) */
 static double middle_eigenvalue(const double *A) {
@@ -237,10 +236,10 @@ static void top_eigenvector4(const double N[16], double e0, double q[4]) {
 static void quaternion_rotation(const double H[9], double e0, double R[9]) {
     double Sxx = H[0], Sxy = H[1], Sxz = H[2], Syx = H[3], Syy = H[4], Syz = H[5], Szx = H[6],
            Szy = H[7], Szz = H[8];
-    double N[16] = {Sxx + Syy + Szz, Syz - Szy,        Szx - Sxz,        Sxy - Syx,
-                    Syz - Szy,       Sxx - Syy - Szz,  Sxy + Syx,        Szx + Sxz,
-                    Szx - Sxz,       Sxy + Syx,        -Sxx + Syy - Szz, Syz + Szy,
-                    Sxy - Syx,       Szx + Sxz,        Syz + Szy,        -Sxx - Syy + Szz};
+    double N[16] = {Sxx + Syy + Szz, Syz - Szy,       Szx - Sxz,        Sxy - Syx,
+                    Syz - Szy,       Sxx - Syy - Szz, Sxy + Syx,        Szx + Sxz,
+                    Szx - Sxz,       Sxy + Syx,       -Sxx + Syy - Szz, Syz + Szy,
+                    Sxy - Syx,       Szx + Sxz,       Syz + Szy,        -Sxx - Syy + Szz};
     double q[4];
     top_eigenvector4(N, e0, q);
     double w = q[0], x = q[1], y = q[2], z = q[3];
@@ -257,18 +256,26 @@ static void quaternion_rotation(const double H[9], double e0, double R[9]) {
 
 int sl_jc_rigid_fit(const double *ref, const double *cur, int n, double R[9], double t[3],
                     double *rms, sl_error *err) {
+    return sl_jc_rigid_fit_spread(ref, cur, n, 0, R, t, rms, err);
+}
+
+int sl_jc_rigid_fit_spread(const double *ref, const double *cur, int n, unsigned spread_ok,
+                           double R[9], double t[3], double *rms, sl_error *err) {
     double ca[3] = {0, 0, 0}, cb[3] = {0, 0, 0};
     int m = 0;
+    unsigned used = 0;
     for (int i = 0; i < n; i++)
         if (sl_v3_finite(ref + 3 * i) && sl_v3_finite(cur + 3 * i)) {
             for (int k = 0; k < 3; k++)
                 ca[k] += ref[3 * i + k], cb[k] += cur[3 * i + k];
             m++;
+            used |= i < 32 ? 1u << i : 0;
         }
+    /* the collinearity test is the reference's alone: known for spread_ok */
+    int test_spread = n > 32 || used != spread_ok;
     if (m < 3)
         return sl_error_set(err, SL_ENODATA, "cluster",
-                            "a rigid fit needs 3 or more markers visible in both poses, not %d",
-                            m);
+                            "a rigid fit needs 3 or more markers visible in both poses, not %d", m);
     for (int k = 0; k < 3; k++)
         ca[k] /= m, cb[k] /= m;
     /* H = sum (ref_i - ca)(cur_i - cb)^T, and the reference's own scatter to
@@ -282,12 +289,16 @@ int sl_jc_rigid_fit(const double *ref, const double *cur, int n, double R[9], do
             a[k] = ref[3 * i + k] - ca[k], b[k] = cur[3 * i + k] - cb[k];
         for (int r = 0; r < 3; r++)
             for (int c = 0; c < 3; c++)
-                H[3 * r + c] += a[r] * b[c], S[3 * r + c] += a[r] * a[c];
+                H[3 * r + c] += a[r] * b[c];
+        if (test_spread)
+            for (int r = 0; r < 3; r++)
+                for (int c = 0; c < 3; c++)
+                    S[3 * r + c] += a[r] * a[c];
     }
     /* the second principal spread of the reference: RMS distance from its
      * principal line */
-    double l2 = middle_eigenvalue(S);
-    if (!(sqrt(fmax(l2, 0) / m) > SL_JC_COLLINEAR_M))
+    double l2 = test_spread ? middle_eigenvalue(S) : 0;
+    if (test_spread && !(sqrt(fmax(l2, 0) / m) > SL_JC_COLLINEAR_M))
         return sl_error_set(err, SL_EINVAL, "cluster",
                             "the cluster's markers are collinear (spread %.2g mm off their line): "
                             "no rotation can be fitted",

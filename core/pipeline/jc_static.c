@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "pipeline_internal.h"
 #include "strikelab/jc.h"
 
 int sl_jc_mean_position(const sl_trial *t, int idx, double out[3]) {
@@ -47,13 +48,20 @@ int sl_jc_static_calibrate(sl_jc_cal *cal, const double *cluster_static, int n,
     memcpy(cal->landmark, landmark, sizeof cal->landmark);
     /* a fit of the static pose onto itself checks 3+ non-collinear markers */
     double R[9], t[3];
-    return sl_jc_rigid_fit(cluster_static, cluster_static, n, R, t, NULL, err);
+    int rc = sl_jc_rigid_fit(cluster_static, cluster_static, n, R, t, NULL, err);
+    if (rc == SL_OK) /* the markers seen: not collinear, so not tested again per frame */
+        for (int i = 0; i < n && i < 32; i++)
+            if (isfinite(cluster_static[3 * i]) && isfinite(cluster_static[3 * i + 1]) &&
+                isfinite(cluster_static[3 * i + 2]))
+                cal->spread_ok |= 1u << i;
+    return rc;
 }
 
 int sl_jc_static_rebuild(const sl_jc_cal *cal, const double *cluster_now, double out[3],
                          sl_error *err) {
     double R[9], t[3];
-    int rc = sl_jc_rigid_fit(&cal->cluster[0][0], cluster_now, cal->n, R, t, NULL, err);
+    int rc = sl_jc_rigid_fit_spread(&cal->cluster[0][0], cluster_now, cal->n, cal->spread_ok, R, t,
+                                    NULL, err);
     if (rc) {
         out[0] = out[1] = out[2] = NAN;
         return rc;
@@ -65,11 +73,6 @@ int sl_jc_static_rebuild(const sl_jc_cal *cal, const double *cluster_now, double
 /* ---- a cluster's static trial against the running trial ------------------- */
 
 #define CHECK_FRAMES 400
-
-static int cmp_dbl(const void *a, const void *b) {
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
 
 /* The median distance between markers i and j of the running trial over up
  * to CHECK_FRAMES frames spread over it; NaN when never both seen. */
@@ -88,8 +91,15 @@ static double run_distance(const sl_trial *t, int i, int j) {
     }
     if (!n)
         return NAN;
-    qsort(d, (size_t)n, sizeof d[0], cmp_dbl);
-    return n % 2 ? d[n / 2] : 0.5 * (d[n / 2 - 1] + d[n / 2]);
+    /* the middle order statistics by selection, not a sort: the same values */
+    double hi = sl_pipe_select_kth(d, (size_t)n, (size_t)n / 2);
+    if (n % 2)
+        return hi;
+    double lo = d[0]; /* the lower middle: the largest of d[0..n/2-1] after selection */
+    for (int k = 1; k < n / 2; k++)
+        if (d[k] > lo)
+            lo = d[k];
+    return 0.5 * (lo + hi);
 }
 
 /* The largest |running - static| distance over the present markers, with

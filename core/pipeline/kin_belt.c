@@ -72,8 +72,8 @@ int sl_pipe_belt_events(const sl_pipe_ctx *c, const sl_pipe_ws *w, int foot, dou
     }
     if (nv < 8)
         return 0;
-    qsort(sorted, nv, sizeof *sorted, sl_pipe_cmp_double);
-    double lev = sorted[nv / SL_PIPE_BELT_LOW_DIV] + SL_PIPE_BELT_LOW_M;
+    /* order statistics by selection, not a sort: the same values */
+    double lev = sl_pipe_select_kth(sorted, nv, nv / SL_PIPE_BELT_LOW_DIV) + SL_PIPE_BELT_LOW_M;
     size_t ns = 0;
     for (size_t i = 1; i + 1 < nf; i++) {
         double v = vx(c, w, i, pf);
@@ -82,8 +82,7 @@ int sl_pipe_belt_events(const sl_pipe_ctx *c, const sl_pipe_ws *w, int foot, dou
     }
     double belt = c->belt;
     if (ns >= 8) {
-        qsort(sorted, ns, sizeof *sorted, sl_pipe_cmp_double);
-        *stance_speed = sorted[ns / 2];
+        *stance_speed = sl_pipe_select_kth(sorted, ns, ns / 2);
         if (fabs(*stance_speed - belt) > SL_PIPE_BELT_MISMATCH * belt)
             belt = *stance_speed;
     }

@@ -92,8 +92,8 @@ static double fva_toe_off(const sl_pipe_ctx *c, const double *vy, size_t len, si
     return NAN;
 }
 
-int sl_pipe_fva_events(const sl_pipe_ctx *c, const sl_pipe_ws *w, int foot, double *on,
-                       double *off, int max) {
+int sl_pipe_fva_events(const sl_pipe_ctx *c, const sl_pipe_ws *w, int foot, double *on, double *off,
+                       int max) {
     int pa, pf;
     foot_points(foot, &pa, &pf);
     if (!(c->present & (1u << pa)) || !(c->present & (1u << pf)) ||
@@ -105,8 +105,7 @@ int sl_pipe_fva_events(const sl_pipe_ctx *c, const sl_pipe_ws *w, int foot, doub
     /* contiguous runs without NaN are processed separately */
     size_t i = 0;
     while (i < nf && n < max) {
-        while (i < nf &&
-               (isnan(sl_pipe_S(c, w, i, pa)[1]) || isnan(sl_pipe_S(c, w, i, pf)[1])))
+        while (i < nf && (isnan(sl_pipe_S(c, w, i, pa)[1]) || isnan(sl_pipe_S(c, w, i, pf)[1])))
             i++;
         size_t j = i;
         while (j < nf && !isnan(sl_pipe_S(c, w, j, pa)[1]) && !isnan(sl_pipe_S(c, w, j, pf)[1]))
@@ -199,8 +198,7 @@ int sl_pipe_sole_events(const sl_pipe_ctx *c, const sl_pipe_ws *w, int foot, dou
                         double *off, int max) {
     int pa, pf;
     foot_points(foot, &pa, &pf);
-    if (!(c->present & (1u << pa)) || !(c->present & (1u << pf)) ||
-        c->nf < SL_PIPE_SOLE_MIN_FRAMES)
+    if (!(c->present & (1u << pa)) || !(c->present & (1u << pf)) || c->nf < SL_PIPE_SOLE_MIN_FRAMES)
         return 0;
     size_t nf = c->nf;
     double *h = w->kin, *sorted = h + nf;
@@ -214,8 +212,8 @@ int sl_pipe_sole_events(const sl_pipe_ctx *c, const sl_pipe_ws *w, int foot, dou
             sorted[nv++] = h[i];
     if (nv < SL_PIPE_SOLE_MIN_FRAMES)
         return 0;
-    qsort(sorted, nv, sizeof *sorted, sl_pipe_cmp_double);
-    double ground = sorted[nv / SL_PIPE_SOLE_GROUND_DIV];
+    /* an order statistic by selection, not a sort: the same value */
+    double ground = sl_pipe_select_kth(sorted, nv, nv / SL_PIPE_SOLE_GROUND_DIV);
     const double lev_on = ground + SL_PIPE_SOLE_ON_M, lev_air = ground + SL_PIPE_SOLE_AIR_M,
                  lev_off = ground + SL_PIPE_SOLE_OFF_M;
     size_t air_need = (size_t)ceil(SL_PIPE_SOLE_AIR_S * c->rate);

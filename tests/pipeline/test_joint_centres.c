@@ -3,8 +3,8 @@
  * solution on noisy and nearly flat clusters, a proper rotation
  * on reflections, refusals), the calibrated landmarks of a static pose moved
  * rigidly, SCoRE on a cluster pair rotating about a known point (ball and
- * hinge), the functional shoulder's sphere fit, the Harrington and Rab regressions, the estimates, and marker-set
- * detection by labels. */
+ * hinge), the functional shoulder's sphere fit, the Harrington and Rab regressions, the estimates,
+ * and marker-set detection by labels. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -25,9 +25,12 @@
 static void rot(const double u0[3], double a, double R[9]) {
     double n = sqrt(u0[0] * u0[0] + u0[1] * u0[1] + u0[2] * u0[2]);
     double u[3] = {u0[0] / n, u0[1] / n, u0[2] / n}, c = cos(a), s = sin(a), C = 1 - c;
-    R[0] = c + u[0] * u[0] * C, R[1] = u[0] * u[1] * C - u[2] * s, R[2] = u[0] * u[2] * C + u[1] * s;
-    R[3] = u[1] * u[0] * C + u[2] * s, R[4] = c + u[1] * u[1] * C, R[5] = u[1] * u[2] * C - u[0] * s;
-    R[6] = u[2] * u[0] * C - u[1] * s, R[7] = u[2] * u[1] * C + u[0] * s, R[8] = c + u[2] * u[2] * C;
+    R[0] = c + u[0] * u[0] * C, R[1] = u[0] * u[1] * C - u[2] * s,
+    R[2] = u[0] * u[2] * C + u[1] * s;
+    R[3] = u[1] * u[0] * C + u[2] * s, R[4] = c + u[1] * u[1] * C,
+    R[5] = u[1] * u[2] * C - u[0] * s;
+    R[6] = u[2] * u[0] * C - u[1] * s, R[7] = u[2] * u[1] * C + u[0] * s,
+    R[8] = c + u[2] * u[2] * C;
 }
 
 static double det3(const double *R) {
@@ -46,7 +49,8 @@ static void move(const double R[9], const double c[3], const double d[3], const 
     for (int i = 0; i < n; i++) {
         double y[3] = {x[3 * i] - c[0], x[3 * i + 1] - c[1], x[3 * i + 2] - c[2]};
         for (int k = 0; k < 3; k++)
-            out[3 * i + k] = R[3 * k] * y[0] + R[3 * k + 1] * y[1] + R[3 * k + 2] * y[2] + c[k] + d[k];
+            out[3 * i + k] =
+                R[3 * k] * y[0] + R[3 * k + 1] * y[1] + R[3 * k + 2] * y[2] + c[k] + d[k];
     }
 }
 
@@ -101,8 +105,7 @@ static void test_rigid_reflection_and_refusals(void **st) {
         const double near[4][3] = {{0, 0, 0}, {off, 0, 0.1}, {-off, 0, 0.2}, {0, 0, 0.3}};
         double moved[12];
         move(Rr, zero, zero, &near[0][0], 4, moved);
-        assert_int_equal(sl_jc_rigid_fit(moved, moved, 4, R, t, NULL, NULL),
-                         k ? SL_OK : SL_EINVAL);
+        assert_int_equal(sl_jc_rigid_fit(moved, moved, 4, R, t, NULL, NULL), k ? SL_OK : SL_EINVAL);
     }
 }
 
@@ -309,9 +312,9 @@ static void make_trial(sl_trial *t, const char *const *labels, int n) {
 
 static void test_set_detection(void **st) {
     (void)st;
-    static const char *const ior[] = {
-        "L_IAS", "R_IAS", "L_IPS", "R_IPS", "L_FLE", "L_FME", "R_FLE", "R_FME", "L_FAL",
-        "L_TAM", "R_FAL", "R_TAM", "L_FM1", "L_FM5", "R_FM1", "R_FM5", "L_SAE", "R_SAE"};
+    static const char *const ior[] = {"L_IAS", "R_IAS", "L_IPS", "R_IPS", "L_FLE", "L_FME",
+                                      "R_FLE", "R_FME", "L_FAL", "L_TAM", "R_FAL", "R_TAM",
+                                      "L_FM1", "L_FM5", "R_FM1", "R_FM5", "L_SAE", "R_SAE"};
     sl_trial t;
     make_trial(&t, ior, (int)(sizeof ior / sizeof ior[0]));
     sl_marker_map map;
@@ -328,13 +331,24 @@ static void test_set_detection(void **st) {
     /* RBDS running labels: functional knee; with a static trial that has the
      * epicondyles, static; with a static of another set, a note naming the
      * static file, the landmark and the point */
-    static const char *const run[] = {
-        "R.Thigh.Top.Lateral", "R.Thigh.Top.Medial", "R.Thigh.Bottom.Lateral",
-        "R.Thigh.Bottom.Medial", "R.Shank.Top.Lateral", "R.Shank.Top.Medial",
-        "R.Shank.Bottom.Lateral", "R.Shank.Bottom.Medial", "L.ASIS", "R.ASIS", "L.PSIS", "R.PSIS"};
-    static const char *const stat[] = {
-        "R.Thigh.Top.Lateral", "R.Thigh.Top.Medial", "R.Thigh.Bottom.Lateral",
-        "R.Thigh.Bottom.Medial", "R.Knee", "R.Knee.Medial"};
+    static const char *const run[] = {"R.Thigh.Top.Lateral",
+                                      "R.Thigh.Top.Medial",
+                                      "R.Thigh.Bottom.Lateral",
+                                      "R.Thigh.Bottom.Medial",
+                                      "R.Shank.Top.Lateral",
+                                      "R.Shank.Top.Medial",
+                                      "R.Shank.Bottom.Lateral",
+                                      "R.Shank.Bottom.Medial",
+                                      "L.ASIS",
+                                      "R.ASIS",
+                                      "L.PSIS",
+                                      "R.PSIS"};
+    static const char *const stat[] = {"R.Thigh.Top.Lateral",
+                                       "R.Thigh.Top.Medial",
+                                       "R.Thigh.Bottom.Lateral",
+                                       "R.Thigh.Bottom.Medial",
+                                       "R.Knee",
+                                       "R.Knee.Medial"};
     static const char *const other[] = {"LASI", "RASI", "RKNE", "RANK"};
     sl_trial r, s, o;
     make_trial(&r, run, 12);
@@ -433,6 +447,47 @@ static void test_rigid_matches_svd(void **st) {
     assert_true(worst < 1e-12);
 }
 
+/* sl_jc_rigid_fit_spread: with the markers whose spread is known, the same
+ * R and t bit for bit as sl_jc_rigid_fit, the collinearity test skipped
+ * only for exactly that set; a calibration knows the markers it saw. */
+static void test_rigid_spread_known(void **st) {
+    (void)st;
+    double R[9], t[3], Rs[9], ts[3];
+    for (int f = 0; f < 40; f++) {
+        double Rr[9], ax[3] = {sin(0.3 * f), 1, cos(0.7 * f)}, c[3] = {0, 0, 0.9};
+        double d[3] = {0.01 * f, -0.02 * f, 0.003 * f}, cur[12];
+        rot(ax, 0.05 * f - 1.0, Rr);
+        move(Rr, c, d, &thigh[0][0], 4, cur);
+        cur[f % 12] += 1e-4 * (f % 5); /* not rigid: a residual */
+        if (f % 6 == 0)
+            cur[3 * (f % 4) + 1] = NAN; /* a marker hidden: the test runs on the other 3 */
+        int a = sl_jc_rigid_fit(&thigh[0][0], cur, 4, R, t, NULL, NULL);
+        int b = sl_jc_rigid_fit_spread(&thigh[0][0], cur, 4, 0xfu, Rs, ts, NULL, NULL);
+        assert_int_equal(a, b);
+        assert_memory_equal(R, Rs, sizeof R);
+        assert_memory_equal(t, ts, sizeof t);
+    }
+    /* markers 0-2 on a line, marker 3 off it: the four are not collinear,
+     * but a frame without marker 3 must still be refused */
+    const double ref[4][3] = {{0, 0, 0}, {0, 0, 0.1}, {0, 0, 0.2}, {0.05, 0, 0.1}};
+    double cur[12];
+    memcpy(cur, ref, sizeof cur);
+    assert_int_equal(sl_jc_rigid_fit_spread(&ref[0][0], cur, 4, 0xfu, R, t, NULL, NULL), SL_OK);
+    cur[9] = NAN;
+    sl_error e;
+    assert_int_equal(sl_jc_rigid_fit_spread(&ref[0][0], cur, 4, 0xfu, R, t, NULL, &e), SL_EINVAL);
+    /* the calibration: the static markers seen, none of a hidden one */
+    const double knee[3] = {0.01, 0.04, 0.47};
+    sl_jc_cal cal;
+    assert_int_equal(sl_jc_static_calibrate(&cal, &thigh[0][0], 4, knee, NULL), SL_OK);
+    assert_int_equal(cal.spread_ok, 0xfu);
+    double part[12];
+    memcpy(part, thigh, sizeof part);
+    part[6] = NAN;
+    assert_int_equal(sl_jc_static_calibrate(&cal, part, 4, knee, NULL), SL_OK);
+    assert_int_equal(cal.spread_ok, 0xbu);
+}
+
 /* sl_jc_cluster_check: a rigid cluster of five markers turning through a
  * running trial, its static positions as labelled, with a pair swapped,
  * one marker moved 30 mm, one lost, two faults; the fault found names the
@@ -499,6 +554,7 @@ int main(void) {
         cmocka_unit_test(test_rigid_exact),
         cmocka_unit_test(test_rigid_reflection_and_refusals),
         cmocka_unit_test(test_rigid_matches_svd),
+        cmocka_unit_test(test_rigid_spread_known),
         cmocka_unit_test(test_static_moved_rigidly),
         cmocka_unit_test(test_score_ball),
         cmocka_unit_test(test_score_hinge),

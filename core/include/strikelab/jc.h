@@ -51,6 +51,13 @@ const char *sl_jc_method_name(int method);
  * than 3 valid markers, SL_EINVAL when they are collinear (within 1 mm). */
 SL_MUST_CHECK int sl_jc_rigid_fit(const double *ref, const double *cur, int n, double R[9],
                                   double t[3], double *rms, sl_error *err);
+/* The same, with spread_ok the markers (bit i: marker i) on which the
+ * reference is already known not to be collinear: a fit on exactly those
+ * markers skips that test (its result would be the same), any other set is
+ * tested. 0: always tested. */
+SL_MUST_CHECK int sl_jc_rigid_fit_spread(const double *ref, const double *cur, int n,
+                                         unsigned spread_ok, double R[9], double t[3], double *rms,
+                                         sl_error *err);
 
 /* out = R x + t (out may alias x). */
 void sl_jc_pose_apply(const double R[9], const double t[3], const double x[3], double out[3]);
@@ -63,9 +70,10 @@ void sl_jc_pose_apply(const double R[9], const double t[3], const double x[3], d
  * cluster's static positions are the reference pose, so the landmark's
  * static position is its technical-frame coordinate (Cappozzo et al. 1995). */
 typedef struct sl_jc_cal {
-    int n;                               /* cluster markers */
+    int n;                                /* cluster markers */
     double cluster[SL_JC_MAX_CLUSTER][3]; /* static positions, m (NaN: not seen) */
-    double landmark[3];                  /* static position, m */
+    double landmark[3];                   /* static position, m */
+    unsigned spread_ok; /* the markers the calibration's fit found not collinear (bits) */
 } sl_jc_cal;
 
 /* Mean position of trial point idx over its valid frames (a static trial);
@@ -99,11 +107,11 @@ enum sl_jc_fault {
 };
 
 typedef struct sl_jc_check {
-    int fault;       /* enum sl_jc_fault */
-    int a, b;        /* cluster indices (see fault); -1 none */
-    unsigned lost;   /* bit i: marker i not in both trials (left out of the check) */
-    double worst_m;  /* the largest change of a distance, as labelled */
-    double after_m;  /* the largest change once the fault is allowed for */
+    int fault;      /* enum sl_jc_fault */
+    int a, b;       /* cluster indices (see fault); -1 none */
+    unsigned lost;  /* bit i: marker i not in both trials (left out of the check) */
+    double worst_m; /* the largest change of a distance, as labelled */
+    double after_m; /* the largest change once the fault is allowed for */
 } sl_jc_check;
 
 /* The tolerance of sl_jc_cluster_check in the pipeline: 15 mm (skin and
@@ -115,8 +123,8 @@ typedef struct sl_jc_check {
  * trial); run, ridx[n]: its markers in the running trial (-1: absent). The
  * running trial's distances are the median over up to 400 frames spread
  * over the trial. n <= SL_JC_MAX_CLUSTER. No allocation. */
-void sl_jc_cluster_check(sl_jc_check *out, const double *ref, const sl_trial *run,
-                         const int *ridx, int n, double tol_m);
+void sl_jc_cluster_check(sl_jc_check *out, const double *ref, const sl_trial *run, const int *ridx,
+                         int n, double tol_m);
 
 /* ---- SCoRE (jc_functional.c) ------------------------------------------- */
 
@@ -185,8 +193,7 @@ int sl_jc_shoulder_rab(const double lacr[3], const double racr[3], const double 
  * segment continues the line base -> from (head: base hip, from shoulder,
  * the model's head length; hand: base shoulder, from elbow, forearm length).
  * -1 if base and from coincide. */
-int sl_jc_estimate_along(const double base[3], const double from[3], double length,
-                         double out[3]);
+int sl_jc_estimate_along(const double base[3], const double from[3], double length, double out[3]);
 
 /* ---- marker sets (jc_sets.c) -------------------------------------------- */
 
