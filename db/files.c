@@ -34,7 +34,7 @@ int sl_db_file_add(sl_db *db, int64_t trial_id, const char *name, const void *da
 }
 
 int sl_db_file_add_sha256(sl_db *db, int64_t trial_id, const char *name, const void *data, size_t n,
-                          const char sha[65], int64_t *id, sl_error *err) {
+                          const char *sha, int64_t *id, sl_error *err) {
     static const char sql[] =
         "INSERT INTO trial_files (trial_id, name, size, sha256, data, created)"
         " VALUES (?1, ?2, ?3, ?4, ?5, ?6) RETURNING id";

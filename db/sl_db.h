@@ -258,8 +258,8 @@ int sl_db_file_add(sl_db *db, int64_t trial_id, const char *name, const void *da
 /* The same with the bytes' SHA-256 (64 lowercase hex digits) known by the
  * caller, who is answerable for it (the upload computes it once, as the
  * bytes arrive, and checks the assembled bytes against it). */
-int sl_db_file_add_sha256(sl_db *db, int64_t trial_id, const char *name, const void *data,
-                          size_t n, const char sha256[65], int64_t *id, sl_error *err);
+int sl_db_file_add_sha256(sl_db *db, int64_t trial_id, const char *name, const void *data, size_t n,
+                          const char *sha256, int64_t *id, sl_error *err);
 /* SL_OK if trial_id has no file called name, else SL_DB_ECONFLICT (field
  * "name") or the database failure. */
 int sl_db_file_name_free(sl_db *db, int64_t trial_id, const char *name, sl_error *err);

@@ -147,15 +147,15 @@ static void test_migrations(void **state) {
                                   "ALTER TABLE indicators DROP COLUMN meff_hi;"
                                   "ALTER TABLE indicators DROP COLUMN muc_lo;"
                                   "ALTER TABLE indicators DROP COLUMN muc_hi;"
-                     "ALTER TABLE strikes DROP COLUMN si_origin;"
-                     "ALTER TABLE strikes DROP COLUMN si_raw;"
-                     "ALTER TABLE strikes DROP COLUMN si_lo;"
-                     "ALTER TABLE strikes DROP COLUMN si_hi;"
-                     "ALTER TABLE strikes DROP COLUMN gates;"
-                     "ALTER TABLE strikes DROP COLUMN gate_text;"
-                     "ALTER TABLE strikes DROP COLUMN velocity_resolved;"
-                     "ALTER TABLE strikes DROP COLUMN accepted;"
-                     "ALTER TABLE trials DROP COLUMN settings;"
+                                  "ALTER TABLE strikes DROP COLUMN si_origin;"
+                                  "ALTER TABLE strikes DROP COLUMN si_raw;"
+                                  "ALTER TABLE strikes DROP COLUMN si_lo;"
+                                  "ALTER TABLE strikes DROP COLUMN si_hi;"
+                                  "ALTER TABLE strikes DROP COLUMN gates;"
+                                  "ALTER TABLE strikes DROP COLUMN gate_text;"
+                                  "ALTER TABLE strikes DROP COLUMN velocity_resolved;"
+                                  "ALTER TABLE strikes DROP COLUMN accepted;"
+                                  "ALTER TABLE trials DROP COLUMN settings;"
                                   "PRAGMA user_version = 1;",
                                   NULL, NULL, NULL),
                      SQLITE_OK);
@@ -204,7 +204,7 @@ static void test_read_hold(void **state) {
     assert_int_equal(subject_total(f->db), 0);
     subject(other, "B-1");
     assert_int_equal(subject_total(f->db), pg_base ? 1 : 0); /* the held snapshot */
-    subject(f->db, "A-1"); /* a write: the hold ends first */
+    subject(f->db, "A-1");                                   /* a write: the hold ends first */
     assert_int_equal(subject_total(f->db), 2);
     sl_db_read_release(f->db); /* nothing held any more: no effect */
     assert_int_equal(sl_db_read_hold(f->db, &err), SL_OK);
@@ -412,6 +412,86 @@ static void test_uploads(void **state) {
     assert_int_equal(sl_db_upload_append(f->db, id, "fg", 2, &err), SL_OK);
     assert_int_equal(sl_db_trial_delete(f->db, t, &err), SL_OK);
     assert_int_equal(count_rows(f, "uploads") + count_rows(f, "upload_parts"), 0);
+}
+
+/* The SQLite WAL's size (0 if absent). */
+static long wal_size(fixture *f) {
+    char wal[1100];
+    snprintf(wal, sizeof wal, "%s-wal", f->path);
+    FILE *w = fopen(wal, "rb");
+    if (!w)
+        return 0;
+    fseek(w, 0, SEEK_END);
+    long n = ftell(w);
+    fclose(w);
+    return n;
+}
+
+/* A statement run on a connection of its own: the first column of its
+ * first row as an integer (-1 if none). */
+static int64_t side_int(fixture *f, const char *sql) {
+    sqlite3 *h = NULL;
+    assert_int_equal(sqlite3_open(f->path, &h), SQLITE_OK);
+    sqlite3_stmt *st = NULL;
+    assert_int_equal(sqlite3_prepare_v2(h, sql, -1, &st, NULL), SQLITE_OK);
+    int64_t v = sqlite3_step(st) == SQLITE_ROW ? sqlite3_column_int64(st, 0) : -1;
+    sqlite3_finalize(st);
+    sqlite3_close(h);
+    return v;
+}
+
+/* An upload moved into trial_files by its transaction: the file is stored
+ * with the SHA-256 its caller computed, and its staged parts are removed
+ * without overwriting them (SQLite's secure_delete, on in Debian's build,
+ * zeroes every freed page: the parts' size again in the WAL), while a
+ * plain discard on the same connection still overwrites (the setting is
+ * restored). */
+static void test_upload_discard_stored(void **state) {
+    fixture *f = *state;
+    SQLITE_ONLY();
+    sl_error err;
+    int64_t t = trial(f->db, subject(f->db, "U-2"), NULL);
+    static unsigned char bytes[300000];
+    for (size_t i = 0; i < sizeof bytes; i++)
+        bytes[i] = (unsigned char)(i * 13 + i / 509 + 1);
+    char sha[65];
+    sl_db_sha256_hex(sha, bytes, sizeof bytes);
+    int64_t a = 0, b = 0, fid = 0;
+    assert_int_equal(sl_db_upload_start(f->db, t, "a.c3d", 0, &a, &err), SL_OK);
+    assert_int_equal(sl_db_upload_start(f->db, t, "b.c3d", 0, &b, &err), SL_OK);
+    for (size_t k = 0; k < sizeof bytes; k += 100000) {
+        assert_int_equal(sl_db_upload_append(f->db, a, bytes + k, 100000, &err), SL_OK);
+        assert_int_equal(sl_db_upload_append(f->db, b, bytes + k, 100000, &err), SL_OK);
+    }
+    /* a SHA-256 that is not 64 hex digits is refused, nothing stored */
+    assert_int_equal(
+        sl_db_file_add_sha256(f->db, t, "a.c3d", bytes, sizeof bytes, "abc", &fid, &err),
+        SL_EINVAL);
+    assert_int_equal(side_int(f, "PRAGMA wal_checkpoint(TRUNCATE)"), 0);
+    assert_int_equal(sl_db_begin(f->db, &err), SL_OK);
+    assert_int_equal(sl_db_file_add_sha256(f->db, t, "a.c3d", bytes, sizeof bytes, sha, &fid, &err),
+                     SL_OK);
+    assert_int_equal(sl_db_upload_discard_stored(f->db, a, &err), SL_OK);
+    assert_int_equal(sl_db_commit(f->db, &err), SL_OK);
+    long moved = wal_size(f);
+    file_seen seen = {0};
+    assert_int_equal(sl_db_file_get(f->db, t, fid, file_cb, &seen, &err), SL_OK);
+    assert_string_equal(seen.sha, sha);
+    assert_int_equal(seen.size, sizeof bytes);
+    assert_int_equal(side_int(f, "PRAGMA wal_checkpoint(TRUNCATE)"), 0);
+    assert_int_equal(sl_db_upload_discard(f->db, b, &err), SL_OK);
+    long plain = wal_size(f);
+    assert_int_equal(count_rows(f, "uploads") + count_rows(f, "upload_parts"), 0);
+    /* the file's own pages are in the first WAL: it holds at least the bytes */
+    assert_true(moved >= (long)sizeof bytes);
+    if (side_int(f, "PRAGMA secure_delete") == 0) {
+        print_message("secure_delete is off in this SQLite: no overwrite to compare\n");
+        return;
+    }
+    /* the plain discard zeroed about 73 pages; the moved one wrote the
+     * file's pages and the few b-tree pages of the rows */
+    assert_true(plain > (long)sizeof bytes * 9 / 10);
+    assert_true(moved < (long)sizeof bytes + plain / 4);
 }
 
 /* staged uploads belong to their server: removed only when it is gone
@@ -784,15 +864,15 @@ static void test_migration7_keeps_curation(void **state) {
                                   "ALTER TABLE indicators DROP COLUMN meff_hi;"
                                   "ALTER TABLE indicators DROP COLUMN muc_lo;"
                                   "ALTER TABLE indicators DROP COLUMN muc_hi;"
-                     "ALTER TABLE strikes DROP COLUMN si_origin;"
-                     "ALTER TABLE strikes DROP COLUMN si_raw;"
-                     "ALTER TABLE strikes DROP COLUMN si_lo;"
-                     "ALTER TABLE strikes DROP COLUMN si_hi;"
-                     "ALTER TABLE strikes DROP COLUMN gates;"
-                     "ALTER TABLE strikes DROP COLUMN gate_text;"
-                     "ALTER TABLE strikes DROP COLUMN velocity_resolved;"
-                     "ALTER TABLE strikes DROP COLUMN accepted;"
-                     "ALTER TABLE trials DROP COLUMN settings;"
+                                  "ALTER TABLE strikes DROP COLUMN si_origin;"
+                                  "ALTER TABLE strikes DROP COLUMN si_raw;"
+                                  "ALTER TABLE strikes DROP COLUMN si_lo;"
+                                  "ALTER TABLE strikes DROP COLUMN si_hi;"
+                                  "ALTER TABLE strikes DROP COLUMN gates;"
+                                  "ALTER TABLE strikes DROP COLUMN gate_text;"
+                                  "ALTER TABLE strikes DROP COLUMN velocity_resolved;"
+                                  "ALTER TABLE strikes DROP COLUMN accepted;"
+                                  "ALTER TABLE trials DROP COLUMN settings;"
                                   "PRAGMA user_version = 8;",
                                   NULL, NULL, NULL),
                      SQLITE_OK);
@@ -1142,8 +1222,8 @@ static void test_migration13_si_sources(void **state) {
     struct {
         int i, source, status;
         const char *origin;
-    } want[] = {{0, 1, 0, "cop"},        {1, 2, 0, "stated"}, {2, 5, 0, "fsa_static"},
-                {3, 1, 0, "cop"},        {4, 2, 0, "stated"}, {5, 0, 1, "none"}};
+    } want[] = {{0, 1, 0, "cop"}, {1, 2, 0, "stated"}, {2, 5, 0, "fsa_static"},
+                {3, 1, 0, "cop"}, {4, 2, 0, "stated"}, {5, 0, 1, "none"}};
     for (size_t k = 0; k < sizeof want / sizeof want[0]; k++) {
         char q[200];
         snprintf(q, sizeof q,
@@ -1388,6 +1468,7 @@ int main(void) {
         cmocka_unit_test_setup_teardown(test_trials_and_tags, setup, teardown),
         cmocka_unit_test_setup_teardown(test_files, setup, teardown),
         cmocka_unit_test_setup_teardown(test_uploads, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_upload_discard_stored, setup, teardown),
         cmocka_unit_test_setup_teardown(test_jobs, setup, teardown),
         cmocka_unit_test_setup_teardown(test_server_leases, setup, teardown),
         cmocka_unit_test_setup_teardown(test_login_throttle, setup, teardown),
