@@ -325,6 +325,10 @@ int sl_db_upload_append(sl_db *db, int64_t id, const void *data, size_t n, sl_er
 /* All the bytes received so far, in order, in a malloc'd buffer (NUL after
  * the last byte; the caller frees it). */
 int sl_db_upload_read(sl_db *db, int64_t id, char **data, size_t *n, sl_error *err);
+/* The same followed by tail (ntail bytes, not staged: the body's last
+ * part, still in memory), in one buffer. */
+int sl_db_upload_read_tail(sl_db *db, int64_t id, const void *tail, size_t ntail, char **data,
+                           size_t *n, sl_error *err);
 /* Remove a staging row and its parts (inside the upload's transaction once
  * the file is stored; alone for an abandoned upload). Absent: SL_OK. */
 int sl_db_upload_discard(sl_db *db, int64_t id, sl_error *err);

@@ -69,7 +69,8 @@ int sl_db_upload_append(sl_db *db, int64_t id, const void *data, size_t n, sl_er
     return sl_db_tx_end(db, started, append_part(db, id, data, n, err), err);
 }
 
-static int read_parts(sl_db *db, int64_t id, char **data, size_t *n, sl_error *err) {
+static int read_parts(sl_db *db, int64_t id, const void *tail, size_t ntail, char **data, size_t *n,
+                      sl_error *err) {
     static const char q_size[] = "SELECT received FROM uploads WHERE id = ?1";
     static const char q_parts[] = "SELECT data FROM upload_parts WHERE upload_id = ?1 ORDER BY id";
     sl_sql_stmt *st;
@@ -87,7 +88,7 @@ static int read_parts(sl_db *db, int64_t id, char **data, size_t *n, sl_error *e
     SL_STMT_OR_RETURN(st, db, q_parts, err);
     rc = sl_sql_bind_int64(st, 1, id);
     SL_BIND_CHECK(rc, st, db, err);
-    char *buf = malloc((size_t)total + 1);
+    char *buf = malloc((size_t)total + ntail + 1);
     if (!buf) {
         sl_db_done(st);
         return sl_error_set(err, SL_ENOMEM, "", "out of memory for an upload of %lld bytes",
@@ -118,6 +119,9 @@ static int read_parts(sl_db *db, int64_t id, char **data, size_t *n, sl_error *e
         free(buf);
         return ret;
     }
+    if (ntail)
+        memcpy(buf + got, tail, ntail);
+    got += ntail;
     buf[got] = '\0';
     *data = buf;
     *n = got;
@@ -125,9 +129,14 @@ static int read_parts(sl_db *db, int64_t id, char **data, size_t *n, sl_error *e
 }
 
 int sl_db_upload_read(sl_db *db, int64_t id, char **data, size_t *n, sl_error *err) {
+    return sl_db_upload_read_tail(db, id, NULL, 0, data, n, err);
+}
+
+int sl_db_upload_read_tail(sl_db *db, int64_t id, const void *tail, size_t ntail, char **data,
+                           size_t *n, sl_error *err) {
     *data = NULL;
     *n = 0;
-    SL_DB_RETURN_IN_SNAPSHOT(db, err, read_parts(db, id, data, n, err));
+    SL_DB_RETURN_IN_SNAPSHOT(db, err, read_parts(db, id, tail, ntail, data, n, err));
 }
 
 int sl_db_upload_discard(sl_db *db, int64_t id, sl_error *err) {

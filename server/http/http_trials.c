@@ -392,17 +392,15 @@ int sl_http_files_stage(sl_http_req *req) {
     return 0;
 }
 
-/* The whole body: in memory, or the staged parts followed by the last one. */
+/* The whole body: in memory, or the staged parts followed by the last one
+ * (in memory: not staged only to be read back). */
 static int upload_bytes(sl_http_req *req, sl_db *db, char **data, size_t *n, sl_error *err) {
     if (!req->upload_id) {
         *data = req->body ? req->body : "";
         *n = req->len;
         return SL_OK;
     }
-    int ret = sl_db_upload_append(db, req->upload_id, req->body, req->len, err);
-    if (ret == SL_OK)
-        ret = sl_db_upload_read(db, req->upload_id, data, n, err);
-    return ret;
+    return sl_db_upload_read_tail(db, req->upload_id, req->body, req->len, data, n, err);
 }
 
 /* The file about to be stored is every byte received: as many as the

@@ -383,6 +383,13 @@ static void test_uploads(void **state) {
     assert_memory_equal(data, bytes, sizeof bytes);
     assert_int_equal(data[n], '\0');
     free(data);
+    /* with a last part that is not staged: after the staged ones */
+    assert_int_equal(sl_db_upload_read_tail(f->db, id, "xyz", 3, &data, &n, &err), SL_OK);
+    assert_int_equal(n, sizeof bytes + 3);
+    assert_memory_equal(data, bytes, sizeof bytes);
+    assert_memory_equal(data + sizeof bytes, "xyz", 4);
+    free(data);
+    assert_int_equal(count_rows(f, "upload_parts"), 5);
     assert_int_equal(sl_db_upload_append(f->db, id + 1, "x", 1, &err), SL_ENOTFOUND);
     assert_int_equal(sl_db_upload_read(f->db, id + 1, &data, &n, &err), SL_ENOTFOUND);
     assert_null(data);
