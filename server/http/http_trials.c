@@ -445,13 +445,22 @@ static double mono_s(void) {
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+/* this thread's CPU time, s: a phase's own work, which other processes on
+ * a shared machine move much less than its wall time */
+static double cpu_s(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
 int sl_http_files_upload(sl_http_req *req) {
     /* where the upload's time goes (--timings): the body's arrival (read,
      * SHA-256 and staging, as it came), its bytes put together, the
      * analysis (inputs read in a snapshot, the pipeline), storing the file,
      * storing the analysis, the commit and the answer */
-    double tm[8];
+    double tm[8], tc[8];
     tm[0] = mono_s();
+    tc[0] = cpu_s();
     const char *name;
     if (check_name(req, &name))
         return -1;
@@ -477,6 +486,7 @@ int sl_http_files_upload(sl_http_req *req) {
     if (ret == SL_OK)
         ret = received_sha(req, data, n, sha_stored, &err);
     tm[1] = mono_s();
+    tc[1] = cpu_s();
     /* the analysis runs outside the write lock, the file analysed as if
      * stored; the transaction opened then stores all or nothing */
     sl_http_pending pend = {name, data, n, map_id, sha_stored};
@@ -484,14 +494,17 @@ int sl_http_files_upload(sl_http_req *req) {
     if (ret == SL_OK)
         ret = sl_http_analysis_prepare(db, req->id[0], &pend, &x, &err);
     tm[2] = mono_s();
+    tc[2] = cpu_s();
     if (ret == SL_OK)
         ret = sl_db_file_add_sha256(db, req->id[0], name, data, n, sha_stored, &fid, &err);
     if (ret == SL_OK && map_id >= 0)
         ret = sl_db_marker_map_set_trial(db, req->id[0], map_id, &err);
     tm[3] = mono_s();
+    tc[3] = cpu_s();
     if (ret == SL_OK)
         ret = sl_http_analysis_store(db, x, NULL, &err);
     tm[4] = mono_s();
+    tc[4] = cpu_s();
     double load_ms, compute_ms;
     sl_http_analysis_times(x, &load_ms, &compute_ms);
     sl_http_analysis_free(x);
@@ -503,6 +516,7 @@ int sl_http_files_upload(sl_http_req *req) {
     if (ret == SL_OK)
         ret = sl_db_commit(db, &err);
     tm[5] = mono_s();
+    tc[5] = cpu_s();
     if (req->upload_id) {
         free(data);
         if (ret == SL_OK)
@@ -524,6 +538,7 @@ int sl_http_files_upload(sl_http_req *req) {
              (long long)req->id[0], (long long)fid);
     int rc = o ? sl_http_json(req, 201, o) : sl_http_fail(req, &err);
     tm[6] = mono_s();
+    tc[6] = cpu_s();
     if (sl_http_timings(req->srv)) {
         static const char *const what[] = {"bytes put together",
                                            "analysis (read, pipeline)",
@@ -531,15 +546,15 @@ int sl_http_files_upload(sl_http_req *req) {
                                            "analysis stored",
                                            "commit",
                                            "answer"};
-        char line[512];
+        char line[768];
         int k = snprintf(line, sizeof line,
                          "strikelab: upload trial %lld %s %.2f MB: body %.1f ms (received, "
                          "SHA-256, staging)",
                          (long long)req->id[0], name, (double)n / 1048576.0,
                          1e3 * (tm[0] - req->t_start));
         for (int i = 0; i < 6 && k > 0 && (size_t)k < sizeof line; i++)
-            k += snprintf(line + k, sizeof line - (size_t)k, ", %s %.1f ms", what[i],
-                          1e3 * (tm[i + 1] - tm[i]));
+            k += snprintf(line + k, sizeof line - (size_t)k, ", %s %.1f ms (cpu %.1f)", what[i],
+                          1e3 * (tm[i + 1] - tm[i]), 1e3 * (tc[i + 1] - tc[i]));
         fprintf(stderr,
                 "%s, total %.1f ms (analysis: inputs read %.1f ms, pipeline %.1f ms; commit: "
                 "staging rows removed %.1f ms)\n",
