@@ -255,6 +255,11 @@ typedef int (*sl_db_file_cb)(void *ctx, const sl_db_file *f, const void *data);
  * SL_DB_ECONFLICT if the trial has a file of that name. */
 int sl_db_file_add(sl_db *db, int64_t trial_id, const char *name, const void *data, size_t n,
                    int64_t *id, char sha256_out[65], sl_error *err);
+/* The same with the bytes' SHA-256 (64 lowercase hex digits) known by the
+ * caller, who is answerable for it (the upload computes it once, as the
+ * bytes arrive, and checks the assembled bytes against it). */
+int sl_db_file_add_sha256(sl_db *db, int64_t trial_id, const char *name, const void *data, size_t n,
+                          const char *sha256, int64_t *id, sl_error *err);
 /* SL_OK if trial_id has no file called name, else SL_DB_ECONFLICT (field
  * "name") or the database failure. */
 int sl_db_file_name_free(sl_db *db, int64_t trial_id, const char *name, sl_error *err);
@@ -320,9 +325,19 @@ int sl_db_upload_append(sl_db *db, int64_t id, const void *data, size_t n, sl_er
 /* All the bytes received so far, in order, in a malloc'd buffer (NUL after
  * the last byte; the caller frees it). */
 int sl_db_upload_read(sl_db *db, int64_t id, char **data, size_t *n, sl_error *err);
+/* The same followed by tail (ntail bytes, not staged: the body's last
+ * part, still in memory), in one buffer. */
+int sl_db_upload_read_tail(sl_db *db, int64_t id, const void *tail, size_t ntail, char **data,
+                           size_t *n, sl_error *err);
 /* Remove a staging row and its parts (inside the upload's transaction once
  * the file is stored; alone for an abandoned upload). Absent: SL_OK. */
 int sl_db_upload_discard(sl_db *db, int64_t id, sl_error *err);
+/* The same for an upload whose bytes the caller's transaction has just
+ * stored as a file: its staged copy is not overwritten as it is freed
+ * (SQLite's secure_delete, on in Debian's build, would zero every freed
+ * page: the body's size written again to the WAL and by the checkpoint,
+ * for bytes that stay in the database anyway). */
+int sl_db_upload_discard_stored(sl_db *db, int64_t id, sl_error *err);
 /* Remove every staging row, whoever stages it; *n receives how many, may be
  * NULL. (The server removes only those of stopped servers:
  * sl_db_upload_discard_orphans.) */

@@ -362,17 +362,15 @@ int sl_http_files_stage(sl_http_req *req) {
     return 0;
 }
 
-/* The whole body: in memory, or the staged parts followed by the last one. */
+/* The whole body: in memory, or the staged parts followed by the last one
+ * (in memory: not staged only to be read back). */
 static int upload_bytes(sl_http_req *req, sl_db *db, char **data, size_t *n, sl_error *err) {
     if (!req->upload_id) {
         *data = req->body ? req->body : "";
         *n = req->len;
         return SL_OK;
     }
-    int ret = sl_db_upload_append(db, req->upload_id, req->body, req->len, err);
-    if (ret == SL_OK)
-        ret = sl_db_upload_read(db, req->upload_id, data, n, err);
-    return ret;
+    return sl_db_upload_read_tail(db, req->upload_id, req->body, req->len, data, n, err);
 }
 
 /* The file about to be stored is every byte received: as many as the
@@ -392,17 +390,22 @@ static int check_received(sl_http_req *req, size_t n, sl_error *err) {
     return SL_OK;
 }
 
-/* The stored SHA-256 is that of the bytes as they arrived. */
-static int check_stored(sl_http_req *req, const char *sha_stored, sl_error *err) {
-    char got[65];
-    int rc = sl_sha256_peek(&req->sha, got, err);
-    if (rc != SL_OK)
+/* The SHA-256 of the bytes as they arrived (computed while they were
+ * read) into sha, the one the file is stored, analysed and named by. A
+ * staged body put together from the database is checked against it, once
+ * (the only other pass over its bytes); a body held in memory is the bytes
+ * hashed as they came. */
+static int received_sha(sl_http_req *req, const char *data, size_t n, char sha[65], sl_error *err) {
+    int rc = sl_sha256_peek(&req->sha, sha, err);
+    if (rc != SL_OK || !req->upload_id)
         return rc;
-    if (strcmp(got, sha_stored) != 0)
+    char got[65];
+    sl_db_sha256_hex(got, n ? data : "", n);
+    if (strcmp(got, sha) != 0)
         return sl_error_set(err, SL_EIO, "body",
                             "the file to store (SHA-256 %.12s...) is not the body received "
                             "(%.12s...): nothing stored",
-                            sha_stored, got);
+                            got, sha);
     return SL_OK;
 }
 
@@ -412,13 +415,22 @@ static double mono_s(void) {
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+/* this thread's CPU time, s: a phase's own work, which other processes on
+ * a shared machine move much less than its wall time */
+static double cpu_s(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
 int sl_http_files_upload(sl_http_req *req) {
     /* where the upload's time goes (--timings): the body's arrival (read,
      * SHA-256 and staging, as it came), its bytes put together, the
      * analysis (inputs read in a snapshot, the pipeline), storing the file,
      * storing the analysis, the commit and the answer */
-    double tm[8];
+    double tm[8], tc[8];
     tm[0] = mono_s();
+    tc[0] = cpu_s();
     const char *name;
     if (check_name(req, &name))
         return -1;
@@ -441,32 +453,40 @@ int sl_http_files_upload(sl_http_req *req) {
     int ret = upload_bytes(req, db, &data, &n, &err);
     if (ret == SL_OK)
         ret = check_received(req, n, &err);
+    if (ret == SL_OK)
+        ret = received_sha(req, data, n, sha_stored, &err);
     tm[1] = mono_s();
+    tc[1] = cpu_s();
     /* the analysis runs outside the write lock, the file analysed as if
      * stored; the transaction opened then stores all or nothing */
-    sl_http_pending pend = {name, data, n, map_id};
+    sl_http_pending pend = {name, data, n, map_id, sha_stored};
     sl_http_analysis *x = NULL;
     if (ret == SL_OK)
         ret = sl_http_analysis_prepare(db, req->id[0], &pend, &x, &err);
     tm[2] = mono_s();
+    tc[2] = cpu_s();
     if (ret == SL_OK)
-        ret = sl_db_file_add(db, req->id[0], name, data, n, &fid, sha_stored, &err);
-    if (ret == SL_OK)
-        ret = check_stored(req, sha_stored, &err);
+        ret = sl_db_file_add_sha256(db, req->id[0], name, data, n, sha_stored, &fid, &err);
     if (ret == SL_OK && map_id >= 0)
         ret = sl_db_marker_map_set_trial(db, req->id[0], map_id, &err);
     tm[3] = mono_s();
+    tc[3] = cpu_s();
     if (ret == SL_OK)
         ret = sl_http_analysis_store(db, x, NULL, &err);
     tm[4] = mono_s();
+    tc[4] = cpu_s();
+    double load_ms, compute_ms;
+    sl_http_analysis_times(x, &load_ms, &compute_ms);
     sl_http_analysis_free(x);
     if (ret == SL_OK)
         ret = sl_db_audit(db, req->user.id, "upload", "trial", req->id[0], name, &err);
     if (ret == SL_OK && req->upload_id) /* staged: moved, in the same transaction */
-        ret = sl_db_upload_discard(db, req->upload_id, &err);
+        ret = sl_db_upload_discard_stored(db, req->upload_id, &err);
+    double t_discarded = mono_s();
     if (ret == SL_OK)
         ret = sl_db_commit(db, &err);
     tm[5] = mono_s();
+    tc[5] = cpu_s();
     if (req->upload_id) {
         free(data);
         if (ret == SL_OK)
@@ -478,7 +498,7 @@ int sl_http_files_upload(sl_http_req *req) {
     }
     cJSON *o = sl_http_analysed_reply(db, req->id[0], &err);
     cJSON *file = NULL;
-    if (o && sl_db_file_get(db, req->id[0], fid, one_file, &file, &err) == SL_OK)
+    if (o && sl_db_file_meta(db, req->id[0], fid, one_file, &file, &err) == SL_OK)
         cJSON_AddItemToObject(o, "file", file);
     /* the same bytes stored before (other trials, other names): said, not refused */
     cJSON *copies = o ? sl_http_file_copies(db, sha_stored, fid, &err) : NULL;
@@ -488,6 +508,7 @@ int sl_http_files_upload(sl_http_req *req) {
              (long long)req->id[0], (long long)fid);
     int rc = o ? sl_http_json(req, 201, o) : sl_http_fail(req, &err);
     tm[6] = mono_s();
+    tc[6] = cpu_s();
     if (sl_http_timings(req->srv)) {
         static const char *const what[] = {"bytes put together",
                                            "analysis (read, pipeline)",
@@ -495,16 +516,20 @@ int sl_http_files_upload(sl_http_req *req) {
                                            "analysis stored",
                                            "commit",
                                            "answer"};
-        char line[512];
+        char line[768];
         int k = snprintf(line, sizeof line,
                          "strikelab: upload trial %lld %s %.2f MB: body %.1f ms (received, "
                          "SHA-256, staging)",
                          (long long)req->id[0], name, (double)n / 1048576.0,
                          1e3 * (tm[0] - req->t_start));
         for (int i = 0; i < 6 && k > 0 && (size_t)k < sizeof line; i++)
-            k += snprintf(line + k, sizeof line - (size_t)k, ", %s %.1f ms", what[i],
-                          1e3 * (tm[i + 1] - tm[i]));
-        fprintf(stderr, "%s, total %.1f ms\n", line, 1e3 * (tm[6] - req->t_start));
+            k += snprintf(line + k, sizeof line - (size_t)k, ", %s %.1f ms (cpu %.1f)", what[i],
+                          1e3 * (tm[i + 1] - tm[i]), 1e3 * (tc[i + 1] - tc[i]));
+        fprintf(stderr,
+                "%s, total %.1f ms (analysis: inputs read %.1f ms, pipeline %.1f ms; commit: "
+                "staging rows removed %.1f ms)\n",
+                line, 1e3 * (tm[6] - req->t_start), load_ms, compute_ms,
+                1e3 * (t_discarded - tm[4]));
     }
     return rc;
 }
