@@ -3,6 +3,7 @@
  * become), the trial-level warnings a user acts on (a kinematic fit that
  * leaves more than SL_PIPE_FIT_WARN_MM, no strike at all), the options used,
  * and the strikes handed to the analysis (which owns them from here). */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 
@@ -25,13 +26,28 @@ int sl_pipe_quality(sl_pipe_ctx *c, sl_pipe_ws *w, sl_analysis *out, sl_error *e
         rc = sl_pipe_gates(c, w, out, err);
     if (rc)
         return rc;
-    if (out->rms_residual_total_mm > SL_PIPE_FIT_WARN_MM) {
-        char msg[200];
+    /* the fit is in two stages (stage_fit.c): the legs decide SI and every
+     * indicator, the upper body only 4seg, hat and full, so each is judged
+     * on its own residual (the total where the split is not known) */
+    double legs =
+        isnan(out->rms_residual_legs_mm) ? out->rms_residual_total_mm : out->rms_residual_legs_mm;
+    if (legs > SL_PIPE_FIT_WARN_MM) {
+        char msg[220];
         snprintf(msg, sizeof msg,
-                 "the kinematic fit leaves %.0f mm RMS (above %.0f mm): the mapped points do "
-                 "not match the model's segment lengths (check the marker map and the subject's "
-                 "anthropometrics); SI and indicators are rough",
-                 out->rms_residual_total_mm, SL_PIPE_FIT_WARN_MM);
+                 "the kinematic fit leaves %.0f mm RMS on the legs (above %.0f mm): the mapped "
+                 "points do not match the model's segment lengths (check the marker map and the "
+                 "subject's anthropometrics); SI and indicators are rough",
+                 legs, SL_PIPE_FIT_WARN_MM);
+        sl_pipe_append(out->warnings, sizeof out->warnings, msg);
+    }
+    if (out->rms_residual_upper_mm > SL_PIPE_FIT_WARN_MM) {
+        char msg[240];
+        snprintf(msg, sizeof msg,
+                 "the kinematic fit of the upper body leaves %.0f mm RMS (above %.0f mm): the "
+                 "trunk, head and arm points do not match the model's lengths (check the marker "
+                 "map); the 4seg, hat and full indicators are rough, SI and 2seg / 3seg are not "
+                 "affected",
+                 out->rms_residual_upper_mm, SL_PIPE_FIT_WARN_MM);
         sl_pipe_append(out->warnings, sizeof out->warnings, msg);
     }
     if (c->si_unreliable) {

@@ -36,6 +36,11 @@ static const msg_row rows[] = {
      "their strike index comes from the angle of the foot at touchdown instead, compared with "
      "the foot standing flat.",
      NULL},
+    {"fit_poor_upper", "the kinematic fit of the upper body leaves",
+     "The trunk, head and arm markers do not fit the body model well. The strike index and "
+     "the 2- and 3-segment figures do not depend on them; the 4-segment, HAT and full-body "
+     "figures are rough until the marker map is checked.",
+     "marker_map"},
     {"fit_poor", "the kinematic fit leaves",
      "The markers do not fit the body model well: the distances between them disagree with "
      "the subject's height and segment lengths. Check the marker map and the subject's height "

@@ -18,8 +18,8 @@
 
 #include <cmocka.h>
 
-#include "strikelab/constants.h"
 #include "../../core/pipeline/pipeline_internal.h"
+#include "strikelab/constants.h"
 #include "strikelab/pipeline.h"
 #include "strikelab/synth.h"
 
@@ -485,12 +485,44 @@ static void test_upper_markers_leave_legs(void **st) {
     sl_trial_free(&u);
 }
 
+/* The fit warning judges the legs and the upper body each on its own
+ * residual: upper-body points far off warn about 4seg / hat / full only and
+ * leave the legs' warning (SI, every indicator rough) unsaid. */
+static void test_fit_warning_split(void **st) {
+    (void)st;
+    sl_trial t;
+    synth_trial(&t, NULL);
+    for (size_t f = 0; f < t.nframes; f++)
+        for (int p = 0; p < SL_NPOINT; p++)
+            if (SL_UB_POINTS & (1u << p)) {
+                t.xyz[(f * (size_t)t.npoints + (size_t)p) * 3 + 0] += 0.06 * (p % 2 ? 1 : -1);
+                t.xyz[(f * (size_t)t.npoints + (size_t)p) * 3 + 2] += 0.09;
+            }
+    sl_model m;
+    sl_model_default(&m);
+    sl_pipeline_options o;
+    sl_pipeline_options_default(&o);
+    o.runner_model = SL_RM_GIVEN;
+    sl_analysis a;
+    sl_error e;
+    sl_analysis_init(&a);
+    assert_int_equal(sl_pipeline_analyze(&a, &t, &m, &o, &e), SL_OK);
+    assert_true(a.rms_residual_legs_mm < 1.0);
+    assert_true(a.rms_residual_upper_mm > 20.0);
+    assert_true(a.rms_residual_total_mm > 20.0); /* the old rule would have warned on the legs */
+    assert_non_null(strstr(a.warnings, "the kinematic fit of the upper body leaves"));
+    assert_null(strstr(a.warnings, "the kinematic fit leaves"));
+    sl_analysis_free(&a);
+    sl_trial_free(&t);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_fill_gaps),
         cmocka_unit_test(test_fit_frame_exact),
         cmocka_unit_test(test_fit_frame_upper_held),
         cmocka_unit_test(test_upper_markers_leave_legs),
+        cmocka_unit_test(test_fit_warning_split),
         cmocka_unit_test(test_foot_on_plate),
         cmocka_unit_test(test_axes_overground),
         cmocka_unit_test(test_axes_treadmill),
