@@ -69,6 +69,11 @@ sl_sql_stmt *sl_db_stmt(sl_db *db, const char *sql, sl_error *err) {
 
 sl_sql_stmt *sl_db_stmt_dyn(sl_db *db, uint32_t key,
                             void (*build)(char *buf, size_t n, uint32_t key), sl_error *err) {
+    if (db->dyn_last[0] != key) {
+        db->dyn_last[2] = db->dyn_last[1];
+        db->dyn_last[1] = db->dyn_last[0];
+        db->dyn_last[0] = key;
+    }
     for (int i = 0; i < DYN_CACHE; i++)
         if (db->dyn_key[i] == key && db->dyn_stmt[i])
             return db->dyn_stmt[i];
@@ -81,7 +86,10 @@ sl_sql_stmt *sl_db_stmt_dyn(sl_db *db, uint32_t key,
         return NULL;
     }
     int i = db->dyn_next;
-    db->dyn_next = (db->dyn_next + 1) % DYN_CACHE;
+    while (db->dyn_stmt[i] &&
+           (db->dyn_key[i] == db->dyn_last[1] || db->dyn_key[i] == db->dyn_last[2]))
+        i = (i + 1) % DYN_CACHE; /* the two taken before this one stay */
+    db->dyn_next = (i + 1) % DYN_CACHE;
     sl_sql_finalize(db->dyn_stmt[i]);
     db->dyn_stmt[i] = st;
     db->dyn_key[i] = key;

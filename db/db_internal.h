@@ -50,6 +50,11 @@ struct sl_db {
     uint32_t dyn_key[DYN_CACHE];
     sl_sql_stmt *dyn_stmt[DYN_CACHE];
     int dyn_next;
+    /* the keys of the statements returned last: the two before the one
+     * asked for are never the ones replaced, since a caller may hold them
+     * while it takes a third (a PostgreSQL listing sends its count,
+     * indicators and page before it reads any) */
+    uint32_t dyn_last[3];
 };
 
 /* The cached statement for sql (a string with static storage), reset and

@@ -73,6 +73,7 @@ int sl_sql_bind_blob(sl_sql_stmt *st, int i, const void *p, size_t n) {
     return st->drv->bind_blob(st, i, p, n);
 }
 int sl_sql_bind_null(sl_sql_stmt *st, int i) { return st->drv->bind_null(st, i); }
+int sl_sql_send(sl_sql_stmt *st) { return st->drv->send ? st->drv->send(st) : SL_SQL_OK; }
 int sl_sql_step(sl_sql_stmt *st) { return st->drv->step(st); }
 int64_t sl_sql_changes(sl_sql *c) { return c->drv->changes(c); }
 int sl_sql_col_count(sl_sql_stmt *st) { return st->drv->col_count(st); }

@@ -82,7 +82,9 @@ int sl_sql_exec(sl_sql *c, const char *sql);
  * whole transaction (SQLite BEGIN IMMEDIATE; PostgreSQL BEGIN and a
  * transaction-level advisory lock), so read-then-write logic is serialized
  * as on SQLite. begin_read opens one consistent read snapshot (SQLite
- * BEGIN; PostgreSQL REPEATABLE READ, READ ONLY). */
+ * BEGIN; PostgreSQL REPEATABLE READ, READ ONLY, whose BEGIN is sent with
+ * the transaction's first statement: PostgreSQL takes the snapshot at the
+ * first statement either way; a read's rollback is not waited for). */
 int sl_sql_begin_write(sl_sql *c);
 int sl_sql_begin_read(sl_sql *c);
 int sl_sql_commit(sl_sql *c);
@@ -105,6 +107,15 @@ int sl_sql_bind_text(sl_sql_stmt *st, int i, const char *s, size_t n); /* n == (
 int sl_sql_bind_blob(sl_sql_stmt *st, int i, const void *p, size_t n);
 int sl_sql_bind_null(sl_sql_stmt *st, int i);
 
+/* Send st (bound) to be run without waiting for its rows. On PostgreSQL
+ * the statements sent before any of them is stepped travel together, with
+ * a read transaction's BEGIN, in one round trip (libpq's pipeline mode);
+ * their rows are read by sl_sql_step as usual, in any order, and each
+ * stands as if it had run at the first step (an error of one makes those
+ * sent after it fail too, as in a transaction). A sent statement is
+ * stepped or reset before it is bound again. SQLite: nothing, the step
+ * runs it. */
+int sl_sql_send(sl_sql_stmt *st);
 /* Run: SL_SQL_ROW while rows come, then SL_SQL_DONE, or an error code. */
 int sl_sql_step(sl_sql_stmt *st);
 /* Rows inserted, updated or deleted by the last completed statement. */

@@ -41,6 +41,8 @@ struct sl_sql_driver {
     int (*bind_text)(sl_sql_stmt *st, int i, const char *s, size_t n);
     int (*bind_blob)(sl_sql_stmt *st, int i, const void *p, size_t n);
     int (*bind_null)(sl_sql_stmt *st, int i);
+    /* NULL where statements only run at their first step (SQLite) */
+    int (*send)(sl_sql_stmt *st);
     int (*step)(sl_sql_stmt *st);
     int64_t (*changes)(sl_sql *c);
     int (*col_count)(sl_sql_stmt *st);

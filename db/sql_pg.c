@@ -43,7 +43,24 @@ typedef struct pg_conn {
     int tx; /* 1 from a successful begin_* to its commit or rollback */
     unsigned gen;      /* +1 on each reconnection (prepared statements gone) */
     unsigned next_id;  /* names of prepared statements: sl1, sl2 ... */
+    /* A read transaction's BEGIN is not sent by begin_read: it goes with
+     * its first statement, in one pipeline (read_pending until then); its
+     * ROLLBACK is sent without waiting, its answer read before the next
+     * command (end_pending). tx_read: the open transaction is a read. */
+    int read_pending, end_pending, tx_read;
+    /* libpq's pipeline mode: what was sent, in order, whose results are
+     * not read yet (pipe_collect reads them all in one round trip) */
+    struct pipe_item *pipe;
+    int npipe, cap_pipe;
+    char pipe_msg[512]; /* the first failure in the pipeline, for the statements it aborted */
+    char pipe_code[8];
 } pg_conn;
+
+enum { PI_BEGIN, PI_PREPARE, PI_EXEC, PI_OTHER };
+struct pipe_item {
+    int kind;
+    struct pg_stmt *st; /* PI_PREPARE, PI_EXEC */
+};
 
 typedef struct pg_param {
     Oid type;
@@ -54,6 +71,8 @@ typedef struct pg_param {
 
 typedef struct pg_stmt {
     struct sl_sql_stmt base;
+    int queued; /* 1 sent in the connection's pipeline, result not read yet;
+                 * 2 its result read into res by pipe_collect, not stepped yet */
     char *sql;    /* rewritten with $n */
     size_t *at;   /* [nat]: where each $n of sql starts */
     int nat, cap_at;
@@ -167,8 +186,10 @@ static const struct sl_sql_driver pg_driver;
  * statement that met the closed connection failed, the next one works.
  * Inside a transaction it stays closed (every statement fails) until the
  * caller's commit or rollback, so no half of one is run as autocommits. */
+static void drain_end(pg_conn *c);
 static void reconnect_if_lost(pg_conn *c) {
-    if (c->tx || PQstatus(c->pg) != CONNECTION_BAD)
+    drain_end(c);
+    if ((c->tx && !c->read_pending) || c->npipe || PQstatus(c->pg) != CONNECTION_BAD)
         return;
     PQreset(c->pg);
     c->gen++;
@@ -224,6 +245,7 @@ int sl_sql_pg_open(sl_sql **out, const char *url, sl_error *err) {
 static void pg_close(sl_sql *s) {
     pg_conn *c = conn_of(s);
     PQfinish(c->pg);
+    free(c->pipe);
     free(c);
 }
 
@@ -239,9 +261,136 @@ static void note_changes(pg_conn *c, PGresult *res) {
     }
 }
 
+#define READ_BEGIN "BEGIN ISOLATION LEVEL REPEATABLE READ, READ ONLY"
+
+/* ---- pipeline ------------------------------------------------------------ */
+
+/* The answer of an asynchronous ROLLBACK, read (and dropped) before the
+ * connection's next command. */
+static void drain_end(pg_conn *c) {
+    if (!c->end_pending)
+        return;
+    c->end_pending = 0;
+    PGresult *r;
+    while ((r = PQgetResult(c->pg)))
+        PQclear(r);
+}
+
+static int pipe_enter(pg_conn *c) {
+    drain_end(c);
+    if (PQpipelineStatus(c->pg) != PQ_PIPELINE_OFF)
+        return SL_SQL_OK;
+    if (!PQenterPipelineMode(c->pg)) {
+        set_msg(c, "", "cannot enter libpq's pipeline mode: %s", PQerrorMessage(c->pg), NULL);
+        return SL_SQL_ERROR;
+    }
+    c->pipe_msg[0] = c->pipe_code[0] = '\0';
+    return SL_SQL_OK;
+}
+
+static int pipe_push(pg_conn *c, int kind, struct pg_stmt *st) {
+    if (c->npipe == c->cap_pipe) {
+        int cap = c->cap_pipe ? 2 * c->cap_pipe : 8;
+        struct pipe_item *more = realloc(c->pipe, (size_t)cap * sizeof *more);
+        if (!more) {
+            set_msg(c, "", "%s", "out of memory sending a statement", NULL);
+            return SL_SQL_NOMEM;
+        }
+        c->pipe = more;
+        c->cap_pipe = cap;
+    }
+    c->pipe[c->npipe++] = (struct pipe_item){kind, st};
+    return SL_SQL_OK;
+}
+
+/* The pending read transaction's BEGIN, first in the pipeline. */
+static int send_begin(pg_conn *c) {
+    if (!c->read_pending)
+        return SL_SQL_OK;
+    c->read_pending = 0;
+    if (!PQsendQueryParams(c->pg, READ_BEGIN, 0, NULL, NULL, NULL, NULL, 0))
+        return fail_result(c, NULL);
+    return pipe_push(c, PI_BEGIN, NULL);
+}
+
+/* Send the pipeline's sync and read every result in order: a statement's
+ * into its st->res (an aborted one keeps its PGRES_PIPELINE_ABORTED), the
+ * first failure's message into pipe_msg. Then out of pipeline mode. */
+static int pipe_collect(pg_conn *c) {
+    if (PQpipelineStatus(c->pg) == PQ_PIPELINE_OFF)
+        return SL_SQL_OK;
+    int rc = SL_SQL_OK, lost = !PQpipelineSync(c->pg);
+    if (lost)
+        rc = fail_result(c, NULL);
+    for (int k = 0; k < c->npipe; k++) {
+        struct pipe_item *it = &c->pipe[k];
+        PGresult *res = lost ? NULL : PQgetResult(c->pg);
+        if (res) { /* then the NULL that ends this command's results */
+            PGresult *more;
+            while ((more = PQgetResult(c->pg)))
+                PQclear(more);
+        } else if (!lost) {
+            lost = 1;
+            rc = fail_result(c, NULL);
+        }
+        ExecStatusType s = res ? PQresultStatus(res) : PGRES_FATAL_ERROR;
+        int failed = s != PGRES_COMMAND_OK && s != PGRES_TUPLES_OK;
+        if (failed && s != PGRES_PIPELINE_ABORTED && !c->pipe_msg[0]) {
+            char msg[sizeof c->msg], code[sizeof c->code];
+            memcpy(msg, c->msg, sizeof msg); /* the connection's last message stays */
+            memcpy(code, c->code, sizeof code);
+            fail_result(c, res);
+            memcpy(c->pipe_msg, c->msg, sizeof c->pipe_msg);
+            memcpy(c->pipe_code, c->code, sizeof c->pipe_code);
+            memcpy(c->msg, msg, sizeof msg);
+            memcpy(c->code, code, sizeof code);
+        }
+        if (it->kind == PI_EXEC) {
+            it->st->res = res;
+            it->st->queued = 2;
+            continue;
+        }
+        if (it->kind == PI_PREPARE && failed)
+            it->st->prepared = 0;
+        PQclear(res);
+    }
+    c->npipe = 0;
+    if (!lost) {
+        PGresult *r;
+        while ((r = PQgetResult(c->pg))) { /* the sync's result */
+            ExecStatusType s = PQresultStatus(r);
+            PQclear(r);
+            if (s == PGRES_PIPELINE_SYNC)
+                break;
+        }
+    }
+    for (int tries = 0; !PQexitPipelineMode(c->pg) && tries < 4; tries++) {
+        PGresult *r = PQgetResult(c->pg);
+        PQclear(r);
+    }
+    return rc;
+}
+
+/* Before a command outside the pipeline: the pipeline read, a pending
+ * read transaction's BEGIN sent. */
+static int quiesce(pg_conn *c) {
+    drain_end(c);
+    int rc = c->npipe ? pipe_collect(c) : SL_SQL_OK;
+    if (rc == SL_SQL_OK && c->read_pending) {
+        c->read_pending = 0;
+        PGresult *res = PQexec(c->pg, READ_BEGIN);
+        rc = result_ok(c, res);
+        PQclear(res);
+    }
+    return rc;
+}
+
 static int pg_exec(sl_sql *s, const char *sql) {
     pg_conn *c = conn_of(s);
     reconnect_if_lost(c);
+    int rc0 = quiesce(c);
+    if (rc0 != SL_SQL_OK)
+        return rc0;
     PGresult *res = PQexec(c->pg, sql);
     int rc = result_ok(c, res);
     if (rc == SL_SQL_OK)
@@ -253,6 +402,7 @@ static int pg_exec(sl_sql *s, const char *sql) {
 /* a BEGIN that failed half-way (the lock's wait cancelled) leaves no
  * transaction open behind it */
 static int begin(sl_sql *s, const char *sql) {
+    conn_of(s)->tx_read = 0;
     int rc = pg_exec(s, sql);
     if (rc != SL_SQL_OK && PQtransactionStatus(conn_of(s)->pg) != PQTRANS_IDLE) {
         PGresult *res = PQexec(conn_of(s)->pg, "ROLLBACK");
@@ -264,11 +414,20 @@ static int begin(sl_sql *s, const char *sql) {
 static int pg_begin_write(sl_sql *s) {
     return begin(s, "BEGIN; SELECT pg_advisory_xact_lock(" WRITE_LOCK_KEY ")");
 }
+/* sent with the first statement of the transaction (send_begin) */
 static int pg_begin_read(sl_sql *s) {
-    return begin(s, "BEGIN ISOLATION LEVEL REPEATABLE READ, READ ONLY");
+    pg_conn *c = conn_of(s);
+    c->read_pending = c->tx = c->tx_read = 1;
+    return SL_SQL_OK;
 }
 static int pg_commit(sl_sql *s) {
     pg_conn *c = conn_of(s);
+    int rc0 = c->npipe ? pipe_collect(c) : SL_SQL_OK;
+    if (c->read_pending) { /* nothing was sent: nothing to end */
+        c->read_pending = c->tx = 0;
+        return rc0;
+    }
+    drain_end(c);
     c->tx = 0;
     PGresult *res = PQexec(c->pg, "COMMIT");
     int rc = result_ok(c, res);
@@ -280,12 +439,30 @@ static int pg_commit(sl_sql *s) {
     PQclear(res);
     return rc;
 }
+/* A read's ROLLBACK is not waited for: nothing of it can fail that the
+ * caller could act on, and the next command reads its answer first. */
 static int pg_rollback(sl_sql *s) {
+    pg_conn *c = conn_of(s);
+    if (c->npipe)
+        (void)pipe_collect(c);
+    if (c->read_pending) {
+        c->read_pending = c->tx = 0;
+        return SL_SQL_OK;
+    }
+    if (c->tx && c->tx_read && !c->end_pending && PQstatus(c->pg) == CONNECTION_OK &&
+        PQsendQuery(c->pg, "ROLLBACK")) {
+        c->end_pending = 1;
+        c->tx = 0;
+        return SL_SQL_OK;
+    }
     int rc = pg_exec(s, "ROLLBACK");
-    conn_of(s)->tx = 0;
+    c->tx = 0;
     return rc;
 }
 static int pg_in_transaction(sl_sql *s) {
+    pg_conn *c = conn_of(s);
+    if (c->read_pending || c->end_pending || c->npipe)
+        return c->tx; /* libpq's own status says a command is under way */
     PGTransactionStatusType t = PQtransactionStatus(conn_of(s)->pg);
     return conn_of(s)->tx || t == PQTRANS_INTRANS || t == PQTRANS_INERROR || t == PQTRANS_ACTIVE;
 }
@@ -451,7 +628,7 @@ static void free_result(pg_stmt *st) {
     st->decoded_len = NULL;
     PQclear(st->res);
     st->res = NULL;
-    st->ran = 0;
+    st->ran = st->queued = 0;
     st->row = -1;
     st->nrow = st->ncol = 0;
 }
@@ -459,6 +636,9 @@ static void free_result(pg_stmt *st) {
 static void pg_finalize(sl_sql_stmt *s) {
     pg_stmt *st = stmt_of(s);
     pg_conn *c = conn_of(s->conn);
+    drain_end(c);
+    if (c->npipe)
+        (void)pipe_collect(c);
     if (st->prepared && st->gen == c->gen && PQstatus(c->pg) == CONNECTION_OK) {
         /* in a failed transaction this is refused: the statement then stays
          * on the server until the connection closes, which is harmless */
@@ -510,6 +690,8 @@ static int pg_prepare(sl_sql *s, const char *sql, sl_sql_stmt **out) {
 
 static void pg_reset(sl_sql_stmt *s) {
     pg_stmt *st = stmt_of(s);
+    if (st->queued == 1) /* sent, never stepped: its result is read and dropped */
+        (void)pipe_collect(conn_of(s->conn));
     free_result(st);
     if (st->params)
         free_params(st);
@@ -589,93 +771,148 @@ static int pg_bind_blob(sl_sql_stmt *s, int i, const void *p, size_t n) {
 
 static int pg_bind_null(sl_sql_stmt *s, int i) { return bind(s, i, 0, NULL, 0, 0); }
 
-static int pg_step(sl_sql_stmt *s) {
-    pg_stmt *st = stmt_of(s);
-    pg_conn *c = conn_of(s->conn);
-    if (!st->ran) {
-        int np = st->nparam;
-        Oid types[np ? np : 1];
-        const char *values[np ? np : 1];
-        int lengths[np ? np : 1], formats[np ? np : 1];
-        for (int i = 0; i < np; i++) {
-            types[i] = st->params[i].type;
-            values[i] = st->params[i].value;
-            lengths[i] = st->params[i].length;
-            formats[i] = st->params[i].format;
+/* Run st: synchronously (its result in st->res, st->ran set), or, with
+ * pipelined, only sent in the connection's pipeline (st->queued set; its
+ * result is read by pipe_collect). Prepared on the server from the second
+ * run (in the same round trip when pipelined). */
+static int run(pg_conn *c, pg_stmt *st, int pipelined) {
+    int np = st->nparam;
+    Oid types[np ? np : 1];
+    const char *values[np ? np : 1];
+    int lengths[np ? np : 1], formats[np ? np : 1];
+    for (int i = 0; i < np; i++) {
+        types[i] = st->params[i].type;
+        values[i] = st->params[i].value;
+        lengths[i] = st->params[i].length;
+        formats[i] = st->params[i].format;
+    }
+    /* A NULL is sent as the literal NULL in the text: PostgreSQL cannot
+     * infer the type of a NULL parameter used only as "$1 IS NULL"
+     * (42P18), while the literal takes its type from where it stands.
+     * The parameter, now unused, is declared text. */
+    char *text = st->sql;
+    int nulls = 0;
+    for (int i = 0; i < np; i++)
+        if (!values[i]) {
+            types[i] = OID_TEXT;
+            nulls++;
         }
-        /* A NULL is sent as the literal NULL in the text: PostgreSQL cannot
-         * infer the type of a NULL parameter used only as "$1 IS NULL"
-         * (42P18), while the literal takes its type from where it stands.
-         * The parameter, now unused, is declared text. */
-        char *text = st->sql;
-        int nulls = 0;
-        for (int i = 0; i < np; i++)
-            if (!values[i]) {
-                types[i] = OID_TEXT;
-                nulls++;
-            }
-        if (nulls) {
-            size_t len = strlen(st->sql);
-            if (!(text = malloc(len + 4 * (size_t)st->nat + 1))) {
-                set_msg(c, "", "%s", "out of memory running a statement", NULL);
-                return SL_SQL_NOMEM;
-            }
-            char *o = text;
-            size_t from = 0;
-            for (int k = 0; k < st->nat; k++) {
-                const char *d = st->sql + st->at[k];
-                int index = (int)strtol(d + 1, NULL, 10);
-                if (values[index - 1])
-                    continue;
-                memcpy(o, st->sql + from, st->at[k] - from);
-                o += st->at[k] - from;
-                memcpy(o, "NULL", 4);
-                o += 4;
-                from = st->at[k] + 1 + strspn(d + 1, "0123456789");
-            }
-            memcpy(o, st->sql + from, len - from + 1);
+    if (nulls) {
+        size_t len = strlen(st->sql);
+        if (!(text = malloc(len + 4 * (size_t)st->nat + 1))) {
+            set_msg(c, "", "%s", "out of memory running a statement", NULL);
+            return SL_SQL_NOMEM;
         }
+        char *o = text;
+        size_t from = 0;
+        for (int k = 0; k < st->nat; k++) {
+            const char *d = st->sql + st->at[k];
+            int index = (int)strtol(d + 1, NULL, 10);
+            if (values[index - 1])
+                continue;
+            memcpy(o, st->sql + from, st->at[k] - from);
+            o += st->at[k] - from;
+            memcpy(o, "NULL", 4);
+            o += 4;
+            from = st->at[k] + 1 + strspn(d + 1, "0123456789");
+        }
+        memcpy(o, st->sql + from, len - from + 1);
+    }
+    if (!c->npipe)
         reconnect_if_lost(c);
-        int rc = SL_SQL_OK;
-        /* what the prepared text and types depend on: each parameter's
-         * type, and whether it is NULL (then a literal in the text) */
-        Oid sig[np ? np : 1];
-        for (int i = 0; i < np; i++)
-            sig[i] = values[i] ? types[i] : (Oid)-1;
-        if (st->prepared && (st->gen != c->gen ||
-                             (np && memcmp(st->prep_types, sig, (size_t)np * sizeof *sig)))) {
-            if (st->gen == c->gen) { /* other types or NULLs: prepared again */
-                char sql[32];
-                snprintf(sql, sizeof sql, "DEALLOCATE %s", st->name);
+    int rc = SL_SQL_OK;
+    /* what the prepared text and types depend on: each parameter's
+     * type, and whether it is NULL (then a literal in the text) */
+    Oid sig[np ? np : 1];
+    for (int i = 0; i < np; i++)
+        sig[i] = values[i] ? types[i] : (Oid)-1;
+    if (pipelined && (rc = pipe_enter(c)) == SL_SQL_OK)
+        rc = send_begin(c);
+    if (rc == SL_SQL_OK && st->prepared &&
+        (st->gen != c->gen || (np && memcmp(st->prep_types, sig, (size_t)np * sizeof *sig)))) {
+        if (st->gen == c->gen) { /* other types or NULLs: prepared again */
+            char sql[32];
+            snprintf(sql, sizeof sql, "DEALLOCATE %s", st->name);
+            if (!pipelined)
                 PQclear(PQexec(c->pg, sql));
-            }
-            st->prepared = 0;
+            else if (!PQsendQueryParams(c->pg, sql, 0, NULL, NULL, NULL, NULL, 0))
+                rc = fail_result(c, NULL);
+            else
+                rc = pipe_push(c, PI_OTHER, NULL);
         }
-        if (!st->prepared && ++st->runs >= 2 && (st->prep_types || !np ||
-                                                 (st->prep_types = malloc((size_t)np *
-                                                                          sizeof *types)))) {
-            snprintf(st->name, sizeof st->name, "sl%u", ++c->next_id);
+        st->prepared = 0;
+    }
+    if (rc == SL_SQL_OK && !st->prepared && ++st->runs >= 2 &&
+        (st->prep_types || !np || (st->prep_types = malloc((size_t)np * sizeof *types)))) {
+        snprintf(st->name, sizeof st->name, "sl%u", ++c->next_id);
+        if (pipelined) { /* taken as prepared; pipe_collect undoes it if it failed */
+            if (!PQsendPrepare(c->pg, st->name, text, np, types))
+                rc = fail_result(c, NULL);
+            else
+                rc = pipe_push(c, PI_PREPARE, st);
+        } else {
             PGresult *pr = PQprepare(c->pg, st->name, text, np, types);
             rc = result_ok(c, pr);
             PQclear(pr);
-            if (rc == SL_SQL_OK) {
-                st->prepared = 1;
-                st->gen = c->gen;
-                if (np)
-                    memcpy(st->prep_types, sig, (size_t)np * sizeof *sig);
-            }
         }
+        if (rc == SL_SQL_OK) {
+            st->prepared = 1;
+            st->gen = c->gen;
+            if (np)
+                memcpy(st->prep_types, sig, (size_t)np * sizeof *sig);
+        }
+    }
+    if (pipelined && rc == SL_SQL_OK) {
+        int sent = st->prepared
+                       ? PQsendQueryPrepared(c->pg, st->name, np, values, lengths, formats, 0)
+                       : PQsendQueryParams(c->pg, text, np, types, values, lengths, formats, 0);
+        rc = sent ? pipe_push(c, PI_EXEC, st) : fail_result(c, NULL);
+        if (rc == SL_SQL_OK)
+            st->queued = 1;
+    } else if (!pipelined) {
         if (rc != SL_SQL_OK)
             st->res = NULL;
         else if (st->prepared)
             st->res = PQexecPrepared(c->pg, st->name, np, values, lengths, formats, 0);
         else
             st->res = PQexecParams(c->pg, text, np, types, values, lengths, formats, 0);
-        if (text != st->sql)
-            free(text);
         st->ran = 1;
-        if (rc == SL_SQL_OK)
+    }
+    if (text != st->sql)
+        free(text);
+    return rc;
+}
+
+static int pg_send(sl_sql_stmt *s) {
+    pg_stmt *st = stmt_of(s);
+    if (st->ran || st->queued)
+        return SL_SQL_OK; /* sent already: its result is read by step */
+    int rc = run(conn_of(s->conn), st, 1);
+    if (rc != SL_SQL_OK)
+        st->ran = 1; /* its step answers DONE, as after any failed run */
+    return rc;
+}
+
+static int pg_step(sl_sql_stmt *s) {
+    pg_stmt *st = stmt_of(s);
+    pg_conn *c = conn_of(s->conn);
+    if (!st->ran) {
+        int rc = SL_SQL_OK;
+        if (!st->queued) /* in the pipeline if something waits there (a BEGIN, statements) */
+            rc = run(c, st, c->read_pending || c->npipe);
+        if (rc == SL_SQL_OK && st->queued == 1)
+            rc = pipe_collect(c);
+        st->queued = 0;
+        st->ran = 1;
+        if (rc == SL_SQL_OK && st->res && PQresultStatus(st->res) == PGRES_PIPELINE_ABORTED) {
+            set_msg(c, c->pipe_code, "not run, a statement sent before it failed: %s",
+                    c->pipe_msg, NULL);
+            rc = code_of_state(c->pipe_code);
+            if (rc == SL_SQL_OK)
+                rc = SL_SQL_ERROR;
+        } else if (rc == SL_SQL_OK) {
             rc = result_ok(c, st->res);
+        }
         if (rc != SL_SQL_OK) {
             PQclear(st->res);
             st->res = NULL;
@@ -863,6 +1100,9 @@ static int pg_blob_read(sl_sql *s, const char *table, const char *column, int64_
     snprintf(d, sizeof d, "%zu", n);
     const char *vals[3] = {a, b, d};
     reconnect_if_lost(c);
+    int rc0 = quiesce(c);
+    if (rc0 != SL_SQL_OK)
+        return rc0;
     PGresult *res = PQexecParams(c->pg, sql, 3, NULL, vals, NULL, NULL, 1);
     int rc = result_ok(c, res);
     if (rc == SL_SQL_OK && PQntuples(res) != 1) {
@@ -925,6 +1165,7 @@ static const struct sl_sql_driver pg_driver = {
     .bind_text = pg_bind_text,
     .bind_blob = pg_bind_blob,
     .bind_null = pg_bind_null,
+    .send = pg_send,
     .step = pg_step,
     .changes = pg_changes,
     .col_count = pg_col_count,

@@ -254,6 +254,7 @@ enum {
     K_DESC = 1u << 13,
     K_COUNT = 1u << 14,
     K_IND = 1u << 15, /* the indicators of the page's strikes, in one query */
+    K_LATERAL = 1u << 16, /* ... read strike by strike (a small page) */
     K_PG = 1u << 29, /* the PostgreSQL text */
     K_STRIKES = 1u << 30
 };
@@ -298,8 +299,11 @@ static void build_list(char *buf, size_t n, uint32_t key) {
     size_t len = 0;
     buf[0] = '\0';
     int count = (key & K_COUNT) != 0, ind = (key & K_IND) != 0;
-    if (ind) /* the page's strikes as a subquery */
-        put(buf, n, &len, IND_COLS " FROM indicators i WHERE i.strike_id IN (SELECT k.id");
+    int lateral = ind && (key & K_LATERAL);
+    if (ind) /* the page's strikes as a subquery (PostgreSQL only) */
+        put(buf, n, &len,
+            lateral ? IND_COLS " FROM (SELECT k.id"
+                    : IND_COLS " FROM indicators i WHERE i.strike_id IN (SELECT k.id");
     put(buf, n, &len,
         ind                  ? " FROM strikes k"
         : count              ? "SELECT count(*) FROM strikes k"
@@ -317,7 +321,16 @@ static void build_list(char *buf, size_t n, uint32_t key) {
         put(buf, n, &len, orders[sort < NSORT ? sort : 0][(key & K_DESC) ? 1 : 0]);
         put(buf, n, &len, " LIMIT :limit OFFSET :offset");
     }
-    if (ind)
+    /* a small page's: each strike's rows by the primary key; with the
+     * page's size unknown (a generic plan) PostgreSQL would otherwise hash
+     * the whole table (0.27 against 0.05 ms for a page of one); OFFSET 0
+     * keeps the lateral subquery from being merged into a join it plans
+     * that way */
+    if (lateral)
+        put(buf, n, &len,
+            ") p CROSS JOIN LATERAL (SELECT * FROM indicators i WHERE i.strike_id = p.id"
+            " OFFSET 0) i ORDER BY i.strike_id, i.variant");
+    else if (ind)
         put(buf, n, &len, ") ORDER BY i.strike_id, i.variant");
 }
 
@@ -557,8 +570,17 @@ static int bind_filter(sl_sql_stmt *st, const sl_db_strike_filter *f) {
     return rc;
 }
 
+/* A page of at most SMALL_PAGE strikes, on PostgreSQL, in the listing's
+ * own snapshot: its statements are planned once per connection
+ * (plan_cache_mode force_generic_plan, SET LOCAL, so for this transaction
+ * only). With LIMIT and OFFSET parameters PostgreSQL otherwise plans the
+ * page anew at every run (its generic plan's guess of a tenth of the rows
+ * never looks cheaper than a plan for LIMIT 1): 0.2-0.4 ms of planning for
+ * 0.05-0.3 ms of execution. A larger page keeps plans made for its size. */
+#define SMALL_PAGE 100
 static int strike_list_snapshot(sl_db *db, const sl_db_strike_filter *f, int64_t *total,
-                                sl_db_strike_cb cb, void *ctx, sl_error *err) {
+                                int generic, sl_db_strike_cb cb, void *ctx, sl_error *err) {
+    static const char sql_generic[] = "SET LOCAL plan_cache_mode = force_generic_plan";
     int sort = 0;
     if (f->sort) {
         for (sort = 0; sort < NSORT && strcmp(f->sort, sort_names[sort]); sort++)
@@ -567,60 +589,87 @@ static int strike_list_snapshot(sl_db *db, const sl_db_strike_filter *f, int64_t
             return sl_error_set(err, SL_EINVAL, "sort",
                                 "sort must be id, onset, si, created, subject, pattern or foot");
     }
-    uint32_t mask = filter_mask(f) | (sl_sql_engine(db->h) == SL_SQL_POSTGRES ? K_PG : 0);
-    sl_sql_stmt *st;
-    int rc;
-    if (total) {
-        if (!(st = sl_db_stmt_dyn(db, K_STRIKES | K_COUNT | mask, build_list, err)))
-            return err ? err->code : SL_EIO;
-        if ((rc = bind_filter(st, f)) != SL_SQL_OK) {
-            sl_db_done(st);
-            return sl_db_fail(db, rc, "binding", err);
-        }
-        int ret = sl_db_count(db, st, total, "counting strikes", err);
-        if (ret != SL_OK)
-            return ret;
-    }
+    int pg = sl_sql_engine(db->h) == SL_SQL_POSTGRES;
+    uint32_t mask = filter_mask(f) | (pg ? K_PG : 0);
     uint32_t key = K_STRIKES | mask | ((uint32_t)sort << K_SORT_SHIFT) | (f->desc ? K_DESC : 0);
+    int64_t limit = f->limit > 0 ? f->limit : SL_DB_NO_LIMIT;
+    /* On PostgreSQL the page's indicators are read by one query, not one
+     * per strike, and every statement of the listing is sent before the
+     * first is read (sl_sql_send): the snapshot's BEGIN, the plan mode,
+     * the count, the indicators and the page travel in one round trip.
+     * SQLite reads each strike's in-process, which is as fast, and faster
+     * for small pages (measured: docs/deploy.md). */
+    int by_page = f->want_indicators && pg;
+    int small = pg && f->limit > 0 && f->limit <= SMALL_PAGE;
+    generic = generic && small;
+    sl_sql_stmt *gen = NULL, *count = NULL, *ind = NULL, *st = NULL;
     page_inds page = {0};
-    /* On PostgreSQL the page's indicators come first, in one query: one round
-     * trip instead of one per strike (a page of 1000: 66 -> 43 ms). SQLite
-     * reads each strike's in-process, which is as fast, and faster for
-     * small pages (measured: docs/deploy.md); so does a page of one or two. */
-    int by_page = f->want_indicators && sl_sql_engine(db->h) == SL_SQL_POSTGRES &&
-                  (f->limit <= 0 || f->limit > 2);
-    if (by_page) {
-        if (!(st = sl_db_stmt_dyn(db, key | K_IND, build_list, err)))
+    int rc = SL_SQL_OK, ret = SL_OK;
+    if (generic && pg) {
+        if (!(gen = sl_db_stmt(db, sql_generic, err)))
             return err ? err->code : SL_EIO;
-        rc = bind_filter(st, f);
-        SL_BIND(rc,
-                sl_db_bind_named_int64(st, ":limit", f->limit > 0 ? f->limit : SL_DB_NO_LIMIT));
-        SL_BIND(rc, sl_db_bind_named_int64(st, ":offset", f->offset));
-        SL_BIND_CHECK(rc, st, db, err);
-        int ret = page_inds_read(db, st, &page, err);
-        if (ret != SL_OK) {
-            free(page.rows);
-            return ret;
+        rc = sl_sql_send(gen);
+    }
+    if (rc == SL_SQL_OK && total) {
+        if (!(count = sl_db_stmt_dyn(db, K_STRIKES | K_COUNT | mask, build_list, err)))
+            ret = err ? err->code : SL_EIO;
+        else if ((rc = bind_filter(count, f)) == SL_SQL_OK)
+            rc = sl_sql_send(count);
+    }
+    if (ret == SL_OK && rc == SL_SQL_OK && by_page) {
+        if (!(ind = sl_db_stmt_dyn(db, key | K_IND | (small ? K_LATERAL : 0), build_list, err))) {
+            ret = err ? err->code : SL_EIO;
+        } else {
+            rc = bind_filter(ind, f);
+            SL_BIND(rc, sl_db_bind_named_int64(ind, ":limit", limit));
+            SL_BIND(rc, sl_db_bind_named_int64(ind, ":offset", f->offset));
+            SL_BIND(rc, sl_sql_send(ind));
         }
     }
-    if (!(st = sl_db_stmt_dyn(db, key, build_list, err))) {
-        free(page.rows);
-        return err ? err->code : SL_EIO;
+    if (ret == SL_OK && rc == SL_SQL_OK) {
+        if (!(st = sl_db_stmt_dyn(db, key, build_list, err))) {
+            ret = err ? err->code : SL_EIO;
+        } else {
+            rc = bind_filter(st, f);
+            SL_BIND(rc, sl_db_bind_named_int64(st, ":limit", limit));
+            SL_BIND(rc, sl_db_bind_named_int64(st, ":offset", f->offset));
+            SL_BIND(rc, sl_sql_send(st));
+        }
     }
-    rc = bind_filter(st, f);
-    SL_BIND(rc, sl_db_bind_named_int64(st, ":limit", f->limit > 0 ? f->limit : SL_DB_NO_LIMIT));
-    SL_BIND(rc, sl_db_bind_named_int64(st, ":offset", f->offset));
-    if (rc != SL_SQL_OK)
-        free(page.rows);
-    SL_BIND_CHECK(rc, st, db, err);
-    int n, ret = each_row(db, st, f->want_indicators, by_page ? &page : NULL, cb, ctx, &n, err);
+    if (ret == SL_OK && rc != SL_SQL_OK)
+        ret = sl_db_fail(db, rc, "binding", err);
+    if (ret == SL_OK && gen) {
+        if ((rc = sl_sql_step(gen)) != SL_SQL_DONE)
+            ret = sl_db_fail(db, rc, "setting the plan mode", err);
+    }
+    sl_db_done(gen);
+    if (ret == SL_OK && count) {
+        ret = sl_db_count(db, count, total, "counting strikes", err);
+        count = NULL; /* sl_db_count resets it */
+    }
+    sl_db_done(count);
+    if (ret == SL_OK && ind) {
+        ret = page_inds_read(db, ind, &page, err);
+        ind = NULL; /* page_inds_read resets it */
+    }
+    sl_db_done(ind);
+    if (ret == SL_OK && st) {
+        int n;
+        ret = each_row(db, st, f->want_indicators, by_page ? &page : NULL, cb, ctx, &n, err);
+        st = NULL; /* each_row resets it */
+    }
+    sl_db_done(st);
     free(page.rows);
     return ret;
 }
 
 int sl_db_strike_list(sl_db *db, const sl_db_strike_filter *f, int64_t *total, sl_db_strike_cb cb,
                       void *ctx, sl_error *err) {
-    SL_DB_RETURN_IN_SNAPSHOT(db, err, strike_list_snapshot(db, f, total, cb, ctx, err));
+    int started, ret = sl_db_read_begin(db, &started, err);
+    if (ret != SL_OK)
+        return ret;
+    return sl_db_read_end(db, started,
+                          strike_list_snapshot(db, f, total, started, cb, ctx, err));
 }
 
 int sl_db_strike_patch(sl_db *db, int64_t id, int excluded, int set_label, const char *label,

@@ -4,7 +4,8 @@
  * repeated :names, casts), int64 extremes, doubles bit for bit, NULLs,
  * UTF-8 text, blobs with NUL bytes, RETURNING id, constraint codes,
  * changes(), blob_read ranges, the writer lock serializing two
- * connections, the read snapshot, a failed transaction storing nothing, a
+ * connections, the read snapshot, statements sent together (sl_sql_send:
+ * one round trip, libpq's pipeline mode), a failed transaction storing nothing, a
  * lost connection opened again (never inside a transaction),
  * backup refused naming pg_dump, a password never shown. Each test gets a
  * fresh database, dropped after. Without SL_TEST_PG it skips (77), or fails
@@ -531,6 +532,101 @@ static void test_read_snapshot(void **state) {
     sl_sql_close(w);
 }
 
+/* sl_sql_send: statements sent together (libpq's pipeline mode, with the
+ * read transaction's BEGIN), read in any order, prepared on their second
+ * run as before; one failing makes those sent after it fail with its
+ * message; a sent statement reset unread; autocommit statements sent
+ * together; the read's rollback not waited for, the next command fine. */
+static void test_pipeline(void **state) {
+    fixture *f = *state;
+    exec_ok(f->c, "CREATE TABLE t (k BIGINT); INSERT INTO t VALUES (1), (2), (3)");
+    sl_error err;
+    sl_sql *w = NULL;
+    assert_int_equal(sl_sql_open(&w, f->url, &err), SL_OK);
+    sl_sql_stmt *a = prep(f->c, "SELECT count(*) FROM t WHERE k > ?1");
+    sl_sql_stmt *b = prep(f->c, "SELECT k FROM t WHERE k > ?1 ORDER BY k");
+    for (int run = 0; run < 3; run++) { /* the second run prepares both */
+        assert_int_equal(sl_sql_begin_read(f->c), SL_SQL_OK);
+        assert_int_equal(sl_sql_in_transaction(f->c), 1);
+        assert_int_equal(sl_sql_bind_int64(a, 1, 1), SL_SQL_OK);
+        assert_int_equal(sl_sql_bind_int64(b, 1, 1), SL_SQL_OK);
+        assert_int_equal(sl_sql_send(a), SL_SQL_OK);
+        assert_int_equal(sl_sql_send(b), SL_SQL_OK);
+        int64_t want = 2 + run; /* k > 1 among 1..3+run */
+        step_is(b, f->c, SL_SQL_ROW); /* b first: both were read at once */
+        assert_int_equal(sl_sql_col_int64(b, 0), 2);
+        int64_t nb = 1;
+        while (sl_sql_step(b) == SL_SQL_ROW)
+            nb++;
+        assert_int_equal(nb, want);
+        step_is(a, f->c, SL_SQL_ROW);
+        assert_int_equal(sl_sql_col_int64(a, 0), want);
+        step_is(a, f->c, SL_SQL_DONE);
+        /* one snapshot: a row committed now is not seen by the next
+         * statement of the same read */
+        char sql[64];
+        snprintf(sql, sizeof sql, "INSERT INTO t VALUES (%d)", 4 + run);
+        exec_ok(w, sql);
+        sl_sql_reset(a);
+        assert_int_equal(sl_sql_bind_int64(a, 1, 1), SL_SQL_OK);
+        step_is(a, f->c, SL_SQL_ROW);
+        assert_int_equal(sl_sql_col_int64(a, 0), want);
+        sl_sql_reset(a);
+        sl_sql_reset(b);
+        assert_int_equal(sl_sql_rollback(f->c), SL_SQL_OK);
+        assert_int_equal(sl_sql_in_transaction(f->c), 0);
+    }
+    assert_true(prepared_on_server(f->c) >= 2);
+    assert_int_equal(count_rows(f->c), 6); /* right after the rollback not waited for */
+    /* a read that ran nothing ends without a word to the server */
+    assert_int_equal(sl_sql_begin_read(f->c), SL_SQL_OK);
+    assert_int_equal(sl_sql_rollback(f->c), SL_SQL_OK);
+    assert_int_equal(sl_sql_begin_read(f->c), SL_SQL_OK);
+    assert_int_equal(sl_sql_commit(f->c), SL_SQL_OK);
+    assert_int_equal(sl_sql_in_transaction(f->c), 0);
+    /* a failure: the statement sent after it fails with its message */
+    sl_sql_stmt *bad = prep(f->c, "SELECT 1 / (k - k) FROM t");
+    assert_int_equal(sl_sql_begin_read(f->c), SL_SQL_OK);
+    assert_int_equal(sl_sql_bind_int64(a, 1, 0), SL_SQL_OK);
+    assert_int_equal(sl_sql_send(bad), SL_SQL_OK);
+    assert_int_equal(sl_sql_send(a), SL_SQL_OK);
+    assert_int_not_equal(sl_sql_step(a), SL_SQL_ROW);
+    assert_non_null(strstr(sl_sql_errmsg(f->c), "division by zero"));
+    assert_int_not_equal(sl_sql_step(bad), SL_SQL_ROW);
+    assert_non_null(strstr(sl_sql_errmsg(f->c), "division by zero"));
+    assert_string_equal(sl_sql_errcode(f->c), "22012");
+    sl_sql_reset(a);
+    sl_sql_reset(bad);
+    assert_int_equal(sl_sql_rollback(f->c), SL_SQL_OK);
+    assert_int_equal(count_rows(f->c), 6);
+    /* sent, then reset unread: its result is dropped, the next is right */
+    assert_int_equal(sl_sql_bind_int64(a, 1, 5), SL_SQL_OK);
+    assert_int_equal(sl_sql_send(a), SL_SQL_OK);
+    sl_sql_reset(a);
+    assert_int_equal(sl_sql_bind_int64(a, 1, 4), SL_SQL_OK);
+    step_is(a, f->c, SL_SQL_ROW);
+    assert_int_equal(sl_sql_col_int64(a, 0), 2);
+    sl_sql_reset(a);
+    /* autocommit statements sent together: each stored */
+    sl_sql_stmt *i1 = prep(f->c, "INSERT INTO t VALUES (?1)");
+    sl_sql_stmt *i2 = prep(f->c, "INSERT INTO t VALUES (?1) RETURNING k");
+    assert_int_equal(sl_sql_bind_int64(i1, 1, 100), SL_SQL_OK);
+    assert_int_equal(sl_sql_bind_int64(i2, 1, 101), SL_SQL_OK);
+    assert_int_equal(sl_sql_send(i1), SL_SQL_OK);
+    assert_int_equal(sl_sql_send(i2), SL_SQL_OK);
+    step_is(i2, f->c, SL_SQL_ROW);
+    assert_int_equal(sl_sql_col_int64(i2, 0), 101);
+    step_is(i1, f->c, SL_SQL_DONE);
+    assert_int_equal(sl_sql_changes(f->c), 1);
+    assert_int_equal(count_rows(w), 8);
+    sl_sql_finalize(i1);
+    sl_sql_finalize(i2);
+    sl_sql_finalize(bad);
+    sl_sql_finalize(a);
+    sl_sql_finalize(b);
+    sl_sql_close(w);
+}
+
 static int64_t backend_pid(sl_sql *c) {
     sl_sql_stmt *st = prep(c, "SELECT pg_backend_pid()");
     step_is(st, c, SL_SQL_ROW);
@@ -633,6 +729,7 @@ int main(void) {
         cmocka_unit_test_setup_teardown(test_failed_transaction_stores_nothing, setup, teardown),
         cmocka_unit_test_setup_teardown(test_writers_serialize, setup, teardown),
         cmocka_unit_test_setup_teardown(test_read_snapshot, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_pipeline, setup, teardown),
         cmocka_unit_test_setup_teardown(test_lost_connection, setup, teardown),
         cmocka_unit_test_setup_teardown(test_backup_and_messages, setup, teardown),
     };
