@@ -271,6 +271,7 @@ static void drain_end(pg_conn *c) {
     if (!c->end_pending)
         return;
     c->end_pending = 0;
+    (void)PQconsumeInput(c->pg); /* mostly there by now: read without a poll first */
     PGresult *r;
     while ((r = PQgetResult(c->pg)))
         PQclear(r);
