@@ -684,6 +684,36 @@ static void test_lost_connection(void **state) {
     assert_int_not_equal(sl_sql_commit(f->c), SL_SQL_OK);
     assert_int_equal(sl_sql_in_transaction(f->c), 0);
     assert_int_equal(count_rows(f->c), 1); /* only the 2 */
+    /* a read whose statements are sent together (libpq's pipeline mode):
+     * they fail, the rollback ends it, then a new connection serves */
+    sl_sql_stmt *q1 = prep(f->c, "SELECT count(*) FROM t");
+    sl_sql_stmt *q2 = prep(f->c, "SELECT k FROM t");
+    assert_int_equal(sl_sql_begin_read(f->c), SL_SQL_OK);
+    step_is(q1, f->c, SL_SQL_ROW);
+    sl_sql_reset(q1);
+    terminate(other, backend_pid(f->c));
+    (void)sl_sql_send(q1);
+    (void)sl_sql_send(q2);
+    assert_int_not_equal(sl_sql_step(q2), SL_SQL_ROW);
+    assert_int_not_equal(sl_sql_step(q1), SL_SQL_ROW);
+    sl_sql_reset(q1);
+    sl_sql_reset(q2);
+    (void)sl_sql_rollback(f->c);
+    assert_int_equal(sl_sql_in_transaction(f->c), 0);
+    for (int k = 0; k < 2; k++) { /* the second prepares them on the new connection */
+        assert_int_equal(sl_sql_begin_read(f->c), SL_SQL_OK);
+        assert_int_equal(sl_sql_send(q1), SL_SQL_OK);
+        assert_int_equal(sl_sql_send(q2), SL_SQL_OK);
+        step_is(q1, f->c, SL_SQL_ROW);
+        assert_int_equal(sl_sql_col_int64(q1, 0), 1);
+        step_is(q2, f->c, SL_SQL_ROW);
+        assert_int_equal(sl_sql_col_int64(q2, 0), 2);
+        sl_sql_reset(q1);
+        sl_sql_reset(q2);
+        assert_int_equal(sl_sql_rollback(f->c), SL_SQL_OK);
+    }
+    sl_sql_finalize(q1);
+    sl_sql_finalize(q2);
     sl_sql_close(other);
 }
 
