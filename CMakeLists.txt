@@ -48,7 +48,7 @@ pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
 pkg_check_modules(LIBCRYPTO REQUIRED IMPORTED_TARGET libcrypto) # SHA-256 (core/base), db's secrets
 pkg_check_modules(MHD IMPORTED_TARGET libmicrohttpd)
 pkg_check_modules(SQLITE IMPORTED_TARGET sqlite3)
-pkg_check_modules(LIBPQ IMPORTED_TARGET libpq) # optional: PostgreSQL (db/sql_pg.c)
+pkg_check_modules(LIBPQ IMPORTED_TARGET libpq>=14) # optional: PostgreSQL (db/sql_pg.c; 14: pipeline mode)
 pkg_check_modules(CMOCKA IMPORTED_TARGET cmocka)
 
 enable_testing()
