@@ -3,7 +3,7 @@
 // ESTree; a function's lines run from its first to its last, nested
 // functions included), and the check that no view's render is longer than
 // --max-render lines (issue 18: the 180-320-line renders were cut into one
-// function per section; NOT_YET lists the views still to cut). Skips (77) without web/node_modules.
+// function per section, every view's). Skips (77) without web/node_modules.
 //
 // usage: node tests/web/fnlen.mjs [--min 25] [--max-render 60] [FILE.js ...]
 //   prints "file <tab> function <tab> first line <tab> lines" for those of
@@ -45,8 +45,8 @@ export function functionLengths(src) {
   return out;
 }
 
-// the views whose render is not cut yet (issue 18 left them for later): reported, not failed
-const NOT_YET = new Set(['admin.js', 'models.js', 'report.js']);
+// the views whose render is not cut yet: reported, not failed (none left since issue 18's admin, models and report)
+const NOT_YET = new Set([]);
 let bad = 0;
 for (const f of files) {
   const rel = path.relative(root, f);

@@ -42,28 +42,8 @@ import { SI_FIGS } from './si.js';
 
 const BOXES = ['F_imp', 'loading_rate', 'Tc', 'm_eff', 'mu_c'];
 
-export async function render(main, params) {
-  const sid = +(params.subject || params.id);
-  const tid = params.trial ? +params.trial : null;
-  main.replaceChildren(h('h1', 'Report'));
-  if (!sid) {
-    const subjects = await api.listSubjects();
-    main.append(h('p', 'Choose a subject:'), h('ul', subjects.map((s) => h('li', h('a', { href: `#/report?subject=${s.id}` }, s.code + (s.name ? ' · ' + s.name : ''))))));
-    return;
-  }
-  const [subject, anthro, health, trials] = await Promise.all([
-    api.getSubject(sid), api.getAnthropometrics(sid).catch(() => null), api.health().catch(() => null),
-    api.listTrials({ subject_id: sid, sort: 'id', order: 'asc' }),
-  ]);
-  const chosen = trials.filter((t) => t.kind !== 'static' && (!tid || t.id === tid));
-  const details = await Promise.all(chosen.map((t) => api.getTrial(t.id)));
-  const filter = tid ? { subject_id: sid, trial_id: tid } : { subject_id: sid };
-  const all = await api.listStrikes(filter);
-  const strikes = all.filter(isComplete);
-  // the model of the figures: the one asked for, else the fullest the data support
-  const model = VARIANTS.includes(params.model) ? params.model : bestModel(strikes);
-  const estimated = strikes.some((s) => s.indicators && s.indicators[model] && s.indicators[model].upper_body === 'estimated');
-
+// the report's top: print button, model choice, title and where it was made
+function reportHead(main, { subject, health, sid, tid, model }) {
   const title = `${tid ? 'Session report' : 'Subject report'}: ${subject.code}${subject.name ? ' · ' + subject.name : ''}`;
   document.title = `strikelab · report ${subject.code}`;
   const when = new Date().toISOString().replace('T', ' ').slice(0, 16) + ' UTC';
@@ -76,20 +56,25 @@ export async function render(main, params) {
     h('h1#report-title', title),
     h('p.muted', `made ${when} by strikelab ${health && health.version ? health.version : ''} from ${location.origin}`),
   );
-  const sec = (name, ...kids) => h('section.report-section', h('h2', name), ...kids);
+}
 
-  // the subject
-  const kv = (pairs) => h('dl.kv', pairs.flatMap(([k, v]) => [h('dt', k), h('dd', v === null || v === undefined || v === '' ? '–' : String(v))]));
-  main.append(sec('Subject', kv([
+const sec = (name, ...kids) => h('section.report-section', h('h2', name), ...kids);
+const kv = (pairs) => h('dl.kv', pairs.flatMap(([k, v]) => [h('dt', k), h('dd', v === null || v === undefined || v === '' ? '–' : String(v))]));
+
+// the subject
+function subjectSection(subject, anthro, details) {
+  return sec('Subject', kv([
     ['code', subject.code], ['name', subject.name], ['sex', subject.sex], ['birth year', subject.birth_year],
     ['mass (kg)', subject.mass], ['height (m)', subject.height], ['anthropometrics', anthro ? anthro.source : ''],
     ['body mass the analyses used (kg)', massUsed(details)],
     ['the table\'s segment masses (kg)', anthro && anthro.body_mass ? `${fmt(anthro.body_mass, 4)} (${anthro.source === 'default' ? 'Table 4, not this runner' : anthro.source})` : ''], ['notes', subject.notes],
-  ])));
+  ]));
+}
 
-  // trials and files
+// trials and files
+function trialsSection(subject, details, tid) {
   const trialRows = details.map((t) => ({ ...t, files_text: (t.files || []).map((f) => `${f.name} (${f.size} B, SHA-256 ${f.sha256.slice(0, 12)}…)`).join('; ') }));
-  main.append(sec(tid ? 'Trial' : 'Trials', dataTable({
+  return sec(tid ? 'Trial' : 'Trials', dataTable({
     title: 'Trials', showTitle: false, name: `report-${subject.code}-trials`, rows: trialRows, empty: 'No running trials.', columns: [
       // exported under the trial's JSON names (GET /trials/{id}), lists joined by |
       { key: 'id', label: 'trial', csvLabel: 'id' }, { key: 'condition', label: 'condition' }, { key: 'belt_speed', label: 'belt (m/s)', csvLabel: 'belt_speed', num: true },
@@ -99,10 +84,12 @@ export async function render(main, params) {
       { key: 'created', label: 'created', fmt: (v) => (v ? String(v).replace('T', ' ').slice(0, 16) : '') },
       { key: 'files_text', label: 'files', wrap: true, csvLabel: 'files', csv: (t) => (t.files || []).map((f) => `${f.name} ${f.sha256}`).join('|') },
     ],
-  }).el));
+  }).el);
+}
 
-  // strikes, their times in the trial page's time base: the file's own time
-  // (each trial's first frame, quality.file_time0), or from 0 with ?t0=1
+// strikes, their times in the trial page's time base: the file's own time
+// (each trial's first frame, quality.file_time0), or from 0 with ?t0=1
+function strikesSection(subject, details, all, strikes, model, params) {
   const zero = params.t0 === '1';
   const t0Of = new Map(details.map((t) => [t.id, Number.isFinite(t.quality && t.quality.file_time0) ? t.quality.file_time0 : 0]));
   for (const s of all) s.onset_shown = s.onset + (zero ? 0 : t0Of.get(s.trial_id) || 0);
@@ -113,16 +100,18 @@ export async function render(main, params) {
   setPageTime(`the table: ${timeText}; the CSV's onset column: seconds from each trial's first frame, as the API gives it`);
   const left = all.length - strikes.length;
   const nimp = all.filter((s) => s.status === 'implausible' && !s.accepted).length;
-  main.append(sec('Strikes', h('p#report-time-base', `Times are ${timeText}.`), h('p.muted', `${all.length} strikes; ${strikes.length} complete (status ok, known foot, a pattern) enter the figures${left ? `, ${left} do not` : ''}${nimp ? ` (${nimp} implausible: failed a plausibility gate and not accepted)` : ''}.`),
+  return sec('Strikes', h('p#report-time-base', `Times are ${timeText}.`), h('p.muted', `${all.length} strikes; ${strikes.length} complete (status ok, known foot, a pattern) enter the figures${left ? `, ${left} do not` : ''}${nimp ? ` (${nimp} implausible: failed a plausibility gate and not accepted)` : ''}.`),
     dataTable({
       title: 'Strikes', showTitle: false, name: `report-${subject.code}-strikes`, rows: all, empty: 'No strikes.', rowAttrs: (s) => ({ dataset: { strike: s.id } }),
       // shown in the page's time base, exported under the API's names and its time (views/reportcols.js)
       columns: strikeColumns(model, zero || !firsts.length ? 'onset (s)' : 'onset (s, file time)'),
-    }).el));
+    }).el);
+}
 
-  // figures
+// figures: indicators against SI, box plots per pattern, Tc against F_imp; returns the section and the charts' jobs
+function figuresSection(subject, strikes, filter, model, estimated) {
   const figs = h('div.grid2#report-figures');
-  main.append(sec('Figures', h('p.muted#report-model-note', `Model ${model}${estimated ? ' (its upper body estimated from a running posture prior: no trunk, head or arm markers)' : ''}; ${subject.code}'s complete strikes grouped by pattern. One subject: every summary and test is over strikes, which are not independent.`), figs));
+  const el = sec('Figures', h('p.muted#report-model-note', `Model ${model}${estimated ? ' (its upper body estimated from a running posture prior: no trunk, head or arm markers)' : ''}; ${subject.code}'s complete strikes grouped by pattern. One subject: every summary and test is over strikes, which are not independent.`), figs);
   const styles = groupStyles([...new Set(strikes.map((s) => s.pattern))].sort(byGroupOrder));
   const siCharts = SI_FIGS.map((f) => ({ ...f, c: chart({ title: `${IND[f.key].label} against SI (${f.fig})`, name: `report-${subject.code}-si-${f.key}` }) }));
   const boxCharts = BOXES.map((k) => ({ key: k, c: chart({ title: `${IND[k].label} per pattern`, size: 'short', name: `report-${subject.code}-box-${k}` }) }));
@@ -153,8 +142,11 @@ export async function render(main, params) {
     scatter.update((w, ht) => scatterPlot({ width: w, height: ht, points: pts, xlabel: 'F_imp (BW) →', ylabel: '↑ Tc (J)', styles, fit: corr }),
       `n = ${corr.n} strikes; Pearson r = ${fmt(corr.r, 4)} (p = ${fmtP(corr.p)})`);
   }).catch((e) => scatter.message(e.status === 422 ? 'too few strikes with both F_imp and Tc' : e.message)));
+  return { el, jobs };
+}
 
-  // parameters and versions: one row per parameter, one column per trial
+// parameters and versions: one row per parameter, one column per trial
+function paramsSection(subject, details, health) {
   const byKey = new Map();
   const put = (k, t, v) => { if (!byKey.has(k)) byKey.set(k, { key: k }); byKey.get(k)['t' + t] = v; };
   for (const t of details) {
@@ -169,15 +161,41 @@ export async function render(main, params) {
     }
   }
   const pcols = [{ key: 'key', label: 'parameter' }, ...details.map((t) => ({ key: 't' + t.id, label: `trial ${t.id}`, wrap: true }))];
-  main.append(sec('Parameters and versions', kv([
+  return sec('Parameters and versions', kv([
     ['strikelab', health ? health.version : ''], ['pipeline', health && health.pipeline_version], ['database schema', health && health.schema_version],
   ]), h('p.muted', 'Each trial\'s processing record: the versions and every parameter of its last analysis, and its inputs with their SHA-256.'),
-  dataTable({ title: 'Processing records', name: `report-${subject.code}-params`, rows: [...byKey.values()], columns: pcols, showTitle: false }).el));
-  await Promise.all(jobs);
-  main.querySelector('#report-title').dataset.ready = '1';
+    dataTable({ title: 'Processing records', name: `report-${subject.code}-params`, rows: [...byKey.values()], columns: pcols, showTitle: false }).el);
 }
 
+export async function render(main, params) {
+  const sid = +(params.subject || params.id);
+  const tid = params.trial ? +params.trial : null;
+  main.replaceChildren(h('h1', 'Report'));
+  if (!sid) {
+    const subjects = await api.listSubjects();
+    main.append(h('p', 'Choose a subject:'), h('ul', subjects.map((s) => h('li', h('a', { href: `#/report?subject=${s.id}` }, s.code + (s.name ? ' · ' + s.name : ''))))));
+    return;
+  }
+  const [subject, anthro, health, trials] = await Promise.all([
+    api.getSubject(sid), api.getAnthropometrics(sid).catch(() => null), api.health().catch(() => null),
+    api.listTrials({ subject_id: sid, sort: 'id', order: 'asc' }),
+  ]);
+  const chosen = trials.filter((t) => t.kind !== 'static' && (!tid || t.id === tid));
+  const details = await Promise.all(chosen.map((t) => api.getTrial(t.id)));
+  const filter = tid ? { subject_id: sid, trial_id: tid } : { subject_id: sid };
+  const all = await api.listStrikes(filter);
+  const strikes = all.filter(isComplete);
+  // the model of the figures: the one asked for, else the fullest the data support
+  const model = VARIANTS.includes(params.model) ? params.model : bestModel(strikes);
+  const estimated = strikes.some((s) => s.indicators && s.indicators[model] && s.indicators[model].upper_body === 'estimated');
 
+  reportHead(main, { subject, health, sid, tid, model });
+  main.append(subjectSection(subject, anthro, details), trialsSection(subject, details, tid), strikesSection(subject, details, all, strikes, model, params));
+  const figures = figuresSection(subject, strikes, filter, model, estimated);
+  main.append(figures.el, paramsSection(subject, details, health));
+  await Promise.all(figures.jobs);
+  main.querySelector('#report-title').dataset.ready = '1';
+}
 
 // the body mass an analysis used, with where it came from
 const MASS_SOURCE = { subject: 'the subject record', file: 'the file', grf: 'the force plates', default: 'Table 4 (no mass known)' };
