@@ -119,6 +119,20 @@ async function step(name, fn) {
   try { await fn(); } catch (e) { check(name, false, e.message.split('\n')[0]); }
 }
 
+// the trial page's quality card shows the fit's residuals as the API gives
+// them (issue 19's two stages): all points and the legs' always, the upper
+// body's only where it is a number (null: no upper-body markers)
+async function fitChecks(id, what) {
+  const q = (await api('GET', `/trials/${id}`)).json.quality;
+  if (!q || !q.points) return skip(`${what}: fit per stage`, 'no quality record');
+  await page.waitForSelector('#quality #trial-fit-total', { timeout: 20000 });
+  const shown = await page.$$eval('#quality dd[id^="trial-fit-"]', (ds) => Object.fromEntries(ds.map((d) => [d.id.slice('trial-fit-'.length), [d.previousElementSibling.textContent, d.textContent]])));
+  const want = { total: q.rms_residual_total_mm, legs: q.rms_residual_legs_mm, upper: q.rms_residual_upper_mm };
+  const same = (k) => (Number.isFinite(want[k]) ? !!shown[k] && Math.abs(parseFloat(shown[k][1]) - want[k]) <= 0.005 * Math.abs(want[k]) + 1e-6 : !(k in shown));
+  check(`${what}: fit RMS of all points, the legs and the upper body as the API's`, same('total') && same('legs') && same('upper') && 'legs' in shown
+    && /legs/.test(shown.legs[0]) && (!shown.upper || /upper body/.test(shown.upper[0])), `${JSON.stringify(shown)} vs ${JSON.stringify(want)}`);
+}
+
 async function haveStrikes(name, hash, ready) {
   const n = ((await api('GET', '/strikes?limit=1')).json || {}).total || 0;
   if (check(`${name}: the database has strikes to analyse`, n > 0, `${n} strikes`)) return true;
@@ -294,6 +308,7 @@ await step('upload real C3D', async () => {
     await page.waitForFunction((n) => document.querySelectorAll('#sticks svg').length >= n, Math.min(realInd.length, 12), { timeout: 20000 });
     check('real trial: a stick figure per strike with indicators', (await page.$$eval('#sticks svg', (x) => x.length)) === Math.min(realInd.length, 12));
   }
+  await fitChecks(realTrialId, 'real trial');
   await page.waitForTimeout(500);
   await shot('trial-real');
 });
@@ -305,6 +320,7 @@ await step('trial page', async () => {
   const strikes = (await api('GET', `/strikes?trial_id=${synthTrialId}&sort=onset`)).json.items;
   await open(`#/trial/${synthTrialId}`, 'trial');
   await shot('trial');
+  await fitChecks(synthTrialId, 'synthetic trial');
   if (!check('the synthetic trial has strikes to show', strikes.length > 0, (await api('GET', `/trials/${synthTrialId}`)).json.reason)) return;
   await page.waitForSelector(`[data-chart="trial-${synthTrialId}-grf"] svg`, { timeout: 20000 });
   const grf = `trial-${synthTrialId}-grf`;
@@ -636,6 +652,12 @@ await step('report', async () => {
   const subj = (await api('GET', `/subjects/${subjectId}`)).json;
   check('report: names the subject', (await page.textContent('#report-title')).includes(subj.code));
   check('report: SI figures drawn', (await page.$$('#report-figures figure.chart svg')).length >= 4);
+  // the fit per trial, per stage (the upper body's only where the trial has it)
+  const fitCells = await page.$$eval('[data-table$="-trials"] tbody tr', (trs) => trs.map((tr) => Object.fromEntries([...tr.querySelectorAll('[data-fit]')].map((e) => [e.dataset.fit, e.textContent]))));
+  const tq = [];
+  for (const t of (await api('GET', `/trials?subject_id=${subjectId}&sort=id&order=asc`)).json.items.filter((x) => x.kind !== 'static')) tq.push((await api('GET', `/trials/${t.id}`)).json.quality || {});
+  const fitOk = fitCells.length === tq.length && tq.every((q, i) => ['total', 'legs', 'upper'].every((k) => (Number.isFinite(q[`rms_residual_${k}_mm`]) ? Math.abs(parseFloat(fitCells[i][k].replace(/^\D+/, '')) - q[`rms_residual_${k}_mm`]) <= 0.005 * Math.abs(q[`rms_residual_${k}_mm`]) + 1e-6 : !(k in fitCells[i]))));
+  check('report: each trial\'s fit RMS, all points, legs and upper body, as the API\'s', fitOk && fitCells.some((c) => 'legs' in c), JSON.stringify(fitCells));
   check('report: parameters and versions', (await page.textContent('main')).includes('pipeline_version') && (await page.textContent('main')).includes('kin_cutoff_hz'));
   await shot('report');
   const pdf = await page.pdf({ format: 'A4', printBackground: true });
@@ -668,6 +690,14 @@ await step('report', async () => {
     check('report: a lower-body runner\'s figures use hat, its upper body estimated', m === 'hat' && /estimated/.test(note), `${m}: ${note.slice(0, 90)}`);
     const empty = await page.$$eval('#report-figures figure.chart', (fs) => fs.filter((f) => !f.querySelector('svg')).length);
     check('report: its figures are drawn', empty === 0, `${empty} empty`);
+    // on screen at 1280 px (issue: the strikes table ran past the window): the report's tables fit their box
+    await page.setViewportSize({ width: 1280, height: 900 });
+    await page.waitForTimeout(300);
+    const wide = await page.$$eval('main .report-section table.data', (ts) => ts.filter((t) => t.getBoundingClientRect().width > t.closest('.tablebox').clientWidth + 1).map((t) => `${t.dataset.table} ${Math.round(t.getBoundingClientRect().width)} px in ${t.closest('.tablebox').clientWidth}`));
+    check('report: on a 1280 px screen every table fits its box (strikes, trials, parameters)', wide.length === 0 && (await page.evaluate(() => document.documentElement.scrollWidth <= document.documentElement.clientWidth)), wide.join(', '));
+    await page.setViewportSize({ width: 1366, height: 900 });
+    const fits = await page.$$eval('[data-table$="-trials"] [data-fit]', (es) => es.map((e) => e.dataset.fit));
+    check('report: a lower-body runner\'s fit shows the legs\' residual, no upper body\'s', fits.includes('legs') && !fits.includes('upper'), fits.join(' '));
   }
 });
 

@@ -14,7 +14,7 @@ import { fileStem, pairFiles, isStatic, countFrames, guessKind } from '../../web
 import * as MM from '../../web/src/markermap.js';
 import { variantStyles } from '../../web/src/charts/palette.js';
 import { siSourceText, siRangeText, siSourceTitle } from '../../web/src/views/common.js';
-import { strikeColumns, atPath } from '../../web/src/views/reportcols.js';
+import { strikeColumns, atPath, fitFigures, fitColumn } from '../../web/src/views/reportcols.js';
 import { csvColumnsOf } from '../../web/src/table.js';
 import fs from 'node:fs';
 import os from 'node:os';
@@ -307,6 +307,26 @@ check('static trials by name', isStatic('RBDS001static.txt') && isStatic('s02_st
   check('patterns the server gives: the extremes are its first and last, groups in its order', JSON.stringify(M.extremePatterns()) === JSON.stringify(['RFS', 'FFS']) && JSON.stringify(['FFS', 'other', 'XFS', 'RFS', 'MFS'].sort(byGroupOrder)) === JSON.stringify(['RFS', 'MFS', 'XFS', 'FFS', 'other']), ['FFS', 'other', 'XFS', 'RFS', 'MFS'].sort(byGroupOrder).join(' '));
   M.setModel(model);
   check('the file-event window is the pipeline\'s (GET /model constants.file_event_match_s)', M.CONSTANTS.file_event_match_s > 0 && !fs.readFileSync(path.join(webSrc, 'views/trial.js'), 'utf8').includes('0.1 + 1e-9'));
+}
+
+// the two-stage fit (issue 19): the trial page and the report show the legs'
+// and the upper body's residual beside the total, the upper body's only where
+// it is a number (null: no upper-body markers), the legs' only where the
+// record has it (an analysis before the two-stage fit); the report's CSV
+// carries the three JSON fields
+{
+  const full = { rms_residual_total_mm: 12.345, rms_residual_legs_mm: 6.789, rms_residual_upper_mm: 17.5 };
+  const f = fitFigures(full);
+  check('fit figures: all points, legs and upper body, labelled and in mm', JSON.stringify(f.map((x) => x.key)) === '["total","legs","upper"]' && f[0].text === '12.3 mm' && f[1].text === '6.79 mm' && f[2].text === '17.5 mm'
+    && /all points/.test(f[0].label) && /legs/.test(f[1].label) && /upper body/.test(f[2].label), JSON.stringify(f));
+  const lower = fitFigures({ rms_residual_total_mm: 8.1, rms_residual_legs_mm: 8.1, rms_residual_upper_mm: null });
+  check('fit figures: no upper body\'s figure without upper-body markers (null)', JSON.stringify(lower.map((x) => x.key)) === '["total","legs"]', JSON.stringify(lower));
+  const old = fitFigures({ rms_residual_total_mm: 8.1 });
+  check('fit figures: a record from before the two-stage fit shows its total only', old.length === 1 && old[0].key === 'total' && fitFigures(null).length === 0, JSON.stringify(old));
+  const cols = csvColumnsOf([fitColumn]);
+  const row = { quality: { ...full, rms_residual_upper_mm: null } };
+  check('report CSV: the fit as the trial\'s three JSON quality fields', JSON.stringify(cols.map((c) => c.label)) === '["quality.rms_residual_total_mm","quality.rms_residual_legs_mm","quality.rms_residual_upper_mm"]'
+    && JSON.stringify(cols.map((c) => c.csv(row))) === '[12.345,6.789,""]', JSON.stringify(cols.map((c) => [c.label, c.csv(row)])));
 }
 
 console.log(`${passed} passed, ${failed} failed`);

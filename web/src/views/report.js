@@ -17,7 +17,7 @@ import { dataTable } from '../table.js';
 import { setPageTime } from '../export.js';
 import { IND, scaleOf, valueOf, byGroupOrder, isComplete } from './common.js';
 import { VARIANTS } from '../model.js';
-import { strikeColumns } from './reportcols.js';
+import { strikeColumns, fitColumn } from './reportcols.js';
 
 // the processing record's names in words (the closed lists of core/include/strikelab/pipeline.h, runner.h)
 const AXES = { x: 'X', y: 'Y', z: 'Z' };
@@ -80,6 +80,7 @@ function trialsSection(subject, details, tid) {
       { key: 'id', label: 'trial', csvLabel: 'id' }, { key: 'condition', label: 'condition' }, { key: 'belt_speed', label: 'belt (m/s)', csvLabel: 'belt_speed', num: true },
       { key: 'footwear', label: 'footwear' }, { key: 'tags', label: 'tags', fmt: (v) => (v || []).join(', '), csv: (t) => (t.tags || []).join('|') }, { key: 'status', label: 'status' },
       { key: 'strikes', label: 'strikes', num: true, fmt: (v) => v ?? 0 },
+      fitColumn,
       { key: 'mass_used', label: 'body mass used (kg)', cell: (t) => massText(t), csvLabel: 'body_mass.value', csv: (t) => (t.body_mass ? t.body_mass.value : '') },
       { key: 'created', label: 'created', fmt: (v) => (v ? String(v).replace('T', ' ').slice(0, 16) : '') },
       { key: 'files_text', label: 'files', wrap: true, csvLabel: 'files', csv: (t) => (t.files || []).map((f) => `${f.name} ${f.sha256}`).join('|') },

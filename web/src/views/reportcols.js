@@ -38,7 +38,7 @@ export function strikeColumns(model, onsetLabel = 'onset (s)') {
     { key: 'foot', label: 'foot', ...field('foot') },
     // shown in the page's time base (onset_shown: the report's file time or from 0), exported as the API's onset
     { key: 'onset', label: onsetLabel, num: true, cell: (s) => h('span', fmt(s.onset_shown ?? s.onset, 4)), ...field('onset') }, { key: 'si', label: 'SI', num: true, digits: 3, ...field('si') },
-    { key: 'si_source', label: 'SI source', cell: (s) => h('span', siSourceText(s)), ...field('si_source') },
+    { key: 'si_source', label: 'SI source', cell: (s) => h('span.si-source', siSourceText(s)), ...field('si_source') },
     { key: 'si_range', label: 'SI range', cell: (s) => h('span', siRangeText(s)), csvColumns: [field('si_range.0'), field('si_range.1')] },
     { key: 'pattern', label: 'pattern', ...field('pattern') },
     { key: 'F_imp', label: 'F_imp (BW)', num: true, cell: (s) => h('span', fmt(atPath(s, 'force.F_imp'), 3)), ...field('force.F_imp') },
@@ -49,3 +49,25 @@ export function strikeColumns(model, onsetLabel = 'onset (s)') {
     { key: 'status', label: 'status', ...field('status') }, { key: 'excluded', label: 'excluded', fmt: (v) => (v ? 'yes' : ''), ...field('excluded') },
   ];
 }
+
+/** The kinematic fit's RMS residuals of a trial's quality record (mm; the
+ *  two-stage fit, docs/pipeline.md section 4) as {key, label, short, text}:
+ *  all points, then the legs' stage where the record has it (analyses before
+ *  the two-stage fit do not), then the upper body's where it is a number
+ *  (null without upper-body markers: not shown). */
+export function fitFigures(q) {
+  if (!q) return [];
+  const mm = (v) => `${fmt(v, 3)} mm`;
+  const out = [{ key: 'total', label: 'fit RMS (all points)', short: 'all points', text: mm(q.rms_residual_total_mm) }];
+  if (Number.isFinite(q.rms_residual_legs_mm)) out.push({ key: 'legs', label: 'fit RMS, legs (hip, knees, ankles, feet)', short: 'legs', text: mm(q.rms_residual_legs_mm) });
+  if (Number.isFinite(q.rms_residual_upper_mm)) out.push({ key: 'upper', label: 'fit RMS, upper body (trunk, head, arms on the legs\' hip)', short: 'upper body', text: mm(q.rms_residual_upper_mm) });
+  return out;
+}
+
+/** The report's trials table column of the fit: a figure a line on screen,
+ *  on one line in print (style.css), exported as the trial's three JSON quality fields. */
+export const fitColumn = {
+  key: 'fit', label: 'kinematic fit RMS',
+  cell: (t) => h('span.fit', fitFigures(t.quality).map((f, i) => [i ? h('span.sep', '; ') : '', h('span', { dataset: { fit: f.key } }, `${f.short} ${f.text}`)])),
+  csvColumns: ['total', 'legs', 'upper'].map((k) => field(`quality.rms_residual_${k}_mm`)),
+};

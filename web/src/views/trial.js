@@ -15,6 +15,7 @@ import { grfPlot, grfOverview, brushable } from '../charts/grf.js';
 import { stickPlot } from '../charts/stick.js';
 import { CONSTANTS, LIMITS, VARIANTS, contactPoint, patternNames } from '../model.js';
 import { creditCard, isReal, linkified, siRangeText, siSourceText, siSourceTitle } from './common.js';
+import { fitFigures } from './reportcols.js';
 
 const MAX_STICKS = 12;
 
@@ -447,7 +448,8 @@ function qualityCard(trial) {
       point, ...x, method: jc.points?.[point]?.method ?? '', jc_residual_mm: jc.points?.[point]?.residual_mm }));
     return h('section.card#quality', h('h3', 'Quality of the kinematics'),
       h('dl.kv', h('dt', 'duration'), h('dd', `${fmt(q.duration, 4)} s`), h('dt', 'rates'), h('dd', `points ${fmt(q.point_rate, 4)} Hz, forces ${fmt(q.force_rate, 4)} Hz, ${q.nplates ?? 0} plates`),
-        h('dt', 'fit RMS (all points)'), h('dd', `${fmt(q.rms_residual_total_mm, 3)} mm`),
+        // the fit in total and per stage: the legs', the upper body's where it has markers
+        fitFigures(q).flatMap((f) => [h('dt', f.label), h(`dd#trial-fit-${f.key}`, f.text)]),
         h('dt', 'missing labels'), h('dd', q.missing_labels || '–'), h('dt', 'warnings'), h('dd', (q.messages && q.messages.length ? q.messages.map((m) => m.text).join(' ') : q.warnings) || '–'),
         h('dt', 'marker set'), h('dd#trial-marker-set', jc.marker_set === 'joint-centres' && !jc.labels_used ? 'none recognised: the labels are read as the joint centres themselves (a marker map names them)' : jc.marker_set ? `${jc.marker_set} (${jc.labels_used} labels)${jc.static_trial ? `, static trial ${jc.static_trial}` : ''}` : '–'),
         h('dt', 'estimated points'), h('dd', jc.estimated_points?.length ? `${jc.estimated_points.join(', ')} (used by ${(jc.variants_with_estimated_points || []).join(', ')})` : '–'),
