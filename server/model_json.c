@@ -139,6 +139,11 @@ static void add_constants(cJSON *o) {
     num(c, "pi", SL_PI);
     /* a file's own Foot Strike is a strike's when within this of its onset (s) */
     num(c, "file_event_match_s", SL_FILE_EVENT_MATCH_S);
+    /* the estimated upper body's own error, added to its prior's range */
+    cJSON *u = cJSON_AddObjectToObject(c, "upper_body_model_error");
+    num(u, "Tc", SL_UB_MODEL_ERROR_TC);
+    num(u, "m_eff", SL_UB_MODEL_ERROR_MEFF);
+    num(u, "mu_c", SL_UB_MODEL_ERROR_MUC);
     cJSON *f = cJSON_AddObjectToObject(c, "force_indices");
     num(f, "lr_from_n", SL_FI_LR_FROM_N);
     num(f, "lr_to_fimp", SL_FI_LR_TO_FIMP);

@@ -185,7 +185,8 @@ void sl_ub_place(double (*pts)[2], double (*vel)[2], unsigned *present, const sl
  * scripts/validate_upper_body.py prints it (Tc 0.089, m_eff 0.060, mu_c
  * 0.030), rounded to two decimals; the held-out check (each file's range
  * from the other two files' errors) is in docs/model.md. */
-const double sl_ub_model_error[3] = {0.09, 0.06, 0.03};
+const double sl_ub_model_error[3] = {SL_UB_MODEL_ERROR_TC, SL_UB_MODEL_ERROR_MEFF,
+                                     SL_UB_MODEL_ERROR_MUC};
 
 void sl_ub_widen(double out[3][2], const double prior[3][2], const sl_indicators *central) {
     const double c[3] = {central->Tc, central->m_eff, central->mu_c};

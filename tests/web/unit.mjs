@@ -13,7 +13,7 @@ import { thin } from '../../web/src/charts/grf.js';
 import { fileStem, pairFiles, isStatic, countFrames, guessKind } from '../../web/src/views/upload.js';
 import * as MM from '../../web/src/markermap.js';
 import { variantStyles } from '../../web/src/charts/palette.js';
-import { siSourceText, siRangeText, siSourceTitle } from '../../web/src/views/common.js';
+import { siSourceText, siRangeText, siSourceTitle, upperBodyErrorText } from '../../web/src/views/common.js';
 import { strikeColumns, atPath, fitFigures, fitColumn } from '../../web/src/views/reportcols.js';
 import { csvColumnsOf } from '../../web/src/table.js';
 import fs from 'node:fs';
@@ -306,6 +306,10 @@ check('static trials by name', isStatic('RBDS001static.txt') && isStatic('s02_st
   const { byGroupOrder } = await import('../../web/src/views/common.js');
   check('patterns the server gives: the extremes are its first and last, groups in its order', JSON.stringify(M.extremePatterns()) === JSON.stringify(['RFS', 'FFS']) && JSON.stringify(['FFS', 'other', 'XFS', 'RFS', 'MFS'].sort(byGroupOrder)) === JSON.stringify(['RFS', 'MFS', 'XFS', 'FFS', 'other']), ['FFS', 'other', 'XFS', 'RFS', 'MFS'].sort(byGroupOrder).join(' '));
   M.setModel(model);
+  // the estimated upper body's error on the trial page: the server's numbers, none of the web's own
+  const ube = M.CONSTANTS.upper_body_model_error;
+  const ubt = upperBodyErrorText(ube);
+  check('the upper body\'s model error is GET /model\'s (constants.upper_body_model_error)', ube && ubt.includes(`${Math.round(100 * ube.Tc)} % (Tc)`) && ubt.includes(`${Math.round(100 * ube.m_eff)} % (m_eff)`) && ubt.includes(`${Math.round(100 * ube.mu_c)} % (μ_c)`) && upperBodyErrorText({ Tc: 0.5, m_eff: 0.25, mu_c: 0.125 }).includes('50 % (Tc), 25 % (m_eff) and 13 % (μ_c)'), ubt);
   check('the file-event window is the pipeline\'s (GET /model constants.file_event_match_s)', M.CONSTANTS.file_event_match_s > 0 && !fs.readFileSync(path.join(webSrc, 'views/trial.js'), 'utf8').includes('0.1 + 1e-9'));
 }
 

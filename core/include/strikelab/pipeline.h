@@ -431,6 +431,15 @@ int sl_pipeline_upper_body_central(double (*points)[2], double (*vels)[2], unsig
 /* A file event and a strike this close (s) are the same foot strike. */
 #define SL_FILE_EVENT_MATCH_S 0.1
 
+/* The estimated upper body's own model error (relative; Tc, m_eff, mu_c):
+ * the 90th percentile of the estimate's error on the real full-body trials
+ * with their upper body hidden (scripts/validate_upper_body.py,
+ * docs/model.md); each estimated variant's range adds it in quadrature to
+ * the posture prior's 5-95 % spread. */
+#define SL_UB_MODEL_ERROR_TC 0.09
+#define SL_UB_MODEL_ERROR_MEFF 0.06
+#define SL_UB_MODEL_ERROR_MUC 0.03
+
 /* Point status in the trial (quality report). */
 enum sl_point_status { SL_PT_OK = 0, SL_PT_GAPFILLED = 1, SL_PT_MISSING = 2, SL_PT_UNMAPPED = 3 };
 

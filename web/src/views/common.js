@@ -300,3 +300,10 @@ export const siSourceText = (s) => SI_SOURCE_TEXT[s.si_source]
 export const siSourceTitle = (s) => (s.si_source === 'stated' ? 'the SI or pattern given for the trial, not a measurement' : s.si_measured ? `SI ${Number.isFinite(s.si_raw) ? s.si_raw.toFixed(3) : '–'} before it is limited to the sole${Number.isFinite(s.si_sd) ? `, SD ${s.si_sd.toFixed(3)}` : ''}` : 'no SI');
 /** The measured SI's range (cop, fsa_trial: 95% interval; fsa_static: the pattern's band). */
 export const siRangeText = (s) => (Array.isArray(s.si_range) && s.si_range.length === 2 ? `${s.si_range[0].toFixed(2)} to ${s.si_range[1].toFixed(2)}${s.si_source === 'fsa_static' ? ' (band)' : ''}` : (s.si_source === 'stated' ? 'stated' : '–'));
+
+/** What the estimate's own error was on full-body recordings (GET /model
+ *  constants.upper_body_model_error: relative, 90th percentile). */
+export function upperBodyErrorText(e) {
+  const pct = (x) => `${Math.round(100 * x)} %`;
+  return `On full-body recordings with the upper-body markers hidden, that error was at most ${pct(e.Tc)} (Tc), ${pct(e.m_eff)} (m_eff) and ${pct(e.mu_c)} (μ_c) for 9 strikes in 10 (docs/model.md). The full model (free arms) is not estimated.`;
+}

@@ -14,7 +14,7 @@ import { chart } from '../charts/chart.js';
 import { grfPlot, grfOverview, brushable } from '../charts/grf.js';
 import { stickPlot } from '../charts/stick.js';
 import { CONSTANTS, LIMITS, VARIANTS, contactPoint, patternNames } from '../model.js';
-import { creditCard, isReal, linkified, siRangeText, siSourceText, siSourceTitle } from './common.js';
+import { creditCard, isReal, linkified, siRangeText, siSourceText, siSourceTitle, upperBodyErrorText } from './common.js';
 import { fitFigures } from './reportcols.js';
 
 const MAX_STICKS = 12;
@@ -490,7 +490,7 @@ function indicatorsSection(main, ctx) {
   });
   if (nEst) main.append(h('p.notice#upper-body-note', `${nEst} row${nEst === 1 ? '' : 's'}: the upper body is estimated, not measured (this trial has no trunk, head or arm markers). `,
     'The trunk is placed on the measured hip with a running posture from the literature; the values are at its central posture and the 5–95 % columns give their spread over it, widened by the estimate\'s own error. ',
-    'On full-body recordings with the upper-body markers hidden, that error was about 8 % (Tc), 17 % (m_eff) and 34 % (μ_c) for 9 strikes in 10 (docs/model.md). The full model (free arms) is not estimated.'));
+    upperBodyErrorText(CONSTANTS.upper_body_model_error)));
   main.append(indTable.el);
 
 }
