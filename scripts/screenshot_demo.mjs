@@ -31,13 +31,17 @@ try {
   await page.goto(`${base}/#/trial/${rbds.id}`);
   await page.waitForSelector('main[data-ready="trial"]', { timeout: 60000 });
   await page.screenshot({ path: path.join(out, 'demo-rbds001-trial.png'), fullPage: false });
+  // the indicators with the upper body estimated: its note and the table's first rows
+  await page.locator('#upper-body-note').scrollIntoViewIfNeeded();
+  await page.evaluate(() => { document.querySelector('#upper-body-note').scrollIntoView({ block: 'start' }); window.scrollBy(0, -10); });
+  await page.screenshot({ path: path.join(out, 'demo-rbds001-trial-estimated.png'), fullPage: false });
   await page.goto(`${base}/#/report?subject=${rbds.subject_id}&trial=${rbds.id}`);
   await page.waitForSelector('main[data-ready="report"]', { timeout: 60000 });
   // the figures at screen size: the model used and how its upper body is got
   await page.locator('h2', { hasText: 'Figures' }).first().scrollIntoViewIfNeeded();
   await page.evaluate(() => window.scrollBy(0, -10));
   await page.screenshot({ path: path.join(out, 'demo-rbds001-report-figures.png'), fullPage: false });
-  console.log(`trial ${rbds.id}: ${path.join(out, 'demo-rbds001-trial.png')}, ${path.join(out, 'demo-rbds001-report-figures.png')}`);
+  console.log(`trial ${rbds.id}: ${path.join(out, 'demo-rbds001-trial.png')}, ${path.join(out, 'demo-rbds001-trial-estimated.png')}, ${path.join(out, 'demo-rbds001-report-figures.png')}`);
 } finally {
   await close();
   server.kill();

@@ -698,6 +698,23 @@ await step('report', async () => {
     await page.setViewportSize({ width: 1366, height: 900 });
     const fits = await page.$$eval('[data-table$="-trials"] [data-fit]', (es) => es.map((e) => e.dataset.fit));
     check('report: a lower-body runner\'s fit shows the legs\' residual, no upper body\'s', fits.includes('legs') && !fits.includes('upper'), fits.join(' '));
+    // its trial page: every estimated row states the range of all three indicators, the API's
+    const rt = (await api('GET', `/trials?subject_id=${rbds.id}&limit=10`)).json.items.find((t) => (t.file_names || []).some((n) => /RBDS001run/.test(n)));
+    if (rt) {
+      const st = (await api('GET', `/strikes?trial_id=${rt.id}&limit=1`)).json.items[0];
+      const hatRange = st.indicators.hat.range;
+      await page.goto(BASE + `/#/trial/${rt.id}`);
+      await page.waitForSelector('main[data-ready="trial"]', { timeout: 60000 });
+      const sel = `[data-table="trial-${rt.id}-indicators"]`;
+      const heads = await page.$$eval(`${sel} thead th`, (ths) => ths.map((t) => t.textContent));
+      const col = (label) => heads.indexOf(label);
+      const first = await page.$$eval(`${sel} tbody tr`, (rows) => rows.map((r) => [...r.cells].map((c) => c.textContent)).find((c) => c[1] === 'hat'));
+      const lo = (x) => Number(String(x).split('–')[0]);
+      const ok = ['Tc', 'm_eff', 'μ_c'].every((k) => col(`${k} 5–95 %`) > 0) && first &&
+        Math.abs(lo(first[col('μ_c 5–95 %')]) - hatRange.mu_c[0]) <= 1e-3 * Math.abs(hatRange.mu_c[0]) + 1e-3 &&
+        Math.abs(lo(first[col('Tc 5–95 %')]) - hatRange.Tc[0]) <= 1e-3 * Math.abs(hatRange.Tc[0]) + 1e-3;
+      check('trial page: an estimated hat row states the Tc, m_eff and μ_c ranges, the API\'s', ok, `${heads.join('|')} / ${first && first.join('|')} / ${JSON.stringify(hatRange)}`);
+    } else check('trial page: the demo has RBDS001\'s running trial', false, 'no RBDS001run trial');
   }
 });
 

@@ -484,6 +484,7 @@ function indicatorsSection(main, ctx) {
       { key: 'Tc_range', label: 'Tc 5–95 %', csv: (r) => rangeOf(r, 'Tc', 4), cell: (r) => rangeOf(r, 'Tc', 3) }, { key: 'xi_pct', label: 'ξ (%)', num: true },
       { key: 'm_eff', label: 'm_eff (kg)', num: true }, { key: 'm_eff_range', label: 'm_eff 5–95 %', csv: (r) => rangeOf(r, 'm_eff', 4), cell: (r) => rangeOf(r, 'm_eff', 3) },
       { key: 'chi_pct', label: 'χ (%)', num: true }, { key: 'mu_c', label: 'μ_c (–)', num: true },
+      { key: 'mu_c_range', label: 'μ_c 5–95 %', csv: (r) => rangeOf(r, 'mu_c', 4), cell: (r) => rangeOf(r, 'mu_c', 3) },
       { key: 'Tc_tilde', label: 'T̃c (J)', num: true }, { key: 'v_t', label: 'v_Q,t (m/s)', num: true }, { key: 'v_n', label: 'v_Q,n (m/s)', num: true },
       { key: 'l1', label: 'l1 (m)', num: true }, { key: 'beta_deg', label: 'β (°)', num: true },
     ],
