@@ -10,7 +10,12 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "strikelab/lists.h"
 #include "strikelab/stats.h"
+
+/* the five built-in variants, from the one list (strikelab/lists.h) */
+#define VARIANT_NAME(id, name) name,
+static const char *const names5[] = {SL_LIST_VARIANT(VARIANT_NAME)};
 
 /* ---- closed forms ------------------------------------------------------ */
 
@@ -252,7 +257,7 @@ static void test_mass_matrix_against_body_sum(void **state) {
     rng_t r = {7};
     sl_model m;
     sl_model_default(&m);
-    const char *names[] = {"full", "hat", "4seg", "3seg", "2seg"};
+    const char *const *names = names5;
     for (int k = 0; k < 300; k++) {
         int foot = k % 2;
         sl_posture po;
@@ -327,7 +332,7 @@ static void test_invariants_random_states(void **state) {
     rng_t r = {2026};
     sl_model m;
     sl_model_default(&m);
-    const char *names[] = {"full", "hat", "4seg", "3seg", "2seg"};
+    const char *const *names = names5;
     int checked = 0;
     for (int k = 0; k < 1000; k++) {
         int foot = k % 2;
@@ -403,7 +408,7 @@ static void test_invariants_random_states(void **state) {
 static void test_packed_factor_against_dense(void **state) {
     (void)state;
     rng_t r = {2121};
-    const char *names[] = {"full", "hat", "4seg", "3seg", "2seg"};
+    const char *const *names = names5;
     int unit_rows = 0, other_rows = 0;
     for (int k = 0; k < 3000; k++) {
         sl_model m;
@@ -566,8 +571,10 @@ static void test_relative_angles_same_indicators(void **state) {
                 Tk += 0.5 * ad[a] * Mr[a][b] * ad[b];
         double det = W[0][0] * W[1][1] - W[0][1] * W[1][0];
         double meff = W[0][0] / det;
-        double tc = 0.5 * (vq[0] * (W[1][1] * vq[0] - W[0][1] * vq[1]) +
-                           vq[1] * (-W[1][0] * vq[0] + W[0][0] * vq[1])) / det;
+        double tc = 0.5 *
+                    (vq[0] * (W[1][1] * vq[0] - W[0][1] * vq[1]) +
+                     vq[1] * (-W[1][0] * vq[0] + W[0][0] * vq[1])) /
+                    det;
         assert_close(Tk, fast.T, 1e-9, 1e-9);
         assert_close(tc, fast.Tc, 1e-9, 1e-9);
         assert_close(meff, fast.m_eff, 1e-9, 1e-9);
@@ -584,7 +591,7 @@ static void test_other_roots_same_indicators(void **state) {
     rng_t r = {11};
     sl_model m;
     sl_model_default(&m);
-    const char *names[] = {"full", "hat", "4seg", "3seg", "2seg"};
+    const char *const *names = names5;
     for (int k = 0; k < 300; k++) {
         int foot = k % 2, hf = m.foot_segment[foot];
         sl_posture po;
@@ -613,11 +620,11 @@ static void test_other_roots_same_indicators(void **state) {
 /* ---- left / right ---------------------------------------------------------- */
 
 static const int mirror_point[SL_NPOINT] = {
-    SL_P_HIP, SL_P_SHOULDER, SL_P_HEAD, SL_P_ELBOW_L, SL_P_HAND_L, SL_P_ELBOW_R, SL_P_HAND_R,
-    SL_P_KNEE_L, SL_P_ANKLE_L, SL_P_FOOT_L, SL_P_KNEE_R, SL_P_ANKLE_R, SL_P_FOOT_R};
+    SL_P_HIP,    SL_P_SHOULDER, SL_P_HEAD,   SL_P_ELBOW_L, SL_P_HAND_L,  SL_P_ELBOW_R, SL_P_HAND_R,
+    SL_P_KNEE_L, SL_P_ANKLE_L,  SL_P_FOOT_L, SL_P_KNEE_R,  SL_P_ANKLE_R, SL_P_FOOT_R};
 static const int mirror_seg[SL_NSEG] = {
-    SL_S_TRUNK, SL_S_HEAD, SL_S_ARM_L, SL_S_FOREARM_L, SL_S_ARM_R, SL_S_FOREARM_R,
-    SL_S_THIGH_L, SL_S_SHANK_L, SL_S_HINDFOOT_L, SL_S_THIGH_R, SL_S_SHANK_R, SL_S_HINDFOOT_R};
+    SL_S_TRUNK,   SL_S_HEAD,    SL_S_ARM_L,      SL_S_FOREARM_L, SL_S_ARM_R,   SL_S_FOREARM_R,
+    SL_S_THIGH_L, SL_S_SHANK_L, SL_S_HINDFOOT_L, SL_S_THIGH_R,   SL_S_SHANK_R, SL_S_HINDFOOT_R};
 
 static void test_left_right_mirror(void **state) {
     (void)state;
@@ -629,7 +636,7 @@ static void test_left_right_mirror(void **state) {
         mm.seg[mirror_seg[s]] = m.seg[s];
     mm.sole[0] = m.sole[1];
     mm.sole[1] = m.sole[0];
-    const char *names[] = {"full", "hat", "4seg", "3seg", "2seg"};
+    const char *const *names = names5;
     for (int k = 0; k < 100; k++) {
         sl_posture po;
         random_posture(&po, &r, SL_FOOT_LEFT);
@@ -717,7 +724,7 @@ static void test_sweep_equals_pointwise(void **state) {
 
 static void eval_example(sl_indicators out[5], const sl_model *m, const char *pattern, double si,
                          const sl_posture *po) {
-    const char *names[] = {"full", "hat", "4seg", "3seg", "2seg"};
+    const char *const *names = names5;
     double pts[SL_NPOINT][2], vel[SL_NPOINT][2];
     assert_int_equal(sl_posture_points(pts, vel, m, po, NULL), SL_OK);
     sl_contact c;
@@ -761,8 +768,7 @@ static void test_paper_contrasts_rfs_ffs(void **state) {
         for (int k = 2; k < 5; k++)
             assert_true(fabs(x[k].mu_c - x[0].mu_c) < 0.35 * x[0].mu_c);
         assert_true(x[0].Tc > x[2].Tc && x[2].Tc > x[3].Tc && x[3].Tc > x[4].Tc);
-        assert_true(x[0].m_eff > x[2].m_eff && x[2].m_eff > x[3].m_eff &&
-                    x[3].m_eff > x[4].m_eff);
+        assert_true(x[0].m_eff > x[2].m_eff && x[2].m_eff > x[3].m_eff && x[3].m_eff > x[4].m_eff);
     }
     /* and the paper's direction of mu_c in the partial models: RFS rises */
     assert_true(rfs[4].mu_c > rfs[0].mu_c);
@@ -856,7 +862,7 @@ static void test_variant_dofs(void **state) {
     (void)state;
     sl_model m;
     sl_model_default(&m);
-    const char *names[] = {"full", "hat", "4seg", "3seg", "2seg"};
+    const char *const *names = names5;
     int dofs[] = {14, 9, 6, 5, 4};
     for (int f = 0; f < 2; f++)
         for (int k = 0; k < 5; k++) {
