@@ -16,51 +16,13 @@
 #include <string.h>
 
 #include "analysis_doc.h"
+#include "cli_file.h"
 #include "commands.h"
 #include "map_json.h"
 #include "strikelab/constants.h"
 #include "strikelab/pipeline.h"
 #include "strikelab/readers.h"
 #include "strikelab/runner.h"
-
-#define MAX_FILE_BYTES ((size_t)1 << 30)
-
-static int read_file(const char *path, uint8_t **out, size_t *n, sl_error *err) {
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return sl_error_set(err, SL_EIO, path, "%s: cannot open: %s", path, strerror(errno));
-    size_t cap = 1 << 16, len = 0;
-    uint8_t *b = malloc(cap);
-    int rc = b ? SL_OK : SL_ENOMEM;
-    while (rc == SL_OK) {
-        if (len == cap) {
-            uint8_t *q = cap < MAX_FILE_BYTES ? realloc(b, cap * 2) : NULL;
-            if (!q) {
-                rc = cap < MAX_FILE_BYTES ? SL_ENOMEM : SL_ERANGE;
-                break;
-            }
-            b = q;
-            cap *= 2;
-        }
-        size_t k = fread(b + len, 1, cap - len, f);
-        len += k;
-        if (k == 0)
-            break;
-    }
-    if (rc == SL_OK && ferror(f))
-        rc = SL_EIO;
-    fclose(f);
-    if (rc) {
-        free(b);
-        return sl_error_set(err, rc, path, "%s: %s", path,
-                            rc == SL_ERANGE   ? "larger than 1 GiB"
-                            : rc == SL_ENOMEM ? "out of memory reading the file"
-                                              : "read failed");
-    }
-    *out = b;
-    *n = len;
-    return SL_OK;
-}
 
 /* A validation run (--hide-upper-body, scripts/validate_upper_body.py): per
  * strike, each estimated variant's posture-prior spread alone, before the
@@ -546,7 +508,7 @@ int sl_cmd_analyze(int argc, char **argv) {
     uint8_t *buf;
     size_t n;
     if (subject) {
-        if (read_file(subject, &buf, &n, &e))
+        if (sl_cli_read_file(subject, &buf, &n, &e))
             return fail(&e);
         int rc = parse_subject(&m, &o, (const char *)buf, n, subject, &e);
         free(buf);
@@ -554,7 +516,7 @@ int sl_cmd_analyze(int argc, char **argv) {
             return fail(&e);
     }
     if (mapf) {
-        if (read_file(mapf, &buf, &n, &e))
+        if (sl_cli_read_file(mapf, &buf, &n, &e))
             return fail(&e);
         int rc = sl_map_json_parse_text(&o.map, (const char *)buf, n, mapf, &e);
         free(buf);
@@ -567,7 +529,7 @@ int sl_cmd_analyze(int argc, char **argv) {
     sl_trial trial;
     sl_trial_init(&trial);
     for (int k = 0; k < nfiles; k++) {
-        if (read_file(files[k], &buf, &n, &e)) {
+        if (sl_cli_read_file(files[k], &buf, &n, &e)) {
             sl_trial_free(&trial);
             return fail(&e);
         }
@@ -599,7 +561,7 @@ int sl_cmd_analyze(int argc, char **argv) {
     sl_trial_init(&stat);
     char static_sha[65] = "";
     if (staticf) {
-        if (read_file(staticf, &buf, &n, &e)) {
+        if (sl_cli_read_file(staticf, &buf, &n, &e)) {
             sl_trial_free(&trial);
             return fail(&e);
         }

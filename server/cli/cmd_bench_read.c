@@ -26,6 +26,7 @@
 #include <malloc.h>
 #endif
 
+#include "cli_file.h"
 #include "commands.h"
 #include "strikelab/readers.h"
 
@@ -76,34 +77,6 @@ static void find_c3d(const char *dir, char **out, int *n, int depth) {
             out[(*n)++] = strdup(path);
     }
     closedir(d);
-}
-
-static uint8_t *load(const char *path, size_t *n) {
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return NULL;
-    uint8_t *d = NULL;
-    size_t cap = 0, len = 0;
-    for (;;) {
-        if (len == cap) {
-            size_t nc = cap ? cap * 2 : 1 << 16;
-            uint8_t *p = realloc(d, nc);
-            if (!p) {
-                free(d);
-                fclose(f);
-                return NULL;
-            }
-            d = p;
-            cap = nc;
-        }
-        size_t k = fread(d + len, 1, cap - len, f);
-        len += k;
-        if (k == 0)
-            break;
-    }
-    fclose(f);
-    *n = len;
-    return d;
 }
 
 static void usage(FILE *f) {
@@ -173,9 +146,10 @@ int sl_cmd_bench_read(int argc, char **argv) {
     int nok = 0, status = 0;
     for (int f = 0; f < nfiles; f++) {
         size_t n = 0;
-        uint8_t *d = load(files[f], &n);
-        if (!d) {
-            fprintf(stderr, "strikelab bench-read: %s: %s\n", files[f], strerror(errno));
+        uint8_t *d = NULL;
+        sl_error le;
+        if (sl_cli_read_file(files[f], &d, &n, &le)) {
+            fprintf(stderr, "strikelab bench-read: %s\n", le.message);
             status = 1;
             continue;
         }

@@ -18,6 +18,7 @@
 #include <malloc.h>
 #endif
 
+#include "cli_file.h"
 #include "commands.h"
 #include "strikelab/pipeline.h"
 #include "strikelab/readers.h"
@@ -115,38 +116,13 @@ static int run_round(round_result *res, const bench_input *in, int repeat, const
 /* The whole of file path into *bytes (malloc'ed, the caller frees), 1 with a
  * message on stderr if it cannot be read. */
 static int slurp(uint8_t **bytes, size_t *n, const char *path) {
-    FILE *f = fopen(path, "rb");
+    sl_error e;
     *bytes = NULL;
     *n = 0;
-    if (!f) {
-        fprintf(stderr, "strikelab bench-trial: cannot open %s\n", path);
-        return 1;
-    }
-    size_t cap = 1 << 20;
-    uint8_t *b = malloc(cap);
-    while (b) {
-        *n += fread(b + *n, 1, cap - *n, f);
-        if (*n < cap)
-            break;
-        uint8_t *g = realloc(b, cap * 2);
-        if (!g) {
-            free(b);
-            b = NULL;
-            break;
-        }
-        b = g;
-        cap *= 2;
-    }
-    int bad = !b || ferror(f);
-    fclose(f);
-    if (bad) {
-        free(b);
-        fprintf(stderr, "strikelab bench-trial: cannot read %s (I/O error or out of memory)\n",
-                path);
-        return 1;
-    }
-    *bytes = b;
-    return 0;
+    if (sl_cli_read_file(path, bytes, n, &e) == SL_OK)
+        return 0;
+    fprintf(stderr, "strikelab bench-trial: %s\n", e.message);
+    return 1;
 }
 
 int sl_cmd_bench_trial(int argc, char **argv) {

@@ -12,48 +12,11 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "events_json.h"
+#include "cli_file.h"
 #include "commands.h"
+#include "events_json.h"
 #include "strikelab/c3d.h"
 #include "strikelab/readers.h"
-
-/* Read a whole file; *n its size. NULL with err filled on failure. */
-static uint8_t *slurp(const char *path, size_t *n, sl_error *err) {
-    FILE *f = fopen(path, "rb");
-    if (!f) {
-        sl_error_set(err, SL_EIO, "file", "%s: %s", path, strerror(errno));
-        return NULL;
-    }
-    uint8_t *d = NULL;
-    size_t cap = 0, len = 0;
-    for (;;) {
-        if (len == cap) {
-            size_t nc = cap ? cap * 2 : 1 << 16;
-            uint8_t *p = realloc(d, nc);
-            if (!p) {
-                free(d);
-                fclose(f);
-                sl_error_set(err, SL_ENOMEM, "file", "%s: out of memory reading the file", path);
-                return NULL;
-            }
-            d = p;
-            cap = nc;
-        }
-        size_t k = fread(d + len, 1, cap - len, f);
-        len += k;
-        if (k == 0)
-            break;
-    }
-    int bad = ferror(f);
-    fclose(f);
-    if (bad) {
-        free(d);
-        sl_error_set(err, SL_EIO, "file", "%s: read error", path);
-        return NULL;
-    }
-    *n = len;
-    return d;
-}
 
 static int print_json(cJSON *root) {
     char *s = cJSON_Print(root);
@@ -109,8 +72,8 @@ int sl_cmd_info(int argc, char **argv) {
     sl_error e;
     sl_error_clear(&e);
     size_t n = 0;
-    uint8_t *d = slurp(path, &n, &e);
-    if (!d)
+    uint8_t *d = NULL;
+    if (sl_cli_read_file(path, &d, &n, &e))
         return print_error_json(&e);
     sl_trial t;
     sl_trial_init(&t);
