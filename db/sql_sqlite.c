@@ -25,6 +25,22 @@ typedef struct lite_conn {
     char code[16];
     void (*wal_ready)(void *arg); /* sl_sql_wal_defer's signal, NULL: none */
     void *wal_arg;
+    /* The read snapshot's data version (lite_data_version), and the
+     * deferred read (lite_begin_read): the WAL-index header, mapped once
+     * (NULL until mapped; shm_tried: the mapping was attempted), as it was
+     * before and after this connection's last snapshot was taken; while it
+     * still reads the same, nothing was committed since and a read needs no
+     * BEGIN until its first statement runs (deferred). */
+    volatile const unsigned char *shm;
+    int shm_tried;     /* 1: mapped, not a WAL, or tried; 0: try at the next read */
+    int deferred;      /* a read begun, its BEGIN not yet run */
+    int version_known; /* version is the open snapshot's (or the deferred one's) */
+    uint64_t version;
+    int begin_stamped; /* begin_stamp was read before the open snapshot's BEGIN */
+    unsigned char begin_stamp[48];
+    int stamp_ok; /* stamp and stamp_version are a snapshot's */
+    unsigned char stamp[48];
+    uint64_t stamp_version;
 } lite_conn;
 
 typedef struct lite_stmt {
@@ -90,8 +106,13 @@ static const char *lite_errcode(sl_sql *sc) {
     return c->code;
 }
 
+static int materialize(lite_conn *c);
+
 static int lite_exec(sl_sql *sc, const char *sql) {
     lite_conn *c = CONN(sc);
+    int mrc = materialize(c);
+    if (mrc != SL_SQL_OK)
+        return mrc;
     c->own = 0;
     char *msg = NULL;
     int rc = sqlite3_exec(c->h, sql, NULL, NULL, &msg);
@@ -114,22 +135,102 @@ static int run_cached(lite_conn *c, sqlite3_stmt **slot, const char *sql) {
     return rc == SQLITE_DONE || rc == SQLITE_ROW ? SL_SQL_OK : code_of(rc);
 }
 
-static int lite_begin_write(sl_sql *sc) {
-    return run_cached(CONN(sc), &CONN(sc)->begin_write, "BEGIN IMMEDIATE");
+/* The WAL-index header (SQLite's file format, "the wal-index header": 48
+ * bytes written twice at the start of the -shm file, the second copy
+ * first; isInit at byte 12) as it reads now, into out: 0 when it cannot be
+ * read or a writer is between its two copies. Read without a lock, the way
+ * SQLite itself reads it before it locks: first copy, barrier, second copy.
+ * Every commit (its mxFrame and checksums), a WAL restart (its salts) and a
+ * recovery rewrite it, so while it reads the same, the database holds what
+ * it held. The mapping is the VFS's own (xShmMap of region 0, 32 KiB, not
+ * extended), which stays mapped while this connection's WAL is open: for
+ * the connection's life in WAL mode. */
+static int wal_stamp(lite_conn *c, unsigned char out[48]) {
+    if (!c->shm && !c->shm_tried) { /* set at open where the journal is not a WAL */
+        c->shm_tried = 1;
+        sqlite3_file *f = NULL;
+        void volatile *p = NULL;
+        if (sqlite3_file_control(c->h, "main", SQLITE_FCNTL_FILE_POINTER, &f) == SQLITE_OK && f &&
+            f->pMethods && f->pMethods->iVersion >= 2 && f->pMethods->xShmMap &&
+            f->pMethods->xShmMap(f, 0, 32768, 0, &p) == SQLITE_OK && p)
+            c->shm = (volatile const unsigned char *)p;
+        else
+            c->shm_tried = 0; /* no WAL index yet: again at the next read */
+    }
+    if (!c->shm)
+        return 0;
+    /* words, loaded atomically: other connections write them as they run */
+    volatile const uint32_t *w = (volatile const uint32_t *)c->shm;
+    uint32_t first[12], second[12];
+    for (int i = 0; i < 12; i++)
+        first[i] = __atomic_load_n(&w[i], __ATOMIC_ACQUIRE);
+    __atomic_thread_fence(__ATOMIC_SEQ_CST);
+    for (int i = 0; i < 12; i++)
+        second[i] = __atomic_load_n(&w[12 + i], __ATOMIC_ACQUIRE);
+    memcpy(out, first, 48);
+    return out[12] && memcmp(first, second, 48) == 0;
 }
+
+static int lite_begin_write(sl_sql *sc) {
+    lite_conn *c = CONN(sc);
+    c->deferred = 0;
+    c->version_known = 0;
+    return run_cached(c, &c->begin_write, "BEGIN IMMEDIATE");
+}
+/* BEGIN DEFERRED itself takes no snapshot: SQLite takes it at the first
+ * read. When the WAL-index header is still the one this connection's last
+ * snapshot was taken at, the BEGIN too waits for the first statement (see
+ * materialize), and the data version is that snapshot's: a read answered
+ * from what the connection kept (db.c's memo) runs no statement and takes
+ * no lock. */
 static int lite_begin_read(sl_sql *sc) {
-    return run_cached(CONN(sc), &CONN(sc)->begin_read, "BEGIN DEFERRED");
+    lite_conn *c = CONN(sc);
+    unsigned char now[48];
+    c->version_known = 0;
+    c->begin_stamped = 0;
+    if (c->stamp_ok && sqlite3_get_autocommit(c->h) && wal_stamp(c, now) &&
+        memcmp(now, c->stamp, 48) == 0) {
+        c->deferred = 1;
+        c->version = c->stamp_version;
+        c->version_known = 1;
+        c->own = 0;
+        return SL_SQL_OK;
+    }
+    c->deferred = 0;
+    c->begin_stamped = wal_stamp(c, c->begin_stamp);
+    return run_cached(c, &c->begin_read, "BEGIN DEFERRED");
+}
+/* The deferred read's BEGIN, before the first statement that reads: its
+ * snapshot may be newer than the version handed out (a commit in between);
+ * lite_data_version then gives the new one. */
+static int materialize(lite_conn *c) {
+    if (!c->deferred)
+        return SL_SQL_OK;
+    c->deferred = 0;
+    c->version_known = 0;
+    c->begin_stamped = wal_stamp(c, c->begin_stamp);
+    return run_cached(c, &c->begin_read, "BEGIN DEFERRED");
 }
 static int lite_commit(sl_sql *sc) {
-    return run_cached(CONN(sc), &CONN(sc)->commit, "COMMIT");
+    lite_conn *c = CONN(sc);
+    c->version_known = 0;
+    if (c->deferred) {
+        c->deferred = 0;
+        return SL_SQL_OK; /* nothing ran */
+    }
+    return run_cached(c, &c->commit, "COMMIT");
 }
 static int lite_rollback(sl_sql *sc) {
-    if (sqlite3_get_autocommit(CONN(sc)->h))
+    lite_conn *c = CONN(sc);
+    c->version_known = 0;
+    c->deferred = 0;
+    if (sqlite3_get_autocommit(c->h))
         return SL_SQL_OK; /* nothing open */
-    return run_cached(CONN(sc), &CONN(sc)->rollback, "ROLLBACK");
+    return run_cached(c, &c->rollback, "ROLLBACK");
 }
 static int lite_in_transaction(sl_sql *sc) {
-    return !sqlite3_get_autocommit(CONN(sc)->h);
+    lite_conn *c = CONN(sc);
+    return c->deferred || !sqlite3_get_autocommit(c->h);
 }
 
 /* A BEGIN DEFERRED takes no snapshot until the first read: the pragma is
@@ -141,6 +242,10 @@ static int lite_in_transaction(sl_sql *sc) {
  * latter, so it is not the value used. */
 static int lite_data_version(sl_sql *sc, uint64_t *out) {
     lite_conn *c = CONN(sc);
+    if (c->version_known && (c->deferred || !sqlite3_get_autocommit(c->h))) {
+        *out = c->version;
+        return SL_SQL_OK;
+    }
     if (sqlite3_get_autocommit(c->h))
         return own_error(c, SL_SQL_ERROR, "data version read outside a transaction");
     int rc = run_cached(c, &c->data_version, "PRAGMA data_version");
@@ -150,6 +255,20 @@ static int lite_data_version(sl_sql *sc, uint64_t *out) {
     if (sqlite3_file_control(c->h, "main", SQLITE_FCNTL_DATA_VERSION, &v) != SQLITE_OK)
         return own_error(c, SL_SQL_ERROR, "cannot read the database's data version");
     *out = v;
+    c->version = v;
+    c->version_known = 1;
+    /* the header the same before the BEGIN and now, with the snapshot
+     * taken in between: the snapshot is of that header (a commit would have
+     * changed it), so the next read that finds it unchanged may defer */
+    unsigned char now[48];
+    if (c->begin_stamped && wal_stamp(c, now) && memcmp(now, c->begin_stamp, 48) == 0) {
+        memcpy(c->stamp, now, 48);
+        c->stamp_version = v;
+        c->stamp_ok = 1;
+    } else {
+        c->stamp_ok = 0;
+    }
+    c->begin_stamped = 0;
     return SL_SQL_OK;
 }
 
@@ -224,6 +343,9 @@ static int lite_bind_null(sl_sql_stmt *ss, int i) {
 }
 
 static int lite_step(sl_sql_stmt *ss) {
+    int mrc = materialize(CONN(ss->conn));
+    if (mrc != SL_SQL_OK)
+        return mrc;
     CONN(ss->conn)->own = 0;
     int rc = sqlite3_step(STMT(ss)->st);
     return rc == SQLITE_ROW || rc == SQLITE_DONE ? rc : code_of(rc);
@@ -270,6 +392,9 @@ static size_t lite_col_bytes(sl_sql_stmt *ss, int i) {
 static int lite_blob_read(sl_sql *sc, const char *table, const char *column, int64_t id,
                           int64_t off, void *buf, size_t n) {
     lite_conn *c = CONN(sc);
+    int mrc = materialize(c);
+    if (mrc != SL_SQL_OK)
+        return mrc;
     c->own = 0;
     sqlite3_blob *b = NULL;
     int rc = sqlite3_blob_open(c->h, "main", table, column, (sqlite3_int64)id, 0, &b);
@@ -430,6 +555,15 @@ int sl_sql_sqlite_open(sl_sql **out, const char *path, sl_error *err) {
         lite_close(&c->base);
         return busy ? SL_DB_EBUSY : SL_EIO;
     }
+    /* WAL refused (an in-memory database): no WAL index to read */
+    sqlite3_stmt *jm = NULL;
+    c->shm_tried = 1;
+    if (sqlite3_prepare_v2(c->h, "PRAGMA journal_mode", -1, &jm, NULL) == SQLITE_OK &&
+        sqlite3_step(jm) == SQLITE_ROW) {
+        const unsigned char *mode = sqlite3_column_text(jm, 0);
+        c->shm_tried = !(mode && strcmp((const char *)mode, "wal") == 0);
+    }
+    sqlite3_finalize(jm);
     *out = &c->base;
     return SL_OK;
 }

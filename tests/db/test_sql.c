@@ -1,7 +1,8 @@
 /* test_sql.c: the statement interface db/sql.h on its SQLite back end
  * (db/sql_sqlite.c): targets, placeholders (?N and repeated :name), binding
  * and reading every type with NULLs, reset clearing bindings, result codes
- * (constraint, range, busy), RETURNING ids, transactions, incremental blob
+ * (constraint, range, busy), RETURNING ids, transactions, reads deferred
+ * while the database is unchanged, incremental blob
  * reads, the online backup, WAL checkpoints deferred off the commit (and
  * back to automatic), and the timestamp format (the one SQLite's
  * strftime('%Y-%m-%dT%H:%M:%fZ','now') writes, so stored text compares). */
@@ -234,6 +235,62 @@ static void test_transactions(void **state) {
     sl_sql_close(other);
 }
 
+/* A read begun while the database is unchanged since the connection's
+ * last snapshot holds no lock until its first statement (sql_sqlite.c's
+ * deferred BEGIN): a TRUNCATE checkpoint of another connection completes
+ * past it, where an open snapshot makes it busy. The version it gives is
+ * the unchanged one; a commit before its first statement is seen by that
+ * statement, and the version then read is the new snapshot's. */
+static void test_read_deferred(void **state) {
+    fixture *f = *state;
+    sl_sql *other = NULL;
+    sl_error err;
+    assert_int_equal(sl_sql_open(&other, f->path, &err), SL_OK);
+    insert(other, "first", 1.0); /* frames in the WAL */
+    uint64_t v1 = 0, v = 0;
+    assert_int_equal(sl_sql_begin_read(f->c), SL_SQL_OK);
+    assert_int_equal(sl_sql_data_version(f->c, &v1), SL_SQL_OK);
+    assert_int_equal(count(f->c), 1);
+    assert_int_equal(sl_sql_rollback(f->c), SL_SQL_OK);
+
+    assert_int_equal(sl_sql_begin_read(f->c), SL_SQL_OK);
+    assert_int_equal(sl_sql_in_transaction(f->c), 1);
+    assert_int_equal(sl_sql_data_version(f->c, &v), SL_SQL_OK);
+    assert_true(v == v1);
+    assert_int_equal(sl_sql_exec(other, "PRAGMA busy_timeout = 0"), SL_SQL_OK);
+    sl_sql_stmt *ck = prep(other, "PRAGMA wal_checkpoint(TRUNCATE)");
+    assert_int_equal(sl_sql_step(ck), SL_SQL_ROW);
+    assert_int_equal(sl_sql_col_int64(ck, 0), 0); /* not busy: no reader held it back */
+    sl_sql_finalize(ck);
+    assert_int_equal(count(f->c), 1); /* the first statement takes the snapshot */
+    insert(other, "second", 2.0);
+    assert_int_equal(count(f->c), 1); /* and keeps it */
+    assert_int_equal(sl_sql_rollback(f->c), SL_SQL_OK);
+    assert_int_equal(sl_sql_in_transaction(f->c), 0);
+
+    /* a commit between the deferred BEGIN and the first statement */
+    assert_int_equal(sl_sql_begin_read(f->c), SL_SQL_OK);
+    assert_int_equal(sl_sql_data_version(f->c, &v1), SL_SQL_OK);
+    assert_int_equal(count(f->c), 2);
+    assert_int_equal(sl_sql_rollback(f->c), SL_SQL_OK);
+    assert_int_equal(sl_sql_begin_read(f->c), SL_SQL_OK);
+    assert_int_equal(sl_sql_data_version(f->c, &v), SL_SQL_OK);
+    assert_true(v == v1); /* unchanged since: deferred, the same version */
+    insert(other, "third", 3.0);
+    assert_int_equal(count(f->c), 3);
+    assert_int_equal(sl_sql_data_version(f->c, &v), SL_SQL_OK);
+    assert_true(v != v1); /* what was read is of a newer version */
+    assert_int_equal(sl_sql_commit(f->c), SL_SQL_OK);
+    /* and a write ends a deferred read as it ends an open one */
+    assert_int_equal(sl_sql_begin_read(f->c), SL_SQL_OK);
+    assert_int_equal(sl_sql_rollback(f->c), SL_SQL_OK);
+    assert_int_equal(sl_sql_begin_write(f->c), SL_SQL_OK);
+    insert(f->c, "fourth", 4.0);
+    assert_int_equal(sl_sql_commit(f->c), SL_SQL_OK);
+    assert_int_equal(count(other), 4);
+    sl_sql_close(other);
+}
+
 static void test_blob_read(void **state) {
     fixture *f = *state;
     unsigned char data[100];
@@ -325,10 +382,11 @@ static void test_now_iso(void **state) {
     fixture *f = *state;
     char before[32], after[32];
     sl_sql_now_iso(before, sizeof before);
-    sl_sql_stmt *st = prep(f->c, "SELECT strftime('%Y-%m-%dT%H:%M:%fZ','now'),"
-                                 " length(?1), ?1 GLOB"
-                                 " '[0-9][0-9][0-9][0-9]-[0-9][0-9]-[0-9][0-9]T[0-9][0-9]:[0-9][0-9]:"
-                                 "[0-9][0-9].[0-9][0-9][0-9]Z'");
+    sl_sql_stmt *st =
+        prep(f->c, "SELECT strftime('%Y-%m-%dT%H:%M:%fZ','now'),"
+                   " length(?1), ?1 GLOB"
+                   " '[0-9][0-9][0-9][0-9]-[0-9][0-9]-[0-9][0-9]T[0-9][0-9]:[0-9][0-9]:"
+                   "[0-9][0-9].[0-9][0-9][0-9]Z'");
     assert_int_equal(sl_sql_bind_text(st, 1, before, (size_t)-1), SL_SQL_OK);
     assert_int_equal(sl_sql_step(st), SL_SQL_ROW);
     char lite[32];
@@ -348,6 +406,7 @@ int main(void) {
         cmocka_unit_test_setup_teardown(test_bind_and_read, setup, teardown),
         cmocka_unit_test_setup_teardown(test_reset_and_codes, setup, teardown),
         cmocka_unit_test_setup_teardown(test_transactions, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_read_deferred, setup, teardown),
         cmocka_unit_test_setup_teardown(test_blob_read, setup, teardown),
         cmocka_unit_test_setup_teardown(test_backup, setup, teardown),
         cmocka_unit_test_setup_teardown(test_wal_defer, setup, teardown),
