@@ -87,15 +87,16 @@ int sl_http_authorize(sl_http_req *req) {
     const sl_http_route *rt = req->route;
     if (rt->fn == sl_http_static || rt->fn == sl_http_openapi || rt->fn == sl_http_health)
         return 0; /* public, and no need to know who */
-    /* open mode asks the database whether a user exists on every request:
-     * for a read, in the snapshot its handler then reads (SQLite: one WAL
-     * read lock per request, not two; released after the handler, or by
-     * any write first) */
+    /* open mode asks the database whether a user exists on every request,
+     * in a held snapshot, so the count kept from an earlier snapshot of the
+     * same data serves (SQLite: while nothing was committed since, the
+     * snapshot takes no lock and the count runs no statement); a read keeps
+     * the snapshot for its handler (released after it, or by any write
+     * first), any other request lets it go before its body is read */
     sl_db *db = sl_http_db(req);
-    int hold =
-        db && sl_http_open_mode(req->srv) && reads_now(req) && sl_db_read_hold(db, NULL) == SL_OK;
+    int hold = db && sl_http_open_mode(req->srv) && sl_db_read_hold(db, NULL) == SL_OK;
     int open = sl_http_open_mode_now(req->srv, db);
-    if (hold && !open)
+    if (hold && (!open || !reads_now(req)))
         sl_db_read_release(db);
     if (open) {
         req->auth = SL_AUTH_OPEN;

@@ -11,7 +11,7 @@ import json
 import os
 import subprocess
 
-from slserver import BIN, Server, check, connect, db_target, run
+from slserver import BIN, SOURCE, Server, check, connect, db_target, run
 
 S = Server(demo=True).start()
 B = None
@@ -106,6 +106,11 @@ def test_user_add_ends_open_mode_at_once():
     global TOKEN
     ids = strike_ids()
     warm(ids)
+    # a request with a body keeps the open-mode count too (then lets the
+    # snapshot go before its body): every connection has it kept
+    body = json.load(open(os.path.join(SOURCE, "docs", "examples", "rfs_state.json")))
+    for _ in range(ROUNDS):
+        S.json("POST", "/api/v1/evaluate", body, expect=200)
     pf = os.path.join(S.tmp, "pw")
     with open(pf, "w") as f:
         f.write(PW + "\n")
@@ -116,6 +121,9 @@ def test_user_add_ends_open_mode_at_once():
         for i in range(ROUNDS):  # not within 5 s: the next request
             st, doc = S.json("GET", path)
             check(st == 401, "round %d of %s after user add: %d %s" % (i, path, st, doc))
+    for i in range(ROUNDS):
+        st, doc = S.json("POST", "/api/v1/evaluate", body)
+        check(st == 401, "round %d of POST /evaluate after user add: %d %s" % (i, st, doc))
     st, h, body = S.request("POST", "/api/v1/auth/login", {"name": "reader", "password": PW})
     check(st == 200, (st, body))
     cookie = h["set-cookie"].split(";")[0]
