@@ -150,7 +150,47 @@ int sl_db_col_int(sl_sql_stmt *st, int i) {
     return (int)sl_sql_col_int64(st, i);
 }
 
+/* PostgreSQL: the data version is data_version's row (migration 18: every
+ * transaction that writes a table a kept answer reads moves it at commit),
+ * read by one autocommit statement; then a read transaction is marked, and
+ * its BEGIN goes out only with a first read (db/sql_pg.c), so an answer
+ * found in the memo costs that one statement. The version is read before
+ * the snapshot the request's reads then take: what they read is of that
+ * version or newer, never older, so a memo entry is tagged with a version
+ * no later than its data, and found again only if nothing was committed
+ * since (a commit in between moves the counter the next hold reads). The
+ * row's xmin (the transaction that wrote it last) goes into the version
+ * too: a table restored with an older counter cannot repeat a version. */
+static int read_hold_pg(sl_db *db, sl_error *err) {
+    static const char sql[] = "SELECT v, xmin::text::bigint FROM data_version";
+    if (db->held || sl_sql_in_transaction(db->h))
+        return SL_OK;
+    sl_sql_stmt *st = sl_db_stmt(db, sql, err);
+    if (!st)
+        return err ? err->code : SL_EIO;
+    int rc = sl_sql_step(st), ret = SL_OK;
+    uint64_t v = 0, x = 0;
+    int found = rc == SL_SQL_ROW;
+    if (found) {
+        v = (uint64_t)sl_sql_col_int64(st, 0);
+        x = (uint64_t)sl_sql_col_int64(st, 1);
+    } else if (rc != SL_SQL_DONE) {
+        ret = sl_db_fail(db, rc, "reading the data version", err);
+    }
+    sl_db_done(st);
+    if (ret != SL_OK || !found) /* no row (deleted by hand): nothing is kept */
+        return ret;
+    if ((rc = sl_sql_begin_read(db->h)) != SL_SQL_OK)
+        return sl_db_fail(db, rc, "starting a read", err);
+    db->version = v ^ (x << 32);
+    db->held = 1;
+    db->has_version = 1;
+    return SL_OK;
+}
+
 int sl_db_read_hold(sl_db *db, sl_error *err) {
+    if (sl_sql_engine(db->h) == SL_SQL_POSTGRES)
+        return read_hold_pg(db, err);
     if (db->held || sl_sql_engine(db->h) != SL_SQL_SQLITE || sl_sql_in_transaction(db->h))
         return SL_OK;
     int rc = sl_sql_begin_read(db->h);

@@ -489,6 +489,46 @@ static const struct migration migrations[] = {
       "ALTER TABLE strikes ADD COLUMN file_event_onset REAL;"),
      ("ALTER TABLE strikes ADD COLUMN foot_strike_angle_deg DOUBLE PRECISION;"
       "ALTER TABLE strikes ADD COLUMN file_event_onset DOUBLE PRECISION;")},
+    /* 18 (issue 21): PostgreSQL's data version, for the answers a server
+     * keeps per connection (db.c's sl_db_memo_*; SQLite has its own,
+     * SQLITE_FCNTL_DATA_VERSION, so nothing there). data_version's one row
+     * moves in every transaction that writes a table a kept answer may
+     * read, by anyone (this server, another, psql, TRUNCATE): a statement
+     * trigger on each such table notes the transaction once
+     * (data_version_bumps, a transaction-local setting saying it is noted)
+     * and a deferred trigger on that row moves the counter at commit, in
+     * the same transaction as the data, so a reader sees the new counter
+     * exactly when it sees the new data; the row is locked only while its
+     * writer commits. Not triggered (no kept answer reads them, and most
+     * are written on every request or lease): sessions, tokens,
+     * login_failures, servers, uploads, upload_parts, idempotency, audit,
+     * jobs, job_batches. docs/deploy.md "Issue 21", PostgreSQL. */
+    {"SELECT 1;" /* nothing on SQLite */,
+     ("CREATE TABLE data_version (one INTEGER PRIMARY KEY CHECK (one = 1), v BIGINT NOT NULL);"
+      "INSERT INTO data_version (one, v) VALUES (1, 1);"
+      "CREATE TABLE data_version_bumps (tx BIGINT NOT NULL);"
+      "CREATE FUNCTION data_version_note() RETURNS trigger LANGUAGE plpgsql AS $$"
+      " BEGIN"
+      "  PERFORM set_config('strikelab.data_version_noted', 'on', true);"
+      "  INSERT INTO data_version_bumps (tx) VALUES (txid_current());"
+      "  RETURN NULL;"
+      " END $$;"
+      "CREATE FUNCTION data_version_bump() RETURNS trigger LANGUAGE plpgsql AS $$"
+      " BEGIN"
+      "  UPDATE data_version SET v = v + 1;"
+      "  DELETE FROM data_version_bumps WHERE tx = NEW.tx;"
+      "  RETURN NULL;"
+      " END $$;"
+      "CREATE CONSTRAINT TRIGGER data_version_bump AFTER INSERT ON data_version_bumps"
+      " DEFERRABLE INITIALLY DEFERRED FOR EACH ROW EXECUTE FUNCTION data_version_bump();"
+      "DO $$ DECLARE t TEXT; BEGIN"
+      " FOREACH t IN ARRAY ARRAY['subjects', 'anthropometrics', 'trials', 'trial_tags',"
+      "  'processing', 'trial_files', 'strikes', 'indicators', 'strike_ids', 'strike_edits',"
+      "  'users', 'marker_maps', 'trial_marker_maps'] LOOP"
+      "  EXECUTE format('CREATE TRIGGER data_version AFTER INSERT OR UPDATE OR DELETE OR"
+      " TRUNCATE ON %I FOR EACH STATEMENT WHEN (current_setting(''strikelab.data_version_noted'',"
+      " true) IS DISTINCT FROM ''on'') EXECUTE FUNCTION data_version_note()', t);"
+      " END LOOP; END $$;")},
 };
 
 #define NMIGRATION ((int)(sizeof migrations / sizeof migrations[0]))

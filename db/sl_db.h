@@ -691,12 +691,13 @@ int sl_db_snapshot_end(sl_db *db, int started, int ret);
  * open-mode check and the handler's reads then share it: one WAL read lock
  * instead of two). Snapshots begun inside it reuse it; a write (sl_db_begin,
  * a write statement) ends it first, so nothing is written from a stale
- * snapshot; sl_db_read_release ends it if still open. PostgreSQL: nothing
- * (a BEGIN there is a round trip, not a saved lock). */
+ * snapshot; sl_db_read_release ends it if still open. PostgreSQL: one
+ * statement reads the data version (migration 18's data_version), then a
+ * read transaction is marked whose BEGIN goes with its first read, if any. */
 int sl_db_read_hold(sl_db *db, sl_error *err);
 void sl_db_read_release(sl_db *db);
-/* 1 while sl_db_read_hold's snapshot is open with a data version (SQLite):
- * what the memo below needs. */
+/* 1 while sl_db_read_hold's snapshot is open with a data version (SQLite's,
+ * or PostgreSQL's data_version): what the memo below needs. */
 int sl_db_read_held(const sl_db *db);
 /* A memo of this connection: values computed from what was read in the held
  * snapshot, found again in a later held snapshot only if nothing at all was
@@ -704,7 +705,7 @@ int sl_db_read_held(const sl_db *db);
  * moves: of this connection, another, another process). get: 1 and *val
  * (valid until the next memo call or the snapshot's end; NUL-terminated)
  * if key was put in a snapshot of the same version, else 0. put: 1 if kept;
- * 0 without a held snapshot (PostgreSQL, a write since the hold, none held)
+ * 0 without a held snapshot (a write since the hold, none held)
  * or past its bounds (64 kB a value, 1 MB a connection). Put only values
  * made from the held snapshot's reads and the key's bytes. */
 int sl_db_memo_get(sl_db *db, const void *key, size_t klen, const char **val, size_t *vlen);

@@ -575,7 +575,8 @@ static int bind_filter(sl_sql_stmt *st, const sl_db_strike_filter *f) {
 }
 
 /* A page of at most SMALL_PAGE strikes, on PostgreSQL, in the listing's
- * own snapshot: its statements are planned once per connection
+ * own snapshot or the request's (sl_db_read_hold: a read that ends with
+ * the request): its statements are planned once per connection
  * (plan_cache_mode force_generic_plan, SET LOCAL, so for this transaction
  * only). With LIMIT and OFFSET parameters PostgreSQL otherwise plans the
  * page anew at every run (its generic plan's guess of a tenth of the rows
@@ -673,7 +674,8 @@ int sl_db_strike_list(sl_db *db, const sl_db_strike_filter *f, int64_t *total, s
     if (ret != SL_OK)
         return ret;
     return sl_db_read_end(db, started,
-                          strike_list_snapshot(db, f, total, started, cb, ctx, err));
+                          strike_list_snapshot(db, f, total, started || db->held, cb, ctx,
+                                               err));
 }
 
 int sl_db_strike_patch(sl_db *db, int64_t id, int excluded, int set_label, const char *label,

@@ -206,8 +206,9 @@ static int64_t subject_total(sl_db *db) {
 }
 
 /* A held read (the open-mode check's, http_auth.c): the reads after it see
- * its snapshot (SQLite), and a write ends it first, so it succeeds and sees
- * the other connection's row (PostgreSQL: no hold, the reads see it at once). */
+ * its snapshot (SQLite: taken at the hold; PostgreSQL: at its first read),
+ * and a write ends it first, so it succeeds and sees the other connection's
+ * row. */
 static void test_read_hold(void **state) {
     fixture *f = *state;
     sl_error err;
@@ -216,7 +217,7 @@ static void test_read_hold(void **state) {
     assert_int_equal(sl_db_read_hold(f->db, &err), SL_OK);
     assert_int_equal(subject_total(f->db), 0);
     subject(other, "B-1");
-    assert_int_equal(subject_total(f->db), pg_base ? 1 : 0); /* the held snapshot */
+    assert_int_equal(subject_total(f->db), 0); /* the held snapshot */
     subject(f->db, "A-1");                                   /* a write: the hold ends first */
     assert_int_equal(subject_total(f->db), 2);
     sl_db_read_release(f->db); /* nothing held any more: no effect */
@@ -233,8 +234,9 @@ static void test_read_hold(void **state) {
 
 /* The memo of a connection (sl_db_memo_*, the server's kept answers): found
  * again only in a held snapshot with nothing committed since, by this
- * connection, another one or another process; nothing kept from a
- * snapshot a write ended; nothing at all on PostgreSQL (no data version). */
+ * connection, another one or another process (PostgreSQL: a connection
+ * writing plain SQL, not through db/); nothing kept from a snapshot a
+ * write ended. */
 static int memo_has(sl_db *db, const char *key, const char *want) {
     sl_error err;
     assert_int_equal(sl_db_read_hold(db, &err), SL_OK);
@@ -252,7 +254,7 @@ static int memo_has(sl_db *db, const char *key, const char *want) {
 static void memo_put(sl_db *db, const char *key, const char *val) {
     sl_error err;
     assert_int_equal(sl_db_read_hold(db, &err), SL_OK);
-    assert_int_equal(sl_db_memo_put(db, key, strlen(key), val, strlen(val)), pg_base ? 0 : 1);
+    assert_int_equal(sl_db_memo_put(db, key, strlen(key), val, strlen(val)), 1);
     sl_db_read_release(db);
 }
 
@@ -263,11 +265,6 @@ static void test_read_memo(void **state) {
     assert_int_equal(sl_db_open(&other, f->path, &err), SL_OK);
     assert_int_equal(memo_has(f->db, "k", "v1"), 0);
     memo_put(f->db, "k", "v1");
-    if (pg_base) { /* no snapshot held, no data version: never kept */
-        assert_int_equal(memo_has(f->db, "k", "v1"), 0);
-        sl_db_close(other);
-        return;
-    }
     assert_int_equal(memo_has(f->db, "k", "v1"), 1);
     assert_int_equal(memo_has(f->db, "k", "v1"), 1);
     assert_int_equal(memo_has(f->db, "kk", "v1"), 0); /* another key */
@@ -281,7 +278,14 @@ static void test_read_memo(void **state) {
     assert_int_equal(memo_has(f->db, "k", "v2"), 0);
     memo_put(f->db, "k", "v3");
     assert_int_equal(memo_has(f->db, "k", "v3"), 1);
-    pid_t pid = fork(); /* another process's commit, through SQLite alone */
+    if (pg_base) { /* plain SQL on a connection of its own */
+        sl_sql *h = NULL;
+        assert_int_equal(sl_sql_open(&h, f->path, &err), SL_OK);
+        assert_int_equal(
+            sl_sql_exec(h, "UPDATE subjects SET name = 'changed' WHERE code = 'A-1'"), SL_SQL_OK);
+        sl_sql_close(h);
+    }
+    pid_t pid = pg_base ? -1 : fork(); /* another process's commit, through SQLite alone */
     if (pid == 0) {
         sqlite3 *h;
         int ok = sqlite3_open(f->path, &h) == SQLITE_OK &&
@@ -291,9 +295,11 @@ static void test_read_memo(void **state) {
         sqlite3_close(h);
         _exit(ok ? 0 : 1);
     }
-    int status = -1;
-    assert_true(pid > 0 && waitpid(pid, &status, 0) == pid);
-    assert_int_equal(status, 0);
+    if (!pg_base) {
+        int status = -1;
+        assert_true(pid > 0 && waitpid(pid, &status, 0) == pid);
+        assert_int_equal(status, 0);
+    }
     assert_int_equal(memo_has(f->db, "k", "v3"), 0);
     /* a write inside the held snapshot ends it: nothing is kept from it */
     assert_int_equal(sl_db_read_hold(f->db, &err), SL_OK);

@@ -117,7 +117,8 @@ static void test_same_tables_columns_indexes(void **state) {
             "   constraint_name)"
             "  WHERE t.constraint_type = 'PRIMARY KEY' AND t.table_schema = current_schema())"
             "  k USING (table_name, column_name)"
-            " WHERE c.table_schema = current_schema() AND c.table_name <> 'schema_version'"
+            " WHERE c.table_schema = current_schema()"
+            " AND c.table_name NOT IN ('schema_version', 'data_version', 'data_version_bumps')"
             " ORDER BY c.table_name COLLATE \"C\", c.ordinal_position",
             &b, "%s.%s %s %s");
     collect(pg,
