@@ -6,12 +6,15 @@ through SQLite alone, or `strikelab user add` (which ends open mode), the
 very next read of every connection shows it. Each GET is repeated so that
 every connection of the pool has kept the old answer first; the answers of
 different queries never stand in for each other. On the demo data (open
-mode), then in accounts mode with a token."""
+mode), then in accounts mode with a token. On PostgreSQL too (label pg: the
+data version of migration 18), where psql's UPDATE, DELETE and TRUNCATE are
+the other process, and the answers are shown to be kept: served while
+another session holds every table they read locked."""
 import json
 import os
 import subprocess
 
-from slserver import BIN, Server, check, connect, db_target, run
+from slserver import BIN, ON_PG, Server, Skip, check, connect, db_target, run
 
 S = Server(demo=True).start()
 B = None
@@ -102,6 +105,45 @@ def test_other_process_write_seen():
             "a direct SQL write: the listing's total")
 
 
+def test_kept_on_postgresql():
+    """The kept listing, strike and open-mode user count answer without
+    reading a table: served while psql holds the tables they read locked
+    (the old code, reading them on every request, waited for the lock)."""
+    if not ON_PG:
+        raise Skip("PostgreSQL only (SQLite's readers are never held back by a lock)")
+    ids = strike_ids()
+    warm(ids)
+    paths = ("/api/v1/strikes/%d" % ids[0], "/api/v1/strikes?limit=1&sort=onset",
+             "/api/v1/strikes?excluded=all&limit=2&sort=onset")
+    before = {p: S.request("GET", p)[2] for p in paths}
+    locker = subprocess.Popen(["psql", "-X", "-q", "-A", "-t", "-d", db_target(S.path)],
+                              stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    try:
+        locker.stdin.write("BEGIN; LOCK TABLE strikes, indicators, trials, subjects, trial_tags,"
+                           " users IN ACCESS EXCLUSIVE MODE; SELECT 'locked';\n")
+        locker.stdin.flush()
+        check(locker.stdout.readline().strip() == "locked", "psql did not take the locks")
+        for p in paths:
+            for i in range(3):
+                try:
+                    st, h, body = S.request("GET", p, timeout=5)
+                except OSError as e:  # socket.timeout: the request waited for the lock
+                    raise AssertionError("%s (round %d) waited for the tables' lock: not kept "
+                                         "(%s)" % (p, i, e))
+                check(st == 200 and body == before[p], (p, i, st, body[:200]))
+    finally:
+        try:
+            locker.stdin.write("ROLLBACK;\n")
+            locker.stdin.close()
+        except OSError:
+            pass
+        locker.wait(timeout=60)
+    # and a write after the lock is seen at once
+    c = connect(S.path)
+    c.execute("UPDATE strikes SET label = 'MFS' WHERE id = %d" % ids[0])
+    all_say(S, "/api/v1/strikes/%d" % ids[0], lambda d: d["label"] == "MFS", "after the lock")
+
+
 def test_user_add_ends_open_mode_at_once():
     global TOKEN
     ids = strike_ids()
@@ -136,10 +178,31 @@ def test_user_add_ends_open_mode_at_once():
     check(st == 401, "no credential, after kept answers for a token: %d" % st)
 
 
+def test_delete_truncate_seen():
+    """Rows deleted behind the server (psql's DELETE, then TRUNCATE on
+    PostgreSQL; a DELETE of every row on SQLite), in accounts mode."""
+    ids = strike_ids()
+    warm(ids)
+    has = lambda d: "T" in d["indicators"]["full"]  # noqa: E731 (an empty variant: Tc and reason)
+    all_say(S, "/api/v1/strikes/%d" % ids[0], has, "before")
+    c = connect(S.path)
+    c.execute("DELETE FROM indicators WHERE strike_id = %d" % ids[0])
+    c.commit()
+    all_say(S, "/api/v1/strikes/%d" % ids[0], lambda d: not has(d),
+            "a direct DELETE")
+    all_say(S, "/api/v1/strikes/%d" % ids[1], has, "the other")
+    c.execute("TRUNCATE indicators" if ON_PG else "DELETE FROM indicators")
+    c.commit()
+    c.close()
+    all_say(S, "/api/v1/strikes/%d" % ids[1], lambda d: not has(d),
+            "a direct TRUNCATE")
+
+
 if __name__ == "__main__":
     try:
         run([test_queries_are_kept_apart, test_own_write_seen, test_second_server_write_seen,
-             test_other_process_write_seen, test_user_add_ends_open_mode_at_once])
+             test_other_process_write_seen, test_kept_on_postgresql,
+             test_user_add_ends_open_mode_at_once, test_delete_truncate_seen])
     finally:
         if B:
             B.cleanup()
