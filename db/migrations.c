@@ -499,10 +499,12 @@ static const struct migration migrations[] = {
      * and a deferred trigger on that row moves the counter at commit, in
      * the same transaction as the data, so a reader sees the new counter
      * exactly when it sees the new data; the row is locked only while its
-     * writer commits. Not triggered (no kept answer reads them, and most
-     * are written on every request or lease): sessions, tokens,
-     * login_failures, servers, uploads, upload_parts, idempotency, audit,
-     * jobs, job_batches. docs/deploy.md "Issue 21", PostgreSQL. */
+     * writer commits. The two functions run as their owner (SECURITY
+     * DEFINER, on the schema they were made in). Not triggered (no kept
+     * answer reads them, and most are written on every request or lease):
+     * sessions, tokens, login_failures, servers, uploads, upload_parts,
+     * idempotency, audit, jobs, job_batches. docs/deploy.md "Issue 21",
+     * PostgreSQL. */
     {"SELECT 1;" /* nothing on SQLite */,
      ("CREATE TABLE data_version (one INTEGER PRIMARY KEY CHECK (one = 1), v BIGINT NOT NULL);"
       "INSERT INTO data_version (one, v) VALUES (1, 1);"
@@ -528,7 +530,14 @@ static const struct migration migrations[] = {
       "  EXECUTE format('CREATE TRIGGER data_version AFTER INSERT OR UPDATE OR DELETE OR"
       " TRUNCATE ON %I FOR EACH STATEMENT WHEN (current_setting(''strikelab.data_version_noted'',"
       " true) IS DISTINCT FROM ''on'') EXECUTE FUNCTION data_version_note()', t);"
-      " END LOOP; END $$;")},
+      " END LOOP;"
+      /* run as the schema's owner, on its own schema: a role allowed to
+       * write a table but not data_version still writes */
+      " EXECUTE format('ALTER FUNCTION data_version_note() SECURITY DEFINER"
+      " SET search_path = %I, pg_catalog', current_schema());"
+      " EXECUTE format('ALTER FUNCTION data_version_bump() SECURITY DEFINER"
+      " SET search_path = %I, pg_catalog', current_schema());"
+      " END $$;")},
 };
 
 #define NMIGRATION ((int)(sizeof migrations / sizeof migrations[0]))

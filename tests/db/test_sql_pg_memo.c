@@ -7,7 +7,8 @@
  * moves once per transaction and its row is taken only at commit (a writer
  * waiting on another's open transaction would be a new lock); every table
  * has the trigger but the listed ones (a new table without it fails
- * here); migration 18 on an existing database with data. Needs SL_TEST_PG
+ * here); migration 18 on an existing database with data; a role with no
+ * right on data_version still writes, and is seen. Needs SL_TEST_PG
  * (skips without, fails under CI=true). */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -16,6 +17,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include <cmocka.h>
 
@@ -260,6 +262,36 @@ static void test_migration_on_existing_database(void **state) {
     assert_int_equal(kept_after(f, "UPDATE subjects SET name = 'new' WHERE code = 'OLD'"), 0);
 }
 
+/* a role that may update subjects and nothing else (no right on
+ * data_version): its writes go through, and move the version */
+static void test_other_role_writes(void **state) {
+    fixture *f = *state;
+    char role[64], sql[256], url[1200];
+    snprintf(role, sizeof role, "sl_memo_tool_%ld", (long)getpid());
+    snprintf(sql, sizeof sql,
+             "CREATE ROLE %s LOGIN; GRANT USAGE ON SCHEMA public TO %s;"
+             " GRANT SELECT, UPDATE ON subjects TO %s",
+             role, role, role);
+    exec_ok(f->raw, sql);
+    exec_ok(f->raw, "INSERT INTO subjects (code) VALUES ('R-1')");
+    const char *at = strstr(f->url, "://"), *end = at ? strchr(at + 3, '@') : NULL;
+    assert_non_null(end);
+    snprintf(url, sizeof url, "%.*s%s%s", (int)(at + 3 - f->url), f->url, role, end);
+    sl_sql *tool = NULL;
+    sl_error err;
+    assert_int_equal(sl_sql_open(&tool, url, &err), SL_OK);
+    keep(f->db);
+    assert_int_equal(kept(f->db), 1);
+    int rc = sl_sql_exec(tool, "UPDATE subjects SET name = 'by the tool'");
+    if (rc != SL_SQL_OK)
+        fail_msg("the tool's update: %s", sl_sql_errmsg(tool));
+    assert_int_equal(sl_sql_exec(tool, "SELECT v FROM data_version"), SL_SQL_ERROR); /* no right */
+    sl_sql_close(tool);
+    assert_int_equal(kept(f->db), 0);
+    snprintf(sql, sizeof sql, "DROP OWNED BY %s; DROP ROLE %s", role, role);
+    exec_ok(f->raw, sql);
+}
+
 int main(void) {
     if (!(base_url = pg_test_url("test_sql_pg_memo")))
         return pg_test_missing();
@@ -268,6 +300,7 @@ int main(void) {
         cmocka_unit_test_setup_teardown(test_counter, setup, teardown),
         cmocka_unit_test_setup_teardown(test_every_table_triggered, setup, teardown),
         cmocka_unit_test_setup_teardown(test_migration_on_existing_database, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_other_role_writes, setup, teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
