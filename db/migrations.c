@@ -495,7 +495,9 @@ static const struct migration migrations[] = {
      * moves in every transaction that writes a table a kept answer may
      * read, by anyone (this server, another, psql, TRUNCATE): a statement
      * trigger on each such table notes the transaction once
-     * (data_version_bumps, a transaction-local setting saying it is noted)
+     * (a row of data_version_bumps, by its id: its one row is found by the
+     * key, not by a scan of rows dead since the last vacuum; unlogged: it is
+     * empty at rest; a transaction-local setting says the row is there)
      * and a deferred trigger on that row moves the counter at commit, in
      * the same transaction as the data, so a reader sees the new counter
      * exactly when it sees the new data; the row is locked only while its
@@ -508,9 +510,10 @@ static const struct migration migrations[] = {
     {"SELECT 1;" /* nothing on SQLite */,
      ("CREATE TABLE data_version (one INTEGER PRIMARY KEY CHECK (one = 1), v BIGINT NOT NULL);"
       "INSERT INTO data_version (one, v) VALUES (1, 1);"
-      "CREATE TABLE data_version_bumps (tx BIGINT NOT NULL);"
+      "CREATE UNLOGGED TABLE data_version_bumps (tx BIGINT PRIMARY KEY);"
       "CREATE FUNCTION data_version_note() RETURNS trigger LANGUAGE plpgsql AS $$"
-      " BEGIN"
+      " BEGIN" /* again: the statements of a cascade queue theirs at once */
+      "  IF current_setting('strikelab.data_version_noted', true) = 'on' THEN RETURN NULL; END IF;"
       "  PERFORM set_config('strikelab.data_version_noted', 'on', true);"
       "  INSERT INTO data_version_bumps (tx) VALUES (txid_current());"
       "  RETURN NULL;"

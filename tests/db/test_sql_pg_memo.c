@@ -190,6 +190,16 @@ static void test_counter(void **state) {
     exec_ok(f->raw, "INSERT INTO subjects (code) VALUES ('C')");
     assert_int_equal(counter(f), v0 + 2);
     assert_int_equal(one_int(f->raw, "SELECT count(*) FROM data_version_bumps"), 0);
+    /* a cascade: the statements on the child tables queue their triggers
+     * before the parent's runs; still one move */
+    exec_ok(f->raw, "INSERT INTO trials (subject_id, condition) SELECT id, 'overground' FROM"
+                    " subjects WHERE code = 'C'");
+    exec_ok(f->raw, "INSERT INTO trial_tags (trial_id, tag) SELECT id, 't' FROM trials");
+    v0 += 2;
+    assert_int_equal(counter(f), v0 + 2);
+    exec_ok(f->raw, "DELETE FROM trials");
+    assert_int_equal(counter(f), v0 + 3);
+    assert_int_equal(one_int(f->raw, "SELECT count(*) FROM trial_tags"), 0);
     /* a writer whose transaction stays open does not hold back another */
     sl_sql *b = NULL;
     sl_error err;
@@ -197,9 +207,9 @@ static void test_counter(void **state) {
     exec_ok(f->raw, "BEGIN; INSERT INTO subjects (code) VALUES ('D')");
     exec_ok(b, "SET lock_timeout = '2s'");
     exec_ok(b, "INSERT INTO subjects (code) VALUES ('E')"); /* waits for nothing */
-    assert_int_equal(one_int(b, "SELECT v FROM data_version"), v0 + 3);
+    assert_int_equal(one_int(b, "SELECT v FROM data_version"), v0 + 4);
     exec_ok(f->raw, "COMMIT");
-    assert_int_equal(counter(f), v0 + 4);
+    assert_int_equal(counter(f), v0 + 5);
     sl_sql_close(b);
 }
 
