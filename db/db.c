@@ -234,10 +234,12 @@ static uint64_t memo_hash(const void *key, size_t n) { /* FNV-1a */
 static int memo_sync(sl_db *db) {
     if (!sl_db_read_held(db))
         return 0;
-    /* the snapshot's version now: a read begun without its BEGIN (the
-     * database unchanged, sql_sqlite.c) takes its snapshot at its first
-     * statement, which may find a commit made since */
-    if (sl_sql_data_version(db->h, &db->version) != SL_SQL_OK)
+    /* SQLite: the snapshot's version now: a read begun without its BEGIN
+     * (the database unchanged, sql_sqlite.c) takes its snapshot at its
+     * first statement, which may find a commit made since. PostgreSQL's
+     * version was read before the snapshot (read_hold_pg) and stays. */
+    if (sl_sql_engine(db->h) == SL_SQL_SQLITE &&
+        sl_sql_data_version(db->h, &db->version) != SL_SQL_OK)
         return 0;
     if (db->memo_version != db->version) {
         memo_clear(db);
