@@ -13,6 +13,7 @@
 #include <float.h>
 #include <limits.h>
 #include <math.h>
+#include <pthread.h>
 
 #include "strikelab/constants.h"
 #include "strikelab/gates.h"
@@ -327,6 +328,16 @@ static int parse_si_range(sl_eval_request *req, const cJSON *si, sl_error *err) 
     return SL_OK;
 }
 
+/* The default model, built once (sl_model_default writes its names with
+ * snprintf: a tenth of a request's time when built per request); each
+ * request starts from a copy. */
+static sl_model default_model;
+static pthread_once_t default_once = PTHREAD_ONCE_INIT;
+
+static void default_init(void) {
+    sl_model_default(&default_model);
+}
+
 static int parse_tree(sl_eval_request *req, const cJSON *root, int sweep, sl_error *err) {
     static const char *const known_eval[] = {
         "model",      "contact_foot",    "strike_index", "contact", "points",
@@ -349,7 +360,8 @@ static int parse_tree(sl_eval_request *req, const cJSON *root, int sweep, sl_err
         return bad(err, "contact_foot", "%s must be \"left\" or \"right\"", "contact_foot");
     req->foot = strcmp(foot->valuestring, "right") == 0 ? SL_FOOT_RIGHT : SL_FOOT_LEFT;
 
-    sl_model_default(&req->model);
+    (void)pthread_once(&default_once, default_init);
+    req->model = default_model;
     const cJSON *it;
     int hf_changed[2] = {0, 0}, sole_given[2] = {0, 0};
     if ((it = cJSON_GetObjectItemCaseSensitive(root, "anthropometrics")) &&
