@@ -769,14 +769,7 @@ static void w_num(jw *w, const char *name, double d) {
         W_LIT(w, "null");
         return;
     }
-    /* printf's text, without printf (numfmt.c: exact digits) */
-    size_t n = sl_numfmt_g(b, d, 15); /* integers too: -0 stays "-0" */
-    double back;
-    if (!sl_numfmt_read_exact(b, n, &back))
-        back = strtod(b, NULL);
-    double mx = fabs(back) > fabs(d) ? fabs(back) : fabs(d);
-    if (!(fabs(back - d) <= mx * DBL_EPSILON))
-        n = sl_numfmt_g(b, d, 17);
+    size_t n = sl_numfmt_cjson(b, d); /* cJSON's text, without printf (numfmt.c) */
     w_put(w, b, n);
 }
 

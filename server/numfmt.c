@@ -9,6 +9,7 @@
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 static size_t via_printf(char *buf, double v) {
@@ -129,53 +130,17 @@ static u128 pow10_u128(int k) { /* k <= 22 */
     return k <= 19 ? (u128)p[k] : (u128)p[19] * p[k - 19];
 }
 
-size_t sl_numfmt_g(char *buf, double v, int p) {
-    double a = fabs(v);
-    if (p < 1 || p > 17 || !(a >= 1e-5 && a < 1e15)) {
-        int n = snprintf(buf, SL_NUMFMT_BUF, "%1.*g", p, v);
-        return n > 0 ? (size_t)n : 0;
-    }
-    int e2;
-    double f = frexp(a, &e2); /* a = f 2^e2, f in [0.5, 1) */
-    uint64_t m = (uint64_t)ldexp(f, 53);
-    int s = 53 - e2;              /* a = m 2^-s, s > 0 in this range */
-    int x = (int)floor(log10(a)); /* the decimal exponent, corrected below */
-    u128 q = 0, rest = 0, lo = pow10_u128(p - 1), hi = lo * 10;
-    for (int tries = 0; tries < 3; tries++) {
-        int k = p - 1 - x;
-        if (k < 0 || k > 22)
-            break;
-        u128 num = (u128)m * pow10_u128(k);
-        q = num >> s;
-        rest = num - (q << s);
-        if (q < lo)
-            x--;
-        else if (q >= hi)
-            x++;
-        else
-            goto digits;
-    }
-    {
-        int n = snprintf(buf, SL_NUMFMT_BUF, "%1.*g", p, v);
-        return n > 0 ? (size_t)n : 0;
-    }
-digits:;
-    u128 half = (u128)1 << (s - 1);
-    if (rest > half || (rest == half && (q & 1)))
-        q++;
-    if (q == hi) {
-        q = lo;
-        x++;
-    }
+/* printf's %1.<p>g text of the p-digit integer q (in [10^(p-1), 10^p))
+ * times 10^(x-p+1), negative if neg */
+static size_t put_g(char *buf, int neg, uint64_t q64, int x, int p) {
     char d[20];
-    uint64_t q64 = (uint64_t)q; /* < 10^17 */
     for (int i = p - 1; i >= 0; i--) {
         d[i] = (char)('0' + (int)(q64 % 10));
         q64 /= 10;
     }
     int nd = p; /* significant digits kept: trailing zeros go (no '#') */
     char *o = buf;
-    if (v < 0)
+    if (neg)
         *o++ = '-';
     if (x < -4 || x >= p) { /* 1.2345e-05 */
         while (nd > 1 && d[nd - 1] == '0')
@@ -215,6 +180,112 @@ digits:;
     }
     *o = '\0';
     return (size_t)(o - buf);
+}
+
+/* For finite a in [1e-5, 1e15): a = m 2^-s, and the p digits of a 10^k
+ * truncated, q in [10^(p-1), 10^p), with the exact rest (num - q 2^s) and
+ * the decimal exponent x of a (k = p - 1 - x). 0 if not found (printf). */
+static int digits_of(double a, int p, uint64_t *m_out, int *s_out, u128 *q_out, u128 *rest_out,
+                     int *x_out) {
+    uint64_t bits;
+    memcpy(&bits, &a, sizeof bits);
+    int be = (int)((bits >> 52) & 0x7ff); /* normal in this range */
+    uint64_t m = (bits & ((1ULL << 52) - 1)) | (1ULL << 52);
+    int s = 1075 - be;                                     /* a = m 2^-s, s > 0 */
+    int x = (int)floor((be - 1023) * 0.30102999566398120); /* floor(log10 a), or one less */
+    u128 lo = pow10_u128(p - 1), hi = lo * 10;
+    for (int tries = 0; tries < 3; tries++) {
+        int k = p - 1 - x;
+        if (k < 0 || k > 22)
+            return 0;
+        u128 num = (u128)m * pow10_u128(k);
+        u128 q = num >> s;
+        if (q < lo) {
+            x--;
+        } else if (q >= hi) {
+            x++;
+        } else {
+            *m_out = m, *s_out = s, *q_out = q, *rest_out = num - (q << s), *x_out = x;
+            return 1;
+        }
+    }
+    return 0;
+}
+
+size_t sl_numfmt_g(char *buf, double v, int p) {
+    double a = fabs(v);
+    uint64_t m;
+    int s, x;
+    u128 q, rest;
+    if (p < 1 || p > 17 || !(a >= 1e-5 && a < 1e15) || !digits_of(a, p, &m, &s, &q, &rest, &x)) {
+        int n = snprintf(buf, SL_NUMFMT_BUF, "%1.*g", p, v);
+        return n > 0 ? (size_t)n : 0;
+    }
+    u128 half = (u128)1 << (s - 1), hi = pow10_u128(p);
+    if (rest > half || (rest == half && (q & 1)))
+        q++;
+    if (q == hi) {
+        q = hi / 10;
+        x++;
+    }
+    return put_g(buf, v < 0, (uint64_t)q, x, p); /* q < 10^17 */
+}
+
+/* cJSON 1.7's rule on the doubles it writes: %1.15g; if the double that
+ * text reads back as is not within DBL_EPSILON (relative) of v, %1.17g */
+static size_t cjson_by_printf(char *buf, double v) {
+    size_t n = sl_numfmt_g(buf, v, 15); /* integers too: -0 stays "-0" */
+    double back;
+    if (!sl_numfmt_read_exact(buf, n, &back))
+        back = strtod(buf, NULL);
+    double mx = fabs(back) > fabs(v) ? fabs(back) : fabs(v);
+    if (!(fabs(back - v) <= mx * DBL_EPSILON))
+        n = sl_numfmt_g(buf, v, 17);
+    return n;
+}
+
+size_t sl_numfmt_cjson(char *buf, double v) {
+#if defined(FLT_EVAL_METHOD) && FLT_EVAL_METHOD != 0
+    return cjson_by_printf(buf, v); /* the division below would not round once */
+#else
+    static const double p10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                 1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+                                 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+    double a = fabs(v);
+    uint64_t m;
+    int s, x;
+    u128 q17, rest;
+    if (!(a >= 1e-5 && a < 1e15) || !digits_of(a, 17, &m, &s, &q17, &rest, &x))
+        return cjson_by_printf(buf, v);
+    /* 15 digits from the same product: a 10^(k-2) = (q17 + rest 2^-s) / 100,
+     * so its integer part is q17 / 100 and its fraction compares with one
+     * half as (q17 % 100) 2^s + rest with 50 2^s, exactly */
+    uint64_t q15 = (uint64_t)(q17 / 100);
+    u128 frac = ((u128)(uint64_t)(q17 % 100) << s) + rest, half15 = (u128)50 << s;
+    int x15 = x;
+    if (frac > half15 || (frac == half15 && (q15 & 1)))
+        q15++;
+    if (q15 == 1000000000000000ULL) {
+        q15 = 100000000000000ULL;
+        x15++;
+    }
+    /* the double that text reads back as: q15 10^(x15-14) rounded once
+     * (q15 < 2^53 and the power of ten are exact), which is what strtod
+     * (or sl_numfmt_read_exact) gives for the printed text of any form */
+    int sc = x15 - 14; /* -19 .. 1 */
+    double back = sc < 0 ? (double)q15 / p10[-sc] : (double)q15 * p10[sc];
+    double mx = back > a ? back : a;
+    if (fabs(back - a) <= mx * DBL_EPSILON)
+        return put_g(buf, v < 0, q15, x15, 15);
+    u128 half = (u128)1 << (s - 1), hi = pow10_u128(17);
+    if (rest > half || (rest == half && (q17 & 1)))
+        q17++;
+    if (q17 == hi) {
+        q17 = hi / 10;
+        x++;
+    }
+    return put_g(buf, v < 0, (uint64_t)q17, x, 17);
+#endif
 }
 
 int sl_numfmt_read_exact(const char *s, size_t n, double *out) {

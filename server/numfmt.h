@@ -20,6 +20,13 @@ size_t sl_numfmt(char *buf, double v);
  * length. */
 size_t sl_numfmt_g(char *buf, double v, int p);
 
+/* Write finite v into buf (at least SL_NUMFMT_BUF bytes) as cJSON 1.7
+ * prints a double: snprintf's "%1.15g", or "%1.17g" where the double read
+ * back from the 15 digits is not within DBL_EPSILON (relative) of v; byte
+ * for byte that, with one exact product for both where |v| is in [1e-5,
+ * 1e15) (elsewhere printf and strtod). Returns the length. */
+size_t sl_numfmt_cjson(char *buf, double v);
+
 /* The double nearest the JSON number text s[0..n) (all of it) where that
  * takes one exact operation: at most 15 significant digits and a decimal
  * scale within 10^+-22 (then it is what strtod gives). 1 and *out, or 0

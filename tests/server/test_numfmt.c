@@ -10,6 +10,7 @@
 #include <stdint.h>
 
 #include <cmocka.h>
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -267,12 +268,98 @@ static void test_g_random(void **state) {
     assert_int_equal(g_failures, 0);
 }
 
+/* sl_numfmt_cjson: byte for byte cJSON 1.7's rule done with printf and
+ * strtod ("%1.15g"; "%1.17g" where strtod of that is not within
+ * DBL_EPSILON of v), what the evaluate answers were written with */
+static long c_failures;
+
+static void check_cjson(double v) {
+    if (!isfinite(v))
+        return;
+    char got[SL_NUMFMT_BUF + 8], want[64];
+    memset(got, 'x', sizeof got);
+    size_t n = sl_numfmt_cjson(got, v);
+    snprintf(want, sizeof want, "%1.15g", v);
+    double back = strtod(want, NULL);
+    double mx = fabs(back) > fabs(v) ? fabs(back) : fabs(v);
+    if (!(fabs(back - v) <= mx * DBL_EPSILON))
+        snprintf(want, sizeof want, "%1.17g", v);
+    if ((n != strlen(got) || strcmp(got, want) != 0) && c_failures++ < 10)
+        print_error("%a: sl_numfmt_cjson wrote %s, cJSON's rule gives %s\n", v, got, want);
+}
+
+static void test_cjson(void **state) {
+    (void)state;
+    static const double edge[] = {0.0,
+                                  1e-5,
+                                  1e-4,
+                                  1e15,
+                                  999999999999999.9,
+                                  999999999999999.4,
+                                  99999999999999.99,
+                                  1.0,
+                                  0.5,
+                                  0.1,
+                                  0.3,
+                                  0.096,
+                                  78.0,
+                                  71.439,
+                                  100000000000000.5,
+                                  123456789012345.5,
+                                  0.00825529628801709,
+                                  233.15385027133644,
+                                  9.999999999999999e-5,
+                                  99999.999999999985,
+                                  0.99999999999999994,
+                                  9.9999999999999995e14,
+                                  1e300,
+                                  5e-324};
+    for (size_t i = 0; i < sizeof edge / sizeof edge[0]; i++)
+        for (int k = -40; k <= 40; k++) {
+            double v = edge[i];
+            for (int j = 0; j < (k < 0 ? -k : k); j++)
+                v = nextafter(v, k < 0 ? 0.0 : INFINITY);
+            check_cjson(v);
+            check_cjson(-v);
+        }
+    for (int e = -7; e <= 16; e++) {
+        double p = pow(10.0, e);
+        for (int k = -20; k <= 20; k++) {
+            double v = p;
+            for (int j = 0; j < (k < 0 ? -k : k); j++)
+                v = nextafter(v, k < 0 ? 0.0 : INFINITY);
+            check_cjson(v);
+        }
+    }
+    /* decimals of 15 and 16 digits (the two answers' border), their
+     * neighbours, and exact binary ties at the 16th and 18th digit */
+    for (long i = 0; i < 300000; i++) {
+        int dig = 14 + (int)(next() % 4), x = (int)(next() % 21) - 5;
+        double m = (double)(next() % (uint64_t)pow(10.0, dig));
+        double v = x - dig + 1 < 0 ? m / pow(10.0, dig - 1 - x) : m * pow(10.0, x - dig + 1);
+        check_cjson(v);
+        check_cjson(nextafter(v, 0.0));
+        check_cjson(nextafter(v, INFINITY));
+        uint64_t mm = (next() % 9007199254740991ULL) | 1;
+        check_cjson(ldexp((double)mm, -(int)(1 + next() % 60)));
+    }
+    for (long i = 0; i < 300000; i++) {
+        uint64_t b = next();
+        double v;
+        memcpy(&v, &b, sizeof v);
+        check_cjson(v);
+        check_cjson(copysign(pow(10.0, unit() * 22.0 - 7.0), unit() - 0.5));
+        check_cjson((unit() - 0.5) * 4e3);
+        check_cjson(round((unit() - 0.5) * 1e8) / 1e4);
+    }
+    assert_int_equal(c_failures, 0);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_edges),
-        cmocka_unit_test(test_random),
-        cmocka_unit_test(test_g_edges),
-        cmocka_unit_test(test_g_random),
+        cmocka_unit_test(test_edges),   cmocka_unit_test(test_random),
+        cmocka_unit_test(test_g_edges), cmocka_unit_test(test_g_random),
+        cmocka_unit_test(test_cjson),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
