@@ -14,6 +14,7 @@
 #include <limits.h>
 #include <math.h>
 #include <pthread.h>
+#include <stdint.h>
 
 #include "strikelab/constants.h"
 #include "strikelab/gates.h"
@@ -97,17 +98,24 @@ static int parse_points(double (*out)[2], const cJSON *obj, const char *what, co
         out[p][0] = out[p][1] = NAN;
     if (!cJSON_IsObject(obj))
         return bad(err, what, "%s must be an object of [x, y] pairs keyed by point name", what);
+    int speed = !strcmp(what, "velocities"), next = 0;
+    double lim = speed ? SL_EVAL_SPEED_MAX : SL_EVAL_COORD_MAX;
     for (const cJSON *it = obj->child; it; it = it->next) {
-        int p = it->string ? sl_model_point_index(m, it->string) : -1;
+        /* points usually come in the model's order: the next one first */
+        int p = !it->string ? -1
+                : next < m->npoint && !strcmp(m->point_name[next], it->string)
+                    ? next
+                    : sl_model_point_index(m, it->string);
+        next = p + 1;
         point_field(field, what, it->string ? it->string : "?");
         if (p < 0)
             return bad(err, field, "unknown point %s: use the 13 point names of the model", field);
         int rc = get_pair(out[p], it, field, err);
         if (rc)
             return rc;
-        int speed = !strcmp(what, "velocities");
-        double lim = speed ? SL_EVAL_SPEED_MAX : SL_EVAL_COORD_MAX;
-        if (speed && hypot(out[p][0], out[p][1]) > lim)
+        /* |x|, |y| <= 0.7 lim: |v| <= 0.99 lim whatever hypot rounds */
+        if (speed && !(fabs(out[p][0]) <= 0.7 * lim && fabs(out[p][1]) <= 0.7 * lim) &&
+            hypot(out[p][0], out[p][1]) > lim)
             return sl_error_set(err, SL_EFORMAT, field,
                                 "%s: a speed of %g m/s is not plausible (at most %g m/s)", field,
                                 hypot(out[p][0], out[p][1]), lim);
@@ -124,8 +132,13 @@ static int parse_points(double (*out)[2], const cJSON *obj, const char *what, co
                 snprintf(field, sizeof field, "%.12s.%.23s", what, m->point_name[ends[k]]);
                 return bad(err, field, "%s is missing", field);
             }
-        double span = hypot(out[ends[1]][0] - out[ends[0]][0], out[ends[1]][1] - out[ends[0]][1]);
-        if (!strcmp(what, "points") && span > SL_EVAL_SPAN_MAX) {
+        if (speed)
+            continue;
+        double dx = out[ends[1]][0] - out[ends[0]][0], dy = out[ends[1]][1] - out[ends[0]][1];
+        if (fabs(dx) <= 0.7 * SL_EVAL_SPAN_MAX && fabs(dy) <= 0.7 * SL_EVAL_SPAN_MAX)
+            continue; /* within 0.99 of the bound, whatever hypot rounds */
+        double span = hypot(dx, dy);
+        if (span > SL_EVAL_SPAN_MAX) {
             snprintf(field, sizeof field, "points.%.23s", m->point_name[ends[1]]);
             return sl_error_set(err, SL_EFORMAT, field,
                                 "%s is %g m from points.%s: a segment (%s) is at most %g m long",
@@ -618,12 +631,30 @@ static cJSON *fast_value(fast_parse *f, int depth) {
     return fast_number(f, item);
 }
 
+/* The bytes of s[0..n) that are ',', ':' or '[' (each value but the root
+ * follows one): eight at a time, a byte's high bit set where it equals one */
+static size_t count_seps(const char *s, size_t n) {
+    static const unsigned char sep[3] = {',', ':', '['};
+    const uint64_t ones = 0x0101010101010101ULL, low7 = 0x7f7f7f7f7f7f7f7fULL;
+    size_t c = 0, i = 0;
+    for (; i + 8 <= n; i += 8) {
+        uint64_t w, hit = 0;
+        memcpy(&w, s + i, sizeof w);
+        for (int k = 0; k < 3; k++) {
+            uint64_t x = w ^ (ones * sep[k]);          /* a zero byte where w's equals sep[k] */
+            hit |= ~(((x & low7) + low7) | x) & ~low7; /* its high bit, no carries */
+        }
+        c += (size_t)__builtin_popcountll(hit);
+    }
+    for (; i < n; i++)
+        c += s[i] == ',' || s[i] == ':' || s[i] == '[';
+    return c;
+}
+
 /* the tree of body, or NULL (decline); *block is what to free after */
 static cJSON *fast_tree(const char *body, size_t len, void **block) {
     *block = NULL;
-    size_t nodes = 1;
-    for (size_t i = 0; i < len; i++) /* each value follows one of these, or is the root */
-        nodes += body[i] == ',' || body[i] == ':' || body[i] == '[';
+    size_t nodes = 1 + count_seps(body, len);
     if (nodes > FAST_NODES)
         return NULL;
     char *b = malloc(nodes * sizeof(cJSON) + len + nodes);

@@ -1042,13 +1042,6 @@ static sl_http_req *new_request(sl_http_server *srv, struct MHD_Connection *c, c
     r->conn = c;
     r->url = url;
     r->t_start = now_s();
-    /* the hash of a raw body (uploads: POST); a GET or HEAD has none to
-     * hash, and OpenSSL's context is an allocation and an init a request */
-    int reads = !strcmp(method, "GET") || !strcmp(method, "HEAD");
-    if (!reads && sl_sha256_init(&r->sha, NULL) != SL_OK) {
-        free(r); /* out of memory: as if calloc had failed */
-        return NULL;
-    }
     const char *clen =
         MHD_lookup_connection_value(c, MHD_HEADER_KIND, MHD_HTTP_HEADER_CONTENT_LENGTH);
     const char *te =
@@ -1069,6 +1062,13 @@ static sl_http_req *new_request(sl_http_server *srv, struct MHD_Connection *c, c
     client_address(srv, c, r->ip, sizeof r->ip);
     route(r, url);
     unsigned flags = r->route ? r->route->flags : 0;
+    /* the hash of a raw body (uploads); other requests have none to hash,
+     * and OpenSSL's context is an allocation, a fetch under its lock and
+     * an init a request (3 % of a POST /evaluate) */
+    if ((flags & SL_R_RAW) && sl_sha256_init(&r->sha, NULL) != SL_OK) {
+        free(r); /* out of memory: as if calloc had failed */
+        return NULL;
+    }
     r->limit = flags & SL_R_RAW    ? SL_HTTP_UPLOAD_MAX
                : flags & SL_R_JSON ? SL_HTTP_JSON_MAX
                                    : SL_HTTP_SMALL_MAX;
