@@ -644,7 +644,7 @@ static size_t count_seps(const char *s, size_t n) {
             uint64_t x = w ^ (ones * sep[k]);          /* a zero byte where w's equals sep[k] */
             hit |= ~(((x & low7) + low7) | x) & ~low7; /* its high bit, no carries */
         }
-        c += (size_t)__builtin_popcountll(hit);
+        c += (size_t)(((hit >> 7) * ones) >> 56); /* the bytes of 0 or 1, summed */
     }
     for (; i < n; i++)
         c += s[i] == ',' || s[i] == ':' || s[i] == '[';
@@ -942,11 +942,47 @@ static int gate_warnings(const sl_eval_request *req, const sl_contact *con, cons
     return SL_OK;
 }
 
+/* sl_prepare_points with the model's tree (sl_tree_build: its coordinates
+ * and the inertia along it) kept per thread for the last model, variant and
+ * root: requests that differ only in their state (the usual case) build it
+ * once. The model was validated by parse_tree; the tree is a function of
+ * (model, variant, root) alone, compared byte for byte (padding that
+ * differs is a miss, never a wrong hit). */
+typedef struct {
+    int valid, root;
+    sl_model model;
+    sl_variant variant;
+    sl_tree tree;
+} tree_cache;
+static _Thread_local tree_cache kept_tree;
+
+static int prepare(sl_strike_prep *p, const sl_eval_request *req, sl_error *err) {
+    const sl_model *m = &req->model;
+    if (req->foot != SL_FOOT_LEFT && req->foot != SL_FOOT_RIGHT)
+        return sl_prepare_points(p, m, &req->variant, req->foot, (const double(*)[2])req->points,
+                                 (const double(*)[2])req->velocities, err);
+    int hf = m->foot_segment[req->foot], root = m->proximal[hf], rc;
+    tree_cache *c = &kept_tree;
+    if (!c->valid || c->root != root || memcmp(&c->model, m, sizeof *m) != 0 ||
+        memcmp(&c->variant, &req->variant, sizeof req->variant) != 0) {
+        c->valid = 0;
+        if ((rc = sl_tree_build(&c->tree, m, &req->variant, root, err)))
+            return rc;
+        memcpy(&c->model, m, sizeof *m);
+        memcpy(&c->variant, &req->variant, sizeof req->variant);
+        c->root = root;
+        c->valid = 1;
+    }
+    sl_state s;
+    if ((rc = sl_kin_state_from_points(&s, &c->tree, m, (const double(*)[2])req->points,
+                                       (const double(*)[2])req->velocities, err)))
+        return rc;
+    return sl_ind_prepare(p, &c->tree, m, &s, hf, err);
+}
+
 static int answer(const sl_eval_request *req, int sweep, jw *out, sl_error *err) {
     sl_strike_prep p;
-    int rc = sl_prepare_points(&p, &req->model, &req->variant, req->foot,
-                               (const double(*)[2])req->points, (const double(*)[2])req->velocities,
-                               err);
+    int rc = prepare(&p, req, err);
     if (rc)
         return rc;
     W_LIT(out, "{\"model\":");

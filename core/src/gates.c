@@ -101,10 +101,11 @@ int sl_gate_state(sl_gate_state_result *out, const sl_model *m, int foot, const 
     }
     /* the lowest of the body's points and the soles' ends */
     double low = INFINITY;
+    int low_p = -1, low_end = -1; /* its name written once, at the end */
     for (int p = 0; p < m->npoint && p < 32; p++)
         if (((present >> p) & 1u) && isfinite(points[p][1]) && points[p][1] < low) {
             low = points[p][1];
-            snprintf(out->lowest, sizeof out->lowest, "%s", m->point_name[p]);
+            low_p = p;
         }
     for (int f = 0; f < 2 * (soles != 0); f++)
         for (int e = 0; e < 2; e++) {
@@ -112,10 +113,14 @@ int sl_gate_state(sl_gate_state_result *out, const sl_model *m, int foot, const 
             if (!foot_point(X, m, f, points, present, e ? m->sole[f].toe : m->sole[f].heel) &&
                 X[1] < low) {
                 low = X[1];
-                snprintf(out->lowest, sizeof out->lowest, "%s_%s", e ? "toe" : "heel",
-                         f == SL_FOOT_RIGHT ? "r" : "l");
+                low_end = 2 * f + e;
             }
         }
+    if (low_end >= 0)
+        snprintf(out->lowest, sizeof out->lowest, "%s_%s", low_end & 1 ? "toe" : "heel",
+                 low_end >> 1 == SL_FOOT_RIGHT ? "r" : "l");
+    else if (low_p >= 0)
+        snprintf(out->lowest, sizeof out->lowest, "%s", m->point_name[low_p]);
     if (isfinite(low)) {
         out->below_m = Q[1] - low;
         if (out->below_m > SL_GATE_BELOW_TOL_M) {
