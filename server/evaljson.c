@@ -622,7 +622,8 @@ static cJSON *fast_value(fast_parse *f, int depth) {
         int type;
     } lit[] = {{"null", 4, cJSON_NULL}, {"false", 5, cJSON_False}, {"true", 4, cJSON_True}};
     for (size_t i = 0; i < sizeof lit / sizeof lit[0]; i++)
-        if ((size_t)(f->end - f->p) >= lit[i].n && !memcmp(f->p, lit[i].text, lit[i].n)) {
+        if (c == lit[i].text[0] && (size_t)(f->end - f->p) >= lit[i].n &&
+            !memcmp(f->p, lit[i].text, lit[i].n)) {
             f->p += lit[i].n;
             item->type = lit[i].type;
             item->valueint = lit[i].type == cJSON_True;
