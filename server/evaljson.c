@@ -107,6 +107,18 @@ static int parse_points(double (*out)[2], const cJSON *obj, const char *what, co
                     ? next
                     : sl_model_point_index(m, it->string);
         next = p + 1;
+        /* the usual pair: two finite numbers within the bounds, taken as
+         * they are; anything else goes the way below, which names the field */
+        const cJSON *x = it->type == cJSON_Array ? it->child : NULL, *y = x ? x->next : NULL;
+        if (p >= 0 && y && !y->next && x->type == cJSON_Number && y->type == cJSON_Number &&
+            isfinite(x->valuedouble) && isfinite(y->valuedouble)) {
+            double vx = x->valuedouble, vy = y->valuedouble;
+            if (speed ? fabs(vx) <= 0.7 * lim && fabs(vy) <= 0.7 * lim
+                      : vx >= -lim && vx <= lim && vy >= -lim && vy <= lim) {
+                out[p][0] = vx, out[p][1] = vy;
+                continue;
+            }
+        }
         point_field(field, what, it->string ? it->string : "?");
         if (p < 0)
             return bad(err, field, "unknown point %s: use the 13 point names of the model", field);
