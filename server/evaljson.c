@@ -574,36 +574,13 @@ static cJSON *fast_container(fast_parse *f, cJSON *item, int depth, int object) 
 
 static cJSON *fast_number(fast_parse *f, cJSON *item) {
     const char *s = f->p;
-    if (f->p < f->end && *f->p == '-')
-        f->p++;
-    if (f->p >= f->end || *f->p < '0' || *f->p > '9')
-        return NULL;
-    if (*f->p == '0')
-        f->p++;
-    else
-        while (f->p < f->end && *f->p >= '0' && *f->p <= '9')
-            f->p++;
-    if (f->p < f->end && *f->p == '.') {
-        f->p++;
-        if (f->p >= f->end || *f->p < '0' || *f->p > '9')
-            return NULL;
-        while (f->p < f->end && *f->p >= '0' && *f->p <= '9')
-            f->p++;
-    }
-    if (f->p < f->end && (*f->p == 'e' || *f->p == 'E')) {
-        f->p++;
-        if (f->p < f->end && (*f->p == '+' || *f->p == '-'))
-            f->p++;
-        if (f->p >= f->end || *f->p < '0' || *f->p > '9')
-            return NULL;
-        while (f->p < f->end && *f->p >= '0' && *f->p <= '9')
-            f->p++;
-    }
-    size_t n = (size_t)(f->p - s);
-    if (n > 40 || !fast_delim(f)) /* cJSON reads at most 63 characters */
-        return NULL;
     double d;
-    if (!sl_numfmt_read_exact(s, n, &d)) {
+    int exact;
+    size_t n = sl_numfmt_scan(s, (size_t)(f->end - s), &d, &exact); /* JSON's grammar */
+    f->p += n;
+    if (!n || n > 40 || !fast_delim(f)) /* cJSON reads at most 63 characters */
+        return NULL;
+    if (!exact) {
         char buf[48];
         memcpy(buf, s, n);
         buf[n] = '\0';
@@ -664,13 +641,19 @@ static size_t count_seps(const char *s, size_t n) {
     return c;
 }
 
+/* the nodes and strings of a body of up to a few kB: this thread's, not a
+ * malloc and free a request (fast_tree's tree is used and dropped before
+ * the thread parses another) */
+static _Thread_local cJSON fast_scratch[(16u << 10) / sizeof(cJSON)];
+
 /* the tree of body, or NULL (decline); *block is what to free after */
 static cJSON *fast_tree(const char *body, size_t len, void **block) {
     *block = NULL;
     size_t nodes = 1 + count_seps(body, len);
     if (nodes > FAST_NODES)
         return NULL;
-    char *b = malloc(nodes * sizeof(cJSON) + len + nodes);
+    size_t need = nodes * sizeof(cJSON) + len + nodes;
+    char *b = need <= sizeof fast_scratch ? (char *)(void *)fast_scratch : malloc(need);
     if (!b)
         return NULL;
     fast_parse f = {body, body + len, (cJSON *)(void *)b, 0, nodes, b + nodes * sizeof(cJSON)};
@@ -681,6 +664,8 @@ static cJSON *fast_tree(const char *body, size_t len, void **block) {
         if (f.p != f.end)
             root = NULL;
     }
+    if (b == (char *)(void *)fast_scratch)
+        b = NULL; /* nothing to free */
     if (!root) {
         free(b);
         return NULL;

@@ -288,42 +288,46 @@ size_t sl_numfmt_cjson(char *buf, double v) {
 #endif
 }
 
-int sl_numfmt_read_exact(const char *s, size_t n, double *out) {
-#if defined(FLT_EVAL_METHOD) && FLT_EVAL_METHOD != 0
-    (void)s, (void)n, (void)out;
-    return 0; /* extended precision: the one rounding is not a double's */
-#else
+size_t sl_numfmt_scan(const char *s, size_t n, double *out, int *exact) {
     static const double p10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
                                  1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
                                  1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+#if defined(FLT_EVAL_METHOD) && FLT_EVAL_METHOD != 0
+    int ok = 0; /* extended precision: the one rounding is not a double's */
+#else
+    int ok = 1; /* so far at most 15 significant digits, the scale within 10^+-22 */
+#endif
     size_t i = 0;
     int neg = 0;
+    *exact = 0;
     if (i < n && s[i] == '-')
         neg = 1, i++;
-    if (i >= n || s[i] < '0' || s[i] > '9' ||
-        (s[i] == '0' && i + 1 < n && s[i + 1] >= '0' && s[i + 1] <= '9'))
-        return 0; /* JSON: no leading zeros, a digit first */
+    if (i >= n || s[i] < '0' || s[i] > '9')
+        return 0; /* JSON: a digit first */
     uint64_t mant = 0;
     int digits = 0, scale = 0;
-    for (; i < n && s[i] >= '0' && s[i] <= '9'; i++) {
-        if (digits || s[i] != '0')
-            digits++;
-        mant = mant * 10 + (uint64_t)(s[i] - '0');
-        if (digits > 15)
-            return 0;
+    if (s[i] == '0') {
+        i++; /* no leading zeros: a digit after it ends the number here */
+    } else {
+        for (; i < n && s[i] >= '0' && s[i] <= '9'; i++)
+            if (ok) {
+                digits++;
+                mant = mant * 10 + (uint64_t)(s[i] - '0');
+                ok = digits <= 15;
+            }
     }
     if (i < n && s[i] == '.') {
         i++;
         if (i >= n || s[i] < '0' || s[i] > '9')
             return 0;
-        for (; i < n && s[i] >= '0' && s[i] <= '9'; i++) {
-            if (digits || s[i] != '0')
-                digits++;
-            mant = mant * 10 + (uint64_t)(s[i] - '0');
-            scale--;
-            if (digits > 15 || scale < -22)
-                return 0;
-        }
+        for (; i < n && s[i] >= '0' && s[i] <= '9'; i++)
+            if (ok) {
+                if (digits || s[i] != '0')
+                    digits++;
+                mant = mant * 10 + (uint64_t)(s[i] - '0');
+                scale--;
+                ok = digits <= 15 && scale >= -22;
+            }
     }
     if (i < n && (s[i] == 'e' || s[i] == 'E')) {
         i++;
@@ -332,20 +336,30 @@ int sl_numfmt_read_exact(const char *s, size_t n, double *out) {
             eneg = s[i++] == '-';
         if (i >= n || s[i] < '0' || s[i] > '9')
             return 0;
-        for (; i < n && s[i] >= '0' && s[i] <= '9'; i++) {
-            ex = ex * 10 + (s[i] - '0');
-            if (ex > 400)
-                return 0;
-        }
+        for (; i < n && s[i] >= '0' && s[i] <= '9'; i++)
+            if (ok) {
+                ex = ex * 10 + (s[i] - '0');
+                ok = ex <= 400;
+            }
         scale += eneg ? -ex : ex;
     }
-    if (i != n || scale < -22 || scale > 22)
+    if (ok && scale >= -22 && scale <= 22) {
+        /* mant < 10^15 < 2^53 and 10^|scale| are exact: one correctly
+         * rounded operation, so the double nearest the decimal value, as
+         * strtod gives */
+        double v = (double)mant;
+        v = scale < 0 ? v / p10[-scale] : v * p10[scale];
+        *out = neg ? -v : v;
+        *exact = 1;
+    }
+    return i;
+}
+
+int sl_numfmt_read_exact(const char *s, size_t n, double *out) {
+    int exact;
+    double v;
+    if (sl_numfmt_scan(s, n, &v, &exact) != n || !exact)
         return 0;
-    /* mant < 10^15 < 2^53 and 10^|scale| are exact: one correctly rounded
-     * operation, so the double nearest the decimal value, as strtod gives */
-    double v = (double)mant;
-    v = scale < 0 ? v / p10[-scale] : v * p10[scale];
-    *out = neg ? -v : v;
+    *out = v;
     return 1;
-#endif
 }

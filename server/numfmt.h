@@ -33,4 +33,10 @@ size_t sl_numfmt_cjson(char *buf, double v);
  * when s is not such a number (the caller uses strtod). */
 int sl_numfmt_read_exact(const char *s, size_t n, double *out);
 
+/* The JSON number at the start of s[0..n): its length (0: none there; it
+ * ends where the grammar does, so "01" is "0" followed by more), and where
+ * sl_numfmt_read_exact would take it, *exact = 1 and *out its double
+ * (else *exact = 0: the caller reads the text with strtod). One pass. */
+size_t sl_numfmt_scan(const char *s, size_t n, double *out, int *exact);
+
 #endif
