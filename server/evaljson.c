@@ -723,21 +723,25 @@ typedef struct {
     const char *non_finite; /* the key of the first number that is not finite */
 } jw;
 
-static void w_put(jw *w, const char *s, size_t n) {
-    if (w->oom)
-        return;
-    if (w->len + n + 1 > w->cap) {
-        size_t cap = w->cap ? w->cap * 2 : 2048;
-        while (cap < w->len + n + 1)
-            cap *= 2;
-        char *b = realloc(w->buf, cap);
-        if (!b) {
-            w->oom = 1;
-            return;
-        }
-        w->buf = b;
-        w->cap = cap;
+/* room for n more bytes and the NUL: 1, or 0 (out of memory, noted) */
+static int w_grow(jw *w, size_t n) {
+    size_t cap = w->cap ? w->cap * 2 : 2048;
+    while (cap < w->len + n + 1)
+        cap *= 2;
+    char *b = realloc(w->buf, cap);
+    if (!b) {
+        w->oom = 1;
+        return 0;
     }
+    w->buf = b;
+    w->cap = cap;
+    return 1;
+}
+
+/* inline: most pieces are a few constant bytes */
+static inline void w_put(jw *w, const char *s, size_t n) {
+    if (w->oom || (w->len + n + 1 > w->cap && !w_grow(w, n)))
+        return;
     memcpy(w->buf + w->len, s, n);
     w->len += n;
     w->buf[w->len] = '\0';

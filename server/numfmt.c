@@ -133,11 +133,19 @@ static u128 pow10_u128(int k) { /* k <= 22 */
 /* printf's %1.<p>g text of the p-digit integer q (in [10^(p-1), 10^p))
  * times 10^(x-p+1), negative if neg */
 static size_t put_g(char *buf, int neg, uint64_t q64, int x, int p) {
+    static const char pairs[] = "0001020304050607080910111213141516171819"
+                                "2021222324252627282930313233343536373839"
+                                "4041424344454647484950515253545556575859"
+                                "6061626364656667686970717273747576777879"
+                                "8081828384858687888990919293949596979899";
     char d[20];
-    for (int i = p - 1; i >= 0; i--) {
-        d[i] = (char)('0' + (int)(q64 % 10));
-        q64 /= 10;
+    int at = p - 1;
+    for (; at >= 1; at -= 2) { /* two digits a division */
+        memcpy(d + at - 1, pairs + 2 * (q64 % 100), 2);
+        q64 /= 100;
     }
+    if (at == 0)
+        d[0] = (char)('0' + (int)q64);
     int nd = p; /* significant digits kept: trailing zeros go (no '#') */
     char *o = buf;
     if (neg)
