@@ -486,6 +486,7 @@ typedef struct {
     const char *p, *end;
     cJSON *node;
     size_t nn, ncap;
+    int full; /* declined for want of nodes, not for the text */
     char *str;
 } fast_parse;
 
@@ -593,6 +594,8 @@ static cJSON *fast_number(fast_parse *f, cJSON *item) {
 }
 
 static cJSON *fast_value(fast_parse *f, int depth) {
+    if (f->nn >= f->ncap)
+        f->full = 1;
     if (depth > FAST_DEPTH || f->nn >= f->ncap || f->p >= f->end)
         return NULL;
     cJSON *item = &f->node[f->nn++];
@@ -647,16 +650,10 @@ static size_t count_seps(const char *s, size_t n) {
 static _Thread_local cJSON fast_scratch[(16u << 10) / sizeof(cJSON)];
 
 /* the tree of body, or NULL (decline); *block is what to free after */
-static cJSON *fast_tree(const char *body, size_t len, void **block) {
-    *block = NULL;
-    size_t nodes = 1 + count_seps(body, len);
-    if (nodes > FAST_NODES)
-        return NULL;
-    size_t need = nodes * sizeof(cJSON) + len + nodes;
-    char *b = need <= sizeof fast_scratch ? (char *)(void *)fast_scratch : malloc(need);
-    if (!b)
-        return NULL;
-    fast_parse f = {body, body + len, (cJSON *)(void *)b, 0, nodes, b + nodes * sizeof(cJSON)};
+/* the tree of body[0..len) in block b (nodes first, then ncap of them, then
+ * the strings), or NULL */
+static cJSON *fast_parse_in(const char *body, size_t len, char *b, size_t ncap, int *full) {
+    fast_parse f = {body, body + len, (cJSON *)(void *)b, 0, ncap, 0, b + ncap * sizeof(cJSON)};
     fast_ws(&f);
     cJSON *root = f.p < f.end && *f.p == '{' ? fast_value(&f, 0) : NULL;
     if (root) {
@@ -664,8 +661,30 @@ static cJSON *fast_tree(const char *body, size_t len, void **block) {
         if (f.p != f.end)
             root = NULL;
     }
-    if (b == (char *)(void *)fast_scratch)
-        b = NULL; /* nothing to free */
+    *full = f.full;
+    return root;
+}
+
+static cJSON *fast_tree(const char *body, size_t len, void **block) {
+    *block = NULL;
+    int full = 0;
+    /* a body of a few kB: in this thread's scratch block, as many nodes as
+     * fit beside its strings (each string's copy and NUL take no more bytes
+     * than the string and its quotes took in the body) */
+    if (len < sizeof fast_scratch / 2) {
+        size_t ncap = (sizeof fast_scratch - len) / sizeof(cJSON);
+        cJSON *root = fast_parse_in(body, len, (char *)(void *)fast_scratch, ncap, &full);
+        if (root || !full)
+            return root;
+    }
+    /* more nodes: counted, in a block of their own */
+    size_t nodes = 1 + count_seps(body, len);
+    if (nodes > FAST_NODES)
+        return NULL;
+    char *b = malloc(nodes * sizeof(cJSON) + len + nodes);
+    if (!b)
+        return NULL;
+    cJSON *root = fast_parse_in(body, len, b, nodes, &full);
     if (!root) {
         free(b);
         return NULL;
