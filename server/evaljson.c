@@ -471,9 +471,10 @@ static int parse_tree(sl_eval_request *req, const cJSON *root, int sweep, sl_err
 /* ---- the request's tree without cJSON's parser, where that is safe ---------
  * Builds the same cJSON nodes cJSON_ParseWithLengthOpts builds (types,
  * keys, strings, values, order, the first child's prev at the last), all
- * in one allocation, for plain JSON only: an object at the top, strings
+ * in one block (the thread's scratch block for a body below 8 kB, else one
+ * allocation), for plain JSON only: an object at the top, strings
  * without escapes or control characters, numbers of JSON's grammar (read
- * by sl_numfmt_read_exact, else strtod, as cJSON reads them), spaces, tabs
+ * by sl_numfmt_scan, else strtod, as cJSON reads them), spaces, tabs
  * and line breaks between tokens, nothing after the object, at most 32
  * levels and FAST_NODES values. Anything else (including every malformed
  * body) gives NULL and cJSON's parser decides, with its errors: so the
@@ -730,10 +731,10 @@ int sl_evaljson_parse_cjson(sl_eval_request *req, const char *body, size_t len, 
 /* ---- the answer as text ------------------------------------------------------
  * Written straight into one growing buffer, in the order and with the
  * number and string text cJSON_PrintUnformatted gave from the tree this
- * replaced (byte for byte; tests/http/test_read_path.py): no tree, no
- * allocation per value, and each number printed once with %1.15g, checked
- * with one strtod, printed again (%1.17g) only when 15 digits do not give
- * the double back (cJSON 1.7's rule). */
+ * replaced (byte for byte; tests/http/test_read_path.py,
+ * tests/server/test_eval_answers.c): no tree, no allocation per value, and
+ * each number as cJSON 1.7 prints it (%1.15g, or %1.17g where 15 digits do
+ * not give the double back) from one exact computation (sl_numfmt_cjson). */
 
 typedef struct {
     char *buf;
