@@ -2,7 +2,9 @@
  * Written by hand because cJSON's printf + sscanf round trip dominated the
  * time of a strike listing: the decimal exponent comes from the binary one
  * (no log10) and the digits two at a time. tests/server/test_numfmt.c
- * compares it with snprintf("%.12g") over millions of doubles. */
+ * compares it with snprintf("%.12g") over millions of doubles. Also the
+ * evaluate answer's numbers (printf's %1.15g / %1.17g, cJSON's choice
+ * between them) and the exact reading of short JSON numbers. */
 #include "numfmt.h"
 
 #include <float.h>

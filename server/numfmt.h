@@ -1,5 +1,6 @@
 /* numfmt.h: doubles as JSON number text, the value of printf's "%.12g"
- * (12 significant digits) without printf's cost. */
+ * (12 significant digits) or cJSON's text, and JSON number text as
+ * doubles, without printf's and strtod's cost where that can be exact. */
 #ifndef SL_SERVER_NUMFMT_H
 #define SL_SERVER_NUMFMT_H
 
