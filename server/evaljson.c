@@ -13,6 +13,8 @@
 #include <float.h>
 #include <limits.h>
 #include <math.h>
+#include <pthread.h>
+#include <stdint.h>
 
 #include "strikelab/constants.h"
 #include "strikelab/gates.h"
@@ -96,17 +98,36 @@ static int parse_points(double (*out)[2], const cJSON *obj, const char *what, co
         out[p][0] = out[p][1] = NAN;
     if (!cJSON_IsObject(obj))
         return bad(err, what, "%s must be an object of [x, y] pairs keyed by point name", what);
+    int speed = !strcmp(what, "velocities"), next = 0;
+    double lim = speed ? SL_EVAL_SPEED_MAX : SL_EVAL_COORD_MAX;
     for (const cJSON *it = obj->child; it; it = it->next) {
-        int p = it->string ? sl_model_point_index(m, it->string) : -1;
+        /* points usually come in the model's order: the next one first */
+        int p = !it->string ? -1
+                : next < m->npoint && !strcmp(m->point_name[next], it->string)
+                    ? next
+                    : sl_model_point_index(m, it->string);
+        next = p + 1;
+        /* the usual pair: two finite numbers within the bounds, taken as
+         * they are; anything else goes the way below, which names the field */
+        const cJSON *x = it->type == cJSON_Array ? it->child : NULL, *y = x ? x->next : NULL;
+        if (p >= 0 && y && !y->next && x->type == cJSON_Number && y->type == cJSON_Number &&
+            isfinite(x->valuedouble) && isfinite(y->valuedouble)) {
+            double vx = x->valuedouble, vy = y->valuedouble;
+            if (speed ? fabs(vx) <= 0.7 * lim && fabs(vy) <= 0.7 * lim
+                      : vx >= -lim && vx <= lim && vy >= -lim && vy <= lim) {
+                out[p][0] = vx, out[p][1] = vy;
+                continue;
+            }
+        }
         point_field(field, what, it->string ? it->string : "?");
         if (p < 0)
             return bad(err, field, "unknown point %s: use the 13 point names of the model", field);
         int rc = get_pair(out[p], it, field, err);
         if (rc)
             return rc;
-        int speed = !strcmp(what, "velocities");
-        double lim = speed ? SL_EVAL_SPEED_MAX : SL_EVAL_COORD_MAX;
-        if (speed && hypot(out[p][0], out[p][1]) > lim)
+        /* |x|, |y| <= 0.7 lim: |v| <= 0.99 lim whatever hypot rounds */
+        if (speed && !(fabs(out[p][0]) <= 0.7 * lim && fabs(out[p][1]) <= 0.7 * lim) &&
+            hypot(out[p][0], out[p][1]) > lim)
             return sl_error_set(err, SL_EFORMAT, field,
                                 "%s: a speed of %g m/s is not plausible (at most %g m/s)", field,
                                 hypot(out[p][0], out[p][1]), lim);
@@ -123,8 +144,13 @@ static int parse_points(double (*out)[2], const cJSON *obj, const char *what, co
                 snprintf(field, sizeof field, "%.12s.%.23s", what, m->point_name[ends[k]]);
                 return bad(err, field, "%s is missing", field);
             }
-        double span = hypot(out[ends[1]][0] - out[ends[0]][0], out[ends[1]][1] - out[ends[0]][1]);
-        if (!strcmp(what, "points") && span > SL_EVAL_SPAN_MAX) {
+        if (speed)
+            continue;
+        double dx = out[ends[1]][0] - out[ends[0]][0], dy = out[ends[1]][1] - out[ends[0]][1];
+        if (fabs(dx) <= 0.7 * SL_EVAL_SPAN_MAX && fabs(dy) <= 0.7 * SL_EVAL_SPAN_MAX)
+            continue; /* within 0.99 of the bound, whatever hypot rounds */
+        double span = hypot(dx, dy);
+        if (span > SL_EVAL_SPAN_MAX) {
             snprintf(field, sizeof field, "points.%.23s", m->point_name[ends[1]]);
             return sl_error_set(err, SL_EFORMAT, field,
                                 "%s is %g m from points.%s: a segment (%s) is at most %g m long",
@@ -327,6 +353,16 @@ static int parse_si_range(sl_eval_request *req, const cJSON *si, sl_error *err) 
     return SL_OK;
 }
 
+/* The default model, built once (sl_model_default writes its names with
+ * snprintf: a tenth of a request's time when built per request); each
+ * request starts from a copy. */
+static sl_model default_model;
+static pthread_once_t default_once = PTHREAD_ONCE_INIT;
+
+static void default_init(void) {
+    sl_model_default(&default_model);
+}
+
 static int parse_tree(sl_eval_request *req, const cJSON *root, int sweep, sl_error *err) {
     static const char *const known_eval[] = {
         "model",      "contact_foot",    "strike_index", "contact", "points",
@@ -349,7 +385,8 @@ static int parse_tree(sl_eval_request *req, const cJSON *root, int sweep, sl_err
         return bad(err, "contact_foot", "%s must be \"left\" or \"right\"", "contact_foot");
     req->foot = strcmp(foot->valuestring, "right") == 0 ? SL_FOOT_RIGHT : SL_FOOT_LEFT;
 
-    sl_model_default(&req->model);
+    (void)pthread_once(&default_once, default_init);
+    req->model = default_model;
     const cJSON *it;
     int hf_changed[2] = {0, 0}, sole_given[2] = {0, 0};
     if ((it = cJSON_GetObjectItemCaseSensitive(root, "anthropometrics")) &&
@@ -434,9 +471,10 @@ static int parse_tree(sl_eval_request *req, const cJSON *root, int sweep, sl_err
 /* ---- the request's tree without cJSON's parser, where that is safe ---------
  * Builds the same cJSON nodes cJSON_ParseWithLengthOpts builds (types,
  * keys, strings, values, order, the first child's prev at the last), all
- * in one allocation, for plain JSON only: an object at the top, strings
+ * in one block (the thread's scratch block for a body below 8 kB, else one
+ * allocation), for plain JSON only: an object at the top, strings
  * without escapes or control characters, numbers of JSON's grammar (read
- * by sl_numfmt_read_exact, else strtod, as cJSON reads them), spaces, tabs
+ * by sl_numfmt_scan, else strtod, as cJSON reads them), spaces, tabs
  * and line breaks between tokens, nothing after the object, at most 32
  * levels and FAST_NODES values. Anything else (including every malformed
  * body) gives NULL and cJSON's parser decides, with its errors: so the
@@ -449,6 +487,7 @@ typedef struct {
     const char *p, *end;
     cJSON *node;
     size_t nn, ncap;
+    int full; /* declined for want of nodes, not for the text */
     char *str;
 } fast_parse;
 
@@ -537,36 +576,13 @@ static cJSON *fast_container(fast_parse *f, cJSON *item, int depth, int object) 
 
 static cJSON *fast_number(fast_parse *f, cJSON *item) {
     const char *s = f->p;
-    if (f->p < f->end && *f->p == '-')
-        f->p++;
-    if (f->p >= f->end || *f->p < '0' || *f->p > '9')
-        return NULL;
-    if (*f->p == '0')
-        f->p++;
-    else
-        while (f->p < f->end && *f->p >= '0' && *f->p <= '9')
-            f->p++;
-    if (f->p < f->end && *f->p == '.') {
-        f->p++;
-        if (f->p >= f->end || *f->p < '0' || *f->p > '9')
-            return NULL;
-        while (f->p < f->end && *f->p >= '0' && *f->p <= '9')
-            f->p++;
-    }
-    if (f->p < f->end && (*f->p == 'e' || *f->p == 'E')) {
-        f->p++;
-        if (f->p < f->end && (*f->p == '+' || *f->p == '-'))
-            f->p++;
-        if (f->p >= f->end || *f->p < '0' || *f->p > '9')
-            return NULL;
-        while (f->p < f->end && *f->p >= '0' && *f->p <= '9')
-            f->p++;
-    }
-    size_t n = (size_t)(f->p - s);
-    if (n > 40 || !fast_delim(f)) /* cJSON reads at most 63 characters */
-        return NULL;
     double d;
-    if (!sl_numfmt_read_exact(s, n, &d)) {
+    int exact;
+    size_t n = sl_numfmt_scan(s, (size_t)(f->end - s), &d, &exact); /* JSON's grammar */
+    f->p += n;
+    if (!n || n > 40 || !fast_delim(f)) /* cJSON reads at most 63 characters */
+        return NULL;
+    if (!exact) {
         char buf[48];
         memcpy(buf, s, n);
         buf[n] = '\0';
@@ -579,6 +595,8 @@ static cJSON *fast_number(fast_parse *f, cJSON *item) {
 }
 
 static cJSON *fast_value(fast_parse *f, int depth) {
+    if (f->nn >= f->ncap)
+        f->full = 1;
     if (depth > FAST_DEPTH || f->nn >= f->ncap || f->p >= f->end)
         return NULL;
     cJSON *item = &f->node[f->nn++];
@@ -597,7 +615,8 @@ static cJSON *fast_value(fast_parse *f, int depth) {
         int type;
     } lit[] = {{"null", 4, cJSON_NULL}, {"false", 5, cJSON_False}, {"true", 4, cJSON_True}};
     for (size_t i = 0; i < sizeof lit / sizeof lit[0]; i++)
-        if ((size_t)(f->end - f->p) >= lit[i].n && !memcmp(f->p, lit[i].text, lit[i].n)) {
+        if (c == lit[i].text[0] && (size_t)(f->end - f->p) >= lit[i].n &&
+            !memcmp(f->p, lit[i].text, lit[i].n)) {
             f->p += lit[i].n;
             item->type = lit[i].type;
             item->valueint = lit[i].type == cJSON_True;
@@ -606,18 +625,36 @@ static cJSON *fast_value(fast_parse *f, int depth) {
     return fast_number(f, item);
 }
 
+/* The bytes of s[0..n) that are ',', ':' or '[' (each value but the root
+ * follows one): eight at a time, a byte's high bit set where it equals one */
+static size_t count_seps(const char *s, size_t n) {
+    static const unsigned char sep[3] = {',', ':', '['};
+    const uint64_t ones = 0x0101010101010101ULL, low7 = 0x7f7f7f7f7f7f7f7fULL;
+    size_t c = 0, i = 0;
+    for (; i + 8 <= n; i += 8) {
+        uint64_t w, hit = 0;
+        memcpy(&w, s + i, sizeof w);
+        for (int k = 0; k < 3; k++) {
+            uint64_t x = w ^ (ones * sep[k]);          /* a zero byte where w's equals sep[k] */
+            hit |= ~(((x & low7) + low7) | x) & ~low7; /* its high bit, no carries */
+        }
+        c += (size_t)(((hit >> 7) * ones) >> 56); /* the bytes of 0 or 1, summed */
+    }
+    for (; i < n; i++)
+        c += s[i] == ',' || s[i] == ':' || s[i] == '[';
+    return c;
+}
+
+/* the nodes and strings of a body of up to a few kB: this thread's, not a
+ * malloc and free a request (fast_tree's tree is used and dropped before
+ * the thread parses another) */
+static _Thread_local cJSON fast_scratch[(16u << 10) / sizeof(cJSON)];
+
 /* the tree of body, or NULL (decline); *block is what to free after */
-static cJSON *fast_tree(const char *body, size_t len, void **block) {
-    *block = NULL;
-    size_t nodes = 1;
-    for (size_t i = 0; i < len; i++) /* each value follows one of these, or is the root */
-        nodes += body[i] == ',' || body[i] == ':' || body[i] == '[';
-    if (nodes > FAST_NODES)
-        return NULL;
-    char *b = malloc(nodes * sizeof(cJSON) + len + nodes);
-    if (!b)
-        return NULL;
-    fast_parse f = {body, body + len, (cJSON *)(void *)b, 0, nodes, b + nodes * sizeof(cJSON)};
+/* the tree of body[0..len) in block b (nodes first, then ncap of them, then
+ * the strings), or NULL */
+static cJSON *fast_parse_in(const char *body, size_t len, char *b, size_t ncap, int *full) {
+    fast_parse f = {body, body + len, (cJSON *)(void *)b, 0, ncap, 0, b + ncap * sizeof(cJSON)};
     fast_ws(&f);
     cJSON *root = f.p < f.end && *f.p == '{' ? fast_value(&f, 0) : NULL;
     if (root) {
@@ -625,6 +662,30 @@ static cJSON *fast_tree(const char *body, size_t len, void **block) {
         if (f.p != f.end)
             root = NULL;
     }
+    *full = f.full;
+    return root;
+}
+
+static cJSON *fast_tree(const char *body, size_t len, void **block) {
+    *block = NULL;
+    int full = 0;
+    /* a body of a few kB: in this thread's scratch block, as many nodes as
+     * fit beside its strings (each string's copy and NUL take no more bytes
+     * than the string and its quotes took in the body) */
+    if (len < sizeof fast_scratch / 2) {
+        size_t ncap = (sizeof fast_scratch - len) / sizeof(cJSON);
+        cJSON *root = fast_parse_in(body, len, (char *)(void *)fast_scratch, ncap, &full);
+        if (root || !full)
+            return root;
+    }
+    /* more nodes: counted, in a block of their own */
+    size_t nodes = 1 + count_seps(body, len);
+    if (nodes > FAST_NODES)
+        return NULL;
+    char *b = malloc(nodes * sizeof(cJSON) + len + nodes);
+    if (!b)
+        return NULL;
+    cJSON *root = fast_parse_in(body, len, b, nodes, &full);
     if (!root) {
         free(b);
         return NULL;
@@ -670,10 +731,10 @@ int sl_evaljson_parse_cjson(sl_eval_request *req, const char *body, size_t len, 
 /* ---- the answer as text ------------------------------------------------------
  * Written straight into one growing buffer, in the order and with the
  * number and string text cJSON_PrintUnformatted gave from the tree this
- * replaced (byte for byte; tests/http/test_read_path.py): no tree, no
- * allocation per value, and each number printed once with %1.15g, checked
- * with one strtod, printed again (%1.17g) only when 15 digits do not give
- * the double back (cJSON 1.7's rule). */
+ * replaced (byte for byte; tests/http/test_read_path.py,
+ * tests/server/test_eval_answers.c): no tree, no allocation per value, and
+ * each number as cJSON 1.7 prints it (%1.15g, or %1.17g where 15 digits do
+ * not give the double back) from one exact computation (sl_numfmt_cjson). */
 
 typedef struct {
     char *buf;
@@ -682,21 +743,25 @@ typedef struct {
     const char *non_finite; /* the key of the first number that is not finite */
 } jw;
 
-static void w_put(jw *w, const char *s, size_t n) {
-    if (w->oom)
-        return;
-    if (w->len + n + 1 > w->cap) {
-        size_t cap = w->cap ? w->cap * 2 : 2048;
-        while (cap < w->len + n + 1)
-            cap *= 2;
-        char *b = realloc(w->buf, cap);
-        if (!b) {
-            w->oom = 1;
-            return;
-        }
-        w->buf = b;
-        w->cap = cap;
+/* room for n more bytes and the NUL: 1, or 0 (out of memory, noted) */
+static int w_grow(jw *w, size_t n) {
+    size_t cap = w->cap ? w->cap * 2 : 2048;
+    while (cap < w->len + n + 1)
+        cap *= 2;
+    char *b = realloc(w->buf, cap);
+    if (!b) {
+        w->oom = 1;
+        return 0;
     }
+    w->buf = b;
+    w->cap = cap;
+    return 1;
+}
+
+/* inline: most pieces are a few constant bytes */
+static inline void w_put(jw *w, const char *s, size_t n) {
+    if (w->oom || (w->len + n + 1 > w->cap && !w_grow(w, n)))
+        return;
     memcpy(w->buf + w->len, s, n);
     w->len += n;
     w->buf[w->len] = '\0';
@@ -757,14 +822,7 @@ static void w_num(jw *w, const char *name, double d) {
         W_LIT(w, "null");
         return;
     }
-    /* printf's text, without printf (numfmt.c: exact digits) */
-    size_t n = sl_numfmt_g(b, d, 15); /* integers too: -0 stays "-0" */
-    double back;
-    if (!sl_numfmt_read_exact(b, n, &back))
-        back = strtod(b, NULL);
-    double mx = fabs(back) > fabs(d) ? fabs(back) : fabs(d);
-    if (!(fabs(back - d) <= mx * DBL_EPSILON))
-        n = sl_numfmt_g(b, d, 17);
+    size_t n = sl_numfmt_cjson(b, d); /* cJSON's text, without printf (numfmt.c) */
     w_put(w, b, n);
 }
 
@@ -906,11 +964,47 @@ static int gate_warnings(const sl_eval_request *req, const sl_contact *con, cons
     return SL_OK;
 }
 
+/* sl_prepare_points with the model's tree (sl_tree_build: its coordinates
+ * and the inertia along it) kept per thread for the last model, variant and
+ * root: requests that differ only in their state (the usual case) build it
+ * once. The model was validated by parse_tree; the tree is a function of
+ * (model, variant, root) alone, compared byte for byte (padding that
+ * differs is a miss, never a wrong hit). */
+typedef struct {
+    int valid, root;
+    sl_model model;
+    sl_variant variant;
+    sl_tree tree;
+} tree_cache;
+static _Thread_local tree_cache kept_tree;
+
+static int prepare(sl_strike_prep *p, const sl_eval_request *req, sl_error *err) {
+    const sl_model *m = &req->model;
+    if (req->foot != SL_FOOT_LEFT && req->foot != SL_FOOT_RIGHT)
+        return sl_prepare_points(p, m, &req->variant, req->foot, (const double(*)[2])req->points,
+                                 (const double(*)[2])req->velocities, err);
+    int hf = m->foot_segment[req->foot], root = m->proximal[hf], rc;
+    tree_cache *c = &kept_tree;
+    if (!c->valid || c->root != root || memcmp(&c->model, m, sizeof *m) != 0 ||
+        memcmp(&c->variant, &req->variant, sizeof req->variant) != 0) {
+        c->valid = 0;
+        if ((rc = sl_tree_build(&c->tree, m, &req->variant, root, err)))
+            return rc;
+        memcpy(&c->model, m, sizeof *m);
+        memcpy(&c->variant, &req->variant, sizeof req->variant);
+        c->root = root;
+        c->valid = 1;
+    }
+    sl_state s;
+    if ((rc = sl_kin_state_from_points(&s, &c->tree, m, (const double(*)[2])req->points,
+                                       (const double(*)[2])req->velocities, err)))
+        return rc;
+    return sl_ind_prepare(p, &c->tree, m, &s, hf, err);
+}
+
 static int answer(const sl_eval_request *req, int sweep, jw *out, sl_error *err) {
     sl_strike_prep p;
-    int rc = sl_prepare_points(&p, &req->model, &req->variant, req->foot,
-                               (const double(*)[2])req->points, (const double(*)[2])req->velocities,
-                               err);
+    int rc = prepare(&p, req, err);
     if (rc)
         return rc;
     W_LIT(out, "{\"model\":");
