@@ -38,8 +38,9 @@ start() { # name binary: prints "pid port"
   [ -n "$port" ] || { echo "bench_cpu: $2 did not start: $(cat "$tmp/$1.err")" >&2; exit 1; }
   echo "$pid $port"
 }
-# one demo database, copied, so both serve the same rows
-read -r p port <<<"$(start seed "$new")"
+# one demo database, made by the old binary (the new one migrates its copy
+# where its schema is newer), copied, so both serve the same rows
+read -r p port <<<"$(start seed "$old")"
 kill "$p"; wait "$p" 2>/dev/null || true
 cp "$tmp/seed.db" "$tmp/a.db"; cp "$tmp/seed.db" "$tmp/b.db"
 read -r pa porta <<<"$(start a "$old")"; pids+=("$pa")
