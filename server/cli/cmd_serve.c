@@ -5,6 +5,10 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 #include "commands.h"
 #include "http.h"
 
@@ -169,5 +173,15 @@ int sl_cmd_serve(int argc, char **argv) {
             if (is_dir(tries[i]) && file_exists(tries[i], "index.html"))
                 cfg.web_dir = tries[i];
     }
+#if defined(__GLIBC__)
+    /* Keep freed memory for the next request (docs/server.md "Memory the
+     * server keeps"): with glibc's defaults an upload's multi-MB buffers
+     * (its bytes, the decoded arrays) are mapped fresh and returned to the
+     * kernel each time, and their first-touch page faults (10-20 us each on
+     * the virtual machines measured) cost an RBDS001runT35 upload 30 ms of
+     * its 80. Blocks above 32 MiB are still mapped and returned at once. */
+    mallopt(M_MMAP_THRESHOLD, 32 << 20);
+    mallopt(M_TRIM_THRESHOLD, 64 << 20);
+#endif
     return sl_http_serve(&cfg);
 }
