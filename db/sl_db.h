@@ -320,6 +320,9 @@ int sl_db_login_succeeded(sl_db *db, const char *account, const char *network, s
  * (both known before the body is sent). */
 int sl_db_upload_start(sl_db *db, int64_t trial_id, const char *name, int64_t server_id,
                        int64_t *id, sl_error *err);
+/* The same checks without a row (an upload held in memory, not staged):
+ * SL_ENOTFOUND no such trial, SL_DB_ECONFLICT a file of that name, else SL_OK. */
+int sl_db_upload_check(sl_db *db, int64_t trial_id, const char *name, sl_error *err);
 /* Append n bytes (one part, its own transaction unless one is open). */
 int sl_db_upload_append(sl_db *db, int64_t id, const void *data, size_t n, sl_error *err);
 /* All the bytes received so far, in order, in a malloc'd buffer (NUL after

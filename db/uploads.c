@@ -11,11 +11,8 @@
 
 #include "db_internal.h"
 
-int sl_db_upload_start(sl_db *db, int64_t trial_id, const char *name, int64_t server_id,
-                       int64_t *id, sl_error *err) {
+static int upload_check(sl_db *db, int64_t trial_id, const char *name, sl_error *err) {
     static const char q_trial[] = "SELECT 1 FROM trials WHERE id = ?1";
-    static const char q_add[] = "INSERT INTO uploads (trial_id, name, created, server_id)"
-                                " VALUES (?1, ?2, ?3, ?4) RETURNING id";
     sl_sql_stmt *st;
     SL_STMT_OR_RETURN(st, db, q_trial, err);
     int rc = sl_sql_bind_int64(st, 1, trial_id);
@@ -26,11 +23,23 @@ int sl_db_upload_start(sl_db *db, int64_t trial_id, const char *name, int64_t se
         return sl_error_set(err, SL_ENOTFOUND, "id", "no trial %lld", (long long)trial_id);
     if (rc != SL_SQL_ROW)
         return sl_db_fail(db, rc, "finding the trial", err);
-    int ret = sl_db_file_name_free(db, trial_id, name, err);
+    return sl_db_file_name_free(db, trial_id, name, err);
+}
+
+int sl_db_upload_check(sl_db *db, int64_t trial_id, const char *name, sl_error *err) {
+    SL_DB_RETURN_IN_SNAPSHOT(db, err, upload_check(db, trial_id, name, err));
+}
+
+int sl_db_upload_start(sl_db *db, int64_t trial_id, const char *name, int64_t server_id,
+                       int64_t *id, sl_error *err) {
+    static const char q_add[] = "INSERT INTO uploads (trial_id, name, created, server_id)"
+                                " VALUES (?1, ?2, ?3, ?4) RETURNING id";
+    int ret = upload_check(db, trial_id, name, err);
     if (ret != SL_OK)
         return ret;
+    sl_sql_stmt *st;
     SL_STMT_OR_RETURN(st, db, q_add, err);
-    rc = sl_sql_bind_int64(st, 1, trial_id);
+    int rc = sl_sql_bind_int64(st, 1, trial_id);
     SL_BIND(rc, sl_db_bind_text(st, 2, name));
     SL_BIND(rc, sl_db_bind_now(st, 3));
     SL_BIND(rc, server_id > 0 ? sl_sql_bind_int64(st, 4, server_id) : sl_sql_bind_null(st, 4));

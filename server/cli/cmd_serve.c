@@ -20,7 +20,8 @@ static void usage(FILE *f) {
     fprintf(f,
             "usage: strikelab serve [--db PATH] [--port N] [--bind ADDR] [--web DIR]\n"
             "                       [--threads N] [--workers N] [--staging-max MIB]\n"
-            "                       [--body-max MIB] [--allow-host NAME] [--no-demo]\n"
+            "                       [--body-max MIB] [--hold-max MIB] [--allow-host NAME]\n"
+            "                       [--no-demo]\n"
             "                       [--max-connections N] [--min-rate KIB] [--timings]\n"
             "  --db PATH     database file (default ./data/strikelab.db, created if needed)\n"
             "                or postgresql://USER@HOST/DB (password from PGPASSWORD or ~/.pgpass)\n"
@@ -37,6 +38,9 @@ static void usage(FILE *f) {
             "  --trusted-proxy ADDR  a reverse proxy whose X-Forwarded-For names the\n"
             "                client (login throttle, audit); repeatable\n"
             "  --body-max MIB  memory for request bodies, all together (default 512)\n"
+            "  --hold-max MIB  of it, what uploads held whole in memory may take, all\n"
+            "                together (default a quarter of --body-max); beyond, an\n"
+            "                upload is staged in the database as it arrives (0: always)\n"
             "  --max-connections N  open connections at most (default 1024); N/8, at most\n"
             "                128, from one IPv4 address or IPv6 /64; when full, slow ones\n"
             "                make room for other addresses\n"
@@ -68,6 +72,7 @@ int sl_cmd_serve(int argc, char **argv) {
         .workers = 2,
         .queue_workers = 1,
         .staging_max = SL_HTTP_STAGED_BUDGET,
+        .hold_max = SL_HTTP_HOLD_DEFAULT,
         .body_max = SL_HTTP_BODY_BUDGET,
         .demo = 1,
     };
@@ -127,6 +132,12 @@ int sl_cmd_serve(int argc, char **argv) {
                 return 2;
             }
             cfg.body_max = (uint64_t)n << 20;
+        } else if (!strcmp(a, "--hold-max")) {
+            if (sl_http_parse_int(v, 0, 1 << 16, &n)) {
+                fprintf(stderr, "strikelab serve: --hold-max %s: give 0 to 65536 MiB\n", v);
+                return 2;
+            }
+            cfg.hold_max = (uint64_t)n << 20;
         } else if (!strcmp(a, "--max-connections")) {
             if (sl_http_parse_int(v, 16, 65536, &n)) {
                 fprintf(stderr, "strikelab serve: --max-connections %s: give 16 to 65536\n", v);

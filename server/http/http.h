@@ -34,12 +34,14 @@
 #define SL_HTTP_BODY_BUDGET (512ull << 20) /* all request bodies held at once */
 #define SL_HTTP_UPLOAD_PART (256u << 10)   /* raw bodies staged in the database in parts */
 #define SL_HTTP_STAGED_BUDGET (4ull << 30) /* default --staging-max: staged by all uploads */
-#define SL_HTTP_ANON_BUDGET (16ull << 20)  /* bodies of callers not (yet) known */
-#define SL_HTTP_SESSION_TTL (12 * 3600)    /* s */
-#define SL_HTTP_POOL_WAIT_MS 1000          /* longest wait for a database connection */
-#define SL_HTTP_RETRY_AFTER "2"            /* s, Retry-After of every 503 */
-#define SL_HTTP_DRAIN_S 3.0                /* SIGTERM: requests in flight may finish */
-#define SL_HTTP_STOP_S 4.5                 /* SIGTERM: exit within this, whatever runs */
+/* default --hold-max: a quarter of body_max for uploads held whole in memory */
+#define SL_HTTP_HOLD_DEFAULT UINT64_MAX
+#define SL_HTTP_ANON_BUDGET (16ull << 20) /* bodies of callers not (yet) known */
+#define SL_HTTP_SESSION_TTL (12 * 3600)   /* s */
+#define SL_HTTP_POOL_WAIT_MS 1000         /* longest wait for a database connection */
+#define SL_HTTP_RETRY_AFTER "2"           /* s, Retry-After of every 503 */
+#define SL_HTTP_DRAIN_S 3.0               /* SIGTERM: requests in flight may finish */
+#define SL_HTTP_STOP_S 4.5                /* SIGTERM: exit within this, whatever runs */
 /* slow clients (docs/server.md, "Slow clients") */
 #define SL_HTTP_CONN_MAX 1024              /* default --max-connections */
 #define SL_HTTP_CONN_PER_PEER 128          /* from one IPv4 address or IPv6 /64, at most */
@@ -128,6 +130,8 @@ struct sl_http_req {
     uint64_t kept;     /* body bytes kept (held or staged), hashed into sha */
     sl_sha256_ctx sha; /* SHA-256 of the kept bytes: an upload's stored file must match */
     int64_t upload_id; /* staging row of a streamed body (0: none, or moved) */
+    int held;          /* a streamed route's body held whole in memory, not staged */
+    uint64_t held_n;   /* bytes of it counted against cfg.hold_max */
     uint64_t staged;   /* bytes of it counted against SL_HTTP_STAGED_BUDGET */
     /* the per-address and per-account ledgers the body's memory is counted
      * in (fixed at its first reservation; key[0] 0: none) */
@@ -160,6 +164,7 @@ typedef struct sl_http_config {
     int queue_workers;          /* threads taking jobs from the database's queue (0: none) */
     uint64_t staging_max;       /* bytes staged in the database by uploads in progress */
     uint64_t body_max;          /* bytes of request bodies held in memory, all requests */
+    uint64_t hold_max;          /* of them, uploads held whole (SL_HTTP_HOLD_DEFAULT: body_max/4) */
     int max_conns;              /* open connections at most (0: SL_HTTP_CONN_MAX) */
     uint64_t min_rate;          /* bytes/s a body must keep up (0: SL_HTTP_MIN_RATE) */
     const char *allow_hosts[8]; /* more names this server answers for (Host, Origin) */

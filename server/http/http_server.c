@@ -80,6 +80,7 @@ struct sl_http_server {
     atomic_int suspended;       /* connections suspended for a worker */
     atomic_int busy;            /* workers running a job */
     atomic_llong staged;        /* bytes staged in the database by uploads in progress */
+    atomic_llong held;          /* bytes of uploads held whole in memory (cfg.hold_max) */
     /* analysis workers */
     pthread_t workers[MAX_WORKERS];
     int nworkers;
@@ -377,6 +378,9 @@ static enum MHD_Result send_response(sl_http_req *r) {
 
 /* ---- analysis workers ------------------------------------------------------ */
 
+static int hold_whole(sl_http_req *r);
+static void drop_body(sl_http_req *r);
+
 /* One part of a streamed body into its staging row; the first part is
  * authorized first. A failure sets the response and drops the rest. */
 static void stage_part(sl_http_req *r) {
@@ -385,8 +389,16 @@ static void stage_part(sl_http_req *r) {
     if (!r->early && !r->admitted && sl_http_authorize(r) != 0)
         r->early = 1;
     r->admitted = 1;
+    if (!r->early && !r->upload_id && !r->held && hold_whole(r)) {
+        atomic_fetch_sub(&r->srv->staged, (long long)r->len); /* not staged after all */
+        r->staged -= r->len;
+    }
     if (!r->early && r->route->stage(r) != 0)
         r->early = 1;
+    if (r->early && r->held)
+        drop_body(r); /* the rest is read and dropped: give its memory back now */
+    if (r->held)
+        return; /* checked (trial, name, size): the rest is read into the same buffer */
     r->len = 0;
     if (r->body)
         r->body[0] = '\0';
@@ -1137,6 +1149,8 @@ static void drop_body(sl_http_req *r) {
     if (r->anon)
         atomic_fetch_sub(&r->srv->anon_buffered, (long long)r->cap);
     peer_release(r, (long long)r->cap);
+    atomic_fetch_sub(&r->srv->held, (long long)r->held_n);
+    r->held_n = 0;
     free(r->body);
     r->body = NULL;
     r->len = r->cap = 0;
@@ -1169,6 +1183,57 @@ static int reserve(sl_http_req *r, size_t grow) {
         return -2;
     }
     return 0;
+}
+
+/* Give back what reserve(r, grow) counted. */
+static void unreserve(sl_http_req *r, size_t grow) {
+    atomic_fetch_sub(&r->srv->buffered, (long long)grow);
+    if (r->anon)
+        atomic_fetch_sub(&r->srv->anon_buffered, (long long)grow);
+    peer_release(r, (long long)grow);
+}
+
+/* At a streamed upload's first full part (on its worker, the connection
+ * suspended): hold the whole body in memory instead of staging it, where
+ * there is room for all of it now: its Content-Length (a chunked body is
+ * staged) within --hold-max for all uploads held, the body budget of all
+ * requests and its address's and account's shares. 1: held (the buffer
+ * grown to the whole body, its memory counted until the request ends), 0:
+ * staged as before (docs/server.md "Held in memory, or streamed into the
+ * database"). */
+static int hold_whole(sl_http_req *r) {
+    sl_http_server *srv = r->srv;
+    const char *cl = sl_http_header(r, "Content-Length");
+    int64_t total = 0;
+    if (!cl || sl_http_parse_int(cl, 1, (int64_t)r->limit, &total) != 0 ||
+        (uint64_t)total < r->seen)
+        return 0;
+    size_t cap = (size_t)total + 1;
+    long long h = (long long)cap;
+    if (srv->cfg.hold_max == 0 ||
+        atomic_fetch_add(&srv->held, h) + h > (long long)srv->cfg.hold_max) {
+        if (srv->cfg.hold_max)
+            atomic_fetch_sub(&srv->held, h);
+        return 0;
+    }
+    size_t grow = cap > r->cap ? cap - r->cap : 0;
+    char *b = NULL;
+    if (grow && reserve(r, grow) != 0) {
+        atomic_fetch_sub(&srv->held, h);
+        return 0;
+    }
+    if (grow && (b = realloc(r->body, cap)) == NULL) {
+        unreserve(r, grow);
+        atomic_fetch_sub(&srv->held, h);
+        return 0;
+    }
+    if (grow) {
+        r->body = b;
+        r->cap = cap;
+    }
+    r->held = 1;
+    r->held_n = (uint64_t)h;
+    return 1;
 }
 
 /* Append a body chunk. Bodies past the route's cap are counted, not kept
@@ -1214,10 +1279,7 @@ static int append(sl_http_req *r, const char *data, size_t n) {
         }
         char *b = realloc(r->body, cap);
         if (!b) {
-            atomic_fetch_sub(&r->srv->buffered, (long long)(cap - r->cap));
-            if (r->anon)
-                atomic_fetch_sub(&r->srv->anon_buffered, (long long)(cap - r->cap));
-            peer_release(r, (long long)(cap - r->cap));
+            unreserve(r, cap - r->cap);
             return -1;
         }
         r->body = b;
@@ -1456,9 +1518,9 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const cha
         if (r->state == 0 && append(r, upload_data, *upload_data_size) < 0)
             return MHD_NO;
         *upload_data_size = 0;
-        if (r->state == 0 && !r->early && r->len >= SL_HTTP_UPLOAD_PART && r->route &&
+        if (r->state == 0 && !r->early && !r->held && r->len >= SL_HTTP_UPLOAD_PART && r->route &&
             r->route->stage)
-            stage(r); /* a full part: into the database before more is read */
+            stage(r); /* a full part: checked, then held or into the database */
         return MHD_YES;
     }
     if (r->state == 1)
@@ -1804,6 +1866,10 @@ static int serve_start_config(sl_http_server *srv, const sl_http_config *cfg, si
         srv->cfg.staging_max = SL_HTTP_STAGED_BUDGET;
     if (!srv->cfg.body_max)
         srv->cfg.body_max = SL_HTTP_BODY_BUDGET;
+    if (srv->cfg.hold_max == SL_HTTP_HOLD_DEFAULT)
+        srv->cfg.hold_max = srv->cfg.body_max / 4;
+    if (srv->cfg.hold_max > srv->cfg.body_max)
+        srv->cfg.hold_max = srv->cfg.body_max;
     if (!srv->cfg.min_rate)
         srv->cfg.min_rate = SL_HTTP_MIN_RATE;
     if (srv->cfg.max_conns <= 0)

@@ -323,7 +323,9 @@ static int check_name(sl_http_req *req, const char **name) {
 }
 
 /* A part of a large upload into its staging row (the first part creates
- * it, after the trial and the name are checked). */
+ * it, after the trial and the name are checked). A body the server holds
+ * whole in memory (req->held) comes here once, at its first part, for the
+ * same checks without a row. */
 int sl_http_files_stage(sl_http_req *req) {
     sl_db *db = sl_http_db(req);
     sl_error err;
@@ -335,19 +337,24 @@ int sl_http_files_stage(sl_http_req *req) {
     const char *name;
     if (check_name(req, &name))
         return -1;
-    int64_t id = 0;
-    int ret = sl_db_begin(db, &err); /* the row and its first part together */
-    if (ret == SL_OK)
-        ret = sl_db_upload_start(db, req->id[0], name, sl_http_server_id(req->srv), &id, &err);
-    if (ret == SL_OK)
-        ret = sl_db_upload_append(db, id, req->body, req->len, &err);
-    if (ret == SL_OK)
-        ret = sl_db_commit(db, &err);
-    if (ret != SL_OK) {
-        sl_db_rollback(db);
-        return sl_http_fail(req, &err);
+    if (req->held) { /* held whole in memory: the same checks, no staging row */
+        if (sl_db_upload_check(db, req->id[0], name, &err) != SL_OK)
+            return sl_http_fail(req, &err);
+    } else {
+        int64_t id = 0;
+        int ret = sl_db_begin(db, &err); /* the row and its first part together */
+        if (ret == SL_OK)
+            ret = sl_db_upload_start(db, req->id[0], name, sl_http_server_id(req->srv), &id, &err);
+        if (ret == SL_OK)
+            ret = sl_db_upload_append(db, id, req->body, req->len, &err);
+        if (ret == SL_OK)
+            ret = sl_db_commit(db, &err);
+        if (ret != SL_OK) {
+            sl_db_rollback(db);
+            return sl_http_fail(req, &err);
+        }
+        req->upload_id = id;
     }
-    req->upload_id = id;
     /* a C3D whose header and parameters (in this part) put it past the
      * analysis budget: 413 now, the rest of the body dropped, not staged
      * (its staging row goes when the request ends) */
@@ -429,6 +436,7 @@ int sl_http_files_upload(sl_http_req *req) {
      * analysis (inputs read in a snapshot, the pipeline), storing the file,
      * storing the analysis, the commit and the answer */
     double tm[8], tc[8];
+    int staged = req->upload_id != 0;
     tm[0] = mono_s();
     tc[0] = cpu_s();
     const char *name;
@@ -519,9 +527,12 @@ int sl_http_files_upload(sl_http_req *req) {
         char line[768];
         int k = snprintf(line, sizeof line,
                          "strikelab: upload trial %lld %s %.2f MB: body %.1f ms (received, "
-                         "SHA-256, staging)",
+                         "SHA-256, %s)",
                          (long long)req->id[0], name, (double)n / 1048576.0,
-                         1e3 * (tm[0] - req->t_start));
+                         1e3 * (tm[0] - req->t_start),
+                         req->held ? "held in memory"
+                         : staged  ? "staged"
+                                   : "one part");
         for (int i = 0; i < 6 && k > 0 && (size_t)k < sizeof line; i++)
             k += snprintf(line + k, sizeof line - (size_t)k, ", %s %.1f ms (cpu %.1f)", what[i],
                           1e3 * (tm[i + 1] - tm[i]), 1e3 * (tc[i + 1] - tc[i]));
