@@ -337,7 +337,7 @@ def staged(db):
 def test_row11_second_server_keeps_uploads():
     """A second server starting on the database, and renewing its lease,
     leaves the first one's upload in progress; the first finishes it."""
-    A = accounts_server("row11a", demo=True)
+    A = accounts_server("row11a", ["--hold-max", "0"], demo=True)  # staged, not held
     B = None
     try:
         tok = token_of(A, "mel")

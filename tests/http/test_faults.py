@@ -5,7 +5,10 @@ trial; concurrent uploads from several clients lose nothing. Large bodies
 are staged in the database in parts while they arrive: a staged part is
 visible mid-upload, a dropped client's parts are removed, a restart removes
 a killed run's, errors found at the first part (no trial, name taken) are
-answered with the rest of the body dropped, and chunked bodies work."""
+answered with the rest of the body dropped, and chunked bodies work. The
+server here runs with --hold-max 0, so every body above one part is staged
+(a default server holds a body whole in memory where its budgets have room:
+tests/http/test_upload_held.py)."""
 import json
 import os
 import random
@@ -16,7 +19,7 @@ import time
 from slserver import Server, check, connect, run
 
 random.seed(4)
-S = Server(demo=True).start()
+S = Server(["--hold-max", "0"], demo=True).start()
 PAYLOAD = S.request("GET", "/api/v1/trials/1/files/1")[2]  # a synthetic C3D with strikes
 check(len(PAYLOAD) > 10000, "demo file missing")
 SUBJECT = S.json("POST", "/api/v1/subjects", {"code": "FAULTS"}, expect=201)[1]["id"]
@@ -134,7 +137,7 @@ def test_streamed_errors_at_the_first_part():
 def test_staging_budget():
     """--staging-max caps the bytes all uploads in progress stage: past it an
     upload is answered 503 busy and leaves nothing; the others go on."""
-    T = Server(["--staging-max", "1"])
+    T = Server(["--staging-max", "1", "--hold-max", "0"])
     T.start()
     try:
         sid = T.json("POST", "/api/v1/subjects", {"code": "BUDGET"}, expect=201)[1]["id"]
