@@ -453,6 +453,13 @@ static void test_uploads(void **state) {
     assert_string_equal(err.field, "id");
     assert_int_equal(sl_db_upload_start(f->db, t, "taken.c3d", 0, &id, &err), SL_DB_ECONFLICT);
     assert_string_equal(err.field, "name");
+    /* the same checks for a body held in memory: no row written */
+    assert_int_equal(sl_db_upload_check(f->db, 9999, "a.c3d", &err), SL_ENOTFOUND);
+    assert_string_equal(err.field, "id");
+    assert_int_equal(sl_db_upload_check(f->db, t, "taken.c3d", &err), SL_DB_ECONFLICT);
+    assert_string_equal(err.field, "name");
+    assert_int_equal(sl_db_upload_check(f->db, t, "a.c3d", &err), SL_OK);
+    assert_int_equal(count_rows(f, "uploads"), 0);
     assert_int_equal(sl_db_upload_start(f->db, t, "a.c3d", 0, &id, &err), SL_OK);
     assert_true(id > 0);
     /* parts of different sizes, binary, read back in arrival order */
