@@ -20,8 +20,8 @@ static void usage(FILE *f) {
     fprintf(f,
             "usage: strikelab serve [--db PATH] [--port N] [--bind ADDR] [--web DIR]\n"
             "                       [--threads N] [--workers N] [--staging-max MIB]\n"
-            "                       [--body-max MIB] [--hold-max MIB] [--allow-host NAME]\n"
-            "                       [--no-demo]\n"
+            "                       [--body-max MIB] [--hold-max MIB]\n"
+            "                       [--allow-host NAME] [--no-demo]\n"
             "                       [--max-connections N] [--min-rate KIB] [--timings]\n"
             "  --db PATH     database file (default ./data/strikelab.db, created if needed)\n"
             "                or postgresql://USER@HOST/DB (password from PGPASSWORD or ~/.pgpass)\n"
