@@ -132,6 +132,7 @@ struct sl_http_req {
     int64_t upload_id; /* staging row of a streamed body (0: none, or moved) */
     int held;          /* a streamed route's body held whole in memory, not staged */
     uint64_t held_n;   /* bytes of it counted against cfg.hold_max */
+    size_t held_grow;  /* of them, reserved but not yet in the buffer */
     uint64_t staged;   /* bytes of it counted against SL_HTTP_STAGED_BUDGET */
     /* the per-address and per-account ledgers the body's memory is counted
      * in (fixed at its first reservation; key[0] 0: none) */

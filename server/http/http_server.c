@@ -379,6 +379,8 @@ static enum MHD_Result send_response(sl_http_req *r) {
 /* ---- analysis workers ------------------------------------------------------ */
 
 static int hold_whole(sl_http_req *r);
+static int held_grow(sl_http_req *r);
+static void unreserve(sl_http_req *r, size_t grow);
 static void drop_body(sl_http_req *r);
 
 /* One part of a streamed body into its staging row; the first part is
@@ -395,8 +397,17 @@ static void stage_part(sl_http_req *r) {
     }
     if (!r->early && r->route->stage(r) != 0)
         r->early = 1;
-    if (r->early && r->held)
+    if (r->held && r->held_grow && !r->early && held_grow(r) != 0) {
+        atomic_fetch_add(&r->srv->staged, (long long)r->len); /* staged after all */
+        r->staged += r->len;
+        if (r->route->stage(r) != 0)
+            r->early = 1;
+    }
+    if (r->early && r->held) {
+        unreserve(r, r->held_grow); /* never taken */
+        r->held_grow = 0;
         drop_body(r); /* the rest is read and dropped: give its memory back now */
+    }
     if (r->held)
         return; /* checked (trial, name, size): the rest is read into the same buffer */
     r->len = 0;
@@ -1197,8 +1208,9 @@ static void unreserve(sl_http_req *r, size_t grow) {
  * suspended): hold the whole body in memory instead of staging it, where
  * there is room for all of it now: its Content-Length (a chunked body is
  * staged) within --hold-max for all uploads held, the body budget of all
- * requests and its address's and account's shares. 1: held (the buffer
- * grown to the whole body, its memory counted until the request ends), 0:
+ * requests and its address's and account's shares. 1: held (the memory of
+ * the whole body reserved, counted until the request ends; the buffer grows
+ * to it by held_grow once the first part passed the route's checks), 0:
  * staged as before (docs/server.md "Held in memory, or streamed into the
  * database"). */
 static int hold_whole(sl_http_req *r) {
@@ -1217,23 +1229,34 @@ static int hold_whole(sl_http_req *r) {
         return 0;
     }
     size_t grow = cap > r->cap ? cap - r->cap : 0;
-    char *b = NULL;
     if (grow && reserve(r, grow) != 0) {
         atomic_fetch_sub(&srv->held, h);
         return 0;
     }
-    if (grow && (b = realloc(r->body, cap)) == NULL) {
-        unreserve(r, grow);
-        atomic_fetch_sub(&srv->held, h);
-        return 0;
-    }
-    if (grow) {
-        r->body = b;
-        r->cap = cap;
-    }
     r->held = 1;
     r->held_n = (uint64_t)h;
+    r->held_grow = grow;
     return 1;
+}
+
+/* The buffer of a held body grown to what hold_whole reserved, once its
+ * first part passed the route's checks (a body refused there never takes
+ * the memory). 0, or -1: no memory (the reservation given back, the body
+ * to be staged after all). */
+static int held_grow(sl_http_req *r) {
+    size_t grow = r->held_grow, cap = r->cap + grow;
+    r->held_grow = 0;
+    char *b = grow ? realloc(r->body, cap) : r->body;
+    if (grow && !b) {
+        unreserve(r, grow);
+        atomic_fetch_sub(&r->srv->held, (long long)r->held_n);
+        r->held_n = 0;
+        r->held = 0;
+        return -1;
+    }
+    r->body = b;
+    r->cap = cap;
+    return 0;
 }
 
 /* Append a body chunk. Bodies past the route's cap are counted, not kept
