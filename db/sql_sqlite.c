@@ -183,33 +183,36 @@ static int lite_begin_write(sl_sql *sc) {
  * materialize), and the data version is that snapshot's: a read answered
  * from what the connection kept (db.c's memo) runs no statement and takes
  * no lock. */
+/* 1 when the WAL-index header reads now as ref did. */
+static int wal_unchanged(lite_conn *c, const unsigned char ref[48]) {
+    unsigned char now[48];
+    return wal_stamp(c, now) && memcmp(now, ref, 48) == 0;
+}
+/* The read's BEGIN now, the header read just before it (lite_data_version
+ * compares it with the header after the snapshot is taken). */
+static int begin_now(lite_conn *c) {
+    c->deferred = 0;
+    c->version_known = 0;
+    c->begin_stamped = wal_stamp(c, c->begin_stamp);
+    return run_cached(c, &c->begin_read, "BEGIN DEFERRED");
+}
 static int lite_begin_read(sl_sql *sc) {
     lite_conn *c = CONN(sc);
-    unsigned char now[48];
-    c->version_known = 0;
-    c->begin_stamped = 0;
-    if (c->stamp_ok && sqlite3_get_autocommit(c->h) && wal_stamp(c, now) &&
-        memcmp(now, c->stamp, 48) == 0) {
+    if (c->stamp_ok && sqlite3_get_autocommit(c->h) && wal_unchanged(c, c->stamp)) {
         c->deferred = 1;
         c->version = c->stamp_version;
         c->version_known = 1;
+        c->begin_stamped = 0;
         c->own = 0;
         return SL_SQL_OK;
     }
-    c->deferred = 0;
-    c->begin_stamped = wal_stamp(c, c->begin_stamp);
-    return run_cached(c, &c->begin_read, "BEGIN DEFERRED");
+    return begin_now(c);
 }
 /* The deferred read's BEGIN, before the first statement that reads: its
  * snapshot may be newer than the version handed out (a commit in between);
  * lite_data_version then gives the new one. */
 static int materialize(lite_conn *c) {
-    if (!c->deferred)
-        return SL_SQL_OK;
-    c->deferred = 0;
-    c->version_known = 0;
-    c->begin_stamped = wal_stamp(c, c->begin_stamp);
-    return run_cached(c, &c->begin_read, "BEGIN DEFERRED");
+    return c->deferred ? begin_now(c) : SL_SQL_OK;
 }
 static int lite_commit(sl_sql *sc) {
     lite_conn *c = CONN(sc);
@@ -260,9 +263,8 @@ static int lite_data_version(sl_sql *sc, uint64_t *out) {
     /* the header the same before the BEGIN and now, with the snapshot
      * taken in between: the snapshot is of that header (a commit would have
      * changed it), so the next read that finds it unchanged may defer */
-    unsigned char now[48];
-    if (c->begin_stamped && wal_stamp(c, now) && memcmp(now, c->begin_stamp, 48) == 0) {
-        memcpy(c->stamp, now, 48);
+    if (c->begin_stamped && wal_unchanged(c, c->begin_stamp)) {
+        memcpy(c->stamp, c->begin_stamp, 48);
         c->stamp_version = v;
         c->stamp_ok = 1;
     } else {

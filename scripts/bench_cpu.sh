@@ -14,6 +14,9 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 [ $# -ge 2 ] || { sed -n '2,13p' "$0" >&2; exit 2; }
 old=$1 new=$2 rounds=${3:-3} secs=${4:-4} conns=${5:-64}
+for b in "$old" "$new"; do
+  [ -x "$b" ] || { echo "bench_cpu: $b is not an executable strikelab (give two built binaries)" >&2; exit 2; }
+done
 command -v wrk >/dev/null || { echo "bench_cpu: wrk is not installed (scripts/setup.sh test)" >&2; exit 2; }
 tmp=$(mktemp -d)
 pids=()
